@@ -1,0 +1,116 @@
+/**
+ * The project's one source of randomness: sfc32 (Chris Doty-Humphrey's Small Fast Counting generator),
+ * seeded through splitmix32. Only 32-bit integer ops (Math.imul, >>>), so a seed gives the same stream
+ * in Node, in a worker and in the page. Never use Math.random in the core.
+ */
+
+function splitmix32(state: number): () => number {
+  let s = state >>> 0;
+  return () => {
+    s = (s + 0x9e3779b9) >>> 0;
+    let z = s;
+    z = Math.imul(z ^ (z >>> 16), 0x85ebca6b);
+    z = Math.imul(z ^ (z >>> 13), 0xc2b2ae35);
+    return (z ^ (z >>> 16)) >>> 0;
+  };
+}
+
+/** FNV-1a hash of a string, for deriving named sub-streams. */
+export function hashString(text: string): number {
+  let h = 0x811c9dc5;
+  for (let i = 0; i < text.length; i++) {
+    h ^= text.charCodeAt(i);
+    h = Math.imul(h, 0x01000193);
+  }
+  return h >>> 0;
+}
+
+export class Rng {
+  private a: number;
+  private b: number;
+  private c: number;
+  private d: number;
+  private spareNormal: number | null = null;
+  readonly seed: number;
+
+  constructor(seed: number | string = 1) {
+    this.seed = typeof seed === 'string' ? hashString(seed) : seed >>> 0;
+    const sm = splitmix32(this.seed);
+    this.a = sm();
+    this.b = sm();
+    this.c = sm();
+    this.d = sm();
+    for (let i = 0; i < 12; i++) this.nextUint32();
+  }
+
+  /** Uniform 32-bit unsigned integer. */
+  nextUint32(): number {
+    const t = (((this.a + this.b) | 0) + this.d) | 0;
+    this.d = (this.d + 1) | 0;
+    this.a = this.b ^ (this.b >>> 9);
+    this.b = (this.c + (this.c << 3)) | 0;
+    this.c = (this.c << 21) | (this.c >>> 11);
+    this.c = (this.c + t) | 0;
+    return t >>> 0;
+  }
+
+  /** Uniform in [0, 1), 53-bit resolution. */
+  next(): number {
+    const hi = this.nextUint32() >>> 5;
+    const lo = this.nextUint32() >>> 6;
+    return (hi * 67108864 + lo) / 9007199254740992;
+  }
+
+  /** Uniform in [lo, hi). */
+  uniform(lo: number, hi: number): number {
+    return lo + (hi - lo) * this.next();
+  }
+
+  /** Uniform integer in [0, n). */
+  int(n: number): number {
+    return Math.floor(this.next() * n);
+  }
+
+  /** Standard normal (Marsaglia polar method; caches the second draw). */
+  normal(mean = 0, sd = 1): number {
+    if (this.spareNormal !== null) {
+      const z = this.spareNormal;
+      this.spareNormal = null;
+      return mean + sd * z;
+    }
+    let u = 0;
+    let v = 0;
+    let s = 0;
+    do {
+      u = 2 * this.next() - 1;
+      v = 2 * this.next() - 1;
+      s = u * u + v * v;
+    } while (s >= 1 || s === 0);
+    const f = Math.sqrt((-2 * Math.log(s)) / s);
+    this.spareNormal = v * f;
+    return mean + sd * u * f;
+  }
+
+  /** Index drawn with probability proportional to weights[i] (weights >= 0, not all zero). */
+  categorical(weights: ArrayLike<number>, n = weights.length): number {
+    let total = 0;
+    for (let i = 0; i < n; i++) total += weights[i];
+    let r = this.next() * total;
+    for (let i = 0; i < n; i++) {
+      r -= weights[i];
+      if (r < 0) return i;
+    }
+    for (let i = n - 1; i >= 0; i--) if (weights[i] > 0) return i;
+    return n - 1;
+  }
+
+  /** Log-normal with the given median and log-sd. */
+  logNormal(median: number, logSd: number): number {
+    return median * Math.exp(this.normal(0, logSd));
+  }
+
+  /** An independent generator for a named sub-task, derived from this one's seed (not its state). */
+  fork(label: string | number): Rng {
+    return new Rng((this.seed ^ hashString(String(label))) >>> 0);
+  }
+}

@@ -1,0 +1,22 @@
+/// <reference types="vitest/config" />
+import { defineConfig } from 'vite';
+
+// Cross-origin isolation lets onnxruntime-web use threads (see ../shared/toolchain.md, item 3).
+const coi = { 'Cross-Origin-Opener-Policy': 'same-origin', 'Cross-Origin-Embedder-Policy': 'require-corp' };
+
+export default defineConfig({
+  root: 'public',
+  publicDir: 'static',
+  build: { outDir: '../dist', emptyOutDir: true, target: 'es2022' },
+  server: { headers: coi, fs: { allow: ['..'] } },
+  preview: { headers: coi },
+  worker: { format: 'es' },
+  test: {
+    root: '.',
+    include: ['tests/**/*.test.ts'],
+    exclude: ['node_modules/**', 'dist/**'],
+    testTimeout: 60_000,
+    hookTimeout: 120_000,
+    pool: 'forks',
+  },
+});
