@@ -1,0 +1,511 @@
+/**
+ * Biovision BVH: HIERARCHY (ROOT / JOINT / End Site, OFFSET, CHANNELS in any order) and MOTION
+ * (Frames:, Frame Time:, one line of channel values per frame).
+ *
+ * A joint's local rotation is the product of its rotation channels in the order listed, e.g.
+ * "Zrotation Xrotation Yrotation" is Rz Rx Ry (v' = M v), the reading of Biovision and of three.js's
+ * BVHLoader. The rest pose has every rotation at zero; bone directions come from the offsets.
+ */
+import { FormatError } from '../core/errors.ts';
+import { FPS, N_STREAMS } from '../core/streams.ts';
+import type { Motion } from '../core/types.ts';
+import { resampleUniform } from './resample.ts';
+import {
+  type Axis,
+  axisRotation,
+  type EulerOrder,
+  eulerToMatrix,
+  identity,
+  type Mat3,
+  matrixToEuler,
+  multiply,
+  transpose,
+} from './rotation.ts';
+import { decodeText } from './text-encoding.ts';
+
+export type BvhChannel = 'Xposition' | 'Yposition' | 'Zposition' | 'Xrotation' | 'Yrotation' | 'Zrotation';
+const CHANNEL_NAMES: ReadonlySet<string> = new Set([
+  'Xposition',
+  'Yposition',
+  'Zposition',
+  'Xrotation',
+  'Yrotation',
+  'Zrotation',
+]);
+
+export interface BvhJoint {
+  name: string;
+  /** Index of the parent in `joints`, -1 for a root. */
+  parent: number;
+  offset: [number, number, number];
+  channels: BvhChannel[];
+  /** Index of this joint's first channel within a frame. */
+  channelStart: number;
+  /** Offset of the End Site, when the joint has one. */
+  endSite: [number, number, number] | null;
+}
+
+export interface Bvh {
+  /** Joints in file order (depth first), which is also the channel order of a frame. */
+  joints: BvhJoint[];
+  frameTime: number;
+  frameCount: number;
+  channelCount: number;
+  /** frameCount x channelCount values, row-major. */
+  data: Float64Array;
+}
+
+interface Word {
+  text: string;
+  line: number;
+}
+
+class Words {
+  i = 0;
+  constructor(
+    readonly words: Word[],
+    readonly file: string,
+  ) {}
+  peek(): Word | undefined {
+    return this.words[this.i];
+  }
+  where(): string {
+    const w = this.words[this.i] ?? this.words[this.words.length - 1];
+    return w ? `line ${w.line}` : 'line 1';
+  }
+  found(): string {
+    const w = this.words[this.i];
+    return w ? JSON.stringify(w.text) : 'end of file';
+  }
+  next(expected: string): Word {
+    const w = this.words[this.i];
+    if (!w) throw new FormatError(this.file, this.where(), expected, 'end of file');
+    this.i++;
+    return w;
+  }
+  expect(text: string): Word {
+    const w = this.words[this.i];
+    if (!w || w.text !== text) throw new FormatError(this.file, this.where(), `"${text}"`, this.found());
+    this.i++;
+    return w;
+  }
+  number(what: string): number {
+    const w = this.words[this.i];
+    const v = w ? Number(w.text) : Number.NaN;
+    if (!w || w.text === '' || !Number.isFinite(v)) {
+      throw new FormatError(this.file, this.where(), `a number (${what})`, this.found());
+    }
+    this.i++;
+    return v;
+  }
+}
+
+/** Parse a BVH file (bytes or text). Errors name the line. */
+export function parseBvh(input: Uint8Array | string, file: string): Bvh {
+  const { text } = decodeText(input);
+  if (text.trim() === '') throw new FormatError(file, 'line 1', '"HIERARCHY"', 'an empty file');
+  const lines = text.split('\n');
+  // The hierarchy is tokenized word by word, except joint names, which run to the end of their line.
+  let motionLine = -1;
+  const words: Word[] = [];
+  for (let l = 0; l < lines.length; l++) {
+    const parts = lines[l].trim().split(/\s+/).filter(Boolean);
+    if (parts[0] === 'MOTION') {
+      motionLine = l;
+      break;
+    }
+    if ((parts[0] === 'ROOT' || parts[0] === 'JOINT') && parts.length > 1) {
+      const brace = parts[parts.length - 1] === '{' && parts.length > 2;
+      const name = (brace ? parts.slice(1, -1) : parts.slice(1)).join(' ');
+      words.push({ text: parts[0], line: l + 1 }, { text: name, line: l + 1 });
+      if (brace) words.push({ text: '{', line: l + 1 });
+      continue;
+    }
+    for (const p of parts) words.push({ text: p, line: l + 1 });
+  }
+  const w = new Words(words, file);
+  w.expect('HIERARCHY');
+  const joints: BvhJoint[] = [];
+  let channelCount = 0;
+  const names = new Set<string>();
+
+  const readJoint = (parent: number): void => {
+    const nameWord = w.next('a joint name');
+    if (nameWord.text === '{') throw new FormatError(file, `line ${nameWord.line}`, 'a joint name', '"{"');
+    if (names.has(nameWord.text)) {
+      throw new FormatError(
+        file,
+        `line ${nameWord.line}`,
+        'a unique joint name',
+        `a second "${nameWord.text}"`,
+      );
+    }
+    names.add(nameWord.text);
+    w.expect('{');
+    w.expect('OFFSET');
+    const offset: [number, number, number] = [
+      w.number('OFFSET x'),
+      w.number('OFFSET y'),
+      w.number('OFFSET z'),
+    ];
+    const channels: BvhChannel[] = [];
+    if (w.peek()?.text === 'CHANNELS') {
+      w.next('CHANNELS');
+      const nLine = w.where();
+      const n = w.number('channel count');
+      if (!Number.isInteger(n) || n < 0 || n > 6)
+        throw new FormatError(file, nLine, 'a channel count 0..6', String(n));
+      for (let c = 0; c < n; c++) {
+        const cw = w.next('a channel name');
+        if (!CHANNEL_NAMES.has(cw.text)) {
+          throw new FormatError(
+            file,
+            `line ${cw.line}`,
+            `a channel name (${[...CHANNEL_NAMES].join(', ')})`,
+            `"${cw.text}"`,
+          );
+        }
+        if (channels.includes(cw.text as BvhChannel)) {
+          throw new FormatError(
+            file,
+            `line ${cw.line}`,
+            'each channel once per joint',
+            `a second ${cw.text}`,
+          );
+        }
+        channels.push(cw.text as BvhChannel);
+      }
+    }
+    const index = joints.length;
+    joints.push({ name: nameWord.text, parent, offset, channels, channelStart: channelCount, endSite: null });
+    channelCount += channels.length;
+    for (;;) {
+      const t = w.peek();
+      if (!t)
+        throw new FormatError(file, w.where(), `"}" closing joint "${nameWord.text}"`, 'end of hierarchy');
+      if (t.text === '}') {
+        w.next('}');
+        return;
+      }
+      if (t.text === 'JOINT') {
+        w.next('JOINT');
+        readJoint(index);
+      } else if (t.text === 'End') {
+        w.next('End');
+        w.expect('Site');
+        w.expect('{');
+        w.expect('OFFSET');
+        joints[index].endSite = [w.number('End Site x'), w.number('End Site y'), w.number('End Site z')];
+        w.expect('}');
+      } else {
+        throw new FormatError(
+          file,
+          `line ${t.line}`,
+          `"JOINT", "End Site" or "}" in joint "${nameWord.text}"`,
+          `"${t.text}"`,
+        );
+      }
+    }
+  };
+
+  if (w.peek()?.text !== 'ROOT') throw new FormatError(file, w.where(), '"ROOT"', w.found());
+  while (w.peek()?.text === 'ROOT') {
+    w.next('ROOT');
+    readJoint(-1);
+  }
+  if (w.peek()) throw new FormatError(file, w.where(), '"ROOT" or "MOTION"', w.found());
+  if (motionLine < 0) throw new FormatError(file, `line ${lines.length}`, '"MOTION"', 'end of file');
+
+  // MOTION header: "Frames: n" and "Frame Time: dt", then one line per frame.
+  let l = motionLine + 1;
+  const headerWords: Word[] = [];
+  let dataStart = -1;
+  for (; l < lines.length; l++) {
+    const parts = lines[l].trim().split(/\s+/).filter(Boolean);
+    for (const p of parts) headerWords.push({ text: p, line: l + 1 });
+    if (parts[0] === 'Frame' && parts[1] === 'Time:') {
+      dataStart = l + 1;
+      break;
+    }
+  }
+  const h = new Words(headerWords, file);
+  h.expect('Frames:');
+  const fcLine = h.where();
+  const frameCount = h.number('frame count');
+  if (!Number.isInteger(frameCount) || frameCount < 0) {
+    throw new FormatError(file, fcLine, 'a whole frame count >= 0', String(frameCount));
+  }
+  if (dataStart < 0) throw new FormatError(file, h.where(), '"Frame Time: <seconds>"', 'end of file');
+  h.expect('Frame');
+  h.expect('Time:');
+  const ftLine = h.where();
+  const frameTime = h.number('frame time');
+  if (!(frameTime > 0) || frameTime > 10)
+    throw new FormatError(file, ftLine, 'a frame time in (0, 10] s', String(frameTime));
+
+  const data = new Float64Array(frameCount * channelCount);
+  let f = 0;
+  for (l = dataStart; l < lines.length; l++) {
+    const line = lines[l].trim();
+    if (line === '') continue;
+    if (f >= frameCount) {
+      throw new FormatError(
+        file,
+        `line ${l + 1}`,
+        `no more than the ${frameCount} frames that "Frames:" declares`,
+        'more',
+      );
+    }
+    const parts = line.split(/\s+/);
+    if (parts.length !== channelCount) {
+      throw new FormatError(
+        file,
+        `line ${l + 1} (frame ${f + 1})`,
+        `${channelCount} channel values`,
+        String(parts.length),
+      );
+    }
+    const base = f * channelCount;
+    for (let c = 0; c < channelCount; c++) {
+      const v = Number(parts[c]);
+      if (!Number.isFinite(v)) {
+        throw new FormatError(
+          file,
+          `line ${l + 1} (frame ${f + 1}), value ${c + 1}`,
+          'a number',
+          JSON.stringify(parts[c]),
+        );
+      }
+      data[base + c] = v;
+    }
+    f++;
+  }
+  if (f < frameCount) {
+    throw new FormatError(
+      file,
+      `line ${lines.length}`,
+      `${frameCount} frames (as "Frames:" declares)`,
+      `${f} (truncated?)`,
+    );
+  }
+  return { joints, frameTime, frameCount, channelCount, data };
+}
+
+function fmt(x: number, digits: number): string {
+  const s = x.toFixed(digits);
+  const t = s.includes('.') ? s.replace(/\.?0+$/, '') : s;
+  return t === '-0' ? '0' : t;
+}
+
+/** Write a BVH in the usual layout (tabs, one frame per line). `digits` decimals for values. */
+export function writeBvh(bvh: Bvh, options: { digits?: number } = {}): string {
+  const digits = options.digits ?? 7;
+  const out: string[] = ['HIERARCHY'];
+  const children = bvh.joints.map(() => [] as number[]);
+  bvh.joints.forEach((j, i) => {
+    if (j.parent >= 0) children[j.parent].push(i);
+  });
+  const o3 = (v: readonly number[]) => v.map((x) => fmt(x, 6)).join(' ');
+  const emit = (i: number, depth: number) => {
+    const j = bvh.joints[i];
+    const pad = '\t'.repeat(depth);
+    out.push(`${pad}${j.parent < 0 ? 'ROOT' : 'JOINT'} ${j.name}`, `${pad}{`);
+    out.push(`${pad}\tOFFSET ${o3(j.offset)}`);
+    if (j.channels.length) out.push(`${pad}\tCHANNELS ${j.channels.length} ${j.channels.join(' ')}`);
+    for (const c of children[i]) emit(c, depth + 1);
+    if (j.endSite)
+      out.push(`${pad}\tEnd Site`, `${pad}\t{`, `${pad}\t\tOFFSET ${o3(j.endSite)}`, `${pad}\t}`);
+    out.push(`${pad}}`);
+  };
+  bvh.joints.forEach((j, i) => {
+    if (j.parent < 0) emit(i, 0);
+  });
+  out.push('MOTION', `Frames: ${bvh.frameCount}`, `Frame Time: ${fmt(bvh.frameTime, 9)}`);
+  for (let f = 0; f < bvh.frameCount; f++) {
+    const row: string[] = new Array(bvh.channelCount);
+    for (let c = 0; c < bvh.channelCount; c++) row[c] = fmt(bvh.data[f * bvh.channelCount + c], digits);
+    out.push(row.join(' '));
+  }
+  return `${out.join('\n')}\n`;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Mapping a rig onto the six corpus angles.
+
+/**
+ * Which joints carry the corpus angles. Torso = composition of the local rotations of the joints on
+ * the path from `pelvis` (exclusive) down to `torso` (inclusive): e.g. Spine * Spine1 * Spine2.
+ * Head = the same from `torso` (exclusive) to `head` (inclusive): e.g. Neck * Head.
+ */
+export interface BvhMapping {
+  name: string;
+  pelvis: string;
+  torso: string;
+  head: string;
+}
+
+/** Tried in this order; names also match without a namespace prefix ("mixamorig:") and case-insensitively. */
+export const DEFAULT_BVH_MAPPINGS: readonly BvhMapping[] = [
+  { name: 'mixamo', pelvis: 'mixamorig:Hips', torso: 'mixamorig:Spine2', head: 'mixamorig:Head' },
+  { name: 'cmu', pelvis: 'Hips', torso: 'Spine1', head: 'Head' },
+  { name: 'generic', pelvis: 'Hips', torso: 'Chest', head: 'Head' },
+  { name: 'laughmotion', pelvis: 'Hips', torso: 'Spine', head: 'Head' },
+];
+
+/** Direction the rig's character faces in its rest pose (the corpus convention is +Z, Y up). */
+export type BvhFacing = '+Z' | '-Z' | '+X' | '-X';
+
+export interface BvhToMotionOptions {
+  /** One mapping, or a list to try in order (default DEFAULT_BVH_MAPPINGS). */
+  mapping?: BvhMapping | readonly BvhMapping[];
+  /** Output rate, default 125 fps. */
+  fps?: number;
+  facing?: BvhFacing;
+  /** File name for errors. */
+  file?: string;
+}
+
+function stripNamespace(name: string): string {
+  const k = name.lastIndexOf(':');
+  return (k >= 0 ? name.slice(k + 1) : name).toLowerCase();
+}
+
+/** Index of a joint by exact name, else by name without namespace, case-insensitively (-1 if none). */
+export function findJoint(bvh: Bvh, name: string): number {
+  const exact = bvh.joints.findIndex((j) => j.name === name);
+  if (exact >= 0) return exact;
+  const bare = stripNamespace(name);
+  return bvh.joints.findIndex((j) => stripNamespace(j.name) === bare);
+}
+
+/** Joints from `ancestor` (exclusive) down to `joint` (inclusive), root to leaf; null if not below it. */
+function chainBetween(bvh: Bvh, ancestor: number, joint: number): number[] | null {
+  const chain: number[] = [];
+  let j = joint;
+  while (j >= 0 && j !== ancestor) {
+    chain.push(j);
+    j = bvh.joints[j].parent;
+  }
+  return j === ancestor && chain.length > 0 ? chain.reverse() : null;
+}
+
+/** Pick the first mapping whose three joints exist and form a pelvis > torso > head chain. */
+export function resolveMapping(
+  bvh: Bvh,
+  mapping: BvhMapping | readonly BvhMapping[] = DEFAULT_BVH_MAPPINGS,
+  file = 'bvh',
+): { mapping: BvhMapping; torsoChain: number[]; headChain: number[] } {
+  const candidates: readonly BvhMapping[] = Array.isArray(mapping) ? mapping : [mapping as BvhMapping];
+  const tried: string[] = [];
+  for (const m of candidates) {
+    const p = findJoint(bvh, m.pelvis);
+    const t = findJoint(bvh, m.torso);
+    const h = findJoint(bvh, m.head);
+    tried.push(`${m.name} (${m.pelvis} > ${m.torso} > ${m.head})`);
+    if (p < 0 || t < 0 || h < 0) continue;
+    const torsoChain = chainBetween(bvh, p, t);
+    const headChain = chainBetween(bvh, t, h);
+    if (torsoChain && headChain) return { mapping: m, torsoChain, headChain };
+  }
+  throw new FormatError(
+    file,
+    'HIERARCHY',
+    `joints of a known rig: ${tried.join('; ')}`,
+    `joints ${bvh.joints
+      .slice(0, 30)
+      .map((j) => j.name)
+      .join(', ')}${bvh.joints.length > 30 ? ', ...' : ''}`,
+  );
+}
+
+const FACING_YAW: Record<BvhFacing, number> = { '+Z': 0, '-Z': 180, '+X': 90, '-X': -90 };
+
+/** Local rotation of joint `j` in frame `f`: the product of its rotation channels in file order. */
+export function jointRotation(bvh: Bvh, j: number, f: number): Mat3 {
+  const joint = bvh.joints[j];
+  const m = identity();
+  const base = f * bvh.channelCount + joint.channelStart;
+  for (let c = 0; c < joint.channels.length; c++) {
+    const ch = joint.channels[c];
+    if (ch.endsWith('rotation')) multiply(m, axisRotation(ch[0] as Axis, bvh.data[base + c]), m);
+  }
+  return m;
+}
+
+/**
+ * The six corpus angles of a BVH, resampled to `fps` (default 125): torso relative to the pelvis
+ * and head relative to the torso, each decomposed as Euler YXZ (src/core/streams.ts).
+ */
+export function bvhToMotion(bvh: Bvh, options: BvhToMotionOptions = {}): Motion {
+  const file = options.file ?? 'bvh';
+  const fps = options.fps ?? FPS;
+  const { torsoChain, headChain } = resolveMapping(bvh, options.mapping, file);
+  // A rig facing another way: express its rotations in the +Z-facing frame, R' = B^T R B with B the
+  // yaw that turns +Z onto the rig's forward direction.
+  const yaw = FACING_YAW[options.facing ?? '+Z'];
+  const basis = yaw === 0 ? null : axisRotation('Y', yaw);
+  const basisT = basis ? transpose(basis) : null;
+  const n = bvh.frameCount;
+  const src = Array.from({ length: N_STREAMS }, () => new Float64Array(n));
+  const compose = (chain: number[], f: number): Mat3 => {
+    const m = identity();
+    for (const j of chain) multiply(m, jointRotation(bvh, j, f), m);
+    if (basis && basisT) return multiply(multiply(basisT, m), basis);
+    return m;
+  };
+  for (let f = 0; f < n; f++) {
+    const head = matrixToEuler(compose(headChain, f), 'YXZ');
+    const torso = matrixToEuler(compose(torsoChain, f), 'YXZ');
+    src[0][f] = head.x;
+    src[1][f] = head.y;
+    src[2][f] = head.z;
+    src[3][f] = torso.x;
+    src[4][f] = torso.y;
+    src[5][f] = torso.z;
+  }
+  return { fps, streams: resampleUniform(src, 0, bvh.frameTime, fps) };
+}
+
+export interface MotionToBvhOptions {
+  /** Rotation channel order of the joints (default 'YXZ', the corpus order, so angles are written as is). */
+  order?: EulerOrder;
+}
+
+/**
+ * A small rig carrying a motion: Hips > Spine > Neck > Head (centimetres, Y up, facing +Z). Spine holds
+ * the torso rotation, Head the head rotation; Hips and Neck stay at rest. bvhToMotion reads it back
+ * (mapping 'laughmotion').
+ */
+export function motionToBvh(motion: Motion, options: MotionToBvhOptions = {}): Bvh {
+  const order = options.order ?? 'YXZ';
+  const rot = order.split('').map((a) => `${a}rotation` as BvhChannel);
+  const joints: BvhJoint[] = [
+    {
+      name: 'Hips',
+      parent: -1,
+      offset: [0, 95, 0],
+      channels: ['Xposition', 'Yposition', 'Zposition', ...rot],
+      channelStart: 0,
+      endSite: null,
+    },
+    { name: 'Spine', parent: 0, offset: [0, 10, 0], channels: rot, channelStart: 6, endSite: null },
+    { name: 'Neck', parent: 1, offset: [0, 45, 0], channels: rot, channelStart: 9, endSite: null },
+    { name: 'Head', parent: 2, offset: [0, 10, 0], channels: rot, channelStart: 12, endSite: [0, 18, 0] },
+  ];
+  const channelCount = 15;
+  const n = motion.streams[0]?.length ?? 0;
+  const data = new Float64Array(n * channelCount);
+  const s = motion.streams;
+  const anglesIn = (x: number, y: number, z: number): number[] => {
+    if (order === 'YXZ') return [y, x, z];
+    const e = matrixToEuler(eulerToMatrix({ x, y, z }, 'YXZ'), order);
+    return order.split('').map((a) => (a === 'X' ? e.x : a === 'Y' ? e.y : e.z));
+  };
+  for (let f = 0; f < n; f++) {
+    const row = f * channelCount;
+    data[row + 1] = 95; // Hips position = its offset
+    data.set(anglesIn(s[3][f], s[4][f], s[5][f]), row + 6);
+    data.set(anglesIn(s[0][f], s[1][f], s[2][f]), row + 12);
+  }
+  return { joints, frameTime: 1 / motion.fps, frameCount: n, channelCount, data };
+}

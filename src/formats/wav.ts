@@ -1,0 +1,288 @@
+/**
+ * WAV in Node (the page decodes audio with the browser's decoder). Samples are decoded and encoded by
+ * the `wavefile` package; the RIFF structure is checked here first, because wavefile silently reads a
+ * truncated data chunk and throws untyped errors on malformed files. wavefile is only ever handed a
+ * canonical file (one `fmt ` chunk of 16 bytes + the validated `data` chunk).
+ *
+ * Accepted: PCM 8/16/24/32-bit, IEEE float 32/64-bit (also inside WAVE_FORMAT_EXTENSIBLE), 1 to 64
+ * channels, 8 kHz to 192 kHz. Integer samples map to [-1, 1) by dividing by 2^(bits-1) (8-bit is
+ * unsigned with 128 as zero); encoding scales by the same factor, rounds and clips.
+ */
+import * as wavefileModule from 'wavefile';
+import { FormatError } from '../core/errors.ts';
+import type { AudioData } from '../core/types.ts';
+
+// wavefile ships CommonJS for Node (namespace.default.WaveFile) and ESM for bundlers (namespace.WaveFile).
+type WaveFileInstance = {
+  fromScratch(
+    channels: number,
+    rate: number,
+    bitDepth: string,
+    samples: ArrayLike<number>[] | ArrayLike<number>,
+  ): void;
+  fromBuffer(bytes: Uint8Array): void;
+  toBuffer(): Uint8Array;
+  getSamples(interleaved: boolean, out: Float64ArrayConstructor): Float64Array | Float64Array[];
+};
+const wfns = wavefileModule as unknown as {
+  WaveFile?: new () => WaveFileInstance;
+  default?: { WaveFile: new () => WaveFileInstance };
+};
+const WaveFile = (wfns.WaveFile ?? wfns.default?.WaveFile) as new () => WaveFileInstance;
+
+export const MIN_SAMPLE_RATE = 8000;
+export const MAX_SAMPLE_RATE = 192000;
+export const MAX_CHANNELS = 64;
+
+const FORMAT_NAMES: Record<number, string> = {
+  1: 'PCM',
+  2: 'MS ADPCM',
+  3: 'IEEE float',
+  6: 'A-law',
+  7: 'mu-law',
+  17: 'IMA ADPCM',
+  49: 'GSM 6.10',
+  85: 'MPEG layer 3',
+  65534: 'extensible',
+};
+
+export interface WavInfo {
+  /** 1 = PCM, 3 = IEEE float (after resolving WAVE_FORMAT_EXTENSIBLE). */
+  format: 1 | 3;
+  channels: number;
+  sampleRate: number;
+  bitsPerSample: number;
+  /** Byte offset and length of the sample data. */
+  dataOffset: number;
+  dataLength: number;
+  frames: number;
+}
+
+function fourcc(b: Uint8Array, at: number): string {
+  let s = '';
+  for (let i = 0; i < 4; i++) {
+    const c = b[at + i];
+    s += c >= 32 && c < 127 ? String.fromCharCode(c) : `\\x${c.toString(16).padStart(2, '0')}`;
+  }
+  return s;
+}
+
+/** Walk the RIFF chunks and validate the format; throws FormatError naming the byte offset or chunk. */
+export function inspectWav(bytes: Uint8Array, file: string): WavInfo {
+  const len = bytes.length;
+  if (len === 0) throw new FormatError(file, 'byte 0', 'a RIFF/WAVE file', 'an empty file');
+  if (len < 12) throw new FormatError(file, 'byte 0', 'a 12-byte RIFF/WAVE header', `${len} bytes`);
+  const dv = new DataView(bytes.buffer, bytes.byteOffset, bytes.byteLength);
+  const riff = fourcc(bytes, 0);
+  if (riff !== 'RIFF') {
+    const what = riff === 'RIFX' || riff === 'RF64' ? `a ${riff} file (not supported)` : `"${riff}"`;
+    throw new FormatError(file, 'byte 0', '"RIFF"', what);
+  }
+  const wave = fourcc(bytes, 8);
+  if (wave !== 'WAVE') throw new FormatError(file, 'byte 8', 'form type "WAVE"', `"${wave}"`);
+  let fmt: {
+    at: number;
+    tag: number;
+    channels: number;
+    rate: number;
+    blockAlign: number;
+    bits: number;
+  } | null = null;
+  let data: { at: number; offset: number; length: number } | null = null;
+  let pos = 12;
+  while (pos + 8 <= len) {
+    const id = fourcc(bytes, pos);
+    const size = dv.getUint32(pos + 4, true);
+    const body = pos + 8;
+    if (id === 'fmt ') {
+      if (size < 16) throw new FormatError(file, `chunk "fmt " at byte ${pos}`, 'a size >= 16', String(size));
+      if (body + size > len) {
+        throw new FormatError(
+          file,
+          `chunk "fmt " at byte ${pos}`,
+          `${size} bytes of format`,
+          `${len - body} bytes left`,
+        );
+      }
+      let tag = dv.getUint16(body, true);
+      if (tag === 0xfffe) {
+        if (size < 40) {
+          throw new FormatError(
+            file,
+            `chunk "fmt " at byte ${pos}`,
+            'a 40-byte WAVE_FORMAT_EXTENSIBLE format',
+            `${size}`,
+          );
+        }
+        tag = dv.getUint16(body + 24, true); // first two bytes of the SubFormat GUID
+      }
+      fmt = {
+        at: pos,
+        tag,
+        channels: dv.getUint16(body + 2, true),
+        rate: dv.getUint32(body + 4, true),
+        blockAlign: dv.getUint16(body + 12, true),
+        bits: dv.getUint16(body + 14, true),
+      };
+    } else if (id === 'data') {
+      if (body + size > len) {
+        throw new FormatError(
+          file,
+          `chunk "data" at byte ${pos}`,
+          `${size} bytes of samples (file truncated?)`,
+          `${len - body} bytes left`,
+        );
+      }
+      data = { at: pos, offset: body, length: size };
+      break;
+    } else if (body + size > len) {
+      throw new FormatError(
+        file,
+        `chunk "${id}" at byte ${pos}`,
+        `${size} bytes of chunk data`,
+        `${len - body} bytes left`,
+      );
+    }
+    pos = body + size + (size & 1); // chunks are padded to even length
+  }
+  if (!fmt) throw new FormatError(file, `byte ${pos}`, 'a "fmt " chunk before the "data" chunk', 'none');
+  if (!data) throw new FormatError(file, `byte ${pos}`, 'a "data" chunk', 'end of file');
+  const where = `chunk "fmt " at byte ${fmt.at}`;
+  const okFormat =
+    (fmt.tag === 1 && [8, 16, 24, 32].includes(fmt.bits)) || (fmt.tag === 3 && [32, 64].includes(fmt.bits));
+  if (!okFormat) {
+    const name = FORMAT_NAMES[fmt.tag] ?? `format tag 0x${fmt.tag.toString(16)}`;
+    throw new FormatError(
+      file,
+      where,
+      'PCM 8/16/24/32-bit or IEEE float 32/64-bit',
+      `${name} ${fmt.bits}-bit`,
+    );
+  }
+  if (fmt.channels < 1 || fmt.channels > MAX_CHANNELS) {
+    throw new FormatError(file, where, `1 to ${MAX_CHANNELS} channels`, String(fmt.channels));
+  }
+  if (fmt.rate < MIN_SAMPLE_RATE || fmt.rate > MAX_SAMPLE_RATE) {
+    throw new FormatError(
+      file,
+      where,
+      `a sample rate of ${MIN_SAMPLE_RATE} to ${MAX_SAMPLE_RATE} Hz`,
+      `${fmt.rate} Hz`,
+    );
+  }
+  const frameBytes = (fmt.channels * fmt.bits) / 8;
+  if (fmt.blockAlign !== frameBytes) {
+    throw new FormatError(
+      file,
+      where,
+      `block align ${frameBytes} (channels x bytes per sample)`,
+      String(fmt.blockAlign),
+    );
+  }
+  if (data.length % frameBytes !== 0) {
+    throw new FormatError(
+      file,
+      `chunk "data" at byte ${data.at}`,
+      `a whole number of ${frameBytes}-byte frames`,
+      `${data.length} bytes`,
+    );
+  }
+  return {
+    format: fmt.tag as 1 | 3,
+    channels: fmt.channels,
+    sampleRate: fmt.rate,
+    bitsPerSample: fmt.bits,
+    dataOffset: data.offset,
+    dataLength: data.length,
+    frames: data.length / frameBytes,
+  };
+}
+
+/** A minimal WAV (RIFF + 16-byte fmt + data) holding the validated samples, for wavefile. */
+function canonical(bytes: Uint8Array, info: WavInfo): Uint8Array {
+  const out = new Uint8Array(44 + info.dataLength);
+  const dv = new DataView(out.buffer);
+  out.set([0x52, 0x49, 0x46, 0x46], 0);
+  dv.setUint32(4, 36 + info.dataLength, true);
+  out.set([0x57, 0x41, 0x56, 0x45, 0x66, 0x6d, 0x74, 0x20], 8);
+  dv.setUint32(16, 16, true);
+  dv.setUint16(20, info.format, true);
+  dv.setUint16(22, info.channels, true);
+  dv.setUint32(24, info.sampleRate, true);
+  const blockAlign = (info.channels * info.bitsPerSample) / 8;
+  dv.setUint32(28, info.sampleRate * blockAlign, true);
+  dv.setUint16(32, blockAlign, true);
+  dv.setUint16(34, info.bitsPerSample, true);
+  out.set([0x64, 0x61, 0x74, 0x61], 36);
+  dv.setUint32(40, info.dataLength, true);
+  out.set(bytes.subarray(info.dataOffset, info.dataOffset + info.dataLength), 44);
+  return out;
+}
+
+/** Decode a WAV file to float channels in [-1, 1]. Any malformed or unsupported input is a FormatError. */
+export function decodeWav(bytes: Uint8Array, file: string): AudioData {
+  const info = inspectWav(bytes, file);
+  const channels: Float32Array[] = [];
+  if (info.frames === 0) {
+    for (let c = 0; c < info.channels; c++) channels.push(new Float32Array(0));
+    return { sampleRate: info.sampleRate, channels };
+  }
+  let raw: Float64Array | Float64Array[];
+  try {
+    const wf = new WaveFile();
+    wf.fromBuffer(canonical(bytes, info));
+    raw = wf.getSamples(false, Float64Array);
+  } catch (e) {
+    throw new FormatError(
+      file,
+      `chunk "data" at byte ${info.dataOffset - 8}`,
+      'decodable samples',
+      String(e),
+    );
+  }
+  const perChannel = Array.isArray(raw) ? raw : [raw];
+  const bits = info.bitsPerSample;
+  const scale = info.format === 3 ? 1 : 1 / 2 ** (bits - 1);
+  const zero = info.format === 1 && bits === 8 ? 128 : 0;
+  for (const src of perChannel) {
+    const ch = new Float32Array(src.length);
+    for (let i = 0; i < src.length; i++) ch[i] = (src[i] - zero) * scale;
+    channels.push(ch);
+  }
+  return { sampleRate: info.sampleRate, channels };
+}
+
+export type WavBitDepth = 8 | 16 | 24 | 32 | '32f' | '64f';
+
+/** Encode audio as WAV (PCM 16-bit by default). Samples outside [-1, 1] are clipped for integer depths. */
+export function encodeWav(audio: AudioData, options: { bitDepth?: WavBitDepth } = {}): Uint8Array {
+  const depth = options.bitDepth ?? 16;
+  const nch = audio.channels.length;
+  if (nch < 1 || nch > MAX_CHANNELS) throw new RangeError(`encodeWav: ${nch} channels (1..${MAX_CHANNELS})`);
+  const rate = audio.sampleRate;
+  if (!Number.isInteger(rate) || rate < 1) throw new RangeError(`encodeWav: sample rate ${rate}`);
+  const n = audio.channels[0].length;
+  if (audio.channels.some((c) => c.length !== n))
+    throw new RangeError('encodeWav: channels differ in length');
+  let code: string;
+  let samples: Float64Array[];
+  if (depth === '32f' || depth === '64f') {
+    code = depth === '32f' ? '32f' : '64';
+    samples = audio.channels.map((c) => Float64Array.from(c));
+  } else {
+    code = String(depth);
+    const full = 2 ** (depth - 1);
+    const zero = depth === 8 ? 128 : 0;
+    samples = audio.channels.map((c) => {
+      const out = new Float64Array(n);
+      for (let i = 0; i < n; i++) {
+        const v = Math.round(c[i] * full);
+        out[i] = (v > full - 1 ? full - 1 : v < -full ? -full : Number.isNaN(v) ? 0 : v) + zero;
+      }
+      return out;
+    });
+  }
+  const wf = new WaveFile();
+  wf.fromScratch(nch, rate, code, nch === 1 ? samples[0] : samples);
+  return wf.toBuffer();
+}
