@@ -1,0 +1,155 @@
+/**
+ * The TPLHMM context vector phi_t (paper eq. 1; ../shared/algorithms.md 2.1 and 2.4), one per motion frame:
+ *
+ *   phi_t = [1, z_pitch, z_energy, z_dpitch, z_denergy, z_voiced]
+ *
+ * - z_pitch: log2(F0) z-scored with the mean/sd of the VOICED training frames; 0 (the mean) on unvoiced frames.
+ * - z_energy: intensity in dB, floored at `energyFloorDb` (digital silence is -300 dB), z-scored over all frames.
+ * - z_dpitch, z_denergy: regression deltas over +-2 frames, d_t = (x_{t+1} - x_{t-1} + 2 (x_{t+2} - x_{t-2})) / 10
+ *   of log2 F0 (0 unless all 5 frames are voiced) and of floored dB, divided by their training sd.
+ * - z_voiced: the voicing flag (1 voiced, 0 unvoiced) z-scored, so that phi = [1, 0, ..., 0] is the average
+ *   context; that neutral vector is what synthesis uses when no audio features are given.
+ * Every z is clipped to [-4, 4]. The constants come from the training data and are stored in the bundle.
+ */
+import type { AudioFeatures } from '../core/types.ts';
+
+export const CONTEXT_FEATURE_NAMES = [
+  'bias',
+  'z_log2f0',
+  'z_energy',
+  'z_dlog2f0',
+  'z_denergy',
+  'z_voiced',
+] as const;
+export const CONTEXT_DIM = CONTEXT_FEATURE_NAMES.length;
+const CLIP = 4;
+
+export interface FeatureNormalization {
+  names: string[];
+  log2f0Mean: number;
+  log2f0Sd: number;
+  energyFloorDb: number;
+  energyMean: number;
+  energySd: number;
+  dLog2f0Sd: number;
+  dEnergySd: number;
+  voicedMean: number;
+  voicedSd: number;
+  clip: number;
+}
+
+interface Raw {
+  log2f0: Float64Array; // NaN when unvoiced
+  energy: Float64Array; // floored dB
+  dLog2f0: Float64Array; // NaN when undefined
+  dEnergy: Float64Array;
+}
+
+function delta(x: Float64Array, t: number): number {
+  const n = x.length;
+  const at = (k: number) => x[Math.min(n - 1, Math.max(0, k))];
+  return (at(t + 1) - at(t - 1) + 2 * (at(t + 2) - at(t - 2))) / 10;
+}
+
+function raw(f: AudioFeatures, energyFloorDb: number): Raw {
+  const n = f.pitchHz.length;
+  const log2f0 = new Float64Array(n);
+  const energy = new Float64Array(n);
+  for (let t = 0; t < n; t++) {
+    const p = f.pitchHz[t];
+    log2f0[t] = p > 0 ? Math.log2(p) : Number.NaN;
+    const e = f.energyDb[t];
+    energy[t] = Number.isFinite(e) ? Math.max(e, energyFloorDb) : energyFloorDb;
+  }
+  const dLog2f0 = new Float64Array(n);
+  const dEnergy = new Float64Array(n);
+  for (let t = 0; t < n; t++) {
+    dLog2f0[t] = delta(log2f0, t); // NaN propagates when any of the 5 frames is unvoiced
+    dEnergy[t] = delta(energy, t);
+  }
+  return { log2f0, energy, dLog2f0, dEnergy };
+}
+
+function meanSd(values: Iterable<number>): { mean: number; sd: number } {
+  let n = 0;
+  let s = 0;
+  let s2 = 0;
+  for (const v of values) {
+    if (!Number.isFinite(v)) continue;
+    n++;
+    s += v;
+    s2 += v * v;
+  }
+  if (n === 0) return { mean: 0, sd: 1 };
+  const mean = s / n;
+  const sd = Math.sqrt(Math.max(s2 / n - mean * mean, 0));
+  return { mean, sd: sd > 1e-9 ? sd : 1 };
+}
+
+/** Normalisation constants from the training recordings (each AudioFeatures = one episode). */
+export function fitNormalization(all: readonly AudioFeatures[]): FeatureNormalization {
+  const dbs: number[] = [];
+  for (const f of all) for (const e of f.energyDb) if (e > -200) dbs.push(e);
+  dbs.sort((a, b) => a - b);
+  const energyFloorDb = dbs.length > 0 ? dbs[Math.floor(0.01 * (dbs.length - 1))] : 0;
+  const raws = all.map((f) => raw(f, energyFloorDb));
+  const flat = (pick: (r: Raw) => Float64Array) => raws.flatMap((r) => Array.from(pick(r)));
+  const p = meanSd(flat((r) => r.log2f0));
+  const e = meanSd(flat((r) => r.energy));
+  const dp = meanSd(flat((r) => r.dLog2f0));
+  const de = meanSd(flat((r) => r.dEnergy));
+  const v = meanSd(all.flatMap((f) => Array.from(f.pitchHz, (x) => (x > 0 ? 1 : 0))));
+  return {
+    names: [...CONTEXT_FEATURE_NAMES],
+    log2f0Mean: p.mean,
+    log2f0Sd: p.sd,
+    energyFloorDb,
+    energyMean: e.mean,
+    energySd: e.sd,
+    dLog2f0Sd: dp.sd,
+    dEnergySd: de.sd,
+    voicedMean: v.mean,
+    voicedSd: v.sd,
+    clip: CLIP,
+  };
+}
+
+const clip = (z: number, c: number) => Math.min(c, Math.max(-c, z));
+
+/**
+ * phi for motion frames [start, end) of a recording (T*D row-major, T = end - start). Frames beyond the
+ * features' length get the neutral vector.
+ */
+export function contextFeatures(
+  f: AudioFeatures,
+  norm: FeatureNormalization,
+  start = 0,
+  end = f.pitchHz.length,
+): Float64Array {
+  const D = CONTEXT_DIM;
+  const T = Math.max(0, end - start);
+  const out = new Float64Array(T * D);
+  const r = raw(f, norm.energyFloorDb);
+  const n = f.pitchHz.length;
+  const c = norm.clip;
+  for (let t = 0; t < T; t++) {
+    const k = start + t;
+    const o = t * D;
+    out[o] = 1;
+    if (k < 0 || k >= n) continue;
+    const voiced = f.pitchHz[k] > 0;
+    out[o + 1] = voiced ? clip((r.log2f0[k] - norm.log2f0Mean) / norm.log2f0Sd, c) : 0;
+    out[o + 2] = clip((r.energy[k] - norm.energyMean) / norm.energySd, c);
+    out[o + 3] = Number.isFinite(r.dLog2f0[k]) ? clip(r.dLog2f0[k] / norm.dLog2f0Sd, c) : 0;
+    out[o + 4] = clip(r.dEnergy[k] / norm.dEnergySd, c);
+    out[o + 5] = clip(((voiced ? 1 : 0) - norm.voicedMean) / norm.voicedSd, c);
+  }
+  return out;
+}
+
+/** The average context [1, 0, ..., 0] for T frames (text-only synthesis). */
+export function neutralContext(T: number, D = CONTEXT_DIM): Float64Array {
+  const out = new Float64Array(T * D);
+  for (let t = 0; t < T; t++) out[t * D] = 1;
+  return out;
+}

@@ -1,0 +1,191 @@
+/**
+ * Loop HMM (paper section 3, "Modelling Shaking Motion with a Loop HMM"): one chain per stream, loop
+ * topology (loop-topology.ts), fixed interval Gaussians assigned by an emission template, transitions
+ * and start distribution learned by Baum-Welch over many sequences (../shared/algorithms.md 1.3).
+ * Transitions outside the topology do not exist in the parameter arrays, so they stay exactly zero.
+ */
+import type { LhmmParams } from './model-types.ts';
+import { type EmissionTemplate, DEFAULT_TEMPLATES } from './emission-templates.ts';
+import {
+  compileTopology,
+  flattenRows,
+  forwardBackward,
+  type Topology,
+  unflattenRows,
+} from './forward-backward.ts';
+import { gaussianLogEmissions, intervalGaussians } from './gaussian.ts';
+import { loopInitialTransitions, loopSuccessors } from './loop-topology.ts';
+
+/** Robust value range of a set of sequences: [q, 1 - q] quantiles, widened when degenerate. */
+export function streamRange(sequences: readonly ArrayLike<number>[], q = 0.01): { lo: number; hi: number } {
+  let n = 0;
+  for (const s of sequences) n += s.length;
+  const all = new Float64Array(n);
+  let o = 0;
+  for (const s of sequences) for (let i = 0; i < s.length; i++) all[o++] = s[i];
+  if (n === 0) return { lo: -1, hi: 1 };
+  all.sort();
+  const lo = all[Math.floor(q * (n - 1))];
+  const hi = all[Math.ceil((1 - q) * (n - 1))];
+  if (hi - lo < 1e-3) return { lo: lo - 0.5e-3, hi: hi + 0.5e-3 };
+  return { lo, hi };
+}
+
+/** An untrained LHMM with the template's emissions on [lo, hi] and the default loop transitions. */
+export function lhmmFromTemplate(template: EmissionTemplate, lo: number, hi: number): LhmmParams {
+  const g = intervalGaussians(lo, hi, template.nIntervals);
+  const succ = loopSuccessors(template.nStates);
+  return {
+    nStates: template.nStates,
+    succ,
+    means: template.assign.map((k) => g.means[k]),
+    sds: template.assign.map((k) => g.sds[k]),
+    pi: Array.from({ length: template.nStates }, () => 1 / template.nStates),
+    A: loopInitialTransitions(succ),
+  };
+}
+
+export interface BaumWelchOptions {
+  maxIter?: number;
+  /** Stop when the relative LL improvement is below tol. */
+  tol?: number;
+  /** Floor of every allowed a_ij and pi_i (rows renormalised). */
+  minProb?: number;
+  /** Learn pi (else keep it). */
+  learnPi?: boolean;
+  onIteration?: (iteration: number, logLik: number) => void;
+}
+
+export interface LhmmFit {
+  params: LhmmParams;
+  /** Total log-likelihood of the returned parameters over all sequences. */
+  logLik: number;
+  /** LL before each M-step (history[0] = the start), then the final LL. */
+  history: number[];
+  iterations: number;
+}
+
+/** log b for each sequence under fixed emissions (computed once; emissions never change). */
+export function lhmmLogEmissions(
+  params: { means: number[]; sds: number[] },
+  sequences: readonly ArrayLike<number>[],
+) {
+  return sequences.map((y) => gaussianLogEmissions(y, params.means, params.sds));
+}
+
+export function lhmmLogLik(params: LhmmParams, sequences: readonly ArrayLike<number>[]): number {
+  const topo = compileTopology(params.succ);
+  const trans = flattenRows(topo, params.A);
+  let ll = 0;
+  const logB = lhmmLogEmissions(params, sequences);
+  for (let r = 0; r < sequences.length; r++) {
+    ll += forwardBackward(topo, params.pi, logB[r], sequences[r].length, trans, 0).logLik;
+  }
+  return ll;
+}
+
+/** Normalises edge probabilities per source row with a floor (algorithms.md 1.3). */
+export function normaliseRows(topo: Topology, counts: Float64Array, minProb: number): Float64Array {
+  const out = new Float64Array(topo.nnz);
+  for (let i = 0; i < topo.nStates; i++) {
+    const a = topo.rowStart[i];
+    const b = topo.rowStart[i + 1];
+    let s = 0;
+    for (let e = a; e < b; e++) s += counts[e];
+    if (!(s > 0)) {
+      for (let e = a; e < b; e++) out[e] = 1 / (b - a);
+      continue;
+    }
+    let s2 = 0;
+    for (let e = a; e < b; e++) s2 += out[e] = Math.max(counts[e] / s, minProb);
+    for (let e = a; e < b; e++) out[e] /= s2;
+  }
+  return out;
+}
+
+/** Baum-Welch for transitions (and pi) with fixed emissions, over multiple sequences. */
+export function trainLhmm(
+  init: LhmmParams,
+  sequences: readonly ArrayLike<number>[],
+  options: BaumWelchOptions = {},
+): LhmmFit {
+  const maxIter = options.maxIter ?? 100;
+  const tol = options.tol ?? 1e-6;
+  const minProb = options.minProb ?? 1e-6;
+  const learnPi = options.learnPi ?? true;
+  const topo = compileTopology(init.succ);
+  const N = topo.nStates;
+  const logB = lhmmLogEmissions(init, sequences);
+  let trans = flattenRows(topo, init.A);
+  const pi = Float64Array.from(init.pi);
+  const history: number[] = [];
+  let iterations = 0;
+  let prev = Number.NEGATIVE_INFINITY;
+  for (;;) {
+    const xi = new Float64Array(topo.nnz);
+    const pi1 = new Float64Array(N);
+    let ll = 0;
+    let used = 0;
+    for (let r = 0; r < sequences.length; r++) {
+      const T = sequences[r].length;
+      if (T === 0) continue;
+      const fb = forwardBackward(topo, pi, logB[r], T, trans, 0, { xiSum: xi });
+      if (!Number.isFinite(fb.logLik)) continue;
+      ll += fb.logLik;
+      used++;
+      for (let j = 0; j < N; j++) pi1[j] += fb.gamma[j];
+    }
+    history.push(ll);
+    options.onIteration?.(iterations, ll);
+    const converged = iterations > 0 && ll - prev <= tol * Math.abs(ll);
+    if (converged || iterations >= maxIter || used === 0) {
+      return {
+        params: { ...init, pi: Array.from(pi), A: unflattenRows(topo, trans) },
+        logLik: ll,
+        history,
+        iterations,
+      };
+    }
+    prev = ll;
+    trans = normaliseRows(topo, xi, minProb);
+    if (learnPi) {
+      let s = 0;
+      for (let j = 0; j < N; j++) s += pi[j] = Math.max(pi1[j] / used, minProb);
+      for (let j = 0; j < N; j++) pi[j] /= s;
+    }
+    iterations++;
+  }
+}
+
+export interface StreamFit extends LhmmFit {
+  template: string;
+  /** Every template tried: training LL and the BIC-style score used to pick one. */
+  candidates: { template: string; logLik: number; score: number }[];
+}
+
+/**
+ * Fits one LHMM per template on the stream's range and keeps the best by LL - (k/2) log T, with k the number
+ * of free transition and start parameters (the emissions are fixed, so only the chain size is penalised).
+ */
+export function fitStreamLhmm(
+  sequences: readonly ArrayLike<number>[],
+  templates: readonly EmissionTemplate[] = DEFAULT_TEMPLATES,
+  options: BaumWelchOptions = {},
+): StreamFit {
+  const { lo, hi } = streamRange(sequences);
+  let total = 0;
+  for (const s of sequences) total += s.length;
+  let best: StreamFit | null = null;
+  const candidates: StreamFit['candidates'] = [];
+  for (const tpl of templates) {
+    const fit = trainLhmm(lhmmFromTemplate(tpl, lo, hi), sequences, options);
+    const nnz = fit.params.succ.reduce((a, r) => a + r.length, 0);
+    const k = nnz - tpl.nStates + (tpl.nStates - 1);
+    const score = fit.logLik - 0.5 * k * Math.log(Math.max(total, 2));
+    candidates.push({ template: tpl.name, logLik: fit.logLik, score });
+    if (!best || score > best.candidates.find((c) => c.template === best!.template)!.score) {
+      best = { ...fit, template: tpl.name, candidates };
+    }
+  }
+  return { ...best!, candidates };
+}

@@ -1,0 +1,222 @@
+/**
+ * Transition-Parameterized Loop HMM (paper section 3, eq. 1; ../shared/algorithms.md 2): the LHMM chain with
+ * a_ij(t) = softmax over succ(i) of W_ij . phi_t, trained by Generalized EM. The transition into frame t
+ * (from t-1) uses phi_t, the context at the arrival frame. E-step: forward-backward with those time-varying
+ * rows; M-step: per source state, a few Newton steps of the weighted soft-target logistic regression
+ * (softmax-regression.ts) with a ridge towards the LHMM start. pi and the fixed Gaussians stay those of the LHMM.
+ */
+import type { LhmmParams, TplhmmParams } from './model-types.ts';
+import { compileTopology, forwardBackward, type Topology } from './forward-backward.ts';
+import { lhmmLogEmissions } from './loop-hmm.ts';
+import {
+  fitSoftmaxNewton,
+  type RidgePrior,
+  type SoftmaxData,
+  softmaxObjective,
+} from './softmax-regression.ts';
+
+/** W_ij = [log a_ij, 0, ..., 0]: the softmax gives back a_ij exactly (algorithms.md 2.5). */
+export function tplhmmFromLhmm(lhmm: LhmmParams, featureDim: number): TplhmmParams {
+  return {
+    nStates: lhmm.nStates,
+    succ: lhmm.succ.map((r) => r.slice()),
+    means: lhmm.means.slice(),
+    sds: lhmm.sds.slice(),
+    pi: lhmm.pi.slice(),
+    featureDim,
+    W: lhmm.A.map((row) => row.map((a) => [Math.log(a), ...new Array<number>(featureDim - 1).fill(0)])),
+  };
+}
+
+/** Per-frame transition rows A_t (T*nnz, stride nnz) from phi (T*D). Row 0 is filled too (unused by FB). */
+export function tplhmmTransitions(
+  params: TplhmmParams,
+  topo: Topology,
+  phi: ArrayLike<number>,
+  T: number,
+): Float64Array {
+  const D = params.featureDim;
+  const { nnz, rowStart } = topo;
+  const out = new Float64Array(T * nnz);
+  const Wf = new Float64Array(nnz * D);
+  for (let i = 0; i < topo.nStates; i++)
+    for (let k = 0; k < rowStart[i + 1] - rowStart[i]; k++)
+      for (let d = 0; d < D; d++) Wf[(rowStart[i] + k) * D + d] = params.W[i][k][d];
+  for (let t = 0; t < T; t++) {
+    const po = t * D;
+    const to = t * nnz;
+    for (let i = 0; i < topo.nStates; i++) {
+      let m = Number.NEGATIVE_INFINITY;
+      for (let e = rowStart[i]; e < rowStart[i + 1]; e++) {
+        let a = 0;
+        for (let d = 0; d < D; d++) a += Wf[e * D + d] * phi[po + d];
+        out[to + e] = a;
+        if (a > m) m = a;
+      }
+      let s = 0;
+      for (let e = rowStart[i]; e < rowStart[i + 1]; e++) s += out[to + e] = Math.exp(out[to + e] - m);
+      for (let e = rowStart[i]; e < rowStart[i + 1]; e++) out[to + e] /= s;
+    }
+  }
+  return out;
+}
+
+export interface ContextSequence {
+  /** Observations of one stream (T). */
+  y: ArrayLike<number>;
+  /** Context vectors (T * featureDim). */
+  phi: ArrayLike<number>;
+}
+
+export function tplhmmLogLik(params: TplhmmParams, sequences: readonly ContextSequence[]): number {
+  const topo = compileTopology(params.succ);
+  const logB = lhmmLogEmissions(
+    params,
+    sequences.map((s) => s.y),
+  );
+  let ll = 0;
+  for (let r = 0; r < sequences.length; r++) {
+    const T = sequences[r].y.length;
+    const trans = tplhmmTransitions(params, topo, sequences[r].phi, T);
+    ll += forwardBackward(topo, params.pi, logB[r], T, trans, topo.nnz).logLik;
+  }
+  return ll;
+}
+
+export interface GemOptions {
+  maxIter?: number;
+  tol?: number;
+  /** Newton iterations per M-step (algorithms.md 2.3: 1-5). */
+  newtonIter?: number;
+  /** Ridge on the intercepts, per unit of state occupancy (algorithms.md 2.4: ~1e-2). */
+  lambdaBias?: number;
+  /** Ridge on the slopes (algorithms.md 2.4: ~1). */
+  lambdaSlope?: number;
+  /** Examples with gamma_{t-1}(i) below this are dropped from state i's regression. */
+  minWeight?: number;
+  onIteration?: (iteration: number, logLik: number, objective: number) => void;
+}
+
+export interface GemFit {
+  params: TplhmmParams;
+  logLik: number;
+  /** LL of the parameters at each E-step; history[0] is the start (the LHMM's LL when initialised from it). */
+  history: number[];
+  /** Penalised objective LL - ridge at each E-step (never decreases). */
+  objectiveHistory: number[];
+  iterations: number;
+}
+
+function ridgePenalty(params: TplhmmParams, priors: RidgePrior[]): number {
+  let pen = 0;
+  for (let i = 0; i < params.nStates; i++) {
+    const K = params.succ[i].length;
+    const D = params.featureDim;
+    for (let k = 0; k < K; k++)
+      for (let d = 0; d < D; d++) {
+        const diff = params.W[i][k][d] - priors[i].center[k * D + d];
+        pen += 0.5 * priors[i].lambda[k * D + d] * diff * diff;
+      }
+  }
+  return pen;
+}
+
+/** GEM for a TPLHMM (algorithms.md 2.2-2.5). The prior centre is `init` (the LHMM), so LL never falls below its start. */
+export function trainTplhmm(
+  init: TplhmmParams,
+  sequences: readonly ContextSequence[],
+  options: GemOptions = {},
+): GemFit {
+  const maxIter = options.maxIter ?? 30;
+  const tol = options.tol ?? 1e-6;
+  const newtonIter = options.newtonIter ?? 3;
+  const lambdaBias = options.lambdaBias ?? 1e-2;
+  const lambdaSlope = options.lambdaSlope ?? 1;
+  const minWeight = options.minWeight ?? 1e-8;
+  const topo = compileTopology(init.succ);
+  const N = topo.nStates;
+  const D = init.featureDim;
+  const { nnz, rowStart } = topo;
+  const logB = lhmmLogEmissions(
+    init,
+    sequences.map((s) => s.y),
+  );
+  let totalFrames = 0;
+  for (const s of sequences) totalFrames += s.y.length;
+  const params: TplhmmParams = { ...init, W: init.W.map((r) => r.map((w) => w.slice())) };
+  let priors: RidgePrior[] | null = null;
+  const history: number[] = [];
+  const objectiveHistory: number[] = [];
+  let iterations = 0;
+  let prevObj = Number.NEGATIVE_INFINITY;
+  for (;;) {
+    // E-step: posterior transition counts per frame, gathered into per-state regression examples.
+    const feats: number[][] = Array.from({ length: N }, () => []);
+    const targs: number[][] = Array.from({ length: N }, () => []);
+    const wts: number[][] = Array.from({ length: N }, () => []);
+    let ll = 0;
+    for (let r = 0; r < sequences.length; r++) {
+      const T = sequences[r].y.length;
+      if (T === 0) continue;
+      const phi = sequences[r].phi;
+      const trans = tplhmmTransitions(params, topo, phi, T);
+      const xiFrames = new Float64Array(T * nnz);
+      const fb = forwardBackward(topo, params.pi, logB[r], T, trans, nnz, { xiFrames });
+      if (!Number.isFinite(fb.logLik)) continue;
+      ll += fb.logLik;
+      for (let t = 1; t < T; t++) {
+        for (let i = 0; i < N; i++) {
+          const g = fb.gamma[(t - 1) * N + i];
+          if (g < minWeight) continue;
+          wts[i].push(g);
+          for (let e = rowStart[i]; e < rowStart[i + 1]; e++) targs[i].push(xiFrames[t * nnz + e] / g);
+          for (let d = 0; d < D; d++) feats[i].push(phi[t * D + d]);
+        }
+      }
+    }
+    if (!priors) {
+      priors = [];
+      for (let i = 0; i < N; i++) {
+        const K = rowStart[i + 1] - rowStart[i];
+        let occ = 0;
+        for (const g of wts[i]) occ += g;
+        const lb = (lambdaBias * Math.max(occ, 1)) / Math.max(totalFrames, 1);
+        const center = new Float64Array(K * D);
+        const lambda = new Float64Array(K * D);
+        for (let k = 0; k < K; k++)
+          for (let d = 0; d < D; d++) {
+            center[k * D + d] = init.W[i][k][d];
+            lambda[k * D + d] = d === 0 ? lb : lambdaSlope;
+          }
+        priors.push({ center, lambda });
+      }
+    }
+    const obj = ll - ridgePenalty(params, priors);
+    history.push(ll);
+    objectiveHistory.push(obj);
+    options.onIteration?.(iterations, ll, obj);
+    const converged = iterations > 0 && obj - prevObj <= tol * Math.abs(obj);
+    if (converged || iterations >= maxIter)
+      return { params, logLik: ll, history, objectiveHistory, iterations };
+    prevObj = obj;
+    // M-step: each source state's regression, warm-started at the current W_i.
+    for (let i = 0; i < N; i++) {
+      const K = rowStart[i + 1] - rowStart[i];
+      if (K < 2 || wts[i].length === 0) continue;
+      const data: SoftmaxData = {
+        nClasses: K,
+        dim: D,
+        nExamples: wts[i].length,
+        features: Float64Array.from(feats[i]),
+        targets: Float64Array.from(targs[i]),
+        weights: Float64Array.from(wts[i]),
+      };
+      const W0 = new Float64Array(K * D);
+      for (let k = 0; k < K; k++) for (let d = 0; d < D; d++) W0[k * D + d] = params.W[i][k][d];
+      const fit = fitSoftmaxNewton(data, priors[i], W0, { maxIter: newtonIter });
+      if (!(fit.value >= fit.startValue)) continue;
+      for (let k = 0; k < K; k++) for (let d = 0; d < D; d++) params.W[i][k][d] = fit.W[k * D + d];
+    }
+    iterations++;
+  }
+}
