@@ -1,0 +1,340 @@
+/**
+ * Coupled TPLHMM (paper section 3, "Isolated and joint modeling"; algorithms.md 3): the 6 stream
+ * TPLHMMs coupled so that each stream's next state depends on its own previous state, on the speech
+ * features phi_t AND on the previous states of the other streams:
+ *   P(s^c_t = j | S_{t-1}, phi_t) = softmax over j in succ_c(s^c_{t-1}) of
+ *                                   W_c[s^c_{t-1}][j] . phi_t + sum_{d != c} U[c][d][s^d_{t-1}][j].
+ * This is the log-linear form of Brand's normalised product of pairwise conditionals (3.1, 3.3): W
+ * keeps each stream's TPLHMM with its loop-topology zeros, U[c][d] is an N_d x N_c table of
+ * log-compatibilities. U = 0 is exactly the 6 independent TPLHMMs (initCoupled).
+ *
+ * Why an approximation, and which one (algorithms.md 3.1-3.2):
+ *  - Exact EM needs the product state space: N^C joint states with a dense joint transition,
+ *    O(T N^{2C}) -- 10^12 per frame for N = 10, C = 6. We use it only as the test reference for
+ *    C = 2-3, N = 3-4 (coupled/exact-product.ts).
+ *  - Brand's N-heads is a deterministic MAP heuristic without posteriors or a likelihood, so it cannot
+ *    be checked against exact inference; we do not use it.
+ *  - Structured mean field under-estimates the cross-stream correlation, which is exactly what the
+ *    chi-square / NMI evaluation measures; not used.
+ *  - Instead: Monte Carlo EM (coupled/mcem.ts) with blocked Gibbs sampling that redraws one whole
+ *    stream at a time by forward-filtering backward-sampling from its exact conditional
+ *    (coupled/gibbs-ffbs.ts). The only approximation is Monte Carlo error in the E-step, which shrinks
+ *    with the number of kept samples; the M-step (coupled/mstep.ts) is the soft-target softmax
+ *    regression of 2.3 with one-hot parent features, solved by L-BFGS (coupled/lbfgs.ts).
+ *  - The likelihood is estimated by the fully adapted particle filter (3.5; coupled/particle-filter.ts),
+ *    whose proposal is exact for this model. Synthesis is ancestral sampling, O(C^2 N) per frame.
+ * Start distributions and the (hand-set, paper section 3) emission Gaussians stay as in the TPLHMMs.
+ */
+import { FormatError } from '../core/errors.ts';
+import { Rng } from '../core/prng.ts';
+import { ancestralPath, transitionProbabilities } from './coupled/ancestral.ts';
+import { exactPosterior } from './coupled/exact-product.ts';
+import { ffbsChain, gibbsSweep, initialPaths, makeWorkspace } from './coupled/gibbs-ffbs.ts';
+import { type McemIterationInfo, runMcem } from './coupled/mcem.ts';
+import { ExampleBuilder, mStep } from './coupled/mstep.ts';
+import { particleLogLikelihood } from './coupled/particle-filter.ts';
+import {
+  type CoupledStructure,
+  compileChain,
+  compileCoupled,
+  prepareSequence,
+  refreshOwnFactors,
+  toParams,
+} from './coupled/structure.ts';
+import type { CtplhmmParams, TplhmmParams } from './model-types.ts';
+
+export type { McemIterationInfo } from './coupled/mcem.ts';
+
+/** One training / evaluation sequence: obs[c] has T values of stream c; phi[t] is frame t's feature vector. */
+export interface CoupledSequence {
+  obs: Float64Array[];
+  /** phi[t][0] = 1 (bias); null = bias-only features. */
+  phi: Float64Array[] | null;
+}
+
+/** A validated, typed-array form of CtplhmmParams for repeated calls (e.g. synthesis of many segments). */
+export interface CoupledModel {
+  readonly kind: 'compiled-ctplhmm';
+  readonly structure: CoupledStructure;
+}
+
+export function compileCoupledModel(params: CtplhmmParams): CoupledModel {
+  return { kind: 'compiled-ctplhmm', structure: compileCoupled(params) };
+}
+
+function structureOf(model: CtplhmmParams | CoupledModel): CoupledStructure {
+  return 'kind' in model && model.kind === 'compiled-ctplhmm'
+    ? model.structure
+    : compileCoupled(model as CtplhmmParams);
+}
+
+/** U = 0: exactly the independent TPLHMMs (algorithms.md 3.3 "Initialise"). */
+export function initCoupled(chains: TplhmmParams[]): CtplhmmParams {
+  for (let c = 0; c < chains.length; c++) compileChain(chains[c], `.chains[${c}]`);
+  const U = chains.map((_, c) =>
+    chains.map((chd, d) =>
+      d === c ? [] : Array.from({ length: chd.nStates }, () => new Array<number>(chains[c].nStates).fill(0)),
+    ),
+  );
+  return { chains: structuredClone(chains), U };
+}
+
+export interface TrainCoupledOptions {
+  /** MCEM iterations (default 10). */
+  iterations?: number;
+  /** Gibbs sweeps before the first iteration's samples (default 20). */
+  burnIn?: number;
+  /** Gibbs sweeps between later iterations' sample sets (default 3). */
+  sweeps?: number;
+  /** Kept sweeps in the last iteration; they grow linearly from `samplesMin` (defaults 30 and 5). */
+  samples?: number;
+  samplesMin?: number;
+  /** Ridge on U (default 1, in expected-count units). */
+  lambdaU?: number;
+  /** Ridge pulling W towards the initial (TPLHMM) W (default 0.1). */
+  lambdaW?: number;
+  /** Keep U fixed (the U = 0 sanity run). */
+  fixU?: boolean;
+  /** Stop once the M-step's relative gain is below this, after `minIterations` (defaults 1e-4 and 3). */
+  tol?: number;
+  minIterations?: number;
+  rng: Rng;
+  /** Called after every iteration; return 'stop' to end training (e.g. on a held-out plateau). */
+  onIteration?: (info: McemIterationInfo) => 'stop' | undefined;
+}
+
+export interface TrainCoupledResult {
+  params: CtplhmmParams;
+  log: McemIterationInfo[];
+}
+
+/** Monte Carlo EM (algorithms.md 3.3) from `init` (usually initCoupled of the trained TPLHMMs). */
+export function trainCoupled(
+  init: CtplhmmParams,
+  sequences: CoupledSequence[],
+  options: TrainCoupledOptions,
+): TrainCoupledResult {
+  const m = compileCoupled(init);
+  const seqs = sequences
+    .map((s, r) => prepareSequence(m, s.obs, s.phi, `CoupledSequence[${r}]`))
+    .filter((s) => s.T >= 1);
+  const iterations = options.iterations ?? 10;
+  const samples = Math.max(1, options.samples ?? 30);
+  const log = runMcem(m, seqs, {
+    iterations,
+    burnIn: options.burnIn ?? 20,
+    sweeps: options.sweeps ?? 3,
+    samples,
+    samplesMin: Math.max(1, Math.min(samples, options.samplesMin ?? 5)),
+    lambdaW: options.lambdaW ?? 0.1,
+    lambdaU: options.lambdaU ?? 1,
+    fixU: options.fixU ?? false,
+    tol: options.tol ?? 1e-4,
+    minIterations: options.minIterations ?? 3,
+    rng: options.rng,
+    onIteration: options.onIteration,
+  });
+  return { params: toParams(m, init), log };
+}
+
+/**
+ * Ancestral sampling of the joint state path for synthesis: returns one Int32Array of T states per
+ * stream. phi null = bias-only features (text-only input). `initStates` fixes the states of frame 0
+ * (e.g. the state nearest the previous segment's end); otherwise s^c_0 ~ pi_c. Deterministic for a seed.
+ */
+export function sampleCoupledStates(
+  params: CtplhmmParams | CoupledModel,
+  phi: Float64Array[] | null,
+  T: number,
+  rng: Rng,
+  initStates?: Int32Array,
+): Int32Array[] {
+  const m = structureOf(params);
+  if (phi && phi.length < T)
+    throw new FormatError('features', 'phi', `at least ${T} frames`, String(phi.length));
+  if (initStates) {
+    if (initStates.length !== m.C)
+      throw new FormatError('initStates', 'length', `${m.C} states`, String(initStates.length));
+    for (let c = 0; c < m.C; c++)
+      if (!(initStates[c] >= 0 && initStates[c] < m.chains[c].N))
+        throw new FormatError(
+          'initStates',
+          `[${c}]`,
+          `state in [0, ${m.chains[c].N})`,
+          String(initStates[c]),
+        );
+  }
+  return ancestralPath(m, phi, T, rng, initStates);
+}
+
+/** P(s^c_t = succ_c(prev_c)[k] | S_{t-1} = prev, phi_t), k over the successor list. */
+export function coupledTransitionProbabilities(
+  params: CtplhmmParams | CoupledModel,
+  c: number,
+  prev: ArrayLike<number>,
+  phi: ArrayLike<number> | null,
+): Float64Array {
+  return transitionProbabilities(structureOf(params), c, prev, phi);
+}
+
+export interface LikelihoodEstimate {
+  /** Mean over runs of the particle-filter log-likelihood estimate. */
+  mean: number;
+  /** Standard deviation over runs (the Monte Carlo error of one run). */
+  sd: number;
+  runs: number[];
+}
+
+/** Held-out log-likelihood by the fully adapted particle filter (algorithms.md 3.5), `runs` seeds (default 5). */
+export function coupledLogLikelihood(
+  params: CtplhmmParams | CoupledModel,
+  seq: CoupledSequence,
+  options: { particles: number; rng: Rng; runs?: number },
+): LikelihoodEstimate {
+  const m = structureOf(params);
+  const frames = prepareSequence(m, seq.obs, seq.phi);
+  const nRuns = Math.max(1, options.runs ?? 5);
+  const M = Math.max(1, Math.floor(options.particles));
+  const runs: number[] = [];
+  for (let r = 0; r < nRuns; r++) runs.push(particleLogLikelihood(m, frames, M, options.rng.fork(`pf-${r}`)));
+  const mean = runs.reduce((a, b) => a + b, 0) / nRuns;
+  const sd = nRuns > 1 ? Math.sqrt(runs.reduce((a, b) => a + (b - mean) ** 2, 0) / (nRuns - 1)) : 0;
+  return { mean, sd, runs };
+}
+
+/** Exact log-likelihood of the chains as independent TPLHMMs (U ignored): the sum of stream LLs. */
+export function independentLogLikelihood(params: CtplhmmParams | CoupledModel, seq: CoupledSequence): number {
+  const m = structureOf(params);
+  let ll = 0;
+  m.chains.forEach((ch, c) => {
+    const single: CoupledStructure = { C: 1, chains: [ch], U: [[null]], eU: [[null]] };
+    ll += exactPosterior(single, prepareSequence(single, [seq.obs[c]], seq.phi)).logLik;
+  });
+  return ll;
+}
+
+export interface CoupledMarginals {
+  /** gamma[c][t*N_c + i] ~= P(s^c_t = i | y). */
+  gamma: Float64Array[];
+  /** cooc[c][d][a*N_d + b] ~= sum_t P(s^c_t = a, s^d_t = b | y), for c < d (others null). */
+  cooc: (Float64Array | null)[][];
+}
+
+/**
+ * Posterior marginals by blocked Gibbs (burnIn sweeps, then `samples` kept sweeps). raoBlackwell (default
+ * true) averages each stream's exact conditional smoothed occupancies instead of sampled indicators.
+ */
+export function coupledPosteriorMarginals(
+  params: CtplhmmParams | CoupledModel,
+  seq: CoupledSequence,
+  options: { samples: number; burnIn?: number; rng: Rng; raoBlackwell?: boolean },
+): CoupledMarginals {
+  const m = structureOf(params);
+  const frames = prepareSequence(m, seq.obs, seq.phi);
+  const { T } = frames;
+  const C = m.C;
+  const ws = makeWorkspace(m, T);
+  const rng = options.rng;
+  const states = initialPaths(m, frames, rng.fork('init'), ws);
+  const order = new Int32Array(C);
+  const burn = options.burnIn ?? 20;
+  for (let b = 0; b < burn; b++) gibbsSweep(m, frames, states, rng, ws, order);
+  const K = Math.max(1, options.samples);
+  const rb = options.raoBlackwell ?? true;
+  const gamma = m.chains.map((ch) => new Float64Array(T * ch.N));
+  const cooc: (Float64Array | null)[][] = [];
+  for (let c = 0; c < C; c++) {
+    cooc.push([]);
+    for (let d = 0; d < C; d++) cooc[c].push(d > c ? new Float64Array(m.chains[c].N * m.chains[d].N) : null);
+  }
+  for (let k = 0; k < K; k++) {
+    if (rb) {
+      for (let c = 0; c < C; c++) order[c] = c;
+      for (let c = C - 1; c > 0; c--) {
+        const q = rng.int(c + 1);
+        [order[c], order[q]] = [order[q], order[c]];
+      }
+      for (let q = 0; q < C; q++) ffbsChain(m, frames, states, order[q], rng, ws, true, gamma[order[q]]);
+    } else {
+      gibbsSweep(m, frames, states, rng, ws, order);
+      for (let c = 0; c < C; c++) {
+        const N = m.chains[c].N;
+        for (let t = 0; t < T; t++) gamma[c][t * N + states[c][t]] += 1;
+      }
+    }
+    for (let c = 0; c < C; c++)
+      for (let d = c + 1; d < C; d++) {
+        const tab = cooc[c][d]!;
+        const Nd = m.chains[d].N;
+        for (let t = 0; t < T; t++) tab[states[c][t] * Nd + states[d][t]] += 1;
+      }
+  }
+  for (const g of gamma) for (let q = 0; q < g.length; q++) g[q] /= K;
+  for (const row of cooc) for (const tab of row) if (tab) for (let q = 0; q < tab.length; q++) tab[q] /= K;
+  return { gamma, cooc };
+}
+
+/** Per-stream maximum-posterior-marginal states from coupledPosteriorMarginals. */
+export function decodeCoupled(
+  params: CtplhmmParams | CoupledModel,
+  seq: CoupledSequence,
+  options: { samples: number; burnIn?: number; rng: Rng },
+): Int32Array[] {
+  const m = structureOf(params);
+  const { gamma } = coupledPosteriorMarginals({ kind: 'compiled-ctplhmm', structure: m }, seq, options);
+  const T = seq.obs[0].length;
+  return m.chains.map((ch, c) => {
+    const out = new Int32Array(T);
+    for (let t = 0; t < T; t++) {
+      let best = 0;
+      for (let j = 1; j < ch.N; j++) if (gamma[c][t * ch.N + j] > gamma[c][t * ch.N + best]) best = j;
+      out[t] = best;
+    }
+    return out;
+  });
+}
+
+/** Exact posterior in the product space (small models only: prod N_c <= 4096). */
+export function exactCoupledPosterior(
+  params: CtplhmmParams | CoupledModel,
+  seq: CoupledSequence,
+): { logLik: number } & CoupledMarginals {
+  const m = structureOf(params);
+  return exactPosterior(m, prepareSequence(m, seq.obs, seq.phi));
+}
+
+/**
+ * Exact EM in the product space (the reference of algorithms.md 3.6 item 2): exact joint xi in the
+ * E-step, the same penalised M-step as MCEM. Returns the exact log-likelihood before each M-step.
+ */
+export function exactCoupledEM(
+  init: CtplhmmParams,
+  sequences: CoupledSequence[],
+  options: { iterations: number; lambdaU?: number; lambdaW?: number; fixU?: boolean },
+): { params: CtplhmmParams; logLik: number[] } {
+  const m = compileCoupled(init);
+  const seqs = sequences.map((s, r) => prepareSequence(m, s.obs, s.phi, `CoupledSequence[${r}]`));
+  const W0 = m.chains.map((ch) => Float64Array.from(ch.W));
+  const logLik: number[] = [];
+  for (let it = 0; it < options.iterations; it++) {
+    const builder = new ExampleBuilder(m);
+    let ll = 0;
+    seqs.forEach((s, r) => {
+      ll += exactPosterior(m, s, builder, r).logLik;
+    });
+    logLik.push(ll);
+    mStep(m, builder.build(), {
+      lambdaW: options.lambdaW ?? 0.1,
+      lambdaU: options.lambdaU ?? 1,
+      W0,
+      fixU: options.fixU,
+    });
+    for (const s of seqs) refreshOwnFactors(m, s);
+  }
+  return { params: toParams(m, init), logLik };
+}
+
+/** Seeded convenience for callers without their own Rng. */
+export function defaultCoupledRng(seed: number | string): Rng {
+  return new Rng(seed);
+}
