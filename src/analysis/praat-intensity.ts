@@ -1,0 +1,105 @@
+import { besselI0AS } from './bessel.ts';
+import { shortTermGrid } from './frame-grid.ts';
+
+/**
+ * Praat's "To Intensity" (algorithms.md 6.2): Kaiser-20 weighted mean square of the (mean-subtracted)
+ * pressure over 6.4 / minPitch seconds, in dB re (2e-5 Pa)^2; samples are pascals (full scale = 1).
+ */
+export interface IntensityParams {
+  minPitch: number;
+  timeStep: number;
+  subtractMean: boolean;
+}
+
+export const DEFAULT_INTENSITY_PARAMS: Readonly<IntensityParams> = Object.freeze({
+  minPitch: 100,
+  timeStep: 0.008,
+  subtractMean: true,
+});
+
+/** Intensity on Praat's grid t_k = t1 + k dt. */
+export interface IntensityTrack {
+  t1: number;
+  dt: number;
+  nFrames: number;
+  /** dB; -300 where the mean square is below 4e-40 (digital silence). */
+  db: Float64Array;
+}
+
+/** Window weights and sizes for a sampling rate; shared by the offline and streaming versions. */
+export class IntensityWindow {
+  readonly params: IntensityParams;
+  /** Half window in samples: the window has 2 half + 1 weights. */
+  readonly half: number;
+  readonly weights: Float64Array;
+  readonly windowDuration: number;
+
+  constructor(fs: number, params: Partial<IntensityParams> = {}) {
+    const p = { ...DEFAULT_INTENSITY_PARAMS, ...params };
+    if (!(p.minPitch > 0) || !(p.timeStep > 0))
+      throw new RangeError(
+        `intensity parameters: need minPitch > 0 and timeStep > 0, got ${JSON.stringify(p)}`,
+      );
+    this.params = p;
+    const dx = 1 / fs;
+    // Half of the physical window, computed as 0.5 * (6.4 / minPitch): 3.2 / minPitch can differ by
+    // one ulp, which flips floor() at rates where fs * 0.032 is an integer (8, 16, 32, 48 kHz).
+    this.windowDuration = 6.4 / p.minPitch;
+    const halfDuration = 0.5 * this.windowDuration;
+    this.half = Math.floor(halfDuration / dx);
+    this.weights = new Float64Array(2 * this.half + 1);
+    const beta = 2 * Math.PI * Math.PI + 0.5;
+    for (let i = -this.half; i <= this.half; i++) {
+      const u = (i * dx) / halfDuration;
+      // At |u| = 1 (when fs * 3.2 / minPitch is an integer) the weight is I0(0) = 1, not 0.
+      this.weights[i + this.half] = besselI0AS(beta * Math.sqrt(Math.max(0, 1 - u * u)));
+    }
+  }
+
+  /** dB of the frame centred on sample `centre0` (0-based) of x, window clipped to [0, n - 1]. */
+  frameDb(x: Float64Array, n: number, centre0: number): number {
+    const { half, weights } = this;
+    let lo = centre0 - half;
+    let hi = centre0 + half;
+    if (lo < 0) lo = 0;
+    if (hi > n - 1) hi = n - 1;
+    let mean = 0;
+    if (this.params.subtractMean) {
+      let sum = 0;
+      for (let i = lo; i <= hi; i++) sum += x[i];
+      mean = sum / (hi - lo + 1);
+    }
+    let sxw = 0;
+    let sw = 0;
+    const off = half - centre0;
+    for (let i = lo; i <= hi; i++) {
+      const p = x[i] - mean;
+      const w = weights[i + off];
+      sxw += p * p * w;
+      sw += w;
+    }
+    const intensity = sxw / sw / 4e-10;
+    return intensity < 1e-30 ? -300 : 10 * Math.log10(intensity);
+  }
+}
+
+/** Praat's "To Intensity" on a whole mono sound; shorter than 6.4 / minPitch s gives zero frames. */
+export function praatIntensity(
+  samples: ArrayLike<number>,
+  fs: number,
+  params: Partial<IntensityParams> = {},
+): IntensityTrack {
+  const x = samples instanceof Float64Array ? samples : Float64Array.from(samples);
+  const win = new IntensityWindow(fs, params);
+  const dt = win.params.timeStep;
+  const grid = shortTermGrid(x.length, fs, win.windowDuration, dt);
+  const db = new Float64Array(grid.nFrames);
+  const dx = 1 / fs;
+  const x1 = 0.5 * dx;
+  for (let k = 0; k < grid.nFrames; k++) {
+    const t = grid.t1 + k * dt;
+    const centre0 = Math.round((t - x1) / dx + 1) - 1;
+    db[k] = win.frameDb(x, x.length, centre0);
+  }
+  return { t1: grid.t1, dt, nFrames: grid.nFrames, db };
+}

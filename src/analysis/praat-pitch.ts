@@ -1,0 +1,413 @@
+import { minimizeBrent } from './brent.ts';
+import { realFft, type RealFft } from './fft.ts';
+import { shortTermGrid } from './frame-grid.ts';
+import { interpolateSinc } from './sinc-interpolation.ts';
+
+/**
+ * Praat's "To Pitch (ac)" with its path finder, written from the description in algorithms.md 6.1
+ * (Boersma 1993): Hann-windowed autocorrelation divided by the window's own autocorrelation,
+ * up to 15 candidates per frame refined by windowed-sinc interpolation and Brent maximisation, then a
+ * Viterbi path over the candidates with octave and voicing costs.
+ */
+export interface PitchParams {
+  /** Frame step (s); 0.008 gives 125 frames per second. */
+  timeStep: number;
+  pitchFloor: number;
+  pitchCeiling: number;
+  maxCandidates: number;
+  silenceThreshold: number;
+  voicingThreshold: number;
+  octaveCost: number;
+  octaveJumpCost: number;
+  voicedUnvoicedCost: number;
+}
+
+export const DEFAULT_PITCH_PARAMS: Readonly<PitchParams> = Object.freeze({
+  timeStep: 0.008,
+  pitchFloor: 75,
+  pitchCeiling: 600,
+  maxCandidates: 15,
+  silenceThreshold: 0.03,
+  voicingThreshold: 0.45,
+  octaveCost: 0.01,
+  octaveJumpCost: 0.35,
+  voicedUnvoicedCost: 0.14,
+});
+
+/** Praat's pitch track on its own frame grid t_k = t1 + k dt (k = 0..nFrames-1). */
+export interface PitchTrack {
+  t1: number;
+  dt: number;
+  nFrames: number;
+  /** F0 in Hz of the chosen candidate; 0 = unvoiced (as Praat writes it, and for f >= ceiling). */
+  f0: Float64Array;
+  /** Strength (normalised autocorrelation) of the chosen candidate; 0 when unvoiced. */
+  strength: Float64Array;
+  /** Praat's frame intensity: the local peak over the global peak, in [0, 1]. */
+  intensity: Float64Array;
+  /** The ceiling used for the voiced test (min(ceiling, fs / 2)). */
+  ceiling: number;
+}
+
+/** Per-frame candidates: frame k holds count[k] (>= 1) candidates at k * maxCandidates; candidate 0 is unvoiced. */
+export interface PitchCandidates {
+  nFrames: number;
+  maxCandidates: number;
+  count: Uint8Array;
+  frequency: Float64Array;
+  strength: Float64Array;
+  intensity: Float64Array;
+}
+
+export function resolvePitchParams(params: Partial<PitchParams> = {}): PitchParams {
+  const p = { ...DEFAULT_PITCH_PARAMS, ...params };
+  if (!(p.timeStep > 0) || !(p.pitchFloor > 0) || !(p.pitchCeiling > p.pitchFloor))
+    throw new RangeError(
+      `pitch parameters: need timeStep > 0 and 0 < floor < ceiling, got ${JSON.stringify(p)}`,
+    );
+  return p;
+}
+
+/**
+ * Analysis of single frames: the window, its autocorrelation and the FFT are set up once per
+ * sampling rate. Used by the offline track and by the streaming analyser.
+ */
+export class PitchFrameAnalyser {
+  readonly fs: number;
+  readonly dx: number;
+  readonly params: PitchParams;
+  readonly maxCandidates: number;
+  /** Window duration (s) used for the frame grid: 3 periods of the floor. */
+  readonly windowDuration: number;
+  readonly nsampWindow: number;
+  readonly halfWindow: number;
+  readonly nsampPeriod: number;
+  readonly halfPeriod: number;
+  readonly ceiling: number;
+  private readonly maximumLag: number;
+  private readonly brentIxmax: number;
+  private readonly window: Float64Array;
+  private readonly windowR: Float64Array;
+  private readonly fft: RealFft;
+  private readonly frame: Float64Array;
+  private readonly re: Float64Array;
+  private readonly im: Float64Array;
+  private readonly ac: Float64Array;
+  /** r[-ixmax..ixmax] stored at r[ixmax + k]. */
+  private readonly r: Float64Array;
+  private readonly rLength: number;
+  /** Intensity of the last analysed frame. */
+  lastIntensity = 0;
+
+  constructor(fs: number, params: Partial<PitchParams> = {}) {
+    const p = resolvePitchParams(params);
+    this.params = p;
+    this.fs = fs;
+    const dx = 1 / fs;
+    this.dx = dx;
+    this.maxCandidates = Math.max(p.maxCandidates, Math.floor(p.pitchCeiling / p.pitchFloor));
+    this.nsampPeriod = Math.floor(1 / dx / p.pitchFloor);
+    this.halfPeriod = Math.floor(this.nsampPeriod / 2) + 1;
+    this.ceiling = Math.min(p.pitchCeiling, 0.5 / dx);
+    this.windowDuration = 3 / p.pitchFloor;
+    const half = Math.floor(Math.floor(this.windowDuration / dx) / 2) - 1;
+    if (half < 2)
+      throw new RangeError(`sampling rate ${fs} Hz is too low for a pitch floor of ${p.pitchFloor} Hz`);
+    this.halfWindow = half;
+    const nw = 2 * half;
+    this.nsampWindow = nw;
+    this.maximumLag = Math.min(Math.floor(nw / 3) + 2, nw);
+    this.brentIxmax = Math.floor(nw * 0.5);
+    let nfft = 1;
+    while (nfft < nw * 1.5) nfft *= 2;
+    this.fft = realFft(Math.max(4, nfft));
+    nfft = this.fft.n;
+    this.window = new Float64Array(nw);
+    for (let i = 0; i < nw; i++) this.window[i] = 0.5 - 0.5 * Math.cos((2 * Math.PI * (i + 1)) / (nw + 1));
+    this.frame = new Float64Array(nfft);
+    this.re = new Float64Array(nfft / 2 + 1);
+    this.im = new Float64Array(nfft / 2 + 1);
+    this.ac = new Float64Array(nfft);
+    this.frame.set(this.window);
+    this.autocorrelate();
+    this.windowR = new Float64Array(this.brentIxmax + 1);
+    for (let k = 0; k <= this.brentIxmax; k++) this.windowR[k] = this.ac[k] / this.ac[0];
+    this.frame.fill(0);
+    this.rLength = 2 * this.brentIxmax + 1;
+    this.r = new Float64Array(this.rLength);
+  }
+
+  /** ac = inverse FFT of |FFT(frame)|^2. */
+  private autocorrelate(): void {
+    const { re, im } = this;
+    this.fft.forward(this.frame, re, im);
+    for (let k = 0; k < re.length; k++) {
+      re[k] = re[k] * re[k] + im[k] * im[k];
+      im[k] = 0;
+    }
+    this.fft.inverse(re, im, this.ac);
+  }
+
+  /**
+   * Candidates of the frame whose centre lies between samples left0 and left0 + 1 (0-based), written
+   * to freq/strength at `base`. Needs x[left0 + 1 - nsampPeriod .. left0 + nsampPeriod] and the window
+   * span; returns the number of candidates (>= 1; the first is unvoiced).
+   */
+  analyse(
+    x: Float64Array,
+    left0: number,
+    globalPeak: number,
+    freq: Float64Array,
+    strength: Float64Array,
+    base: number,
+  ): number {
+    const { nsampWindow: nw, halfWindow: half, nsampPeriod: np, window, frame, dx } = this;
+    const right0 = left0 + 1;
+    freq[base] = 0;
+    strength[base] = 0;
+    this.lastIntensity = 0;
+    if (globalPeak === 0) return 1;
+
+    let sum = 0;
+    for (let i = right0 - np; i <= left0 + np; i++) sum += x[i];
+    const localMean = sum / (2 * np);
+
+    const start = right0 - half;
+    for (let j = 0; j < nw; j++) frame[j] = (x[start + j] - localMean) * window[j];
+
+    let lo = half - this.halfPeriod;
+    let hi = half + this.halfPeriod - 1;
+    if (lo < 0) lo = 0;
+    if (hi > nw - 1) hi = nw - 1;
+    let localPeak = 0;
+    for (let j = lo; j <= hi; j++) {
+      const v = Math.abs(frame[j]);
+      if (v > localPeak) localPeak = v;
+    }
+    this.lastIntensity = localPeak > globalPeak ? 1 : localPeak / globalPeak;
+    if (localPeak === 0) return 1;
+
+    this.autocorrelate();
+    const { ac, r, windowR, brentIxmax: ixmax } = this;
+    const ac0 = ac[0];
+    r[ixmax] = 1;
+    for (let k = 1; k <= ixmax; k++) {
+      const v = ac[k] / (ac0 * windowR[k]);
+      r[ixmax + k] = v;
+      r[ixmax - k] = v;
+    }
+
+    const p = this.params;
+    const maxCand = this.maxCandidates;
+    const fsEff = 1 / dx;
+    let n = 1;
+    const kEnd = Math.min(this.maximumLag, ixmax);
+    const halfVoicing = 0.5 * p.voicingThreshold;
+    for (let k = 2; k < kEnd; k++) {
+      const rk = r[ixmax + k];
+      const rPrev = r[ixmax + k - 1];
+      const rNext = r[ixmax + k + 1];
+      if (!(rk > halfVoicing && rk > rPrev && rk >= rNext)) continue;
+      const dr = 0.5 * (rNext - rPrev);
+      const d2r = 2 * rk - rPrev - rNext;
+      const f = fsEff / (k + dr / d2r);
+      // Array coordinate (1-based, as the refinement's tolerance is relative to it) of the lag.
+      const xArr = fsEff / f + ixmax + 1;
+      let s = interpolateSinc(r, this.rLength, xArr - 1, 30);
+      if (s > 1) s = 1 / s;
+      let place = -1;
+      if (n < maxCand) {
+        place = n++;
+      } else {
+        let weakest = 1;
+        let weakestScore = strength[base + 1] - p.octaveCost * Math.log2(p.pitchFloor / freq[base + 1]);
+        for (let i = 2; i < n; i++) {
+          const score = strength[base + i] - p.octaveCost * Math.log2(p.pitchFloor / freq[base + i]);
+          if (score < weakestScore) {
+            weakestScore = score;
+            weakest = i;
+          }
+        }
+        if (s - p.octaveCost * Math.log2(p.pitchFloor / f) > weakestScore) place = weakest;
+      }
+      if (place >= 0) {
+        freq[base + place] = f;
+        strength[base + place] = s;
+      }
+    }
+
+    // Refinement: maximise the interpolated autocorrelation around each candidate's lag.
+    const rr = r;
+    const len = this.rLength;
+    for (let i = 1; i < n; i++) {
+      const f = freq[base + i];
+      const depth = f > 0.3 * fsEff ? 700 : 70;
+      const mid = Math.round(fsEff / f + ixmax + 1);
+      const best = minimizeBrent((xa) => -interpolateSinc(rr, len, xa - 1, depth), mid - 1, mid + 1, 1e-10);
+      const lag = best.x - ixmax - 1;
+      let s = -best.fx;
+      if (s > 1) s = 1 / s;
+      freq[base + i] = fsEff / lag;
+      strength[base + i] = s;
+    }
+    return n;
+  }
+}
+
+/** Global peak for the silence test: max |x - mean(x)| over the whole sound. */
+export function globalPeakOf(x: Float64Array): number {
+  let sum = 0;
+  for (let i = 0; i < x.length; i++) sum += x[i];
+  const mean = sum / x.length;
+  let peak = 0;
+  for (let i = 0; i < x.length; i++) {
+    const v = Math.abs(x[i] - mean);
+    if (v > peak) peak = v;
+  }
+  return peak;
+}
+
+/** Candidates of every frame of Praat's grid for a whole sound. */
+export function pitchCandidates(
+  x: Float64Array,
+  fs: number,
+  params: Partial<PitchParams> = {},
+): { candidates: PitchCandidates; t1: number; dt: number; analyser: PitchFrameAnalyser } {
+  const analyser = new PitchFrameAnalyser(fs, params);
+  const dt = analyser.params.timeStep;
+  const grid = shortTermGrid(x.length, fs, analyser.windowDuration, dt);
+  const nFrames = grid.nFrames;
+  const mc = analyser.maxCandidates;
+  const candidates: PitchCandidates = {
+    nFrames,
+    maxCandidates: mc,
+    count: new Uint8Array(nFrames),
+    frequency: new Float64Array(nFrames * mc),
+    strength: new Float64Array(nFrames * mc),
+    intensity: new Float64Array(nFrames),
+  };
+  const globalPeak = nFrames > 0 ? globalPeakOf(x) : 0;
+  const dx = 1 / fs;
+  const x1 = 0.5 * dx;
+  for (let k = 0; k < nFrames; k++) {
+    const t = grid.t1 + k * dt;
+    const left0 = Math.floor((t - x1) / dx + 1) - 1;
+    candidates.count[k] = analyser.analyse(
+      x,
+      left0,
+      globalPeak,
+      candidates.frequency,
+      candidates.strength,
+      k * mc,
+    );
+    candidates.intensity[k] = analyser.lastIntensity;
+  }
+  return { candidates, t1: grid.t1, dt, analyser };
+}
+
+/** Scores of the path finder (algorithms.md 6.1 step 6), shared by the offline and streaming versions. */
+export class PathScores {
+  readonly ceiling: number;
+  private readonly voicing: number;
+  private readonly silence: number;
+  private readonly octaveCost: number;
+  readonly octaveJumpCost: number;
+  readonly vuvCost: number;
+
+  constructor(params: PitchParams, ceiling: number) {
+    const correction = 0.01 / params.timeStep;
+    this.ceiling = ceiling;
+    this.voicing = params.voicingThreshold;
+    this.silence = params.silenceThreshold;
+    this.octaveCost = params.octaveCost;
+    this.octaveJumpCost = params.octaveJumpCost * correction;
+    this.vuvCost = params.voicedUnvoicedCost * correction;
+  }
+
+  voiced(f: number): boolean {
+    return f > 0 && f < this.ceiling;
+  }
+
+  local(f: number, s: number, intensity: number): number {
+    if (this.voiced(f)) return s - this.octaveCost * Math.log2(this.ceiling / f);
+    const u = this.silence <= 0 ? 0 : 2 - intensity / (this.silence / (1 + this.voicing));
+    return this.voicing + Math.max(u, 0);
+  }
+
+  transition(f1: number, f2: number): number {
+    const v1 = this.voiced(f1);
+    const v2 = this.voiced(f2);
+    if (!v2) return v1 ? this.vuvCost : 0;
+    if (!v1) return this.vuvCost;
+    return this.octaveJumpCost * Math.abs(Math.log2(f1 / f2));
+  }
+}
+
+/** Viterbi over all frames; returns the chosen candidate index per frame. */
+export function findPath(c: PitchCandidates, scores: PathScores): Int32Array {
+  const { nFrames, maxCandidates: mc, count, frequency: fr, strength: st, intensity } = c;
+  const choice = new Int32Array(nFrames);
+  if (nFrames === 0) return choice;
+  const psi = new Int32Array(nFrames * mc);
+  let prev = new Float64Array(mc);
+  let cur = new Float64Array(mc);
+  for (let j = 0; j < count[0]; j++) prev[j] = scores.local(fr[j], st[j], intensity[0]);
+  for (let t = 1; t < nFrames; t++) {
+    const b = t * mc;
+    const pb = b - mc;
+    const np = count[t - 1];
+    for (let j = 0; j < count[t]; j++) {
+      const f2 = fr[b + j];
+      const local = scores.local(f2, st[b + j], intensity[t]);
+      let best = Number.NEGATIVE_INFINITY;
+      let place = 0;
+      for (let i = 0; i < np; i++) {
+        const value = prev[i] - scores.transition(fr[pb + i], f2) + local;
+        if (value > best) {
+          best = value;
+          place = i;
+        }
+      }
+      cur[j] = best;
+      psi[b + j] = place;
+    }
+    const tmp = prev;
+    prev = cur;
+    cur = tmp;
+  }
+  let place = 0;
+  const last = count[nFrames - 1];
+  for (let j = 1; j < last; j++) if (prev[j] > prev[place]) place = j;
+  for (let t = nFrames - 1; t >= 0; t--) {
+    choice[t] = place;
+    place = psi[t * mc + place];
+  }
+  return choice;
+}
+
+/**
+ * Praat's "To Pitch (ac)" on a whole sound (mono samples, fs in Hz, first sample at t = dx / 2).
+ * A sound shorter than the window (3 / floor, 40 ms at 75 Hz) gives zero frames.
+ */
+export function praatPitch(
+  samples: ArrayLike<number>,
+  fs: number,
+  params: Partial<PitchParams> = {},
+): PitchTrack {
+  const x = samples instanceof Float64Array ? samples : Float64Array.from(samples);
+  const { candidates, t1, dt, analyser } = pitchCandidates(x, fs, params);
+  const scores = new PathScores(analyser.params, analyser.ceiling);
+  const choice = findPath(candidates, scores);
+  const n = candidates.nFrames;
+  const f0 = new Float64Array(n);
+  const strength = new Float64Array(n);
+  const mc = candidates.maxCandidates;
+  for (let t = 0; t < n; t++) {
+    const f = candidates.frequency[t * mc + choice[t]];
+    if (scores.voiced(f)) {
+      f0[t] = f;
+      strength[t] = candidates.strength[t * mc + choice[t]];
+    }
+  }
+  return { t1, dt, nFrames: n, f0, strength, intensity: candidates.intensity, ceiling: analyser.ceiling };
+}

@@ -1,0 +1,44 @@
+import { describe, expect, it } from 'vitest';
+import { praatIntensity } from '../../src/analysis/praat-intensity.ts';
+import { praatPitch } from '../../src/analysis/praat-pitch.ts';
+import { agreement, fixtureNames, fixtureSamples, loadFixture } from './praat-fixtures.ts';
+
+// Acceptance bars of algorithms.md 6.4 / issue 6, against parselmouth 0.4.7 (Praat 6.1.38) fixtures.
+describe('Praat agreement (tests/fixtures/praat)', () => {
+  const names = fixtureNames();
+  it('has the fixture cases', () => {
+    for (const n of [
+      'speech_44k',
+      'speech_48k',
+      'vibrato_44k',
+      'noise_bursts_44k',
+      'silence_44k',
+      'clipped_48k',
+    ])
+      expect(names).toContain(n);
+    expect(names.some((n) => n.startsWith('real_'))).toBe(true);
+  });
+
+  for (const name of names) {
+    const fx = loadFixture(name);
+    const samples = fixtureSamples(fx);
+    if (typeof samples === 'string') {
+      it.skip(`${name}: skipped because ${samples}`, () => {});
+      continue;
+    }
+    it(`${name} (${fx.note})`, () => {
+      expect(samples.length).toBe(fx.nSamples);
+      const p = praatPitch(samples, fx.fs);
+      const i = praatIntensity(samples, fx.fs);
+      expect(p.nFrames).toBe(fx.pitch.nFrames);
+      expect(Math.abs(p.t1 - fx.pitch.t1)).toBeLessThan(1e-12);
+      expect(i.nFrames).toBe(fx.intensity.nFrames);
+      if (fx.intensity.t1 !== null) expect(Math.abs(i.t1 - fx.intensity.t1)).toBeLessThan(1e-12);
+      const a = agreement(fx.pitch.f0, p.f0, fx.intensity.db, i.db);
+      expect(a.voicingAgreement).toBeGreaterThanOrEqual(0.995);
+      expect(a.medianRelF0).toBeLessThan(1e-6);
+      expect(a.p99RelF0).toBeLessThan(1e-4);
+      expect(a.maxDbDiff).toBeLessThan(1e-3);
+    });
+  }
+});
