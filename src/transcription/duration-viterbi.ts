@@ -1,0 +1,215 @@
+/**
+ * Duration-aware decoding: an explicit-duration HMM (hidden semi-Markov model) Viterbi over the
+ * phone inventory, in the hybrid NN/HMM way: the frame score of phone j is the scaled likelihood
+ *   e_t(j) = kappa * (log P(j | x_t) - log P(j)),
+ * a segment of phone j over frames [s, s + d) scores sum e + w_d log p_j(d), and a segment
+ * following phone i adds w_a log a_ij. Durations are a discretised log-normal per phone,
+ * truncated to [minFrames, maxFrames] and renormalised there; longer phones are covered by a
+ * self-transition whose probability is learned (share of corpus phones longer than maxFrames).
+ *
+ * delta_t(j) = max_{d in [min_j, max_j], d <= t} [ C_t(j) - C_{t-d}(j) + w_d log p_j(d)
+ *              + (t = d ? log pi_j : max_i delta_{t-d}(i) + w_a log a_ij) ]
+ * with C the cumulative frame scores: O(T K maxD + T K^2).
+ */
+
+export interface DurationDistribution {
+  minFrames: number;
+  maxFrames: number;
+  /** Mean and sd of log(duration in frames). */
+  logMean: number;
+  logSd: number;
+}
+
+export interface SegmentModel {
+  /** Number of classes (the classifier's output order). */
+  nClasses: number;
+  /** Classes the decoder may use (seen in training). */
+  active: boolean[];
+  /** log P(class) over training frames: divides the posteriors into scaled likelihoods. */
+  logPrior: number[];
+  /** log P(first phone). */
+  logInitial: number[];
+  /** logTransition[i][j] = log P(next segment j | segment i), self-transitions included. */
+  logTransition: number[][];
+  durations: DurationDistribution[];
+}
+
+export interface DecodeOptions {
+  /** kappa: weight of the frame scores (frames are correlated, so < 1 is usual). */
+  acousticScale?: number;
+  durationWeight?: number;
+  transitionWeight?: number;
+}
+
+export interface FrameSegment {
+  label: number;
+  /** First frame (inclusive) and end frame (exclusive). */
+  start: number;
+  end: number;
+}
+
+export const DEFAULT_DECODE: Required<DecodeOptions> = {
+  acousticScale: 1,
+  durationWeight: 1,
+  transitionWeight: 1,
+};
+
+const NEG = Number.NEGATIVE_INFINITY;
+
+/** log p(d) for d = 0..maxFrames (entries below minFrames are -Infinity). */
+export function durationLogTable(dist: DurationDistribution): Float64Array {
+  const table = new Float64Array(dist.maxFrames + 1).fill(NEG);
+  const sd = Math.max(dist.logSd, 0.05);
+  let z = 0;
+  const raw: number[] = [];
+  for (let d = dist.minFrames; d <= dist.maxFrames; d++) {
+    // Log-normal density at d (the 1/d Jacobian included), then normalised over the support.
+    const u = (Math.log(d) - dist.logMean) / sd;
+    const v = Math.exp(-0.5 * u * u) / d;
+    raw.push(v);
+    z += v;
+  }
+  for (let d = dist.minFrames; d <= dist.maxFrames; d++) {
+    const p = raw[d - dist.minFrames] / z;
+    table[d] = p > 0 ? Math.log(p) : -700;
+  }
+  return table;
+}
+
+/**
+ * Best segmentation of T frames of class posteriors (T x nClasses, rows sum to 1).
+ * When T is shorter than every allowed duration, minimum durations are relaxed to 1 frame so a
+ * result always exists; T = 0 gives [].
+ */
+export function decodeSegments(
+  posteriors: Float32Array,
+  T: number,
+  model: SegmentModel,
+  options: DecodeOptions = {},
+): FrameSegment[] {
+  if (T <= 0) return [];
+  const o = { ...DEFAULT_DECODE, ...options };
+  let segs = viterbi(posteriors, T, model, o, false);
+  if (segs === null) segs = viterbi(posteriors, T, model, o, true);
+  if (segs === null) {
+    // Unreachable unless no class is active: fall back to the frame-wise argmax class.
+    const best = argmaxMean(posteriors, T, model.nClasses);
+    return [{ label: best, start: 0, end: T }];
+  }
+  return mergeSegments(segs);
+}
+
+function argmaxMean(p: Float32Array, T: number, K: number): number {
+  const s = new Float64Array(K);
+  for (let t = 0; t < T; t++) for (let j = 0; j < K; j++) s[j] += p[t * K + j];
+  let b = 0;
+  for (let j = 1; j < K; j++) if (s[j] > s[b]) b = j;
+  return b;
+}
+
+/** Joins adjacent segments of the same class (the paper sums repeated phones into one). */
+export function mergeSegments(segs: FrameSegment[]): FrameSegment[] {
+  const out: FrameSegment[] = [];
+  for (const s of segs) {
+    const last = out[out.length - 1];
+    if (last && last.label === s.label && last.end === s.start) last.end = s.end;
+    else out.push({ ...s });
+  }
+  return out;
+}
+
+function viterbi(
+  posteriors: Float32Array,
+  T: number,
+  model: SegmentModel,
+  o: Required<DecodeOptions>,
+  relaxMin: boolean,
+): FrameSegment[] | null {
+  const K = model.nClasses;
+  const act: number[] = [];
+  for (let j = 0; j < K; j++) if (model.active[j]) act.push(j);
+  if (act.length === 0) return null;
+  // Cumulative frame scores C[t * K + j] = sum_{s < t} e_s(j).
+  const C = new Float64Array((T + 1) * K);
+  for (let t = 0; t < T; t++) {
+    for (const j of act) {
+      const p = Math.max(posteriors[t * K + j], 1e-12);
+      C[(t + 1) * K + j] = C[t * K + j] + o.acousticScale * (Math.log(p) - model.logPrior[j]);
+    }
+  }
+  const durTables = model.durations.map((d, j) =>
+    model.active[j] ? durationLogTable(relaxMin ? { ...d, minFrames: 1 } : d) : new Float64Array(1).fill(NEG),
+  );
+  const maxD = act.map((j) => model.durations[j].maxFrames);
+  // delta[t * K + j]: best score of a path whose last segment is j and ends at frame t (exclusive).
+  const delta = new Float64Array((T + 1) * K).fill(NEG);
+  const backD = new Int32Array((T + 1) * K);
+  const backPrev = new Int32Array((T + 1) * K).fill(-1);
+  // entry[s * K + j]: best score to start a segment of j at frame s, and from which class.
+  const entry = new Float64Array((T + 1) * K).fill(NEG);
+  const entryFrom = new Int32Array((T + 1) * K).fill(-1);
+  for (const j of act) entry[j] = model.logInitial[j];
+  for (let t = 1; t <= T; t++) {
+    for (let a = 0; a < act.length; a++) {
+      const j = act[a];
+      const table = durTables[j];
+      const dHi = Math.min(maxD[a], t);
+      let best = NEG;
+      let bestD = 0;
+      const ct = C[t * K + j];
+      for (let d = 1; d <= dHi; d++) {
+        const ld = table[d];
+        if (ld === NEG) continue;
+        const s = t - d;
+        const en = entry[s * K + j];
+        if (en === NEG) continue;
+        const v = en + ct - C[s * K + j] + o.durationWeight * ld;
+        if (v > best) {
+          best = v;
+          bestD = d;
+        }
+      }
+      delta[t * K + j] = best;
+      backD[t * K + j] = bestD;
+      if (best !== NEG) backPrev[t * K + j] = entryFrom[(t - bestD) * K + j];
+    }
+    if (t < T) {
+      for (const j of act) {
+        let best = NEG;
+        let from = -1;
+        for (const i of act) {
+          const di = delta[t * K + i];
+          if (di === NEG) continue;
+          const v = di + o.transitionWeight * model.logTransition[i][j];
+          if (v > best) {
+            best = v;
+            from = i;
+          }
+        }
+        entry[t * K + j] = best;
+        entryFrom[t * K + j] = from;
+      }
+    }
+  }
+  let bestJ = -1;
+  let best = NEG;
+  for (const j of act) {
+    if (delta[T * K + j] > best) {
+      best = delta[T * K + j];
+      bestJ = j;
+    }
+  }
+  if (bestJ < 0) return null;
+  const segs: FrameSegment[] = [];
+  let t = T;
+  let j = bestJ;
+  while (t > 0 && j >= 0) {
+    const d = backD[t * K + j];
+    const prev = backPrev[t * K + j];
+    segs.push({ label: j, start: t - d, end: t });
+    t -= d;
+    j = prev;
+  }
+  segs.reverse();
+  return segs;
+}

@@ -1,0 +1,176 @@
+/**
+ * Log-mel spectrogram on the feature grid (frame k centred at k / fps, as extractFeatures),
+ * with a small radix-2 FFT of its own so the transcription front end has no dependency.
+ *
+ * Band powers are scaled so that they are mean-square contributions (Parseval), i.e. the same
+ * sound gives the same band levels at any sample rate once the band lies below Nyquist; levels
+ * are in dB re 4e-10 (Praat's intensity reference, ../shared/algorithms.md 6.2).
+ */
+
+export interface LogMelOptions {
+  fps: number;
+  nMel: number;
+  /** Analysis window length in seconds (Hann). */
+  windowSeconds: number;
+  fMin: number;
+  fMax: number;
+}
+
+export const DEFAULT_LOG_MEL: LogMelOptions = {
+  fps: 125,
+  nMel: 20,
+  windowSeconds: 0.025,
+  fMin: 60,
+  fMax: 8000,
+};
+
+/** dB floor: band powers below 4e-10 (0 dB) are clipped there, which also covers digital silence. */
+const POWER_FLOOR = 4e-10;
+
+/** In-place iterative radix-2 complex FFT; n = re.length must be a power of two. */
+export class Fft {
+  readonly n: number;
+  private readonly cos: Float64Array;
+  private readonly sin: Float64Array;
+  private readonly rev: Uint32Array;
+
+  constructor(n: number) {
+    if (n < 1 || (n & (n - 1)) !== 0) throw new RangeError(`FFT size must be a power of two, got ${n}`);
+    this.n = n;
+    this.cos = new Float64Array(n / 2);
+    this.sin = new Float64Array(n / 2);
+    for (let i = 0; i < n / 2; i++) {
+      this.cos[i] = Math.cos((2 * Math.PI * i) / n);
+      this.sin[i] = -Math.sin((2 * Math.PI * i) / n);
+    }
+    this.rev = new Uint32Array(n);
+    const bits = Math.round(Math.log2(n));
+    for (let i = 0; i < n; i++) {
+      let r = 0;
+      for (let b = 0; b < bits; b++) r |= ((i >> b) & 1) << (bits - 1 - b);
+      this.rev[i] = r;
+    }
+  }
+
+  transform(re: Float64Array, im: Float64Array): void {
+    const { n, rev, cos, sin } = this;
+    for (let i = 0; i < n; i++) {
+      const j = rev[i];
+      if (j > i) {
+        let t = re[i];
+        re[i] = re[j];
+        re[j] = t;
+        t = im[i];
+        im[i] = im[j];
+        im[j] = t;
+      }
+    }
+    for (let size = 2; size <= n; size <<= 1) {
+      const half = size >> 1;
+      const step = n / size;
+      for (let start = 0; start < n; start += size) {
+        for (let k = 0; k < half; k++) {
+          const wr = cos[k * step];
+          const wi = sin[k * step];
+          const a = start + k;
+          const b = a + half;
+          const xr = re[b] * wr - im[b] * wi;
+          const xi = re[b] * wi + im[b] * wr;
+          re[b] = re[a] - xr;
+          im[b] = im[a] - xi;
+          re[a] += xr;
+          im[a] += xi;
+        }
+      }
+    }
+  }
+}
+
+const hzToMel = (f: number): number => 2595 * Math.log10(1 + f / 700);
+const melToHz = (m: number): number => 700 * (10 ** (m / 2595) - 1);
+
+/** Triangular mel filters (HTK-style mel scale), as sparse [firstBin, weights] per band. */
+export function melFilterbank(
+  nFft: number,
+  sampleRate: number,
+  nMel: number,
+  fMin: number,
+  fMax: number,
+): { first: number; weights: Float64Array }[] {
+  const mMin = hzToMel(fMin);
+  const mMax = hzToMel(fMax);
+  const edges: number[] = [];
+  for (let i = 0; i < nMel + 2; i++) edges.push(melToHz(mMin + ((mMax - mMin) * i) / (nMel + 1)));
+  const binHz = sampleRate / nFft;
+  const nyquistBin = nFft / 2;
+  const bands: { first: number; weights: Float64Array }[] = [];
+  for (let b = 0; b < nMel; b++) {
+    const lo = edges[b];
+    const mid = edges[b + 1];
+    const hi = edges[b + 2];
+    const first = Math.max(0, Math.ceil(lo / binHz));
+    const last = Math.min(nyquistBin, Math.floor(hi / binHz));
+    const w: number[] = [];
+    for (let k = first; k <= last; k++) {
+      const f = k * binHz;
+      w.push(f <= mid ? (f - lo) / (mid - lo) : (hi - f) / (hi - mid));
+    }
+    // A band narrower than one bin (low bands at a coarse resolution) takes its nearest bin.
+    if (w.every((x) => x <= 0)) {
+      const k = Math.min(nyquistBin, Math.round(mid / binHz));
+      bands.push({ first: k, weights: new Float64Array([mid < sampleRate / 2 ? 1 : 0]) });
+    } else {
+      bands.push({ first, weights: new Float64Array(w.map((x) => Math.max(0, x))) });
+    }
+  }
+  return bands;
+}
+
+/**
+ * Log-mel levels in dB, frame-major: out[k * nMel + b]. nFrames = round(duration * fps), the
+ * grid of extractFeatures. Bands above Nyquist (low sample rates) sit at the 0 dB floor.
+ */
+export function logMelSpectrogram(
+  x: Float32Array,
+  sampleRate: number,
+  options: Partial<LogMelOptions> = {},
+): { nFrames: number; nMel: number; data: Float32Array } {
+  const o = { ...DEFAULT_LOG_MEL, ...options };
+  const nFrames = Math.max(0, Math.round((x.length / sampleRate) * o.fps));
+  const winLen = Math.max(2, Math.round(o.windowSeconds * sampleRate));
+  let nFft = 1;
+  while (nFft < winLen) nFft <<= 1;
+  const fft = new Fft(nFft);
+  const win = new Float64Array(winLen);
+  let sumW2 = 0;
+  for (let i = 0; i < winLen; i++) {
+    win[i] = 0.5 - 0.5 * Math.cos((2 * Math.PI * (i + 0.5)) / winLen);
+    sumW2 += win[i] * win[i];
+  }
+  const bands = melFilterbank(nFft, sampleRate, o.nMel, o.fMin, o.fMax);
+  const scale = 2 / (nFft * sumW2);
+  const re = new Float64Array(nFft);
+  const im = new Float64Array(nFft);
+  const data = new Float32Array(nFrames * o.nMel);
+  const halfWin = Math.floor(winLen / 2);
+  for (let k = 0; k < nFrames; k++) {
+    const start = Math.round((k / o.fps) * sampleRate) - halfWin;
+    re.fill(0);
+    im.fill(0);
+    for (let i = 0; i < winLen; i++) {
+      const j = start + i;
+      if (j >= 0 && j < x.length) re[i] = x[j] * win[i];
+    }
+    fft.transform(re, im);
+    for (let b = 0; b < o.nMel; b++) {
+      const { first, weights } = bands[b];
+      let p = 0;
+      for (let i = 0; i < weights.length; i++) {
+        const kk = first + i;
+        p += weights[i] * (re[kk] * re[kk] + im[kk] * im[kk]);
+      }
+      data[k * o.nMel + b] = 10 * Math.log10(Math.max(p * scale, POWER_FLOOR) / 4e-10);
+    }
+  }
+  return { nFrames, nMel: o.nMel, data };
+}
