@@ -86,9 +86,12 @@ export function parseMotionCsvRows(input: Uint8Array | string, file: string): Mo
   }
   let fps = FPS;
   if (rows > 1) {
-    const dt = (times[rows - 1] - times[0]) / (rows - 1);
+    // Reference step = the median step, so the row after a dropped frame is the one reported.
+    const steps = new Float64Array(rows - 1);
+    for (let r = 1; r < rows; r++) steps[r - 1] = times[r] - times[r - 1];
+    const dt = Float64Array.from(steps).sort()[(rows - 1) >> 1];
     for (let r = 1; r < rows; r++) {
-      const step = times[r] - times[r - 1];
+      const step = steps[r - 1];
       if (Math.abs(step - dt) > UNIFORM_TOLERANCE * dt) {
         throw new FormatError(
           file,
@@ -98,7 +101,7 @@ export function parseMotionCsvRows(input: Uint8Array | string, file: string): Mo
         );
       }
     }
-    fps = 1 / dt;
+    fps = (rows - 1) / (times[rows - 1] - times[0]);
   }
   return { times, streams, fps };
 }
