@@ -1,0 +1,153 @@
+import type * as THREE from 'three';
+
+/**
+ * Plays an AudioBuffer and drives AnimationMixers from the AudioContext clock (the Tone.js Draw
+ * pattern: visuals read the audio clock on each animation frame), so sound and motion cannot drift.
+ * Without audio (e.g. a motion-only take) the same clock runs silently.
+ */
+export interface PlayerOptions {
+  loop?: boolean;
+  /** Called on every tick with the playhead in seconds. */
+  onTime?: (t: number) => void;
+  /** Called when playback stops at the end (no loop). */
+  onEnded?: () => void;
+}
+
+export class AudioClockedPlayer {
+  readonly ctx: AudioContext;
+  private buffer: AudioBuffer | null = null;
+  private source: AudioBufferSourceNode | null = null;
+  private gain: GainNode;
+  private mixers: THREE.AnimationMixer[] = [];
+  /** Audio-clock time at which playhead 0 would have played. */
+  private origin = 0;
+  private pausedAt = 0;
+  private playing = false;
+  duration = 0;
+  loop: boolean;
+  onTime?: (t: number) => void;
+  onEnded?: () => void;
+
+  constructor(ctx: AudioContext, options: PlayerOptions = {}) {
+    this.ctx = ctx;
+    this.loop = options.loop ?? false;
+    this.onTime = options.onTime;
+    this.onEnded = options.onEnded;
+    this.gain = ctx.createGain();
+    this.gain.connect(ctx.destination);
+  }
+
+  /** The node the sound goes through (e.g. to tap it for a recording). */
+  get output(): AudioNode {
+    return this.gain;
+  }
+
+  get isPlaying(): boolean {
+    return this.playing;
+  }
+
+  setMixers(mixers: THREE.AnimationMixer[]): void {
+    this.mixers = mixers;
+    this.apply(this.time);
+  }
+
+  /** Sets the sound; the duration is the longer of the sound and `minDuration` (the motion). */
+  setAudio(buffer: AudioBuffer | null, minDuration = 0): void {
+    this.stopSource();
+    this.buffer = buffer;
+    this.duration = Math.max(buffer?.duration ?? 0, minDuration);
+    this.playing = false;
+    this.pausedAt = 0;
+    this.apply(0);
+  }
+
+  /** Playhead in seconds, read from the audio clock while playing. */
+  get time(): number {
+    if (!this.playing) return this.pausedAt;
+    const t = this.ctx.currentTime - this.origin;
+    if (this.loop && this.duration > 0) return t % this.duration;
+    return Math.min(t, this.duration);
+  }
+
+  async play(): Promise<void> {
+    if (this.playing || this.duration <= 0) return;
+    if (this.ctx.state === 'suspended') await this.ctx.resume();
+    const from = this.pausedAt >= this.duration ? 0 : this.pausedAt;
+    this.startSource(from);
+    this.origin = this.ctx.currentTime - from;
+    this.playing = true;
+  }
+
+  pause(): void {
+    if (!this.playing) return;
+    this.pausedAt = this.time;
+    this.playing = false;
+    this.stopSource();
+    this.apply(this.pausedAt);
+  }
+
+  seek(t: number): void {
+    const to = Math.min(Math.max(0, t), this.duration);
+    if (this.playing) {
+      this.stopSource();
+      this.startSource(to);
+      this.origin = this.ctx.currentTime - to;
+    } else {
+      this.pausedAt = to;
+      this.apply(to);
+    }
+  }
+
+  setLoop(loop: boolean): void {
+    const t = this.time;
+    this.loop = loop;
+    if (this.playing) this.seek(t);
+  }
+
+  /** Call once per animation frame. */
+  tick(): number {
+    const t = this.time;
+    if (this.playing && !this.loop && t >= this.duration) {
+      this.playing = false;
+      this.pausedAt = this.duration;
+      this.stopSource();
+      this.apply(this.duration);
+      this.onEnded?.();
+      return this.duration;
+    }
+    this.apply(t);
+    return t;
+  }
+
+  private apply(t: number): void {
+    // Clamp just inside the clip so the last pose holds instead of wrapping to the first.
+    const tt = Math.min(t, Math.max(0, this.duration - 1e-4));
+    for (const m of this.mixers) m.setTime(tt);
+    this.onTime?.(t);
+  }
+
+  private startSource(from: number): void {
+    if (!this.buffer) return;
+    const src = this.ctx.createBufferSource();
+    src.buffer = this.buffer;
+    src.connect(this.gain);
+    if (this.loop) {
+      src.loop = true;
+      src.loopStart = 0;
+      src.loopEnd = this.duration;
+    }
+    if (from < this.buffer.duration || this.loop) src.start(this.ctx.currentTime, from);
+    this.source = src;
+  }
+
+  private stopSource(): void {
+    if (!this.source) return;
+    try {
+      this.source.stop();
+    } catch {
+      // Already stopped.
+    }
+    this.source.disconnect();
+    this.source = null;
+  }
+}

@@ -1,0 +1,645 @@
+import * as THREE from 'three';
+import { FACE_SHAPES, type FaceShape } from '../face/face-shapes.ts';
+import { blendY, capsuleBetween, mergeParts, type Part, placed, rigid } from './geometry-parts.ts';
+
+/**
+ * laughmotion's own character, built in code: a stylized upper-body-forward figure with a
+ * SkinnedMesh body and a SkinnedMesh head that carries the ARKit-named face morph targets.
+ * Bones use VRM humanoid names, so the same retargeting path serves our character and user avatars.
+ * Faces +Z, Y up (the corpus convention, src/core/streams.ts); metres.
+ */
+export const BONE_NAMES = [
+  'hips',
+  'spine',
+  'chest',
+  'neck',
+  'head',
+  'leftShoulder',
+  'leftUpperArm',
+  'leftLowerArm',
+  'leftHand',
+  'rightShoulder',
+  'rightUpperArm',
+  'rightLowerArm',
+  'rightHand',
+] as const;
+export type BoneName = (typeof BONE_NAMES)[number];
+
+export interface Palette {
+  skin: number;
+  hair: number;
+  shirt: number;
+  shirtTrim: number;
+  trousers: number;
+  shoes: number;
+  iris: number;
+  emblem: number;
+}
+
+export const PALETTES: Record<'teal' | 'plum', Palette> = {
+  teal: {
+    skin: 0xf3c6a2,
+    hair: 0x5a3726,
+    shirt: 0x22a99a,
+    shirtTrim: 0xe9f7f3,
+    trousers: 0x34406e,
+    shoes: 0xe4573d,
+    iris: 0x4d7fb8,
+    emblem: 0xffc93c,
+  },
+  plum: {
+    skin: 0xd9a27c,
+    hair: 0x1f1a24,
+    shirt: 0x8a4fb0,
+    shirtTrim: 0xf4ecf8,
+    trousers: 0x2f3a3a,
+    shoes: 0x2b8fd6,
+    iris: 0x6a4424,
+    emblem: 0x7ee0c3,
+  },
+};
+
+export interface Character {
+  root: THREE.Group;
+  bones: Record<BoneName, THREE.Bone>;
+  skeleton: THREE.Skeleton;
+  body: THREE.SkinnedMesh;
+  /** The head mesh; its morph targets are FACE_SHAPES. */
+  face: THREE.SkinnedMesh;
+}
+
+const BONE_POS: Record<BoneName, [number, number, number]> = {
+  hips: [0, 0.95, 0],
+  spine: [0, 1.02, 0],
+  chest: [0, 1.24, 0],
+  neck: [0, 1.44, 0],
+  head: [0, 1.51, 0],
+  leftShoulder: [0.05, 1.4, 0],
+  leftUpperArm: [0.2, 1.37, 0],
+  leftLowerArm: [0.25, 1.12, 0.03],
+  leftHand: [0.13, 1.02, 0.16],
+  rightShoulder: [-0.05, 1.4, 0],
+  rightUpperArm: [-0.2, 1.37, 0],
+  rightLowerArm: [-0.25, 1.12, 0.03],
+  rightHand: [-0.13, 1.02, 0.16],
+};
+const BONE_PARENT: Partial<Record<BoneName, BoneName>> = {
+  spine: 'hips',
+  chest: 'spine',
+  neck: 'chest',
+  head: 'neck',
+  leftShoulder: 'chest',
+  leftUpperArm: 'leftShoulder',
+  leftLowerArm: 'leftUpperArm',
+  leftHand: 'leftLowerArm',
+  rightShoulder: 'chest',
+  rightUpperArm: 'rightShoulder',
+  rightLowerArm: 'rightUpperArm',
+  rightHand: 'rightLowerArm',
+};
+const B = Object.fromEntries(BONE_NAMES.map((n, i) => [n, i])) as Record<BoneName, number>;
+
+/** Head sphere: centre and radius (world, bind pose). */
+const HEAD_C = new THREE.Vector3(0, 1.665, 0.01);
+const HEAD_R = 0.165;
+
+/** A point on the front of the head at face coordinates (x right-to-left, y up), lifted off the skin. */
+function onHead(x: number, y: number, lift = 0): THREE.Vector3 {
+  const r = HEAD_R + lift;
+  const z = Math.sqrt(Math.max(0, r * r - x * x - y * y));
+  return new THREE.Vector3(HEAD_C.x + x, HEAD_C.y + y, HEAD_C.z + z);
+}
+
+type Weights = Partial<Record<FaceShape, number>>;
+
+/** A fan (centre + ring) laid on the head; returns the geometry and a re-layout for other weights. */
+function faceFan(
+  outline: (theta: number, w: Weights) => [number, number],
+  centre: (w: Weights) => [number, number],
+  lift: number,
+  segments = 40,
+): { geometry: THREE.BufferGeometry; at: (w: Weights) => Float32Array } {
+  const at = (w: Weights): Float32Array => {
+    const out = new Float32Array((segments + 1) * 3);
+    const c = centre(w);
+    onHead(c[0], c[1], lift).toArray(out, 0);
+    for (let s = 0; s < segments; s++) {
+      const [x, y] = outline((2 * Math.PI * s) / segments, w);
+      onHead(x, y, lift).toArray(out, (s + 1) * 3);
+    }
+    return out;
+  };
+  const idx: number[] = [];
+  for (let s = 0; s < segments; s++) idx.push(0, 1 + s, 1 + ((s + 1) % segments));
+  const g = new THREE.BufferGeometry();
+  g.setAttribute('position', new THREE.BufferAttribute(at({}), 3));
+  g.setIndex(idx);
+  setHeadNormals(g);
+  return { geometry: g, at };
+}
+
+/** Normals of a patch lying on the head: the head's outward normal (also valid for degenerate patches). */
+function setHeadNormals(g: THREE.BufferGeometry): void {
+  const p = g.getAttribute('position');
+  const n = new Float32Array(p.count * 3);
+  const v = new THREE.Vector3();
+  for (let i = 0; i < p.count; i++)
+    v.fromBufferAttribute(p, i)
+      .sub(HEAD_C)
+      .normalize()
+      .toArray(n, i * 3);
+  g.setAttribute('normal', new THREE.BufferAttribute(n, 3));
+}
+
+/** Laughing mouth outline: a thin smile line at rest; the jaw drops the lower edge into a "D". */
+function mouthPoint(theta: number, w: Weights): [number, number] {
+  const c = Math.cos(theta);
+  const s = Math.sin(theta);
+  const sl = w.mouthSmileLeft ?? 0;
+  const sr = w.mouthSmileRight ?? 0;
+  const j = w.jawOpen ?? 0;
+  const f = w.mouthFunnel ?? 0;
+  const smile = (sl + sr) / 2;
+  const side = (sl * (1 + c)) / 2 + (sr * (1 - c)) / 2;
+  const half = 0.04 + 0.014 * smile - 0.018 * f;
+  let y = s >= 0 ? s * (0.0022 + 0.009 * j + 0.01 * f) : s * (0.0032 + 0.05 * j + 0.012 * f);
+  y += side * 0.017 * c * c - 0.004 * smile * (1 - c * c);
+  return [half * c, MOUTH_Y + y];
+}
+const MOUTH_Y = -0.072;
+
+export function buildCharacter(palette: Palette = PALETTES.teal): Character {
+  const col = (hex: number): THREE.Color => new THREE.Color(hex);
+  const root = new THREE.Group();
+  root.name = 'laughmotion-character';
+
+  // Skeleton in bind pose (world = local offsets from parents; no rest rotations).
+  const bones = {} as Record<BoneName, THREE.Bone>;
+  for (const name of BONE_NAMES) {
+    const b = new THREE.Bone();
+    b.name = name;
+    bones[name] = b;
+  }
+  for (const name of BONE_NAMES) {
+    const parent = BONE_PARENT[name];
+    const p = new THREE.Vector3(...BONE_POS[name]);
+    if (parent) {
+      p.sub(new THREE.Vector3(...BONE_POS[parent]));
+      bones[parent].add(bones[name]);
+    } else root.add(bones[name]);
+    bones[name].position.copy(p);
+  }
+  root.updateMatrixWorld(true);
+  const skeleton = new THREE.Skeleton(BONE_NAMES.map((n) => bones[n]));
+
+  const body = new THREE.SkinnedMesh(buildBodyGeometry(palette, col), materials());
+  body.name = 'body';
+  const face = new THREE.SkinnedMesh(buildHeadGeometry(palette, col), materials());
+  face.name = 'face';
+  for (const m of [body, face]) {
+    m.castShadow = true;
+    m.receiveShadow = true;
+    m.frustumCulled = false;
+    root.add(m);
+    m.bind(skeleton);
+  }
+  return { root, bones, skeleton, body, face };
+}
+
+function materials(): THREE.Material[] {
+  return [
+    new THREE.MeshStandardMaterial({ vertexColors: true, roughness: 0.72, metalness: 0 }),
+    new THREE.MeshStandardMaterial({ vertexColors: true, roughness: 0.18, metalness: 0 }),
+  ];
+}
+
+function buildBodyGeometry(pal: Palette, col: (h: number) => THREE.Color): THREE.BufferGeometry {
+  const parts: Part[] = [];
+  const lathe = (profile: [number, number][], zScale: number): THREE.BufferGeometry => {
+    const g = new THREE.LatheGeometry(
+      profile.map(([r, y]) => new THREE.Vector2(r, y)),
+      40,
+    );
+    g.scale(1, 1, zScale);
+    return g;
+  };
+  // Shirt: a soft barrel from the waist to the shoulders.
+  parts.push({
+    geometry: lathe(
+      [
+        [0.0, 0.9],
+        [0.158, 0.9],
+        [0.17, 0.98],
+        [0.165, 1.08],
+        [0.178, 1.2],
+        [0.182, 1.29],
+        [0.165, 1.365],
+        [0.12, 1.41],
+        [0.06, 1.445],
+        [0.0, 1.45],
+      ],
+      0.74,
+    ),
+    color: col(pal.shirt),
+    weights: blendY(B.hips, B.spine, 0.96, 1.06),
+  });
+  // Collar and hem trims.
+  parts.push({
+    geometry: placed(
+      new THREE.TorusGeometry(0.062, 0.014, 10, 32),
+      [0, 1.445, 0],
+      [Math.PI / 2, 0, 0],
+      [1, 0.8, 1],
+    ),
+    color: col(pal.shirtTrim),
+    weights: rigid(B.chest),
+  });
+  parts.push({
+    geometry: placed(
+      new THREE.TorusGeometry(0.163, 0.014, 10, 40),
+      [0, 0.93, 0],
+      [Math.PI / 2, 0, 0],
+      [1, 0.74, 1],
+    ),
+    color: col(pal.shirtTrim),
+    weights: blendY(B.hips, B.spine, 0.96, 1.06),
+  });
+  // Emblem on the chest.
+  parts.push({
+    geometry: placed(
+      new THREE.SphereGeometry(0.032, 20, 10),
+      [-0.075, 1.27, 0.128],
+      [0, -0.25, 0],
+      [1, 1, 0.25],
+    ),
+    color: col(pal.emblem),
+    weights: rigid(B.chest),
+  });
+  // Trousers: hips and legs; shoes.
+  parts.push({
+    geometry: lathe(
+      [
+        [0.0, 0.8],
+        [0.15, 0.8],
+        [0.162, 0.88],
+        [0.157, 0.95],
+        [0.0, 0.97],
+      ],
+      0.74,
+    ),
+    color: col(pal.trousers),
+    weights: rigid(B.hips),
+  });
+  for (const sx of [1, -1]) {
+    parts.push({
+      geometry: capsuleBetween(
+        new THREE.Vector3(0.085 * sx, 0.1, 0),
+        new THREE.Vector3(0.08 * sx, 0.84, 0),
+        0.068,
+      ),
+      color: col(pal.trousers),
+      weights: rigid(B.hips),
+    });
+    parts.push({
+      geometry: placed(
+        new THREE.SphereGeometry(1, 20, 12),
+        [0.088 * sx, 0.05, 0.045],
+        [0, 0, 0],
+        [0.075, 0.055, 0.13],
+      ),
+      color: col(pal.shoes),
+      weights: rigid(B.hips),
+    });
+  }
+  // Neck: bends between chest and head.
+  parts.push({
+    geometry: placed(new THREE.CylinderGeometry(0.048, 0.056, 0.16, 20, 6), [0, 1.5, 0.005]),
+    color: col(pal.skin),
+    weights: blendY(B.chest, B.head, 1.46, 1.54),
+  });
+  // Arms: sleeve caps on the shoulders, short sleeves, skin forearms, round hands resting on the belly.
+  for (const side of ['left', 'right'] as const) {
+    const sx = side === 'left' ? 1 : -1;
+    const pos = (n: BoneName) => new THREE.Vector3(...BONE_POS[n]);
+    const shoulder = B[`${side}Shoulder`];
+    const upper = B[`${side}UpperArm`];
+    const lower = B[`${side}LowerArm`];
+    const hand = B[`${side}Hand`];
+    const sh = pos(`${side}UpperArm`);
+    const el = pos(`${side}LowerArm`);
+    const wr = pos(`${side}Hand`);
+    parts.push({
+      geometry: placed(new THREE.SphereGeometry(0.072, 20, 12), [sh.x - 0.01 * sx, sh.y - 0.005, sh.z]),
+      color: col(pal.shirt),
+      weights: rigid(shoulder),
+    });
+    const mid = sh.clone().lerp(el, 0.55);
+    parts.push({
+      geometry: capsuleBetween(sh, mid, 0.062),
+      color: col(pal.shirt),
+      weights: rigid(upper),
+    });
+    parts.push({
+      geometry: capsuleBetween(mid, el, 0.046),
+      color: col(pal.skin),
+      weights: rigid(upper),
+    });
+    parts.push({
+      geometry: capsuleBetween(el, wr, 0.042),
+      color: col(pal.skin),
+      weights: rigid(lower),
+    });
+    parts.push({
+      geometry: placed(
+        new THREE.SphereGeometry(0.052, 18, 12),
+        [wr.x, wr.y, wr.z + 0.01],
+        [0, 0, 0],
+        [1, 0.85, 0.7],
+      ),
+      color: col(pal.skin),
+      weights: rigid(hand),
+    });
+  }
+  return mergeParts(parts, []);
+}
+
+function buildHeadGeometry(pal: Palette, col: (h: number) => THREE.Color): THREE.BufferGeometry {
+  const head = rigid(B.head);
+  const parts: Part[] = [];
+  const H = HEAD_C;
+  const skin = col(pal.skin);
+  const lid = col(pal.skin).multiplyScalar(0.93);
+
+  parts.push({
+    geometry: placed(new THREE.SphereGeometry(HEAD_R, 48, 32), [H.x, H.y, H.z], [0, 0, 0], [1, 1, 1]),
+    color: skin,
+    weights: head,
+  });
+  // Ears and nose.
+  for (const sx of [1, -1]) {
+    parts.push({
+      geometry: placed(
+        new THREE.SphereGeometry(1, 16, 10),
+        [H.x + sx * HEAD_R * 0.97, H.y - 0.01, H.z - 0.01],
+        [0, 0, 0],
+        [0.022, 0.04, 0.03],
+      ),
+      color: lid,
+      weights: head,
+    });
+  }
+  const nose = onHead(0, -0.028, -0.006);
+  parts.push({
+    geometry: placed(
+      new THREE.SphereGeometry(0.021, 18, 12),
+      [nose.x, nose.y, nose.z],
+      [0, 0, 0],
+      [1.05, 0.85, 0.9],
+    ),
+    color: col(pal.skin).multiplyScalar(0.95).lerp(col(0xe88f7a), 0.15),
+    weights: head,
+  });
+
+  // Hair: a cap tipped back, the back of the head, a fringe of tufts and a curl on top.
+  const hair = col(pal.hair);
+  parts.push({
+    geometry: placed(
+      new THREE.SphereGeometry(HEAD_R * 1.07, 40, 16, 0, Math.PI * 2, 0, Math.PI * 0.36),
+      [H.x, H.y + 0.004, H.z - 0.004],
+      [-0.32, 0, 0],
+    ),
+    color: hair,
+    weights: head,
+  });
+  parts.push({
+    geometry: placed(new THREE.SphereGeometry(HEAD_R * 1.05, 40, 20, Math.PI, Math.PI, 0, Math.PI * 0.7), [
+      H.x,
+      H.y,
+      H.z - 0.004,
+    ]),
+    color: hair,
+    weights: head,
+  });
+  for (let i = -3; i <= 3; i++) {
+    const a = (i / 3) * 1.05;
+    const x = Math.sin(a) * HEAD_R * 0.93;
+    const z = Math.cos(a) * HEAD_R * 0.93;
+    const y = 0.118 - Math.abs(i) * 0.005;
+    parts.push({
+      geometry: placed(
+        new THREE.SphereGeometry(1, 14, 10),
+        [H.x + x, H.y + y, H.z + z - 0.01],
+        [0.5, a, -i * 0.12],
+        [0.046, 0.026, 0.03],
+      ),
+      color: hair,
+      weights: head,
+    });
+  }
+  parts.push({
+    geometry: placed(
+      new THREE.TorusGeometry(0.03, 0.011, 8, 20, Math.PI * 1.4),
+      [H.x + 0.01, H.y + HEAD_R * 1.06 + 0.018, H.z - 0.02],
+      [0, 0.4, 0.3],
+    ),
+    color: hair,
+    weights: head,
+  });
+
+  // Eyes: glossy sclera, iris, pupil, highlight; skin lids whose sweep the morphs change.
+  for (const side of ['Left', 'Right'] as const) {
+    const sx = side === 'Left' ? 1 : -1;
+    const ex = 0.06 * sx;
+    const ey = 0.012;
+    const n = onHead(ex, ey).sub(H).normalize();
+    const c = H.clone().addScaledVector(n, HEAD_R - 0.014);
+    const rE = 0.031;
+    parts.push({
+      geometry: placed(new THREE.SphereGeometry(rE, 24, 16), [c.x, c.y, c.z]),
+      color: col(0xfbfaf6),
+      weights: head,
+      glossy: true,
+    });
+    parts.push({
+      geometry: placed(
+        new THREE.SphereGeometry(0.019, 20, 12),
+        [c.x, c.y - 0.001, c.z + rE - 0.006],
+        [0, 0, 0],
+        [1, 1.08, 0.45],
+      ),
+      color: col(pal.iris),
+      weights: head,
+      glossy: true,
+    });
+    parts.push({
+      geometry: placed(
+        new THREE.SphereGeometry(0.0095, 16, 10),
+        [c.x, c.y - 0.001, c.z + rE - 0.0025],
+        [0, 0, 0],
+        [1, 1.08, 0.4],
+      ),
+      color: col(0x15121a),
+      weights: head,
+      glossy: true,
+    });
+    parts.push({
+      geometry: placed(new THREE.SphereGeometry(0.0042, 10, 8), [
+        c.x + 0.006,
+        c.y + 0.007,
+        c.z + rE - 0.0005,
+      ]),
+      color: col(0xffffff),
+      weights: head,
+      glossy: true,
+    });
+    const rL = 0.0345;
+    const lidGeo = (thetaStart: number, thetaLength: number) =>
+      placed(new THREE.SphereGeometry(rL, 24, 10, 0, Math.PI, thetaStart, thetaLength), [c.x, c.y, c.z]);
+    const upper = lidGeo(0, Math.PI * 0.3);
+    const upperClosed = lidGeo(0, Math.PI * 0.57);
+    parts.push({
+      geometry: upper,
+      color: lid,
+      weights: head,
+      morphs: { [`eyeBlink${side}`]: upperClosed.getAttribute('position').array as Float32Array },
+    });
+    const lower = lidGeo(Math.PI * 0.77, Math.PI * 0.23);
+    const lowerSquint = lidGeo(Math.PI * 0.56, Math.PI * 0.44);
+    parts.push({
+      geometry: lower,
+      color: lid,
+      weights: head,
+      morphs: { [`eyeSquint${side}`]: lowerSquint.getAttribute('position').array as Float32Array },
+    });
+    // Lash line on the upper lid edge: follows the blink.
+    const lash = (theta: number) =>
+      placed(
+        new THREE.TorusGeometry(rL * Math.sin(theta), 0.0026, 6, 20, Math.PI),
+        [c.x, c.y + rL * Math.cos(theta), c.z],
+        [Math.PI / 2, Math.PI, 0],
+      );
+    parts.push({
+      geometry: lash(Math.PI * 0.3),
+      color: col(pal.hair).multiplyScalar(0.6),
+      weights: head,
+      morphs: { [`eyeBlink${side}`]: lash(Math.PI * 0.57).getAttribute('position').array as Float32Array },
+    });
+    // Brow: a tube along the brow ridge; browInnerUp lifts its inner end.
+    const browCurve = (lift: number) =>
+      new THREE.CatmullRomCurve3(
+        [0, 0.25, 0.5, 0.75, 1].map((u) => {
+          const x = sx * (0.028 + 0.062 * u);
+          const y = 0.056 + 0.01 * Math.sin(Math.PI * (0.2 + 0.7 * u)) - 0.006 * u + lift * (1 - u) ** 1.5;
+          return onHead(x, y, 0.004);
+        }),
+      );
+    const brow = (lift: number) => new THREE.TubeGeometry(browCurve(lift), 16, 0.0065, 6, false);
+    parts.push({
+      geometry: brow(0),
+      color: col(pal.hair).multiplyScalar(0.85),
+      weights: head,
+      morphs: { browInnerUp: brow(0.02).getAttribute('position').array as Float32Array },
+    });
+    // Blush on the cheeks: rises and grows with cheekSquint.
+    const cx = 0.098 * sx;
+    const cheek = faceFan(
+      (t, w) => {
+        const k = w[`cheekSquint${side}`] ?? 0;
+        return [
+          cx + Math.cos(t) * 0.024 * (1 + 0.2 * k),
+          -0.028 + 0.012 * k + Math.sin(t) * 0.015 * (1 + 0.2 * k),
+        ];
+      },
+      (w) => [cx, -0.028 + 0.012 * (w[`cheekSquint${side}`] ?? 0)],
+      0.0018,
+      24,
+    );
+    parts.push({
+      geometry: cheek.geometry,
+      color: col(0xf28a86),
+      weights: head,
+      morphs: { [`cheekSquint${side}`]: cheek.at({ [`cheekSquint${side}`]: 1 }) },
+      fixedNormals: true,
+    });
+  }
+
+  // Mouth: dark interior, upper teeth and tongue that appear as the jaw opens.
+  const mouthMorphs = (at: (w: Weights) => Float32Array): Record<string, Float32Array> =>
+    Object.fromEntries(
+      (['jawOpen', 'mouthSmileLeft', 'mouthSmileRight', 'mouthFunnel'] as const).map((s) => [
+        s,
+        at({ [s]: 1 }),
+      ]),
+    );
+  const mouth = faceFan(
+    mouthPoint,
+    (w) => {
+      const top = mouthPoint(Math.PI / 2, w)[1];
+      const bottom = mouthPoint(-Math.PI / 2, w)[1];
+      return [0, (top + bottom) / 2];
+    },
+    0.0022,
+    48,
+  );
+  parts.push({
+    geometry: mouth.geometry,
+    color: col(0x6a1d2a),
+    weights: head,
+    morphs: mouthMorphs(mouth.at),
+    fixedNormals: true,
+  });
+
+  const teethSeg = 20;
+  const teethAt = (w: Weights): Float32Array => {
+    const out = new Float32Array((teethSeg + 1) * 2 * 3);
+    for (let i = 0; i <= teethSeg; i++) {
+      const theta = Math.PI * (0.17 + (0.66 * i) / teethSeg);
+      const [x, y] = mouthPoint(theta, w);
+      const drop = 0.0035 + 0.011 * (w.jawOpen ?? 0);
+      onHead(x * 0.94, y - 0.0008, 0.0032).toArray(out, i * 6);
+      onHead(x * 0.94, y - drop * (0.6 + 0.4 * Math.sin(theta)), 0.0032).toArray(out, i * 6 + 3);
+    }
+    // At rest the strip collapses onto the lip line.
+    if ((w.jawOpen ?? 0) === 0)
+      for (let i = 0; i <= teethSeg; i++) for (let k = 0; k < 3; k++) out[i * 6 + 3 + k] = out[i * 6 + k];
+    return out;
+  };
+  const teethIdx: number[] = [];
+  for (let i = 0; i < teethSeg; i++) {
+    const a = i * 2;
+    teethIdx.push(a, a + 2, a + 1, a + 1, a + 2, a + 3);
+  }
+  const teeth = new THREE.BufferGeometry();
+  teeth.setAttribute('position', new THREE.BufferAttribute(teethAt({}), 3));
+  teeth.setIndex(teethIdx);
+  setHeadNormals(teeth);
+  const teethMorphs = mouthMorphs(teethAt);
+  // The strip's smile shapes must not open it by themselves: keep its height a jaw effect only.
+  parts.push({
+    geometry: teeth,
+    color: col(0xfdfcf7),
+    weights: head,
+    morphs: teethMorphs,
+    glossy: true,
+    fixedNormals: true,
+  });
+
+  const tongue = faceFan(
+    (t, w) => {
+      const j = w.jawOpen ?? 0;
+      const [, low] = mouthPoint(-Math.PI / 2, w);
+      return [Math.cos(t) * 0.022 * j, low + 0.004 + 0.013 * j + Math.sin(t) * 0.011 * j];
+    },
+    (w) => [0, mouthPoint(-Math.PI / 2, w)[1] + 0.004 + 0.013 * (w.jawOpen ?? 0)],
+    0.0028,
+    24,
+  );
+  parts.push({
+    geometry: tongue.geometry,
+    color: col(0xd9626e),
+    weights: head,
+    morphs: mouthMorphs(tongue.at),
+    fixedNormals: true,
+  });
+  return mergeParts(parts, FACE_SHAPES);
+}

@@ -1,0 +1,123 @@
+import * as THREE from 'three';
+
+/**
+ * The scene the characters laugh in: soft key/fill/rim lights, a hemisphere sky, one shadow-casting
+ * light, a round floor and a gradient backdrop. Holds one or two characters side by side.
+ */
+export interface StageOptions {
+  antialias?: boolean;
+  pixelRatio?: number;
+  /** Keep the drawing buffer so screenshots and pixel reads see the last frame. */
+  preserveDrawingBuffer?: boolean;
+}
+
+export class Stage {
+  readonly renderer: THREE.WebGLRenderer;
+  readonly scene = new THREE.Scene();
+  readonly camera = new THREE.PerspectiveCamera(30, 16 / 9, 0.1, 50);
+  private slots: THREE.Object3D[] = [];
+
+  constructor(canvas: HTMLCanvasElement, options: StageOptions = {}) {
+    this.renderer = new THREE.WebGLRenderer({
+      canvas,
+      antialias: options.antialias ?? true,
+      preserveDrawingBuffer: options.preserveDrawingBuffer ?? false,
+    });
+    this.renderer.setPixelRatio(options.pixelRatio ?? Math.min(2, globalThis.devicePixelRatio || 1));
+    this.renderer.outputColorSpace = THREE.SRGBColorSpace;
+    this.renderer.toneMapping = THREE.ACESFilmicToneMapping;
+    this.renderer.toneMappingExposure = 1.05;
+    this.renderer.shadowMap.enabled = true;
+    this.renderer.shadowMap.type = THREE.PCFShadowMap;
+
+    const s = this.scene;
+    s.background = new THREE.Color(0xf6efe6);
+    s.add(backdrop());
+    s.add(new THREE.HemisphereLight(0xfff4e8, 0xb79b8a, 1.35));
+    const key = new THREE.DirectionalLight(0xfff0dd, 2.3);
+    key.position.set(1.6, 3.2, 2.6);
+    key.castShadow = true;
+    key.shadow.mapSize.set(1024, 1024);
+    key.shadow.camera.left = -1.6;
+    key.shadow.camera.right = 1.6;
+    key.shadow.camera.top = 2.2;
+    key.shadow.camera.bottom = -0.6;
+    key.shadow.camera.near = 0.5;
+    key.shadow.camera.far = 8;
+    key.shadow.bias = -0.0005;
+    key.shadow.normalBias = 0.02;
+    key.target.position.set(0, 1, 0);
+    s.add(key, key.target);
+    const fill = new THREE.DirectionalLight(0xdfeaff, 0.8);
+    fill.position.set(-2.5, 1.6, 1.8);
+    s.add(fill);
+    const rim = new THREE.DirectionalLight(0xffffff, 1.2);
+    rim.position.set(-0.8, 2.4, -2.5);
+    s.add(rim);
+
+    const floor = new THREE.Mesh(
+      new THREE.CircleGeometry(3.2, 64),
+      new THREE.MeshStandardMaterial({ color: 0xe9d8c6, roughness: 0.95 }),
+    );
+    floor.rotation.x = -Math.PI / 2;
+    floor.receiveShadow = true;
+    s.add(floor);
+  }
+
+  /** Places the characters side by side (1 or 2) and frames them. */
+  setCharacters(objects: THREE.Object3D[]): void {
+    for (const o of this.slots) this.scene.remove(o);
+    this.slots = objects;
+    const gap = 0.85;
+    objects.forEach((o, i) => {
+      o.position.x = (i - (objects.length - 1) / 2) * gap;
+      // Turn the pair slightly towards each other.
+      o.rotation.y = objects.length > 1 ? (i === 0 ? 0.12 : -0.12) : 0;
+      this.scene.add(o);
+    });
+    this.frame();
+  }
+
+  /** Upper-body framing that keeps the characters' width in view whatever the aspect. */
+  frame(): void {
+    const n = Math.max(1, this.slots.length);
+    const aspect = this.camera.aspect;
+    const halfW = n === 1 ? 0.42 : 0.85;
+    const halfH = 0.62;
+    const tanV = Math.tan((this.camera.fov * Math.PI) / 360);
+    const dist = Math.max(halfH / tanV, halfW / (tanV * aspect)) + 0.35;
+    this.camera.position.set(0, 1.42, dist);
+    this.camera.lookAt(0, 1.3, 0);
+  }
+
+  resize(width: number, height: number): void {
+    this.renderer.setSize(width, height, false);
+    this.camera.aspect = width / Math.max(1, height);
+    this.camera.updateProjectionMatrix();
+    this.frame();
+  }
+
+  render(): void {
+    this.renderer.render(this.scene, this.camera);
+  }
+}
+
+function backdrop(): THREE.Mesh {
+  const g = new THREE.SphereGeometry(12, 32, 16);
+  const top = new THREE.Color(0xcfe3f2);
+  const bottom = new THREE.Color(0xfbeee0);
+  const pos = g.getAttribute('position');
+  const colors = new Float32Array(pos.count * 3);
+  const c = new THREE.Color();
+  for (let i = 0; i < pos.count; i++) {
+    const t = Math.min(1, Math.max(0, (pos.getY(i) + 1) / 8));
+    c.copy(bottom)
+      .lerp(top, t)
+      .toArray(colors, i * 3);
+  }
+  g.setAttribute('color', new THREE.BufferAttribute(colors, 3));
+  return new THREE.Mesh(
+    g,
+    new THREE.MeshBasicMaterial({ vertexColors: true, side: THREE.BackSide, fog: false }),
+  );
+}
