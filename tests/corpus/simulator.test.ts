@@ -1,0 +1,428 @@
+import { mkdtempSync, readdirSync, readFileSync, rmSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import path from 'node:path';
+import { afterAll, beforeAll, describe, expect, it } from 'vitest';
+import { PHONES } from '../../src/core/phonemes.ts';
+import { STREAMS } from '../../src/core/streams.ts';
+import type { Episode } from '../../src/core/types.ts';
+import { readCorpus } from '../../src/corpus/corpus-reader.ts';
+import { corpusEpisodes, generateEpisode, planOf } from '../../src/corpus/simulator/generate.ts';
+import { transcribe } from '../../src/corpus/simulator/laugh-structure.ts';
+import { defaultParams } from '../../src/corpus/simulator/params.ts';
+import { writeSimulatedCorpus } from '../../src/corpus/simulator/write-corpus.ts';
+import { encodeWav } from '../../src/formats/wav.ts';
+
+const N_EPISODES = 12;
+let dirA: string;
+let dirB: string;
+let episodes: Episode[];
+let meta: Record<string, unknown>;
+
+const mean = (a: ArrayLike<number>) => {
+  let s = 0;
+  for (let i = 0; i < a.length; i++) s += a[i];
+  return a.length ? s / a.length : Number.NaN;
+};
+const median = (a: number[]) => {
+  const b = [...a].sort((x, y) => x - y);
+  return b.length ? (b[(b.length - 1) >> 1] + b[b.length >> 1]) / 2 : Number.NaN;
+};
+
+function listFiles(dir: string): string[] {
+  return readdirSync(dir, { recursive: true, withFileTypes: true })
+    .filter((d) => d.isFile())
+    .map((d) => path.relative(dir, path.join(d.parentPath, d.name)))
+    .sort();
+}
+
+/** Mean power in dB of samples [t0, t1). */
+function segmentDb(x: Float32Array, fs: number, t0: number, t1: number): number {
+  const a = Math.max(0, Math.round(t0 * fs));
+  const b = Math.min(x.length, Math.round(t1 * fs));
+  let e = 0;
+  for (let i = a; i < b; i++) e += x[i] * x[i];
+  return 10 * Math.log10(e / Math.max(1, b - a) + 1e-15);
+}
+
+/** Audio energy envelope (linear rms) on the motion frame grid. */
+function rmsEnvelope(x: Float32Array, fs: number, fps: number, frames: number): Float64Array {
+  const out = new Float64Array(frames);
+  const half = Math.round(0.012 * fs);
+  for (let k = 0; k < frames; k++) {
+    const c = Math.round((k / fps) * fs);
+    let e = 0;
+    let n = 0;
+    for (let i = Math.max(0, c - half); i < Math.min(x.length, c + half); i++) {
+      e += x[i] * x[i];
+      n++;
+    }
+    out[k] = Math.sqrt(e / Math.max(1, n));
+  }
+  return out;
+}
+
+/** Pitch of a segment by normalised autocorrelation (75-1000 Hz), independent of the generator. */
+function autocorrPitch(x: Float32Array, fs: number, t0: number, t1: number): number {
+  const a = Math.round(t0 * fs);
+  const b = Math.round(t1 * fs);
+  const minLag = Math.floor(fs / 1000);
+  const maxLag = Math.ceil(fs / 75);
+  let best = 0;
+  let bestLag = 0;
+  const r = new Float64Array(maxLag + 2);
+  for (let lag = minLag; lag <= maxLag + 1 && lag < b - a; lag++) {
+    let s = 0;
+    let ea = 0;
+    let eb = 0;
+    for (let i = a; i + lag < b; i++) {
+      s += x[i] * x[i + lag];
+      ea += x[i] * x[i];
+      eb += x[i + lag] * x[i + lag];
+    }
+    r[lag] = s / Math.sqrt(ea * eb + 1e-30);
+  }
+  // First strong peak (avoids octave errors): the first local maximum above 0.8 of the global maximum.
+  let gmax = 0;
+  for (let lag = minLag; lag <= maxLag; lag++) gmax = Math.max(gmax, r[lag]);
+  for (let lag = minLag + 1; lag <= maxLag; lag++) {
+    if (r[lag] >= 0.85 * gmax && r[lag] >= r[lag - 1] && r[lag] >= r[lag + 1]) {
+      best = r[lag];
+      bestLag = lag;
+      break;
+    }
+  }
+  return best > 0.5 ? fs / bestLag : 0;
+}
+
+/** Remove a centred moving average (high-pass) of `win` frames. */
+function highPass(x: Float64Array, win: number): Float64Array {
+  const out = new Float64Array(x.length);
+  for (let i = 0; i < x.length; i++) {
+    let s = 0;
+    let n = 0;
+    for (let j = Math.max(0, i - win); j <= Math.min(x.length - 1, i + win); j++) {
+      s += x[j];
+      n++;
+    }
+    out[i] = x[i] - s / n;
+  }
+  return out;
+}
+
+/** Power spectrum (direct DFT) of x at the given frequencies. */
+function power(x: Float64Array, fps: number, freqs: number[]): number[] {
+  return freqs.map((f) => {
+    let re = 0;
+    let im = 0;
+    for (let i = 0; i < x.length; i++) {
+      const w = 0.5 - 0.5 * Math.cos((2 * Math.PI * i) / (x.length - 1));
+      re += w * x[i] * Math.cos((2 * Math.PI * f * i) / fps);
+      im += w * x[i] * Math.sin((2 * Math.PI * f * i) / fps);
+    }
+    return (re * re + im * im) / x.length;
+  });
+}
+
+/** Normalised cross-correlation of a and b at lag (b shifted later by `lag` frames). */
+function xcorr(a: Float64Array, b: Float64Array, lag: number): number {
+  const ma = mean(a);
+  const mb = mean(b);
+  let s = 0;
+  let ea = 0;
+  let eb = 0;
+  for (let i = 0; i < a.length; i++) {
+    const j = i + lag;
+    if (j < 0 || j >= b.length) continue;
+    s += (a[i] - ma) * (b[j] - mb);
+    ea += (a[i] - ma) ** 2;
+    eb += (b[j] - mb) ** 2;
+  }
+  return s / Math.sqrt(ea * eb + 1e-30);
+}
+
+beforeAll(async () => {
+  dirA = mkdtempSync(path.join(tmpdir(), 'lm-sim-a-'));
+  dirB = mkdtempSync(path.join(tmpdir(), 'lm-sim-b-'));
+  const params = defaultParams(7);
+  await writeSimulatedCorpus(params, dirA, { totalEpisodes: N_EPISODES, workers: 1 });
+  await writeSimulatedCorpus(defaultParams(7), dirB, { totalEpisodes: N_EPISODES, workers: 1 });
+  const corpus = await readCorpus(dirA);
+  episodes = corpus.episodes;
+  meta = corpus.meta as Record<string, unknown>;
+});
+
+afterAll(() => {
+  rmSync(dirA, { recursive: true, force: true });
+  rmSync(dirB, { recursive: true, force: true });
+});
+
+describe('simulated corpus: determinism and layout', () => {
+  it('the same seed writes byte-identical files', () => {
+    const files = listFiles(dirA);
+    expect(files).toEqual(listFiles(dirB));
+    expect(files.filter((f) => f.endsWith('.wav'))).toHaveLength(N_EPISODES);
+    for (const f of files) {
+      expect(Buffer.compare(readFileSync(path.join(dirA, f)), readFileSync(path.join(dirB, f))), f).toBe(0);
+    }
+  });
+
+  it('one episode regenerated alone equals the one in the corpus', () => {
+    const again = generateEpisode(defaultParams(7), 's2', 3).episode;
+    const written = readFileSync(path.join(dirA, 's2', 'ep004.wav'));
+    expect(Buffer.compare(Buffer.from(encodeWav(again.audio, { bitDepth: 16 })), written)).toBe(0);
+  });
+
+  it('different seeds give different episodes', () => {
+    const a = generateEpisode(defaultParams(1), 's1', 0).episode;
+    const b = generateEpisode(defaultParams(2), 's1', 0).episode;
+    expect(a.phones.map((p) => p.label).join()).not.toEqual(b.phones.map((p) => p.label).join());
+    expect(a.motion.streams[3][50]).not.toEqual(b.motion.streams[3][50]);
+  });
+
+  it('writes 44.1 kHz audio, 125 fps motion of the same length and the 3 subjects', () => {
+    expect(new Set(episodes.map((e) => e.subject))).toEqual(new Set(['s1', 's2', 's3']));
+    for (const e of episodes) {
+      expect(e.audio.sampleRate).toBe(44100);
+      expect(e.motion.fps).toBe(125);
+      const dur = e.audio.channels[0].length / 44100;
+      expect(dur).toBeGreaterThanOrEqual(1);
+      expect(dur).toBeLessThanOrEqual(37);
+      expect(Math.abs(e.motion.streams[0].length / 125 - dur)).toBeLessThan(0.02);
+      expect(e.phones[e.phones.length - 1].end).toBeCloseTo(dur, 3);
+    }
+  });
+
+  it('the default corpus has 259 episodes: 205 for s1 + s2, 54 for s3, durations 1-37 s, skewed', () => {
+    const params = defaultParams(1);
+    const refs = corpusEpisodes(params);
+    const count = (s: string) => refs.filter((r) => r.subject === s).length;
+    expect(refs).toHaveLength(259);
+    expect(count('s1') + count('s2')).toBe(205);
+    expect(count('s3')).toBe(54);
+    const d = refs.map((r) => planOf(params, r.subject, r.index).duration);
+    expect(Math.min(...d)).toBeGreaterThanOrEqual(1);
+    expect(Math.max(...d)).toBeLessThanOrEqual(37);
+    expect(Math.max(...d)).toBeGreaterThan(20);
+    expect(median(d)).toBeLessThan(mean(d));
+    expect(median(d)).toBeLessThan(8);
+  });
+});
+
+describe('simulated corpus: sound', () => {
+  it('phone shares stay near the AVLC figures (laughter-facts.md)', () => {
+    const params = defaultParams(1);
+    const counts = new Map<string, number>();
+    let n = 0;
+    for (const r of corpusEpisodes(params)) {
+      const subject = params.subjects.find((s) => s.id === r.subject)!;
+      for (const p of transcribe(planOf(params, r.subject, r.index), subject.rhythm.highThreshold)) {
+        counts.set(p.label, (counts.get(p.label) ?? 0) + 1);
+        n++;
+      }
+    }
+    const share = (l: string) => (counts.get(l) ?? 0) / n;
+    // AVLC: fricative 31%, sil 30%, a 12%, ic 10%, e 8%, click 3%, plosive 2%, ne 2%, nasal 1%.
+    expect(share('fricative')).toBeGreaterThan(0.25);
+    expect(share('fricative')).toBeLessThan(0.38);
+    expect(share('sil')).toBeGreaterThan(0.24);
+    expect(share('sil')).toBeLessThan(0.37);
+    expect(share('a')).toBeGreaterThan(0.06);
+    expect(share('a')).toBeLessThan(0.18);
+    expect(share('ic')).toBeGreaterThan(0.05);
+    expect(share('ic')).toBeLessThan(0.15);
+    expect(share('e')).toBeGreaterThan(0.04);
+    expect(share('e')).toBeLessThan(0.13);
+    for (const l of ['click', 'plosive', 'ne', 'nasal']) {
+      expect(share(l), l).toBeGreaterThan(0.003);
+      expect(share(l), l).toBeLessThan(0.06);
+    }
+    for (const l of ['o', 'grunt', 'cackle']) expect(share(l), l).toBeGreaterThan(0);
+    for (const l of PHONES) expect(counts.has(l), l).toBe(true);
+  });
+
+  it('high-intensity phones are louder than low ones in the written audio, per phone class', () => {
+    const db: Record<string, { low: number[]; high: number[] }> = {};
+    for (const e of episodes) {
+      const x = e.audio.channels[0];
+      for (const p of e.phones) {
+        if (!p.intensity) continue;
+        (db[p.label] ??= { low: [], high: [] })[p.intensity].push(segmentDb(x, 44100, p.start, p.end));
+      }
+    }
+    let checked = 0;
+    for (const [label, v] of Object.entries(db)) {
+      if (v.low.length < 3 || v.high.length < 3) continue;
+      expect(mean(v.high), label).toBeGreaterThan(mean(v.low) + 3);
+      checked++;
+    }
+    expect(checked).toBeGreaterThanOrEqual(3);
+    expect(Object.keys(db)).toContain('fricative');
+  });
+
+  it('the audio pitch of vowels follows the generated F0, and high vowels are higher-pitched', () => {
+    const params = defaultParams(7);
+    const rel: number[] = [];
+    const byIntensity: Record<'low' | 'high', number[]> = { low: [], high: [] };
+    for (const r of corpusEpisodes(params, { totalEpisodes: N_EPISODES })) {
+      const sim = generateEpisode(params, r.subject, r.index);
+      const x = sim.episode.audio.channels[0];
+      const subjectF0 = params.subjects.find((s) => s.id === r.subject)!.voice.f0MedianHz;
+      for (const p of sim.episode.phones) {
+        if (!['a', 'e', 'ic', 'o'].includes(p.label) || p.end - p.start < 0.06) continue;
+        const mid = (p.start + p.end) / 2;
+        const f = autocorrPitch(x, 44100, mid - 0.02, mid + 0.02);
+        const g = sim.f0[Math.round(mid * 125)];
+        if (f > 0 && g > 0) rel.push(Math.abs(f - g) / g);
+        if (f > 0 && p.intensity) byIntensity[p.intensity].push(f / subjectF0);
+      }
+    }
+    expect(rel.length).toBeGreaterThan(40);
+    expect(median(rel)).toBeLessThan(0.05);
+    expect(median(byIntensity.high)).toBeGreaterThan(median(byIntensity.low) * 1.1);
+  });
+
+  it('syllables pulse at 3.6-5.6 Hz inside bouts (TextGrid vowel onsets and audio envelope)', () => {
+    const rates: number[] = [];
+    let envPeakOk = 0;
+    let envEpisodes = 0;
+    for (const e of episodes) {
+      // Bouts: vowel onsets not separated by an inhalation (sil > 0.15 s, ne, fricative > 0.25 s).
+      let onsets: number[] = [];
+      const flush = () => {
+        if (onsets.length >= 3) {
+          const iois = onsets
+            .slice(1)
+            .map((t, i) => t - onsets[i])
+            .filter((d) => d < 0.35);
+          if (iois.length >= 2) rates.push(1 / median(iois));
+        }
+        onsets = [];
+      };
+      for (const p of e.phones) {
+        const d = p.end - p.start;
+        if (['a', 'e', 'ic', 'o', 'grunt', 'cackle', 'nasal'].includes(p.label)) onsets.push(p.start);
+        else if ((p.label === 'sil' && d > 0.15) || p.label === 'ne' || (p.label === 'fricative' && d > 0.25))
+          flush();
+      }
+      flush();
+      // Audio: the energy envelope's spectral peak in 2-8 Hz.
+      const frames = e.motion.streams[0].length;
+      if (frames < 250) continue;
+      const env = highPass(rmsEnvelope(e.audio.channels[0], 44100, 125, frames), 40);
+      const freqs = Array.from({ length: 61 }, (_, i) => 2 + i * 0.1);
+      const pw = power(env, 125, freqs);
+      const peak = freqs[pw.indexOf(Math.max(...pw))];
+      envEpisodes++;
+      if (peak >= 3.6 && peak <= 5.6) envPeakOk++;
+    }
+    expect(rates.length).toBeGreaterThan(10);
+    for (const r of rates) {
+      expect(r).toBeGreaterThanOrEqual(3.6);
+      expect(r).toBeLessThanOrEqual(5.6);
+    }
+    expect(envPeakOk / envEpisodes).toBeGreaterThanOrEqual(0.75);
+  });
+});
+
+describe('simulated corpus: motion', () => {
+  it('all 6 angles are finite, within plausible bounds, and moving', () => {
+    for (const e of episodes) {
+      e.motion.streams.forEach((s, k) => {
+        let lo = Number.POSITIVE_INFINITY;
+        let hi = Number.NEGATIVE_INFINITY;
+        let finite = true;
+        for (const v of s) {
+          finite &&= Number.isFinite(v);
+          lo = Math.min(lo, v);
+          hi = Math.max(hi, v);
+        }
+        expect(finite, STREAMS[k]).toBe(true);
+        expect(Math.max(Math.abs(lo), Math.abs(hi)), STREAMS[k]).toBeLessThan(40);
+        expect(hi - lo, `${e.subject}/${e.id} ${STREAMS[k]}`).toBeGreaterThan(0.3);
+      });
+    }
+  });
+
+  it('torso pitch moves in the published rhythm ranges (1.27-3.66 Hz body, ~5 Hz pulses)', () => {
+    const freqs = Array.from({ length: 91 }, (_, i) => 0.5 + i * 0.1);
+    const pooled = new Array(freqs.length).fill(0);
+    for (const e of episodes) {
+      // The shaking component: minus a 0.5 s moving average (slow lean and sway removed).
+      const x = highPass(e.motion.streams[3], 31);
+      power(x, 125, freqs).forEach((p, i) => {
+        pooled[i] += p;
+      });
+    }
+    const peak = freqs[pooled.indexOf(Math.max(...pooled))];
+    expect(peak).toBeGreaterThanOrEqual(1.27);
+    expect(peak).toBeLessThanOrEqual(5.6);
+  });
+
+  it('torso pitch velocity follows the audio energy envelope (same respiratory drive)', () => {
+    const best: number[] = [];
+    for (const e of episodes) {
+      const tp = e.motion.streams[3];
+      const vel = new Float64Array(tp.length);
+      for (let i = 1; i < tp.length; i++) vel[i] = (tp[i] - tp[i - 1]) * 125;
+      const env = rmsEnvelope(e.audio.channels[0], 44100, 125, tp.length);
+      let m = -1;
+      for (let lag = 0; lag <= 20; lag++) m = Math.max(m, xcorr(env, vel, lag));
+      best.push(m);
+    }
+    expect(median(best)).toBeGreaterThan(0.2);
+  });
+
+  it('the head lags the torso (cross-correlation peak at a positive lag)', () => {
+    const lags = Array.from({ length: 41 }, (_, i) => i - 20);
+    const pooled = new Array(lags.length).fill(0);
+    for (const e of episodes) {
+      const torso = highPass(e.motion.streams[3], 62);
+      const head = highPass(e.motion.streams[0], 62);
+      lags.forEach((lag, i) => {
+        pooled[i] += xcorr(torso, head, lag);
+      });
+    }
+    const peakLag = lags[pooled.indexOf(Math.max(...pooled))];
+    expect(peakLag).toBeGreaterThan(0);
+    expect(Math.max(...pooled) / episodes.length).toBeGreaterThan(0.2);
+  });
+});
+
+describe('simulated corpus: corpus.json', () => {
+  it('says it is simulated and stores the generator, seed and all parameters', () => {
+    expect(meta.simulated).toBe(true);
+    expect(String(meta.description)).toMatch(/simulated/i);
+    expect(meta.seed).toBe(7);
+    const params = meta.parameters as ReturnType<typeof defaultParams>;
+    expect(params).toEqual(JSON.parse(JSON.stringify(defaultParams(7))));
+    expect((meta.generator as { name: string }).name).toBeTruthy();
+  });
+
+  it('its summary matches what was written', () => {
+    const summary = meta.summary as {
+      episodes: number;
+      frames: number;
+      perSubject: Record<string, { episodes: number; frames: number }>;
+      phoneCounts: Record<string, number | { low: number; high: number }>;
+      totalDurationS: number;
+    };
+    expect(summary.episodes).toBe(episodes.length);
+    expect(summary.frames).toBe(episodes.reduce((a, e) => a + e.motion.streams[0].length, 0));
+    for (const s of ['s1', 's2', 's3']) {
+      const mine = episodes.filter((e) => e.subject === s);
+      expect(summary.perSubject[s].episodes).toBe(mine.length);
+      expect(summary.perSubject[s].frames).toBe(mine.reduce((a, e) => a + e.motion.streams[0].length, 0));
+    }
+    const total = episodes.reduce((a, e) => a + e.audio.channels[0].length / 44100, 0);
+    expect(summary.totalDurationS).toBeCloseTo(total, 2);
+    for (const label of PHONES) {
+      const segs = episodes.flatMap((e) => e.phones.filter((p) => p.label === label));
+      const c = summary.phoneCounts[label];
+      if (typeof c === 'number') expect(c, label).toBe(segs.length);
+      else {
+        expect(c.low, label).toBe(segs.filter((p) => p.intensity === 'low').length);
+        expect(c.high, label).toBe(segs.filter((p) => p.intensity === 'high').length);
+      }
+    }
+  });
+});
