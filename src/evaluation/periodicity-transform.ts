@@ -209,9 +209,13 @@ export function projectFolded(x: ArrayLike<number>, period: number): { basis: Fl
   const sum = new Float64Array(nb);
   const count = new Float64Array(nb);
   const bin = new Int32Array(n);
+  const scale = nb / period;
+  let phase = 0;
   for (let k = 0; k < n; k++) {
-    const phase = k % period;
-    const b = Math.min(nb - 1, Math.floor((phase / period) * nb));
+    let b = (phase * scale) | 0;
+    if (b >= nb) b = nb - 1;
+    phase += 1;
+    if (phase >= period) phase -= period;
     bin[k] = b;
     sum[b] += x[k];
     count[b]++;
@@ -331,10 +335,16 @@ export function mainComponent(x: ArrayLike<number>, opts: MainPeriodOptions): Ma
     const nb = Math.max(1, Math.round(t));
     sum.fill(0, 0, nb);
     count.fill(0, 0, nb);
+    // Phase accumulator instead of k % t (same bins as projectFolded up to rounding at bin edges).
+    const scale = nb / t;
+    let ph = 0;
     for (let k = 0; k < n; k++) {
-      const b = Math.min(nb - 1, Math.floor(((k % t) / t) * nb));
+      let b = (ph * scale) | 0;
+      if (b >= nb) b = nb - 1;
       sum[b] += y[k];
-      count[b]++;
+      count[b] += 1;
+      ph += 1;
+      if (ph >= t) ph -= t;
     }
     let cap = 0;
     let bins = 0;

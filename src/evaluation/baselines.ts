@@ -1,0 +1,47 @@
+/**
+ * Two reference "generators" every model must beat (issue 4):
+ * - still: the subject's mean pose, constant (no motion at all);
+ * - oscillator: per stream, a sine at the subject's mean main frequency (PT, Table 1's extraction)
+ *   with the subject's mean PT amplitude around the mean pose, random phase per episode and stream.
+ * Both use statistics of the test subject's real motion, i.e. they are oracles for level, frequency
+ * and amplitude: a metric that cannot rank them below the models measures little beyond those.
+ */
+import type { Rng } from '../core/prng.ts';
+import { N_STREAMS } from '../core/streams.ts';
+import type { Motion } from '../core/types.ts';
+
+export type BaselineName = 'still' | 'oscillator';
+export const BASELINES: readonly BaselineName[] = ['still', 'oscillator'];
+
+/** Per-stream mean angle over all frames of the given motions. */
+export function meanPose(motions: readonly Motion[]): number[] {
+  const s = new Array<number>(N_STREAMS).fill(0);
+  let n = 0;
+  for (const m of motions) {
+    for (let c = 0; c < N_STREAMS; c++) for (const v of m.streams[c]) s[c] += v;
+    n += m.streams[0].length;
+  }
+  return s.map((v) => (n ? v / n : 0));
+}
+
+export function stillMotion(pose: readonly number[], nFrames: number, fps: number): Motion {
+  return { fps, streams: pose.map((v) => new Float64Array(nFrames).fill(v)) };
+}
+
+export function oscillatorMotion(
+  pose: readonly number[],
+  freqHz: readonly number[],
+  amplitude: readonly number[],
+  nFrames: number,
+  fps: number,
+  rng: Rng,
+): Motion {
+  return {
+    fps,
+    streams: pose.map((mu, c) => {
+      const phase = rng.uniform(0, 2 * Math.PI);
+      const w = (2 * Math.PI * freqHz[c]) / fps;
+      return Float64Array.from({ length: nFrames }, (_, k) => mu + amplitude[c] * Math.sin(w * k + phase));
+    }),
+  };
+}
