@@ -250,7 +250,7 @@ export function evaluate(
   const errors = new Map<string, EpisodeErrors[][]>(); // `${rule}|${output}|${system}` -> [seed][episode]
   const stats = new Map<string, MotionStats[]>(); // `${output}|${system}` -> [seed]
   const realStats = new MotionStats(fps, opts.maxLagSeconds);
-  episodes.forEach((ep, i) => realStats.add(ep.motion, features[i]));
+  for (const [i, ep] of episodes.entries()) realStats.add(ep.motion, features[i]);
   const figureIdx = pickFigureEpisodes(episodes, opts.figureEpisodes);
   const figures: FigureEpisode[] = figureIdx.map((i) => ({
     id: `${episodes[i].subject}/${episodes[i].id}`,
@@ -309,7 +309,7 @@ export function evaluate(
           errors.set(key, list);
         }
         const st = new MotionStats(fps, opts.maxLagSeconds);
-        motions.forEach((m, i) => st.add(m, features[i]));
+        for (const [i, m] of motions.entries()) st.add(m, features[i]);
         seedStats.push(st);
       }
       stats.set(`${output}|${system}`, seedStats);
