@@ -63,7 +63,7 @@ export class MotionStats {
       const n = Math.min(vel[TORSO_PITCH].length, features.energyDb.length);
       this.energyTorso.add(clampedEnergy(features, n), vel[TORSO_PITCH].subarray(0, n));
     }
-    AXIS_PAIRS.forEach(([h, t], k) => this.headTorso[k].add(vel[t], vel[h]));
+    for (const [k, [h, t]] of AXIS_PAIRS.entries()) this.headTorso[k].add(vel[t], vel[h]);
   }
 
   spectra(): Psd[] {
