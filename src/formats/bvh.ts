@@ -19,6 +19,7 @@ import {
   type Mat3,
   matrixToEuler,
   multiply,
+  rotateLocal,
   transpose,
 } from './rotation.ts';
 import { decodeText } from './text-encoding.ts';
@@ -427,7 +428,7 @@ export function jointRotation(bvh: Bvh, j: number, f: number): Mat3 {
   const base = f * bvh.channelCount + joint.channelStart;
   for (let c = 0; c < joint.channels.length; c++) {
     const ch = joint.channels[c];
-    if (ch.endsWith('rotation')) multiply(m, axisRotation(ch[0] as Axis, bvh.data[base + c]), m);
+    if (ch.endsWith('rotation')) rotateLocal(m, ch[0] as Axis, bvh.data[base + c]);
   }
   return m;
 }

@@ -34,16 +34,53 @@ export function axisRotation(axis: Axis, deg: number): Mat3 {
   return Float64Array.of(c, -s, 0, s, c, 0, 0, 0, 1);
 }
 
-/** a * b */
+/** a * b (out may alias a or b). */
 export function multiply(a: Mat3, b: Mat3, out: Mat3 = new Float64Array(9)): Mat3 {
-  const r = new Float64Array(9);
-  for (let i = 0; i < 3; i++) {
-    for (let j = 0; j < 3; j++) {
-      r[i * 3 + j] = a[i * 3] * b[j] + a[i * 3 + 1] * b[3 + j] + a[i * 3 + 2] * b[6 + j];
-    }
-  }
-  out.set(r);
+  const a0 = a[0],
+    a1 = a[1],
+    a2 = a[2],
+    a3 = a[3],
+    a4 = a[4],
+    a5 = a[5],
+    a6 = a[6],
+    a7 = a[7],
+    a8 = a[8];
+  const b0 = b[0],
+    b1 = b[1],
+    b2 = b[2],
+    b3 = b[3],
+    b4 = b[4],
+    b5 = b[5],
+    b6 = b[6],
+    b7 = b[7],
+    b8 = b[8];
+  out[0] = a0 * b0 + a1 * b3 + a2 * b6;
+  out[1] = a0 * b1 + a1 * b4 + a2 * b7;
+  out[2] = a0 * b2 + a1 * b5 + a2 * b8;
+  out[3] = a3 * b0 + a4 * b3 + a5 * b6;
+  out[4] = a3 * b1 + a4 * b4 + a5 * b7;
+  out[5] = a3 * b2 + a4 * b5 + a5 * b8;
+  out[6] = a6 * b0 + a7 * b3 + a8 * b6;
+  out[7] = a6 * b1 + a7 * b4 + a8 * b7;
+  out[8] = a6 * b2 + a7 * b5 + a8 * b8;
   return out;
+}
+
+/** m <- m * R_axis(deg), in place and without allocating (the per-frame path of the BVH mapping). */
+export function rotateLocal(m: Mat3, axis: Axis, deg: number): Mat3 {
+  const a = deg * DEG;
+  const c = Math.cos(a);
+  const s = Math.sin(a);
+  // Columns (p, q) change: for X (1, 2), Y (2, 0), Z (0, 1); p' = p c + q s, q' = q c - p s.
+  const p = axis === 'X' ? 1 : axis === 'Y' ? 2 : 0;
+  const q = axis === 'X' ? 2 : axis === 'Y' ? 0 : 1;
+  for (let r = 0; r < 9; r += 3) {
+    const mp = m[r + p];
+    const mq = m[r + q];
+    m[r + p] = mp * c + mq * s;
+    m[r + q] = mq * c - mp * s;
+  }
+  return m;
 }
 
 export function transpose(m: Mat3): Mat3 {
@@ -60,10 +97,10 @@ export function applyToVector(m: Mat3, v: readonly [number, number, number]): [n
 
 /** Matrix of Euler angles in the given order. */
 export function eulerToMatrix(angles: EulerAngles, order: EulerOrder): Mat3 {
-  const byAxis: Record<Axis, number> = { X: angles.x, Y: angles.y, Z: angles.z };
-  const m = axisRotation(order[0] as Axis, byAxis[order[0] as Axis]);
-  multiply(m, axisRotation(order[1] as Axis, byAxis[order[1] as Axis]), m);
-  return multiply(m, axisRotation(order[2] as Axis, byAxis[order[2] as Axis]), m);
+  const m = identity();
+  for (const axis of order as unknown as Axis[])
+    rotateLocal(m, axis, axis === 'X' ? angles.x : axis === 'Y' ? angles.y : angles.z);
+  return m;
 }
 
 const clamp = (v: number) => (v < -1 ? -1 : Math.min(v, 1));
@@ -75,7 +112,15 @@ const GIMBAL = 0.9999999;
  * the others in (-180, 180]; at gimbal lock the last angle is set to 0 (three.js's convention).
  */
 export function matrixToEuler(m: Mat3, order: EulerOrder): EulerAngles {
-  const [m11, m12, m13, m21, m22, m23, m31, m32, m33] = m;
+  const m11 = m[0],
+    m12 = m[1],
+    m13 = m[2],
+    m21 = m[3],
+    m22 = m[4],
+    m23 = m[5],
+    m31 = m[6],
+    m32 = m[7],
+    m33 = m[8];
   let x = 0;
   let y = 0;
   let z = 0;

@@ -1,12 +1,16 @@
 /**
- * WAV in Node (the page decodes audio with the browser's decoder). Samples are decoded and encoded by
- * the `wavefile` package; the RIFF structure is checked here first, because wavefile silently reads a
- * truncated data chunk and throws untyped errors on malformed files. wavefile is only ever handed a
- * canonical file (one `fmt ` chunk of 16 bytes + the validated `data` chunk).
+ * WAV in Node (the page decodes audio with the browser's decoder). The RIFF structure is always checked
+ * here first (wavefile silently reads a truncated data chunk and throws untyped errors on malformed
+ * files). Samples are then converted by a typed DataView loop (engine 'native', the default), or by
+ * the `wavefile` package (engine 'wavefile'), which is only ever handed a canonical file (one 16-byte
+ * `fmt ` chunk + the validated `data` chunk). The two engines give identical samples and bytes (tested);
+ * the native one is much faster (tests/bench/formats.bench.ts: wavefile took 0.36 s to decode and 1 s to
+ * encode a 37 s episode, which the corpus generator cannot afford 260 times).
  *
  * Accepted: PCM 8/16/24/32-bit, IEEE float 32/64-bit (also inside WAVE_FORMAT_EXTENSIBLE), 1 to 64
  * channels, 8 kHz to 192 kHz. Integer samples map to [-1, 1) by dividing by 2^(bits-1) (8-bit is
- * unsigned with 128 as zero); encoding scales by the same factor, rounds and clips.
+ * unsigned with 128 as zero); encoding scales by the same factor, rounds and clips. The encoder writes
+ * the canonical 44-byte header (format tag 1 or 3).
  */
 import * as wavefileModule from 'wavefile';
 import { FormatError } from '../core/errors.ts';
@@ -219,14 +223,38 @@ function canonical(bytes: Uint8Array, info: WavInfo): Uint8Array {
   return out;
 }
 
-/** Decode a WAV file to float channels in [-1, 1]. Any malformed or unsupported input is a FormatError. */
-export function decodeWav(bytes: Uint8Array, file: string): AudioData {
-  const info = inspectWav(bytes, file);
-  const channels: Float32Array[] = [];
-  if (info.frames === 0) {
-    for (let c = 0; c < info.channels; c++) channels.push(new Float32Array(0));
-    return { sampleRate: info.sampleRate, channels };
+export type WavEngine = 'native' | 'wavefile';
+
+/** Integer or float sample reader at a byte offset (little-endian). */
+function sampleReader(dv: DataView, info: WavInfo): (at: number) => number {
+  const bits = info.bitsPerSample;
+  if (info.format === 3)
+    return bits === 32 ? (at) => dv.getFloat32(at, true) : (at) => dv.getFloat64(at, true);
+  if (bits === 8) return (at) => (dv.getUint8(at) - 128) / 128;
+  if (bits === 16) return (at) => dv.getInt16(at, true) / 32768;
+  if (bits === 24) {
+    return (at) =>
+      ((dv.getUint8(at) | (dv.getUint8(at + 1) << 8) | (dv.getInt8(at + 2) << 16)) as number) / 8388608;
   }
+  return (at) => dv.getInt32(at, true) / 2147483648;
+}
+
+function decodeNative(bytes: Uint8Array, info: WavInfo): Float32Array[] {
+  const dv = new DataView(bytes.buffer, bytes.byteOffset, bytes.byteLength);
+  const read = sampleReader(dv, info);
+  const bps = info.bitsPerSample / 8;
+  const frameBytes = bps * info.channels;
+  const channels: Float32Array[] = [];
+  for (let c = 0; c < info.channels; c++) {
+    const ch = new Float32Array(info.frames);
+    let at = info.dataOffset + c * bps;
+    for (let i = 0; i < info.frames; i++, at += frameBytes) ch[i] = read(at);
+    channels.push(ch);
+  }
+  return channels;
+}
+
+function decodeWithWavefile(bytes: Uint8Array, info: WavInfo, file: string): Float32Array[] {
   let raw: Float64Array | Float64Array[];
   try {
     const wf = new WaveFile();
@@ -244,26 +272,83 @@ export function decodeWav(bytes: Uint8Array, file: string): AudioData {
   const bits = info.bitsPerSample;
   const scale = info.format === 3 ? 1 : 1 / 2 ** (bits - 1);
   const zero = info.format === 1 && bits === 8 ? 128 : 0;
-  for (const src of perChannel) {
+  return perChannel.map((src) => {
     const ch = new Float32Array(src.length);
     for (let i = 0; i < src.length; i++) ch[i] = (src[i] - zero) * scale;
-    channels.push(ch);
+    return ch;
+  });
+}
+
+/** Decode a WAV file to float channels in [-1, 1]. Any malformed or unsupported input is a FormatError. */
+export function decodeWav(bytes: Uint8Array, file: string, options: { engine?: WavEngine } = {}): AudioData {
+  const info = inspectWav(bytes, file);
+  if (info.frames === 0) {
+    return {
+      sampleRate: info.sampleRate,
+      channels: Array.from({ length: info.channels }, () => new Float32Array(0)),
+    };
   }
+  const channels =
+    options.engine === 'wavefile' ? decodeWithWavefile(bytes, info, file) : decodeNative(bytes, info);
   return { sampleRate: info.sampleRate, channels };
 }
 
 export type WavBitDepth = 8 | 16 | 24 | 32 | '32f' | '64f';
 
-/** Encode audio as WAV (PCM 16-bit by default). Samples outside [-1, 1] are clipped for integer depths. */
-export function encodeWav(audio: AudioData, options: { bitDepth?: WavBitDepth } = {}): Uint8Array {
-  const depth = options.bitDepth ?? 16;
+/** Integer code of a float sample at `full` = 2^(bits-1): scaled, rounded, clipped; NaN -> 0. */
+function quantize(x: number, full: number): number {
+  const v = Math.round(x * full);
+  return v > full - 1 ? full - 1 : v < -full ? -full : Number.isNaN(v) ? 0 : v;
+}
+
+function encodeNative(audio: AudioData, depth: WavBitDepth): Uint8Array {
   const nch = audio.channels.length;
-  if (nch < 1 || nch > MAX_CHANNELS) throw new RangeError(`encodeWav: ${nch} channels (1..${MAX_CHANNELS})`);
-  const rate = audio.sampleRate;
-  if (!Number.isInteger(rate) || rate < 1) throw new RangeError(`encodeWav: sample rate ${rate}`);
   const n = audio.channels[0].length;
-  if (audio.channels.some((c) => c.length !== n))
-    throw new RangeError('encodeWav: channels differ in length');
+  const isFloat = depth === '32f' || depth === '64f';
+  const bits = depth === '32f' ? 32 : depth === '64f' ? 64 : depth;
+  const bps = bits / 8;
+  const dataLength = n * nch * bps;
+  const pad = dataLength & 1;
+  const out = new Uint8Array(44 + dataLength + pad);
+  const dv = new DataView(out.buffer);
+  out.set([0x52, 0x49, 0x46, 0x46], 0);
+  dv.setUint32(4, 36 + dataLength + pad, true);
+  out.set([0x57, 0x41, 0x56, 0x45, 0x66, 0x6d, 0x74, 0x20], 8);
+  dv.setUint32(16, 16, true);
+  dv.setUint16(20, isFloat ? 3 : 1, true);
+  dv.setUint16(22, nch, true);
+  dv.setUint32(24, audio.sampleRate, true);
+  dv.setUint32(28, audio.sampleRate * nch * bps, true);
+  dv.setUint16(32, nch * bps, true);
+  dv.setUint16(34, bits, true);
+  out.set([0x64, 0x61, 0x74, 0x61], 36);
+  dv.setUint32(40, dataLength, true);
+  const full = 2 ** (bits - 1);
+  for (let c = 0; c < nch; c++) {
+    const src = audio.channels[c];
+    let at = 44 + c * bps;
+    const step = nch * bps;
+    if (depth === '32f') for (let i = 0; i < n; i++, at += step) dv.setFloat32(at, src[i], true);
+    else if (depth === '64f') for (let i = 0; i < n; i++, at += step) dv.setFloat64(at, src[i], true);
+    else if (bits === 8)
+      for (let i = 0; i < n; i++, at += step) dv.setUint8(at, quantize(src[i], full) + 128);
+    else if (bits === 16)
+      for (let i = 0; i < n; i++, at += step) dv.setInt16(at, quantize(src[i], full), true);
+    else if (bits === 24) {
+      for (let i = 0; i < n; i++, at += step) {
+        const v = quantize(src[i], full);
+        dv.setUint8(at, v & 255);
+        dv.setUint8(at + 1, (v >> 8) & 255);
+        dv.setUint8(at + 2, (v >> 16) & 255);
+      }
+    } else for (let i = 0; i < n; i++, at += step) dv.setInt32(at, quantize(src[i], full), true);
+  }
+  return out;
+}
+
+function encodeWithWavefile(audio: AudioData, depth: WavBitDepth): Uint8Array {
+  const nch = audio.channels.length;
+  const n = audio.channels[0].length;
   let code: string;
   let samples: Float64Array[];
   if (depth === '32f' || depth === '64f') {
@@ -275,14 +360,28 @@ export function encodeWav(audio: AudioData, options: { bitDepth?: WavBitDepth } 
     const zero = depth === 8 ? 128 : 0;
     samples = audio.channels.map((c) => {
       const out = new Float64Array(n);
-      for (let i = 0; i < n; i++) {
-        const v = Math.round(c[i] * full);
-        out[i] = (v > full - 1 ? full - 1 : v < -full ? -full : Number.isNaN(v) ? 0 : v) + zero;
-      }
+      for (let i = 0; i < n; i++) out[i] = quantize(c[i], full) + zero;
       return out;
     });
   }
   const wf = new WaveFile();
-  wf.fromScratch(nch, rate, code, nch === 1 ? samples[0] : samples);
+  wf.fromScratch(nch, audio.sampleRate, code, nch === 1 ? samples[0] : samples);
   return wf.toBuffer();
+}
+
+/** Encode audio as WAV (PCM 16-bit by default). Samples outside [-1, 1] are clipped for integer depths. */
+export function encodeWav(
+  audio: AudioData,
+  options: { bitDepth?: WavBitDepth; engine?: WavEngine } = {},
+): Uint8Array {
+  const depth = options.bitDepth ?? 16;
+  const nch = audio.channels.length;
+  if (nch < 1 || nch > MAX_CHANNELS) throw new RangeError(`encodeWav: ${nch} channels (1..${MAX_CHANNELS})`);
+  const rate = audio.sampleRate;
+  if (!Number.isInteger(rate) || rate < 1) throw new RangeError(`encodeWav: sample rate ${rate}`);
+  const n = audio.channels[0].length;
+  if (audio.channels.some((c) => c.length !== n))
+    throw new RangeError('encodeWav: channels differ in length');
+  if (![8, 16, 24, 32, '32f', '64f'].includes(depth)) throw new RangeError(`encodeWav: bit depth ${depth}`);
+  return options.engine === 'wavefile' ? encodeWithWavefile(audio, depth) : encodeNative(audio, depth);
 }

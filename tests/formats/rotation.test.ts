@@ -11,6 +11,7 @@ import {
   quatFromAxisAngle,
   quatMultiply,
   quatToMatrix,
+  rotateLocal,
 } from '../../src/formats/rotation.ts';
 
 const close = (a: ArrayLike<number>, b: ArrayLike<number>, tol = 1e-12) => {
@@ -36,6 +37,12 @@ describe('rotation basics, against hand-computed values', () => {
       eulerToMatrix({ x: 30, y: 45, z: 0 }, 'YXZ'),
       multiply(axisRotation('Y', 45), axisRotation('X', 30)),
     );
+  });
+  it('rotateLocal right-multiplies by an axis rotation', () => {
+    const m = multiply(axisRotation('Y', 33), axisRotation('Z', -12));
+    for (const axis of ['X', 'Y', 'Z'] as const) {
+      close(rotateLocal(Float64Array.from(m), axis, 27), multiply(m, axisRotation(axis, 27)), 1e-15);
+    }
   });
   it('decomposes Rz(a) Rx(b) in YXZ by the closed form', () => {
     // Rz(a)Rx(b) = [ca, -sa cb, sa sb; sa, ca cb, -ca sb; 0, sb, cb]

@@ -119,7 +119,11 @@ describe('encodeWav / decodeWav round trip', () => {
           };
           audio.channels[0][0] = -1;
           audio.channels[0][1] = 0;
-          const back = decodeWav(encodeWav(audio, { bitDepth: depth }), 'rt.wav');
+          const bytes = encodeWav(audio, { bitDepth: depth });
+          // the hand-written codec and the wavefile package agree byte for byte and sample for sample
+          expect(encodeWav(audio, { bitDepth: depth, engine: 'wavefile' })).toEqual(bytes);
+          const back = decodeWav(bytes, 'rt.wav');
+          expect(decodeWav(bytes, 'rt.wav', { engine: 'wavefile' })).toEqual(back);
           expect(back.sampleRate).toBe(rate);
           expect(back.channels.length).toBe(nch);
           // Half an LSB, except above the largest positive code (full - 1) / full, which clips.
@@ -141,6 +145,25 @@ describe('encodeWav / decodeWav round trip', () => {
       }
     }
   }
+  it('more than two channels', () => {
+    const audio: AudioData = {
+      sampleRate: 48000,
+      channels: [0.1, -0.2, 0.3, -0.4, 0.5].map((v) => Float32Array.of(v, -v, v / 2)),
+    };
+    for (const depth of [16, 24, '32f'] as const) {
+      const bytes = encodeWav(audio, { bitDepth: depth });
+      const back = decodeWav(bytes, 'five.wav');
+      expect(decodeWav(bytes, 'five.wav', { engine: 'wavefile' })).toEqual(back);
+      expect(back.channels.length).toBe(5);
+      for (let c = 0; c < 5; c++)
+        for (let i = 0; i < 3; i++) expect(back.channels[c][i]).toBeCloseTo(audio.channels[c][i], 4);
+    }
+  });
+  it('odd-length 8-bit data gets the RIFF pad byte', () => {
+    const bytes = encodeWav({ sampleRate: 8000, channels: [Float32Array.of(0, 0.5, -0.5)] }, { bitDepth: 8 });
+    expect(bytes.length).toBe(44 + 3 + 1);
+    expect(Array.from(decodeWav(bytes, 'odd.wav').channels[0])).toEqual([0, 0.5, -0.5]);
+  });
   it('clips samples beyond full scale for integer depths', () => {
     const back = decodeWav(encodeWav({ sampleRate: 8000, channels: [Float32Array.of(1.5, -2, 1)] }), 'c.wav');
     expect(Array.from(back.channels[0])).toEqual([
@@ -217,7 +240,7 @@ describe('decodeWav errors name file and byte offset or chunk', () => {
       ).message,
     ).toContain('chunk "data" at byte 36: expected a whole number of 4-byte frames');
   });
-  it('never crashes: corrupted and truncated files give a decode or a FormatError', () => {
+  it('never crashes: corrupted and truncated files give a decode or a FormatError (both engines)', () => {
     const rng = new Rng('wav-fuzz');
     const base = encodeWav({
       sampleRate: 22050,
@@ -228,7 +251,7 @@ describe('decodeWav errors name file and byte offset or chunk', () => {
       for (let k = 0; k < 1 + rng.int(4); k++)
         if (b.length) b[rng.int(Math.min(b.length, 48))] = rng.int(256);
       try {
-        const a = decodeWav(b, 'fuzz.wav');
+        const a = decodeWav(b, 'fuzz.wav', { engine: trial % 2 ? 'wavefile' : 'native' });
         expect(a.channels.length).toBeGreaterThan(0);
       } catch (e) {
         expect(e).toBeInstanceOf(FormatError);
