@@ -46,24 +46,76 @@ export class RealFft {
     this.zi = new Float64Array(m);
   }
 
-  /** In-place forward complex FFT of (zr, zi), length m, input already in bit-reversed order. */
+  /**
+   * In-place forward complex FFT of (zr, zi), length m, input already in bit-reversed order.
+   * Decimation in time; pairs of radix-2 stages are fused (radix 2^2), so each pass over the data
+   * does two stages in registers.
+   */
   private complexForward(): void {
     const { m, zr, zi, cr, ci } = this;
-    for (let size = 2; size <= m; size <<= 1) {
-      const half = size >> 1;
-      const step = m / size;
-      for (let start = 0; start < m; start += size) {
-        for (let j = 0, t = 0; j < half; j++, t += step) {
-          const a = start + j;
-          const b = a + half;
-          const wr = cr[t];
-          const wi = ci[t];
-          const xr = zr[b] * wr - zi[b] * wi;
-          const xi = zr[b] * wi + zi[b] * wr;
-          zr[b] = zr[a] - xr;
-          zi[b] = zi[a] - xi;
-          zr[a] += xr;
-          zi[a] += xi;
+    let q = 1;
+    let stages = 0;
+    while (1 << stages < m) stages++;
+    if (stages % 2 === 1) {
+      // One plain radix-2 stage of size 2 (twiddle 1).
+      for (let a = 0; a < m; a += 2) {
+        const b = a + 1;
+        const xr = zr[b];
+        const xi = zi[b];
+        zr[b] = zr[a] - xr;
+        zi[b] = zi[a] - xi;
+        zr[a] += xr;
+        zi[a] += xi;
+      }
+      q = 2;
+    }
+    for (; 4 * q <= m; q *= 4) {
+      const size = 4 * q;
+      const su = (m / (2 * q)) | 0;
+      const sv = (m / size) | 0;
+      for (let j = 0; j < q; j++) {
+        const ur = cr[j * su];
+        const ui = ci[j * su];
+        const vr = cr[j * sv];
+        const vi = ci[j * sv];
+        for (let a = j; a < m; a += size) {
+          const a1 = a + q;
+          const a2 = a1 + q;
+          const a3 = a2 + q;
+          const x0r = zr[a];
+          const x0i = zi[a];
+          const x1r = zr[a1];
+          const x1i = zi[a1];
+          const x2r = zr[a2];
+          const x2i = zi[a2];
+          const x3r = zr[a3];
+          const x3i = zi[a3];
+          // First stage: (x0, x1) and (x2, x3) with twiddle u.
+          const t1r = x1r * ur - x1i * ui;
+          const t1i = x1r * ui + x1i * ur;
+          const t3r = x3r * ur - x3i * ui;
+          const t3i = x3r * ui + x3i * ur;
+          const y0r = x0r + t1r;
+          const y0i = x0i + t1i;
+          const y1r = x0r - t1r;
+          const y1i = x0i - t1i;
+          const y2r = x2r + t3r;
+          const y2i = x2i + t3i;
+          const y3r = x2r - t3r;
+          const y3i = x2i - t3i;
+          // Second stage: (y0, y2) with twiddle v, (y1, y3) with v * (-i).
+          const s2r = y2r * vr - y2i * vi;
+          const s2i = y2r * vi + y2i * vr;
+          const s3r = y3r * vi + y3i * vr;
+          const s3i = y3i * vi - y3r * vr;
+          zr[a] = y0r + s2r;
+          zi[a] = y0i + s2i;
+          zr[a2] = y0r - s2r;
+          zi[a2] = y0i - s2i;
+          zr[a1] = y1r + s3r;
+          zi[a1] = y1i + s3i;
+          zr[a3] = y1r - s3r;
+          zi[a3] = y1i - s3i;
         }
       }
     }
