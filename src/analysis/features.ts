@@ -1,7 +1,12 @@
 import { FormatError } from '../core/errors.ts';
 import { FPS } from '../core/streams.ts';
 import type { AudioData, AudioFeatures } from '../core/types.ts';
-import { IntensityWindow, type IntensityParams, type IntensityTrack, praatIntensity } from './praat-intensity.ts';
+import {
+  IntensityWindow,
+  type IntensityParams,
+  type IntensityTrack,
+  praatIntensity,
+} from './praat-intensity.ts';
 import { type PitchParams, type PitchTrack, praatPitch } from './praat-pitch.ts';
 
 /**
@@ -65,7 +70,12 @@ export function mixToMono64(audio: AudioData): Float64Array {
 export function validateAudio(audio: AudioData, source = 'audio'): void {
   const fs = audio.sampleRate;
   if (!Number.isFinite(fs) || fs < MIN_ANALYSIS_RATE || fs > MAX_ANALYSIS_RATE)
-    throw new FormatError(source, 'sampleRate', `a sampling rate from ${MIN_ANALYSIS_RATE} to ${MAX_ANALYSIS_RATE} Hz`, String(fs));
+    throw new FormatError(
+      source,
+      'sampleRate',
+      `a sampling rate from ${MIN_ANALYSIS_RATE} to ${MAX_ANALYSIS_RATE} Hz`,
+      String(fs),
+    );
   if (audio.channels.length === 0) throw new FormatError(source, 'channels', 'at least one channel', '0');
   const n = audio.channels[0].length;
   audio.channels.forEach((ch, c) => {
@@ -73,7 +83,12 @@ export function validateAudio(audio: AudioData, source = 'audio'): void {
       throw new FormatError(source, `channel ${c}`, `${n} samples like channel 0`, `${ch.length}`);
     for (let i = 0; i < ch.length; i++)
       if (!Number.isFinite(ch[i]))
-        throw new FormatError(source, `channel ${c}, sample ${i} (t = ${(i / fs).toFixed(6)} s)`, 'a finite sample value', String(ch[i]));
+        throw new FormatError(
+          source,
+          `channel ${c}, sample ${i} (t = ${(i / fs).toFixed(6)} s)`,
+          'a finite sample value',
+          String(ch[i]),
+        );
   });
 }
 
@@ -158,7 +173,13 @@ export function dbToGrid(it: IntensityTrack, n: number, fps: number): Float64Arr
   return out;
 }
 
-function shortSoundDb(x: Float64Array, fs: number, n: number, fps: number, params: Partial<IntensityParams>): Float64Array {
+function shortSoundDb(
+  x: Float64Array,
+  fs: number,
+  n: number,
+  fps: number,
+  params: Partial<IntensityParams>,
+): Float64Array {
   const out = new Float64Array(n);
   if (x.length === 0) return out.fill(-300);
   const win = new IntensityWindow(fs, params);

@@ -24,7 +24,11 @@ export interface CliTranscription {
   /** The transcription as a Praat TextGrid (text). */
   textGrid(): string;
 }
-export type CliTranscriber = (audio: AudioData, analysis: AudioAnalysis, file: string) => Promise<CliTranscription>;
+export type CliTranscriber = (
+  audio: AudioData,
+  analysis: AudioAnalysis,
+  file: string,
+) => Promise<CliTranscription>;
 
 const HOOK = join(dirname(fileURLToPath(import.meta.url)), '../transcription/cli-hook.ts');
 
@@ -35,7 +39,11 @@ async function loadTranscriber(): Promise<CliTranscriber | null> {
 }
 
 /** Summary figures of an analysis. */
-export function summarise(a: AudioAnalysis): { duration: number; voicedShare: number; medianPitchHz: number | null } {
+export function summarise(a: AudioAnalysis): {
+  duration: number;
+  voicedShare: number;
+  medianPitchHz: number | null;
+} {
   const f = a.features.pitchHz;
   const v = Array.from(f)
     .filter((x) => x > 0)
@@ -64,9 +72,23 @@ export function analysisJson(file: string, a: AudioAnalysis): object {
       energyDb: Array.from(f.energyDb),
     },
     praat: {
-      pitch: { t1: p.t1, dt: p.dt, nFrames: p.nFrames, time: times(p.nFrames, p.t1, p.dt), f0: Array.from(p.f0), strength: Array.from(p.strength) },
-      intensity: { t1: it.t1, dt: it.dt, nFrames: it.nFrames, time: times(it.nFrames, it.t1, it.dt), db: Array.from(it.db) },
-      settings: 'To Pitch (ac): floor 75, ceiling 600, 15 candidates, defaults; To Intensity: min pitch 100, subtract mean',
+      pitch: {
+        t1: p.t1,
+        dt: p.dt,
+        nFrames: p.nFrames,
+        time: times(p.nFrames, p.t1, p.dt),
+        f0: Array.from(p.f0),
+        strength: Array.from(p.strength),
+      },
+      intensity: {
+        t1: it.t1,
+        dt: it.dt,
+        nFrames: it.nFrames,
+        time: times(it.nFrames, it.t1, it.dt),
+        db: Array.from(it.db),
+      },
+      settings:
+        'To Pitch (ac): floor 75, ceiling 600, 15 candidates, defaults; To Intensity: min pitch 100, subtract mean',
     },
   };
 }
@@ -98,15 +120,21 @@ export async function main(argv: string[]): Promise<number> {
     const s = summarise(a);
     console.log(`${file}: ${audio.sampleRate} Hz, ${audio.channels.length} channel(s)`);
     console.log(`  duration      ${s.duration.toFixed(3)} s (analysed in ${seconds.toFixed(2)} s)`);
-    console.log(`  voiced share  ${(100 * s.voicedShare).toFixed(1)} % of ${a.features.pitchHz.length} frames at ${a.features.fps} fps`);
-    console.log(`  median pitch  ${s.medianPitchHz === null ? 'none (no voiced frame)' : `${s.medianPitchHz.toFixed(1)} Hz`}`);
+    console.log(
+      `  voiced share  ${(100 * s.voicedShare).toFixed(1)} % of ${a.features.pitchHz.length} frames at ${a.features.fps} fps`,
+    );
+    console.log(
+      `  median pitch  ${s.medianPitchHz === null ? 'none (no voiced frame)' : `${s.medianPitchHz.toFixed(1)} Hz`}`,
+    );
     const transcriber = await loadTranscriber();
     const transcription = transcriber ? await transcriber(audio, a, file) : null;
     for (const line of transcription?.summary ?? []) console.log(`  ${line}`);
     if (out !== undefined) {
       if (/\.textgrid$/i.test(out)) {
         if (transcription === null) {
-          console.error(`${out}: TextGrid output needs the transcription (src/transcription/cli-hook.ts), which is not available`);
+          console.error(
+            `${out}: TextGrid output needs the transcription (src/transcription/cli-hook.ts), which is not available`,
+          );
           return 1;
         }
         writeFileSync(out, transcription.textGrid());

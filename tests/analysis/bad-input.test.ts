@@ -12,7 +12,10 @@ import type { AudioData } from '../../src/core/types.ts';
 import { encodeWav } from '../../src/formats/wav.ts';
 import { harmonic, median, noise, voiced } from './signals.ts';
 
-const mono = (x: Float64Array, fs: number): AudioData => ({ sampleRate: fs, channels: [Float32Array.from(x)] });
+const mono = (x: Float64Array, fs: number): AudioData => ({
+  sampleRate: fs,
+  channels: [Float32Array.from(x)],
+});
 
 describe('bad and extreme input', () => {
   it('silence: every frame unvoiced, energy at the -300 dB floor', () => {
@@ -97,21 +100,29 @@ describe('bad and extreme input', () => {
     const fs = 44100;
     const x = Float32Array.from(harmonic(fs, 0.2, 200));
     x[1234] = Number.NaN;
-    expect(() => extractFeatures({ sampleRate: fs, channels: [x] }, { source: 'laugh.wav' })).toThrow(FormatError);
+    expect(() => extractFeatures({ sampleRate: fs, channels: [x] }, { source: 'laugh.wav' })).toThrow(
+      FormatError,
+    );
     expect(() => extractFeatures({ sampleRate: fs, channels: [x] }, { source: 'laugh.wav' })).toThrow(
       /laugh\.wav: channel 0, sample 1234 .*expected a finite sample value, found NaN/,
     );
     const y = new Float32Array(1000);
     y[10] = Number.POSITIVE_INFINITY;
-    expect(() => extractFeatures({ sampleRate: fs, channels: [new Float32Array(1000), y] })).toThrow(/channel 1, sample 10/);
+    expect(() => extractFeatures({ sampleRate: fs, channels: [new Float32Array(1000), y] })).toThrow(
+      /channel 1, sample 10/,
+    );
   });
 
   it('rates outside 8-192 kHz, no channels and ragged channels are FormatErrors', () => {
     const x = new Float32Array(4000);
-    expect(() => extractFeatures({ sampleRate: 4000, channels: [x] })).toThrow(/sampleRate: expected a sampling rate/);
+    expect(() => extractFeatures({ sampleRate: 4000, channels: [x] })).toThrow(
+      /sampleRate: expected a sampling rate/,
+    );
     expect(() => extractFeatures({ sampleRate: 384000, channels: [x] })).toThrow(FormatError);
     expect(() => extractFeatures({ sampleRate: 44100, channels: [] })).toThrow(/at least one channel/);
-    expect(() => extractFeatures({ sampleRate: 44100, channels: [x, new Float32Array(10)] })).toThrow(/channel 1/);
+    expect(() => extractFeatures({ sampleRate: 44100, channels: [x, new Float32Array(10)] })).toThrow(
+      /channel 1/,
+    );
   });
 });
 

@@ -1,11 +1,20 @@
 import { describe, expect, it } from 'vitest';
-import { analyseAudio, dbToGrid, extractFeatures, mixToMono, pitchToGrid } from '../../src/analysis/features.ts';
+import {
+  analyseAudio,
+  dbToGrid,
+  extractFeatures,
+  mixToMono,
+  pitchToGrid,
+} from '../../src/analysis/features.ts';
 import { praatPitch } from '../../src/analysis/praat-pitch.ts';
 import type { AudioData } from '../../src/core/types.ts';
 import { fixtureSamples, loadFixture } from './praat-fixtures.ts';
 import { harmonic, median, voiced } from './signals.ts';
 
-const mono = (x: Float64Array, fs: number): AudioData => ({ sampleRate: fs, channels: [Float32Array.from(x)] });
+const mono = (x: Float64Array, fs: number): AudioData => ({
+  sampleRate: fs,
+  channels: [Float32Array.from(x)],
+});
 
 describe('alignment to the motion grid (algorithms.md 6.4)', () => {
   it('interpolates F0 within voiced runs only, nearest frame at boundaries, unvoiced outside', () => {
@@ -66,12 +75,19 @@ describe('extractFeatures inputs', () => {
     const m = mixToMono(stereo);
     for (let i = 0; i < 1000; i += 97) expect(m[i]).toBeCloseTo(left[i] / 2, 7);
     const fS = extractFeatures(stereo);
-    const fM = extractFeatures(mono(Float64Array.from(left, (v) => v / 2), fs));
+    const fM = extractFeatures(
+      mono(
+        Float64Array.from(left, (v) => v / 2),
+        fs,
+      ),
+    );
     expect(Array.from(fS.pitchHz)).toEqual(Array.from(fM.pitchHz));
     for (let k = 0; k < fS.energyDb.length; k++) expect(fS.energyDb[k]).toBeCloseTo(fM.energyDb[k], 9);
     // Identical channels give the mono result.
     const same = extractFeatures({ sampleRate: fs, channels: [left, left] });
-    expect(Array.from(same.pitchHz)).toEqual(Array.from(extractFeatures(mono(Float64Array.from(left), fs)).pitchHz));
+    expect(Array.from(same.pitchHz)).toEqual(
+      Array.from(extractFeatures(mono(Float64Array.from(left), fs)).pitchHz),
+    );
   });
 
   for (const fs of [8000, 11025, 22050, 32000, 44100, 48000, 96000, 192000]) {

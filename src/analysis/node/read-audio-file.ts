@@ -28,7 +28,8 @@ function isRiffWave(bytes: Uint8Array): boolean {
 
 export function readAudioFile(path: string): AudioData {
   if (!existsSync(path)) throw new FormatError(path, 'file', 'an existing audio file', 'no such file');
-  if (!statSync(path).isFile()) throw new FormatError(path, 'file', 'a regular file', 'a directory or device');
+  if (!statSync(path).isFile())
+    throw new FormatError(path, 'file', 'a regular file', 'a directory or device');
   const bytes = new Uint8Array(readFileSync(path));
   if (bytes.length === 0) throw new FormatError(path, 'byte 0', 'audio data', 'an empty file');
   if (isRiffWave(bytes)) return decodeWav(bytes, path);
@@ -52,7 +53,8 @@ export function readAudioFile(path: string): AudioData {
           : ['-v', 'error', '-nostdin', '-y', '-i', path, '-vn', '-c:a', 'pcm_f32le', out];
       try {
         execFileSync(tool, args, { stdio: ['ignore', 'ignore', 'pipe'], timeout: 120_000 });
-        if (existsSync(out) && statSync(out).size > 44) return decodeWav(new Uint8Array(readFileSync(out)), path);
+        if (existsSync(out) && statSync(out).size > 44)
+          return decodeWav(new Uint8Array(readFileSync(out)), path);
         failures.push(`${tool}: no audio decoded`);
       } catch (e) {
         if (e instanceof FormatError) throw e;
@@ -63,5 +65,10 @@ export function readAudioFile(path: string): AudioData {
   } finally {
     rmSync(dir, { recursive: true, force: true });
   }
-  throw new FormatError(path, 'byte 0', 'audio that WAV, sox or ffmpeg can decode', `bytes ${head} (${failures.join('; ')})`);
+  throw new FormatError(
+    path,
+    'byte 0',
+    'audio that WAV, sox or ffmpeg can decode',
+    `bytes ${head} (${failures.join('; ')})`,
+  );
 }
