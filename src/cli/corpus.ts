@@ -6,7 +6,13 @@
 import { readFileSync } from 'node:fs';
 import { parseArgs } from 'node:util';
 import { generateEpisode, planOf } from '../corpus/simulator/generate.ts';
-import { defaultParams, GENERATOR_NAME, GENERATOR_VERSION, mergeParams } from '../corpus/simulator/params.ts';
+import {
+  defaultParams,
+  GENERATOR_NAME,
+  GENERATOR_VERSION,
+  mergeParams,
+  validateParams,
+} from '../corpus/simulator/params.ts';
 import { writeSimulatedCorpus } from '../corpus/simulator/write-corpus.ts';
 import { episodesPlotSpec } from '../report/corpus-plot.ts';
 import { writePlot } from '../report/plot.ts';
@@ -79,6 +85,11 @@ async function main() {
     }
     params = mergeParams(params, override);
     params.seed = seed;
+    try {
+      validateParams(params, v.params);
+    } catch (e) {
+      fail((e as Error).message);
+    }
   }
   const known = params.subjects.map((s) => s.id);
   const subjects = typeof v.subjects === 'string' ? v.subjects.split(',').filter(Boolean) : undefined;

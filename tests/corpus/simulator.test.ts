@@ -1,14 +1,16 @@
+import { spawnSync } from 'node:child_process';
 import { mkdtempSync, readdirSync, readFileSync, rmSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import path from 'node:path';
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
+import { FormatError } from '../../src/core/errors.ts';
 import { PHONES } from '../../src/core/phonemes.ts';
 import { STREAMS } from '../../src/core/streams.ts';
 import type { Episode } from '../../src/core/types.ts';
 import { readCorpus } from '../../src/corpus/corpus-reader.ts';
 import { corpusEpisodes, generateEpisode, planOf } from '../../src/corpus/simulator/generate.ts';
 import { transcribe } from '../../src/corpus/simulator/laugh-structure.ts';
-import { defaultParams } from '../../src/corpus/simulator/params.ts';
+import { defaultParams, mergeParams, validateParams } from '../../src/corpus/simulator/params.ts';
 import { writeSimulatedCorpus } from '../../src/corpus/simulator/write-corpus.ts';
 import { encodeWav } from '../../src/formats/wav.ts';
 
@@ -423,6 +425,62 @@ describe('simulated corpus: corpus.json', () => {
         expect(c.low, label).toBe(segs.filter((p) => p.intensity === 'low').length);
         expect(c.high, label).toBe(segs.filter((p) => p.intensity === 'high').length);
       }
+    }
+  });
+});
+
+describe('simulator parameters and CLI', () => {
+  it('merges overrides by subject id and rejects bad values with the JSON path', () => {
+    const merged = mergeParams(defaultParams(3), { subjects: [{ id: 's2', motion: { headLagS: 0.2 } }] });
+    expect(merged.subjects.map((s) => s.motion.headLagS)).toEqual([0.05, 0.2, 0.1]);
+    expect(() => validateParams(merged)).not.toThrow();
+    const bad = mergeParams(defaultParams(3), { subjects: [{ id: 's1', rhythm: { pulseRateHz: 'fast' } }] });
+    expect(() => validateParams(bad, 'p.json')).toThrow(
+      /p\.json: \$\.subjects\[0\]\.rhythm\.pulseRateHz: expected a finite number/,
+    );
+    const typo = mergeParams(defaultParams(3), { motion: { sensorNoise: 1 } });
+    expect(() => validateParams(typo)).toThrow(FormatError);
+    const vowel = mergeParams(defaultParams(3), {
+      subjects: [{ id: 's1', voice: { vowelWeights: { u: 1 } } }],
+    });
+    expect(() => validateParams(vowel)).toThrow(/vowelWeights\.u/);
+  });
+
+  it('npm run corpus writes a small corpus and prints a summary that says simulated', () => {
+    const dir = mkdtempSync(path.join(tmpdir(), 'lm-sim-cli-'));
+    try {
+      const r = spawnSync(
+        process.execPath,
+        [
+          '--import',
+          'tsx',
+          'src/cli/corpus.ts',
+          '--out',
+          dir,
+          '--episodes',
+          '3',
+          '--workers',
+          '1',
+          '--seed',
+          '4',
+        ],
+        { encoding: 'utf8' },
+      );
+      expect(r.status, r.stderr).toBe(0);
+      expect(r.stdout).toMatch(/SIMULATED/);
+      expect(r.stdout).toMatch(/3 episodes/);
+      expect(listFiles(dir).filter((f) => f.endsWith('.motion.csv'))).toHaveLength(3);
+      const bad = spawnSync(
+        process.execPath,
+        ['--import', 'tsx', 'src/cli/corpus.ts', '--episodes', 'many'],
+        {
+          encoding: 'utf8',
+        },
+      );
+      expect(bad.status).toBe(2);
+      expect(bad.stderr).toMatch(/--episodes must be an integer/);
+    } finally {
+      rmSync(dir, { recursive: true, force: true });
     }
   });
 });

@@ -173,6 +173,9 @@ export function corpusMeta(params: SimulatorParams, stats: EpisodeStats[]) {
       motion: `<subject>/<episode>.motion.csv, ${params.motion.fps} fps, degrees, columns time_s,${STREAMS.join(',')}`,
       angleConvention: ANGLE_CONVENTION,
     },
+    parameterUnits:
+      'names end in their unit: Deg = degrees, S = seconds, Hz = hertz, Db = decibels, Semitones; ' +
+      'p* = probabilities; formants = [F1, F2, F3, B1, B2, B3] Hz; motion amplitudes scale with subject motion.amplitude',
     parameters: params,
     summary: summarize(stats),
     episodes: stats.map((s) => ({

@@ -13,7 +13,8 @@
  *   pitch target = coupling * dTorsoPitch(t - lag) + nod * exhale(t - nodLag)
  *                - tiltBack * effort^1.5 (head back on forced exhalation, Ruch & Ekman 2001)
  *                + saccadic trembling (random steps, more in intense laughs) + slow sway
- *   yaw target = -0.4 coupling * dTorsoYaw(t - lag) (gaze stabilisation) + gaze shifts + saccades
+ *   yaw target = -0.4 coupling * dTorsoYaw(t - lag) (gaze stabilisation) + per-bout side shake with
+ *                each pulse + gaze shifts + saccades
  *   roll target = 0.6 coupling * dTorsoRoll(t - lag) + side tilt with effort + saccades
  * Integrated at the drive rate (1 kHz, semi-implicit Euler), sampled at 125 fps, plus mocap noise.
  */

@@ -52,7 +52,7 @@ export const DEFAULT_SYNTH: SynthParams = {
   nasalDb: -8,
   clickDb: -4,
   plosiveDb: -6,
-  outputGain: 0.2,
+  outputGain: 0.16,
   noiseFloorDb: -70,
   ampSmoothingS: 0.004,
   formantSmoothingS: 0.012,
@@ -258,7 +258,9 @@ export function synthesizeVoice(
       ampScale = Math.max(0.2, 1 + voice.shimmer * rng.normal());
     }
     const g = rosenberg(phase, tp, tn);
-    const dg = (g - gPrev) * (fs / 2000);
+    // The derivative's amplitude grows with F0; half of that growth is compensated (sqrt), so high
+    // voices stay louder, as in real laughs, without clipping.
+    const dg = (g - gPrev) * (fs / 2000) * Math.sqrt(200 / f0[k]);
     gPrev = g;
     const noise = white01() * 2 - 1;
     const white = noise - 0.9 * nPrev;
