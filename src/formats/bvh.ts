@@ -244,6 +244,16 @@ export function parseBvh(input: Uint8Array | string, file: string): Bvh {
   if (!(frameTime > 0) || frameTime > 10)
     throw new FormatError(file, ftLine, 'a frame time in (0, 10] s', String(frameTime));
 
+  // Check the declared count against the lines present before allocating (a corrupt count must not
+  // allocate gigabytes).
+  if (frameCount > lines.length - dataStart) {
+    throw new FormatError(
+      file,
+      `line ${lines.length}`,
+      `${frameCount} frames (as "Frames:" declares)`,
+      `at most ${lines.length - dataStart} lines (truncated?)`,
+    );
+  }
   const data = new Float64Array(frameCount * channelCount);
   let f = 0;
   for (l = dataStart; l < lines.length; l++) {

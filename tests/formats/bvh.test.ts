@@ -184,7 +184,7 @@ describe('BVH errors name file and line', () => {
   it('truncated motion, wrong value count, bad value, bad frame time', () => {
     const cut = lines.slice(0, lines.length - 2).join('\n');
     expect(formatError(() => parseBvh(cut, 't.bvh')).message).toMatch(
-      /^t\.bvh: line \d+: expected 3 frames .*found 2 \(truncated\?\)/,
+      /^t\.bvh: line \d+: expected 3 frames .*found (at most )?2 (lines )?\(truncated\?\)/,
     );
     const lastData = lines.length - 2;
     expect(formatError(() => parseBvh(edit(lastData, '1 2 3'), 'n.bvh')).message).toBe(
@@ -200,6 +200,8 @@ describe('BVH errors name file and line', () => {
     expect(
       formatError(() => parseBvh(mixamoText.replace('Frames: 3', 'Frames 3'), 'g.bvh')).message,
     ).toContain('expected "Frames:"');
+    const huge = mixamoText.replace('Frames: 3', 'Frames: 1000000000');
+    expect(formatError(() => parseBvh(huge, 'g.bvh')).message).toContain('expected 1000000000 frames');
     expect(
       formatError(() => parseBvh(mixamoText.slice(0, mixamoText.indexOf('MOTION')), 'm.bvh')).message,
     ).toContain('expected "MOTION"');

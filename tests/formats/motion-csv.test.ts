@@ -124,6 +124,15 @@ describe('motion CSV', () => {
     expect(e.message).toMatch(/^m\.csv: line 7, column 1 \(time_s\): expected a constant frame rate/);
   });
 
+  it('a file cut in the middle of a row names that line', () => {
+    const ok = writeMotionCsv(sampled(125, 0.1));
+    const cut = ok.slice(0, ok.indexOf('\n', 200) + 12);
+    const line = cut.split('\n').length;
+    expect(formatError(() => readMotionCsv(cut, 'cut.csv')).message).toMatch(
+      new RegExp(`^cut\\.csv: line ${line}: expected 7 comma-separated cells, found \\d`),
+    );
+  });
+
   it('wrong header, empty file, header only', () => {
     const body = '\n0,0,0,0,0,0,0\n';
     const swapped = 'time_s,head_yaw,head_pitch,head_roll,torso_pitch,torso_yaw,torso_roll';
