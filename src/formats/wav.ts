@@ -4,8 +4,8 @@
  * files). Samples are then converted by a typed DataView loop (engine 'native', the default), or by
  * the `wavefile` package (engine 'wavefile'), which is only ever handed a canonical file (one 16-byte
  * `fmt ` chunk + the validated `data` chunk). The two engines give identical samples and bytes (tested);
- * the native one is much faster (tests/bench/formats.bench.ts: wavefile took 0.36 s to decode and 1 s to
- * encode a 37 s episode, which the corpus generator cannot afford 260 times).
+ * the native one is 8 to 20 times faster (tests/bench/formats.bench.ts reports both on a 37 s episode),
+ * which matters to the corpus generator writing some 260 episodes.
  *
  * Accepted: PCM 8/16/24/32-bit, IEEE float 32/64-bit (also inside WAVE_FORMAT_EXTENSIBLE), 1 to 64
  * channels, 8 kHz to 192 kHz. Integer samples map to [-1, 1) by dividing by 2^(bits-1) (8-bit is
