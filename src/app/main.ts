@@ -1,0 +1,538 @@
+import type { AudioData, AudioFeatures, Motion, PhoneSegment } from '../core/types.ts';
+import type { FaceTrack } from '../face/face-shapes.ts';
+import { readLaughTextGrid } from '../formats/laugh-textgrid.ts';
+import { readMotionCsv } from '../formats/motion-csv.ts';
+import { AudioClockedPlayer } from '../render/audio-clocked-player.ts';
+import { bvhText, curvesJson, download, gltfBinary, recordWebm, textGridText } from './exports.ts';
+import { LiveSession } from './live.ts';
+import { PipelineClient } from './pipeline-client.ts';
+import type { AnalysisResult, ModelChoice, PipelineStatus } from './pipeline-messages.ts';
+import { Plots } from './plots.ts';
+import { loadAvatar, SceneView } from './scene-view.ts';
+import './styles.css';
+
+/** The demo page: inputs -> worker pipeline -> clips on one or two figures, audio-clocked playback, plots, exports. */
+type Choice = ModelChoice | 'recorded';
+
+interface SampleInfo {
+  id: string;
+  title: string;
+  wav: string;
+  textGrid: string;
+  motionCsv?: string;
+  duration: number;
+}
+
+interface Source {
+  name: string;
+  buffer: AudioBuffer;
+  audio: AudioData;
+  givenPhones?: PhoneSegment[];
+  recorded?: Motion;
+}
+
+export interface DemoTake {
+  label: string;
+  model: Choice;
+  seed: number;
+  motion: Motion;
+  face: FaceTrack;
+  /** False when the angles are a placeholder (no synthesis in this build): the face still plays. */
+  hasMotion: boolean;
+}
+
+const $ = <T extends HTMLElement>(id: string): T => document.getElementById(id) as T;
+const ui = {
+  canvas: $<HTMLCanvasElement>('canvas'),
+  sample: $<HTMLSelectElement>('sample'),
+  loadSample: $<HTMLButtonElement>('load-sample'),
+  upload: $<HTMLInputElement>('upload'),
+  micRecord: $<HTMLButtonElement>('mic-record'),
+  micLive: $<HTMLButtonElement>('mic-live'),
+  model: $<HTMLSelectElement>('model'),
+  model2: $<HTMLSelectElement>('model2'),
+  compare: $<HTMLInputElement>('compare'),
+  phonesSource: $<HTMLSelectElement>('phones-source'),
+  seed: $<HTMLInputElement>('seed'),
+  newTake: $<HTMLButtonElement>('new-take'),
+  modelNote: $<HTMLParagraphElement>('model-note'),
+  play: $<HTMLButtonElement>('play'),
+  loop: $<HTMLInputElement>('loop'),
+  scrub: $<HTMLInputElement>('scrub'),
+  time: $<HTMLOutputElement>('time'),
+  status: $<HTMLParagraphElement>('status'),
+  busy: $<HTMLDivElement>('busy'),
+  busyText: $<HTMLSpanElement>('busy-text'),
+  progress: $<HTMLProgressElement>('progress'),
+  takeLabels: $<HTMLDivElement>('take-labels'),
+  plots: $<HTMLDivElement>('plots'),
+  avatar: $<HTMLInputElement>('avatar'),
+  avatarMap: $<HTMLInputElement>('avatar-map'),
+  avatarReset: $<HTMLButtonElement>('avatar-reset'),
+  exports: {
+    bvh: $<HTMLButtonElement>('export-bvh'),
+    gltf: $<HTMLButtonElement>('export-gltf'),
+    json: $<HTMLButtonElement>('export-json'),
+    textgrid: $<HTMLButtonElement>('export-textgrid'),
+    webm: $<HTMLButtonElement>('export-webm'),
+  },
+};
+
+const ctx = new AudioContext();
+const view = new SceneView(ui.canvas);
+const player = new AudioClockedPlayer(ctx);
+const plots = new Plots(ui.plots);
+const client = new PipelineClient();
+const live = new LiveSession(ctx, client);
+let status: PipelineStatus | null = null;
+let source: Source | null = null;
+let analysis: AnalysisResult | null = null;
+let takes: DemoTake[] = [];
+let samples: SampleInfo[] = [];
+let firstFrameMarked = false;
+let busyCount = 0;
+
+function say(text: string, error = false): void {
+  ui.status.textContent = text;
+  ui.status.classList.toggle('error', error);
+  if (error) console.warn(text);
+}
+
+async function busy<T>(label: string, job: () => Promise<T>): Promise<T> {
+  busyCount++;
+  ui.busy.hidden = false;
+  ui.busyText.textContent = label;
+  ui.progress.removeAttribute('value');
+  try {
+    return await job();
+  } finally {
+    if (--busyCount === 0) ui.busy.hidden = true;
+  }
+}
+const progress = (stage: string, fraction: number) => {
+  ui.busyText.textContent = stage;
+  ui.progress.value = fraction;
+};
+
+function audioDataOf(buffer: AudioBuffer): AudioData {
+  const channels: Float32Array[] = [];
+  for (let c = 0; c < buffer.numberOfChannels; c++) channels.push(buffer.getChannelData(c).slice());
+  return { sampleRate: buffer.sampleRate, channels };
+}
+
+async function decode(bytes: ArrayBuffer, name: string): Promise<AudioBuffer> {
+  try {
+    return await ctx.decodeAudioData(bytes);
+  } catch (e) {
+    throw new Error(
+      `${name}: the browser could not decode this audio (${(e as Error).message || 'unknown format'})`,
+    );
+  }
+}
+
+// ---------- model availability (honest about missing parts) ----------
+function applyStatus(): void {
+  const s = status;
+  if (!s) return;
+  const notes: string[] = [];
+  const synthOk = s.synthesis.ok;
+  const hasRecorded = !!source?.recorded;
+  for (const sel of [ui.model, ui.model2]) {
+    for (const opt of Array.from(sel.options)) {
+      const v = opt.value as Choice;
+      opt.disabled = v === 'recorded' ? !hasRecorded : !synthOk || !s.models.includes(v as ModelChoice);
+    }
+    if (sel.selectedOptions[0]?.disabled) {
+      const ok = Array.from(sel.options).find((o) => !o.disabled);
+      if (ok) sel.value = ok.value;
+    }
+  }
+  if (!synthOk) notes.push(`Synthesis unavailable: ${s.synthesis.note}.`);
+  if (!hasRecorded) notes.push('Recorded motion exists only for the samples.');
+  const autoOpt = ui.phonesSource.options[1];
+  autoOpt.disabled = !s.transcription.ok;
+  ui.phonesSource.options[0].disabled = !source?.givenPhones;
+  if (!s.transcription.ok) notes.push(`Automatic phones unavailable: ${s.transcription.note}.`);
+  if (source && !source.givenPhones && s.transcription.ok) ui.phonesSource.value = 'auto';
+  if (source?.givenPhones && ui.phonesSource.value === 'auto' && !s.transcription.ok)
+    ui.phonesSource.value = 'given';
+  const anyModel = Array.from(ui.model.options).some((o) => !o.disabled);
+  ui.newTake.disabled = !synthOk;
+  ui.compare.disabled = !anyModel;
+  ui.model.disabled = !anyModel;
+  ui.micLive.disabled = !live.supported();
+  ui.modelNote.textContent = notes.join(' ');
+}
+
+// ---------- the pipeline ----------
+async function setSource(src: Source): Promise<void> {
+  live.stop();
+  setLiveButton(false);
+  player.pause();
+  source = src;
+  applyStatus();
+  await analyse();
+}
+
+async function analyse(): Promise<void> {
+  if (!source) return;
+  const src = source;
+  const useGiven = ui.phonesSource.value === 'given' && !!src.givenPhones;
+  if (!useGiven && !status?.transcription.ok) {
+    analysis = null;
+    takes = [];
+    say(
+      `${src.name}: no phones: ${status?.transcription.note ?? 'transcription unavailable'}. Load a sample to use its TextGrid.`,
+      true,
+    );
+    showTakes();
+    return;
+  }
+  analysis = await busy('analysing', () =>
+    client.analyze(src.audio, src.name, useGiven ? src.givenPhones : undefined, progress),
+  );
+  await makeTakes();
+}
+
+function zeroMotion(duration: number): Motion {
+  const n = Math.max(2, Math.round(duration * 125));
+  return { fps: 125, streams: Array.from({ length: 6 }, () => new Float64Array(n)) };
+}
+
+async function makeTake(model: Choice, seed: number): Promise<DemoTake> {
+  const a = analysis!;
+  const features: AudioFeatures = a.features;
+  if (model === 'recorded') {
+    const face = await client.face(a.phones, features, seed, a.duration);
+    return { label: 'Recorded', model, seed, motion: source!.recorded!, face, hasMotion: true };
+  }
+  if (!status?.synthesis.ok) {
+    const face = await client.face(a.phones, features, seed, a.duration);
+    return { label: 'Face only', model, seed, motion: zeroMotion(a.duration), face, hasMotion: false };
+  }
+  const r = await client.synthesize(a.phones, features, model, seed, a.duration, progress);
+  return { label: model.toUpperCase(), model, seed, motion: r.motion, face: r.face, hasMotion: true };
+}
+
+async function makeTakes(): Promise<void> {
+  if (!analysis || !source) return;
+  const seed = Math.max(0, Math.floor(Number(ui.seed.value) || 0)) >>> 0;
+  const choices: Choice[] = [ui.model.value as Choice];
+  if (ui.compare.checked && !ui.model2.selectedOptions[0]?.disabled) choices.push(ui.model2.value as Choice);
+  const wasPlaying = player.isPlaying;
+  const at = player.time;
+  try {
+    takes = await busy('synthesizing', async () => {
+      const out: DemoTake[] = [];
+      for (const c of choices) out.push(await makeTake(c, seed));
+      return out;
+    });
+  } catch (e) {
+    say(`Synthesis failed: ${(e as Error).message}`, true);
+    return;
+  }
+  showTakes();
+  const phonesNote =
+    analysis.phonesSource === 'given' ? 'phones from the TextGrid' : 'phones transcribed automatically';
+  say(
+    `${source.name}: ${analysis.phones.length} phones (${phonesNote}); ${takes.map((t) => t.label).join(' vs ')}, seed ${seed}.`,
+  );
+  player.seek(Math.min(at, player.duration));
+  if (wasPlaying) await player.play();
+}
+
+function showTakes(): void {
+  const duration = Math.max(
+    source?.buffer.duration ?? 0,
+    ...takes.map((t) => t.motion.streams[0].length / t.motion.fps),
+  );
+  view.setTakes(takes.map((t) => ({ label: t.label, motion: t.motion, face: t.face })));
+  player.setMixers(view.mixers);
+  player.setAudio(source?.buffer ?? null, duration);
+  ui.scrub.max = String(duration);
+  ui.takeLabels.replaceChildren(
+    ...(takes.length > 1 || view.avatarName ? takes : []).map((t, i) => {
+      const s = document.createElement('span');
+      s.textContent = i === 0 && view.avatarName ? `${t.label} · ${view.avatarName}` : t.label;
+      return s;
+    }),
+  );
+  plots.set({
+    duration,
+    takes: takes.filter((t) => t.hasMotion).map((t) => ({ label: t.label, motion: t.motion })),
+    features: analysis?.features ?? null,
+    phones: analysis?.phones ?? [],
+  });
+  const exportable = takes.length > 0;
+  for (const b of Object.values(ui.exports)) b.disabled = !exportable;
+  ui.exports.bvh.disabled = !takes[0]?.hasMotion;
+  ui.play.disabled = duration <= 0;
+  updateTime(0);
+}
+
+// ---------- inputs ----------
+async function loadSample(info: SampleInfo): Promise<void> {
+  const [wav, tg, csv] = await Promise.all([
+    fetch(info.wav).then((r) => r.arrayBuffer()),
+    fetch(info.textGrid).then((r) => r.arrayBuffer()),
+    info.motionCsv ? fetch(info.motionCsv).then((r) => r.arrayBuffer()) : Promise.resolve(null),
+  ]);
+  const buffer = await decode(wav, info.wav);
+  const phones = readLaughTextGrid(new Uint8Array(tg), info.textGrid).phones;
+  const recorded = csv ? readMotionCsv(new Uint8Array(csv), info.motionCsv!) : undefined;
+  if (ui.phonesSource.value !== 'auto') ui.phonesSource.value = 'given';
+  await setSource({ name: info.title, buffer, audio: audioDataOf(buffer), givenPhones: phones, recorded });
+}
+
+async function loadFile(file: File): Promise<void> {
+  const buffer = await decode(await file.arrayBuffer(), file.name);
+  ui.phonesSource.value = 'auto';
+  await setSource({ name: file.name, buffer, audio: audioDataOf(buffer) });
+}
+
+async function recordMic(seconds: number): Promise<void> {
+  const stream = await navigator.mediaDevices.getUserMedia({
+    audio: { echoCancellation: false, noiseSuppression: false, autoGainControl: false },
+  });
+  const rec = new MediaRecorder(stream);
+  const chunks: Blob[] = [];
+  rec.ondataavailable = (e) => chunks.push(e.data);
+  const done = new Promise<void>((r) => {
+    rec.onstop = () => r();
+  });
+  rec.start();
+  for (let s = seconds; s > 0; s--) {
+    ui.micRecord.textContent = `● ${s} s`;
+    await new Promise((r) => setTimeout(r, 1000));
+  }
+  rec.stop();
+  await done;
+  for (const t of stream.getTracks()) t.stop();
+  ui.micRecord.textContent = 'Record 5 s';
+  const buffer = await decode(await new Blob(chunks).arrayBuffer(), 'microphone recording');
+  ui.phonesSource.value = 'auto';
+  await setSource({ name: 'Your recording', buffer, audio: audioDataOf(buffer) });
+}
+
+function setLiveButton(on: boolean): void {
+  ui.micLive.setAttribute('aria-pressed', String(on));
+  ui.micLive.textContent = on ? '■ Stop live' : 'Live';
+}
+
+async function toggleLive(): Promise<void> {
+  if (live.running) {
+    live.stop();
+    setLiveButton(false);
+    say('Live mode stopped.');
+    return;
+  }
+  player.pause();
+  const model = (ui.model.value === 'recorded' ? 'ctplhmm' : ui.model.value) as ModelChoice;
+  setLiveButton(true);
+  await live.start({
+    model,
+    seed: Number(ui.seed.value) >>> 0,
+    canSynthesize: !!status?.synthesis.ok && status.models.includes(model),
+    canTranscribe: !!status?.transcription.ok,
+    onUpdate: (take) => {
+      view.setTakes([{ label: 'Live', motion: take.motion, face: take.face }]);
+      return view.mixers;
+    },
+    onStatus: (text) => say(text),
+  });
+}
+
+// ---------- playback ----------
+function updateTime(t: number): void {
+  ui.time.value = `${t.toFixed(2)} / ${player.duration.toFixed(2)} s`;
+  if (document.activeElement !== ui.scrub) ui.scrub.value = String(t);
+  plots.setTime(t);
+}
+player.onTime = updateTime;
+player.onEnded = () => setPlayButton(false);
+function setPlayButton(on: boolean): void {
+  ui.play.setAttribute('aria-pressed', String(on));
+  ui.play.textContent = on ? '❚❚ Pause' : '▶ Play';
+}
+plots.onSeek = (t) => player.seek(t);
+
+// ---------- events ----------
+const guard = (fn: () => Promise<void>) => () => {
+  fn().catch((e) => say((e as Error).message, true));
+};
+ui.loadSample.addEventListener(
+  'click',
+  guard(async () => {
+    const info = samples.find((s) => s.id === ui.sample.value);
+    if (info) await loadSample(info);
+  }),
+);
+ui.sample.addEventListener('change', () => ui.loadSample.click());
+ui.upload.addEventListener(
+  'change',
+  guard(async () => {
+    const f = ui.upload.files?.[0];
+    if (f) await loadFile(f);
+  }),
+);
+ui.micRecord.addEventListener(
+  'click',
+  guard(() => recordMic(5)),
+);
+ui.micLive.addEventListener('click', guard(toggleLive));
+ui.model.addEventListener('change', guard(makeTakes));
+ui.model2.addEventListener('change', guard(makeTakes));
+ui.compare.addEventListener('change', guard(makeTakes));
+ui.phonesSource.addEventListener('change', guard(analyse));
+ui.seed.addEventListener('change', guard(makeTakes));
+ui.newTake.addEventListener(
+  'click',
+  guard(async () => {
+    ui.seed.value = String(((Number(ui.seed.value) >>> 0) + 1) >>> 0);
+    await makeTakes();
+  }),
+);
+ui.play.addEventListener(
+  'click',
+  guard(async () => {
+    if (player.isPlaying) {
+      player.pause();
+      setPlayButton(false);
+    } else {
+      await player.play();
+      setPlayButton(player.isPlaying);
+    }
+  }),
+);
+ui.loop.addEventListener('change', () => player.setLoop(ui.loop.checked));
+ui.scrub.addEventListener('input', () => player.seek(Number(ui.scrub.value)));
+const base = () => (source?.name ?? 'laugh').replace(/[^\w.-]+/g, '_').replace(/_+$/, '');
+ui.exports.bvh.addEventListener('click', () => {
+  const t = takes[0];
+  if (t) download(bvhText(t.motion), `${base()}-${t.model}.bvh`, 'text/plain');
+});
+ui.exports.textgrid.addEventListener('click', () => {
+  if (analysis)
+    download(textGridText(analysis.phones, analysis.duration), `${base()}.TextGrid`, 'text/plain');
+});
+ui.exports.json.addEventListener('click', () => {
+  const t = takes[0];
+  if (!t || !analysis) return;
+  const json = curvesJson({ ...t, phones: analysis.phones, features: analysis.features });
+  download(json, `${base()}-${t.model}.json`, 'application/json');
+});
+ui.exports.gltf.addEventListener(
+  'click',
+  guard(async () => {
+    const { root, clip } = view.primary();
+    if (!clip) return;
+    const glb = await busy('exporting glTF', () => gltfBinary(root, clip));
+    download(glb, `${base()}-${takes[0].model}.glb`, 'model/gltf-binary');
+  }),
+);
+ui.exports.webm.addEventListener(
+  'click',
+  guard(async () => {
+    setPlayButton(true);
+    const blob = await busy('recording video (plays once)', () => recordWebm(ui.canvas, player));
+    setPlayButton(false);
+    download(blob, `${base()}-${takes[0]?.model ?? 'take'}.webm`, 'video/webm');
+  }),
+);
+ui.avatar.addEventListener(
+  'change',
+  guard(async () => {
+    const f = ui.avatar.files?.[0];
+    if (!f) return;
+    const mapping = Object.fromEntries(
+      ui.avatarMap.value
+        .split(',')
+        .map((kv) => kv.split('=').map((s) => s.trim()))
+        .filter((kv) => kv.length === 2 && kv[0] && kv[1]),
+    );
+    const avatar = await busy('loading avatar', async () =>
+      loadAvatar(await f.arrayBuffer(), f.name, mapping),
+    );
+    view.setAvatar(avatar);
+    showTakes();
+    const roles = Object.keys(avatar.rig.bones).join(', ');
+    say(`${f.name}: driving ${roles}; ${avatar.rig.face.length} face channels.`);
+  }),
+);
+ui.avatarReset.addEventListener('click', () => {
+  view.setAvatar(null);
+  showTakes();
+});
+window.addEventListener('keydown', (e) => {
+  const tag = (e.target as HTMLElement).tagName;
+  if (e.key === ' ' && !['INPUT', 'SELECT', 'BUTTON', 'TEXTAREA'].includes(tag)) {
+    e.preventDefault();
+    ui.play.click();
+  }
+});
+
+// ---------- render loop ----------
+function resize(): void {
+  const r = ui.canvas.parentElement!.getBoundingClientRect();
+  view.stage.resize(Math.max(1, Math.round(r.width)), Math.max(1, Math.round(r.height)));
+  plots.resize();
+}
+new ResizeObserver(resize).observe(ui.canvas.parentElement!);
+resize();
+let lastFrame = performance.now();
+view.stage.renderer.setAnimationLoop(() => {
+  const now = performance.now();
+  const dt = (now - lastFrame) / 1000;
+  lastFrame = now;
+  const t = live.running ? live.tick(player) : player.tick();
+  view.frame(dt);
+  if (!firstFrameMarked && takes.length > 0) {
+    firstFrameMarked = true;
+    performance.mark('laugh:first-animated-frame');
+  }
+  void t;
+});
+
+// ---------- start ----------
+async function start(): Promise<void> {
+  status = await client.status();
+  applyStatus();
+  try {
+    const idx = (await (await fetch('samples/index.json')).json()) as { samples: SampleInfo[] };
+    samples = idx.samples;
+  } catch {
+    samples = [];
+    say('No samples in this build (run src/cli/make-demo-samples.ts).', true);
+  }
+  ui.sample.replaceChildren(
+    ...samples.map((s) => {
+      const o = document.createElement('option');
+      o.value = s.id;
+      o.textContent = s.title;
+      return o;
+    }),
+  );
+  if (samples[0]) await loadSample(samples[0]);
+}
+
+/** For tests and benchmarks: read-only handles on the page's state. */
+const ready = start().catch((e) => say((e as Error).message, true));
+Object.assign(globalThis, {
+  laughDemo: {
+    ready,
+    view,
+    player,
+    get takes() {
+      return takes;
+    },
+    get analysis() {
+      return analysis;
+    },
+    get status() {
+      return status;
+    },
+    get live() {
+      return live;
+    },
+  },
+});

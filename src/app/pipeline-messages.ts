@@ -1,0 +1,58 @@
+import type { AudioData, AudioFeatures, Motion, PhoneSegment } from '../core/types.ts';
+import type { FaceTrack } from '../face/face-shapes.ts';
+
+/** What the page asks the pipeline worker, and what it answers (structured-clone friendly). */
+export type ModelChoice = 'lhmm' | 'tplhmm' | 'ctplhmm';
+
+export interface PartStatus {
+  ok: boolean;
+  /** Why the part is unavailable (shown to the visitor). */
+  note?: string;
+}
+
+export interface PipelineStatus {
+  analysis: PartStatus;
+  synthesis: PartStatus;
+  transcription: PartStatus;
+  /** Model types the bundled models can synthesize. */
+  models: ModelChoice[];
+  bundleInfo?: string;
+}
+
+export interface AnalysisResult {
+  features: AudioFeatures;
+  phones: PhoneSegment[];
+  phonesSource: 'given' | 'transcribed';
+  duration: number;
+}
+
+export interface TakeResult {
+  motion: Motion;
+  face: FaceTrack;
+}
+
+export type WorkerRequest =
+  | { type: 'status'; id: number }
+  | { type: 'analyze'; id: number; audio: AudioData; phones?: PhoneSegment[]; name: string }
+  | {
+      type: 'synthesize';
+      id: number;
+      phones: PhoneSegment[];
+      features: AudioFeatures | null;
+      model: ModelChoice;
+      seed: number;
+      duration: number;
+    }
+  | {
+      type: 'face';
+      id: number;
+      phones: PhoneSegment[];
+      features: AudioFeatures | null;
+      seed: number;
+      duration: number;
+    };
+
+export type WorkerResponse =
+  | { type: 'progress'; id: number; stage: string; fraction: number }
+  | { type: 'result'; id: number; result: unknown }
+  | { type: 'error'; id: number; message: string };

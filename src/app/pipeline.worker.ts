@@ -1,0 +1,147 @@
+/// <reference lib="webworker" />
+/**
+ * The page's pipeline, off the main thread: pitch and energy (src/analysis), pseudo-phoneme
+ * transcription (src/transcription, onnxruntime-web loaded on first use), motion synthesis with
+ * the bundled models (src/synthesis) and the face track (src/face).
+ */
+import { extractFeatures } from '../analysis/features.ts';
+import type { AudioData, AudioFeatures, PhoneSegment } from '../core/types.ts';
+import { synthesizeFace } from '../face/synthesize-face.ts';
+import type { PhoneModel } from '../transcription/phone-model.ts';
+import { bundleUrls, loadBundleModule, loadSynthesis, phoneModelUrls, urlOf } from './optional-parts.ts';
+import type {
+  AnalysisResult,
+  ModelChoice,
+  PipelineStatus,
+  TakeResult,
+  WorkerRequest,
+  WorkerResponse,
+} from './pipeline-messages.ts';
+
+declare const self: DedicatedWorkerGlobalScope;
+
+const post = (m: WorkerResponse, transfer: Transferable[] = []): void => self.postMessage(m, transfer);
+
+let bundlePromise: Promise<{ bundle: unknown; info: string } | { error: string }> | null = null;
+function bundle() {
+  bundlePromise ??= (async () => {
+    const mod = await loadBundleModule();
+    if (!mod) return { error: 'the model bundle loader (src/models/bundle.ts) is not in this build' };
+    const url = urlOf(bundleUrls, 'default.json');
+    if (!url) return { error: 'models/default.json is not in this build (no trained models shipped yet)' };
+    const text = await (await fetch(url)).text();
+    try {
+      const b = mod.parseBundle(text, 'models/default.json') as { provenance?: { corpus?: unknown } };
+      return { bundle: b, info: `models/default.json (${(text.length / 1024).toFixed(0)} kB)` };
+    } catch (e) {
+      return { error: `models/default.json rejected: ${(e as Error).message}` };
+    }
+  })();
+  return bundlePromise;
+}
+
+let phoneModelPromise: Promise<PhoneModel | { error: string }> | null = null;
+function phoneModel() {
+  phoneModelPromise ??= (async () => {
+    const onnx = urlOf(phoneModelUrls, 'phones.onnx');
+    const side = urlOf(phoneModelUrls, 'phones.json');
+    if (!onnx || !side)
+      return { error: 'models/phones.onnx is not in this build (transcription model not trained yet)' };
+    const [{ loadOrt }, { loadPhoneModel }] = await Promise.all([
+      import('./ort-loader.ts'),
+      import('../transcription/phone-model.ts'),
+    ]);
+    const [bytes, sidecar] = await Promise.all([
+      fetch(onnx).then((r) => r.arrayBuffer()),
+      fetch(side).then((r) => r.text()),
+    ]);
+    try {
+      return await loadPhoneModel(new Uint8Array(bytes), sidecar, { ort: await loadOrt() });
+    } catch (e) {
+      return { error: `phone model failed to load: ${(e as Error).message}` };
+    }
+  })();
+  return phoneModelPromise;
+}
+
+async function status(): Promise<PipelineStatus> {
+  const [synth, b] = await Promise.all([loadSynthesis(), bundle()]);
+  const hasPhones =
+    urlOf(phoneModelUrls, 'phones.onnx') !== null && urlOf(phoneModelUrls, 'phones.json') !== null;
+  const synthesis = !synth
+    ? { ok: false, note: 'motion synthesis (src/synthesis) is not in this build yet' }
+    : 'error' in b
+      ? { ok: false, note: b.error }
+      : { ok: true };
+  const models = (b as { bundle?: { generators?: unknown } }).bundle
+    ? (['lhmm', 'tplhmm', 'ctplhmm'] as ModelChoice[])
+    : [];
+  return {
+    analysis: { ok: true },
+    synthesis,
+    transcription: hasPhones
+      ? { ok: true }
+      : { ok: false, note: 'automatic transcription needs models/phones.onnx, not in this build yet' },
+    models: synthesis.ok ? models : [],
+    bundleInfo: 'info' in b ? b.info : undefined,
+  };
+}
+
+async function analyze(
+  id: number,
+  audio: AudioData,
+  given: PhoneSegment[] | undefined,
+  name: string,
+): Promise<AnalysisResult> {
+  post({ type: 'progress', id, stage: 'pitch and energy', fraction: 0.1 });
+  const features = extractFeatures(audio);
+  const duration = audio.channels[0].length / audio.sampleRate;
+  if (given) return { features, phones: given, phonesSource: 'given', duration };
+  post({ type: 'progress', id, stage: 'transcribing phones', fraction: 0.5 });
+  const model = await phoneModel();
+  if ('error' in model) throw new Error(model.error);
+  const { transcribe } = await import('../transcription/transcribe.ts');
+  const phones = await transcribe(audio, model, { acoustic: features, name });
+  return { features, phones, phonesSource: 'transcribed', duration };
+}
+
+async function take(
+  id: number,
+  phones: PhoneSegment[],
+  features: AudioFeatures | null,
+  model: ModelChoice,
+  seed: number,
+  duration: number,
+): Promise<TakeResult> {
+  post({ type: 'progress', id, stage: `synthesizing (${model.toUpperCase()})`, fraction: 0.8 });
+  const synth = await loadSynthesis();
+  const b = await bundle();
+  if (!synth) throw new Error('motion synthesis is not in this build');
+  if ('error' in b) throw new Error(b.error);
+  const motion = synth.synthesize(b.bundle, { phones, features: features ?? undefined }, { model, seed });
+  return { motion, face: face(phones, features, seed, duration) };
+}
+
+function face(phones: PhoneSegment[], features: AudioFeatures | null, seed: number, duration: number) {
+  return synthesizeFace(phones, {
+    seed,
+    duration,
+    energyDb: features?.energyDb,
+    energyFps: features?.fps,
+  });
+}
+
+self.onmessage = async (ev: MessageEvent<WorkerRequest>) => {
+  const req = ev.data;
+  try {
+    let result: unknown;
+    if (req.type === 'status') result = await status();
+    else if (req.type === 'analyze') result = await analyze(req.id, req.audio, req.phones, req.name);
+    else if (req.type === 'synthesize')
+      result = await take(req.id, req.phones, req.features, req.model, req.seed, req.duration);
+    else if (req.type === 'face') result = face(req.phones, req.features, req.seed, req.duration);
+    post({ type: 'result', id: req.id, result });
+  } catch (e) {
+    post({ type: 'error', id: req.id, message: (e as Error).message ?? String(e) });
+  }
+};

@@ -1,0 +1,164 @@
+import * as THREE from 'three';
+import type { Motion } from '../core/types.ts';
+import type { FaceTrack } from '../face/face-shapes.ts';
+import { buildCharacter, type Character, PALETTES } from '../render/character.ts';
+import { buildLaughClip } from '../render/clip.ts';
+import { type Rig, rigFromObject } from '../render/rig.ts';
+import { Stage } from '../render/stage.ts';
+
+/** One or two laughing figures on the stage: our characters, or a user's avatar in the first slot. */
+export interface Take {
+  label: string;
+  motion: Motion;
+  face: FaceTrack | null;
+}
+
+export interface Avatar {
+  root: THREE.Object3D;
+  rig: Rig;
+  /** Called every frame (e.g. VRM expression/spring updates). */
+  update?: (dt: number) => void;
+  name: string;
+}
+
+interface Slot {
+  root: THREE.Object3D;
+  rig: Rig;
+  mixer: THREE.AnimationMixer;
+  clip: THREE.AnimationClip | null;
+  update?: (dt: number) => void;
+}
+
+export class SceneView {
+  readonly stage: Stage;
+  readonly characters: Character[];
+  private avatar: Avatar | null = null;
+  private slots: Slot[] = [];
+  private lastTakes: Take[] = [];
+
+  constructor(canvas: HTMLCanvasElement) {
+    this.stage = new Stage(canvas, { preserveDrawingBuffer: true });
+    this.characters = [buildCharacter(PALETTES.teal), buildCharacter(PALETTES.plum)];
+    this.setTakes([]);
+  }
+
+  setAvatar(avatar: Avatar | null): void {
+    this.avatar = avatar;
+    this.setTakes(this.lastTakes);
+  }
+
+  get avatarName(): string | null {
+    return this.avatar?.name ?? null;
+  }
+
+  /** Builds one clip per take and shows one figure per take (at least one). */
+  setTakes(takes: Take[]): void {
+    this.lastTakes = takes;
+    for (const s of this.slots) s.mixer.stopAllAction();
+    const count = Math.max(1, Math.min(2, takes.length));
+    const roots: THREE.Object3D[] = [];
+    this.slots = [];
+    for (let i = 0; i < count; i++) {
+      const useAvatar = i === 0 && this.avatar;
+      const root = useAvatar ? this.avatar!.root : this.characters[i].root;
+      const rig = useAvatar ? this.avatar!.rig : rigFromObject(this.characters[i].root);
+      // Back to the rest pose before a new clip binds (bindings capture the original state).
+      this.resetPose(rig);
+      const mixer = new THREE.AnimationMixer(root);
+      let clip: THREE.AnimationClip | null = null;
+      const take = takes[i];
+      if (take) {
+        clip = buildLaughClip(take.motion, take.face, rig, { name: take.label, fps: 60 });
+        mixer.clipAction(clip).play();
+      }
+      this.slots.push({ root, rig, mixer, clip, update: useAvatar ? this.avatar!.update : undefined });
+      roots.push(root);
+    }
+    this.stage.setCharacters(roots);
+  }
+
+  private resetPose(rig: Rig): void {
+    for (const rb of Object.values(rig.bones)) rb?.bone.quaternion.copy(rb.rest);
+  }
+
+  get mixers(): THREE.AnimationMixer[] {
+    return this.slots.map((s) => s.mixer);
+  }
+
+  /** The first figure and its clip (for glTF export). */
+  primary(): { root: THREE.Object3D; clip: THREE.AnimationClip | null } {
+    return { root: this.slots[0].root, clip: this.slots[0].clip };
+  }
+
+  rigs(): Rig[] {
+    return this.slots.map((s) => s.rig);
+  }
+
+  frame(dt: number): void {
+    for (const s of this.slots) s.update?.(dt);
+    this.stage.render();
+  }
+}
+
+/** Loads a glTF/GLB (or VRM) avatar, scales it to our character's height and finds its rig. */
+export async function loadAvatar(
+  bytes: ArrayBuffer,
+  name: string,
+  mapping?: Partial<Record<'torso' | 'head' | 'leftShoulder' | 'rightShoulder', string>>,
+): Promise<Avatar> {
+  const [{ GLTFLoader }, vrmLib] = await Promise.all([
+    import('three/examples/jsm/loaders/GLTFLoader.js'),
+    import('@pixiv/three-vrm'),
+  ]);
+  const loader = new GLTFLoader();
+  loader.register((parser) => new vrmLib.VRMLoaderPlugin(parser));
+  const gltf = await loader.parseAsync(bytes, '');
+  const vrm = gltf.userData.vrm as import('@pixiv/three-vrm').VRM | undefined;
+  const root = vrm ? vrm.scene : gltf.scene;
+  if (vrm) vrmLib.VRMUtils.rotateVRM0(vrm);
+  root.traverse((o) => {
+    o.castShadow = true;
+    (o as THREE.Mesh).frustumCulled = false;
+  });
+  // Scale to about 1.75 m and stand on the floor.
+  const wrapper = new THREE.Group();
+  wrapper.name = `avatar-${name}`;
+  wrapper.add(root);
+  wrapper.updateMatrixWorld(true);
+  const box = new THREE.Box3().setFromObject(root);
+  const h = Math.max(1e-6, box.max.y - box.min.y);
+  const s = 1.75 / h;
+  root.scale.multiplyScalar(s);
+  root.position.y -= box.min.y * s;
+  wrapper.updateMatrixWorld(true);
+  let rig: Rig;
+  if (vrm) {
+    const node = (b: 'spine' | 'head' | 'leftShoulder' | 'rightShoulder') =>
+      vrm.humanoid.getNormalizedBoneNode(b);
+    const names: Partial<Record<'torso' | 'head' | 'leftShoulder' | 'rightShoulder', string>> = {};
+    for (const [role, bone] of [
+      ['torso', 'spine'],
+      ['head', 'head'],
+      ['leftShoulder', 'leftShoulder'],
+      ['rightShoulder', 'rightShoulder'],
+    ] as const) {
+      const n = node(bone);
+      if (n) names[role] = n.name;
+    }
+    rig = rigFromObject(wrapper, { mapping: { ...names, ...mapping } });
+    const em = vrm.expressionManager;
+    if (em) {
+      const add = (shape: import('../face/face-shapes.ts').FaceShape, expr: string, gain: number) => {
+        const track = em.getExpressionTrackName(expr);
+        if (track) rig.face.push({ track, shape, gain });
+      };
+      add('jawOpen', 'aa', 0.8);
+      add('mouthSmileLeft', 'happy', 1);
+      add('eyeBlinkLeft', 'blinkLeft', 1);
+      add('eyeBlinkRight', 'blinkRight', 1);
+    }
+  } else rig = rigFromObject(wrapper, { mapping });
+  if (!rig.bones.head && !rig.bones.torso)
+    throw new Error(`${name}: no head or spine bone found (give a mapping, e.g. head=Bone_12)`);
+  return { root: wrapper, rig, name, update: vrm ? (dt) => vrm.update(dt) : undefined };
+}
