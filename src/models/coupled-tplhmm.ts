@@ -99,8 +99,11 @@ export interface TrainCoupledOptions {
   tol?: number;
   minIterations?: number;
   rng: Rng;
-  /** Called after every iteration; return 'stop' to end training (e.g. on a held-out plateau). */
-  onIteration?: (info: McemIterationInfo) => 'stop' | undefined;
+  /**
+   * Called after every iteration with the log entry and a getter of the current parameters; return
+   * 'stop' to end training (e.g. on a plateau of the held-out particle-filter LL, algorithms.md 3.3 step 4).
+   */
+  onIteration?: (info: McemIterationInfo, current: () => CtplhmmParams) => 'stop' | undefined;
 }
 
 export interface TrainCoupledResult {
@@ -132,7 +135,9 @@ export function trainCoupled(
     tol: options.tol ?? 1e-4,
     minIterations: options.minIterations ?? 3,
     rng: options.rng,
-    onIteration: options.onIteration,
+    onIteration: options.onIteration
+      ? (info, current) => options.onIteration!(info, () => toParams(current(), init))
+      : undefined,
   });
   return { params: toParams(m, init), log };
 }
@@ -310,7 +315,13 @@ export function exactCoupledPosterior(
 export function exactCoupledEM(
   init: CtplhmmParams,
   sequences: CoupledSequence[],
-  options: { iterations: number; lambdaU?: number; lambdaW?: number; fixU?: boolean },
+  options: {
+    iterations: number;
+    lambdaU?: number;
+    lambdaW?: number;
+    fixU?: boolean;
+    mStepIterations?: number;
+  },
 ): { params: CtplhmmParams; logLik: number[] } {
   const m = compileCoupled(init);
   const seqs = sequences.map((s, r) => prepareSequence(m, s.obs, s.phi, `CoupledSequence[${r}]`));
@@ -328,6 +339,7 @@ export function exactCoupledEM(
       lambdaU: options.lambdaU ?? 1,
       W0,
       fixU: options.fixU,
+      maxIter: options.mStepIterations,
     });
     for (const s of seqs) refreshOwnFactors(m, s);
   }

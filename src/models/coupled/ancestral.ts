@@ -34,11 +34,17 @@ export function ancestralPath(
       out[c][0] = j;
     }
   }
+  // Per chain: its parents' U tables in a dense list (no d == c test in the inner loop).
+  const tabs = m.chains.map((_, c) => m.U[c].filter((u): u is Float64Array => u !== null));
+  const parents = m.chains.map((_, c) => Int32Array.from(m.chains.map((__, d) => d).filter((d) => d !== c)));
   for (let t = 1; t < T; t++) {
     const ph = phi ? phi[t] : null;
     for (let c = 0; c < C; c++) {
       const ch = m.chains[c];
       const { N, D, off, tgt, W } = ch;
+      const tab = tabs[c];
+      const par = parents[c];
+      const nPar = par.length;
       const i = out[c][t - 1];
       const e0 = off[i];
       const deg = off[i + 1] - e0;
@@ -47,7 +53,8 @@ export function ancestralPath(
         const e = e0 + k;
         let v = W[e * D];
         if (ph) for (let f = 1; f < D; f++) v += W[e * D + f] * ph[f];
-        for (let d = 0; d < C; d++) if (d !== c) v += m.U[c][d]![out[d][t - 1] * N + tgt[e]];
+        const j = tgt[e];
+        for (let q = 0; q < nPar; q++) v += tab[q][out[par[q]][t - 1] * N + j];
         logit[k] = v;
         if (v > mx) mx = v;
       }

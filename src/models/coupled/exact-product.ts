@@ -187,18 +187,30 @@ export function exactPosterior(
     }
   }
   if (builder) {
+    // Joint states with posterior weight below 1e-10 at t-1 are dropped (algorithms.md 2.3: store only
+    // examples with g_t > 1e-8): they change the M-step objective by less than that weight.
     const tuple = new Int16Array(C);
+    const xiBuf = new Float64Array(
+      Math.max(1, ...Array.from({ length: J }, (_, S) => succOff[S + 1] - succOff[S])),
+    );
     for (let t = 1; t < T; t++) {
       const row = t * J;
       const prev = row - J;
       for (let S = 0; S < J; S++) {
         const a = alpha[prev + S];
         if (a === 0) continue;
-        for (let c = 0; c < C; c++) tuple[c] = tuples[S * C + c];
-        const id = builder.example(seqIndex, t, null, tuple, seq.phi ? seq.phi[t] : null);
+        let g = 0;
         for (let q = succOff[S]; q < succOff[S + 1]; q++) {
           const S2 = succS[q];
           const xi = (a * P[t * nE + q] * e[row + S2] * beta[row + S2]) / scale[t];
+          xiBuf[q - succOff[S]] = xi;
+          g += xi;
+        }
+        if (g < 1e-10) continue;
+        for (let c = 0; c < C; c++) tuple[c] = tuples[S * C + c];
+        const id = builder.example(seqIndex, t, null, tuple, seq.phi ? seq.phi[t] : null);
+        for (let q = succOff[S]; q < succOff[S + 1]; q++) {
+          const xi = xiBuf[q - succOff[S]];
           if (xi === 0) continue;
           for (let c = 0; c < C; c++) builder.add(c, id, succPos[q * C + c], xi);
         }

@@ -16,6 +16,9 @@ export interface FfbsWorkspace {
   scale: Float64Array;
   ebeta: Float64Array;
   eR: Float64Array;
+  tk: Int32Array;
+  num: Float64Array;
+  den: Float64Array;
   w: Float64Array;
   beta: Float64Array;
 }
@@ -36,6 +39,9 @@ export function makeWorkspace(m: CoupledStructure, T: number): FfbsWorkspace {
     scale: new Float64Array(T),
     ebeta: new Float64Array(maxN),
     eR: new Float64Array(maxDeg),
+    tk: new Int32Array(maxDeg),
+    num: new Float64Array(maxN),
+    den: new Float64Array(maxN),
     w: new Float64Array(Math.max(maxN, maxDeg)),
     beta: new Float64Array(2 * maxN),
   };
@@ -59,18 +65,57 @@ function conditionalChain(
   const ch = m.chains[c];
   const { N, nnz, off, tgt } = ch;
   const { eB, eW } = seq.frames[c];
-  const { A, E, ebeta, eR } = ws;
+  const { A, E, ebeta, eR, num, den } = ws;
+  // Hoisted per-parent and per-child views, so the frame loop touches typed arrays only.
+  const parTab: Float64Array[] = [];
+  const parStates: Int16Array[] = [];
+  const kids: {
+    Nd: number;
+    off: Int32Array;
+    tgt: Int32Array;
+    nnz: number;
+    eW: Float64Array;
+    euc: Float64Array;
+    s: Int16Array;
+    otherTab: Float64Array[];
+    otherStates: Int16Array[];
+  }[] = [];
+  if (coupled)
+    for (let d = 0; d < C; d++) {
+      if (d === c) continue;
+      parTab.push(m.eU[c][d]!);
+      parStates.push(states[d]);
+      const chd = m.chains[d];
+      const otherTab: Float64Array[] = [];
+      const otherStates: Int16Array[] = [];
+      for (let g = 0; g < C; g++)
+        if (g !== d && g !== c) {
+          otherTab.push(m.eU[d][g]!);
+          otherStates.push(states[g]);
+        }
+      kids.push({
+        Nd: chd.N,
+        off: chd.off,
+        tgt: chd.tgt,
+        nnz: chd.nnz,
+        eW: seq.frames[d].eW,
+        euc: m.eU[d][c]!,
+        s: states[d],
+        otherTab,
+        otherStates,
+      });
+    }
+  const nPar = parTab.length;
+  const tk = ws.tk;
   for (let t = 0; t < T; t++) {
     // Own transition into t.
     if (t > 0) {
       for (let j = 0; j < N; j++) ebeta[j] = 1;
-      if (coupled)
-        for (let d = 0; d < C; d++) {
-          if (d === c) continue;
-          const eu = m.eU[c][d]!;
-          const base = states[d][t - 1] * N;
-          for (let j = 0; j < N; j++) ebeta[j] *= eu[base + j];
-        }
+      for (let q = 0; q < nPar; q++) {
+        const eu = parTab[q];
+        const base = parStates[q][t - 1] * N;
+        for (let j = 0; j < N; j++) ebeta[j] *= eu[base + j];
+      }
       const rowT = t * nnz;
       for (let i = 0; i < N; i++) {
         let s = 0;
@@ -83,40 +128,48 @@ function conditionalChain(
         for (let e = off[i]; e < off[i + 1]; e++) A[rowT + e] *= inv;
       }
     }
-    // Local evidence at t: own emission times the children's moves t -> t+1.
+    // Local evidence at t: own emission times the children's moves t -> t+1, each
+    // P_d(jd | ..., s^c_t = j) = eR(jd) euc[j][jd] / sum_k eR(k) euc[j][k]; eR(jd) does not depend on j.
     const rowE = t * N;
-    for (let j = 0; j < N; j++) E[rowE + j] = eB[rowE + j];
-    if (coupled && t + 1 < T) {
-      for (let d = 0; d < C; d++) {
-        if (d === c) continue;
-        const chd = m.chains[d];
-        const Nd = chd.N;
-        const id = states[d][t];
-        const jd = states[d][t + 1];
-        const e0 = chd.off[id];
-        const deg = chd.off[id + 1] - e0;
-        const eWd = seq.frames[d].eW;
-        const rowD = (t + 1) * chd.nnz;
-        for (let k = 0; k < deg; k++) eR[k] = eWd[rowD + e0 + k];
-        for (let g = 0; g < C; g++) {
-          if (g === d || g === c) continue;
-          const eu = m.eU[d][g]!;
-          const base = states[g][t] * Nd;
-          for (let k = 0; k < deg; k++) eR[k] *= eu[base + chd.tgt[e0 + k]];
+    if (kids.length > 0 && t + 1 < T) {
+      for (let j = 0; j < N; j++) {
+        num[j] = 1;
+        den[j] = 1;
+      }
+      for (const kid of kids) {
+        const Nd = kid.Nd;
+        const id = kid.s[t];
+        const jd = kid.s[t + 1];
+        const e0 = kid.off[id];
+        const deg = kid.off[id + 1] - e0;
+        const rowD = (t + 1) * kid.nnz + e0;
+        for (let k = 0; k < deg; k++) {
+          eR[k] = kid.eW[rowD + k];
+          tk[k] = kid.tgt[e0 + k];
         }
-        const euc = m.eU[d][c]!;
+        for (let q = 0; q < kid.otherTab.length; q++) {
+          const eu = kid.otherTab[q];
+          const base = kid.otherStates[q][t] * Nd;
+          for (let k = 0; k < deg; k++) eR[k] *= eu[base + tk[k]];
+        }
+        const euc = kid.euc;
         for (let j = 0; j < N; j++) {
           const base = j * Nd;
-          let denom = 0;
-          for (let k = 0; k < deg; k++) denom += eR[k] * euc[base + chd.tgt[e0 + k]];
-          E[rowE + j] *= euc[base + jd] / denom;
+          let dsum = 0;
+          for (let k = 0; k < deg; k++) dsum += eR[k] * euc[base + tk[k]];
+          num[j] *= euc[base + jd];
+          den[j] *= dsum;
         }
       }
       let mx = 0;
-      for (let j = 0; j < N; j++) if (E[rowE + j] > mx) mx = E[rowE + j];
+      for (let j = 0; j < N; j++) {
+        const v = (eB[rowE + j] * num[j]) / den[j];
+        E[rowE + j] = v;
+        if (v > mx) mx = v;
+      }
       const inv = mx > 0 ? 1 / mx : 1;
       for (let j = 0; j < N; j++) E[rowE + j] = Math.max(E[rowE + j] * inv, 1e-300);
-    }
+    } else for (let j = 0; j < N; j++) E[rowE + j] = eB[rowE + j];
   }
 }
 

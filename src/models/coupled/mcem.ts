@@ -26,7 +26,7 @@ export interface McemOptions {
   tol: number;
   minIterations: number;
   rng: Rng;
-  onIteration?: (info: McemIterationInfo) => 'stop' | undefined;
+  onIteration?: (info: McemIterationInfo, current: () => CoupledStructure) => 'stop' | undefined;
 }
 
 export interface McemIterationInfo {
@@ -107,7 +107,7 @@ export function runMcem(m: CoupledStructure, seqs: SequenceFrames[], opts: McemO
       seconds: (performance.now() - t0) / 1000,
     };
     log.push(info);
-    const verdict = opts.onIteration?.(info);
+    const verdict = opts.onIteration?.(info, () => m);
     if (verdict === 'stop') break;
     if (it >= opts.minIterations && gain < opts.tol) break;
   }

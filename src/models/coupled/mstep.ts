@@ -15,8 +15,9 @@ export interface TransitionExamples {
   n: number;
   /** prev[n*C + c] = s^c_{t-1} of example n. */
   prev: Int16Array;
-  /** Feature vector phi_t of each example (null: bias only). */
-  phi: (ArrayLike<number> | null)[];
+  /** Feature vectors phi_t, flat [n*D + f] with D = max featureDim (bias-only examples hold [1, 0, ...]). */
+  phi: Float64Array;
+  D: number;
   /** counts[c][n*maxDeg_c + k] = weight of target succ_c(prev_c)[k]. */
   counts: Float64Array[];
 }
@@ -29,7 +30,8 @@ export class ExampleBuilder {
   private readonly maps = new Map<number, Map<number, number>>();
   private n = 0;
   private prev: Int16Array;
-  private phi: (ArrayLike<number> | null)[] = [];
+  private phi: Float64Array;
+  private readonly D: number;
   private counts: Float64Array[];
   private cap = 1024;
 
@@ -43,7 +45,9 @@ export class ExampleBuilder {
     }
     this.J = J;
     this.maxDeg = m.chains.map((ch) => ch.maxDeg);
+    this.D = Math.max(...m.chains.map((ch) => ch.D));
     this.prev = new Int16Array(this.cap * this.C);
+    this.phi = new Float64Array(this.cap * this.D);
     this.counts = this.maxDeg.map((k) => new Float64Array(this.cap * k));
   }
 
@@ -52,6 +56,9 @@ export class ExampleBuilder {
     const prev = new Int16Array(this.cap * this.C);
     prev.set(this.prev);
     this.prev = prev;
+    const phi = new Float64Array(this.cap * this.D);
+    phi.set(this.phi);
+    this.phi = phi;
     this.counts = this.counts.map((a, c) => {
       const b = new Float64Array(this.cap * this.maxDeg[c]);
       b.set(a);
@@ -82,7 +89,9 @@ export class ExampleBuilder {
       id = this.n++;
       map.set(key, id);
       for (let c = 0; c < C; c++) this.prev[id * C + c] = states ? states[c][t - 1] : tuple![c];
-      this.phi.push(phi ?? null);
+      const D = this.D;
+      this.phi[id * D] = 1;
+      if (phi) for (let f = 1; f < D; f++) this.phi[id * D + f] = phi[f];
     }
     return id;
   }
@@ -120,7 +129,8 @@ export class ExampleBuilder {
       C: this.C,
       n: this.n,
       prev: this.prev.subarray(0, this.n * this.C),
-      phi: this.phi,
+      phi: this.phi.subarray(0, this.n * this.D),
+      D: this.D,
       counts: this.counts.map((a, c) => a.subarray(0, this.n * this.maxDeg[c])),
     };
   }
@@ -168,6 +178,60 @@ function unpackChain(m: CoupledStructure, c: number, x: Float64Array, fixU: bool
     }
 }
 
+/** What chain c's objective needs from the examples, precomputed once per M-step. */
+interface ChainData {
+  /** Examples with positive weight for chain c. */
+  idx: Int32Array;
+  g: Float64Array;
+  /** Offsets of the parents' U entries inside the parameter vector: par[n*(C-1) + q] + target. */
+  par: Int32Array;
+  size: number;
+  uOff: Int32Array;
+}
+
+const chainDataCache = new WeakMap<TransitionExamples, (ChainData | undefined)[]>();
+
+function chainData(m: CoupledStructure, c: number, ex: TransitionExamples): ChainData {
+  let list = chainDataCache.get(ex);
+  if (!list) {
+    list = [];
+    chainDataCache.set(ex, list);
+  }
+  const hit = list[c];
+  if (hit) return hit;
+  const C = m.C;
+  const ch = m.chains[c];
+  const { N, D, off, nnz, maxDeg } = ch;
+  let size = nnz * D;
+  const uOff = new Int32Array(C);
+  for (let d = 0; d < C; d++) {
+    if (d === c) continue;
+    uOff[d] = size;
+    size += m.chains[d].N * N;
+  }
+  const counts = ex.counts[c];
+  const keep: number[] = [];
+  const gs: number[] = [];
+  for (let n = 0; n < ex.n; n++) {
+    const i = ex.prev[n * C + c];
+    let g = 0;
+    for (let k = 0; k < off[i + 1] - off[i]; k++) g += counts[n * maxDeg + k];
+    if (g > 0) {
+      keep.push(n);
+      gs.push(g);
+    }
+  }
+  const idx = Int32Array.from(keep);
+  const par = new Int32Array(idx.length * (C - 1));
+  for (let q = 0; q < idx.length; q++) {
+    let np = 0;
+    for (let d = 0; d < C; d++) if (d !== c) par[q * (C - 1) + np++] = uOff[d] + ex.prev[idx[q] * C + d] * N;
+  }
+  const data = { idx, g: Float64Array.from(gs), par, size, uOff };
+  list[c] = data;
+  return data;
+}
+
 /** Penalised negative expected log-likelihood of chain c's transitions and its gradient. */
 export function chainObjective(
   m: CoupledStructure,
@@ -179,47 +243,44 @@ export function chainObjective(
 ): number {
   const C = m.C;
   const ch = m.chains[c];
-  const { N, D, off, tgt, nnz, maxDeg } = ch;
+  const { D, off, tgt, nnz, maxDeg } = ch;
   const fixU = opts.fixU === true;
-  // Offsets of U[c][d] inside x (or the fixed tables).
-  const uOff: number[] = [];
-  const uTab: Float64Array[] = [];
-  let o = nnz * D;
-  for (let d = 0; d < C; d++) {
-    if (d === c) {
-      uOff.push(-1);
-      uTab.push(new Float64Array(0));
-      continue;
-    }
-    uOff.push(o);
-    uTab.push(m.U[c][d]!);
-    if (!fixU) o += m.chains[d].N * N;
+  const data = chainData(m, c, ex);
+  const { idx, par, size, uOff } = data;
+  const gw = data.g;
+  // One vector [W | U[c][d] for d != c] whatever fixU is, so the inner loop has no branches.
+  const nW = nnz * D;
+  const full = fixU ? new Float64Array(size) : x;
+  const gFull = fixU ? new Float64Array(size) : grad;
+  if (fixU) {
+    full.set(x.subarray(0, nW));
+    for (let d = 0; d < C; d++) if (d !== c) full.set(m.U[c][d]!, uOff[d]);
   }
-  grad.fill(0);
+  gFull.fill(0);
+  const np = C - 1;
   const logit = new Float64Array(maxDeg);
   const p = new Float64Array(maxDeg);
   const counts = ex.counts[c];
+  const ph = ex.phi;
+  const exD = ex.D;
+  const prev = ex.prev;
   let f = 0;
-  for (let n = 0; n < ex.n; n++) {
+  for (let q0 = 0; q0 < idx.length; q0++) {
+    const n = idx[q0];
     const cn = n * maxDeg;
-    const i = ex.prev[n * C + c];
+    const i = prev[n * C + c];
     const e0 = off[i];
     const deg = off[i + 1] - e0;
-    let g = 0;
-    for (let k = 0; k < deg; k++) g += counts[cn + k];
-    if (g <= 0) continue;
-    const ph = ex.phi[n];
+    const g = gw[q0];
+    const pb = n * exD;
+    const pp = q0 * np;
     let mx = Number.NEGATIVE_INFINITY;
     for (let k = 0; k < deg; k++) {
       const e = e0 + k;
-      let v = x[e * D];
-      if (ph) for (let q = 1; q < D; q++) v += x[e * D + q] * ph[q];
+      let v = full[e * D];
+      for (let q = 1; q < D; q++) v += full[e * D + q] * ph[pb + q];
       const j = tgt[e];
-      for (let d = 0; d < C; d++) {
-        if (d === c) continue;
-        const idx = ex.prev[n * C + d] * N + j;
-        v += fixU ? uTab[d][idx] : x[uOff[d] + idx];
-      }
+      for (let q = 0; q < np; q++) v += full[par[pp + q] + j];
       logit[k] = v;
       if (v > mx) mx = v;
     }
@@ -229,21 +290,21 @@ export function chainObjective(
       z += p[k];
     }
     const lz = mx + Math.log(z);
+    const gz = g / z;
     for (let k = 0; k < deg; k++) {
       const q = counts[cn + k];
       if (q > 0) f -= q * (logit[k] - lz);
-      const r = (g * p[k]) / z - q;
+      const r = gz * p[k] - q;
       const e = e0 + k;
-      grad[e * D] += r;
-      if (ph) for (let qq = 1; qq < D; qq++) grad[e * D + qq] += r * ph[qq];
-      if (!fixU) {
-        const j = tgt[e];
-        for (let d = 0; d < C; d++) {
-          if (d === c) continue;
-          grad[uOff[d] + ex.prev[n * C + d] * N + j] += r;
-        }
-      }
+      gFull[e * D] += r;
+      for (let qq = 1; qq < D; qq++) gFull[e * D + qq] += r * ph[pb + qq];
+      const j = tgt[e];
+      for (let qq = 0; qq < np; qq++) gFull[par[pp + qq] + j] += r;
     }
+  }
+  if (fixU) {
+    grad.fill(0);
+    grad.set(gFull.subarray(0, nW));
   }
   const W0 = opts.W0[c];
   for (let q = 0; q < nnz * D; q++) {
@@ -275,7 +336,7 @@ export function mStep(m: CoupledStructure, ex: TransitionExamples, opts: MStepOp
   for (let c = 0; c < m.C; c++) {
     const x0 = packChain(m, c, fixU);
     const res = minimizeLbfgs((x, g) => chainObjective(m, c, ex, x, g, opts), x0, {
-      maxIter: opts.maxIter ?? 40,
+      maxIter: opts.maxIter ?? 20,
       gtol: 1e-5,
       ftol: 1e-10,
     });

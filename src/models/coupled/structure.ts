@@ -10,8 +10,11 @@ import { FormatError } from '../../core/errors.ts';
 import type { CtplhmmParams, TplhmmParams } from '../model-types.ts';
 
 const LOG_SQRT_2PI = 0.5 * Math.log(2 * Math.PI);
-/** |U| is clamped here so that products of up to C-1 exp(U) factors stay far from overflow. */
-export const U_LIMIT = 40;
+/**
+ * |U| is clamped here so that the products of exp(U) factors over parents and children (at most about
+ * 2 (C-1)^2 of them for C = 6) stay below exp(709) in the samplers.
+ */
+export const U_LIMIT = 12;
 
 /** One chain as flat edge lists: edge e goes src[e] -> tgt[e]; the edges of state i are off[i]..off[i+1]. */
 export interface ChainStructure {

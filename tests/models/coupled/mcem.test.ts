@@ -1,0 +1,134 @@
+/**
+ * MCEM against exact EM on synthetic data from a known coupled model with strong U (algorithms.md
+ * 3.6 items 2-4), and the U = 0 sanity run.
+ */
+import { describe, expect, it } from 'vitest';
+import { Rng } from '../../../src/core/prng.ts';
+import { chiSquareIndependence, contingency } from '../../../src/evaluation/stats/chi-square.ts';
+import {
+  type CoupledSequence,
+  exactCoupledEM,
+  exactCoupledPosterior,
+  initCoupled,
+  sampleCoupledStates,
+  trainCoupled,
+} from '../../../src/models/coupled-tplhmm.ts';
+import type { CtplhmmParams } from '../../../src/models/model-types.ts';
+import { toyCoupled, toySequence } from './toy-models.ts';
+
+/** U[c][d] up to the row and column constants the likelihood cannot see (row: exactly; column: via W). */
+function centredU(p: CtplhmmParams, c: number, d: number): number[] {
+  const u = p.U[c][d];
+  const rows = u.length;
+  const cols = u[0].length;
+  const rm = u.map((r) => r.reduce((a, b) => a + b, 0) / cols);
+  const cm = u[0].map((_, j) => u.reduce((a, r) => a + r[j], 0) / rows);
+  const all = rm.reduce((a, b) => a + b, 0) / rows;
+  return u.flatMap((r, i) => r.map((v, j) => v - rm[i] - cm[j] + all));
+}
+
+function corr(a: number[], b: number[]): number {
+  const ma = a.reduce((x, y) => x + y, 0) / a.length;
+  const mb = b.reduce((x, y) => x + y, 0) / b.length;
+  let sab = 0;
+  let saa = 0;
+  let sbb = 0;
+  for (let i = 0; i < a.length; i++) {
+    sab += (a[i] - ma) * (b[i] - mb);
+    saa += (a[i] - ma) ** 2;
+    sbb += (b[i] - mb) ** 2;
+  }
+  return sab / Math.sqrt(saa * sbb);
+}
+
+const norm = (a: number[]) => Math.sqrt(a.reduce((s, v) => s + v * v, 0));
+
+function exactLL(p: CtplhmmParams, seqs: CoupledSequence[]): number {
+  return seqs.reduce((s, q) => s + exactCoupledPosterior(p, q).logLik, 0);
+}
+
+describe('MCEM on data from a known coupled model (C = 2, N = 3, T = 3000)', () => {
+  const truth = toyCoupled(2, 3, 2, 61, 2, 0.5);
+  const rng = new Rng(62);
+  const seqs = Array.from({ length: 3 }, () => toySequence(truth, 1000, rng));
+  // The "trained TPLHMMs": exact EM with U held at 0 from perturbed weights.
+  const start = initCoupled(truth.chains);
+  for (const ch of start.chains) for (const row of ch.W) for (const w of row) w[0] += 0.5 * rng.normal();
+  const tplhmm = exactCoupledEM(start, seqs, { iterations: 8, fixU: true }).params;
+  const llIndep = exactLL(tplhmm, seqs);
+
+  const trace: number[] = [];
+  const mcem = trainCoupled(tplhmm, seqs, {
+    iterations: 10,
+    rng: new Rng(63),
+    tol: 0,
+    onIteration: (_info, current) => {
+      trace.push(exactLL(current(), seqs));
+      return undefined;
+    },
+  });
+  const exact = exactCoupledEM(tplhmm, seqs, { iterations: 20 });
+  const llMcem = exactLL(mcem.params, seqs);
+  const llExact = exactLL(exact.params, seqs);
+
+  it('exact LL at the MCEM parameters rises and ends within 0.1% of exact EM', () => {
+    expect(trace.length).toBe(10);
+    expect(trace[0]).toBeGreaterThan(llIndep);
+    expect(trace.at(-1)!).toBeGreaterThan(trace[0]);
+    expect(llMcem).toBeGreaterThan(llIndep + 100);
+    expect(Math.abs(llMcem - llExact) / Math.abs(llExact)).toBeLessThan(1e-3);
+  });
+
+  it('recovers the coupling pattern and size', () => {
+    for (const [c, d] of [
+      [0, 1],
+      [1, 0],
+    ]) {
+      const t = centredU(truth, c, d);
+      const mc = centredU(mcem.params, c, d);
+      const ex = centredU(exact.params, c, d);
+      expect(corr(mc, t)).toBeGreaterThan(0.9);
+      expect(corr(mc, ex)).toBeGreaterThan(0.97);
+      expect(norm(mc) / norm(t)).toBeGreaterThan(0.6);
+      expect(norm(mc) / norm(t)).toBeLessThan(1.4);
+      for (let q = 0; q < t.length; q++)
+        if (Math.abs(t[q]) > 1) expect(Math.sign(mc[q])).toBe(Math.sign(t[q]));
+    }
+  });
+
+  it('sampling from the trained coupled model reproduces the data co-occurrence better than U = 0', () => {
+    const T = 20000;
+    const cramer = (s: ArrayLike<number>[]) =>
+      chiSquareIndependence(
+        contingency(
+          Array.from(s[0]).filter((_, t) => t % 10 === 0),
+          Array.from(s[1]).filter((_, t) => t % 10 === 0),
+          3,
+          3,
+        ),
+      ).cramersV;
+    const vData = cramer(
+      seqs
+        .flatMap((q) => [q.states])
+        .reduce(
+          (acc, st) => [
+            [...acc[0], ...st[0]],
+            [...acc[1], ...st[1]],
+          ],
+          [[], []] as number[][],
+        ),
+    );
+    const vCoupled = cramer(sampleCoupledStates(mcem.params, null, T, new Rng(64)));
+    const vIndep = cramer(sampleCoupledStates(tplhmm, null, T, new Rng(64)));
+    expect(Math.abs(vCoupled - vData)).toBeLessThan(Math.abs(vIndep - vData));
+    expect(vCoupled).toBeGreaterThan(vIndep);
+  });
+
+  it('with U fixed at 0, MCEM stays the independent TPLHMMs', () => {
+    const run = trainCoupled(tplhmm, seqs, { iterations: 3, rng: new Rng(65), fixU: true, tol: 0 });
+    for (const row of run.params.U)
+      for (const tab of row) for (const r of tab) for (const v of r) expect(v).toBe(0);
+    // The TPLHMMs are at their own EM fixed point: MCEM moves them only by Monte Carlo noise.
+    expect(Math.abs(exactLL(run.params, seqs) - llIndep) / Math.abs(llIndep)).toBeLessThan(2e-4);
+  });
+});
