@@ -1,0 +1,207 @@
+/**
+ * Vega-Lite spec of the evaluation figure (DOM-free: the CLI renders it with src/report/plot.ts, the
+ * page can hand it to vega-embed): Table 1 as bars with error bars beside the paper's figures, and
+ * for a few test episodes the real and the three synthesized torso pitch curves over the phone
+ * timeline. Every panel carries the data label (e.g. "measured on the simulated corpus").
+ */
+import type { TopLevelSpec } from 'vega-lite';
+import type { EvaluationResult } from './evaluate.ts';
+import { FEATURES } from './table1.ts';
+
+const SYSTEM_LABEL: Record<string, string> = {
+  lhmm: 'LHMM',
+  tplhmm: 'TPLHMM',
+  ctplhmm: 'CTPLHMM',
+  still: 'still pose',
+  oscillator: 'oscillator',
+};
+const SYSTEM_ORDER = ['LHMM', 'TPLHMM', 'CTPLHMM', 'still pose', 'oscillator'];
+
+export interface FigureOptions {
+  /** e.g. "measured on the simulated corpus (seed 1)". */
+  label: string;
+  /** Which Table 1 (rule, output) to draw; default the first. */
+  tableIndex?: number;
+  /** Max points per curve. */
+  maxPoints?: number;
+}
+
+function downsample(y: readonly number[], fps: number, max: number): { t: number; v: number }[] {
+  const step = Math.max(1, Math.ceil(y.length / max));
+  const out: { t: number; v: number }[] = [];
+  for (let i = 0; i < y.length; i += step) out.push({ t: i / fps, v: y[i] });
+  return out;
+}
+
+export function evaluationFigureSpec(r: EvaluationResult, opts: FigureOptions): TopLevelSpec {
+  const t = r.table1[opts.tableIndex ?? 0];
+  const bars: Record<string, unknown>[] = [];
+  for (const [sys, tab] of Object.entries(t.systems)) {
+    if (!tab) continue;
+    for (const f of FEATURES) {
+      const c = tab[f];
+      bars.push({
+        system: SYSTEM_LABEL[sys],
+        feature: f,
+        source: sys === 'still' || sys === 'oscillator' ? 'baseline (ours)' : 'measured (ours)',
+        mean: c.mean,
+        lo: Math.max(0, c.mean - c.std),
+        hi: c.mean + c.std,
+      });
+    }
+  }
+  for (const [sys, tab] of Object.entries(r.paper)) {
+    for (const f of FEATURES) {
+      const [m, s] = (tab as Record<string, readonly number[]>)[f];
+      bars.push({
+        system: SYSTEM_LABEL[sys],
+        feature: f,
+        source: 'paper (Table 1)',
+        mean: m,
+        lo: m - s,
+        hi: m + s,
+      });
+    }
+  }
+  const colors = {
+    domain: ['measured (ours)', 'paper (Table 1)', 'baseline (ours)'],
+    range: ['#1f77b4', '#bbbbbb', '#d62728'],
+  };
+  const table: Record<string, unknown> = {
+    title: {
+      text: `Table 1: normalized errors, mean ± std over ${r.counts.episodes} test episodes (seeds ${r.settings.seeds.join(',')})`,
+      subtitle: `${opts.label}; PT rule "${t.rule}", synthesis output "${t.output}"; grey = the paper's figures (real mocap)`,
+      anchor: 'start',
+    },
+    data: { values: bars },
+    facet: {
+      column: {
+        field: 'feature',
+        type: 'nominal',
+        sort: [...FEATURES],
+        title: null,
+        header: { labelFontSize: 13 },
+      },
+    },
+    spec: {
+      width: 230,
+      height: 190,
+      layer: [
+        {
+          mark: { type: 'bar' },
+          encoding: {
+            x: {
+              field: 'system',
+              type: 'nominal',
+              sort: SYSTEM_ORDER,
+              title: null,
+              axis: { labelAngle: -30 },
+            },
+            xOffset: { field: 'source', type: 'nominal', sort: colors.domain },
+            y: { field: 'mean', type: 'quantitative', title: 'normalized error' },
+            color: {
+              field: 'source',
+              type: 'nominal',
+              scale: colors,
+              legend: { orient: 'top', title: null },
+            },
+          },
+        },
+        {
+          mark: { type: 'rule', color: 'black' },
+          encoding: {
+            x: { field: 'system', type: 'nominal', sort: SYSTEM_ORDER },
+            xOffset: { field: 'source', type: 'nominal', sort: colors.domain },
+            y: { field: 'lo', type: 'quantitative' },
+            y2: { field: 'hi' },
+          },
+        },
+      ],
+    },
+    resolve: { scale: { y: 'independent' } },
+  };
+
+  const max = opts.maxPoints ?? 600;
+  const curves = r.figures.map((fig) => {
+    const stream = 0; // torso_pitch
+    const dur = fig.real[stream].length / fig.fps;
+    const values: Record<string, unknown>[] = [];
+    for (const p of downsample(fig.real[stream], fig.fps, max)) values.push({ ...p, curve: 'real' });
+    for (const [m, s] of Object.entries(fig.synth)) {
+      if (!s) continue;
+      for (const p of downsample(s[stream], fig.fps, max)) values.push({ ...p, curve: SYSTEM_LABEL[m] });
+    }
+    const phones = fig.phones.map((p) => ({
+      start: p.start,
+      end: p.end,
+      label: p.label === 'sil' ? '' : p.label,
+      kind: p.label === 'sil' ? 'silence' : p.intensity === 'high' ? 'high' : 'low',
+    }));
+    const x = { field: 't', type: 'quantitative', title: 'time (s)', scale: { domain: [0, dur] } };
+    return {
+      title: {
+        text: `Episode ${fig.id}: ${fig.streams[stream]} (deg), real vs synthesized (seed ${r.settings.seeds[0]}, ${t.output})`,
+        subtitle: opts.label,
+        anchor: 'start',
+      },
+      resolve: { scale: { color: 'independent', x: 'shared' }, legend: { color: 'independent' } },
+      spacing: 4,
+      vconcat: [
+        {
+          width: 800,
+          height: 150,
+          data: { values },
+          mark: { type: 'line', strokeWidth: 1.3 },
+          encoding: {
+            x,
+            y: { field: 'v', type: 'quantitative', title: 'deg' },
+            color: {
+              field: 'curve',
+              type: 'nominal',
+              scale: {
+                domain: ['real', 'LHMM', 'TPLHMM', 'CTPLHMM'],
+                range: ['black', '#ff7f0e', '#2ca02c', '#1f77b4'],
+              },
+              legend: { orient: 'right', title: null },
+            },
+            strokeWidth: { condition: { test: "datum.curve === 'real'", value: 2.2 }, value: 1.2 },
+          },
+        },
+        {
+          width: 800,
+          height: 26,
+          data: { values: phones },
+          layer: [
+            {
+              mark: { type: 'rect', stroke: 'white', strokeWidth: 0.5 },
+              encoding: {
+                x: {
+                  field: 'start',
+                  type: 'quantitative',
+                  title: 'phones (darker = high intensity)',
+                  scale: { domain: [0, dur] },
+                },
+                x2: { field: 'end' },
+                color: {
+                  field: 'kind',
+                  type: 'nominal',
+                  scale: { domain: ['silence', 'low', 'high'], range: ['#eeeeee', '#9ecae1', '#3182bd'] },
+                  legend: null,
+                },
+              },
+            },
+          ],
+        },
+      ],
+    };
+  });
+
+  return {
+    $schema: 'https://vega.github.io/schema/vega-lite/v6.json',
+    background: 'white',
+    config: { font: 'DejaVu Sans', title: { fontSize: 14, subtitleFontSize: 11 }, view: { stroke: null } },
+    vconcat: [table, ...curves],
+    spacing: 28,
+    resolve: { scale: { color: 'independent' }, legend: { color: 'independent' } },
+  } as unknown as TopLevelSpec;
+}
