@@ -118,9 +118,12 @@ export function trainCoupled(
   options: TrainCoupledOptions,
 ): TrainCoupledResult {
   const m = compileCoupled(init);
-  const seqs = sequences
-    .map((s, r) => prepareSequence(m, s.obs, s.phi, `CoupledSequence[${r}]`))
-    .filter((s) => s.T >= 1);
+  // Empty segments carry no information; anything else malformed is a FormatError.
+  const seqs = sequences.flatMap((s, r) =>
+    Array.isArray(s.obs) && s.obs.length === m.C && s.obs.every((o) => o && o.length === 0)
+      ? []
+      : [prepareSequence(m, s.obs, s.phi, `CoupledSequence[${r}]`)],
+  );
   const iterations = options.iterations ?? 10;
   const samples = Math.max(1, options.samples ?? 30);
   const log = runMcem(m, seqs, {

@@ -90,18 +90,23 @@ export function compileChain(p: TplhmmParams, path = ''): ChainStructure {
   for (let i = 0; i < N; i++) {
     const row = p.succ[i];
     maxDeg = Math.max(maxDeg, row.length);
-    const wi = p.W[i];
-    if (!Array.isArray(wi) || wi.length !== row.length)
-      throw bad(file, where(`${path}.W[${i}]`), `array of ${row.length} (one per successor)`, wi?.length);
     const seen = new Set<number>();
     for (let k = 0; k < row.length; k++) {
       const j = row[k];
       if (!Number.isInteger(j) || j < 0 || j >= N || seen.has(j))
         throw bad(file, where(`${path}.succ[${i}][${k}]`), `distinct state index in [0, ${N})`, j);
       seen.add(j);
+      src[off[i] + k] = i;
+      tgt[off[i] + k] = j;
+    }
+  }
+  for (let i = 0; i < N; i++) {
+    const row = p.succ[i];
+    const wi = p.W[i];
+    if (!Array.isArray(wi) || wi.length !== row.length)
+      throw bad(file, where(`${path}.W[${i}]`), `array of ${row.length} (one per successor)`, wi?.length);
+    for (let k = 0; k < row.length; k++) {
       const e = off[i] + k;
-      src[e] = i;
-      tgt[e] = j;
       const w = wi[k];
       if (!Array.isArray(w) || w.length !== D)
         throw bad(file, where(`${path}.W[${i}][${k}]`), `array of ${D} numbers`, w?.length);

@@ -1,6 +1,6 @@
 /**
  * Training cost of the CTPLHMM at a realistic size (algorithms.md 3.4): 6 streams, N = 10 loop states,
- * 3 features, 2000 frames per generator as 20 segments of 100 frames, 10 MCEM iterations with up to 30
+ * 6 features (as context-features.ts), 2000 frames per generator as 20 segments of 100 frames, 10 MCEM iterations with up to 20
  * kept sweeps. A Bench for tests/bench (see bench-api.ts): the coordinator can wire it with
  * `export { default } from '../models/coupled/training-cost.ts'` in tests/bench/coupled.bench.ts.
  */
@@ -30,19 +30,20 @@ export interface TrainingCost {
 }
 
 export function measureTrainingCost(quick = false): TrainingCost {
-  const truth = toyCoupled(6, 10, 3, 71, 0.5, 0.5);
+  const truth = toyCoupled(6, 10, 6, 71, 0.5, 0.5);
   const rng = new Rng(72);
   const nSeg = quick ? 5 : 20;
   const seqs = Array.from({ length: nSeg }, () => toySequence(truth, 100, rng));
   const init = initCoupled(truth.chains);
   const c0 = cpuSeconds();
   const w0 = performance.now();
-  const res = trainCoupled(init, seqs, { rng: new Rng(73), iterations: quick ? 3 : 10, tol: 0 });
+  // The settings src/models/train-generators.ts uses (20 kept sweeps at the end).
+  const res = trainCoupled(init, seqs, { rng: new Rng(73), iterations: quick ? 3 : 10, samples: 20, tol: 0 });
   const cpu = cpuSeconds() - c0;
   const wall = (performance.now() - w0) / 1000;
   const T60 = 60 * 125;
   const phi = Array.from({ length: T60 }, (_, t) =>
-    Float64Array.from([1, Math.sin(t / 30), Math.cos(t / 50)]),
+    Float64Array.from([1, Math.sin(t / 30), Math.cos(t / 50), 0, 0, 0]),
   );
   sampleCoupledStates(res.params, phi, T60, new Rng(74));
   const s0 = performance.now();
