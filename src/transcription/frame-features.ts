@@ -9,8 +9,9 @@
  * centre frame with the 23 static values at offsets -10, -5, -2, +2, +5, +10 frames (+-80 ms),
  * INPUT_DIM = 44 + 6 * 23 = 182.
  *
- * Reference level: the 95th percentile of the frame energies, but never below 30 dB, so that a
- * silent or near-silent recording stays "quiet" instead of being normalised up to loud.
+ * Reference level: the 95th percentile of the frame energies, but never below 50 dB (an RMS of
+ * 6e-3, about -44 dBFS), so that a silent or near-silent recording stays quiet instead of being
+ * normalised up to loud (the simulated corpus: references 57-77 dB, its noise floor 24 dB).
  */
 import { extractFeatures, mixToMono } from '../analysis/features.ts';
 import type { AudioData, AudioFeatures } from '../core/types.ts';
@@ -25,7 +26,7 @@ export const BASE_DIM = STATIC_DIM + N_MEL + 1;
 export const CONTEXT_OFFSETS: readonly number[] = [-10, -5, -2, 2, 5, 10];
 export const INPUT_DIM = BASE_DIM + CONTEXT_OFFSETS.length * STATIC_DIM;
 
-const MIN_REFERENCE_DB = 30;
+const MIN_REFERENCE_DB = 50;
 const FLOOR_REL_DB = -60;
 const DELTA_SPAN = 2;
 

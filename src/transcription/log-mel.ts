@@ -1,11 +1,13 @@
 /**
  * Log-mel spectrogram on the feature grid (frame k centred at k / fps, as extractFeatures),
- * with a small radix-2 FFT of its own so the transcription front end has no dependency.
+ * on the analysis part's real FFT (src/analysis/fft.ts, used read-only).
  *
  * Band powers are scaled so that they are mean-square contributions (Parseval), i.e. the same
  * sound gives the same band levels at any sample rate once the band lies below Nyquist; levels
  * are in dB re 4e-10 (Praat's intensity reference, ../shared/algorithms.md 6.2).
  */
+
+import { realFft } from '../analysis/fft.ts';
 
 export interface LogMelOptions {
   fps: number;
@@ -26,65 +28,6 @@ export const DEFAULT_LOG_MEL: LogMelOptions = {
 
 /** dB floor: band powers below 4e-10 (0 dB) are clipped there, which also covers digital silence. */
 const POWER_FLOOR = 4e-10;
-
-/** In-place iterative radix-2 complex FFT; n = re.length must be a power of two. */
-export class Fft {
-  readonly n: number;
-  private readonly cos: Float64Array;
-  private readonly sin: Float64Array;
-  private readonly rev: Uint32Array;
-
-  constructor(n: number) {
-    if (n < 1 || (n & (n - 1)) !== 0) throw new RangeError(`FFT size must be a power of two, got ${n}`);
-    this.n = n;
-    this.cos = new Float64Array(n / 2);
-    this.sin = new Float64Array(n / 2);
-    for (let i = 0; i < n / 2; i++) {
-      this.cos[i] = Math.cos((2 * Math.PI * i) / n);
-      this.sin[i] = -Math.sin((2 * Math.PI * i) / n);
-    }
-    this.rev = new Uint32Array(n);
-    const bits = Math.round(Math.log2(n));
-    for (let i = 0; i < n; i++) {
-      let r = 0;
-      for (let b = 0; b < bits; b++) r |= ((i >> b) & 1) << (bits - 1 - b);
-      this.rev[i] = r;
-    }
-  }
-
-  transform(re: Float64Array, im: Float64Array): void {
-    const { n, rev, cos, sin } = this;
-    for (let i = 0; i < n; i++) {
-      const j = rev[i];
-      if (j > i) {
-        let t = re[i];
-        re[i] = re[j];
-        re[j] = t;
-        t = im[i];
-        im[i] = im[j];
-        im[j] = t;
-      }
-    }
-    for (let size = 2; size <= n; size <<= 1) {
-      const half = size >> 1;
-      const step = n / size;
-      for (let start = 0; start < n; start += size) {
-        for (let k = 0; k < half; k++) {
-          const wr = cos[k * step];
-          const wi = sin[k * step];
-          const a = start + k;
-          const b = a + half;
-          const xr = re[b] * wr - im[b] * wi;
-          const xi = re[b] * wi + im[b] * wr;
-          re[b] = re[a] - xr;
-          im[b] = im[a] - xi;
-          re[a] += xr;
-          im[a] += xi;
-        }
-      }
-    }
-  }
-}
 
 const hzToMel = (f: number): number => 2595 * Math.log10(1 + f / 700);
 const melToHz = (m: number): number => 700 * (10 ** (m / 2595) - 1);
@@ -138,9 +81,9 @@ export function logMelSpectrogram(
   const o = { ...DEFAULT_LOG_MEL, ...options };
   const nFrames = Math.max(0, Math.round((x.length / sampleRate) * o.fps));
   const winLen = Math.max(2, Math.round(o.windowSeconds * sampleRate));
-  let nFft = 1;
+  let nFft = 4;
   while (nFft < winLen) nFft <<= 1;
-  const fft = new Fft(nFft);
+  const fft = realFft(nFft);
   const win = new Float64Array(winLen);
   let sumW2 = 0;
   for (let i = 0; i < winLen; i++) {
@@ -149,19 +92,19 @@ export function logMelSpectrogram(
   }
   const bands = melFilterbank(nFft, sampleRate, o.nMel, o.fMin, o.fMax);
   const scale = 2 / (nFft * sumW2);
-  const re = new Float64Array(nFft);
-  const im = new Float64Array(nFft);
+  const frame = new Float64Array(nFft);
+  const re = new Float64Array(nFft / 2 + 1);
+  const im = new Float64Array(nFft / 2 + 1);
   const data = new Float32Array(nFrames * o.nMel);
   const halfWin = Math.floor(winLen / 2);
   for (let k = 0; k < nFrames; k++) {
     const start = Math.round((k / o.fps) * sampleRate) - halfWin;
-    re.fill(0);
-    im.fill(0);
+    frame.fill(0);
     for (let i = 0; i < winLen; i++) {
       const j = start + i;
-      if (j >= 0 && j < x.length) re[i] = x[j] * win[i];
+      if (j >= 0 && j < x.length) frame[i] = x[j] * win[i];
     }
-    fft.transform(re, im);
+    fft.forward(frame, re, im);
     for (let b = 0; b < o.nMel; b++) {
       const { first, weights } = bands[b];
       let p = 0;

@@ -56,6 +56,22 @@ export function checkAudio(audio: AudioData, name = 'audio'): void {
   });
 }
 
+/**
+ * Frames quieter than 20 dB (RMS 2e-4, about -74 dBFS; digital silence is -300 dB) are silence
+ * whatever the classifier says: the training corpus has a noise floor near 24 dB, so the network
+ * never saw such frames and its output there is an extrapolation.
+ */
+export const SILENCE_GATE_DB = 20;
+
+export function gateSilence(post: Float32Array, f: BaseFeatures, sil: number, K: number): void {
+  if (sil < 0) return;
+  const e = f.acoustic.energyDb;
+  for (let t = 0; t < f.nFrames; t++) {
+    if (e[t] >= SILENCE_GATE_DB) continue;
+    for (let j = 0; j < K; j++) post[t * K + j] = j === sil ? 1 - 1e-6 * (K - 1) : 1e-6;
+  }
+}
+
 function normalise(x: Float32Array, n: number, s: PhoneModelSidecar): void {
   const D = s.inputDim;
   for (let i = 0; i < n; i++) {
@@ -89,12 +105,14 @@ export async function transcribeDetailed(
   const duration = audio.channels[0].length / audio.sampleRate;
   const features = baseFeatures(audio, options.acoustic);
   const T = features.nFrames;
+  const K = s.labels.length;
   let posteriors: Float32Array = new Float32Array(0);
   let frameSegments: FrameSegment[] = [];
   if (T > 0) {
     const x = stackAll(features);
     normalise(x, T, s);
     posteriors = await model.classifier.predict(x, T);
+    gateSilence(posteriors, features, s.labels.indexOf('sil'), K);
     frameSegments = decodeSegments(posteriors, T, s.segmentModel, { ...s.decode, ...options.decode });
   }
   const silIndex = s.labels.indexOf('sil');

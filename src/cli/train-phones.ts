@@ -1,0 +1,255 @@
+/**
+ * `npm run train:phones -- --corpus data/corpus [--train-subjects s1,s2] [--test-subjects s3]
+ *                          [--out models/phones.onnx] [--seed 1] [--epochs 12] [--hidden 64,64]
+ *                          [--stride 2] [--max-episodes N] [--quiet]`
+ * Trains the pseudo-phoneme transcriber on the training subjects, writes the ONNX classifier and
+ * its JSON sidecar, then measures it on the held-out subjects through the shipped path
+ * (onnxruntime-web + Viterbi + intensity) and stores those metrics in the sidecar.
+ */
+import { mkdir, writeFile } from 'node:fs/promises';
+import path from 'node:path';
+import { parseArgs } from 'node:util';
+import { PHONES } from '../core/phonemes.ts';
+import { listEpisodes, readEpisode } from '../corpus/corpus-reader.ts';
+import { poolScores, type TranscriptionScore } from '../transcription/evaluate-transcription.ts';
+import { sidecarPathOf } from '../transcription/load-model-file.ts';
+import { mlpForward } from '../transcription/mlp.ts';
+import { mlpToOnnx } from '../transcription/onnx-export.ts';
+import { loadPhoneModel, serializeSidecar } from '../transcription/phone-model.ts';
+import {
+  intensityAccuracyOnReference,
+  intensitySamples,
+  type PreparedEpisode,
+  prepareEpisode,
+  trainPhoneModel,
+} from '../transcription/train-phone-model.ts';
+import { transcribeDetailed } from '../transcription/transcribe.ts';
+
+const USAGE = `usage: npm run train:phones -- --corpus DIR [--train-subjects s1,s2] [--test-subjects s3]
+        [--out models/phones.onnx] [--seed 1] [--epochs 12] [--hidden 64,64] [--stride 2] [--max-episodes N]`;
+
+function fail(msg: string): never {
+  console.error(`train:phones: ${msg}\n${USAGE}`);
+  process.exit(2);
+}
+
+const fmt = (x: number, d = 4) => (Number.isFinite(x) ? x.toFixed(d) : 'n/a');
+
+function summary(label: string, s: TranscriptionScore): string {
+  return (
+    `${label}: frame accuracy ${fmt(s.frameAccuracy)}, phone error rate ${fmt(s.phoneErrorRate)}, ` +
+    `boundary F1@20ms ${fmt(s.boundary.f1)} (P ${fmt(s.boundary.precision)}, R ${fmt(s.boundary.recall)}), ` +
+    `intensity accuracy ${fmt(s.intensityAccuracy)} (${s.intensityFrames} frames), ${s.refPhones} ref / ${s.hypPhones} hyp phones`
+  );
+}
+
+async function readPrepared(
+  dir: string,
+  subjects: string[],
+  max: number | undefined,
+  log: (m: string) => void,
+) {
+  const refs = await listEpisodes(dir, { subjects });
+  const chosen = max === undefined ? refs : refs.slice(0, max);
+  const out: PreparedEpisode[] = [];
+  const audios = new Map<string, Awaited<ReturnType<typeof readEpisode>>['audio']>();
+  for (const ref of chosen) {
+    const ep = await readEpisode(ref);
+    out.push(prepareEpisode(ep));
+    audios.set(`${ep.subject}/${ep.id}`, ep.audio);
+    if (out.length % 25 === 0) log(`  read ${out.length}/${chosen.length} episodes of ${subjects.join(',')}`);
+  }
+  return { prepared: out, audios };
+}
+
+async function main() {
+  let values: Record<string, string | boolean | undefined>;
+  try {
+    ({ values } = parseArgs({
+      options: {
+        corpus: { type: 'string' },
+        'train-subjects': { type: 'string' },
+        'test-subjects': { type: 'string' },
+        out: { type: 'string' },
+        seed: { type: 'string' },
+        epochs: { type: 'string' },
+        hidden: { type: 'string' },
+        stride: { type: 'string' },
+        'max-episodes': { type: 'string' },
+        quiet: { type: 'boolean' },
+        help: { type: 'boolean' },
+      },
+    }));
+  } catch (e) {
+    fail((e as Error).message);
+  }
+  if (values.help) {
+    console.log(USAGE);
+    return;
+  }
+  const corpus = values.corpus as string | undefined;
+  if (!corpus) fail('--corpus is required');
+  const int = (name: string, def: number, min: number): number => {
+    const v = values[name] as string | undefined;
+    if (v === undefined) return def;
+    const n = Number(v);
+    if (!Number.isInteger(n) || n < min) fail(`--${name} must be an integer >= ${min}, got "${v}"`);
+    return n;
+  };
+  const trainSubjects = ((values['train-subjects'] as string | undefined) ?? 's1,s2')
+    .split(',')
+    .filter(Boolean);
+  const out = (values.out as string | undefined) ?? path.join('models', 'phones.onnx');
+  if (!out.toLowerCase().endsWith('.onnx')) fail(`--out must end in .onnx, got "${out}"`);
+  const hidden = ((values.hidden as string | undefined) ?? '64,64').split(',').map(Number);
+  if (hidden.some((h) => !Number.isInteger(h) || h < 1))
+    fail(`--hidden must be positive integers, got "${values.hidden}"`);
+  const seed = int('seed', 1, 0);
+  const epochs = int('epochs', 12, 1);
+  const stride = int('stride', 2, 1);
+  const maxEpisodes = values['max-episodes'] === undefined ? undefined : int('max-episodes', 0, 1);
+  const log = values.quiet ? () => {} : (m: string) => console.log(m);
+
+  const all = await listEpisodes(corpus);
+  const subjects = [...new Set(all.map((r) => r.subject))];
+  const testSubjects = values['test-subjects']
+    ? (values['test-subjects'] as string).split(',').filter(Boolean)
+    : subjects.filter((s) => !trainSubjects.includes(s));
+  for (const s of trainSubjects)
+    if (!subjects.includes(s)) fail(`no subject "${s}" in ${corpus} (has ${subjects.join(', ')})`);
+
+  const t0 = performance.now();
+  log(
+    `train:phones: training on ${trainSubjects.join(',')} of ${corpus} (seed ${seed}); held out: ${testSubjects.join(',') || 'none'}`,
+  );
+  const train = await readPrepared(corpus, trainSubjects, maxEpisodes, log);
+  train.audios.clear();
+  const trained = trainPhoneModel(train.prepared, {
+    seed,
+    epochs,
+    hidden,
+    frameStride: stride,
+    onProgress: log,
+  });
+  const onnx = mlpToOnnx(trained.mlp);
+  const trainSeconds = (performance.now() - t0) / 1000;
+  log(`trained in ${trainSeconds.toFixed(1)} s; ONNX ${onnx.length} bytes`);
+
+  const model = await loadPhoneModel(onnx, serializeSidecar(trained.sidecar));
+  // The shipped runtime must be the trained network: ORT vs the TS forward pass on real features.
+  {
+    const e = train.prepared[0];
+    const { stackAll } = await import('../transcription/frame-features.ts');
+    const x = stackAll(e.base);
+    const s = trained.sidecar;
+    for (let i = 0; i < e.base.nFrames; i++)
+      for (let j = 0; j < s.inputDim; j++)
+        x[i * s.inputDim + j] = (x[i * s.inputDim + j] - s.featureMean[j]) / s.featureSd[j];
+    const a = mlpForward(trained.mlp, x, e.base.nFrames);
+    const b = await model.classifier.predict(x, e.base.nFrames);
+    let maxErr = 0;
+    for (let i = 0; i < a.length; i++) maxErr = Math.max(maxErr, Math.abs(a[i] - b[i]));
+    log(
+      `ORT vs TS forward pass on ${e.episode.subject}/${e.episode.id}: max |diff| ${maxErr.toExponential(2)}`,
+    );
+  }
+
+  let heldOut: Record<string, unknown> | null = null;
+  if (testSubjects.length > 0) {
+    const test = await readPrepared(corpus, testSubjects, maxEpisodes, log);
+    const items: {
+      ref: PreparedEpisode['episode']['phones'];
+      hyp: PreparedEpisode['episode']['phones'];
+      duration: number;
+    }[] = [];
+    const tEval = performance.now();
+    let audioSeconds = 0;
+    for (const e of test.prepared) {
+      const audio = test.audios.get(`${e.episode.subject}/${e.episode.id}`);
+      if (!audio) continue;
+      const d = await transcribeDetailed(audio, model, { acoustic: e.base.acoustic });
+      items.push({ ref: e.episode.phones, hyp: d.segments, duration: e.duration });
+      audioSeconds += e.duration;
+    }
+    const evalSeconds = (performance.now() - tEval) / 1000;
+    const score = poolScores(items);
+    // Baseline: every frame the majority class of the training frames (silence), one segment.
+    const counts = new Float64Array(PHONES.length);
+    for (const e of train.prepared) for (const l of e.labels) counts[l]++;
+    const majority = PHONES[counts.indexOf(Math.max(...counts))];
+    const baseline = poolScores(
+      items.map((it) => ({ ...it, hyp: [{ label: majority, intensity: null, start: 0, end: it.duration }] })),
+    );
+    const oracleIntensity = intensityAccuracyOnReference(
+      trained.sidecar.intensity,
+      intensitySamples(test.prepared),
+    );
+    // Per-class frame recall and phone counts.
+    const perClass: Record<
+      string,
+      { refFrames: number; recall: number; refPhones: number; hypPhones: number }
+    > = {};
+    const { frameLabels } = await import('../transcription/evaluate-transcription.ts');
+    for (const p of PHONES) perClass[p] = { refFrames: 0, recall: 0, refPhones: 0, hypPhones: 0 };
+    for (const it of items) {
+      const n = Math.round(it.duration * 125);
+      const r = frameLabels(it.ref, n, 125);
+      const h = frameLabels(it.hyp, n, 125);
+      for (let k = 0; k < n; k++) {
+        perClass[r[k].label].refFrames++;
+        if (r[k].label === h[k].label) perClass[r[k].label].recall++;
+      }
+      for (const s of it.ref) perClass[s.label].refPhones++;
+      for (const s of it.hyp) perClass[s.label].hypPhones++;
+    }
+    for (const p of PHONES)
+      perClass[p].recall = perClass[p].refFrames ? perClass[p].recall / perClass[p].refFrames : Number.NaN;
+    log(summary(`held-out ${testSubjects.join(',')} (SIMULATED audio, ${items.length} episodes)`, score));
+    log(summary(`majority-class baseline (all ${majority})`, baseline));
+    log(`intensity accuracy on reference segments (oracle segmentation): ${fmt(oracleIntensity)}`);
+    log(`per-class frame recall: ${PHONES.map((p) => `${p} ${fmt(perClass[p].recall, 2)}`).join(', ')}`);
+    log(
+      `transcription speed: ${audioSeconds.toFixed(1)} s of audio in ${evalSeconds.toFixed(2)} s (pitch/energy reused from training-time features)`,
+    );
+    heldOut = {
+      note: 'measured on SIMULATED audio (held-out subject of the simulated corpus)',
+      subjects: testSubjects,
+      episodes: items.length,
+      frameAccuracy: score.frameAccuracy,
+      phoneErrorRate: score.phoneErrorRate,
+      boundaryF1At20ms: score.boundary.f1,
+      boundaryPrecision: score.boundary.precision,
+      boundaryRecall: score.boundary.recall,
+      intensityAccuracy: score.intensityAccuracy,
+      intensityAccuracyOracleSegments: oracleIntensity,
+      refPhones: score.refPhones,
+      hypPhones: score.hypPhones,
+      majorityBaseline: {
+        label: majority,
+        frameAccuracy: baseline.frameAccuracy,
+        phoneErrorRate: baseline.phoneErrorRate,
+      },
+      perClass,
+    };
+  }
+  const sidecar = {
+    ...trained.sidecar,
+    training: {
+      ...(trained.sidecar.training as object),
+      corpus: path.basename(corpus),
+      trainSubjects,
+      seconds: trainSeconds,
+    },
+    metrics: { validation: trained.validation, heldOut },
+  };
+  await mkdir(path.dirname(out) || '.', { recursive: true });
+  await writeFile(out, onnx);
+  await writeFile(sidecarPathOf(out), serializeSidecar(sidecar));
+  await model.classifier.release();
+  log(`wrote ${out} (${onnx.length} bytes) and ${sidecarPathOf(out)}`);
+}
+
+main().catch((e) => {
+  console.error(`train:phones: ${(e as Error).message}`);
+  process.exit(1);
+});

@@ -1,0 +1,87 @@
+/**
+ * Descriptive statistics of transcriptions, to compare an automatic transcription of unlabelled
+ * real laughs with the transcribed AVLaughterCycle sequences (../shared/laughter-facts.md):
+ * phone shares (by count, adjacent repeats merged), mean and median durations, and the syllable
+ * rate: 1 / median interval between successive vowel onsets inside a bout (intervals under
+ * 0.5 s, so pauses between bouts do not count).
+ */
+import type { Phone } from '../core/phonemes.ts';
+import type { PhoneSegment } from '../core/types.ts';
+import { timeline } from './evaluate-transcription.ts';
+
+/** Vowel-like phones: the nucleus of a laugh syllable. */
+export const NUCLEI: ReadonlySet<Phone> = new Set<Phone>(['ic', 'e', 'o', 'a', 'cackle', 'grunt', 'nasal']);
+export const MAX_SYLLABLE_INTERVAL = 0.5;
+
+export interface PhoneStats {
+  count: number;
+  share: number;
+  meanDuration: number;
+  medianDuration: number;
+  high: number;
+}
+
+export interface LaughStats {
+  phones: number;
+  totalDuration: number;
+  byLabel: Partial<Record<Phone, PhoneStats>>;
+  /** Syllable intervals inside bouts (s). */
+  syllableIntervals: number[];
+  /** 1 / median syllable interval, Hz (NaN when fewer than 2 syllables in any bout). */
+  syllableRateHz: number;
+}
+
+const median = (v: number[]): number => {
+  if (v.length === 0) return Number.NaN;
+  const s = [...v].sort((a, b) => a - b);
+  const m = s.length >> 1;
+  return s.length % 2 ? s[m] : 0.5 * (s[m - 1] + s[m]);
+};
+
+export function laughStatistics(transcriptions: readonly (readonly PhoneSegment[])[]): LaughStats {
+  const durs = new Map<Phone, number[]>();
+  const highs = new Map<Phone, number>();
+  const intervals: number[] = [];
+  let total = 0;
+  let n = 0;
+  for (const segs of transcriptions) {
+    // Intensity of a merged run: high if any part is high.
+    const tl = timeline(segs);
+    for (const s of tl) {
+      const d = s.end - s.start;
+      total += d;
+      n++;
+      if (!durs.has(s.label)) durs.set(s.label, []);
+      durs.get(s.label)?.push(d);
+      const isHigh = segs.some(
+        (x) => x.label === s.label && x.intensity === 'high' && x.start < s.end && x.end > s.start,
+      );
+      if (isHigh) highs.set(s.label, (highs.get(s.label) ?? 0) + 1);
+    }
+    let lastOnset = Number.NaN;
+    for (const s of tl) {
+      if (!NUCLEI.has(s.label)) continue;
+      const gap = s.start - lastOnset;
+      if (gap > 0 && gap < MAX_SYLLABLE_INTERVAL) intervals.push(gap);
+      lastOnset = s.start;
+    }
+  }
+  const byLabel: Partial<Record<Phone, PhoneStats>> = {};
+  for (const [label, ds] of [...durs.entries()].sort((a, b) => b[1].length - a[1].length)) {
+    byLabel[label] = {
+      count: ds.length,
+      share: ds.length / n,
+      meanDuration: ds.reduce((a, b) => a + b, 0) / ds.length,
+      medianDuration: median(ds),
+      high: highs.get(label) ?? 0,
+    };
+  }
+  const mi = median(intervals);
+  return {
+    phones: n,
+    totalDuration: total,
+    byLabel,
+    syllableIntervals: intervals,
+    syllableRateHz: mi > 0 ? 1 / mi : Number.NaN,
+  };
+}
