@@ -15,6 +15,8 @@ export class RealFft {
   private readonly wi: Float64Array;
   private readonly zr: Float64Array;
   private readonly zi: Float64Array;
+  private readonly oddStages: boolean;
+  private readonly passTwiddles: Float64Array[];
 
   constructor(n: number) {
     if (!Number.isInteger(n) || n < 4 || (n & (n - 1)) !== 0)
@@ -44,6 +46,21 @@ export class RealFft {
     }
     this.zr = new Float64Array(m);
     this.zi = new Float64Array(m);
+    let stages = 0;
+    while (1 << stages < m) stages++;
+    this.oddStages = stages % 2 === 1;
+    // Per radix-2^2 pass of half-span q: [u_j, v_j] = [W_{2q}^j, W_{4q}^j] for j < q, interleaved.
+    this.passTwiddles = [];
+    for (let q = this.oddStages ? 2 : 1; 4 * q <= m; q *= 4) {
+      const tw = new Float64Array(4 * q);
+      for (let j = 0; j < q; j++) {
+        tw[4 * j] = this.cr[j * (m / (2 * q))];
+        tw[4 * j + 1] = this.ci[j * (m / (2 * q))];
+        tw[4 * j + 2] = this.cr[j * (m / (4 * q))];
+        tw[4 * j + 3] = this.ci[j * (m / (4 * q))];
+      }
+      this.passTwiddles.push(tw);
+    }
   }
 
   /**
@@ -51,12 +68,11 @@ export class RealFft {
    * Decimation in time; pairs of radix-2 stages are fused (radix 2^2), so each pass over the data
    * does two stages in registers.
    */
-  private complexForward(): void {
-    const { m, zr, zi, cr, ci } = this;
+  private complexForward(firstStageDone: boolean): void {
+    const { m, zr, zi } = this;
     let q = 1;
-    let stages = 0;
-    while (1 << stages < m) stages++;
-    if (stages % 2 === 1) {
+    if (this.oddStages && firstStageDone) q = 2;
+    else if (this.oddStages) {
       // One plain radix-2 stage of size 2 (twiddle 1).
       for (let a = 0; a < m; a += 2) {
         const b = a + 1;
@@ -69,16 +85,18 @@ export class RealFft {
       }
       q = 2;
     }
-    for (; 4 * q <= m; q *= 4) {
+    for (let pass = 0; 4 * q <= m; q *= 4, pass++) {
       const size = 4 * q;
-      const su = (m / (2 * q)) | 0;
-      const sv = (m / size) | 0;
-      for (let j = 0; j < q; j++) {
-        const ur = cr[j * su];
-        const ui = ci[j * su];
-        const vr = cr[j * sv];
-        const vi = ci[j * sv];
-        for (let a = j; a < m; a += size) {
+      const tw = this.passTwiddles[pass];
+      // Blocks outer, twiddles inner: sequential access to the data and to this pass's twiddles.
+      for (let start = 0; start < m; start += size) {
+        for (let j = 0; j < q; j++) {
+          const t = 4 * j;
+          const ur = tw[t];
+          const ui = tw[t + 1];
+          const vr = tw[t + 2];
+          const vi = tw[t + 3];
+          const a = start + j;
           const a1 = a + q;
           const a2 = a1 + q;
           const a3 = a2 + q;
@@ -125,28 +143,63 @@ export class RealFft {
    * Spectrum X[k], k = 0..n/2, of the real sequence x (zero-padded to n when shorter).
    * outRe/outIm must have length >= n/2 + 1.
    */
-  forward(x: ArrayLike<number>, outRe: Float64Array, outIm: Float64Array): void {
-    const { m, zr, zi, rev, wr, wi } = this;
-    const len = x.length;
-    for (let j = 0; j < m; j++) {
-      const r = rev[j];
-      const e = 2 * j;
-      zr[r] = e < len ? x[e] : 0;
-      zi[r] = e + 1 < len ? x[e + 1] : 0;
+  forward(x: Float64Array | readonly number[], outRe: Float64Array, outIm: Float64Array): void {
+    const { m, zr, zi, rev } = this;
+    const len = Math.min(x.length, 2 * m);
+    if (this.oddStages && len <= m) {
+      // Only the first half of z is non-zero: its first radix-2 stage pairs z[j] (at rev[j], even)
+      // with the zero z[j + m/2] (at rev[j] + 1), so both outputs equal z[j]; do it while loading.
+      for (let j = 0; j < m >> 1; j++) {
+        const r = rev[j];
+        const e = 2 * j;
+        const re = e < len ? x[e] : 0;
+        const im = e + 1 < len ? x[e + 1] : 0;
+        zr[r] = re;
+        zi[r] = im;
+        zr[r + 1] = re;
+        zi[r + 1] = im;
+      }
+      this.complexForward(true);
+    } else {
+      const pairs = len >> 1;
+      for (let j = 0; j < pairs; j++) {
+        const r = rev[j];
+        zr[r] = x[2 * j];
+        zi[r] = x[2 * j + 1];
+      }
+      let j = pairs;
+      if (len & 1) {
+        zr[rev[j]] = x[len - 1];
+        zi[rev[j]] = 0;
+        j++;
+      }
+      for (; j < m; j++) {
+        const r = rev[j];
+        zr[r] = 0;
+        zi[r] = 0;
+      }
+      this.complexForward(false);
     }
-    this.complexForward();
-    for (let k = 0; k <= m; k++) {
-      const a = zr[k === m ? 0 : k];
-      const b = zi[k === m ? 0 : k];
-      const mk = k === 0 ? 0 : m - k;
-      const c = zr[mk];
-      const d = zi[mk];
+    const { wr, wi } = this;
+    // X[k] = E[k] + W^k O[k], with E, O the spectra of the even and odd samples:
+    // E = (Z[k] + conj Z[m-k]) / 2, O = (Z[k] - conj Z[m-k]) / 2i.
+    outRe[0] = zr[0] + zi[0];
+    outIm[0] = 0;
+    outRe[m] = zr[0] - zi[0];
+    outIm[m] = 0;
+    for (let k = 1; k < m; k++) {
+      const a = zr[k];
+      const b = zi[k];
+      const c = zr[m - k];
+      const d = zi[m - k];
       const er = 0.5 * (a + c);
       const ei = 0.5 * (b - d);
       const or = 0.5 * (b + d);
       const oi = -0.5 * (a - c);
-      outRe[k] = er + wr[k] * or - wi[k] * oi;
-      outIm[k] = ei + wr[k] * oi + wi[k] * or;
+      const w1 = wr[k];
+      const w2 = wi[k];
+      outRe[k] = er + w1 * or - w2 * oi;
+      outIm[k] = ei + w1 * oi + w2 * or;
     }
   }
 
@@ -171,11 +224,69 @@ export class RealFft {
       zr[r] = er - oi;
       zi[r] = -(ei + or);
     }
-    this.complexForward();
+    this.complexForward(false);
     const s = 1 / m;
     for (let j = 0; j < m; j++) {
       out[2 * j] = zr[j] * s;
       out[2 * j + 1] = -zi[j] * s;
+    }
+  }
+}
+
+/**
+ * DCT-I of y[0..n] (n a power of 2 >= 4): Y_j = (y_0 + (-1)^j y_n) / 2 + sum_{k=1}^{n-1} y_k cos(pi j k / n),
+ * j = 0..n, by one real FFT of length n (Numerical Recipes' cosft1 construction: fold y into
+ * z_k = (y_k + y_{n-k}) / 2 - sin(pi k / n) (y_k - y_{n-k}); the even outputs are Re Z, the odd ones a
+ * running sum of -Im Z). The inverse DFT of a real, even spectrum of length 2n is Y / n, so this gives
+ * an autocorrelation from a power spectrum at half the cost of a full inverse.
+ */
+export class CosineTransform {
+  readonly n: number;
+  private readonly fft: RealFft;
+  private readonly sn: Float64Array;
+  private readonly cs: Float64Array;
+  private readonly z: Float64Array;
+  private readonly re: Float64Array;
+  private readonly im: Float64Array;
+
+  constructor(n: number) {
+    this.fft = new RealFft(n);
+    this.n = n;
+    this.sn = new Float64Array(n / 2);
+    this.cs = new Float64Array(n / 2);
+    for (let k = 0; k < n / 2; k++) {
+      this.sn[k] = Math.sin((Math.PI * k) / n);
+      this.cs[k] = Math.cos((Math.PI * k) / n);
+    }
+    this.z = new Float64Array(n);
+    this.re = new Float64Array(n / 2 + 1);
+    this.im = new Float64Array(n / 2 + 1);
+  }
+
+  /** y has n + 1 values; out receives Y_0..Y_limit (limit <= n). */
+  transform(y: Float64Array, out: Float64Array, limit = this.n): void {
+    const { n, z, sn, cs, re, im } = this;
+    const h = n >> 1;
+    z[0] = 0.5 * (y[0] + y[n]);
+    let sum = 0.5 * (y[0] - y[n]);
+    for (let k = 1; k < h; k++) {
+      const a = y[k];
+      const b = y[n - k];
+      const mean = 0.5 * (a + b);
+      const diff = a - b;
+      z[k] = mean - sn[k] * diff;
+      z[n - k] = mean + sn[k] * diff;
+      sum += cs[k] * diff;
+    }
+    z[h] = y[h];
+    this.fft.forward(z, re, im);
+    // Y_{2m} = Re Z_m; Y_1 = sum; Y_{2m+1} = Y_{2m-1} - Im Z_m.
+    for (let j = 0; j <= limit; j++) {
+      if ((j & 1) === 0) out[j] = re[j >> 1];
+      else {
+        if (j > 1) sum -= im[(j - 1) >> 1];
+        out[j] = sum;
+      }
     }
   }
 }

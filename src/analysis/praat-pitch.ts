@@ -1,5 +1,5 @@
 import { minimizeBrent } from './brent.ts';
-import { realFft, type RealFft } from './fft.ts';
+import { CosineTransform, type RealFft, realFft } from './fft.ts';
 import { shortTermGrid } from './frame-grid.ts';
 import { interpolateSinc } from './sinc-interpolation.ts';
 
@@ -89,6 +89,7 @@ export class PitchFrameAnalyser {
   private readonly window: Float64Array;
   private readonly windowR: Float64Array;
   private readonly fft: RealFft;
+  private readonly dct: CosineTransform;
   private readonly frame: Float64Array;
   private readonly re: Float64Array;
   private readonly im: Float64Array;
@@ -120,32 +121,34 @@ export class PitchFrameAnalyser {
     this.brentIxmax = Math.floor(nw * 0.5);
     let nfft = 1;
     while (nfft < nw * 1.5) nfft *= 2;
-    this.fft = realFft(Math.max(4, nfft));
-    nfft = this.fft.n;
+    nfft = Math.max(8, nfft);
+    this.fft = realFft(nfft);
+    this.dct = new CosineTransform(nfft / 2);
     this.window = new Float64Array(nw);
     for (let i = 0; i < nw; i++) this.window[i] = 0.5 - 0.5 * Math.cos((2 * Math.PI * (i + 1)) / (nw + 1));
     this.frame = new Float64Array(nfft);
     this.re = new Float64Array(nfft / 2 + 1);
     this.im = new Float64Array(nfft / 2 + 1);
-    this.ac = new Float64Array(nfft);
+    this.ac = new Float64Array(nfft / 2 + 1);
     this.frame.set(this.window);
     this.autocorrelate();
     this.windowR = new Float64Array(this.brentIxmax + 1);
-    for (let k = 0; k <= this.brentIxmax; k++) this.windowR[k] = this.ac[k] / this.ac[0];
+    // Stored as 1 / wR[k] (normalised to wR[0] = 1), so frames multiply instead of divide.
+    for (let k = 0; k <= this.brentIxmax; k++) this.windowR[k] = this.ac[0] / this.ac[k];
     this.frame.fill(0);
     this.rLength = 2 * this.brentIxmax + 1;
     this.r = new Float64Array(this.rLength);
   }
 
-  /** ac = inverse FFT of |FFT(frame)|^2. */
+  /**
+   * ac[0..ixmax] = inverse FFT of |FFT(frame)|^2, up to a constant factor (only ratios are used); the
+   * power spectrum is real and even, so its inverse is a DCT-I of half the length.
+   */
   private autocorrelate(): void {
     const { re, im } = this;
     this.fft.forward(this.frame, re, im);
-    for (let k = 0; k < re.length; k++) {
-      re[k] = re[k] * re[k] + im[k] * im[k];
-      im[k] = 0;
-    }
-    this.fft.inverse(re, im, this.ac);
+    for (let k = 0; k < re.length; k++) re[k] = re[k] * re[k] + im[k] * im[k];
+    this.dct.transform(re, this.ac, this.brentIxmax);
   }
 
   /**
@@ -189,10 +192,10 @@ export class PitchFrameAnalyser {
 
     this.autocorrelate();
     const { ac, r, windowR, brentIxmax: ixmax } = this;
-    const ac0 = ac[0];
+    const inv0 = 1 / ac[0];
     r[ixmax] = 1;
     for (let k = 1; k <= ixmax; k++) {
-      const v = ac[k] / (ac0 * windowR[k]);
+      const v = ac[k] * inv0 * windowR[k];
       r[ixmax + k] = v;
       r[ixmax - k] = v;
     }

@@ -1,7 +1,7 @@
 import { describe, expect, it } from 'vitest';
 import { besselI0, besselI0AS } from '../../src/analysis/bessel.ts';
 import { minimizeBrent } from '../../src/analysis/brent.ts';
-import { RealFft } from '../../src/analysis/fft.ts';
+import { CosineTransform, RealFft } from '../../src/analysis/fft.ts';
 import { interpolateSinc } from '../../src/analysis/sinc-interpolation.ts';
 import { Rng } from '../../src/core/prng.ts';
 
@@ -38,6 +38,28 @@ describe('RealFft', () => {
     }
   });
 
+  it('zero-pads input shorter than half the size (pruned first stage) like a direct DFT', () => {
+    const rng = new Rng(11);
+    for (const [n, len] of [
+      [64, 20],
+      [64, 32],
+      [256, 100],
+      [4096, 1764],
+    ]) {
+      const x = new Float64Array(n);
+      for (let i = 0; i < len; i++) x[i] = rng.normal();
+      const f = new RealFft(n);
+      const re = new Float64Array(n / 2 + 1);
+      const im = new Float64Array(n / 2 + 1);
+      f.forward(x.subarray(0, len), re, im);
+      const d = naiveDft(x);
+      for (let k = 0; k <= n / 2; k++) {
+        expect(Math.abs(re[k] - d.re[k])).toBeLessThan(1e-9 * Math.sqrt(n));
+        expect(Math.abs(im[k] - d.im[k])).toBeLessThan(1e-9 * Math.sqrt(n));
+      }
+    }
+  });
+
   it('gives the known spectrum of a cosine and zero-pads short input', () => {
     const n = 32;
     const x = new Float64Array(n);
@@ -54,6 +76,23 @@ describe('RealFft', () => {
     expect(re[0]).toBeCloseTo(2, 12);
     expect(re[16]).toBeCloseTo(0, 12);
     expect(() => new RealFft(12)).toThrow(RangeError);
+  });
+});
+
+describe('CosineTransform (DCT-I)', () => {
+  it('matches the direct sum', () => {
+    const rng = new Rng(5);
+    for (const n of [4, 16, 512]) {
+      const y = new Float64Array(n + 1);
+      for (let i = 0; i <= n; i++) y[i] = rng.normal();
+      const out = new Float64Array(n + 1);
+      new CosineTransform(n).transform(y, out);
+      for (let j = 0; j <= n; j++) {
+        let s = 0.5 * (y[0] + (j % 2 ? -1 : 1) * y[n]);
+        for (let k = 1; k < n; k++) s += y[k] * Math.cos((Math.PI * j * k) / n);
+        expect(Math.abs(out[j] - s)).toBeLessThan(1e-10 * Math.sqrt(n));
+      }
+    }
   });
 });
 
