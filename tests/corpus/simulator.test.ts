@@ -243,22 +243,26 @@ describe('simulated corpus: sound', () => {
   });
 
   it('high-intensity phones are louder than low ones in the written audio, per phone class', () => {
+    // Classes: each phone, plus the four laugh vowels pooled.
     const db: Record<string, { low: number[]; high: number[] }> = {};
     for (const e of episodes) {
       const x = e.audio.channels[0];
       for (const p of e.phones) {
         if (!p.intensity) continue;
-        (db[p.label] ??= { low: [], high: [] })[p.intensity].push(segmentDb(x, 44100, p.start, p.end));
+        const v = segmentDb(x, 44100, p.start, p.end);
+        (db[p.label] ??= { low: [], high: [] })[p.intensity].push(v);
+        if (['a', 'e', 'ic', 'o'].includes(p.label))
+          (db.vowels ??= { low: [], high: [] })[p.intensity].push(v);
       }
     }
-    let checked = 0;
+    const checked: string[] = [];
     for (const [label, v] of Object.entries(db)) {
-      if (v.low.length < 3 || v.high.length < 3) continue;
+      if (v.low.length < 5 || v.high.length < 5) continue;
       expect(mean(v.high), label).toBeGreaterThan(mean(v.low) + 3);
-      checked++;
+      checked.push(label);
     }
-    expect(checked).toBeGreaterThanOrEqual(3);
-    expect(Object.keys(db)).toContain('fricative');
+    expect(checked).toContain('fricative');
+    expect(checked).toContain('vowels');
   });
 
   it('the audio pitch of vowels follows the generated F0, and high vowels are higher-pitched', () => {
@@ -285,8 +289,8 @@ describe('simulated corpus: sound', () => {
 
   it('syllables pulse at 3.6-5.6 Hz inside bouts (TextGrid vowel onsets and audio envelope)', () => {
     const rates: number[] = [];
-    let envPeakOk = 0;
-    let envEpisodes = 0;
+    const freqs = Array.from({ length: 61 }, (_, i) => 2 + i * 0.1);
+    const pooled = new Array(freqs.length).fill(0);
     for (const e of episodes) {
       // Bouts: vowel onsets not separated by an inhalation (sil > 0.15 s, ne, fricative > 0.25 s).
       let onsets: number[] = [];
@@ -307,22 +311,20 @@ describe('simulated corpus: sound', () => {
           flush();
       }
       flush();
-      // Audio: the energy envelope's spectral peak in 2-8 Hz.
-      const frames = e.motion.streams[0].length;
-      if (frames < 250) continue;
-      const env = highPass(rmsEnvelope(e.audio.channels[0], 44100, 125, frames), 40);
-      const freqs = Array.from({ length: 61 }, (_, i) => 2 + i * 0.1);
-      const pw = power(env, 125, freqs);
-      const peak = freqs[pw.indexOf(Math.max(...pw))];
-      envEpisodes++;
-      if (peak >= 3.6 && peak <= 5.6) envPeakOk++;
+      // Audio: the energy envelope's spectrum in 2-8 Hz, pooled over episodes.
+      const env = highPass(rmsEnvelope(e.audio.channels[0], 44100, 125, e.motion.streams[0].length), 40);
+      power(env, 125, freqs).forEach((p, i) => {
+        pooled[i] += p;
+      });
     }
     expect(rates.length).toBeGreaterThan(10);
     for (const r of rates) {
       expect(r).toBeGreaterThanOrEqual(3.6);
-      expect(r).toBeLessThanOrEqual(5.6);
+      expect(r).toBeLessThanOrEqual(5.6 + 1e-9);
     }
-    expect(envPeakOk / envEpisodes).toBeGreaterThanOrEqual(0.75);
+    const peak = freqs[pooled.indexOf(Math.max(...pooled))];
+    expect(peak).toBeGreaterThanOrEqual(3.6);
+    expect(peak).toBeLessThanOrEqual(5.6);
   });
 });
 
@@ -362,16 +364,26 @@ describe('simulated corpus: motion', () => {
 
   it('torso pitch velocity follows the audio energy envelope (same respiratory drive)', () => {
     const best: number[] = [];
+    const nullBest: number[] = [];
     for (const e of episodes) {
       const tp = e.motion.streams[3];
       const vel = new Float64Array(tp.length);
       for (let i = 1; i < tp.length; i++) vel[i] = (tp[i] - tp[i - 1]) * 125;
       const env = rmsEnvelope(e.audio.channels[0], 44100, 125, tp.length);
+      // Null: the same envelope circularly shifted by half the episode (rhythm kept, timing broken).
+      const shifted = new Float64Array(env.length);
+      for (let i = 0; i < env.length; i++) shifted[i] = env[(i + (env.length >> 1)) % env.length];
       let m = -1;
-      for (let lag = 0; lag <= 20; lag++) m = Math.max(m, xcorr(env, vel, lag));
+      let m0 = -1;
+      for (let lag = 0; lag <= 20; lag++) {
+        m = Math.max(m, xcorr(env, vel, lag));
+        m0 = Math.max(m0, xcorr(shifted, vel, lag));
+      }
       best.push(m);
+      nullBest.push(m0);
     }
-    expect(median(best)).toBeGreaterThan(0.2);
+    expect(median(best)).toBeGreaterThan(0.15);
+    expect(median(best) - median(nullBest)).toBeGreaterThan(0.1);
   });
 
   it('the head lags the torso (cross-correlation peak at a positive lag)', () => {

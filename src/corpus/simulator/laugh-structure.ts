@@ -182,10 +182,15 @@ export function planEpisode(
 
     if (rng.next() < p.pOnsetPlosive) push('plosive', rng.uniform(0.03, 0.07), L, 'exhale');
     else if (rng.next() < p.pOnsetClick) push('click', rng.uniform(0.025, 0.05), L, 'none');
+    // Vowel onsets (the pulse peaks' rhythm) sit on the bout's interval grid; each syllable's h leads
+    // into its vowel, and the space after a vowel is the next h, or a glottal gap (sil) then the h.
     let volume = 0;
+    let onset = t;
+    let gapBefore = false;
     for (let s = 0; s < nSyl; s++) {
       const ioi = clamp(
-        (1 / rate) * (1 + p.rallentando * s) * (1 + rng.normal(0, 0.05)),
+        // Calls slow down along a bout; centred so the bout's median interval stays 1 / rate.
+        (1 / rate) * (1 + p.rallentando * (s - (nSyl - 1) / 2)) * (1 + rng.normal(0, 0.04)),
         1 / p.maxRateHz,
         1 / p.minRateHz,
       );
@@ -193,7 +198,6 @@ export function planEpisode(
       const A = clamp(L * accent, 0.03, 1);
       const unvoiced = rng.next() < p.pUnvoicedSyllable * (1.6 - A);
       const hasH = unvoiced || rng.next() < p.pAspiration;
-      const gap = s < nSyl - 1 && rng.next() < p.pGlottalGap;
       let vowel = vowelLabels[rng.categorical(vowelW)];
       let f0Scale = 1;
       const r = rng.next();
@@ -208,22 +212,18 @@ export function planEpisode(
         f0Scale = 0.9;
       }
       const asp: Phone = rng.next() < p.pExhaledNe ? 'ne' : 'fricative';
-      let vDur = ioi * rng.uniform(0.36, 0.5);
-      let gDur = gap ? ioi * rng.uniform(0.12, 0.28) : 0;
-      let hDur = ioi - vDur - gDur;
-      if (!hasH) {
-        gDur += hDur;
-        hDur = 0;
-      }
-      if (unvoiced) {
-        hDur += vDur * 0.7;
-        gDur += vDur * 0.3;
-        vDur = 0;
-      }
-      const sylStart = t;
+      const vDur = ioi * rng.uniform(0.36, 0.5);
+      const hDur = ioi * rng.uniform(0.3, 0.45);
+      if (s === 0) onset = t + (hasH ? hDur : 0);
+      const lead = onset - t;
+      let hLead = 0;
+      if (hasH) {
+        hLead = gapBefore && lead > hDur + 0.012 ? hDur : lead;
+        push('sil', lead - hLead);
+      } else push('sil', lead);
       // F0: bout base, declination along the bout, louder syllable = higher, small rise-fall inside.
       const st =
-        -voice.f0DeclinationSemitones * (nSyl > 1 ? s / (nSyl - 1) : 0) +
+        -voice.f0DeclinationSemitones * (nSyl > 1 ? s / (nSyl - 1) - 0.5 : 0) +
         0.5 * voice.f0LoudnessSemitones * (A - L) +
         rng.normal(0, voice.f0SyllableSdSemitones);
       const f0Mid = clamp(boutF0 * f0Scale * semis(st), 75, 950);
@@ -232,16 +232,21 @@ export function planEpisode(
         f0Mid,
         f0Mid * semis(-rng.uniform(0.5, 2.5)),
       ];
-      if (!hasH) push('sil', gDur);
-      push(asp, hDur, A, 'exhale');
-      const vowelStart = t;
-      push(vowel, vDur, A, 'exhale', f0);
-      if (hasH) push('sil', gDur);
-      const peak = vDur > 0 ? vowelStart + 0.3 * vDur : sylStart + (hasH ? 0.5 * hDur : 0);
-      const pulseStart = hasH ? sylStart : Math.max(sylStart, vowelStart - 0.03);
-      const pulseEnd = (vDur > 0 ? vowelStart + vDur : vowelStart) + 0.02;
-      pulses.push({ start: pulseStart, peak, end: pulseEnd, amplitude: A, bout: b });
-      volume += A * (pulseEnd - pulseStart);
+      let soundEnd: number;
+      if (unvoiced) {
+        push(asp, hLead + 0.7 * vDur, A, 'exhale');
+        soundEnd = t;
+      } else {
+        push(asp, hLead, A, 'exhale');
+        push(vowel, vDur, A, 'exhale', f0);
+        soundEnd = t;
+      }
+      const pulseStart = onset - (hasH ? Math.max(hLead, Math.min(lead, hDur)) : Math.min(lead, 0.03));
+      const peak = unvoiced ? onset : onset + 0.3 * vDur;
+      pulses.push({ start: Math.max(0, pulseStart), peak, end: soundEnd + 0.02, amplitude: A, bout: b });
+      volume += A * (soundEnd + 0.02 - pulseStart);
+      gapBefore = rng.next() < p.pGlottalGap;
+      onset += ioi;
     }
     if (rng.next() < p.pEndClick) push('click', rng.uniform(0.025, 0.05), L, 'none');
     else if (rng.next() < p.pEndPlosive) push('plosive', rng.uniform(0.03, 0.06), L, 'exhale');

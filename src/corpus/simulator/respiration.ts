@@ -32,7 +32,7 @@ export interface RespirationParams {
 
 export const DEFAULT_RESPIRATION: RespirationParams = {
   rateHz: 1000,
-  effortAttackS: 0.15,
+  effortAttackS: 0.3,
   effortReleaseS: 0.6,
   volumePerPulse: 0.9,
 };
