@@ -5,6 +5,7 @@
  *   theta'' = w^2 (target - theta) - 2 zeta w theta'
  *   pitch target = jolt * (0.6 + 0.8 effort) * exhale(t - delay)     each pulse flexes the trunk forward
  *                - lift * inhale(t)                                  inhalation extends it (lifts)
+ *                + volumeFlex * (1 - lungVolume(t))                  emptying lungs curl the trunk forward
  *                - leanBack * effort(t)^1.5                          intense laughs throw it backward
  *                + slow sway + small saccades
  *   roll / yaw targets = per-bout side factor * pulse, smaller (sideways rocking, twist).
@@ -15,7 +16,7 @@
  *                + saccadic trembling (random steps, more in intense laughs) + slow sway
  *   yaw target = -0.4 coupling * dTorsoYaw(t - lag) (gaze stabilisation) + per-bout side shake with
  *                each pulse + gaze shifts + saccades
- *   roll target = 0.6 coupling * dTorsoRoll(t - lag) + side tilt with effort + saccades
+ *   roll target = 0.8 coupling * dTorsoRoll(t - lag) + side tilt with effort + saccades
  * Integrated at the drive rate (1 kHz, semi-implicit Euler), sampled at 125 fps, plus mocap noise.
  */
 import type { Rng } from '../../core/prng.ts';
@@ -34,6 +35,8 @@ export interface MotionParams {
   /** Resting posture sd per episode (deg): torso pitch offset mean, and sds. */
   postureTorsoPitchMeanDeg: number;
   postureSdDeg: number;
+  /** Forward flexion of the trunk per unit of lung volume spent (deg). */
+  volumeFlexDeg: number;
   /** Sideways head tilt at full effort (deg). */
   headSideTiltDeg: number;
   /** White mocap sensor noise sd (deg) and output frame rate. */
@@ -47,6 +50,7 @@ export const DEFAULT_MOTION: MotionParams = {
   yawFreqRatio: 1.25,
   postureTorsoPitchMeanDeg: 2,
   postureSdDeg: 1.5,
+  volumeFlexDeg: 4,
   headSideTiltDeg: 3,
   sensorNoiseDeg: 0.04,
   fps: FPS,
@@ -191,7 +195,8 @@ export function simulateMotion(
     const ex = i >= muscle ? drive.exhale[i - muscle] : 0;
     const jolt = amp * (0.6 + 0.8 * e) * ex;
     tp[i] = tPitch.step(
-      style.torsoJoltDeg * jolt -
+      style.torsoJoltDeg * jolt +
+        amp * params.volumeFlexDeg * (1 - drive.volume[i]) -
         amp * style.torsoInhaleLiftDeg * drive.inhale[i] -
         amp * style.torsoLeanBackDeg * e15 +
         swayT[0][i] +
