@@ -117,7 +117,7 @@ describe.skipIf(!have)('live features worklet in Chromium', () => {
     // 125 frames per second of capture (start-up and the look-ahead cost a few frames).
     expect(n).toBeGreaterThan(125 * (seconds - 0.8));
     expect(n).toBeLessThan(125 * (seconds + 0.2));
-    got.frames.forEach((f, k) => expect(f[0]).toBe(k));
+    for (const [k, f] of got.frames.entries()) expect(f[0]).toBe(k);
     const f0 = got.frames.map((f) => f[2]).filter((f) => f > 0);
     // The file (Praat synthesizer speech, ~100 Hz male voice) is voiced in ~60% of its frames.
     const ref = praatPitch(Float64Array.from(decodeWav(readFileSync(WAV), WAV).channels[0]), 48000);
