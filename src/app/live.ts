@@ -3,6 +3,7 @@ import type { AudioData, Motion } from '../core/types.ts';
 import type { FaceTrack } from '../face/face-shapes.ts';
 import type { AudioClockedPlayer } from '../render/audio-clocked-player.ts';
 import workletUrl from './capture.worklet.ts?worker&url';
+import { decimateTo } from './decimate.ts';
 import type { PipelineClient } from './pipeline-client.ts';
 import type { ModelChoice } from './pipeline-messages.ts';
 
@@ -13,9 +14,10 @@ import type { ModelChoice } from './pipeline-messages.ts';
  * the sound (the audio clock again, so the lag is constant).
  */
 const HOP = 0.5;
-const WINDOW = 1.6;
+const WINDOW = 1.4;
 const FADE = 0.15;
 const KEEP = 8;
+/** Starting display lag; it then follows the measured processing time (see step()). */
 export const LIVE_LATENCY = HOP + 0.35;
 
 export interface LiveOptions {
@@ -48,11 +50,14 @@ export class LiveSession {
   private faceNames: FaceTrack['names'] = [];
   private mixers: THREE.AnimationMixer[] = [];
   private opts: LiveOptions | null = null;
+  private describe = (): string => '';
   running = false;
   /** Number of windows processed (for tests). */
   updates = 0;
   /** Wall-clock processing time of the last window, seconds. */
   lastProcessing = 0;
+  /** Current display lag behind the microphone, seconds. */
+  latency = LIVE_LATENCY;
 
   constructor(ctx: AudioContext, client: PipelineClient) {
     this.ctx = ctx;
@@ -79,6 +84,7 @@ export class LiveSession {
     this.offset = 0;
     this.chunk = 0;
     this.updates = 0;
+    this.latency = LIVE_LATENCY;
     this.node.port.onmessage = (e: MessageEvent<Float32Array>) => {
       if (this.sampleCount === 0) this.t0 = this.ctx.currentTime - e.data.length / this.ctx.sampleRate;
       if (this.sampleCount + e.data.length > this.samples.length) {
@@ -102,7 +108,8 @@ export class LiveSession {
       : !opts.canSynthesize
         ? ' (motion synthesis is not in this build)'
         : '';
-    opts.onStatus(`Live: ${what}, ${LIVE_LATENCY.toFixed(2)} s behind the microphone${why}.`);
+    this.describe = () => `Live: ${what}, ${this.latency.toFixed(2)} s behind the microphone${why}.`;
+    opts.onStatus(this.describe());
     this.timer = setInterval(() => void this.step(), HOP * 1000);
   }
 
@@ -129,7 +136,8 @@ export class LiveSession {
     if (end < rate * 0.3) return;
     const start = Math.max(0, end - Math.round(WINDOW * rate));
     const w0 = start / rate;
-    const audio: AudioData = { sampleRate: rate, channels: [this.samples.slice(start, end)] };
+    const small = decimateTo(this.samples.subarray(start, end), rate);
+    const audio: AudioData = { sampleRate: small.rate, channels: [small.samples.slice()] };
     this.inFlight = true;
     const t = performance.now();
     try {
@@ -158,12 +166,16 @@ export class LiveSession {
       this.append(w0, motion, face);
       this.lastProcessing = (performance.now() - t) / 1000;
       this.updates++;
+      // The take must reach the display time before the next window lands: lag = hop + processing + margin.
+      const want = Math.min(2.5, Math.max(LIVE_LATENCY, HOP + this.lastProcessing + 0.15));
+      this.latency += (want - this.latency) * (want > this.latency ? 0.7 : 0.2);
       const n = this.motion[0].length;
       const mixers = o.onUpdate({
         motion: { fps: 125, streams: this.motion.map((s) => s.slice(0, n)) },
         face: { fps: 60, names: this.faceNames, values: this.face.map((v) => v.slice()) },
       });
       if (mixers) this.mixers = mixers;
+      if (this.updates % 4 === 1) o.onStatus(this.describe());
     } catch (e) {
       this.opts.onStatus(`Live: ${(e as Error).message}`);
     } finally {
@@ -224,7 +236,7 @@ export class LiveSession {
 
   /** Drives the rolling take LIVE_LATENCY behind the microphone; returns the take-relative time. */
   tick(_player: AudioClockedPlayer): number {
-    const now = this.ctx.currentTime - this.t0 - LIVE_LATENCY;
+    const now = this.ctx.currentTime - this.t0 - this.latency;
     const len = this.motion.length > 0 ? this.motion[0].length / 125 : 0;
     const t = Math.min(Math.max(0, now - this.offset), Math.max(0, len - 1e-3));
     for (const m of this.mixers) m.setTime(t);

@@ -178,19 +178,11 @@ async function analyse(): Promise<void> {
   if (!source) return;
   const src = source;
   const useGiven = ui.phonesSource.value === 'given' && !!src.givenPhones;
-  if (!useGiven && !status?.transcription.ok) {
-    analysis = null;
-    takes = [];
-    say(
-      `${src.name}: no phones: ${status?.transcription.note ?? 'transcription unavailable'}. Load a sample to use its TextGrid.`,
-      true,
-    );
-    showTakes();
-    return;
-  }
-  analysis = await busy('analysing', () =>
-    client.analyze(src.audio, src.name, useGiven ? src.givenPhones : undefined, progress),
-  );
+  // Without a transcription model, an upload still gets its pitch and energy (the face follows them).
+  const phones = useGiven ? src.givenPhones : status?.transcription.ok ? undefined : [];
+  performance.mark('laugh:analysis-start');
+  analysis = await busy('analysing', () => client.analyze(src.audio, src.name, phones, progress));
+  performance.mark('laugh:analysis-end');
   await makeTakes();
 }
 
@@ -206,7 +198,7 @@ async function makeTake(model: Choice, seed: number): Promise<DemoTake> {
     const face = await client.face(a.phones, features, seed, a.duration);
     return { label: 'Recorded', model, seed, motion: source!.recorded!, face, hasMotion: true };
   }
-  if (!status?.synthesis.ok) {
+  if (!status?.synthesis.ok || a.phones.length === 0) {
     const face = await client.face(a.phones, features, seed, a.duration);
     return { label: 'Face only', model, seed, motion: zeroMotion(a.duration), face, hasMotion: false };
   }
@@ -280,7 +272,7 @@ async function loadSample(info: SampleInfo): Promise<void> {
   const buffer = await decode(wav, info.wav);
   const phones = readLaughTextGrid(new Uint8Array(tg), info.textGrid).phones;
   const recorded = csv ? readMotionCsv(new Uint8Array(csv), info.motionCsv!) : undefined;
-  if (ui.phonesSource.value !== 'auto') ui.phonesSource.value = 'given';
+  ui.phonesSource.value = 'given';
   await setSource({ name: info.title, buffer, audio: audioDataOf(buffer), givenPhones: phones, recorded });
 }
 
@@ -496,6 +488,7 @@ view.stage.renderer.setAnimationLoop(() => {
 // ---------- start ----------
 async function start(): Promise<void> {
   status = await client.status();
+  performance.mark('laugh:status');
   applyStatus();
   try {
     const idx = (await (await fetch('samples/index.json')).json()) as { samples: SampleInfo[] };

@@ -22,7 +22,8 @@ export interface PipelineStatus {
 export interface AnalysisResult {
   features: AudioFeatures;
   phones: PhoneSegment[];
-  phonesSource: 'given' | 'transcribed';
+  /** 'none': no phones could be had (no transcription model): the face follows the energy only. */
+  phonesSource: 'given' | 'transcribed' | 'none';
   duration: number;
 }
 

@@ -96,7 +96,7 @@ async function analyze(
   post({ type: 'progress', id, stage: 'pitch and energy', fraction: 0.1 });
   const features = extractFeatures(audio);
   const duration = audio.channels[0].length / audio.sampleRate;
-  if (given) return { features, phones: given, phonesSource: 'given', duration };
+  if (given) return { features, phones: given, phonesSource: given.length > 0 ? 'given' : 'none', duration };
   post({ type: 'progress', id, stage: 'transcribing phones', fraction: 0.5 });
   const model = await phoneModel();
   if ('error' in model) throw new Error(model.error);

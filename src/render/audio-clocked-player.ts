@@ -24,6 +24,8 @@ export class AudioClockedPlayer {
   private pausedAt = 0;
   private playing = false;
   duration = 0;
+  /** The playhead the mixers were last set to (the pose on screen). */
+  appliedTime = 0;
   loop: boolean;
   onTime?: (t: number) => void;
   onEnded?: () => void;
@@ -123,6 +125,7 @@ export class AudioClockedPlayer {
     // Clamp just inside the clip so the last pose holds instead of wrapping to the first.
     const tt = Math.min(t, Math.max(0, this.duration - 1e-4));
     for (const m of this.mixers) m.setTime(tt);
+    this.appliedTime = tt;
     this.onTime?.(t);
   }
 

@@ -78,16 +78,23 @@ export class Stage {
     this.frame();
   }
 
-  /** Upper-body framing that keeps the characters' width in view whatever the aspect. */
+  /** Upper-body framing (top of the head down about 1.1 m) that keeps every figure's width in view. */
   frame(): void {
-    const n = Math.max(1, this.slots.length);
-    const aspect = this.camera.aspect;
-    const halfW = n === 1 ? 0.42 : 0.85;
-    const halfH = 0.62;
+    const box = new THREE.Box3();
+    for (const o of this.slots) {
+      o.updateMatrixWorld(true);
+      box.expandByObject(o, true);
+    }
+    if (box.isEmpty()) box.set(new THREE.Vector3(-0.4, 0.8, -0.2), new THREE.Vector3(0.4, 1.9, 0.2));
+    const top = box.max.y + 0.06;
+    const bottom = Math.max(box.min.y, top - 1.1);
+    const cy = (top + bottom) / 2;
+    const halfH = (top - bottom) / 2;
+    const halfW = Math.max(Math.abs(box.min.x), Math.abs(box.max.x)) * 0.92 + 0.04;
     const tanV = Math.tan((this.camera.fov * Math.PI) / 360);
-    const dist = Math.max(halfH / tanV, halfW / (tanV * aspect)) + 0.35;
-    this.camera.position.set(0, 1.42, dist);
-    this.camera.lookAt(0, 1.3, 0);
+    const dist = Math.max(halfH / tanV, halfW / (tanV * this.camera.aspect)) + Math.max(0.3, box.max.z);
+    this.camera.position.set(0, cy + 0.1, dist);
+    this.camera.lookAt(0, cy, 0);
   }
 
   resize(width: number, height: number): void {

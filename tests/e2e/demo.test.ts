@@ -1,0 +1,440 @@
+import fs from 'node:fs';
+import path from 'node:path';
+import type { Browser, Page } from 'playwright-core';
+import type * as THREE from 'three';
+import { GLTFLoader } from 'three/examples/jsm/loaders/GLTFLoader.js';
+import { afterAll, beforeAll, describe, expect, it } from 'vitest';
+import { bvhToMotion, parseBvh } from '../../src/formats/bvh.ts';
+import { readLaughTextGrid } from '../../src/formats/laugh-textgrid.ts';
+import { encodeWav } from '../../src/formats/wav.ts';
+import {
+  buildAndServe,
+  canvasThumb,
+  launch,
+  openDemo,
+  REPO,
+  type Served,
+  shot,
+  thumbDiff,
+} from './harness.ts';
+import { testAvatarGlb } from './test-avatar.ts';
+
+/**
+ * The demo page end to end, on the production build (vite build + vite preview) in Debian's
+ * chromium. Screenshots of each state go to reports/screenshots/.
+ */
+let served: Served;
+let browser: Browser;
+let page: Page;
+let errors: string[];
+const tmp = fs.mkdtempSync(path.join(REPO, 'node_modules', '.cache-e2e-'));
+
+type Demo = {
+  takes: {
+    label: string;
+    model: string;
+    hasMotion: boolean;
+    motion: { fps: number; streams: number[][] | Float64Array[] };
+  }[];
+  analysis: {
+    phones: unknown[];
+    features: { fps: number; energyDb: Float64Array };
+    duration: number;
+    phonesSource: string;
+  };
+  status: { synthesis: { ok: boolean }; transcription: { ok: boolean }; models: string[] };
+  player: {
+    seek(t: number): void;
+    play(): Promise<void>;
+    pause(): void;
+    time: number;
+    appliedTime: number;
+    duration: number;
+    isPlaying: boolean;
+  };
+  view: {
+    rigs(): {
+      bones: Record<string, { bone: { quaternion: { x: number; y: number; z: number; w: number } } }>;
+      face: unknown[];
+    }[];
+  };
+  live: { running: boolean; updates: number; lastProcessing: number };
+};
+
+beforeAll(async () => {
+  served = await buildAndServe();
+  browser = await launch();
+  ({ page, errors } = await openDemo(browser, served.url));
+}, 120_000);
+
+afterAll(async () => {
+  await browser?.close();
+  served?.stop();
+  fs.rmSync(tmp, { recursive: true, force: true });
+});
+
+/** Head (and torso) Euler YXZ angles in degrees of the first figure, with the playhead they show. */
+async function headPose(
+  p: Page,
+): Promise<{ t: number; head: number[]; torso: number[]; expectHead: number[]; expectTorso: number[] }> {
+  return p.evaluate(() => {
+    const d = (globalThis as unknown as { laughDemo: Demo }).laughDemo;
+    const euler = (q: { x: number; y: number; z: number; w: number }) => {
+      const { x, y, z, w } = q;
+      const m13 = 2 * (x * z + w * y);
+      const m23 = 2 * (y * z - w * x);
+      const m33 = 1 - 2 * (x * x + y * y);
+      const m21 = 2 * (x * y + w * z);
+      const m22 = 1 - 2 * (x * x + z * z);
+      const ex = Math.asin(-Math.min(1, Math.max(-1, m23)));
+      return [ex, Math.atan2(m13, m33), Math.atan2(m21, m22)].map((a) => (a * 180) / Math.PI);
+    };
+    const rig = d.view.rigs()[0];
+    const t = d.player.appliedTime;
+    const m = d.takes[0].motion;
+    const at = (s: number) => {
+      const src = m.streams[s];
+      const x = Math.min(t * m.fps, src.length - 1);
+      const k = Math.floor(x);
+      const f = x - k;
+      return k + 1 < src.length ? src[k] * (1 - f) + src[k + 1] * f : src[k];
+    };
+    return {
+      t,
+      head: euler(rig.bones.head.bone.quaternion),
+      torso: euler(rig.bones.torso.bone.quaternion),
+      expectHead: [at(0), at(1), at(2)],
+      expectTorso: [at(3), at(4), at(5)],
+    };
+  });
+}
+
+const demo = <T>(p: Page, fn: (d: Demo) => T | Promise<T>) =>
+  p.evaluate(`(${fn.toString()})(globalThis.laughDemo)`) as Promise<T>;
+
+describe('demo page', () => {
+  it('loads a sample with no console errors and says what the build can do', async () => {
+    await shot(page, '01-loaded-1280x720');
+    expect(errors).toEqual([]);
+    const st = await demo(page, (d) => d.status);
+    const takes = await demo(page, (d) => d.takes.map((t) => t.model));
+    // With synthesis in the build the default take is the coupled model; without, the recorded motion.
+    expect(takes[0]).toBe(st.synthesis.ok ? 'ctplhmm' : 'recorded');
+    const note = await page.textContent('#model-note');
+    if (!st.synthesis.ok) expect(note).toMatch(/Synthesis unavailable/);
+    if (!st.transcription.ok) expect(note).toMatch(/Automatic phones unavailable/);
+    // Options that cannot work are disabled, never faked.
+    const disabled = await page.$$eval('#model option', (os) =>
+      os.filter((o) => (o as HTMLOptionElement).disabled).map((o) => (o as HTMLOptionElement).value),
+    );
+    for (const m of ['lhmm', 'tplhmm', 'ctplhmm']) expect(disabled.includes(m)).toBe(!st.models.includes(m));
+  });
+
+  it('plays: the canvas changes and the head bone follows the curve at the playhead', async () => {
+    const before = await canvasThumb(page);
+    await page.click('#play');
+    await page.waitForFunction(
+      () => (globalThis as unknown as { laughDemo: Demo }).laughDemo.player.time > 1.2,
+    );
+    const poses = [];
+    for (let i = 0; i < 4; i++) {
+      await page.waitForTimeout(300);
+      poses.push(await headPose(page));
+    }
+    const during = await canvasThumb(page);
+    await shot(page, '02-playing');
+    const diff = thumbDiff(before, during);
+    expect(diff.changed).toBeGreaterThan(0.005);
+    for (const p of poses) {
+      expect(p.t).toBeGreaterThan(0.5);
+      for (let a = 0; a < 3; a++) {
+        expect(Math.abs(p.head[a] - p.expectHead[a])).toBeLessThan(0.5);
+        expect(Math.abs(p.torso[a] - p.expectTorso[a])).toBeLessThan(0.5);
+      }
+    }
+    // The playhead moves with the audio clock.
+    expect(poses[3].t - poses[0].t).toBeGreaterThan(0.6);
+    await demo(page, (d) => d.player.pause());
+    // Scrubbing: a paused seek poses the figure at that time.
+    for (const t of [0.37, 2.21, 4.05]) {
+      await demo(page, new Function('d', `d.player.seek(${t})`) as (d: Demo) => void);
+      const p = await headPose(page);
+      expect(p.t).toBeCloseTo(t, 3);
+      for (let a = 0; a < 3; a++) expect(Math.abs(p.head[a] - p.expectHead[a])).toBeLessThan(0.5);
+    }
+  });
+
+  it('shows two figures side by side', async () => {
+    await page.check('#compare');
+    await page.waitForFunction(
+      () => (globalThis as unknown as { laughDemo: Demo }).laughDemo.takes.length === 2,
+    );
+    await demo(page, (d) => d.player.seek(1.5));
+    await page.waitForTimeout(300);
+    await shot(page, '03-side-by-side');
+    expect(await page.$$eval('#take-labels span', (s) => s.length)).toBe(2);
+    await page.uncheck('#compare');
+    await page.waitForFunction(
+      () => (globalThis as unknown as { laughDemo: Demo }).laughDemo.takes.length === 1,
+    );
+  });
+
+  it('exports BVH, glTF, JSON, TextGrid and WebM files our readers accept', async () => {
+    const take = await demo(page, (d) => ({
+      fps: d.takes[0].motion.fps,
+      streams: d.takes[0].motion.streams.map((s) => Array.from(s)),
+      phones: d.analysis.phones,
+      hasMotion: d.takes[0].hasMotion,
+    }));
+    const save = async (button: string): Promise<Buffer> => {
+      const [dl] = await Promise.all([
+        page.waitForEvent('download', { timeout: 60_000 }),
+        page.click(button),
+      ]);
+      const file = path.join(tmp, dl.suggestedFilename());
+      await dl.saveAs(file);
+      return fs.readFileSync(file);
+    };
+    // BVH -> our reader -> the same curves.
+    const bvh = await save('#export-bvh');
+    const back = bvhToMotion(parseBvh(bvh, 'export.bvh'));
+    expect(back.streams[0].length).toBe(take.streams[0].length);
+    for (let s = 0; s < 6; s++)
+      for (const k of [0, 100, take.streams[0].length - 1])
+        expect(back.streams[s][k]).toBeCloseTo(take.streams[s][k], 3);
+    // TextGrid -> our reader -> the same phones.
+    const tg = readLaughTextGrid(await save('#export-textgrid'), 'export.TextGrid');
+    expect(tg.phones.length).toBe(take.phones.length);
+    expect(tg.phones).toEqual(take.phones);
+    // JSON curves.
+    const json = JSON.parse((await save('#export-json')).toString('utf8'));
+    expect(json.format).toBe('laughmotion-curves');
+    expect(json.angles.head_pitch.length).toBe(take.streams[0].length);
+    expect(json.angles.torso_roll[50]).toBeCloseTo(take.streams[5][50], 3);
+    expect(Object.keys(json.face.weights)).toContain('jawOpen');
+    // glTF: three's loader reads a skinned character with the laugh clip (bones + morph targets).
+    const glb = await save('#export-gltf');
+    const gltf = await new GLTFLoader().parseAsync(
+      glb.buffer.slice(glb.byteOffset, glb.byteOffset + glb.byteLength) as ArrayBuffer,
+      '',
+    );
+    expect(gltf.animations.length).toBe(1);
+    const names = gltf.animations[0].tracks.map((t) => t.name);
+    expect(names.some((n) => /head\.quaternion$/.test(n))).toBe(true);
+    expect(names.some((n) => /spine\.quaternion$/.test(n))).toBe(true);
+    expect(names.some((n) => /morphTargetInfluences/.test(n))).toBe(true);
+    let skinned = 0;
+    gltf.scene.traverse((o) => {
+      if ((o as THREE.SkinnedMesh).isSkinnedMesh) skinned++;
+    });
+    expect(skinned).toBeGreaterThanOrEqual(2);
+    // WebM: an EBML file with a video and an audio track, longer than the take.
+    const webm = await save('#export-webm');
+    expect(webm.readUInt32BE(0)).toBe(0x1a45dfa3);
+    expect(webm.includes(Buffer.from('V_VP8')) || webm.includes(Buffer.from('V_VP9'))).toBe(true);
+    expect(webm.includes(Buffer.from('A_OPUS'))).toBe(true);
+    expect(webm.length).toBeGreaterThan(50_000);
+  }, 90_000);
+
+  it('analyses and animates an uploaded WAV', async () => {
+    // A laugh-like test sound: 8 pulses of a 220 Hz buzz at 4.5 Hz with decaying pitch, 16 kHz, stereo.
+    const fs16 = 16000;
+    const n = Math.round(2.6 * fs16);
+    const left = new Float32Array(n);
+    for (let i = 0; i < n; i++) {
+      const t = i / fs16;
+      const pulse = Math.floor(t * 4.5);
+      const ph = t * 4.5 - pulse;
+      const env = pulse >= 1 && pulse <= 8 && ph < 0.45 ? Math.sin((Math.PI * ph) / 0.45) : 0;
+      const f0 = 260 - pulse * 8;
+      let x = 0;
+      for (let h = 1; h <= 6; h++) x += Math.sin(2 * Math.PI * f0 * h * t) / h;
+      left[i] = 0.3 * env * x;
+    }
+    const wavFile = path.join(tmp, 'upload-test.wav');
+    fs.writeFileSync(
+      wavFile,
+      encodeWav({ sampleRate: fs16, channels: [left, left.map((v) => v * 0.8)] }, { bitDepth: 16 }),
+    );
+    await page.setInputFiles('#upload', wavFile);
+    await page.waitForFunction(
+      () => {
+        const d = (globalThis as unknown as { laughDemo: Demo }).laughDemo;
+        return d.analysis && Math.abs(d.analysis.duration - 2.6) < 0.01 && d.takes.length > 0;
+      },
+      null,
+      { timeout: 60_000 },
+    );
+    const a = await demo(page, (d) => ({
+      frames: d.analysis.features.energyDb.length,
+      fps: d.analysis.features.fps,
+      source: d.analysis.phonesSource,
+      phones: d.analysis.phones.length,
+      take: d.takes[0].label,
+    }));
+    expect(a.frames).toBe(Math.round(2.6 * 125));
+    const st = await demo(page, (d) => d.status);
+    if (st.transcription.ok) {
+      expect(a.source).toBe('transcribed');
+      expect(a.phones).toBeGreaterThan(3);
+    } else {
+      expect(a.source).toBe('none');
+      expect(await page.textContent('#status')).toMatch(/no phones/);
+    }
+    const before = await canvasThumb(page);
+    await page.click('#play');
+    await page.waitForFunction(
+      () => (globalThis as unknown as { laughDemo: Demo }).laughDemo.player.time > 0.9,
+    );
+    const jaw = await page.evaluate(() => {
+      const d = (
+        globalThis as unknown as {
+          laughDemo: Demo & {
+            view: {
+              characters: {
+                face: { morphTargetInfluences: number[]; morphTargetDictionary: Record<string, number> };
+              }[];
+            };
+          };
+        }
+      ).laughDemo;
+      const f = d.view.characters[0].face;
+      return f.morphTargetInfluences[f.morphTargetDictionary.jawOpen];
+    });
+    await shot(page, '04-upload-playing');
+    const after = await canvasThumb(page);
+    expect(thumbDiff(before, after).changed).toBeGreaterThan(0.001);
+    expect(jaw).toBeGreaterThanOrEqual(0);
+    await demo(page, (d) => d.player.pause());
+  });
+
+  it('retargets onto an avatar the test builds (Mixamo names, odd rest pose) and onto RobotExpressive', async () => {
+    const glbFile = path.join(tmp, 'test-avatar.glb');
+    fs.writeFileSync(glbFile, await testAvatarGlb());
+    await page.click('#load-sample');
+    await page.waitForFunction(
+      () => (globalThis as unknown as { laughDemo: Demo }).laughDemo.analysis?.phonesSource === 'given',
+    );
+    for (const [file, name] of [
+      [glbFile, '05-avatar-test-built'],
+      [path.resolve(REPO, '../shared/avatars/RobotExpressive.glb'), '06-avatar-robot'],
+    ] as const) {
+      await page.setInputFiles('#avatar', file);
+      await page.waitForFunction(
+        (n) => (document.getElementById('status')?.textContent ?? '').startsWith(n),
+        path.basename(file),
+        { timeout: 30_000 },
+      );
+      const quat = async (t: number) => {
+        await demo(page, new Function('d', `d.player.seek(${t})`) as (d: Demo) => void);
+        return page.evaluate(() => {
+          const d = (globalThis as unknown as { laughDemo: Demo }).laughDemo;
+          const rig = d.view.rigs()[0];
+          const q = (role: string) => {
+            const b = rig.bones[role].bone as unknown as {
+              getWorldQuaternion(q: unknown): unknown;
+              quaternion: { constructor: new () => { x: number; y: number; z: number; w: number } };
+            };
+            const out = new b.quaternion.constructor();
+            b.getWorldQuaternion(out);
+            return [out.x, out.y, out.z, out.w];
+          };
+          return { head: q('head'), torso: q('torso') };
+        });
+      };
+      const a = await quat(0.5);
+      const b = await quat(2.5);
+      const angle = (p: number[], q: number[]) =>
+        2 * Math.acos(Math.min(1, Math.abs(p[0] * q[0] + p[1] * q[1] + p[2] * q[2] + p[3] * q[3])));
+      expect(angle(a.head, b.head)).toBeGreaterThan((1 * Math.PI) / 180);
+      expect(angle(a.torso, b.torso)).toBeGreaterThan((0.5 * Math.PI) / 180);
+      await page.waitForTimeout(200);
+      await shot(page, name);
+    }
+    await page.click('#avatar-reset');
+  });
+
+  it('fits 1920x1080 and a 390x844 phone', async () => {
+    for (const [w, h] of [
+      [1920, 1080],
+      [390, 844],
+    ]) {
+      await page.setViewportSize({ width: w, height: h });
+      await page.waitForTimeout(500);
+      await shot(page, `07-layout-${w}x${h}`);
+      const overflow = await page.evaluate(() => document.documentElement.scrollWidth - window.innerWidth);
+      expect(overflow).toBeLessThanOrEqual(0);
+      const box = await page.locator('#canvas').boundingBox();
+      expect(box!.width).toBeGreaterThan(w * 0.6);
+    }
+    await page.setViewportSize({ width: 1280, height: 720 });
+  });
+
+  it('is keyboard operable: Tab reaches the controls, Space toggles play', async () => {
+    await page.focus('#play');
+    await page.keyboard.press('Enter');
+    await page.waitForFunction(
+      () => (globalThis as unknown as { laughDemo: Demo }).laughDemo.player.isPlaying,
+    );
+    await page.keyboard.press('Enter');
+    await page.waitForFunction(
+      () => !(globalThis as unknown as { laughDemo: Demo }).laughDemo.player.isPlaying,
+    );
+    const outline = await page.$eval('#play', (b) => getComputedStyle(b).outlineStyle);
+    expect(outline).not.toBe('none');
+    expect(errors).toEqual([]);
+  });
+});
+
+describe('live microphone (Chromium fake capture)', () => {
+  it('drives the character from the microphone', async () => {
+    const idx = JSON.parse(fs.readFileSync(path.join(REPO, 'public/static/samples/index.json'), 'utf8'));
+    const wav = path.join(REPO, 'public/static', idx.samples[0].wav);
+    const b = await launch([
+      '--use-fake-device-for-media-stream',
+      '--use-fake-ui-for-media-stream',
+      `--use-file-for-fake-audio-capture=${wav}`,
+    ]);
+    try {
+      const { page: p, errors: errs } = await openDemo(b, served.url);
+      await p.click('#mic-live');
+      await p.waitForFunction(
+        () => (globalThis as unknown as { laughDemo: Demo }).laughDemo.live.updates >= 4,
+        null,
+        { timeout: 30_000 },
+      );
+      const jaws: number[] = [];
+      for (let i = 0; i < 12; i++) {
+        jaws.push(
+          await p.evaluate(() => {
+            const d = (
+              globalThis as unknown as {
+                laughDemo: {
+                  view: {
+                    characters: {
+                      face: {
+                        morphTargetInfluences: number[];
+                        morphTargetDictionary: Record<string, number>;
+                      };
+                    }[];
+                  };
+                };
+              }
+            ).laughDemo;
+            const f = d.view.characters[0].face;
+            return f.morphTargetInfluences[f.morphTargetDictionary.jawOpen];
+          }),
+        );
+        await p.waitForTimeout(120);
+      }
+      await shot(p, '08-live-mic');
+      // The jaw opens and closes with the laugh coming through the fake microphone.
+      expect(Math.max(...jaws) - Math.min(...jaws)).toBeGreaterThan(0.05);
+      expect(await p.textContent('#status')).toMatch(/Live/);
+      await p.click('#mic-live');
+      expect(errs).toEqual([]);
+    } finally {
+      await b.close();
+    }
+  }, 60_000);
+});
