@@ -6,7 +6,7 @@
  * its JSON sidecar, then measures it on the held-out subjects through the shipped path
  * (onnxruntime-web + Viterbi + intensity) and stores those metrics in the sidecar.
  */
-import { mkdir, writeFile } from 'node:fs/promises';
+import { mkdir, readFile, writeFile } from 'node:fs/promises';
 import path from 'node:path';
 import { parseArgs } from 'node:util';
 import { PHONES } from '../core/phonemes.ts';
@@ -41,6 +41,21 @@ function summary(label: string, s: TranscriptionScore): string {
     `boundary F1@20ms ${fmt(s.boundary.f1)} (P ${fmt(s.boundary.precision)}, R ${fmt(s.boundary.recall)}), ` +
     `intensity accuracy ${fmt(s.intensityAccuracy)} (${s.intensityFrames} frames), ${s.refPhones} ref / ${s.hypPhones} hyp phones`
   );
+}
+
+/** Generator, version and seed from corpus.json, so the sidecar says which corpus it was trained on. */
+async function corpusIdentity(dir: string): Promise<Record<string, unknown>> {
+  try {
+    const meta = JSON.parse(await readFile(path.join(dir, 'corpus.json'), 'utf8')) as Record<string, unknown>;
+    return {
+      folder: path.basename(dir),
+      simulated: meta.simulated,
+      generator: meta.generator,
+      seed: meta.seed,
+    };
+  } catch {
+    return { folder: path.basename(dir) };
+  }
 }
 
 async function readPrepared(
@@ -236,7 +251,7 @@ async function main() {
     ...trained.sidecar,
     training: {
       ...(trained.sidecar.training as object),
-      corpus: path.basename(corpus),
+      corpus: await corpusIdentity(corpus),
       trainSubjects,
       seconds: trainSeconds,
     },

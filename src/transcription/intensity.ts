@@ -35,13 +35,15 @@ export interface IntensityContext {
   referenceDb: number;
   /** Median voiced F0 of the whole recording (Hz), NaN when nothing is voiced. */
   medianF0: number;
+  /** dB added to the absolute energy (calibration of a recording's level). */
+  gainDb: number;
 }
 
-export function intensityContext(acoustic: AudioFeatures, referenceDb: number): IntensityContext {
+export function intensityContext(acoustic: AudioFeatures, referenceDb: number, gainDb = 0): IntensityContext {
   const v = Array.from(acoustic.pitchHz)
     .filter((f) => Number.isFinite(f) && f > 0)
     .sort((a, b) => a - b);
-  return { acoustic, referenceDb, medianF0: v.length ? v[Math.floor(v.length / 2)] : Number.NaN };
+  return { acoustic, referenceDb, medianF0: v.length ? v[Math.floor(v.length / 2)] : Number.NaN, gainDb };
 }
 
 /** All INTENSITY_FEATURES of the frames [start, end) (clamped to the recording). */
@@ -69,7 +71,7 @@ export function segmentIntensityFeatures(ctx: IntensityContext, start: number, e
   const meanLp = nv > 0 ? lpSum / nv : Number.NaN;
   const recLp = Number.isFinite(ctx.medianF0) ? Math.log2(ctx.medianF0) : Number.NaN;
   return [
-    eMean / 10,
+    (eMean + ctx.gainDb) / 10,
     (eMean - ctx.referenceDb) / 10,
     (eMax - ctx.referenceDb) / 10,
     nv > 0 && Number.isFinite(recLp) ? meanLp - recLp : 0,

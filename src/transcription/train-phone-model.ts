@@ -9,7 +9,17 @@ import { Rng } from '../core/prng.ts';
 import type { Episode, PhoneSegment } from '../core/types.ts';
 import { DEFAULT_DECODE, type DecodeOptions, decodeSegments, type FrameSegment } from './duration-viterbi.ts';
 import { frameLabels, poolScores, type TranscriptionScore } from './evaluate-transcription.ts';
-import { type BaseFeatures, baseFeatures, FEATURE_FPS, INPUT_DIM, stackFrame } from './frame-features.ts';
+import {
+  BASE_DIM,
+  type BaseFeatures,
+  baseFeatures,
+  CONTEXT_OFFSETS,
+  FEATURE_FPS,
+  INPUT_DIM,
+  N_MEL,
+  STATIC_DIM,
+  stackFrame,
+} from './frame-features.ts';
 import {
   fitIntensityModel,
   INTENSITY_FEATURES,
@@ -36,6 +46,12 @@ export interface PhoneTrainOptions {
   /** Intensity features (subset of INTENSITY_FEATURES). */
   intensityFeatures: string[];
   learningRate: number;
+  /**
+   * Channel augmentation: each training episode's mel levels get, with probability 1/2, a random
+   * linear spectral tilt of up to +-this many dB between the lowest and highest band (a microphone
+   * or room colours the spectrum; the simulated corpus has one channel). 0 = off.
+   */
+  tiltAugmentDb: number;
   onProgress?: (message: string) => void;
 }
 
@@ -47,6 +63,7 @@ export const DEFAULT_PHONE_TRAIN: PhoneTrainOptions = {
   validationShare: 0.15,
   intensityFeatures: [...INTENSITY_FEATURES],
   learningRate: DEFAULT_TRAIN.learningRate,
+  tiltAugmentDb: 6,
 };
 
 /** Features and frame labels of one episode (the audio itself is not kept). */
@@ -90,16 +107,28 @@ function buildSet(
   eps: PreparedEpisode[],
   stride: number,
   phase: number,
+  tilt?: { maxDb: number; rng: Rng },
 ): { x: Float32Array; y: Uint8Array; n: number } {
   let n = 0;
   for (const e of eps) for (let t = phase % stride; t < e.base.nFrames; t += stride) n++;
   const x = new Float32Array(n * INPUT_DIM);
   const y = new Uint8Array(n);
   let i = 0;
+  // Where the mel levels sit in a stacked vector: the centre frame, then each context frame.
+  const melStarts = [0, ...CONTEXT_OFFSETS.map((_, c) => BASE_DIM + c * STATIC_DIM)];
+  const bandTilt = new Float32Array(N_MEL);
   for (const e of eps) {
+    const first = i;
     for (let t = phase % stride; t < e.base.nFrames; t += stride) {
       stackFrame(e.base.data, e.base.nFrames, t, x, i * INPUT_DIM);
       y[i++] = e.labels[t];
+    }
+    if (tilt && tilt.maxDb > 0 && tilt.rng.next() < 0.5) {
+      // Linear in band index, zero mean over the bands: a colour change, not a level change.
+      const slope = tilt.rng.uniform(-tilt.maxDb, tilt.maxDb);
+      for (let b = 0; b < N_MEL; b++) bandTilt[b] = slope * (b / (N_MEL - 1) - 0.5);
+      for (let r = first; r < i; r++)
+        for (const m of melStarts) for (let b = 0; b < N_MEL; b++) x[r * INPUT_DIM + m + b] += bandTilt[b];
     }
   }
   return { x, y, n };
@@ -209,7 +238,7 @@ export function trainPhoneModel(
   const val = prepared.filter((_, i) => valSet.has(i));
   log(`features: ${prepared.length} episodes (${train.length} train, ${val.length} validation)`);
 
-  const tr = buildSet(train, o.frameStride, 0);
+  const tr = buildSet(train, o.frameStride, 0, { maxDb: o.tiltAugmentDb, rng: rng.fork('tilt') });
   const mean = new Float64Array(INPUT_DIM);
   const sd = new Float64Array(INPUT_DIM);
   for (let i = 0; i < tr.n; i++)
@@ -309,6 +338,7 @@ export function trainPhoneModel(
       epochs: o.epochs,
       hidden: o.hidden,
       learningRate: o.learningRate,
+      tiltAugmentDb: o.tiltAugmentDb,
     },
   };
   return { mlp, sidecar, validation: bestScore as TranscriptionScore, seconds };

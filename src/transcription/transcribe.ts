@@ -23,6 +23,12 @@ export interface TranscribeOptions {
   decode?: DecodeOptions;
   /** Name used in error messages (e.g. the file name). */
   name?: string;
+  /**
+   * dB added to the absolute energy seen by the intensity model. Intensity is learned on the
+   * simulated corpus' calibrated levels (absolute energy is its strongest cue), so a recording made
+   * at another gain can be brought to that calibration here; it does not affect the phones.
+   */
+  intensityGainDb?: number;
 }
 
 export interface TranscriptionDetail {
@@ -117,7 +123,7 @@ export async function transcribeDetailed(
   }
   const silIndex = s.labels.indexOf('sil');
   if (frameSegments.length === 0 && duration > 0) frameSegments = [{ label: silIndex, start: 0, end: T }];
-  const ctx = intensityContext(features.acoustic, features.referenceDb);
+  const ctx = intensityContext(features.acoustic, features.referenceDb, options.intensityGainDb ?? 0);
   const timed = frameSegmentsToSeconds(frameSegments, T, duration, s.labels);
   const segments: PhoneSegment[] = timed.map((t, i) => {
     const fs = frameSegments[i];

@@ -9,6 +9,8 @@ import { FormatError } from '../../src/core/errors.ts';
 import { Rng } from '../../src/core/prng.ts';
 import type { AudioData, PhoneSegment } from '../../src/core/types.ts';
 import { readLaughTextGrid } from '../../src/formats/laugh-textgrid.ts';
+import { decodeWav } from '../../src/formats/wav.ts';
+import { laughStatistics } from '../../src/transcription/laugh-statistics.ts';
 import { loadPhoneModelFile } from '../../src/transcription/load-model-file.ts';
 import { loadPhoneModel, type PhoneModel } from '../../src/transcription/phone-model.ts';
 import { transcribe, transcribeToTextGrid } from '../../src/transcription/transcribe.ts';
@@ -98,6 +100,28 @@ describe('shipped transcription model', () => {
       const segs = await transcribe(audio, model);
       expectTiling(segs, audio.channels[0].length / audio.sampleRate);
     }
+  });
+
+  it('on a real laugh (justforlaughs wav, no labels) it finds laugh syllables at a plausible rate', async () => {
+    const f = '../shared/real-laughs/korymath_justforlaughs__example_audio.wav';
+    const audio = decodeWav(new Uint8Array(readFileSync(f)), f);
+    const segs = await transcribe(audio, model);
+    expectTiling(segs, audio.channels[0].length / audio.sampleRate);
+    const st = laughStatistics([segs]);
+    // laughter-facts.md: pulse rates 4.3-5.6 Hz measured on these recordings, 3.6-5 Hz in AVLC.
+    expect(st.syllableIntervals.length).toBeGreaterThanOrEqual(5);
+    expect(st.syllableRateHz).toBeGreaterThan(3.3);
+    expect(st.syllableRateHz).toBeLessThan(6.5);
+    // The manifest says the laugh is at 2.645-5.262 s: most non-silent time is there.
+    let inside = 0;
+    let total = 0;
+    for (const x of segs) {
+      if (x.label === 'sil') continue;
+      total += x.end - x.start;
+      inside += Math.max(0, Math.min(x.end, 5.262) - Math.max(x.start, 2.645));
+    }
+    expect(total).toBeGreaterThan(0.5);
+    expect(inside / total).toBeGreaterThan(0.5);
   });
 
   it('a crude synthetic laugh is not all silence', async () => {
