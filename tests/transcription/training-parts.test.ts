@@ -45,7 +45,9 @@ describe('MLP trainer (AdamW, weighted softmax cross-entropy)', () => {
     const rareOnly = (() => {
       const idx = Array.from(test.y.keys()).filter((i) => test.y[i] === 2);
       const x = new Float32Array(idx.length * 2);
-      idx.forEach((i, k) => x.set(test.x.subarray(2 * i, 2 * i + 2), 2 * k));
+      idx.forEach((i, k) => {
+        x.set(test.x.subarray(2 * i, 2 * i + 2), 2 * k);
+      });
       return { x, y: new Uint8Array(idx.length).fill(2), n: idx.length, dim: 2 };
     })();
     expect(accuracy(weighted.mlp, rareOnly)).toBeGreaterThan(accuracy(flat.mlp, rareOnly) + 0.03);
