@@ -91,6 +91,8 @@ let takes: DemoTake[] = [];
 let samples: SampleInfo[] = [];
 let firstFrameMarked = false;
 let busyCount = 0;
+/** Set when the picture may have changed without the playhead moving (new take, avatar, resize). */
+let dirty = true;
 
 function say(text: string, error = false): void {
   ui.status.textContent = text;
@@ -239,6 +241,7 @@ function showTakes(): void {
     ...takes.map((t) => t.motion.streams[0].length / t.motion.fps),
   );
   view.setTakes(takes.map((t) => ({ label: t.label, motion: t.motion, face: t.face })));
+  dirty = true;
   player.setMixers(view.mixers);
   player.setAudio(source?.buffer ?? null, duration);
   ui.scrub.max = String(duration);
@@ -467,22 +470,27 @@ window.addEventListener('keydown', (e) => {
 function resize(): void {
   const r = ui.canvas.parentElement!.getBoundingClientRect();
   view.stage.resize(Math.max(1, Math.round(r.width)), Math.max(1, Math.round(r.height)));
+  dirty = true;
   plots.resize();
 }
 new ResizeObserver(resize).observe(ui.canvas.parentElement!);
 resize();
 let lastFrame = performance.now();
+let lastShown = -1;
 view.stage.renderer.setAnimationLoop(() => {
   const now = performance.now();
   const dt = (now - lastFrame) / 1000;
   lastFrame = now;
   const t = live.running ? live.tick(player) : player.tick();
+  // A paused, unchanged picture is not redrawn: software GL frames are expensive (see the bench).
+  if (!dirty && !live.running && t === lastShown) return;
+  dirty = false;
+  lastShown = t;
   view.frame(dt);
   if (!firstFrameMarked && takes.length > 0) {
     firstFrameMarked = true;
     performance.mark('laugh:first-animated-frame');
   }
-  void t;
 });
 
 // ---------- start ----------

@@ -1,0 +1,143 @@
+/**
+ * The demo page in headless Chromium (software GL: SwiftShader), on the production build:
+ * time from navigation to the first animated frame, main-thread long tasks while a new take is
+ * synthesized, frame time at 1280x720 while playing, and the initial JavaScript size gzipped.
+ */
+import fs from 'node:fs';
+import path from 'node:path';
+import zlib from 'node:zlib';
+import { buildAndServe, launch, openDemo } from '../e2e/harness.ts';
+import type { Bench, BenchFigure } from './bench-api.ts';
+
+/** Scripts the HTML loads before any user action: the entry module and its modulepreloads. */
+function initialJs(outDir: string): { bytes: number; gzip: number; files: string[] } {
+  const html = fs.readFileSync(path.join(outDir, 'index.html'), 'utf8');
+  const refs = new Set<string>();
+  for (const m of html.matchAll(/<script[^>]+src="([^"]+\.js)"/g)) refs.add(m[1]);
+  for (const m of html.matchAll(/<link[^>]+rel="modulepreload"[^>]+href="([^"]+\.js)"/g)) refs.add(m[1]);
+  let bytes = 0;
+  let gzip = 0;
+  for (const r of refs) {
+    const buf = fs.readFileSync(path.join(outDir, r.replace(/^\.?\//, '')));
+    bytes += buf.length;
+    gzip += zlib.gzipSync(buf, { level: 9 }).length;
+  }
+  return { bytes, gzip, files: [...refs] };
+}
+
+const bench: Bench = async ({ quick }) => {
+  const served = await buildAndServe();
+  const browser = await launch();
+  const figures: BenchFigure[] = [];
+  try {
+    const js = initialJs(served.outDir);
+    figures.push({
+      id: 'browser.initial-js.gzip-kB',
+      label: 'Demo initial JavaScript, gzipped',
+      value: js.gzip / 1024,
+      unit: 'kB',
+      better: 'lower',
+      note: `${js.files.length} file(s), ${(js.bytes / 1024).toFixed(0)} kB raw; aim < 300 kB; onnxruntime-web, GLTF and VRM code load on demand`,
+    });
+
+    const context = await browser.newContext({ viewport: { width: 1280, height: 720 } });
+    await context.addInitScript(() => {
+      const w = globalThis as unknown as { __longTasks: { start: number; duration: number }[] };
+      w.__longTasks = [];
+      new PerformanceObserver((list) => {
+        for (const e of list.getEntries()) w.__longTasks.push({ start: e.startTime, duration: e.duration });
+      }).observe({ type: 'longtask', buffered: true });
+    });
+    const { page } = await openDemo(context, served.url);
+    const firstFrame = await page.evaluate(
+      () => performance.getEntriesByName('laugh:first-animated-frame')[0]?.startTime ?? Number.NaN,
+    );
+    figures.push({
+      id: 'browser.first-animated-frame.ms',
+      label: 'Page load to first animated frame (sample analysed, take built)',
+      value: firstFrame,
+      unit: 'ms',
+      better: 'lower',
+    });
+
+    // A new take: synthesis when the build has it, else the recorded take rebuilt (face in the worker).
+    const runs = quick ? 2 : 5;
+    const hasSynthesis = await page.evaluate(
+      () =>
+        (globalThis as unknown as { laughDemo: { status: { synthesis: { ok: boolean } } } }).laughDemo.status
+          .synthesis.ok,
+    );
+    let worst = 0;
+    let count = 0;
+    let takeMs = 0;
+    for (let i = 0; i < runs; i++) {
+      const t0 = await page.evaluate(() => performance.now());
+      await page.evaluate(async () => {
+        const seed = document.getElementById('seed') as HTMLInputElement;
+        seed.value = String(Number(seed.value) + 1);
+        seed.dispatchEvent(new Event('change'));
+      });
+      await page.waitForFunction(
+        (s) =>
+          (globalThis as unknown as { laughDemo: { takes: { seed: number }[] } }).laughDemo.takes[0]?.seed ===
+          s,
+        i + 2,
+        { timeout: 60_000 },
+      );
+      const t1 = await page.evaluate(() => performance.now());
+      takeMs += (t1 - t0) / runs;
+      const lt = await page.evaluate(
+        ([a, b]) =>
+          (
+            globalThis as unknown as { __longTasks: { start: number; duration: number }[] }
+          ).__longTasks.filter((e) => e.start >= a && e.start <= b),
+        [t0, t1],
+      );
+      count += lt.length;
+      for (const e of lt) worst = Math.max(worst, e.duration);
+    }
+    figures.push({
+      id: 'browser.new-take.longtask-max.ms',
+      label: `Longest main-thread task during a new take (${hasSynthesis ? 'synthesis' : 'no synthesis in build: recorded take + face'})`,
+      value: worst,
+      unit: 'ms',
+      better: 'lower',
+      note: `${count} long task(s) (> 50 ms) over ${runs} takes; a take took ${takeMs.toFixed(0)} ms end to end (worker + clip build + plots)`,
+    });
+
+    // Frame time while playing at 1280x720 (device pixel ratio 1).
+    await page.click('#play');
+    const seconds = quick ? 2 : 4;
+    // A string, not a function: tsx would wrap the inner arrow functions in its __name helper.
+    const frame = (await page.evaluate(`new Promise((resolve) => {
+      const times = [];
+      let last = performance.now();
+      const end = last + ${seconds * 1000};
+      function step(now) {
+        times.push(now - last);
+        last = now;
+        if (now < end) { requestAnimationFrame(step); return; }
+        times.shift();
+        const sorted = [...times].sort((a, b) => a - b);
+        const c = document.getElementById('canvas');
+        resolve({ mean: times.reduce((a, b) => a + b, 0) / times.length, p95: sorted[Math.floor(sorted.length * 0.95)],
+          n: times.length, w: c.width, h: c.height });
+      }
+      requestAnimationFrame(step);
+    })`)) as { mean: number; p95: number; n: number; w: number; h: number };
+    figures.push({
+      id: 'browser.frame-time.1280x720.ms',
+      label: 'Frame time while playing, 1280x720 page, headless Chromium (SwiftShader)',
+      value: frame.mean,
+      unit: 'ms',
+      better: 'lower',
+      note: `${(1000 / frame.mean).toFixed(1)} fps, p95 ${frame.p95.toFixed(1)} ms, ${frame.n} frames, canvas ${frame.w}x${frame.h}; software GL, aim on a real GPU 60 fps`,
+    });
+    await context.close();
+  } finally {
+    await browser.close();
+    served.stop();
+  }
+  return figures;
+};
+export default bench;
