@@ -94,6 +94,36 @@ export interface ForwardResult {
 
 const EMIS_FLOOR = 1e-300;
 
+/** Emissions scaled per frame: emis[t*N + j] = exp(logEmis - m_t) (floored at 1e-300), logMax[t] = m_t. */
+export interface ScaledEmissions {
+  emis: Float64Array;
+  logMax: Float64Array;
+  /** False when some frame has no finite log-emission (the data is impossible under the model). */
+  finite: boolean;
+}
+
+/** Precompute once when the emissions stay fixed across EM iterations (the paper's hand-set Gaussians). */
+export function scaleEmissions(logEmis: ArrayLike<number>, T: number, N: number): ScaledEmissions {
+  const emis = new Float64Array(T * N);
+  const logMax = new Float64Array(T);
+  let finite = true;
+  for (let t = 0; t < T; t++) {
+    const row = t * N;
+    let m = Number.NEGATIVE_INFINITY;
+    for (let j = 0; j < N; j++) if (logEmis[row + j] > m) m = logEmis[row + j];
+    if (!Number.isFinite(m)) {
+      finite = false;
+      m = 0;
+    }
+    logMax[t] = m;
+    for (let j = 0; j < N; j++) {
+      const v = Math.exp(logEmis[row + j] - m);
+      emis[row + j] = v > EMIS_FLOOR ? v : EMIS_FLOOR;
+    }
+  }
+  return { emis, logMax, finite };
+}
+
 /** Scaled forward pass (algorithms.md 1.2). */
 export function forwardFilter(
   topo: Topology,
@@ -103,21 +133,27 @@ export function forwardFilter(
   trans: ArrayLike<number>,
   stride: number,
 ): ForwardResult {
+  return forwardFilterScaled(topo, pi, scaleEmissions(logEmis, T, topo.nStates), T, trans, stride);
+}
+
+/** forwardFilter on precomputed scaled emissions (the returned `emis` is the given array). */
+export function forwardFilterScaled(
+  topo: Topology,
+  pi: ArrayLike<number>,
+  scaled: ScaledEmissions,
+  T: number,
+  trans: ArrayLike<number>,
+  stride: number,
+): ForwardResult {
   const N = topo.nStates;
   const { nnz, source, target } = topo;
+  const { emis, logMax } = scaled;
   const alpha = new Float64Array(T * N);
-  const emis = new Float64Array(T * N);
   const scale = new Float64Array(T);
+  if (!scaled.finite) return { logLik: Number.NEGATIVE_INFINITY, alpha, emis, scale };
   let logLik = 0;
   for (let t = 0; t < T; t++) {
     const row = t * N;
-    let m = Number.NEGATIVE_INFINITY;
-    for (let j = 0; j < N; j++) if (logEmis[row + j] > m) m = logEmis[row + j];
-    if (!Number.isFinite(m)) return { logLik: Number.NEGATIVE_INFINITY, alpha, emis, scale };
-    for (let j = 0; j < N; j++) {
-      const v = Math.exp(logEmis[row + j] - m);
-      emis[row + j] = Math.max(v, EMIS_FLOOR);
-    }
     if (t === 0) {
       for (let j = 0; j < N; j++) alpha[j] = pi[j] * emis[j];
     } else {
@@ -132,7 +168,7 @@ export function forwardFilter(
     scale[t] = c;
     const inv = 1 / c;
     for (let j = 0; j < N; j++) alpha[row + j] *= inv;
-    logLik += Math.log(c) + m;
+    logLik += Math.log(c) + logMax[t];
   }
   return { logLik, alpha, emis, scale };
 }
@@ -164,11 +200,24 @@ export function forwardBackward(
   stride: number,
   options: PosteriorOptions = {},
 ): PosteriorResult {
+  return forwardBackwardScaled(topo, pi, scaleEmissions(logEmis, T, topo.nStates), T, trans, stride, options);
+}
+
+/** forwardBackward on precomputed scaled emissions (scaleEmissions), for repeated EM passes. */
+export function forwardBackwardScaled(
+  topo: Topology,
+  pi: ArrayLike<number>,
+  scaled: ScaledEmissions,
+  T: number,
+  trans: ArrayLike<number>,
+  stride: number,
+  options: PosteriorOptions = {},
+): PosteriorResult {
   const N = topo.nStates;
   const { nnz, target, rowStart } = topo;
   const gamma = new Float64Array(T * N);
   if (T === 0) return { logLik: 0, gamma };
-  const fwd = forwardFilter(topo, pi, logEmis, T, trans, stride);
+  const fwd = forwardFilterScaled(topo, pi, scaled, T, trans, stride);
   if (!Number.isFinite(fwd.logLik)) return { logLik: fwd.logLik, gamma };
   const { alpha, emis, scale } = fwd;
   const beta = new Float64Array(N);

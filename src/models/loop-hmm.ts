@@ -10,6 +10,8 @@ import {
   compileTopology,
   flattenRows,
   forwardBackward,
+  forwardBackwardScaled,
+  scaleEmissions,
   type Topology,
   unflattenRows,
 } from './forward-backward.ts';
@@ -115,7 +117,7 @@ export function trainLhmm(
   const learnPi = options.learnPi ?? true;
   const topo = compileTopology(init.succ);
   const N = topo.nStates;
-  const logB = lhmmLogEmissions(init, sequences);
+  const scaled = lhmmLogEmissions(init, sequences).map((lb, r) => scaleEmissions(lb, sequences[r].length, N));
   let trans = flattenRows(topo, init.A);
   const pi = Float64Array.from(init.pi);
   const history: number[] = [];
@@ -129,7 +131,7 @@ export function trainLhmm(
     for (let r = 0; r < sequences.length; r++) {
       const T = sequences[r].length;
       if (T === 0) continue;
-      const fb = forwardBackward(topo, pi, logB[r], T, trans, 0, { xiSum: xi });
+      const fb = forwardBackwardScaled(topo, pi, scaled[r], T, trans, 0, { xiSum: xi });
       if (!Number.isFinite(fb.logLik)) continue;
       ll += fb.logLik;
       used++;
@@ -170,22 +172,36 @@ export interface StreamFit extends LhmmFit {
 export function fitStreamLhmm(
   sequences: readonly ArrayLike<number>[],
   templates: readonly EmissionTemplate[] = DEFAULT_TEMPLATES,
-  options: BaumWelchOptions = {},
+  options: BaumWelchOptions & { screenIter?: number } = {},
 ): StreamFit {
   const { lo, hi } = streamRange(sequences);
   let total = 0;
   for (const s of sequences) total += s.length;
-  let best: StreamFit | null = null;
+  const screenIter = Math.min(options.screenIter ?? 12, options.maxIter ?? 100);
+  // Screen every template with a few Baum-Welch iterations, then run the best one to convergence.
   const candidates: StreamFit['candidates'] = [];
+  let best: { fit: LhmmFit; tpl: EmissionTemplate; score: number } | null = null;
   for (const tpl of templates) {
-    const fit = trainLhmm(lhmmFromTemplate(tpl, lo, hi), sequences, options);
+    const fit = trainLhmm(lhmmFromTemplate(tpl, lo, hi), sequences, {
+      ...options,
+      maxIter: screenIter,
+      onIteration: undefined,
+    });
     const nnz = fit.params.succ.reduce((a, r) => a + r.length, 0);
     const k = nnz - tpl.nStates + (tpl.nStates - 1);
     const score = fit.logLik - 0.5 * k * Math.log(Math.max(total, 2));
     candidates.push({ template: tpl.name, logLik: fit.logLik, score });
-    if (!best || score > best.candidates.find((c) => c.template === best!.template)!.score) {
-      best = { ...fit, template: tpl.name, candidates };
-    }
+    if (!best || score > best.score) best = { fit, tpl, score };
   }
-  return { ...best!, candidates };
+  const rest = Math.max(0, (options.maxIter ?? 100) - best!.fit.iterations);
+  const first = best!.fit;
+  const cont = rest > 0 ? trainLhmm(first.params, sequences, { ...options, maxIter: rest }) : first;
+  const history = [...first.history.slice(0, -1), ...cont.history];
+  return {
+    ...cont,
+    history,
+    iterations: first.iterations + cont.iterations,
+    template: best!.tpl.name,
+    candidates,
+  };
 }

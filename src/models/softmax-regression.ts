@@ -61,45 +61,75 @@ export function softmaxObjective(
   const { nClasses: K, dim: D, nExamples: M, features, targets, weights } = data;
   const P = K * D;
   const grad = new Float64Array(P);
-  const hess = withHessian ? new Float64Array(P * P) : undefined;
-  const logits = new Float64Array(K);
-  const logp = new Float64Array(K);
   const p = new Float64Array(K);
+  // Hessian accumulated as sum_m c_jk(m) * x_m x_m^T for j <= k and d <= e only, unpacked at the end.
+  const nPair = (K * (K + 1)) / 2;
+  const nOuter = (D * (D + 1)) / 2;
+  const acc = withHessian ? new Float64Array(nPair * nOuter) : null;
+  const outer = new Float64Array(nOuter);
+  const cjk = new Float64Array(nPair);
   let value = 0;
   for (let m = 0; m < M; m++) {
     const wm = weights[m];
     if (!(wm > 0)) continue;
     const xo = m * D;
     const qo = m * K;
+    let mx = Number.NEGATIVE_INFINITY;
     for (let j = 0; j < K; j++) {
       let a = 0;
       for (let d = 0; d < D; d++) a += W[j * D + d] * features[xo + d];
-      logits[j] = a;
+      p[j] = a;
+      if (a > mx) mx = a;
     }
-    logSoftmax(logits, K, logp);
+    let z = 0;
+    for (let j = 0; j < K; j++) z += Math.exp(p[j] - mx);
+    const lse = mx + Math.log(z);
     let qs = 0;
-    for (let j = 0; j < K; j++) qs += targets[qo + j];
     for (let j = 0; j < K; j++) {
-      p[j] = Math.exp(logp[j]);
       const q = targets[qo + j];
-      if (q !== 0) value += wm * q * logp[j];
-      // sum_j q_j (1[j]-p) form: with un-normalised q the gradient is w (q_j - qs p_j).
-      const r = wm * (q - qs * p[j]);
-      for (let d = 0; d < D; d++) grad[j * D + d] += r * features[xo + d];
+      qs += q;
+      if (q !== 0) value += wm * q * (p[j] - lse);
+      p[j] = Math.exp(p[j] - lse);
     }
-    if (hess) {
-      for (let j = 0; j < K; j++) {
-        for (let k = 0; k < K; k++) {
-          const c = wm * qs * p[j] * ((j === k ? 1 : 0) - p[k]);
-          if (c === 0) continue;
-          for (let d = 0; d < D; d++) {
-            const row = (j * D + d) * P + k * D;
-            const cx = c * features[xo + d];
-            for (let e = 0; e < D; e++) hess[row + e] -= cx * features[xo + e];
-          }
-        }
+    for (let j = 0; j < K; j++) {
+      // With un-normalised targets the gradient is w (q_j - qs p_j).
+      const r = wm * (targets[qo + j] - qs * p[j]);
+      if (r !== 0) for (let d = 0; d < D; d++) grad[j * D + d] += r * features[xo + d];
+    }
+    if (acc) {
+      let o = 0;
+      for (let d = 0; d < D; d++) {
+        const xd = features[xo + d];
+        for (let e = d; e < D; e++) outer[o++] = xd * features[xo + e];
+      }
+      const wq = wm * qs;
+      let q = 0;
+      for (let j = 0; j < K; j++)
+        for (let k = j; k < K; k++) cjk[q++] = wq * p[j] * ((j === k ? 1 : 0) - p[k]);
+      for (let pr = 0; pr < nPair; pr++) {
+        const c = cjk[pr];
+        if (c === 0) continue;
+        const base = pr * nOuter;
+        for (let o2 = 0; o2 < nOuter; o2++) acc[base + o2] += c * outer[o2];
       }
     }
+  }
+  let hess: Float64Array | undefined;
+  if (acc) {
+    hess = new Float64Array(P * P);
+    let pr = 0;
+    for (let j = 0; j < K; j++)
+      for (let k = j; k < K; k++, pr++) {
+        let o = 0;
+        for (let d = 0; d < D; d++)
+          for (let e = d; e < D; e++, o++) {
+            const v = -acc[pr * nOuter + o];
+            hess[(j * D + d) * P + k * D + e] = v;
+            hess[(j * D + e) * P + k * D + d] = v;
+            hess[(k * D + d) * P + j * D + e] = v;
+            hess[(k * D + e) * P + j * D + d] = v;
+          }
+      }
   }
   for (let a = 0; a < P; a++) {
     const diff = W[a] - prior.center[a];
@@ -180,14 +210,15 @@ export function fitSoftmaxNewton(
   let totalW = 0;
   for (let m = 0; m < data.nExamples; m++) totalW += Math.max(data.weights[m], 0);
   let cur: Float64Array = Float64Array.from(W);
-  let ev = softmaxObjective(data, prior, cur, true);
+  let ev = softmaxObjective(data, prior, cur, false);
   const startValue = ev.value;
   let gradNorm = norm(ev.grad);
   let iterations = 0;
   let converged = gradNorm < gradTol * (1 + totalW);
   while (!converged && iterations < maxIter) {
     iterations++;
-    const H = ev.hess!;
+    // The Hessian is only needed where a step starts; line-search trials compute value and gradient.
+    const H = softmaxObjective(data, prior, cur, true).hess!;
     const negH = new Float64Array(P * P);
     for (let a = 0; a < P * P; a++) negH[a] = -H[a];
     let step: Float64Array | null = choleskySolve(negH, ev.grad, P);
@@ -215,7 +246,7 @@ export function fitSoftmaxNewton(
     }
     if (!accepted) break;
     cur = accepted.W;
-    ev = softmaxObjective(data, prior, cur, true);
+    ev = accepted.ev;
     gradNorm = norm(ev.grad);
     converged = gradNorm < gradTol * (1 + totalW);
   }

@@ -6,7 +6,13 @@
  * (softmax-regression.ts) with a ridge towards the LHMM start. pi and the fixed Gaussians stay those of the LHMM.
  */
 import type { LhmmParams, TplhmmParams } from './model-types.ts';
-import { compileTopology, forwardBackward, type Topology } from './forward-backward.ts';
+import {
+  compileTopology,
+  forwardBackward,
+  forwardBackwardScaled,
+  scaleEmissions,
+  type Topology,
+} from './forward-backward.ts';
 import { lhmmLogEmissions } from './loop-hmm.ts';
 import {
   fitSoftmaxNewton,
@@ -92,8 +98,12 @@ export interface GemOptions {
   lambdaBias?: number;
   /** Ridge on the slopes (algorithms.md 2.4: ~1). */
   lambdaSlope?: number;
-  /** Examples with gamma_{t-1}(i) below this are dropped from state i's regression. */
-  minWeight?: number;
+  /**
+   * Newton runs on the examples with gamma_{t-1}(i) >= pruneWeight only (gamma is peaked, so this keeps
+   * few frames per state); the step is then accepted only if the EXACT Q_i over all examples (weights
+   * above 1e-12) did not decrease, so the GEM guarantee holds. Default 1e-3.
+   */
+  pruneWeight?: number;
   onIteration?: (iteration: number, logLik: number, objective: number) => void;
 }
 
@@ -132,15 +142,16 @@ export function trainTplhmm(
   const newtonIter = options.newtonIter ?? 3;
   const lambdaBias = options.lambdaBias ?? 1e-2;
   const lambdaSlope = options.lambdaSlope ?? 1;
-  const minWeight = options.minWeight ?? 1e-8;
+  const pruneWeight = options.pruneWeight ?? 1e-3;
+  const minWeight = 1e-12;
   const topo = compileTopology(init.succ);
   const N = topo.nStates;
   const D = init.featureDim;
   const { nnz, rowStart } = topo;
-  const logB = lhmmLogEmissions(
+  const scaled = lhmmLogEmissions(
     init,
     sequences.map((s) => s.y),
-  );
+  ).map((lb, r) => scaleEmissions(lb, sequences[r].y.length, N));
   let totalFrames = 0;
   for (const s of sequences) totalFrames += s.y.length;
   const params: TplhmmParams = { ...init, W: init.W.map((r) => r.map((w) => w.slice())) };
@@ -161,7 +172,7 @@ export function trainTplhmm(
       const phi = sequences[r].phi;
       const trans = tplhmmTransitions(params, topo, phi, T);
       const xiFrames = new Float64Array(T * nnz);
-      const fb = forwardBackward(topo, params.pi, logB[r], T, trans, nnz, { xiFrames });
+      const fb = forwardBackwardScaled(topo, params.pi, scaled[r], T, trans, nnz, { xiFrames });
       if (!Number.isFinite(fb.logLik)) continue;
       ll += fb.logLik;
       for (let t = 1; t < T; t++) {
@@ -213,10 +224,34 @@ export function trainTplhmm(
       };
       const W0 = new Float64Array(K * D);
       for (let k = 0; k < K; k++) for (let d = 0; d < D; d++) W0[k * D + d] = params.W[i][k][d];
-      const fit = fitSoftmaxNewton(data, priors[i], W0, { maxIter: newtonIter });
-      if (!(fit.value >= fit.startValue)) continue;
+      const pruned = pruneExamples(data, pruneWeight);
+      const fit = fitSoftmaxNewton(pruned, priors[i], W0, { maxIter: newtonIter });
+      if (pruned !== data) {
+        // GEM needs the exact Q_i to go up: check on every example, keep the old W_i otherwise.
+        if (!(softmaxObjective(data, priors[i], fit.W).value >= softmaxObjective(data, priors[i], W0).value))
+          continue;
+      } else if (!(fit.value >= fit.startValue)) continue;
       for (let k = 0; k < K; k++) for (let d = 0; d < D; d++) params.W[i][k][d] = fit.W[k * D + d];
     }
     iterations++;
   }
+}
+
+/** The examples with weight >= minWeight (the same object when none is dropped). */
+export function pruneExamples(data: SoftmaxData, minWeight: number): SoftmaxData {
+  const { nClasses: K, dim: D, nExamples: M } = data;
+  let keep = 0;
+  for (let m = 0; m < M; m++) if (data.weights[m] >= minWeight) keep++;
+  if (keep === M) return data;
+  const features = new Float64Array(keep * D);
+  const targets = new Float64Array(keep * K);
+  const weights = new Float64Array(keep);
+  let o = 0;
+  for (let m = 0; m < M; m++) {
+    if (!(data.weights[m] >= minWeight)) continue;
+    features.set(data.features.subarray(m * D, (m + 1) * D), o * D);
+    targets.set(data.targets.subarray(m * K, (m + 1) * K), o * K);
+    weights[o++] = data.weights[m];
+  }
+  return { nClasses: K, dim: D, nExamples: keep, features, targets, weights };
 }

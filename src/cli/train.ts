@@ -1,0 +1,372 @@
+/**
+ * `npm run train -- --corpus <dir> --train-subjects s1,s2 --out models/<name>.json [--seed N] [--quick]
+ *                   [--eval-subjects s3] [--workers N] [--particles N] [--no-coupled]`
+ * Trains the 23 Animation Generators x {LHMM, TPLHMM, CTPLHMM} (paper section 3) and writes a bundle.
+ * Audio features come from src/analysis/features.ts (cached per episode in data/cache/features/<hash of
+ * src/analysis>), generators train in worker threads, and every EM iteration's log-likelihood goes to
+ * reports/train/<name>.log.jsonl. Held-out subjects (default: the corpus subjects not trained on) are
+ * scored with the final, rounded bundle.
+ */
+import { execSync } from 'node:child_process';
+import { createHash } from 'node:crypto';
+import { existsSync, mkdirSync, readdirSync, readFileSync, writeFileSync } from 'node:fs';
+import { cpus } from 'node:os';
+import path from 'node:path';
+import { parseArgs } from 'node:util';
+import { gzipSync } from 'node:zlib';
+import cliProgress from 'cli-progress';
+import { readCorpus } from '../corpus/corpus-reader.ts';
+import { FormatError } from '../core/errors.ts';
+import type { GeneratorKey } from '../core/phonemes.ts';
+import type { AudioFeatures, Episode } from '../core/types.ts';
+import {
+  type Bundle,
+  type GeneratorEntry,
+  type ModelLogLik,
+  resolveGenerator,
+  serializeBundle,
+  validateBundle,
+} from '../models/bundle.ts';
+import { WorkerPool } from '../models/node/worker-pool.ts';
+import type { WorkerTask } from '../models/node/train-worker.ts';
+import { assembleBundle, prepareSegments } from '../models/train-bundle.ts';
+import {
+  assembleGenerators,
+  decideFallbacks,
+  groupSegments,
+  type LogEvent,
+  segmentStats,
+  type TrainedModels,
+  type TrainOptions,
+} from '../models/train-generators.ts';
+import { cutEpisode, type TrainingSegment } from '../models/training-data.ts';
+
+const USAGE = `usage: npm run train -- --corpus DIR --train-subjects s1,s2 --out models/NAME.json
+                        [--seed N] [--quick] [--eval-subjects s3] [--workers N] [--particles N] [--no-coupled]
+  --corpus          corpus folder (src/corpus/corpus-reader.ts layout)
+  --train-subjects  comma-separated subject folders to train on
+  --out             bundle path (JSON)
+  --seed            training seed (default 1)
+  --quick           fewer templates and iterations (a smoke run)
+  --eval-subjects   held-out subjects to score (default: the others in the corpus; "none" to skip)
+  --workers         worker threads (default: number of cores, at most 4)
+  --particles       particles of the CTPLHMM likelihood estimate (default 256; 0 = skip)
+  --no-coupled      do not train the CTPLHMM`;
+
+function fail(msg: string): never {
+  console.error(`train: ${msg}\n${USAGE}`);
+  process.exit(2);
+}
+
+function intArg(name: string, v: string | undefined, min: number, dflt: number): number {
+  if (v === undefined) return dflt;
+  const n = Number(v);
+  if (!Number.isInteger(n) || n < min) fail(`--${name} must be an integer >= ${min}, got "${v}"`);
+  return n;
+}
+
+function gitCommit(): string | null {
+  try {
+    return execSync('git rev-parse HEAD', { stdio: ['ignore', 'pipe', 'ignore'] })
+      .toString()
+      .trim();
+  } catch {
+    return null;
+  }
+}
+
+/** Key of the feature extractor's code, so cached features are recomputed when src/analysis changes. */
+function analysisKey(): string {
+  const dir = path.join(import.meta.dirname, '../analysis');
+  const h = createHash('sha1');
+  for (const f of readdirSync(dir)
+    .filter((x) => x.endsWith('.ts'))
+    .sort())
+    h.update(f).update(readFileSync(path.join(dir, f)));
+  return h.digest('hex').slice(0, 12);
+}
+
+function audioChecksum(ep: Episode): string {
+  const h = createHash('sha1');
+  h.update(String(ep.audio.sampleRate));
+  for (const ch of ep.audio.channels) h.update(new Uint8Array(ch.buffer, ch.byteOffset, ch.byteLength));
+  return h.digest('hex');
+}
+
+async function featuresFor(
+  episodes: Episode[],
+  pool: WorkerPool,
+  bar: cliProgress.SingleBar,
+): Promise<AudioFeatures[]> {
+  const cacheDir = path.join('data/cache/features', analysisKey());
+  return Promise.all(
+    episodes.map(async (ep) => {
+      const file = path.join(cacheDir, ep.subject, `${ep.id}.json`);
+      const sum = audioChecksum(ep);
+      if (existsSync(file)) {
+        const c = JSON.parse(readFileSync(file, 'utf8'));
+        if (c.checksum === sum) {
+          bar.increment(1, { stage: 'features (cached)', key: ep.id });
+          return {
+            fps: c.fps,
+            pitchHz: Float64Array.from(c.pitchHz),
+            energyDb: Float64Array.from(c.energyDb),
+          };
+        }
+      }
+      const f = await pool.run<AudioFeatures>({
+        task: 'features',
+        audio: ep.audio,
+        name: `${ep.subject}/${ep.id}.wav`,
+      } satisfies WorkerTask);
+      mkdirSync(path.dirname(file), { recursive: true });
+      writeFileSync(
+        file,
+        JSON.stringify({
+          checksum: sum,
+          fps: f.fps,
+          pitchHz: Array.from(f.pitchHz),
+          energyDb: Array.from(f.energyDb),
+        }),
+      );
+      bar.increment(1, { stage: 'features', key: ep.id });
+      return f;
+    }),
+  );
+}
+
+function metaOf(meta: unknown): { name: string | null; seed: number | null } {
+  if (!meta || typeof meta !== 'object') return { name: null, seed: null };
+  const m = meta as Record<string, unknown>;
+  const gen = m.generator as Record<string, unknown> | undefined;
+  const name =
+    typeof m.name === 'string'
+      ? m.name
+      : gen && typeof gen.name === 'string'
+        ? `${gen.name}${typeof gen.version === 'string' ? ` ${gen.version}` : ''}`
+        : null;
+  return { name, seed: typeof m.seed === 'number' ? m.seed : null };
+}
+
+const perFrame = (ll: ModelLogLik | null, k: 'lhmm' | 'tplhmm' | 'ctplhmm') =>
+  ll && ll[k] !== null && ll.frames > 0 ? ((ll[k] as number) / ll.frames).toFixed(4) : '-';
+
+async function main() {
+  let values: Record<string, string | boolean | undefined>;
+  try {
+    values = parseArgs({
+      options: {
+        corpus: { type: 'string' },
+        'train-subjects': { type: 'string' },
+        out: { type: 'string' },
+        seed: { type: 'string' },
+        quick: { type: 'boolean' },
+        'eval-subjects': { type: 'string' },
+        workers: { type: 'string' },
+        particles: { type: 'string' },
+        'no-coupled': { type: 'boolean' },
+        help: { type: 'boolean' },
+      },
+    }).values;
+  } catch (e) {
+    fail((e as Error).message);
+  }
+  if (values.help) {
+    console.log(USAGE);
+    return;
+  }
+  const corpusDir = values.corpus as string | undefined;
+  const out = values.out as string | undefined;
+  if (!corpusDir) fail('--corpus is required');
+  if (!out) fail('--out is required');
+  if (!values['train-subjects']) fail('--train-subjects is required');
+  const trainSubjects = String(values['train-subjects'])
+    .split(',')
+    .map((s) => s.trim())
+    .filter(Boolean);
+  const seed = intArg('seed', values.seed as string | undefined, 0, 1);
+  const quick = values.quick === true;
+  const workers = intArg('workers', values.workers as string | undefined, 1, Math.min(4, cpus().length));
+  const particles = intArg('particles', values.particles as string | undefined, 0, 256);
+  const skipCoupled = values['no-coupled'] === true;
+  const t0 = performance.now();
+
+  const corpus = await readCorpus(corpusDir);
+  const present = [...new Set(corpus.episodes.map((e) => e.subject))];
+  for (const s of trainSubjects)
+    if (!present.includes(s)) fail(`subject "${s}" not found in ${corpusDir} (has ${present.join(', ')})`);
+  const evalArg = values['eval-subjects'] as string | undefined;
+  const evalSubjects =
+    evalArg === 'none'
+      ? []
+      : evalArg
+        ? evalArg.split(',').map((s) => s.trim())
+        : present.filter((s) => !trainSubjects.includes(s));
+  const trainEps = corpus.episodes.filter((e) => trainSubjects.includes(e.subject));
+  const evalEps = corpus.episodes.filter((e) => evalSubjects.includes(e.subject));
+  const meta = metaOf(corpus.meta);
+  console.log(
+    `train: corpus ${corpusDir} (${meta.name ?? 'no corpus.json name'}, seed ${meta.seed ?? '-'}): ${trainEps.length} training episodes (${trainSubjects.join(',')}), ${evalEps.length} held-out (${evalSubjects.join(',') || 'none'}); ${workers} workers${quick ? ', QUICK' : ''}`,
+  );
+
+  const pool = new WorkerPool(new URL('../models/node/train-worker.ts', import.meta.url), workers);
+  const bars = new cliProgress.MultiBar(
+    {
+      format: ' {bar} {value}/{total} | {stage} {key}',
+      hideCursor: true,
+      clearOnComplete: false,
+      noTTYOutput: false,
+    },
+    cliProgress.Presets.shades_classic,
+  );
+  try {
+    const fb = bars.create(trainEps.length + evalEps.length, 0, { stage: 'features', key: '' });
+    const feats = await featuresFor([...trainEps, ...evalEps], pool, fb);
+    fb.stop();
+    const trainFeats = feats.slice(0, trainEps.length);
+    const evalFeats = feats.slice(trainEps.length);
+    const { norm, segments } = prepareSegments(trainEps, trainFeats);
+    const heldSegments: TrainingSegment[] = evalEps.flatMap((ep, i) => cutEpisode(ep, evalFeats[i], norm));
+    const by = groupSegments(segments);
+    const stats = segmentStats(by);
+    const { trained, fallbacks } = decideFallbacks(stats, 3, 250);
+    for (const f of fallbacks) console.log(`  fallback ${f.key} -> ${f.to} (${f.reason})`);
+
+    const name = path.basename(out).replace(/\.json$/, '');
+    mkdirSync('reports/train', { recursive: true });
+    const logFile = path.join('reports/train', `${name}.log.jsonl`);
+    const logLines: string[] = [];
+    const options: Omit<TrainOptions, 'onLog'> = { seed, quick, skipCoupled };
+    const gb = bars.create(trained.length, 0, { stage: 'training', key: '' });
+    // Largest generators first, so the pool finishes together.
+    const order = [...trained].sort((a, b) => stats.get(b)!.frames - stats.get(a)!.frames);
+    const results: Record<GeneratorKey, GeneratorEntry> = {};
+    const tTrain = performance.now();
+    await Promise.all(
+      order.map(async (key) => {
+        const t = performance.now();
+        const m = await pool.run<TrainedModels>(
+          { task: 'train', key, segments: by.get(key)!, options } satisfies WorkerTask,
+          (e) => logLines.push(JSON.stringify(e as LogEvent)),
+        );
+        results[key] = { data: stats.get(key)!, fallback: null, ...m };
+        gb.increment(1, { stage: 'trained', key });
+        bars.log(
+          `  ${key.padEnd(15)} ${String(stats.get(key)!.frames).padStart(6)} frames  LL/frame lhmm ${perFrame(m.logLik, 'lhmm')}  tplhmm ${perFrame(m.logLik, 'tplhmm')}  (${((performance.now() - t) / 1000).toFixed(1)} s)\n`,
+        );
+      }),
+    );
+    gb.stop();
+    const trainSeconds = (performance.now() - tTrain) / 1000;
+    writeFileSync(logFile, `${logLines.join('\n')}\n`);
+    const generators = assembleGenerators(results, fallbacks, stats);
+    let bundle: Bundle = assembleBundle(
+      norm,
+      generators,
+      { seed, quick },
+      {
+        corpus: { ...meta, path: corpusDir },
+        trainingSubjects: trainSubjects,
+        gitCommit: gitCommit(),
+        extractor: 'src/analysis/features.ts extractFeatures: Praat To Pitch (ac) + To Intensity at 125 fps',
+        notes: [
+          `training wall-clock ${trainSeconds.toFixed(1)} s on ${workers} worker(s)`,
+          'logLik figures are summed over the 6 streams; ctplhmm by particle filter',
+        ],
+      },
+      trainSeconds,
+    );
+
+    // Score the ROUNDED bundle on training and held-out segments (ctplhmm by particle filter).
+    const eb = bars.create(trained.length * 2, 0, { stage: 'evaluating', key: '' });
+    const heldBy = groupSegments(heldSegments);
+    const trainLL: Record<string, ModelLogLik> = {};
+    const heldLL: Record<string, ModelLogLik> = {};
+    await Promise.all(
+      trained.flatMap((key) => [
+        pool
+          .run<ModelLogLik>({
+            task: 'evaluate',
+            entry: bundle.generators[key],
+            segments: by.get(key)!,
+            particles,
+            seed,
+          } satisfies WorkerTask)
+          .then((r) => {
+            trainLL[key] = r;
+            eb.increment(1, { stage: 'evaluated (train)', key });
+          }),
+        (async () => {
+          // Held-out segments of every key that resolves to this trained generator.
+          const keys = Object.keys(bundle.generators).filter((k) => resolveGenerator(bundle, k).key === key);
+          const segs = keys.flatMap((k) => heldBy.get(k) ?? []);
+          heldLL[key] = await pool.run<ModelLogLik>({
+            task: 'evaluate',
+            entry: bundle.generators[key],
+            segments: segs,
+            particles,
+            seed: seed + 1,
+          } satisfies WorkerTask);
+          eb.increment(1, { stage: 'evaluated (held-out)', key });
+        })(),
+      ]),
+    );
+    eb.stop();
+    bars.stop();
+    const sum = (rec: Record<string, ModelLogLik>) => {
+      const tot = { lhmm: 0, tplhmm: 0, ctplhmm: 0 as number | null, frames: 0 };
+      for (const r of Object.values(rec)) {
+        tot.lhmm += r.lhmm;
+        tot.tplhmm += r.tplhmm;
+        tot.ctplhmm =
+          tot.ctplhmm === null || r.ctplhmm === null
+            ? r.frames > 0
+              ? null
+              : tot.ctplhmm
+            : tot.ctplhmm + r.ctplhmm;
+        tot.frames += r.frames;
+      }
+      return tot;
+    };
+    const trainTot = sum(trainLL);
+    const heldTot = sum(heldLL);
+    for (const key of trained) bundle.generators[key].logLik = trainLL[key];
+    bundle.provenance.finalLogLik = Object.fromEntries(
+      Object.entries(bundle.generators).map(([k, g]) => [k, g.logLik]),
+    );
+    bundle.provenance.heldOut = evalSubjects.length
+      ? {
+          subjects: evalSubjects,
+          frames: heldTot.frames,
+          logLik: { lhmm: heldTot.lhmm, tplhmm: heldTot.tplhmm, ctplhmm: heldTot.ctplhmm },
+        }
+      : null;
+    bundle.provenance.notes.push(
+      `total time ${((performance.now() - t0) / 1000).toFixed(1)} s (features, training, evaluation)`,
+    );
+    const text = serializeBundle(bundle);
+    bundle = validateBundle(JSON.parse(text), out);
+    mkdirSync(path.dirname(out), { recursive: true });
+    writeFileSync(out, text);
+    const gz = gzipSync(text).length;
+    const fmt = (t: typeof trainTot) =>
+      `LL/frame lhmm ${(t.lhmm / t.frames).toFixed(4)}  tplhmm ${(t.tplhmm / t.frames).toFixed(4)}  ctplhmm ${t.ctplhmm === null ? '-' : (t.ctplhmm / t.frames).toFixed(4)}  (${t.frames} frames)`;
+    console.log(`training  ${fmt(trainTot)}`);
+    if (evalSubjects.length) console.log(`held-out  ${fmt(heldTot)}  [${evalSubjects.join(',')}]`);
+    console.log(
+      `training time ${trainSeconds.toFixed(1)} s; total ${((performance.now() - t0) / 1000).toFixed(1)} s`,
+    );
+    console.log(
+      `wrote ${out}: ${(text.length / 1024).toFixed(1)} KiB, gzip ${(gz / 1024).toFixed(1)} KiB; log ${logFile}`,
+    );
+  } finally {
+    bars.stop();
+    await pool.close();
+  }
+}
+
+main().catch((e) => {
+  if (e instanceof FormatError) console.error(`train: ${e.message}`);
+  else console.error(e);
+  process.exit(1);
+});

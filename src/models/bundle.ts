@@ -1,0 +1,357 @@
+/**
+ * The model bundle: one versioned JSON file holding everything synthesis needs (23 generators x LHMM,
+ * TPLHMM, CTPLHMM), validated on load by a zod schema plus structural checks, with errors that name the
+ * path inside the file, e.g. `generators["a:high"].tplhmm.chains[2].W[3][1]: expected number`.
+ * Stored floats are rounded to 6 significant digits (roundBundle); rounding is idempotent, so a loaded
+ * bundle saves back to the same text and synthesizes identically.
+ */
+import { z } from 'zod';
+import { FormatError } from '../core/errors.ts';
+import { GENERATOR_KEYS, PHONES } from '../core/phonemes.ts';
+import { ANGLE_CONVENTION, FPS, STREAMS } from '../core/streams.ts';
+import type { FeatureNormalization } from './context-features.ts';
+import type { CtplhmmParams, LhmmParams, TplhmmParams } from './model-types.ts';
+
+export const BUNDLE_FORMAT = 'laughmotion-bundle';
+export const BUNDLE_VERSION = 1;
+export const MODEL_TYPES = ['lhmm', 'tplhmm', 'ctplhmm'] as const;
+export type ModelType = (typeof MODEL_TYPES)[number];
+
+export interface ModelLogLik {
+  /** Training log-likelihood summed over the 6 streams and all segments (ctplhmm: particle-filter estimate). */
+  lhmm: number;
+  tplhmm: number;
+  ctplhmm: number | null;
+  /** Frames it was computed on, so figures can be compared per frame. */
+  frames: number;
+}
+
+export interface GeneratorEntry {
+  /** Training data this generator saw (before any fallback). */
+  data: { segments: number; frames: number };
+  /** When the generator had too little data: the generator whose models are used instead. */
+  fallback: { to: string; reason: string } | null;
+  lhmm: { chains: LhmmParams[]; templates: string[] } | null;
+  tplhmm: { chains: TplhmmParams[] } | null;
+  ctplhmm: CtplhmmParams | null;
+  logLik: ModelLogLik | null;
+}
+
+export interface Bundle {
+  format: typeof BUNDLE_FORMAT;
+  version: number;
+  fps: number;
+  streams: string[];
+  angleConvention: Record<string, string>;
+  features: { names: string[]; normalization: FeatureNormalization; extractor: string };
+  phones: string[];
+  generators: Record<string, GeneratorEntry>;
+  provenance: {
+    corpus: { name: string | null; seed: number | null; path: string | null };
+    trainingSubjects: string[];
+    seed: number;
+    quick: boolean;
+    gitCommit: string | null;
+    date: string;
+    trainingSeconds: number;
+    finalLogLik: Record<string, ModelLogLik | null>;
+    heldOut?: { subjects: string[]; frames: number; logLik: Record<ModelType, number | null> } | null;
+    notes: string[];
+  };
+}
+
+const num = z.number().refine(Number.isFinite, 'expected finite number');
+const int = z.number().int();
+const chainBase = {
+  nStates: int.min(1),
+  succ: z.array(z.array(int.min(0))),
+  means: z.array(num),
+  sds: z.array(num.refine((v) => v > 0, 'expected positive number')),
+  pi: z.array(num.refine((v) => v >= 0, 'expected non-negative number')),
+};
+const lhmmSchema = z.object({
+  ...chainBase,
+  A: z.array(z.array(num.refine((v) => v >= 0, 'expected probability'))),
+});
+const tplhmmSchema = z.object({ ...chainBase, featureDim: int.min(1), W: z.array(z.array(z.array(num))) });
+const ctplhmmSchema = z.object({ chains: z.array(tplhmmSchema), U: z.array(z.array(z.array(z.array(num)))) });
+const logLikSchema = z.object({ lhmm: num, tplhmm: num, ctplhmm: num.nullable(), frames: int.min(0) });
+const generatorSchema = z.object({
+  data: z.object({ segments: int.min(0), frames: int.min(0) }),
+  fallback: z.object({ to: z.string(), reason: z.string() }).nullable(),
+  lhmm: z.object({ chains: z.array(lhmmSchema), templates: z.array(z.string()) }).nullable(),
+  tplhmm: z.object({ chains: z.array(tplhmmSchema) }).nullable(),
+  ctplhmm: ctplhmmSchema.nullable(),
+  logLik: logLikSchema.nullable(),
+});
+const normalizationSchema = z.object({
+  names: z.array(z.string()),
+  log2f0Mean: num,
+  log2f0Sd: num,
+  energyFloorDb: num,
+  energyMean: num,
+  energySd: num,
+  dLog2f0Sd: num,
+  dEnergySd: num,
+  voicedMean: num,
+  voicedSd: num,
+  clip: num,
+});
+const bundleSchema = z.object({
+  format: z.literal(BUNDLE_FORMAT),
+  version: z.literal(BUNDLE_VERSION),
+  fps: num,
+  streams: z.array(z.string()),
+  angleConvention: z.record(z.string(), z.string()),
+  features: z.object({
+    names: z.array(z.string()),
+    normalization: normalizationSchema,
+    extractor: z.string(),
+  }),
+  phones: z.array(z.string()),
+  generators: z.record(z.string(), generatorSchema),
+  provenance: z.object({
+    corpus: z.object({ name: z.string().nullable(), seed: num.nullable(), path: z.string().nullable() }),
+    trainingSubjects: z.array(z.string()),
+    seed: num,
+    quick: z.boolean(),
+    gitCommit: z.string().nullable(),
+    date: z.string(),
+    trainingSeconds: num,
+    finalLogLik: z.record(z.string(), logLikSchema.nullable()),
+    heldOut: z
+      .object({
+        subjects: z.array(z.string()),
+        frames: int.min(0),
+        logLik: z.object({ lhmm: num.nullable(), tplhmm: num.nullable(), ctplhmm: num.nullable() }),
+      })
+      .nullable()
+      .optional(),
+    notes: z.array(z.string()),
+  }),
+});
+
+/** JSON path text: generators["a:high"].tplhmm.chains[2].W[3][1] */
+const RECORDS = new Set(['generators', 'finalLogLik', 'angleConvention']);
+export function formatPath(path: readonly PropertyKey[]): string {
+  let out = '';
+  for (const [n, p] of path.entries()) {
+    const inRecord = n > 0 && RECORDS.has(String(path[n - 1]));
+    if (typeof p === 'number') out += `[${p}]`;
+    else if (!inRecord && typeof p === 'string' && /^[A-Za-z_$][\w$]*$/.test(p))
+      out += out === '' ? p : `.${p}`;
+    else out += `[${JSON.stringify(String(p))}]`;
+  }
+  return out === '' ? '(root)' : out;
+}
+
+function typeName(v: unknown): string {
+  if (v === null) return 'null';
+  if (Array.isArray(v)) return 'array';
+  if (typeof v === 'number' && !Number.isFinite(v)) return String(v);
+  return typeof v;
+}
+
+function valueAt(root: unknown, path: readonly PropertyKey[]): unknown {
+  let v: unknown = root;
+  for (const p of path) {
+    if (v === null || typeof v !== 'object') return undefined;
+    v = (v as Record<PropertyKey, unknown>)[p];
+  }
+  return v;
+}
+
+/** Shape checks the schema cannot express: array lengths agree with nStates / succ / featureDim, rows are distributions. */
+function checkChain(
+  file: string,
+  at: string,
+  ch: LhmmParams | TplhmmParams,
+  kind: 'lhmm' | 'tplhmm',
+  dim?: number,
+): void {
+  const N = ch.nStates;
+  const fail = (where: string, expected: string, found?: string) => {
+    throw new FormatError(file, `${at}.${where}`, expected, found);
+  };
+  for (const key of ['succ', 'means', 'sds', 'pi'] as const)
+    if (ch[key].length !== N) fail(key, `${N} entries (nStates)`, String(ch[key].length));
+  let piSum = 0;
+  for (const p of ch.pi) piSum += p;
+  if (Math.abs(piSum - 1) > 1e-3) fail('pi', 'a distribution (sum 1)', `sum ${piSum}`);
+  for (let i = 0; i < N; i++) {
+    const row = ch.succ[i];
+    if (row.length === 0) fail(`succ[${i}]`, 'at least one successor');
+    const seen = new Set<number>();
+    for (let k = 0; k < row.length; k++) {
+      if (row[k] >= N) fail(`succ[${i}][${k}]`, `a state index < ${N}`, String(row[k]));
+      if (seen.has(row[k])) fail(`succ[${i}][${k}]`, 'distinct successors', `repeated ${row[k]}`);
+      seen.add(row[k]);
+    }
+  }
+  if (kind === 'lhmm') {
+    const A = (ch as LhmmParams).A;
+    if (A.length !== N) fail('A', `${N} rows`, String(A.length));
+    for (let i = 0; i < N; i++) {
+      if (A[i].length !== ch.succ[i].length)
+        fail(`A[${i}]`, `${ch.succ[i].length} entries (succ[${i}])`, String(A[i].length));
+      const s = A[i].reduce((a, b) => a + b, 0);
+      if (Math.abs(s - 1) > 1e-3) fail(`A[${i}]`, 'a distribution (sum 1)', `sum ${s}`);
+    }
+  } else {
+    const tp = ch as TplhmmParams;
+    if (dim !== undefined && tp.featureDim !== dim)
+      fail('featureDim', `${dim} (features.names)`, String(tp.featureDim));
+    if (tp.W.length !== N) fail('W', `${N} rows`, String(tp.W.length));
+    for (let i = 0; i < N; i++) {
+      if (tp.W[i].length !== ch.succ[i].length)
+        fail(`W[${i}]`, `${ch.succ[i].length} entries (succ[${i}])`, String(tp.W[i].length));
+      for (let k = 0; k < tp.W[i].length; k++)
+        if (tp.W[i][k].length !== tp.featureDim)
+          fail(`W[${i}][${k}]`, `${tp.featureDim} weights`, String(tp.W[i][k].length));
+    }
+  }
+}
+
+function checkStructure(file: string, b: Bundle): void {
+  const dim = b.features.names.length;
+  for (const key of GENERATOR_KEYS)
+    if (!(key in b.generators))
+      throw new FormatError(file, `generators[${JSON.stringify(key)}]`, 'a generator entry');
+  for (const [key, g] of Object.entries(b.generators)) {
+    const at = `generators[${JSON.stringify(key)}]`;
+    if (g.fallback) {
+      const target = b.generators[g.fallback.to];
+      if (!target || target.fallback)
+        throw new FormatError(file, `${at}.fallback.to`, 'a trained generator', g.fallback.to);
+      continue;
+    }
+    if (!g.lhmm || !g.tplhmm) throw new FormatError(file, `${at}`, 'lhmm and tplhmm models (or a fallback)');
+    for (const [name, n] of [
+      ['lhmm', g.lhmm.chains.length],
+      ['tplhmm', g.tplhmm.chains.length],
+    ] as const)
+      if (n !== STREAMS.length)
+        throw new FormatError(file, `${at}.${name}.chains`, `${STREAMS.length} chains`, String(n));
+    if (g.lhmm.templates.length !== STREAMS.length)
+      throw new FormatError(
+        file,
+        `${at}.lhmm.templates`,
+        `${STREAMS.length} names`,
+        String(g.lhmm.templates.length),
+      );
+    for (const [c, ch] of g.lhmm.chains.entries()) checkChain(file, `${at}.lhmm.chains[${c}]`, ch, 'lhmm');
+    for (const [c, ch] of g.tplhmm.chains.entries())
+      checkChain(file, `${at}.tplhmm.chains[${c}]`, ch, 'tplhmm', dim);
+    if (g.ctplhmm) {
+      const ct = g.ctplhmm;
+      const C = ct.chains.length;
+      if (C !== STREAMS.length)
+        throw new FormatError(file, `${at}.ctplhmm.chains`, `${STREAMS.length} chains`, String(C));
+      for (const [c, ch] of ct.chains.entries())
+        checkChain(file, `${at}.ctplhmm.chains[${c}]`, ch, 'tplhmm', dim);
+      if (ct.U.length !== C)
+        throw new FormatError(file, `${at}.ctplhmm.U`, `${C} entries`, String(ct.U.length));
+      for (let c = 0; c < C; c++) {
+        if (ct.U[c].length !== C)
+          throw new FormatError(file, `${at}.ctplhmm.U[${c}]`, `${C} entries`, String(ct.U[c].length));
+        for (let d = 0; d < C; d++) {
+          const u = ct.U[c][d];
+          const rows = c === d ? 0 : ct.chains[d].nStates;
+          if (u.length !== rows)
+            throw new FormatError(file, `${at}.ctplhmm.U[${c}][${d}]`, `${rows} rows`, String(u.length));
+          for (let a = 0; a < u.length; a++)
+            if (u[a].length !== ct.chains[c].nStates)
+              throw new FormatError(
+                file,
+                `${at}.ctplhmm.U[${c}][${d}][${a}]`,
+                `${ct.chains[c].nStates} entries`,
+                String(u[a].length),
+              );
+        }
+      }
+    }
+  }
+}
+
+/** Validates parsed JSON as a bundle; throws FormatError naming the path of the first problem. */
+export function validateBundle(json: unknown, file = 'bundle'): Bundle {
+  if (json === null || typeof json !== 'object' || Array.isArray(json))
+    throw new FormatError(file, '(root)', 'a JSON object', typeName(json));
+  const obj = json as Record<string, unknown>;
+  if (obj.format !== BUNDLE_FORMAT)
+    throw new FormatError(file, 'format', JSON.stringify(BUNDLE_FORMAT), JSON.stringify(obj.format));
+  if (typeof obj.version !== 'number' || !Number.isInteger(obj.version))
+    throw new FormatError(file, 'version', 'an integer', typeName(obj.version));
+  if (obj.version > BUNDLE_VERSION)
+    throw new FormatError(
+      file,
+      'version',
+      `version <= ${BUNDLE_VERSION} (this build reads bundle version ${BUNDLE_VERSION}; the file is newer)`,
+      String(obj.version),
+    );
+  const parsed = bundleSchema.safeParse(json);
+  if (!parsed.success) {
+    const issue = parsed.error.issues[0];
+    const where = formatPath(issue.path);
+    const expected =
+      'expected' in issue && typeof issue.expected === 'string'
+        ? issue.expected
+        : issue.message.replace(/^Invalid input: /, '').replace(/^expected /, '');
+    const found = valueAt(json, issue.path);
+    throw new FormatError(file, where, expected, found === undefined ? 'nothing' : typeName(found));
+  }
+  const b = parsed.data as Bundle;
+  checkStructure(file, b);
+  return b;
+}
+
+/** Parses bundle text (JSON errors are FormatErrors too). */
+export function parseBundle(text: string, file = 'bundle'): Bundle {
+  let json: unknown;
+  try {
+    json = JSON.parse(text);
+  } catch (e) {
+    throw new FormatError(file, 'JSON', 'valid JSON', (e as Error).message);
+  }
+  return validateBundle(json, file);
+}
+
+/** 6 significant digits; idempotent (round(round(x)) === round(x)). */
+export function roundNumber(v: number, digits = 6): number {
+  if (!Number.isFinite(v) || Number.isInteger(v)) return v;
+  return Number(v.toPrecision(digits));
+}
+
+/** Deep copy with every non-integer number rounded. */
+export function roundBundle<T>(value: T, digits = 6): T {
+  return JSON.parse(
+    JSON.stringify(value, (_k, v) => (typeof v === 'number' ? roundNumber(v, digits) : v)),
+  ) as T;
+}
+
+export function serializeBundle(b: Bundle): string {
+  return JSON.stringify(roundBundle(b));
+}
+
+/** The fixed header fields of a version-1 bundle. */
+export function bundleHeader(): Pick<
+  Bundle,
+  'format' | 'version' | 'fps' | 'streams' | 'angleConvention' | 'phones'
+> {
+  return {
+    format: BUNDLE_FORMAT,
+    version: BUNDLE_VERSION,
+    fps: FPS,
+    streams: [...STREAMS],
+    angleConvention: { ...ANGLE_CONVENTION },
+    phones: [...PHONES],
+  };
+}
+
+/** The generator whose models serve `key` (follows a fallback). */
+export function resolveGenerator(b: Bundle, key: string): { key: string; entry: GeneratorEntry } {
+  const g = b.generators[key];
+  if (!g) throw new FormatError('bundle', `generators[${JSON.stringify(key)}]`, 'a generator entry');
+  if (g.fallback) return { key: g.fallback.to, entry: b.generators[g.fallback.to] };
+  return { key, entry: g };
+}

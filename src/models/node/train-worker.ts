@@ -1,0 +1,32 @@
+/**
+ * Node-only worker body for `npm run train`: feature extraction of episodes, training of one generator,
+ * and likelihood evaluation of one generator, each as a message task (see worker-pool.ts).
+ */
+import { parentPort } from 'node:worker_threads';
+import { extractFeatures } from '../../analysis/features.ts';
+import type { AudioData } from '../../core/types.ts';
+import type { GeneratorEntry } from '../bundle.ts';
+import { evaluateGenerator } from '../evaluate-generators.ts';
+import type { TrainingSegment } from '../training-data.ts';
+import { type TrainOptions, trainGeneratorModels } from '../train-generators.ts';
+
+export type WorkerTask =
+  | { task: 'features'; audio: AudioData; name: string }
+  | { task: 'train'; key: string; segments: TrainingSegment[]; options: Omit<TrainOptions, 'onLog'> }
+  | { task: 'evaluate'; entry: GeneratorEntry; segments: TrainingSegment[]; particles: number; seed: number };
+
+parentPort!.on('message', (msg: WorkerTask) => {
+  try {
+    let value: unknown;
+    if (msg.task === 'features') value = extractFeatures(msg.audio, { source: msg.name });
+    else if (msg.task === 'train')
+      value = trainGeneratorModels(msg.key, msg.segments, {
+        ...msg.options,
+        onLog: (e) => parentPort!.postMessage({ kind: 'event', value: e }),
+      });
+    else value = evaluateGenerator(msg.entry, msg.segments, msg.particles, msg.seed);
+    parentPort!.postMessage({ kind: 'done', value });
+  } catch (e) {
+    parentPort!.postMessage({ kind: 'error', value: (e as Error).stack ?? String(e) });
+  }
+});

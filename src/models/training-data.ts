@@ -1,0 +1,71 @@
+/**
+ * Cutting corpus episodes into per-generator training sequences (paper section 3, "Animation Generator":
+ * each (phoneme, intensity) model learns from the motion recorded during that phoneme). Consecutive
+ * phones of the same generator are merged, as the paper merges repeated phonemes (section 2).
+ */
+import { generatorKey, type GeneratorKey } from '../core/phonemes.ts';
+import { N_STREAMS } from '../core/streams.ts';
+import type { AudioFeatures, Episode, PhoneSegment } from '../core/types.ts';
+import { CONTEXT_DIM, contextFeatures, type FeatureNormalization } from './context-features.ts';
+
+export interface TrainingSegment {
+  key: GeneratorKey;
+  subject: string;
+  episode: string;
+  /** First motion frame of the segment. */
+  start: number;
+  /** motion[c] = T values of stream c (degrees). */
+  motion: Float64Array[];
+  /** Context vectors phi_t, T * CONTEXT_DIM. */
+  phi: Float64Array;
+}
+
+/** Phone segments -> generator runs with frame bounds [a, b) on the `fps` grid, merged when the key repeats. */
+export function generatorRuns(
+  phones: readonly PhoneSegment[],
+  fps: number,
+  nFrames: number,
+): { key: GeneratorKey; a: number; b: number }[] {
+  const runs: { key: GeneratorKey; a: number; b: number }[] = [];
+  const sorted = [...phones].sort((x, y) => x.start - y.start);
+  for (const p of sorted) {
+    const key = generatorKey(p.label, p.intensity);
+    const a = Math.max(0, Math.min(nFrames, Math.round(p.start * fps)));
+    const b = Math.max(0, Math.min(nFrames, Math.round(p.end * fps)));
+    if (b <= a) continue;
+    const last = runs[runs.length - 1];
+    if (last && last.key === key && a <= last.b) last.b = Math.max(last.b, b);
+    else runs.push({ key, a, b });
+  }
+  return runs;
+}
+
+/** Training sequences of one episode, given its features on the motion grid. Segments shorter than minFrames are dropped. */
+export function cutEpisode(
+  episode: Episode,
+  features: AudioFeatures,
+  norm: FeatureNormalization,
+  minFrames = 2,
+): TrainingSegment[] {
+  const nFrames = episode.motion.streams[0]?.length ?? 0;
+  const out: TrainingSegment[] = [];
+  for (const run of generatorRuns(episode.phones, episode.motion.fps, nFrames)) {
+    if (run.b - run.a < minFrames) continue;
+    const motion: Float64Array[] = [];
+    for (let c = 0; c < N_STREAMS; c++) motion.push(episode.motion.streams[c].slice(run.a, run.b));
+    out.push({
+      key: run.key,
+      subject: episode.subject,
+      episode: episode.id,
+      start: run.a,
+      motion,
+      phi: contextFeatures(features, norm, run.a, run.b),
+    });
+  }
+  return out;
+}
+
+/** phi as one vector per frame (views, no copy), the layout of the coupled model's API. */
+export function phiRows(phi: Float64Array, T: number, D = CONTEXT_DIM): Float64Array[] {
+  return Array.from({ length: T }, (_, t) => phi.subarray(t * D, (t + 1) * D));
+}

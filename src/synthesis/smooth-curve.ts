@@ -1,0 +1,78 @@
+/**
+ * From a piecewise-constant sequence of state means (the paper's output) to a continuous curve: one knot
+ * at the centre of every run of equal values, joined by monotone cubic Hermite interpolation
+ * (Fritsch & Carlson 1980). The curve passes through every state mean, so the shake keeps its full
+ * amplitude, it never overshoots between knots (no ringing, no invented peaks), and it is C1 with no steps.
+ */
+
+/** Knots (frame position, value) at the centre of each run of identical values. */
+export function runKnots(values: ArrayLike<number>): { x: Float64Array; y: Float64Array } {
+  const xs: number[] = [];
+  const ys: number[] = [];
+  const n = values.length;
+  let a = 0;
+  for (let t = 1; t <= n; t++) {
+    if (t === n || values[t] !== values[a]) {
+      xs.push((a + t - 1) / 2);
+      ys.push(values[a]);
+      a = t;
+    }
+  }
+  return { x: Float64Array.from(xs), y: Float64Array.from(ys) };
+}
+
+/** Monotone cubic interpolation of the knots at frames 0..n-1 (constant before the first / after the last knot). */
+export function pchip(
+  x: Float64Array,
+  y: Float64Array,
+  n: number,
+  out: Float64Array = new Float64Array(n),
+): Float64Array {
+  const K = x.length;
+  if (K === 0) return out;
+  if (K === 1) return out.fill(y[0]);
+  const h = new Float64Array(K - 1);
+  const delta = new Float64Array(K - 1);
+  for (let k = 0; k < K - 1; k++) {
+    h[k] = x[k + 1] - x[k];
+    delta[k] = (y[k + 1] - y[k]) / h[k];
+  }
+  const m = new Float64Array(K);
+  for (let k = 1; k < K - 1; k++) {
+    if (delta[k - 1] * delta[k] <= 0) m[k] = 0;
+    else {
+      const w1 = 2 * h[k] + h[k - 1];
+      const w2 = h[k] + 2 * h[k - 1];
+      m[k] = (w1 + w2) / (w1 / delta[k - 1] + w2 / delta[k]);
+    }
+  }
+  // Flat ends: the curve settles on the first and last state means.
+  m[0] = 0;
+  m[K - 1] = 0;
+  let k = 0;
+  for (let t = 0; t < n; t++) {
+    if (t <= x[0]) {
+      out[t] = y[0];
+      continue;
+    }
+    if (t >= x[K - 1]) {
+      out[t] = y[K - 1];
+      continue;
+    }
+    while (x[k + 1] < t) k++;
+    const s = (t - x[k]) / h[k];
+    const s2 = s * s;
+    const s3 = s2 * s;
+    out[t] =
+      (2 * s3 - 3 * s2 + 1) * y[k] +
+      (s3 - 2 * s2 + s) * h[k] * m[k] +
+      (-2 * s3 + 3 * s2) * y[k + 1] +
+      (s3 - s2) * h[k] * m[k + 1];
+  }
+  return out;
+}
+
+export function smoothStateMeans(values: ArrayLike<number>): Float64Array {
+  const { x, y } = runKnots(values);
+  return pchip(x, y, values.length);
+}

@@ -1,0 +1,171 @@
+/**
+ * Synthesis (paper section 3, "Animation Synthesis"): each phone segment is generated independently by its
+ * (phoneme, intensity) generator: draw a state path from the transition probabilities (TPLHMM / CTPLHMM:
+ * altered frame by frame by the audio context phi_t), then output the state means ('means', the paper) or a
+ * continuous curve through them ('smooth', smooth-curve.ts). To avoid jumps at phone boundaries, every
+ * segment after the first starts, in each stream, from the state whose mean is nearest the previous
+ * segment's last value. Gaps between phones are filled with the silence generator.
+ * Deterministic for a seed: one Rng forked per segment.
+ */
+import { FormatError } from '../core/errors.ts';
+import { generatorKey } from '../core/phonemes.ts';
+import { Rng } from '../core/prng.ts';
+import { FPS, N_STREAMS } from '../core/streams.ts';
+import type { AudioFeatures, Motion, PhoneSegment } from '../core/types.ts';
+import { type Bundle, type ModelType, resolveGenerator } from '../models/bundle.ts';
+import { contextFeatures } from '../models/context-features.ts';
+import { type CoupledModel, compileCoupledModel, sampleCoupledStates } from '../models/coupled-tplhmm.ts';
+import type { LhmmParams, TplhmmParams } from '../models/model-types.ts';
+import { smoothStateMeans } from './smooth-curve.ts';
+
+export interface SynthesisInput {
+  phones: PhoneSegment[];
+  /** Pitch and energy at the bundle's fps; without them every phone uses the average context (LHMM-like). */
+  features?: AudioFeatures;
+}
+
+export interface SynthesisOptions {
+  model: ModelType;
+  seed: number;
+  output?: 'means' | 'smooth';
+}
+
+export interface SynthesisDetail extends Motion {
+  /** states[c][t]: the sampled state of stream c at frame t. */
+  states: Int32Array[];
+  /** The piecewise-constant state-mean curves (equal to `streams` when output = 'means'). */
+  means: Float64Array[];
+  /** Frame bounds and generator of each synthesized segment (including silence gap fillers). */
+  segments: { key: string; model: string; start: number; end: number }[];
+}
+
+const coupledCache = new WeakMap<object, CoupledModel>();
+function compiledCoupled(p: object): CoupledModel {
+  let m = coupledCache.get(p);
+  if (!m) {
+    m = compileCoupledModel(p as never);
+    coupledCache.set(p, m);
+  }
+  return m;
+}
+
+function nearestState(chain: { means: number[] }, value: number): number {
+  let best = 0;
+  for (let j = 1; j < chain.means.length; j++)
+    if (Math.abs(chain.means[j] - value) < Math.abs(chain.means[best] - value)) best = j;
+  return best;
+}
+
+/** One stream's path for T frames: LHMM (constant rows) or TPLHMM (rows from phi_t, computed only for the current state). */
+function sampleChain(
+  chain: LhmmParams | TplhmmParams,
+  kind: 'lhmm' | 'tplhmm',
+  phi: Float64Array | null,
+  T: number,
+  rng: Rng,
+  init: number | null,
+  out: Int32Array,
+  offset: number,
+): void {
+  if (T === 0) return;
+  out[offset] = init ?? rng.categorical(chain.pi);
+  const w = new Float64Array(8);
+  for (let t = 1; t < T; t++) {
+    const i = out[offset + t - 1];
+    const succ = chain.succ[i];
+    const K = succ.length;
+    if (kind === 'lhmm') {
+      out[offset + t] = succ[rng.categorical((chain as LhmmParams).A[i], K)];
+      continue;
+    }
+    const W = (chain as TplhmmParams).W[i];
+    const D = (chain as TplhmmParams).featureDim;
+    let mx = Number.NEGATIVE_INFINITY;
+    for (let k = 0; k < K; k++) {
+      let a = W[k][0];
+      if (phi) for (let d = 1; d < D; d++) a += W[k][d] * phi[t * D + d];
+      w[k] = a;
+      if (a > mx) mx = a;
+    }
+    for (let k = 0; k < K; k++) w[k] = Math.exp(w[k] - mx);
+    out[offset + t] = succ[rng.categorical(w, K)];
+  }
+}
+
+/** Phone list -> contiguous generator segments on the frame grid (gaps become silence). */
+export function planSegments(
+  phones: readonly PhoneSegment[],
+  fps: number,
+): { key: string; a: number; b: number }[] {
+  const sorted = [...phones].sort((x, y) => x.start - y.start);
+  const out: { key: string; a: number; b: number }[] = [];
+  let cursor = 0;
+  for (const [n, p] of sorted.entries()) {
+    if (!(p.end >= p.start) || !Number.isFinite(p.start) || !Number.isFinite(p.end))
+      throw new FormatError('phones', `[${n}]`, 'finite start <= end', `${p.start}..${p.end}`);
+    const a = Math.max(cursor, Math.round(p.start * fps));
+    const b = Math.round(p.end * fps);
+    if (a > cursor) out.push({ key: 'sil', a: cursor, b: a });
+    if (b > a) out.push({ key: generatorKey(p.label, p.intensity), a, b });
+    cursor = Math.max(cursor, b);
+  }
+  return out;
+}
+
+export function synthesizeDetailed(
+  bundle: Bundle,
+  input: SynthesisInput,
+  options: SynthesisOptions,
+): SynthesisDetail {
+  const fps = bundle.fps ?? FPS;
+  const output = options.output ?? 'smooth';
+  if (input.features && input.features.fps !== fps)
+    throw new FormatError('features', 'fps', `${fps} (the bundle's frame rate)`, String(input.features.fps));
+  const plan = planSegments(input.phones, fps);
+  const T = plan.length > 0 ? plan[plan.length - 1].b : 0;
+  const states = Array.from({ length: N_STREAMS }, () => new Int32Array(T));
+  const means = Array.from({ length: N_STREAMS }, () => new Float64Array(T));
+  const root = new Rng(options.seed);
+  const D = bundle.features.names.length;
+  const segments: SynthesisDetail['segments'] = [];
+  for (const [s, seg] of plan.entries()) {
+    const { entry } = resolveGenerator(bundle, seg.key);
+    const len = seg.b - seg.a;
+    const rng = root.fork(`segment:${s}`);
+    const phi = input.features
+      ? contextFeatures(input.features, bundle.features.normalization, seg.a, seg.b)
+      : null;
+    // Start states: nearest to where the previous segment ended (no jump), else from pi.
+    const init: number[] | null =
+      seg.a > 0 ? Array.from({ length: N_STREAMS }, (_, c) => means[c][seg.a - 1]) : null;
+    let model: ModelType = options.model;
+    if (model === 'ctplhmm' && !entry.ctplhmm) model = 'tplhmm';
+    if (model === 'ctplhmm') {
+      const ct = entry.ctplhmm!;
+      const initStates = init ? Int32Array.from(ct.chains, (ch, c) => nearestState(ch, init[c])) : undefined;
+      const rows = phi ? Array.from({ length: len }, (_, t) => phi.subarray(t * D, (t + 1) * D)) : null;
+      const path = sampleCoupledStates(compiledCoupled(ct), rows, len, rng, initStates);
+      for (let c = 0; c < N_STREAMS; c++) {
+        states[c].set(path[c], seg.a);
+        for (let t = 0; t < len; t++) means[c][seg.a + t] = ct.chains[c].means[path[c][t]];
+      }
+    } else {
+      const chains = model === 'lhmm' ? entry.lhmm!.chains : entry.tplhmm!.chains;
+      for (let c = 0; c < N_STREAMS; c++) {
+        const ch = chains[c];
+        const start = init ? nearestState(ch, init[c]) : null;
+        sampleChain(ch, model as 'lhmm' | 'tplhmm', phi, len, rng.fork(c), start, states[c], seg.a);
+        for (let t = 0; t < len; t++) means[c][seg.a + t] = ch.means[states[c][seg.a + t]];
+      }
+    }
+    segments.push({ key: seg.key, model, start: seg.a, end: seg.b });
+  }
+  const streams = output === 'means' ? means.map((m) => m.slice()) : means.map((m) => smoothStateMeans(m));
+  return { fps, streams, states, means, segments };
+}
+
+/** The 6 angle curves (degrees) at the bundle's fps for a phone sequence (+ optional audio features). */
+export function synthesize(bundle: Bundle, input: SynthesisInput, options: SynthesisOptions): Motion {
+  const d = synthesizeDetailed(bundle, input, options);
+  return { fps: d.fps, streams: d.streams };
+}

@@ -1,0 +1,142 @@
+import { describe, expect, it } from 'vitest';
+import type { PhoneSegment } from '../../src/core/types.ts';
+import { parseBundle, resolveGenerator, serializeBundle } from '../../src/models/bundle.ts';
+import { pchip, runKnots, smoothStateMeans } from '../../src/synthesis/smooth-curve.ts';
+import { synthesize, synthesizeDetailed } from '../../src/synthesis/synthesize.ts';
+import { smallBundle } from '../models/bundle-fixture.ts';
+import { syntheticEpisode } from '../models/synthetic-episodes.ts';
+
+const MODELS = ['lhmm', 'tplhmm', 'ctplhmm'] as const;
+
+describe('synthesis', () => {
+  const bundle = smallBundle();
+  const { episode, features } = syntheticEpisode(900, 8);
+  const phones: PhoneSegment[] = episode.phones;
+
+  it('is deterministic for a seed, differs across seeds, and survives a bundle round trip', () => {
+    const again = parseBundle(serializeBundle(bundle));
+    for (const model of MODELS) {
+      const a = synthesize(bundle, { phones, features }, { model, seed: 3 });
+      const b = synthesize(again, { phones, features }, { model, seed: 3 });
+      const c = synthesize(bundle, { phones, features }, { model, seed: 4 });
+      expect(a.fps).toBe(125);
+      expect(a.streams).toHaveLength(6);
+      expect(a.streams[0].length).toBe(Math.round(8 * 125));
+      for (let s = 0; s < 6; s++) expect(Array.from(b.streams[s])).toEqual(Array.from(a.streams[s]));
+      expect(Array.from(c.streams[0])).not.toEqual(Array.from(a.streams[0]));
+    }
+  });
+
+  it("'means' outputs the sampled states' means, using each segment's generator and the topology", () => {
+    for (const model of MODELS) {
+      const d = synthesizeDetailed(bundle, { phones, features }, { model, seed: 5, output: 'means' });
+      for (const seg of d.segments) {
+        const { entry } = resolveGenerator(bundle, seg.key);
+        const chains =
+          seg.model === 'lhmm'
+            ? entry.lhmm!.chains
+            : seg.model === 'tplhmm'
+              ? entry.tplhmm!.chains
+              : entry.ctplhmm!.chains;
+        for (let c = 0; c < 6; c++)
+          for (let t = seg.start; t < seg.end; t++) {
+            const s = d.states[c][t];
+            expect(d.streams[c][t]).toBe(chains[c].means[s]);
+            if (t > seg.start) expect(chains[c].succ[d.states[c][t - 1]]).toContain(s);
+          }
+      }
+    }
+  });
+
+  it('starts every segment at the state nearest the previous segment end (no jump at phone boundaries)', () => {
+    for (const model of MODELS) {
+      const d = synthesizeDetailed(bundle, { phones, features }, { model, seed: 6, output: 'means' });
+      expect(d.segments.length).toBeGreaterThan(3);
+      for (const seg of d.segments.slice(1)) {
+        const { entry } = resolveGenerator(bundle, seg.key);
+        const chains =
+          seg.model === 'lhmm'
+            ? entry.lhmm!.chains
+            : seg.model === 'tplhmm'
+              ? entry.tplhmm!.chains
+              : entry.ctplhmm!.chains;
+        for (let c = 0; c < 6; c++) {
+          const prev = d.means[c][seg.start - 1];
+          const jump = Math.abs(d.means[c][seg.start] - prev);
+          const best = Math.min(...chains[c].means.map((m) => Math.abs(m - prev)));
+          expect(jump).toBe(best);
+        }
+      }
+    }
+  });
+
+  it("'smooth' is continuous: state-mean steps are spread out, extremes are kept", () => {
+    const d = synthesizeDetailed(bundle, { phones, features }, { model: 'tplhmm', seed: 8 });
+    for (let c = 0; c < 6; c++) {
+      const m = d.means[c];
+      const s = d.streams[c];
+      let maxMeanStep = 0;
+      let maxSmoothStep = 0;
+      for (let t = 1; t < m.length; t++) {
+        maxMeanStep = Math.max(maxMeanStep, Math.abs(m[t] - m[t - 1]));
+        maxSmoothStep = Math.max(maxSmoothStep, Math.abs(s[t] - s[t - 1]));
+      }
+      expect(maxSmoothStep).toBeLessThanOrEqual(maxMeanStep + 1e-12);
+      // Steps are spread over the runs: far fewer frames move by half the largest state step.
+      const big = (x: Float64Array) =>
+        x.reduce((n, v, t) => n + (t > 0 && Math.abs(v - x[t - 1]) >= 0.5 * maxMeanStep ? 1 : 0), 0);
+      expect(big(s)).toBeLessThan(0.5 * big(m));
+      // The shake keeps its amplitude: knots sit at run centres (half-frames for even runs), so the frames
+      // reach the state-mean extremes to within a small fraction of the range, and never beyond them.
+      const range = Math.max(...m) - Math.min(...m);
+      expect(Math.max(...s)).toBeLessThanOrEqual(Math.max(...m));
+      expect(Math.min(...s)).toBeGreaterThanOrEqual(Math.min(...m));
+      expect(Math.max(...m) - Math.max(...s)).toBeLessThan(0.02 * range);
+      expect(Math.min(...s) - Math.min(...m)).toBeLessThan(0.02 * range);
+    }
+  });
+
+  it('synthesizes from phones alone (average context), and audio features change the TPLHMM output', () => {
+    for (const model of MODELS) {
+      const a = synthesize(bundle, { phones }, { model, seed: 9 });
+      expect(a.streams[0].length).toBe(1000);
+      for (const s of a.streams) for (const v of s) expect(Number.isFinite(v)).toBe(true);
+    }
+    const without = synthesize(bundle, { phones }, { model: 'tplhmm', seed: 9 });
+    const withF = synthesize(bundle, { phones, features }, { model: 'tplhmm', seed: 9 });
+    expect(Array.from(withF.streams[0])).not.toEqual(Array.from(without.streams[0]));
+  });
+
+  it('fills gaps between phones with silence and rejects features at another frame rate', () => {
+    const gappy: PhoneSegment[] = [
+      { label: 'a', intensity: 'high', start: 0.5, end: 1 },
+      { label: 'e', intensity: 'high', start: 1.4, end: 2 },
+    ];
+    const d = synthesizeDetailed(bundle, { phones: gappy }, { model: 'lhmm', seed: 1 });
+    expect(d.segments.map((s) => s.key)).toEqual(['sil', 'a:high', 'sil', 'e:high']);
+    expect(d.streams[0].length).toBe(250);
+    expect(() =>
+      synthesize(bundle, { phones, features: { ...features, fps: 100 } }, { model: 'lhmm', seed: 1 }),
+    ).toThrow(/fps/);
+  });
+});
+
+describe('smooth curve', () => {
+  it('passes through every run centre, never overshoots, and is exact on a constant', () => {
+    const v = [0, 0, 0, 2, 2, 5, 5, 5, 5, 1, 1, 1];
+    const { x, y } = runKnots(v);
+    expect(Array.from(x)).toEqual([1, 3.5, 6.5, 10]);
+    expect(Array.from(y)).toEqual([0, 2, 5, 1]);
+    const s = pchip(x, y, v.length);
+    expect(s[1]).toBe(0);
+    expect(s[10]).toBe(1);
+    for (let t = 0; t < v.length; t++) {
+      expect(s[t]).toBeLessThanOrEqual(5);
+      expect(s[t]).toBeGreaterThanOrEqual(0);
+    }
+    // Monotone between knots 0 -> 2 -> 5 (rising), then falling to 1.
+    for (let t = 2; t <= 6; t++) expect(s[t]).toBeGreaterThanOrEqual(s[t - 1]);
+    for (let t = 8; t <= 10; t++) expect(s[t]).toBeLessThanOrEqual(s[t - 1]);
+    expect(Array.from(smoothStateMeans([3, 3, 3]))).toEqual([3, 3, 3]);
+  });
+});
