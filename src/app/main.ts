@@ -457,6 +457,7 @@ ui.avatar.addEventListener(
 ui.avatarReset.addEventListener('click', () => {
   view.setAvatar(null);
   showTakes();
+  say('Back to our character.');
 });
 window.addEventListener('keydown', (e) => {
   const tag = (e.target as HTMLElement).tagName;
@@ -482,6 +483,7 @@ view.stage.renderer.setAnimationLoop(() => {
   const dt = (now - lastFrame) / 1000;
   lastFrame = now;
   const t = live.running ? live.tick(player) : player.tick();
+  if (ui.play.getAttribute('aria-pressed') !== String(player.isPlaying)) setPlayButton(player.isPlaying);
   // A paused, unchanged picture is not redrawn: software GL frames are expensive (see the bench).
   if (!dirty && !live.running && t === lastShown) return;
   dirty = false;
