@@ -49,15 +49,19 @@ export class RealFft {
     let stages = 0;
     while (1 << stages < m) stages++;
     this.oddStages = stages % 2 === 1;
-    // Per radix-2^2 pass of half-span q: [u_j, v_j] = [W_{2q}^j, W_{4q}^j] for j < q, interleaved.
+    // Per radix-4 pass of quarter-span q: [u, v, w] = [W^2j, W^j, W^3j] with W = e^{-2 pi i / 4q},
+    // for j < q, interleaved.
     this.passTwiddles = [];
     for (let q = this.oddStages ? 2 : 1; 4 * q <= m; q *= 4) {
-      const tw = new Float64Array(4 * q);
+      const tw = new Float64Array(6 * q);
       for (let j = 0; j < q; j++) {
-        tw[4 * j] = this.cr[j * (m / (2 * q))];
-        tw[4 * j + 1] = this.ci[j * (m / (2 * q))];
-        tw[4 * j + 2] = this.cr[j * (m / (4 * q))];
-        tw[4 * j + 3] = this.ci[j * (m / (4 * q))];
+        const ang = (-2 * Math.PI * j) / (4 * q);
+        tw[6 * j] = Math.cos(2 * ang);
+        tw[6 * j + 1] = Math.sin(2 * ang);
+        tw[6 * j + 2] = Math.cos(ang);
+        tw[6 * j + 3] = Math.sin(ang);
+        tw[6 * j + 4] = Math.cos(3 * ang);
+        tw[6 * j + 5] = Math.sin(3 * ang);
       }
       this.passTwiddles.push(tw);
     }
@@ -65,8 +69,8 @@ export class RealFft {
 
   /**
    * In-place forward complex FFT of (zr, zi), length m, input already in bit-reversed order.
-   * Decimation in time; pairs of radix-2 stages are fused (radix 2^2), so each pass over the data
-   * does two stages in registers.
+   * Decimation in time on bit-reversed input; pairs of radix-2 stages are done as one radix-4 pass
+   * (three twiddle multiplications per four points), after one radix-2 stage when log2(m) is odd.
    */
   private complexForward(firstStageDone: boolean): void {
     const { m, zr, zi } = this;
@@ -91,11 +95,13 @@ export class RealFft {
       // Blocks outer, twiddles inner: sequential access to the data and to this pass's twiddles.
       for (let start = 0; start < m; start += size) {
         for (let j = 0; j < q; j++) {
-          const t = 4 * j;
+          const t = 6 * j;
           const ur = tw[t];
           const ui = tw[t + 1];
           const vr = tw[t + 2];
           const vi = tw[t + 3];
+          const wr = tw[t + 4];
+          const wi = tw[t + 5];
           const a = start + j;
           const a1 = a + q;
           const a2 = a1 + q;
@@ -108,32 +114,30 @@ export class RealFft {
           const x2i = zi[a2];
           const x3r = zr[a3];
           const x3i = zi[a3];
-          // First stage: (x0, x1) and (x2, x3) with twiddle u.
+          // u = v^2 on x1, v on x2, w = v^3 on x3 (radix 4 with three multiplications).
           const t1r = x1r * ur - x1i * ui;
           const t1i = x1r * ui + x1i * ur;
-          const t3r = x3r * ur - x3i * ui;
-          const t3i = x3r * ui + x3i * ur;
-          const y0r = x0r + t1r;
-          const y0i = x0i + t1i;
-          const y1r = x0r - t1r;
-          const y1i = x0i - t1i;
-          const y2r = x2r + t3r;
-          const y2i = x2i + t3i;
-          const y3r = x2r - t3r;
-          const y3i = x2i - t3i;
-          // Second stage: (y0, y2) with twiddle v, (y1, y3) with v * (-i).
-          const s2r = y2r * vr - y2i * vi;
-          const s2i = y2r * vi + y2i * vr;
-          const s3r = y3r * vi + y3i * vr;
-          const s3i = y3i * vi - y3r * vr;
-          zr[a] = y0r + s2r;
-          zi[a] = y0i + s2i;
-          zr[a2] = y0r - s2r;
-          zi[a2] = y0i - s2i;
-          zr[a1] = y1r + s3r;
-          zi[a1] = y1i + s3i;
-          zr[a3] = y1r - s3r;
-          zi[a3] = y1i - s3i;
+          const t2r = x2r * vr - x2i * vi;
+          const t2i = x2r * vi + x2i * vr;
+          const t3r = x3r * wr - x3i * wi;
+          const t3i = x3r * wi + x3i * wr;
+          const ar = x0r + t1r;
+          const ai = x0i + t1i;
+          const br = x0r - t1r;
+          const bi = x0i - t1i;
+          const cr = t2r + t3r;
+          const ci = t2i + t3i;
+          const dr = t2r - t3r;
+          const di = t2i - t3i;
+          zr[a] = ar + cr;
+          zi[a] = ai + ci;
+          zr[a2] = ar - cr;
+          zi[a2] = ai - ci;
+          // b - i d and b + i d.
+          zr[a1] = br + di;
+          zi[a1] = bi - dr;
+          zr[a3] = br - di;
+          zi[a3] = bi + dr;
         }
       }
     }
