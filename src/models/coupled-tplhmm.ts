@@ -28,6 +28,7 @@
 import { FormatError } from '../core/errors.ts';
 import { Rng } from '../core/prng.ts';
 import { ancestralPath, transitionProbabilities } from './coupled/ancestral.ts';
+import { annealedLogWeight, annealingLadder, independentLogLik } from './coupled/annealed.ts';
 import { exactPosterior } from './coupled/exact-product.ts';
 import { ffbsChain, gibbsSweep, initialPaths, makeWorkspace } from './coupled/gibbs-ffbs.ts';
 import { type McemIterationInfo, runMcem } from './coupled/mcem.ts';
@@ -213,12 +214,41 @@ export function coupledLogLikelihood(
 /** Exact log-likelihood of the chains as independent TPLHMMs (U ignored): the sum of stream LLs. */
 export function independentLogLikelihood(params: CtplhmmParams | CoupledModel, seq: CoupledSequence): number {
   const m = structureOf(params);
-  let ll = 0;
-  m.chains.forEach((ch, c) => {
-    const single: CoupledStructure = { C: 1, chains: [ch], U: [[null]], eU: [[null]] };
-    ll += exactPosterior(single, prepareSequence(single, [seq.obs[c]], seq.phi)).logLik;
-  });
-  return ll;
+  return independentLogLik(m, prepareSequence(m, seq.obs, seq.phi));
+}
+
+export interface AnnealedEstimate extends LikelihoodEstimate {
+  /** Exact log-likelihood of the independent TPLHMMs (the AIS start, U = 0). */
+  independent: number;
+  /** log p0 + log mean_r w_r: the pooled estimate (p(y) unbiased; less biased in log than `mean`). */
+  pooled: number;
+}
+
+/**
+ * Log-likelihood by annealed importance sampling from the independent TPLHMMs (U = 0, exact) to the
+ * coupled model (coupled/annealed.ts): `levels` temperatures (default 50) with `sweepsPerLevel` blocked
+ * Gibbs sweeps each (default 1), `runs` independent runs (default 5). Prefer it to the particle filter for
+ * trained loop models, whose rare transitions make the filter degenerate (see annealed.ts).
+ */
+export function coupledLogLikelihoodAnnealed(
+  params: CtplhmmParams | CoupledModel,
+  seq: CoupledSequence,
+  options: { rng: Rng; levels?: number; runs?: number; sweepsPerLevel?: number },
+): AnnealedEstimate {
+  const m = structureOf(params);
+  const frames = prepareSequence(m, seq.obs, seq.phi);
+  const independent = independentLogLik(m, frames);
+  const ladder = annealingLadder(m, options.levels ?? 50);
+  const nRuns = Math.max(1, options.runs ?? 5);
+  const logW: number[] = [];
+  for (let r = 0; r < nRuns; r++)
+    logW.push(annealedLogWeight(ladder, frames, options.rng.fork(`ais-${r}`), options.sweepsPerLevel ?? 1));
+  const runs = logW.map((w) => independent + w);
+  const mean = runs.reduce((a, b) => a + b, 0) / nRuns;
+  const sd = nRuns > 1 ? Math.sqrt(runs.reduce((a, b) => a + (b - mean) ** 2, 0) / (nRuns - 1)) : 0;
+  const mx = Math.max(...logW);
+  const pooled = independent + mx + Math.log(logW.reduce((a, w) => a + Math.exp(w - mx), 0) / nRuns);
+  return { mean, sd, runs, independent, pooled };
 }
 
 export interface CoupledMarginals {

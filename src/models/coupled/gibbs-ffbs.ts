@@ -340,15 +340,27 @@ export function initialPaths(
 /** log P(S_{0:T-1}, y) of one joint path (complete-data log-likelihood), for MCEM diagnostics. */
 export function pathLogJoint(m: CoupledStructure, seq: SequenceFrames, states: Int16Array[]): number {
   const { T } = seq;
+  let ll = pathLogTransitions(m, seq, states);
+  for (let c = 0; c < m.C; c++) {
+    const ch = m.chains[c];
+    const { eB, logBMax } = seq.frames[c];
+    const s = states[c];
+    ll += Math.log(ch.pi[s[0]]);
+    for (let t = 0; t < T; t++) ll += Math.log(eB[t * ch.N + s[t]]) + logBMax[t];
+  }
+  return ll;
+}
+
+/** sum over t >= 1 and chains of log P(s^c_t | S_{t-1}, phi_t): the only part of log P(S, y) that U changes. */
+export function pathLogTransitions(m: CoupledStructure, seq: SequenceFrames, states: Int16Array[]): number {
+  const { T } = seq;
   const C = m.C;
   let ll = 0;
   for (let c = 0; c < C; c++) {
     const ch = m.chains[c];
     const { N, nnz, off, tgt } = ch;
-    const { eB, logBMax, eW } = seq.frames[c];
+    const { eW } = seq.frames[c];
     const s = states[c];
-    ll += Math.log(ch.pi[s[0]]);
-    for (let t = 0; t < T; t++) ll += Math.log(eB[t * N + s[t]]) + logBMax[t];
     for (let t = 1; t < T; t++) {
       const i = s[t - 1];
       let num = 0;

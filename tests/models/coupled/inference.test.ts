@@ -6,11 +6,14 @@ import { describe, expect, it } from 'vitest';
 import { Rng } from '../../../src/core/prng.ts';
 import {
   coupledLogLikelihood,
+  coupledLogLikelihoodAnnealed,
   coupledPosteriorMarginals,
   exactCoupledPosterior,
   independentLogLikelihood,
   initCoupled,
+  sampleCoupledStates,
 } from '../../../src/models/coupled-tplhmm.ts';
+import type { TplhmmParams } from '../../../src/models/model-types.ts';
 import { tplhmmLogLik } from './reference-tplhmm.ts';
 import { toyCoupled, toySequence } from './toy-models.ts';
 
@@ -76,6 +79,69 @@ describe.each([
     const eSmall = mae(small.gamma[0], exact.gamma[0]);
     const eBig = mae(big.gamma[0], exact.gamma[0]);
     expect(eBig).toBeLessThan(eSmall / 2.5);
+  });
+});
+
+describe('annealed importance sampling from the independent TPLHMMs', () => {
+  it('matches the exact LL within 3 run standard deviations (moderate coupling)', () => {
+    for (const { C, N, seed } of [
+      { C: 2, N: 3, seed: 14 },
+      { C: 3, N: 4, seed: 15 },
+    ]) {
+      const params = toyCoupled(C, N, 3, seed, 0.7, 0.7);
+      const seq = toySequence(params, 150, new Rng(seed + 100));
+      const exact = exactCoupledPosterior(params, seq).logLik;
+      const ais = coupledLogLikelihoodAnnealed(params, seq, { rng: new Rng(seed + 1), levels: 100, runs: 5 });
+      expect(ais.independent).toBeCloseTo(independentLogLikelihood(params, seq), 9);
+      expect(exact - ais.independent).toBeGreaterThan(3);
+      expect(ais.sd).toBeLessThan(2);
+      expect(Math.abs(ais.mean - exact)).toBeLessThan(3 * ais.sd + 0.05);
+      expect(Math.abs(ais.pooled - exact)).toBeLessThan(3 * ais.sd + 0.05);
+    }
+  });
+
+  it('stays exact where the particle filter degenerates (a rare move needed only frames later)', () => {
+    // Chain 0: states 1 and 2 share one Gaussian; the data stay at that level for 120 frames, then return
+    // to 0, which only state 1 can do (back move, probability 1e-6). Under the prior the path drifts 1 -> 2
+    // (0.1 per frame), so after 120 frames almost no particle is left in state 1.
+    const succ = [
+      [0, 1],
+      [1, 2, 0],
+      [2, 3, 1],
+      [3, 0, 2],
+    ];
+    const chain = (means: number[]): TplhmmParams => ({
+      nStates: 4,
+      succ,
+      means,
+      sds: [0.2, 0.2, 0.2, 0.2],
+      pi: [0.97, 0.01, 0.01, 0.01],
+      featureDim: 1,
+      W: succ.map((row) => row.map((_, k) => [Math.log([0.9, 0.1, 1e-6][k])])),
+    });
+    const p = initCoupled([chain([0, 1, 1, 2]), chain([0, 1, 2, 3])]);
+    const rng = new Rng(5);
+    for (const [c, d] of [
+      [0, 1],
+      [1, 0],
+    ])
+      for (const row of p.U[c][d]) for (let j = 0; j < row.length; j++) row[j] = 0.3 * rng.normal();
+    const T = 130;
+    const y0 = Float64Array.from({ length: T }, (_, t) => (t < 5 || t >= 125 ? 0 : 1) + 0.2 * rng.normal());
+    const s1 = sampleCoupledStates(p, null, T, new Rng(6));
+    const seq = { obs: [y0, Float64Array.from(s1[1], (s) => s + 0.2 * rng.normal())], phi: null };
+    const exact = exactCoupledPosterior(p, seq).logLik;
+    const pf = coupledLogLikelihood(p, seq, { particles: 1000, rng: new Rng(7) });
+    const ais = coupledLogLikelihoodAnnealed(p, seq, { rng: new Rng(8), levels: 50, runs: 5 });
+    expect(pf.mean).toBeLessThan(exact - 5);
+    expect(Math.abs(ais.mean - exact)).toBeLessThan(Math.max(3 * ais.sd, 0.1));
+  });
+
+  it('is exact at U = 0 (every weight is 1)', () => {
+    const params = initCoupled(toyCoupled(2, 3, 3, 16, 0).chains);
+    const seq = toySequence(params, 60, new Rng(17));
+    const ais = coupledLogLikelihoodAnnealed(params, seq, { rng: new Rng(18), levels: 5, runs: 3 });
+    for (const r of ais.runs) expect(r).toBeCloseTo(exactCoupledPosterior(params, seq).logLik, 9);
   });
 });
 
