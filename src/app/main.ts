@@ -66,6 +66,7 @@ const ui = {
   progress: $<HTMLProgressElement>('progress'),
   takeLabels: $<HTMLDivElement>('take-labels'),
   plots: $<HTMLDivElement>('plots'),
+  bundle: $<HTMLInputElement>('bundle'),
   avatar: $<HTMLInputElement>('avatar'),
   avatarMap: $<HTMLInputElement>('avatar-map'),
   avatarReset: $<HTMLButtonElement>('avatar-reset'),
@@ -150,6 +151,7 @@ function applyStatus(): void {
     }
   }
   if (!synthOk) notes.push(`Synthesis unavailable: ${s.synthesis.note}.`);
+  else if (s.bundleInfo) notes.push(`Models: ${s.bundleInfo}.`);
   if (!hasRecorded) notes.push('Recorded motion exists only for the samples.');
   const autoOpt = ui.phonesSource.options[1];
   autoOpt.disabled = !s.transcription.ok;
@@ -432,6 +434,18 @@ ui.exports.webm.addEventListener(
     const blob = await busy('recording video (plays once)', () => recordWebm(ui.canvas, player));
     setPlayButton(false);
     download(blob, `${base()}-${takes[0]?.model ?? 'take'}.webm`, 'video/webm');
+  }),
+);
+ui.bundle.addEventListener(
+  'change',
+  guard(async () => {
+    const f = ui.bundle.files?.[0];
+    if (!f) return;
+    const next = await busy('loading models', async () => client.loadBundle(await f.text(), f.name));
+    status = next;
+    if (ui.model.value === 'recorded' && next.models.length > 0) ui.model.value = 'ctplhmm';
+    applyStatus();
+    await makeTakes();
   }),
 );
 ui.avatar.addEventListener(

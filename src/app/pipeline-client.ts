@@ -44,6 +44,11 @@ export class PipelineClient {
     });
   }
 
+  /** Loads a model bundle (JSON text); resolves to the new status, rejects with the validation error. */
+  loadBundle(text: string, name: string): Promise<PipelineStatus> {
+    return this.call({ type: 'bundle', text, name });
+  }
+
   status(): Promise<PipelineStatus> {
     return this.call({ type: 'status' });
   }

@@ -34,6 +34,8 @@ export interface TakeResult {
 
 export type WorkerRequest =
   | { type: 'status'; id: number }
+  /** Replace the bundled models with a bundle the visitor trained (npm run train). */
+  | { type: 'bundle'; id: number; text: string; name: string }
   | { type: 'analyze'; id: number; audio: AudioData; phones?: PhoneSegment[]; name: string }
   | {
       type: 'synthesize';

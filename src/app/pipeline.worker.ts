@@ -7,8 +7,10 @@
 import { extractFeatures } from '../analysis/features.ts';
 import type { AudioData, AudioFeatures, PhoneSegment } from '../core/types.ts';
 import { synthesizeFace } from '../face/synthesize-face.ts';
+import { type Bundle, MODEL_TYPES, parseBundle } from '../models/bundle.ts';
+import { synthesize } from '../synthesis/synthesize.ts';
 import type { PhoneModel } from '../transcription/phone-model.ts';
-import { bundleUrls, loadBundleModule, loadSynthesis, phoneModelUrls, urlOf } from './optional-parts.ts';
+import { bundleUrls, phoneModelUrls, urlOf } from './optional-parts.ts';
 import type {
   AnalysisResult,
   ModelChoice,
@@ -22,22 +24,23 @@ declare const self: DedicatedWorkerGlobalScope;
 
 const post = (m: WorkerResponse, transfer: Transferable[] = []): void => self.postMessage(m, transfer);
 
-let bundlePromise: Promise<{ bundle: unknown; info: string } | { error: string }> | null = null;
-function bundle() {
+type BundleState = { bundle: Bundle; info: string } | { error: string };
+let bundlePromise: Promise<BundleState> | null = null;
+function bundle(): Promise<BundleState> {
   bundlePromise ??= (async () => {
-    const mod = await loadBundleModule();
-    if (!mod) return { error: 'the model bundle loader (src/models/bundle.ts) is not in this build' };
     const url = urlOf(bundleUrls, 'default.json');
     if (!url) return { error: 'models/default.json is not in this build (no trained models shipped yet)' };
-    const text = await (await fetch(url)).text();
-    try {
-      const b = mod.parseBundle(text, 'models/default.json') as { provenance?: { corpus?: unknown } };
-      return { bundle: b, info: `models/default.json (${(text.length / 1024).toFixed(0)} kB)` };
-    } catch (e) {
-      return { error: `models/default.json rejected: ${(e as Error).message}` };
-    }
+    return loadBundleText(await (await fetch(url)).text(), 'models/default.json');
   })();
   return bundlePromise;
+}
+
+function loadBundleText(text: string, name: string): BundleState {
+  try {
+    return { bundle: parseBundle(text, name), info: `${name} (${(text.length / 1024).toFixed(0)} kB)` };
+  } catch (e) {
+    return { error: `${name} rejected: ${(e as Error).message}` };
+  }
 }
 
 let phoneModelPromise: Promise<PhoneModel | { error: string }> | null = null;
@@ -65,24 +68,16 @@ function phoneModel() {
 }
 
 async function status(): Promise<PipelineStatus> {
-  const [synth, b] = await Promise.all([loadSynthesis(), bundle()]);
+  const b = await bundle();
   const hasPhones =
     urlOf(phoneModelUrls, 'phones.onnx') !== null && urlOf(phoneModelUrls, 'phones.json') !== null;
-  const synthesis = !synth
-    ? { ok: false, note: 'motion synthesis (src/synthesis) is not in this build yet' }
-    : 'error' in b
-      ? { ok: false, note: b.error }
-      : { ok: true };
-  const models = (b as { bundle?: { generators?: unknown } }).bundle
-    ? (['lhmm', 'tplhmm', 'ctplhmm'] as ModelChoice[])
-    : [];
   return {
     analysis: { ok: true },
-    synthesis,
+    synthesis: 'error' in b ? { ok: false, note: b.error } : { ok: true },
     transcription: hasPhones
       ? { ok: true }
       : { ok: false, note: 'automatic transcription needs models/phones.onnx, not in this build yet' },
-    models: synthesis.ok ? models : [],
+    models: 'error' in b ? [] : [...MODEL_TYPES],
     bundleInfo: 'info' in b ? b.info : undefined,
   };
 }
@@ -114,11 +109,9 @@ async function take(
   duration: number,
 ): Promise<TakeResult> {
   post({ type: 'progress', id, stage: `synthesizing (${model.toUpperCase()})`, fraction: 0.8 });
-  const synth = await loadSynthesis();
   const b = await bundle();
-  if (!synth) throw new Error('motion synthesis is not in this build');
   if ('error' in b) throw new Error(b.error);
-  const motion = synth.synthesize(b.bundle, { phones, features: features ?? undefined }, { model, seed });
+  const motion = synthesize(b.bundle, { phones, features: features ?? undefined }, { model, seed });
   return { motion, face: face(phones, features, seed, duration) };
 }
 
@@ -136,7 +129,12 @@ self.onmessage = async (ev: MessageEvent<WorkerRequest>) => {
   try {
     let result: unknown;
     if (req.type === 'status') result = await status();
-    else if (req.type === 'analyze') result = await analyze(req.id, req.audio, req.phones, req.name);
+    else if (req.type === 'bundle') {
+      const b = loadBundleText(req.text, req.name);
+      if ('error' in b) throw new Error(b.error);
+      bundlePromise = Promise.resolve(b);
+      result = await status();
+    } else if (req.type === 'analyze') result = await analyze(req.id, req.audio, req.phones, req.name);
     else if (req.type === 'synthesize')
       result = await take(req.id, req.phones, req.features, req.model, req.seed, req.duration);
     else if (req.type === 'face') result = face(req.phones, req.features, req.seed, req.duration);

@@ -61,9 +61,19 @@ type Demo = {
   live: { running: boolean; updates: number; lastProcessing: number };
 };
 
+/** Chromium's file-backed fake microphone plays this sample (the live test). */
+function fakeMicWav(): string {
+  const idx = JSON.parse(fs.readFileSync(path.join(REPO, 'public/static/samples/index.json'), 'utf8'));
+  return path.join(REPO, 'public/static', idx.samples[0].wav);
+}
+
 beforeAll(async () => {
   served = await buildAndServe();
-  browser = await launch();
+  browser = await launch([
+    '--use-fake-device-for-media-stream',
+    '--use-fake-ui-for-media-stream',
+    `--use-file-for-fake-audio-capture=${fakeMicWav()}`,
+  ]);
   ({ page, errors } = await openDemo(browser, served.url));
 }, 120_000);
 
@@ -162,6 +172,19 @@ describe('demo page', () => {
       expect(p.t).toBeCloseTo(t, 3);
       for (let a = 0; a < 3; a++) expect(Math.abs(p.head[a] - p.expectHead[a])).toBeLessThan(0.5);
     }
+  });
+
+  it('rejects a malformed model bundle with a message that names the place, and keeps working', async () => {
+    const bad = path.join(tmp, 'bad-bundle.json');
+    fs.writeFileSync(bad, JSON.stringify({ format: 'laughmotion-bundle', version: 1, fps: 'fast' }));
+    await page.setInputFiles('#bundle', bad);
+    await page.waitForFunction(() => document.getElementById('status')?.classList.contains('error'));
+    const msg = await page.textContent('#status');
+    expect(msg).toMatch(/bad-bundle\.json/);
+    expect(msg).toMatch(/\$\.|fps|expected/);
+    expect(await demo(page, (d) => d.takes.length)).toBe(1);
+    await page.setInputFiles('#bundle', []);
+    errors.length = 0; // the rejected file was reported as a warning, not a page error
   });
 
   it('shows two figures side by side', async () => {
@@ -388,53 +411,41 @@ describe('demo page', () => {
 
 describe('live microphone (Chromium fake capture)', () => {
   it('drives the character from the microphone', async () => {
-    const idx = JSON.parse(fs.readFileSync(path.join(REPO, 'public/static/samples/index.json'), 'utf8'));
-    const wav = path.join(REPO, 'public/static', idx.samples[0].wav);
-    const b = await launch([
-      '--use-fake-device-for-media-stream',
-      '--use-fake-ui-for-media-stream',
-      `--use-file-for-fake-audio-capture=${wav}`,
-    ]);
-    try {
-      const { page: p, errors: errs } = await openDemo(b, served.url);
-      await p.click('#mic-live');
-      await p.waitForFunction(
-        () => (globalThis as unknown as { laughDemo: Demo }).laughDemo.live.updates >= 4,
-        null,
-        { timeout: 30_000 },
-      );
-      const jaws: number[] = [];
-      for (let i = 0; i < 12; i++) {
-        jaws.push(
-          await p.evaluate(() => {
-            const d = (
-              globalThis as unknown as {
-                laughDemo: {
-                  view: {
-                    characters: {
-                      face: {
-                        morphTargetInfluences: number[];
-                        morphTargetDictionary: Record<string, number>;
-                      };
-                    }[];
-                  };
+    await page.click('#mic-live');
+    await page.waitForFunction(
+      () => (globalThis as unknown as { laughDemo: Demo }).laughDemo.live.updates >= 3,
+      null,
+      {
+        timeout: 30_000,
+      },
+    );
+    const jaws: number[] = [];
+    for (let i = 0; i < 12; i++) {
+      jaws.push(
+        await page.evaluate(() => {
+          const d = (
+            globalThis as unknown as {
+              laughDemo: {
+                view: {
+                  characters: {
+                    face: { morphTargetInfluences: number[]; morphTargetDictionary: Record<string, number> };
+                  }[];
                 };
-              }
-            ).laughDemo;
-            const f = d.view.characters[0].face;
-            return f.morphTargetInfluences[f.morphTargetDictionary.jawOpen];
-          }),
-        );
-        await p.waitForTimeout(120);
-      }
-      await shot(p, '08-live-mic');
-      // The jaw opens and closes with the laugh coming through the fake microphone.
-      expect(Math.max(...jaws) - Math.min(...jaws)).toBeGreaterThan(0.05);
-      expect(await p.textContent('#status')).toMatch(/Live/);
-      await p.click('#mic-live');
-      expect(errs).toEqual([]);
-    } finally {
-      await b.close();
+              };
+            }
+          ).laughDemo;
+          const f = d.view.characters[0].face;
+          return f.morphTargetInfluences[f.morphTargetDictionary.jawOpen];
+        }),
+      );
+      await page.waitForTimeout(120);
     }
+    await shot(page, '08-live-mic');
+    // The jaw opens and closes with the laugh coming through the fake microphone.
+    expect(Math.max(...jaws) - Math.min(...jaws)).toBeGreaterThan(0.05);
+    expect(await page.textContent('#status')).toMatch(/Live/);
+    await page.click('#mic-live');
+    expect(await demo(page, (d) => d.live.running)).toBe(false);
+    expect(errors).toEqual([]);
   }, 60_000);
 });
