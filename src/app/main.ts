@@ -321,11 +321,15 @@ async function toggleLive(): Promise<void> {
     live.stop();
     setLiveButton(false);
     say('Live mode stopped.');
+    showTakes();
     return;
   }
   player.pause();
   const model = (ui.model.value === 'recorded' ? 'ctplhmm' : ui.model.value) as ModelChoice;
   setLiveButton(true);
+  plots.message(
+    'Live mode: the character follows the microphone; curves are plotted for loaded or recorded sounds only.',
+  );
   await live.start({
     model,
     seed: Number(ui.seed.value) >>> 0,

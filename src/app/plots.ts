@@ -215,6 +215,17 @@ export class Plots {
     ctx.restore();
   }
 
+  /** Replaces the plots by a note (e.g. in live mode, where nothing is recorded to plot). */
+  message(text: string): void {
+    for (const p of this.plots) p.destroy();
+    this.plots = [];
+    this.heads = [];
+    const note = document.createElement('p');
+    note.className = 'note plots-note';
+    note.textContent = text;
+    this.container.replaceChildren(note);
+  }
+
   setTime(t: number): void {
     this.plots.forEach((u, i) => {
       const x = u.valToPos(t, 'x');
