@@ -1,58 +1,34 @@
 /**
- * Radix-2 FFT of real sequences, computed as one complex FFT of half the length (the even samples as
- * real part, the odd samples as imaginary part), with bit-reversal and twiddle tables precomputed
- * once per size. Used for the autocorrelations of Praat's pitch analysis (algorithms.md 6.1 step 4-5).
+ * FFT of real sequences of length n = 2^k or 3 * 2^k, computed as one complex FFT of half the length
+ * (even samples as real part, odd samples as imaginary part) followed by the usual split into the
+ * spectrum of the real sequence. The complex FFT is radix-4 (plus one radix-2 stage when needed) on
+ * bit-reversed input; for 3 * 2^k, three such FFTs of the stride-3 subsequences are combined by one
+ * radix-3 pass. Tables are precomputed once per size. Used for the autocorrelations of Praat's pitch
+ * analysis (algorithms.md 6.1 steps 4-5), where 3 * 2^k sizes save a quarter of the work.
  */
-export class RealFft {
-  readonly n: number;
-  private readonly m: number;
-  private readonly rev: Uint32Array;
-  /** e^{-2 pi i k / m} for k < m/2 (the complex FFT's twiddles). */
-  private readonly cr: Float64Array;
-  private readonly ci: Float64Array;
-  /** e^{-2 pi i k / n} for k <= m (the real-to-complex split's twiddles). */
-  private readonly wr: Float64Array;
-  private readonly wi: Float64Array;
-  private readonly zr: Float64Array;
-  private readonly zi: Float64Array;
-  private readonly oddStages: boolean;
+
+/** Complex FFT of a power-of-2 size, in place on arrays holding bit-reversed input. */
+class Pow2Fft {
+  readonly size: number;
+  readonly rev: Uint32Array;
+  readonly oddStages: boolean;
   private readonly passTwiddles: Float64Array[];
 
-  constructor(n: number) {
-    if (!Number.isInteger(n) || n < 4 || (n & (n - 1)) !== 0)
-      throw new RangeError(`FFT size must be a power of 2 >= 4, got ${n}`);
-    this.n = n;
-    const m = n >> 1;
-    this.m = m;
+  constructor(size: number) {
+    this.size = size;
     let bits = 0;
-    while (1 << bits < m) bits++;
-    this.rev = new Uint32Array(m);
-    for (let i = 0; i < m; i++) {
+    while (1 << bits < size) bits++;
+    this.rev = new Uint32Array(size);
+    for (let i = 0; i < size; i++) {
       let r = 0;
       for (let b = 0; b < bits; b++) if (i & (1 << b)) r |= 1 << (bits - 1 - b);
       this.rev[i] = r;
     }
-    this.cr = new Float64Array(Math.max(1, m >> 1));
-    this.ci = new Float64Array(Math.max(1, m >> 1));
-    for (let k = 0; k < m >> 1; k++) {
-      this.cr[k] = Math.cos((2 * Math.PI * k) / m);
-      this.ci[k] = -Math.sin((2 * Math.PI * k) / m);
-    }
-    this.wr = new Float64Array(m + 1);
-    this.wi = new Float64Array(m + 1);
-    for (let k = 0; k <= m; k++) {
-      this.wr[k] = Math.cos((2 * Math.PI * k) / n);
-      this.wi[k] = -Math.sin((2 * Math.PI * k) / n);
-    }
-    this.zr = new Float64Array(m);
-    this.zi = new Float64Array(m);
-    let stages = 0;
-    while (1 << stages < m) stages++;
-    this.oddStages = stages % 2 === 1;
+    this.oddStages = bits % 2 === 1;
     // Per radix-4 pass of quarter-span q: [u, v, w] = [W^2j, W^j, W^3j] with W = e^{-2 pi i / 4q},
     // for j < q, interleaved.
     this.passTwiddles = [];
-    for (let q = this.oddStages ? 2 : 1; 4 * q <= m; q *= 4) {
+    for (let q = this.oddStages ? 2 : 1; 4 * q <= size; q *= 4) {
       const tw = new Float64Array(6 * q);
       for (let j = 0; j < q; j++) {
         const ang = (-2 * Math.PI * j) / (4 * q);
@@ -67,25 +43,21 @@ export class RealFft {
     }
   }
 
-  /**
-   * In-place forward complex FFT of (zr, zi), length m, input already in bit-reversed order.
-   * Decimation in time on bit-reversed input; pairs of radix-2 stages are done as one radix-4 pass
-   * (three twiddle multiplications per four points), after one radix-2 stage when log2(m) is odd.
-   */
-  private complexForward(firstStageDone: boolean): void {
-    const { m, zr, zi } = this;
+  /** Forward FFT in place; `firstStageDone` when the caller already did the radix-2 stage. */
+  run(zr: Float64Array, zi: Float64Array, firstStageDone = false): void {
+    const m = this.size;
     let q = 1;
-    if (this.oddStages && firstStageDone) q = 2;
-    else if (this.oddStages) {
-      // One plain radix-2 stage of size 2 (twiddle 1).
-      for (let a = 0; a < m; a += 2) {
-        const b = a + 1;
-        const xr = zr[b];
-        const xi = zi[b];
-        zr[b] = zr[a] - xr;
-        zi[b] = zi[a] - xi;
-        zr[a] += xr;
-        zi[a] += xi;
+    if (this.oddStages) {
+      if (!firstStageDone) {
+        for (let a = 0; a < m; a += 2) {
+          const b = a + 1;
+          const xr = zr[b];
+          const xi = zi[b];
+          zr[b] = zr[a] - xr;
+          zi[b] = zi[a] - xi;
+          zr[a] += xr;
+          zi[a] += xi;
+        }
       }
       q = 2;
     }
@@ -142,17 +114,138 @@ export class RealFft {
       }
     }
   }
+}
+
+const SIN60 = Math.sqrt(3) / 2;
+
+export class RealFft {
+  readonly n: number;
+  /** Complex size n / 2. */
+  private readonly m: number;
+  /** 1 for m = 2^k, 3 for m = 3 * 2^k. */
+  private readonly radix: number;
+  private readonly sub: Pow2Fft;
+  /** e^{-2 pi i k / n} for k <= m (the real-to-complex split's twiddles). */
+  private readonly wr: Float64Array;
+  private readonly wi: Float64Array;
+  /** The complex FFT's result (natural order). */
+  private readonly zr: Float64Array;
+  private readonly zi: Float64Array;
+  /** For radix 3: the three sub-FFT buffers and the twiddles W_m^k, W_m^2k. */
+  private readonly br: Float64Array[] = [];
+  private readonly bi: Float64Array[] = [];
+  private readonly t1r: Float64Array = new Float64Array(0);
+  private readonly t1i: Float64Array = new Float64Array(0);
+  private readonly t2r: Float64Array = new Float64Array(0);
+  private readonly t2i: Float64Array = new Float64Array(0);
+  private readonly ur: Float64Array;
+  private readonly ui: Float64Array;
+
+  constructor(n: number) {
+    const p2 = (v: number) => v >= 1 && (v & (v - 1)) === 0;
+    if (!Number.isInteger(n) || n < 4 || !(p2(n) || (n % 3 === 0 && p2(n / 3) && n >= 6)))
+      throw new RangeError(`FFT size must be 2^k >= 4 or 3 * 2^k >= 6, got ${n}`);
+    this.n = n;
+    const m = n >> 1;
+    this.m = m;
+    this.radix = p2(m) ? 1 : 3;
+    const M = m / this.radix;
+    this.sub = new Pow2Fft(M);
+    this.wr = new Float64Array(m + 1);
+    this.wi = new Float64Array(m + 1);
+    for (let k = 0; k <= m; k++) {
+      this.wr[k] = Math.cos((2 * Math.PI * k) / n);
+      this.wi[k] = -Math.sin((2 * Math.PI * k) / n);
+    }
+    this.zr = new Float64Array(m);
+    this.zi = new Float64Array(m);
+    this.ur = new Float64Array(m);
+    this.ui = new Float64Array(m);
+    if (this.radix === 3) {
+      for (let r = 0; r < 3; r++) {
+        this.br.push(new Float64Array(M));
+        this.bi.push(new Float64Array(M));
+      }
+      this.t1r = new Float64Array(M);
+      this.t1i = new Float64Array(M);
+      this.t2r = new Float64Array(M);
+      this.t2i = new Float64Array(M);
+      for (let k = 0; k < M; k++) {
+        this.t1r[k] = Math.cos((2 * Math.PI * k) / m);
+        this.t1i[k] = -Math.sin((2 * Math.PI * k) / m);
+        this.t2r[k] = Math.cos((4 * Math.PI * k) / m);
+        this.t2i[k] = -Math.sin((4 * Math.PI * k) / m);
+      }
+    }
+  }
+
+  /** Complex FFT of (inR, inI) (length m, natural order; len values, the rest zero) into zr, zi. */
+  private complexForward(inR: Float64Array, inI: Float64Array): void {
+    const { m, zr, zi, sub } = this;
+    const rev = sub.rev;
+    if (this.radix === 1) {
+      for (let j = 0; j < m; j++) {
+        const r = rev[j];
+        zr[r] = inR[j];
+        zi[r] = inI[j];
+      }
+      sub.run(zr, zi);
+      return;
+    }
+    const M = sub.size;
+    for (let r = 0; r < 3; r++) {
+      const br = this.br[r];
+      const bi = this.bi[r];
+      for (let t = 0; t < M; t++) {
+        const p = rev[t];
+        br[p] = inR[3 * t + r];
+        bi[p] = inI[3 * t + r];
+      }
+      sub.run(br, bi);
+    }
+    this.combine3();
+  }
+
+  /** X[k + sM] = A[k] + w^s W^k B[k] + w^2s W^2k C[k] (w = e^{-2 pi i / 3}), s = 0, 1, 2. */
+  private combine3(): void {
+    const { zr, zi, t1r, t1i, t2r, t2i } = this;
+    const M = this.sub.size;
+    const [ar, b1r, c1r] = this.br;
+    const [ai, b1i, c1i] = this.bi;
+    for (let k = 0; k < M; k++) {
+      const xr = ar[k];
+      const xi = ai[k];
+      const br = b1r[k] * t1r[k] - b1i[k] * t1i[k];
+      const bi = b1r[k] * t1i[k] + b1i[k] * t1r[k];
+      const cr = c1r[k] * t2r[k] - c1i[k] * t2i[k];
+      const ci = c1r[k] * t2i[k] + c1i[k] * t2r[k];
+      const sr = br + cr;
+      const si = bi + ci;
+      const dr = SIN60 * (br - cr);
+      const di = SIN60 * (bi - ci);
+      const hr = xr - 0.5 * sr;
+      const hi = xi - 0.5 * si;
+      zr[k] = xr + sr;
+      zi[k] = xi + si;
+      // -i sin60 d and +i sin60 d.
+      zr[k + M] = hr + di;
+      zi[k + M] = hi - dr;
+      zr[k + 2 * M] = hr - di;
+      zi[k + 2 * M] = hi + dr;
+    }
+  }
 
   /**
    * Spectrum X[k], k = 0..n/2, of the real sequence x (zero-padded to n when shorter).
    * outRe/outIm must have length >= n/2 + 1.
    */
   forward(x: Float64Array | readonly number[], outRe: Float64Array, outIm: Float64Array): void {
-    const { m, zr, zi, rev } = this;
+    const { m, zr, zi } = this;
     const len = Math.min(x.length, 2 * m);
-    if (this.oddStages && len <= m) {
+    if (this.radix === 1 && this.sub.oddStages && len <= m) {
       // Only the first half of z is non-zero: its first radix-2 stage pairs z[j] (at rev[j], even)
       // with the zero z[j + m/2] (at rev[j] + 1), so both outputs equal z[j]; do it while loading.
+      const rev = this.sub.rev;
       for (let j = 0; j < m >> 1; j++) {
         const r = rev[j];
         const e = 2 * j;
@@ -163,26 +256,15 @@ export class RealFft {
         zr[r + 1] = re;
         zi[r + 1] = im;
       }
-      this.complexForward(true);
+      this.sub.run(zr, zi, true);
     } else {
-      const pairs = len >> 1;
-      for (let j = 0; j < pairs; j++) {
-        const r = rev[j];
-        zr[r] = x[2 * j];
-        zi[r] = x[2 * j + 1];
+      const { ur, ui } = this;
+      for (let j = 0; j < m; j++) {
+        const e = 2 * j;
+        ur[j] = e < len ? x[e] : 0;
+        ui[j] = e + 1 < len ? x[e + 1] : 0;
       }
-      let j = pairs;
-      if (len & 1) {
-        zr[rev[j]] = x[len - 1];
-        zi[rev[j]] = 0;
-        j++;
-      }
-      for (; j < m; j++) {
-        const r = rev[j];
-        zr[r] = 0;
-        zi[r] = 0;
-      }
-      this.complexForward(false);
+      this.complexForward(ur, ui);
     }
     const { wr, wi } = this;
     // X[k] = E[k] + W^k O[k], with E, O the spectra of the even and odd samples:
@@ -209,7 +291,7 @@ export class RealFft {
 
   /** Real sequence (length n) whose spectrum is the Hermitian X[k], k = 0..n/2; inverse(forward(x)) = x. */
   inverse(re: Float64Array, im: Float64Array, out: Float64Array): void {
-    const { m, zr, zi, rev, wr, wi } = this;
+    const { m, zr, zi, wr, wi, ur, ui } = this;
     // Z[k] = E[k] + i O[k] with E = (X[k] + conj X[m-k]) / 2, O = (X[k] - conj X[m-k]) / 2 * W^-k; then an
     // inverse FFT as a forward FFT of the conjugate.
     for (let k = 0; k < m; k++) {
@@ -221,14 +303,12 @@ export class RealFft {
       const ei = 0.5 * (b + d);
       const dr = 0.5 * (a - c);
       const di = 0.5 * (b - d);
-      // multiply (dr + i di) by conj(W^k) = wr - i wi
       const or = dr * wr[k] + di * wi[k];
       const oi = di * wr[k] - dr * wi[k];
-      const r = rev[k];
-      zr[r] = er - oi;
-      zi[r] = -(ei + or);
+      ur[k] = er - oi;
+      ui[k] = -(ei + or);
     }
-    this.complexForward(false);
+    this.complexForward(ur, ui);
     const s = 1 / m;
     for (let j = 0; j < m; j++) {
       out[2 * j] = zr[j] * s;

@@ -119,9 +119,11 @@ export class PitchFrameAnalyser {
     this.nsampWindow = nw;
     this.maximumLag = Math.min(Math.floor(nw / 3) + 2, nw);
     this.brentIxmax = Math.floor(nw * 0.5);
-    let nfft = 1;
+    // Any FFT length >= 1.5 nw gives the same lags 0..ixmax (Praat uses the next power of 2);
+    // 3 * 2^k is taken when it is smaller (3072 instead of 4096 at 44.1 and 48 kHz).
+    let nfft = 8;
     while (nfft < nw * 1.5) nfft *= 2;
-    nfft = Math.max(8, nfft);
+    if ((3 * nfft) / 4 >= nw * 1.5 && (3 * nfft) / 4 >= 12) nfft = (3 * nfft) / 4;
     this.fft = realFft(nfft);
     this.dct = new CosineTransform(nfft / 2);
     this.window = new Float64Array(nw);

@@ -18,9 +18,9 @@ function naiveDft(x: Float64Array): { re: Float64Array; im: Float64Array } {
 }
 
 describe('RealFft', () => {
-  it('matches a direct DFT and inverts, for sizes 4..1024', () => {
+  it('matches a direct DFT and inverts, for sizes 2^k and 3 * 2^k from 4 to 3072', () => {
     const rng = new Rng(7);
-    for (const n of [4, 8, 16, 64, 256, 1024]) {
+    for (const n of [4, 6, 8, 12, 16, 24, 48, 64, 96, 256, 384, 1024, 3072]) {
       const x = new Float64Array(n);
       for (let i = 0; i < n; i++) x[i] = rng.normal();
       const f = new RealFft(n);
@@ -45,6 +45,8 @@ describe('RealFft', () => {
       [64, 32],
       [256, 100],
       [4096, 1764],
+      [3072, 1764],
+      [96, 40],
     ]) {
       const x = new Float64Array(n);
       for (let i = 0; i < len; i++) x[i] = rng.normal();
@@ -75,14 +77,15 @@ describe('RealFft', () => {
     f.forward([1, 1], re, im);
     expect(re[0]).toBeCloseTo(2, 12);
     expect(re[16]).toBeCloseTo(0, 12);
-    expect(() => new RealFft(12)).toThrow(RangeError);
+    expect(() => new RealFft(20)).toThrow(RangeError);
+    expect(() => new RealFft(9)).toThrow(RangeError);
   });
 });
 
 describe('CosineTransform (DCT-I)', () => {
   it('matches the direct sum', () => {
     const rng = new Rng(5);
-    for (const n of [4, 16, 512]) {
+    for (const n of [4, 6, 12, 16, 48, 512, 1536]) {
       const y = new Float64Array(n + 1);
       for (let i = 0; i <= n; i++) y[i] = rng.normal();
       const out = new Float64Array(n + 1);

@@ -74,7 +74,7 @@ print(best_p, best_i)
 const bench: Bench = async ({ quick }) => {
   const fs = 44100;
   const seconds = quick ? 10 : 60;
-  const repeat = quick ? 1 : 3;
+  const repeat = quick ? 1 : 5;
   const audio = laughAudio(fs, seconds);
   const dir = join(tmpdir(), 'laughmotion-bench');
   mkdirSync(dir, { recursive: true });
@@ -82,19 +82,34 @@ const bench: Bench = async ({ quick }) => {
   writeFileSync(wav, encodeWav({ sampleRate: fs, channels: [audio] }, { bitDepth: '32f' }));
   const x = Float64Array.from(audio);
 
-  const pitch = await timeIt(() => praatPitch(x, fs), repeat);
-  const intensity = await timeIt(() => praatIntensity(x, fs), repeat);
-  const total = pitch.seconds + intensity.seconds;
-
+  // Node and Praat are timed alternately, best of `repeat` each, so that a busy machine (other
+  // processes on the same cores) affects both alike.
   let baseline: { pitch: number; intensity: number } | null = null;
   let note = '';
   const problem = ensurePython();
-  if (problem === null) {
-    const out = execFileSync(PY, ['-c', PRAAT_TIMER, wav, String(repeat)], { encoding: 'utf8' })
-      .trim()
-      .split(/\s+/);
-    baseline = { pitch: Number(out[0]), intensity: Number(out[1]) };
-  } else note = `parselmouth baseline skipped: ${problem}`;
+  if (problem !== null) note = `parselmouth baseline skipped: ${problem}`;
+  let pitch = await timeIt(() => praatPitch(x, fs), 1);
+  let intensity = await timeIt(() => praatIntensity(x, fs), 1);
+  for (let r = 0; r < repeat; r++) {
+    if (r > 0) {
+      const p = await timeIt(() => praatPitch(x, fs), 1);
+      if (p.seconds < pitch.seconds) pitch = p;
+      const i = await timeIt(() => praatIntensity(x, fs), 1);
+      if (i.seconds < intensity.seconds) intensity = i;
+    }
+    if (problem === null) {
+      const out = execFileSync(PY, ['-c', PRAAT_TIMER, wav, '1'], { encoding: 'utf8' }).trim().split(/\s+/);
+      const b = { pitch: Number(out[0]), intensity: Number(out[1]) };
+      baseline =
+        baseline === null
+          ? b
+          : {
+              pitch: Math.min(baseline.pitch, b.pitch),
+              intensity: Math.min(baseline.intensity, b.intensity),
+            };
+    }
+  }
+  const total = pitch.seconds + intensity.seconds;
 
   const stream = await timeIt(() => {
     const s = new StreamingAnalyser(fs);
