@@ -67,12 +67,12 @@ export interface EvaluationOptions {
   models: readonly ModelName[];
   /** Output modes of synthesis; the first is the primary one (the paper's is 'means'). */
   outputs: readonly OutputMode[];
-  /** PT rules; the first is the primary one. */
+  /** PT rules; the first is the primary one (secondary output modes get only the primary rule). */
   ptRules: readonly PtRule[];
   window: WindowOptions;
   fMin: number;
   fMax: number;
-  /** Circular-shift permutations for the real-data dependency test (synthetic data use a fifth). */
+  /** Circular-shift permutations for the real-data dependency test (synthetic data: at most 199). */
   permutations: number;
   dependencyMinFrames: number;
   maxLagSeconds: number;
@@ -269,6 +269,12 @@ export function evaluate(
   }));
   const synthMotions = new Map<string, Motion[]>(); // for the synthetic dependency test (first seed)
   const tSynth = now();
+  let last = now();
+  const tick = (stage: string) => {
+    const t = now();
+    timings[stage] = (timings[stage] ?? 0) + (t - last) / 1000;
+    last = t;
+  };
   for (const output of opts.outputs) {
     for (const system of systems) {
       const isBaseline = (BASELINES as readonly string[]).includes(system);
@@ -276,7 +282,7 @@ export function evaluate(
       const seeds = system === 'still' ? [opts.seeds[0]] : opts.seeds;
       const seedStats: MotionStats[] = [];
       for (const seed of seeds) {
-        log(`synthesize ${system} (${output}) seed ${seed}`);
+        log(`synthesize and analyse ${system} (${output}) seed ${seed}`);
         const motions = episodes.map((ep, i) => {
           const n = ep.motion.streams[0].length;
           if (system === 'still') return stillMotion(pose, n, fps);
@@ -300,7 +306,14 @@ export function evaluate(
             );
           }
         }
-        for (const rule of opts.ptRules) {
+        tick('synthesis');
+        // Secondary output modes are analysed with the primary PT rule only (the rules differ in cost, not in kind).
+        // The faithful mbest is the slowest rule: first seed only (reported with its seed count).
+        const rules =
+          output !== opts.outputs[0]
+            ? opts.ptRules.slice(0, 1)
+            : opts.ptRules.filter((r, k) => k === 0 || r !== 'mbest' || seed === seeds[0]);
+        for (const rule of rules) {
           const key = `${rule}|${output}|${system}`;
           const real = realFeat.get(rule)!;
           const eps = motions.map((m, i) => episodeErrors(real[i], analyseMotion(m, sets[i], pt(rule))));
@@ -308,9 +321,11 @@ export function evaluate(
           list.push(eps);
           errors.set(key, list);
         }
+        tick('ptAnalysis');
         const st = new MotionStats(fps, opts.maxLagSeconds);
         for (const [i, m] of motions.entries()) st.add(m, features[i]);
         seedStats.push(st);
+        tick('motionStats');
       }
       stats.set(`${output}|${system}`, seedStats);
     }
@@ -321,6 +336,7 @@ export function evaluate(
   const table1: Table1Result[] = [];
   for (const rule of opts.ptRules) {
     for (const output of opts.outputs) {
+      if (rule !== opts.ptRules[0] && output !== opts.outputs[0]) continue;
       const res: Table1Result = { rule, output, systems: {}, comparisons: [], realMeans: {} };
       for (const system of systems) {
         const isBaseline = (BASELINES as readonly string[]).includes(system);
@@ -382,6 +398,7 @@ export function evaluate(
       sets[i].list.map((r) => ({ key: r.key, streams: m.streams.map((s) => s.subarray(r.start, r.end)) })),
     );
   const depOpts = { permutations: opts.permutations, minLag: fps, minFrames: opts.dependencyMinFrames };
+  log(`stream dependency of the real motion (${opts.permutations} circular shifts per pair)`);
   const realGens = streamDependency(
     depSegments(episodes.map((e) => e.motion)),
     (k, c) => access.lhmm(k, c),
@@ -389,7 +406,7 @@ export function evaluate(
     depOpts,
   );
   const synthDep: Partial<Record<ModelName, DependencySummary>> = {};
-  const synthPerms = Math.max(0, Math.floor(opts.permutations / 5));
+  const synthPerms = Math.min(opts.permutations, 199);
   for (const model of opts.models) {
     const motions = synthMotions.get(model);
     if (!motions) continue;

@@ -164,7 +164,21 @@ export function evaluationFigureSpec(r: EvaluationResult, opts: FigureOptions): 
               },
               legend: { orient: 'right', title: null },
             },
-            strokeWidth: { condition: { test: "datum.curve === 'real'", value: 2.2 }, value: 1.2 },
+            strokeWidth: { condition: { test: "datum.curve === 'real'", value: 2.2 }, value: 1.3 },
+            strokeDash: {
+              field: 'curve',
+              type: 'nominal',
+              scale: {
+                domain: ['real', 'LHMM', 'TPLHMM', 'CTPLHMM'],
+                range: [
+                  [1, 0],
+                  [7, 3],
+                  [2, 2],
+                  [1, 0],
+                ],
+              },
+              legend: null,
+            },
           },
         },
         {

@@ -28,7 +28,7 @@ export function formatReport(r: EvaluationResult, label: string): string {
     out.push('');
     out.push(
       `Table 1 - PT rule "${t.rule}", synthesis output "${t.output}": normalized error, mean (std) over episodes, ` +
-        `averaged over seeds; [seed spread: min-max of the per-seed means]`,
+        `averaged over ${t.systems.lhmm?.frequency.perSeed.length ?? r.settings.seeds.length} seed(s); [seed spread: min-max of the per-seed means]`,
     );
     out.push(
       `${pad('Model', 12)}${FEATURES.map((f) => pad(f, 27)).join('')}| paper: frequency  amplitude    energy`,

@@ -1,0 +1,204 @@
+/**
+ * `npm run evaluate -- --corpus <dir> --test-subject <id> --bundle models/default.json [--seeds 3] [--out reports/]`
+ * Objective evaluation of issue 4 (paper section 4.1 and beyond): prints the tables, writes
+ * <out>/evaluation.json (every number + bundle provenance + corpus seed), <out>/evaluation.svg and .png.
+ */
+import { mkdir, readFile, writeFile } from 'node:fs/promises';
+import path from 'node:path';
+import { parseArgs } from 'node:util';
+import { extractFeatures } from '../analysis/features.ts';
+import { FormatError } from '../core/errors.ts';
+import { readCorpus } from '../corpus/corpus-reader.ts';
+import { bundleAccess, bundleSummary } from '../evaluation/bundle-access.ts';
+import {
+  DEFAULT_OPTIONS,
+  evaluate,
+  MODELS,
+  type ModelName,
+  type OutputMode,
+} from '../evaluation/evaluate.ts';
+import type { PtRule } from '../evaluation/periodicity-transform.ts';
+import { evaluationFigureSpec } from '../evaluation/report-figure.ts';
+import { formatReport } from '../evaluation/report-text.ts';
+import type { ShortPolicy } from '../evaluation/table1.ts';
+import { parseBundle } from '../models/bundle.ts';
+import { svgToPng, vegaLiteToSvg } from '../report/plot.ts';
+
+const USAGE = `usage: npm run evaluate -- --corpus DIR --test-subject ID --bundle FILE.json [options]
+  --seeds N | a,b,c     number of synthesis seeds (1..N) or an explicit list (default 3)
+  --out DIR             output folder (default reports/)
+  --outputs LIST        synthesis output modes, first = primary (default means,smooth; the paper's is means)
+  --pt-rules LIST       fractional,integer,mbest (default all three; first = primary)
+  --models LIST         lhmm,tplhmm,ctplhmm (default all)
+  --window-policy P     context (default) | skip: phone realizations shorter than --min-window
+  --min-window S        seconds (default 1)
+  --permutations N      circular-shift permutations for the dependency test (default 999)
+  --quick               fewer permutations (199), rules fractional,integer, output means only`;
+
+function fail(msg: string): never {
+  process.stderr.write(`${msg}\n\n${USAGE}\n`);
+  process.exit(2);
+}
+
+function list<T extends string>(
+  name: string,
+  v: string | undefined,
+  allowed: readonly T[],
+  dflt: readonly T[],
+): T[] {
+  if (v === undefined) return [...dflt];
+  const items = v
+    .split(',')
+    .map((s) => s.trim())
+    .filter(Boolean);
+  for (const it of items)
+    if (!allowed.includes(it as T)) fail(`--${name}: "${it}" is not one of ${allowed.join(', ')}`);
+  if (!items.length) fail(`--${name} is empty`);
+  return items as T[];
+}
+
+async function main(): Promise<void> {
+  let args: ReturnType<typeof parseArgs>['values'];
+  try {
+    args = parseArgs({
+      options: {
+        corpus: { type: 'string' },
+        'test-subject': { type: 'string' },
+        bundle: { type: 'string' },
+        seeds: { type: 'string' },
+        out: { type: 'string' },
+        outputs: { type: 'string' },
+        'pt-rules': { type: 'string' },
+        models: { type: 'string' },
+        'window-policy': { type: 'string' },
+        'min-window': { type: 'string' },
+        permutations: { type: 'string' },
+        quick: { type: 'boolean' },
+        help: { type: 'boolean' },
+      },
+    }).values;
+  } catch (e) {
+    fail((e as Error).message);
+  }
+  if (args.help) {
+    process.stdout.write(`${USAGE}\n`);
+    return;
+  }
+  const corpusDir = args.corpus as string | undefined;
+  const subject = args['test-subject'] as string | undefined;
+  const bundlePath = args.bundle as string | undefined;
+  if (!corpusDir) fail('--corpus is required');
+  if (!subject) fail('--test-subject is required');
+  if (!bundlePath) fail('--bundle is required');
+  const quick = Boolean(args.quick);
+  const seedsArg = (args.seeds as string | undefined) ?? '3';
+  const seeds = seedsArg.includes(',')
+    ? seedsArg.split(',').map((s) => Number(s))
+    : Array.from({ length: Number(seedsArg) }, (_, i) => i + 1);
+  if (!seeds.length || seeds.some((s) => !Number.isInteger(s) || s < 0))
+    fail(`--seeds: bad value "${seedsArg}"`);
+  const outputs = list<OutputMode>(
+    'outputs',
+    args.outputs as string | undefined,
+    ['means', 'smooth'],
+    quick ? ['means'] : DEFAULT_OPTIONS.outputs,
+  );
+  const ptRules = list<PtRule>(
+    'pt-rules',
+    args['pt-rules'] as string | undefined,
+    ['fractional', 'integer', 'mbest'],
+    quick ? ['fractional', 'integer'] : DEFAULT_OPTIONS.ptRules,
+  );
+  const models = list<ModelName>('models', args.models as string | undefined, MODELS, MODELS);
+  const policy = ((args['window-policy'] as string | undefined) ?? 'context') as ShortPolicy;
+  if (policy !== 'context' && policy !== 'skip') fail(`--window-policy must be context or skip`);
+  const minSeconds = Number((args['min-window'] as string | undefined) ?? '1');
+  if (!(minSeconds > 0)) fail('--min-window must be a positive number of seconds');
+  const permutations = Number((args.permutations as string | undefined) ?? (quick ? '199' : '999'));
+  if (!Number.isInteger(permutations) || permutations < 0)
+    fail('--permutations must be a non-negative integer');
+  const outDir = (args.out as string | undefined) ?? 'reports';
+
+  const t0 = performance.now();
+  // The corpus first: a missing file is reported before anything is computed.
+  process.stderr.write(`reading ${corpusDir} subject ${subject} ...\n`);
+  const corpus = await readCorpus(corpusDir, { subjects: [subject] });
+  const bundleText = await readFile(bundlePath, 'utf8').catch(() => {
+    throw new FormatError(bundlePath, 'file', 'a readable bundle JSON file', 'no such file');
+  });
+  const bundle = parseBundle(bundleText, bundlePath);
+  if (corpus.episodes.length === 0)
+    throw new FormatError(corpusDir, `subject ${subject}`, 'at least one episode', 'none');
+  if (bundle.provenance.trainingSubjects.includes(subject)) {
+    process.stderr.write(`WARNING: test subject ${subject} is one of the bundle's training subjects\n`);
+  }
+  process.stderr.write(`extracting audio features of ${corpus.episodes.length} episodes ...\n`);
+  const features = corpus.episodes.map((ep) => extractFeatures(ep.audio, { fps: ep.motion.fps }));
+  const readSeconds = (performance.now() - t0) / 1000;
+  const meta = (corpus.meta ?? null) as {
+    simulated?: boolean;
+    seed?: number;
+    generator?: { name?: string; version?: string };
+  } | null;
+  const simulated = meta?.simulated === true;
+  const label = simulated
+    ? `measured on the simulated corpus (seed ${meta?.seed ?? '?'})`
+    : `measured on corpus ${path.basename(path.resolve(corpusDir))}`;
+
+  const result = evaluate(corpus.episodes, features, bundleAccess(bundle), {
+    seeds,
+    models,
+    outputs,
+    ptRules,
+    window: { policy, minSeconds },
+    permutations,
+    onProgress: (m) => process.stderr.write(`  ${m}\n`),
+  });
+  result.timings.readCorpusAndFeatures = readSeconds;
+  process.stdout.write(`${formatReport(result, label)}\n`);
+
+  await mkdir(outDir, { recursive: true });
+  const json = {
+    label,
+    corpus: {
+      path: path.resolve(corpusDir),
+      simulated,
+      seed: meta?.seed ?? null,
+      generator: meta?.generator ?? null,
+      testSubject: subject,
+      warnings: corpus.warnings.length,
+    },
+    bundle: {
+      path: path.resolve(bundlePath),
+      provenance: bundle.provenance,
+      summary: bundleSummary(bundle),
+      extractor: bundle.features.extractor,
+    },
+    featureExtractor: 'src/analysis/features.ts extractFeatures',
+    ptRuleNote:
+      'fractional = bias-corrected score ||pi_T x||^2/||x||^2 - bins/N over real-valued periods T (folded projection); ' +
+      'integer = the same over integer p (algorithms.md 4.4); mbest = faithful mbest(x, 5, N/3), strongest entry. ' +
+      'The first rule listed in settings.ptRules is the primary one.',
+    ...result,
+  };
+  const jsonPath = path.join(outDir, 'evaluation.json');
+  await writeFile(
+    jsonPath,
+    JSON.stringify(json, (_k, v) => (typeof v === 'number' && !Number.isFinite(v) ? null : v), 1),
+  );
+  const svg = await vegaLiteToSvg(evaluationFigureSpec(result, { label }));
+  await writeFile(path.join(outDir, 'evaluation.svg'), svg);
+  await writeFile(path.join(outDir, 'evaluation.png'), svgToPng(svg));
+  process.stdout.write(
+    `\nwrote ${jsonPath}, ${path.join(outDir, 'evaluation.svg')}, ${path.join(outDir, 'evaluation.png')}\n`,
+  );
+}
+
+main().catch((e) => {
+  if (e instanceof FormatError) {
+    process.stderr.write(`error: ${e.message}\n`);
+    process.exit(1);
+  }
+  process.stderr.write(`${(e as Error).stack ?? e}\n`);
+  process.exit(1);
+});

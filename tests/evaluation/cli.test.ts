@@ -1,0 +1,41 @@
+import { spawnSync } from 'node:child_process';
+import { mkdtempSync, mkdirSync, rmSync, writeFileSync } from 'node:fs';
+import os from 'node:os';
+import path from 'node:path';
+import { afterAll, describe, expect, it } from 'vitest';
+
+const root = path.resolve(import.meta.dirname, '../..');
+const tmp = mkdtempSync(path.join(os.tmpdir(), 'laughmotion-eval-cli-'));
+afterAll(() => rmSync(tmp, { recursive: true, force: true }));
+
+function run(args: string[]) {
+  return spawnSync(process.execPath, ['--import', 'tsx', path.join(root, 'src/cli/evaluate.ts'), ...args], {
+    cwd: root,
+    encoding: 'utf8',
+    timeout: 60_000,
+  });
+}
+
+describe('npm run evaluate: bad input fails clearly', () => {
+  it('names the episode and the missing motion file', () => {
+    const dir = path.join(tmp, 'corpus');
+    mkdirSync(path.join(dir, 's3'), { recursive: true });
+    writeFileSync(path.join(dir, 's3', 'ep1.wav'), 'RIFF');
+    writeFileSync(path.join(dir, 's3', 'ep1.TextGrid'), '');
+    const r = run(['--corpus', dir, '--test-subject', 's3', '--bundle', path.join(tmp, 'none.json')]);
+    expect(r.status).toBe(1);
+    expect(r.stderr).toContain('s3/ep1 lacks .motion.csv or .bvh');
+  });
+  it('names a missing test subject', () => {
+    const dir = path.join(tmp, 'corpus2');
+    mkdirSync(path.join(dir, 's1'), { recursive: true });
+    const r = run(['--corpus', dir, '--test-subject', 's9', '--bundle', 'x.json']);
+    expect(r.status).toBe(1);
+    expect(r.stderr).toContain('subject folders s9');
+  });
+  it('rejects a missing required argument with usage', () => {
+    const r = run(['--corpus', tmp]);
+    expect(r.status).toBe(2);
+    expect(r.stderr).toContain('--test-subject is required');
+  });
+});
