@@ -242,7 +242,9 @@ function showTakes(): void {
     source?.buffer.duration ?? 0,
     ...takes.map((t) => t.motion.streams[0].length / t.motion.fps),
   );
+  const t0 = performance.now();
   view.setTakes(takes.map((t) => ({ label: t.label, motion: t.motion, face: t.face })));
+  performance.measure('laugh:clips', { start: t0 });
   dirty = true;
   player.setMixers(view.mixers);
   player.setAudio(source?.buffer ?? null, duration);
@@ -254,12 +256,19 @@ function showTakes(): void {
       return s;
     }),
   );
-  plots.set({
+  // Plots in their own task, so no single main-thread task builds clips and plots together.
+  const plotData = {
     duration,
     takes: takes.filter((t) => t.hasMotion).map((t) => ({ label: t.label, motion: t.motion })),
     features: analysis?.features ?? null,
     phones: analysis?.phones ?? [],
-  });
+  };
+  setTimeout(() => {
+    const t1 = performance.now();
+    plots.set(plotData);
+    plots.setTime(player.time);
+    performance.measure('laugh:plots', { start: t1 });
+  }, 0);
   const exportable = takes.length > 0;
   for (const b of Object.values(ui.exports)) b.disabled = !exportable;
   ui.exports.bvh.disabled = !takes[0]?.hasMotion;
@@ -496,6 +505,8 @@ new ResizeObserver(resize).observe(ui.canvas.parentElement!);
 resize();
 let lastFrame = performance.now();
 let lastShown = -1;
+/** Main-thread milliseconds of the last 240 rendered frames (bench). */
+const renderTimes: number[] = [];
 view.stage.renderer.setAnimationLoop(() => {
   const now = performance.now();
   const dt = (now - lastFrame) / 1000;
@@ -506,7 +517,10 @@ view.stage.renderer.setAnimationLoop(() => {
   if (!dirty && !live.running && t === lastShown) return;
   dirty = false;
   lastShown = t;
+  const r0 = performance.now();
   view.frame(dt);
+  renderTimes.push(performance.now() - r0);
+  if (renderTimes.length > 240) renderTimes.shift();
   if (!firstFrameMarked && takes.length > 0) {
     firstFrameMarked = true;
     performance.mark('laugh:first-animated-frame');
@@ -555,5 +569,6 @@ Object.assign(globalThis, {
     get live() {
       return live;
     },
+    renderTimes,
   },
 });

@@ -96,13 +96,17 @@ const bench: Bench = async ({ quick }) => {
       count += lt.length;
       for (const e of lt) worst = Math.max(worst, e.duration);
     }
+    const parts = (await page.evaluate(`(() => {
+      const max = (n) => Math.max(0, ...performance.getEntriesByName(n).map((e) => e.duration));
+      return { clips: max('laugh:clips'), plots: max('laugh:plots'), render: Math.max(0, ...globalThis.laughDemo.renderTimes) };
+    })()`)) as { clips: number; plots: number; render: number };
     figures.push({
       id: 'browser.new-take.longtask-max.ms',
       label: `Longest main-thread task during a new take (${hasSynthesis ? 'synthesis' : 'no synthesis in build: recorded take + face'})`,
       value: worst,
       unit: 'ms',
       better: 'lower',
-      note: `${count} long task(s) (> 50 ms) over ${runs} takes; a take took ${takeMs.toFixed(0)} ms end to end (worker + clip build + plots)`,
+      note: `${count} long task(s) (> 50 ms) over ${runs} takes; a take took ${takeMs.toFixed(0)} ms end to end; main-thread parts (max): clips ${parts.clips.toFixed(0)} ms, plots ${parts.plots.toFixed(0)} ms, one WebGL frame ${parts.render.toFixed(0)} ms; synthesis itself runs in the worker`,
     });
 
     // Frame time while playing at 1280x720 (device pixel ratio 1).
