@@ -286,6 +286,68 @@ const NONE: MainComponent = {
   score: 0,
 };
 
+interface FoldPlan {
+  periods: number[];
+  /** bins[c][k]: phase bin of sample k for candidate c (depends only on T and N, not on the data). */
+  bins: Int32Array[];
+  /** 1/count per bin (0 for an empty bin). */
+  invCounts: Float64Array[];
+  nonEmpty: number[];
+  maxBins: number;
+}
+
+/** Candidate periods and their bin maps, cached per (rule, N, range): most windows share N. */
+const planCache = new Map<string, FoldPlan>();
+
+function foldPlan(rule: 'fractional' | 'integer', n: number, tMin: number, tMax: number): FoldPlan {
+  const key = `${rule}|${n}|${tMin}|${tMax}`;
+  const hit = planCache.get(key);
+  if (hit) return hit;
+  const periods: number[] = [];
+  if (rule === 'integer') {
+    for (let p = Math.ceil(tMin); p <= Math.floor(tMax); p++) periods.push(p);
+  } else {
+    // Step T^2/(8N): a period error that drifts the phase by at most 1/8 cycle over the segment.
+    for (let t = tMin; t <= tMax; t += Math.max(0.02, (t * t) / (8 * n))) periods.push(t);
+  }
+  const bins: Int32Array[] = [];
+  const invCounts: Float64Array[] = [];
+  const nonEmpty: number[] = [];
+  let maxBins = 1;
+  for (const t of periods) {
+    const nb = Math.max(1, Math.round(t));
+    maxBins = Math.max(maxBins, nb);
+    const bin = new Int32Array(n);
+    const count = new Float64Array(nb);
+    // Phase accumulator, exactly as projectFolded.
+    const scale = nb / t;
+    let ph = 0;
+    for (let k = 0; k < n; k++) {
+      let b = (ph * scale) | 0;
+      if (b >= nb) b = nb - 1;
+      bin[k] = b;
+      count[b]++;
+      ph += 1;
+      if (ph >= t) ph -= t;
+    }
+    let filled = 0;
+    for (let b = 0; b < nb; b++) {
+      if (count[b] > 0) {
+        count[b] = 1 / count[b];
+        filled++;
+      }
+    }
+    bins.push(bin);
+    invCounts.push(count);
+    nonEmpty.push(filled);
+  }
+  const plan = { periods, bins, invCounts, nonEmpty, maxBins };
+  if (planCache.size > 256) planCache.clear();
+  // Long windows are rare and their plans large (candidates ~ 8N/tMin, each N ints): cache short ones only.
+  if (n <= 1024) planCache.set(key, plan);
+  return plan;
+}
+
 /**
  * Main periodic component of a motion segment (algorithms.md 4.3-4.4): mean (and linear trend)
  * removed, period searched in [fps/fMax, min(N/2, fps/fMin)] frames. A flat segment, or one shorter
@@ -318,46 +380,24 @@ export function mainComponent(x: ArrayLike<number>, opts: MainPeriodOptions): Ma
       score: Number.NaN,
     };
   }
-  const candidates: number[] = [];
-  if (rule === 'integer') {
-    for (let p = Math.ceil(tMin); p <= Math.floor(tMax); p++) candidates.push(p);
-  } else {
-    // Step T^2/(8N): a period error that drifts the phase by at most 1/8 cycle over the segment.
-    for (let t = tMin; t <= tMax; t += Math.max(0.02, (t * t) / (8 * n))) candidates.push(t);
-  }
-  if (candidates.length === 0) return NONE;
+  const plan = foldPlan(rule, n, tMin, tMax);
+  if (plan.periods.length === 0) return NONE;
   let best = Number.NEGATIVE_INFINITY;
-  let bestT = candidates[0];
-  const sum = new Float64Array(Math.round(tMax) + 2);
-  const count = new Float64Array(Math.round(tMax) + 2);
-  for (const t of candidates) {
+  let bestT = plan.periods[0];
+  const sum = new Float64Array(plan.maxBins);
+  for (let c = 0; c < plan.periods.length; c++) {
     // ||fold_T y||^2 = (1/N) sum_b count_b mean_b^2, without building the projection.
-    const nb = Math.max(1, Math.round(t));
+    const bin = plan.bins[c];
+    const inv = plan.invCounts[c];
+    const nb = inv.length;
     sum.fill(0, 0, nb);
-    count.fill(0, 0, nb);
-    // Phase accumulator instead of k % t (same bins as projectFolded up to rounding at bin edges).
-    const scale = nb / t;
-    let ph = 0;
-    for (let k = 0; k < n; k++) {
-      let b = (ph * scale) | 0;
-      if (b >= nb) b = nb - 1;
-      sum[b] += y[k];
-      count[b] += 1;
-      ph += 1;
-      if (ph >= t) ph -= t;
-    }
+    for (let k = 0; k < n; k++) sum[bin[k]] += y[k];
     let cap = 0;
-    let bins = 0;
-    for (let b = 0; b < nb; b++) {
-      if (count[b] > 0) {
-        cap += (sum[b] * sum[b]) / count[b];
-        bins++;
-      }
-    }
-    const score = cap / n / total - bins / n;
+    for (let b = 0; b < nb; b++) cap += sum[b] * sum[b] * inv[b];
+    const score = cap / n / total - plan.nonEmpty[c] / n;
     if (score > best) {
       best = score;
-      bestT = t;
+      bestT = plan.periods[c];
     }
   }
   const b = projectFolded(y, bestT).basis;
