@@ -257,6 +257,23 @@ export class RealFft {
         zi[r + 1] = im;
       }
       this.sub.run(zr, zi, true);
+    } else if (this.radix === 3) {
+      // z[3t + r] = x[6t + 2r] + i x[6t + 2r + 1] goes straight to sub-FFT r, bit-reversed.
+      const sub = this.sub;
+      const rev = sub.rev;
+      const M = sub.size;
+      for (let r = 0; r < 3; r++) {
+        const br = this.br[r];
+        const bi = this.bi[r];
+        for (let t = 0; t < M; t++) {
+          const e = 6 * t + 2 * r;
+          const p = rev[t];
+          br[p] = e < len ? x[e] : 0;
+          bi[p] = e + 1 < len ? x[e + 1] : 0;
+        }
+        sub.run(br, bi);
+      }
+      this.combine3();
     } else {
       const { ur, ui } = this;
       for (let j = 0; j < m; j++) {

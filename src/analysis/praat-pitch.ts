@@ -91,6 +91,7 @@ export class PitchFrameAnalyser {
   private readonly fft: RealFft;
   private readonly dct: CosineTransform;
   private readonly frame: Float64Array;
+  private readonly frameView: Float64Array;
   private readonly re: Float64Array;
   private readonly im: Float64Array;
   private readonly ac: Float64Array;
@@ -129,6 +130,8 @@ export class PitchFrameAnalyser {
     this.window = new Float64Array(nw);
     for (let i = 0; i < nw; i++) this.window[i] = 0.5 - 0.5 * Math.cos((2 * Math.PI * (i + 1)) / (nw + 1));
     this.frame = new Float64Array(nfft);
+    // The FFT zero-pads; giving it only the window's samples lets it skip the zeros.
+    this.frameView = this.frame.subarray(0, nw);
     this.re = new Float64Array(nfft / 2 + 1);
     this.im = new Float64Array(nfft / 2 + 1);
     this.ac = new Float64Array(nfft / 2 + 1);
@@ -148,7 +151,7 @@ export class PitchFrameAnalyser {
    */
   private autocorrelate(): void {
     const { re, im } = this;
-    this.fft.forward(this.frame, re, im);
+    this.fft.forward(this.frameView, re, im);
     for (let k = 0; k < re.length; k++) re[k] = re[k] * re[k] + im[k] * im[k];
     this.dct.transform(re, this.ac, this.brentIxmax);
   }
