@@ -22,11 +22,15 @@
  *    with the number of kept samples; the M-step (coupled/mstep.ts) is the soft-target softmax
  *    regression of 2.3 with one-hot parent features, solved by L-BFGS (coupled/lbfgs.ts).
  *  - The likelihood is estimated by the fully adapted particle filter (3.5; coupled/particle-filter.ts),
- *    whose proposal is exact for this model. Synthesis is ancestral sampling, O(C^2 N) per frame.
+ *    whose proposal is exact for this model, or by annealed importance sampling from the exactly known
+ *    independent model (coupled/annealed.ts). Trained loop HMMs have rare back-moves (~1e-6) and states
+ *    sharing one Gaussian, where the filter degenerates far below the truth (tests/models/coupled/
+ *    inference.test.ts shows a case); use coupledLogLikelihoodAnnealed for held-out comparisons.
+ *  - Synthesis is ancestral sampling, O(C^2 N) per frame.
  * Start distributions and the (hand-set, paper section 3) emission Gaussians stay as in the TPLHMMs.
  */
 import { FormatError } from '../core/errors.ts';
-import { Rng } from '../core/prng.ts';
+import type { Rng } from '../core/prng.ts';
 import { ancestralPath, transitionProbabilities } from './coupled/ancestral.ts';
 import { annealedLogWeight, annealingLadder, independentLogLik } from './coupled/annealed.ts';
 import { exactPosterior } from './coupled/exact-product.ts';
@@ -90,6 +94,11 @@ export interface TrainCoupledOptions {
   /** Kept sweeps in the last iteration; they grow linearly from `samplesMin` (defaults 30 and 5). */
   samples?: number;
   samplesMin?: number;
+  /**
+   * Cap on kept frame-samples per iteration (default 100000): with many frames the M-step's Monte Carlo
+   * error is already small, so K is lowered to max(2, round(sampleBudget / frames)) when that is smaller.
+   */
+  sampleBudget?: number;
   /** Ridge on U (default 1, in expected-count units). */
   lambdaU?: number;
   /** Ridge pulling W towards the initial (TPLHMM) W (default 0.1). */
@@ -99,6 +108,8 @@ export interface TrainCoupledOptions {
   /** Stop once the M-step's relative gain is below this, after `minIterations` (defaults 1e-4 and 3). */
   tol?: number;
   minIterations?: number;
+  /** L-BFGS iterations per chain in each M-step (default 10; warm-started, GEM only needs an increase). */
+  mStepIterations?: number;
   rng: Rng;
   /**
    * Called after every iteration with the log entry and a getter of the current parameters; return
@@ -126,7 +137,9 @@ export function trainCoupled(
       : [prepareSequence(m, s.obs, s.phi, `CoupledSequence[${r}]`)],
   );
   const iterations = options.iterations ?? 10;
-  const samples = Math.max(1, options.samples ?? 30);
+  const frames = seqs.reduce((a, q) => a + q.T, 0);
+  const budgetK = Math.max(2, Math.round((options.sampleBudget ?? 100_000) / Math.max(1, frames)));
+  const samples = Math.max(1, Math.min(options.samples ?? 30, budgetK));
   const log = runMcem(m, seqs, {
     iterations,
     burnIn: options.burnIn ?? 20,
@@ -138,6 +151,7 @@ export function trainCoupled(
     fixU: options.fixU ?? false,
     tol: options.tol ?? 1e-4,
     minIterations: options.minIterations ?? 3,
+    mStepIterations: options.mStepIterations ?? 10,
     rng: options.rng,
     onIteration: options.onIteration
       ? (info, current) => options.onIteration!(info, () => toParams(current(), init))
@@ -377,9 +391,4 @@ export function exactCoupledEM(
     for (const s of seqs) refreshOwnFactors(m, s);
   }
   return { params: toParams(m, init), logLik };
-}
-
-/** Seeded convenience for callers without their own Rng. */
-export function defaultCoupledRng(seed: number | string): Rng {
-  return new Rng(seed);
 }

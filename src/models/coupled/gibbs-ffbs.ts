@@ -153,13 +153,26 @@ function conditionalChain(
           for (let k = 0; k < deg; k++) eR[k] *= eu[base + tk[k]];
         }
         const euc = kid.euc;
-        for (let j = 0; j < N; j++) {
-          const base = j * Nd;
-          let dsum = 0;
-          for (let k = 0; k < deg; k++) dsum += eR[k] * euc[base + tk[k]];
-          num[j] *= euc[base + jd];
-          den[j] *= dsum;
-        }
+        if (deg === 3) {
+          // The loop topology's usual out-degree, unrolled (the hottest loop of training).
+          const r0 = eR[0];
+          const r1 = eR[1];
+          const r2 = eR[2];
+          const t0 = tk[0];
+          const t1 = tk[1];
+          const t2 = tk[2];
+          for (let j = 0, base = 0; j < N; j++, base += Nd) {
+            num[j] *= euc[base + jd];
+            den[j] *= r0 * euc[base + t0] + r1 * euc[base + t1] + r2 * euc[base + t2];
+          }
+        } else
+          for (let j = 0; j < N; j++) {
+            const base = j * Nd;
+            let dsum = 0;
+            for (let k = 0; k < deg; k++) dsum += eR[k] * euc[base + tk[k]];
+            num[j] *= euc[base + jd];
+            den[j] *= dsum;
+          }
       }
       let mx = 0;
       for (let j = 0; j < N; j++) {

@@ -25,6 +25,8 @@ export interface McemOptions {
   fixU: boolean;
   tol: number;
   minIterations: number;
+  /** L-BFGS iterations per chain and M-step (warm-started; GEM needs only an increase). */
+  mStepIterations: number;
   rng: Rng;
   onIteration?: (info: McemIterationInfo, current: () => CoupledStructure) => 'stop' | undefined;
 }
@@ -91,7 +93,13 @@ export function runMcem(m: CoupledStructure, seqs: SequenceFrames[], opts: McemO
       }
     }
     const ex = builder.build();
-    const res = mStep(m, ex, { lambdaW: opts.lambdaW, lambdaU: opts.lambdaU, W0, fixU: opts.fixU });
+    const res = mStep(m, ex, {
+      lambdaW: opts.lambdaW,
+      lambdaU: opts.lambdaU,
+      W0,
+      fixU: opts.fixU,
+      maxIter: opts.mStepIterations,
+    });
     for (const seq of seqs) refreshOwnFactors(m, seq);
     const gain = (res.before - res.after) / Math.max(1e-300, Math.abs(res.before));
     const info: McemIterationInfo = {

@@ -29,11 +29,11 @@ export interface TrainingCost {
   pfSecondsPerSegment: number;
 }
 
-export function measureTrainingCost(quick = false): TrainingCost {
+export function measureTrainingCost(quick = false, segmentFrames = 100): TrainingCost {
   const truth = toyCoupled(6, 10, 6, 71, 0.5, 0.5);
   const rng = new Rng(72);
-  const nSeg = quick ? 5 : 20;
-  const seqs = Array.from({ length: nSeg }, () => toySequence(truth, 100, rng));
+  const nSeg = Math.round((quick ? 500 : 2000) / segmentFrames);
+  const seqs = Array.from({ length: nSeg }, () => toySequence(truth, segmentFrames, rng));
   const init = initCoupled(truth.chains);
   const c0 = cpuSeconds();
   const w0 = performance.now();
@@ -54,7 +54,7 @@ export function measureTrainingCost(quick = false): TrainingCost {
   coupledLogLikelihood(res.params, seqs[0], { particles: 1000, rng: new Rng(76), runs: 1 });
   const pfSeconds = (performance.now() - p0) / 1000;
   return {
-    frames: nSeg * 100,
+    frames: nSeg * segmentFrames,
     cpuSeconds: cpu,
     wallSeconds: wall,
     iterations: res.log.length,
