@@ -8,8 +8,7 @@
  * scored with the final, rounded bundle.
  */
 import { execSync } from 'node:child_process';
-import { createHash } from 'node:crypto';
-import { existsSync, mkdirSync, readdirSync, readFileSync, writeFileSync } from 'node:fs';
+import { mkdirSync, writeFileSync } from 'node:fs';
 import { cpus } from 'node:os';
 import path from 'node:path';
 import { parseArgs } from 'node:util';
@@ -27,6 +26,7 @@ import {
   serializeBundle,
   validateBundle,
 } from '../models/bundle.ts';
+import { audioChecksum, FeatureCache } from '../models/node/feature-cache.ts';
 import { WorkerPool } from '../models/node/worker-pool.ts';
 import type { WorkerTask } from '../models/node/train-worker.ts';
 import { assembleBundle, prepareSegments } from '../models/train-bundle.ts';
@@ -75,64 +75,67 @@ function gitCommit(): string | null {
   }
 }
 
-/** Key of the feature extractor's code, so cached features are recomputed when src/analysis changes. */
-function analysisKey(): string {
-  const dir = path.join(import.meta.dirname, '../analysis');
-  const h = createHash('sha1');
-  for (const f of readdirSync(dir)
-    .filter((x) => x.endsWith('.ts'))
-    .sort())
-    h.update(f).update(readFileSync(path.join(dir, f)));
-  return h.digest('hex').slice(0, 12);
-}
-
-function audioChecksum(ep: Episode): string {
-  const h = createHash('sha1');
-  h.update(String(ep.audio.sampleRate));
-  for (const ch of ep.audio.channels) h.update(new Uint8Array(ch.buffer, ch.byteOffset, ch.byteLength));
-  return h.digest('hex');
-}
-
-async function featuresFor(
-  episodes: Episode[],
-  pool: WorkerPool,
-  bar: cliProgress.SingleBar,
-): Promise<AudioFeatures[]> {
-  const cacheDir = path.join('data/cache/features', analysisKey());
+async function featuresFor(episodes: Episode[], pool: WorkerPool, bar: Progress): Promise<AudioFeatures[]> {
+  const cache = new FeatureCache();
   return Promise.all(
     episodes.map(async (ep) => {
-      const file = path.join(cacheDir, ep.subject, `${ep.id}.json`);
       const sum = audioChecksum(ep);
-      if (existsSync(file)) {
-        const c = JSON.parse(readFileSync(file, 'utf8'));
-        if (c.checksum === sum) {
-          bar.increment(1, { stage: 'features (cached)', key: ep.id });
-          return {
-            fps: c.fps,
-            pitchHz: Float64Array.from(c.pitchHz),
-            energyDb: Float64Array.from(c.energyDb),
-          };
-        }
+      const hit = cache.get(ep, sum);
+      if (hit) {
+        bar.increment(1, { stage: 'features (cached)', key: `${ep.subject}/${ep.id}` });
+        return hit;
       }
       const f = await pool.run<AudioFeatures>({
         task: 'features',
         audio: ep.audio,
         name: `${ep.subject}/${ep.id}.wav`,
       } satisfies WorkerTask);
-      mkdirSync(path.dirname(file), { recursive: true });
-      writeFileSync(
-        file,
-        JSON.stringify({
-          checksum: sum,
-          fps: f.fps,
-          pitchHz: Array.from(f.pitchHz),
-          energyDb: Array.from(f.energyDb),
-        }),
-      );
-      bar.increment(1, { stage: 'features', key: ep.id });
+      cache.set(ep, f, sum);
+      bar.increment(1, { stage: 'features', key: `${ep.subject}/${ep.id}` });
       return f;
     }),
   );
+}
+
+interface Progress {
+  increment(n: number, payload: { stage: string; key: string }): void;
+  stop(): void;
+}
+
+/** cli-progress bars on a terminal; plain lines (every 10 %) when the output is a file or a pipe. */
+class Bars {
+  private readonly multi = process.stdout.isTTY
+    ? new cliProgress.MultiBar(
+        { format: ' {bar} {value}/{total} | {stage} {key}', hideCursor: true, clearOnComplete: false },
+        cliProgress.Presets.shades_classic,
+      )
+    : null;
+
+  create(total: number, stage: string): Progress {
+    if (this.multi) return this.multi.create(total, 0, { stage, key: '' });
+    let done = 0;
+    let shown = -1;
+    return {
+      increment: (n, p) => {
+        done += n;
+        const decile = Math.floor((10 * done) / Math.max(total, 1));
+        if (decile !== shown) {
+          shown = decile;
+          console.log(`  [${done}/${total}] ${p.stage} ${p.key}`);
+        }
+      },
+      stop: () => {},
+    };
+  }
+
+  log(text: string): void {
+    if (this.multi) this.multi.log(text);
+    else process.stdout.write(text);
+  }
+
+  stop(): void {
+    this.multi?.stop();
+  }
 }
 
 function metaOf(meta: unknown): { name: string | null; seed: number | null } {
@@ -210,17 +213,9 @@ async function main() {
   );
 
   const pool = new WorkerPool(new URL('../models/node/train-worker.ts', import.meta.url), workers);
-  const bars = new cliProgress.MultiBar(
-    {
-      format: ' {bar} {value}/{total} | {stage} {key}',
-      hideCursor: true,
-      clearOnComplete: false,
-      noTTYOutput: false,
-    },
-    cliProgress.Presets.shades_classic,
-  );
+  const bars = new Bars();
   try {
-    const fb = bars.create(trainEps.length + evalEps.length, 0, { stage: 'features', key: '' });
+    const fb = bars.create(trainEps.length + evalEps.length, 'features');
     const feats = await featuresFor([...trainEps, ...evalEps], pool, fb);
     fb.stop();
     const trainFeats = feats.slice(0, trainEps.length);
@@ -237,7 +232,7 @@ async function main() {
     const logFile = path.join('reports/train', `${name}.log.jsonl`);
     const logLines: string[] = [];
     const options: Omit<TrainOptions, 'onLog'> = { seed, quick, skipCoupled };
-    const gb = bars.create(trained.length, 0, { stage: 'training', key: '' });
+    const gb = bars.create(trained.length, 'training');
     // Largest generators first, so the pool finishes together.
     const order = [...trained].sort((a, b) => stats.get(b)!.frames - stats.get(a)!.frames);
     const results: Record<GeneratorKey, GeneratorEntry> = {};
@@ -278,7 +273,7 @@ async function main() {
     );
 
     // Score the ROUNDED bundle on training and held-out segments (ctplhmm by particle filter).
-    const eb = bars.create(trained.length * 2, 0, { stage: 'evaluating', key: '' });
+    const eb = bars.create(trained.length * 2, 'evaluating');
     const heldBy = groupSegments(heldSegments);
     const trainLL: Record<string, ModelLogLik> = {};
     const heldLL: Record<string, ModelLogLik> = {};

@@ -81,3 +81,23 @@ describe('model bundle', () => {
     expect(errorOf(() => validateBundle([])).where).toBe('(root)');
   });
 });
+
+describe('training determinism', () => {
+  it('trains byte-identical bundles for the same seed (including the coupled model)', async () => {
+    const { trainBundle } = await import('../../src/models/train-bundle.ts');
+    const { syntheticEpisode } = await import('./synthetic-episodes.ts');
+    const eps = [syntheticEpisode(300, 12), syntheticEpisode(301, 12)];
+    const run = (seed: number) =>
+      serializeBundle(
+        trainBundle(
+          eps.map((e) => e.episode),
+          eps.map((e) => e.features),
+          { seed, quick: true, minSegments: 2, minFrames: 100 },
+          { trainingSubjects: ['s1'], date: 'fixed' },
+        ),
+      ).replace(/"trainingSeconds":[^,]+,/, '');
+    const a = run(11);
+    expect(run(11)).toBe(a);
+    expect(run(12)).not.toBe(a);
+  });
+});
