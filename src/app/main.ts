@@ -198,16 +198,17 @@ function zeroMotion(duration: number): Motion {
 async function makeTake(model: Choice, seed: number): Promise<DemoTake> {
   const a = analysis!;
   const features: AudioFeatures = a.features;
-  if (model === 'recorded') {
+  if (model === 'recorded' && source?.recorded) {
     const face = await client.face(a.phones, features, seed, a.duration);
     return { label: 'Recorded', model, seed, motion: source!.recorded!, face, hasMotion: true };
   }
-  if (!status?.synthesis.ok || a.phones.length === 0) {
+  if (!status?.synthesis.ok || a.phones.length === 0 || model === 'recorded') {
     const face = await client.face(a.phones, features, seed, a.duration);
     return { label: 'Face only', model, seed, motion: zeroMotion(a.duration), face, hasMotion: false };
   }
-  const r = await client.synthesize(a.phones, features, model, seed, a.duration, progress);
-  return { label: model.toUpperCase(), model, seed, motion: r.motion, face: r.face, hasMotion: true };
+  const m = model as ModelChoice;
+  const r = await client.synthesize(a.phones, features, m, seed, a.duration, progress);
+  return { label: m.toUpperCase(), model: m, seed, motion: r.motion, face: r.face, hasMotion: true };
 }
 
 async function makeTakes(): Promise<void> {

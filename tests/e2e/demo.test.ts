@@ -184,7 +184,6 @@ describe('demo page', () => {
     expect(msg).toMatch(/\$\.|fps|expected/);
     expect(await demo(page, (d) => d.takes.length)).toBe(1);
     await page.setInputFiles('#bundle', []);
-    errors.length = 0; // the rejected file was reported as a warning, not a page error
   });
 
   it('shows two figures side by side', async () => {
@@ -409,7 +408,32 @@ describe('demo page', () => {
   });
 });
 
-describe('live microphone (Chromium fake capture)', () => {
+describe('microphone (Chromium fake capture)', () => {
+  it('records 5 s, analyses the recording and plays it', async () => {
+    await page.click('#mic-record');
+    await page.waitForFunction(
+      () => (document.getElementById('status')?.textContent ?? '').startsWith('Your recording'),
+      null,
+      { timeout: 40_000 },
+    );
+    const a = await demo(page, (d) => ({
+      dur: d.analysis.duration,
+      frames: d.analysis.features.energyDb.length,
+      src: d.analysis.phonesSource,
+      n: d.analysis.phones.length,
+    }));
+    expect(a.dur).toBeGreaterThan(4);
+    expect(a.dur).toBeLessThan(6.5);
+    expect(Math.abs(a.frames - a.dur * 125)).toBeLessThanOrEqual(1);
+    const st = await demo(page, (d) => d.status);
+    if (st.transcription.ok) {
+      expect(a.src).toBe('transcribed');
+      // The fake microphone plays a laugh: the transcription finds laugh phones in it.
+      expect(a.n).toBeGreaterThan(5);
+    }
+    await shot(page, '08-mic-recorded');
+  }, 60_000);
+
   it('drives the character from the microphone', async () => {
     await page.click('#mic-live');
     await page.waitForFunction(
@@ -440,7 +464,7 @@ describe('live microphone (Chromium fake capture)', () => {
       );
       await page.waitForTimeout(120);
     }
-    await shot(page, '08-live-mic');
+    await shot(page, '09-live-mic');
     // The jaw opens and closes with the laugh coming through the fake microphone.
     expect(Math.max(...jaws) - Math.min(...jaws)).toBeGreaterThan(0.05);
     expect(await page.textContent('#status')).toMatch(/Live/);
