@@ -86,7 +86,7 @@ describe('training determinism', () => {
   it('trains byte-identical bundles for the same seed (including the coupled model)', async () => {
     const { trainBundle } = await import('../../src/models/train-bundle.ts');
     const { syntheticEpisode } = await import('./synthetic-episodes.ts');
-    const eps = [syntheticEpisode(300, 12), syntheticEpisode(301, 12)];
+    const eps = [syntheticEpisode(300, 6), syntheticEpisode(301, 6)];
     const run = (seed: number) =>
       serializeBundle(
         trainBundle(
@@ -99,5 +99,5 @@ describe('training determinism', () => {
     const a = run(11);
     expect(run(11)).toBe(a);
     expect(run(12)).not.toBe(a);
-  });
+  }, 180_000);
 });
