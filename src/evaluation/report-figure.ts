@@ -210,11 +210,85 @@ export function evaluationFigureSpec(r: EvaluationResult, opts: FigureOptions): 
     };
   });
 
+  // Lagged correlations (beyond the paper), for the output mode of the drawn table.
+  const beyond = r.beyond.find((b) => b.output === t.output) ?? r.beyond[0];
+  const corrPanels = beyond
+    ? [
+        {
+          title: 'audio energy vs torso pitch velocity',
+          get: (x: { energyTorso: { curve: number[] } }) => x.energyTorso.curve,
+        },
+        {
+          title: 'head vs torso pitch velocity',
+          get: (x: { headTorso: { curve: number[] }[] }) => x.headTorso[0].curve,
+        },
+      ].map((panel) => {
+        const values: Record<string, unknown>[] = [];
+        const fps = r.figures[0]?.fps ?? 125;
+        const push = (curve: number[], name: string) => {
+          const maxLag = (curve.length - 1) / 2;
+          curve.forEach((v, i) => values.push({ lag: (i - maxLag) / fps, r: v, curve: name }));
+        };
+        push(panel.get(beyond.real as never), 'real');
+        for (const m of ['lhmm', 'tplhmm', 'ctplhmm']) {
+          const sys = beyond.systems[m as 'lhmm'];
+          if (sys) push(panel.get(sys as never), SYSTEM_LABEL[m]);
+        }
+        return {
+          width: 370,
+          height: 150,
+          title: { text: panel.title, fontSize: 12 },
+          data: { values },
+          mark: { type: 'line', strokeWidth: 1.5 },
+          encoding: {
+            x: { field: 'lag', type: 'quantitative', title: 'lag (s): > 0 = second signal follows' },
+            y: { field: 'r', type: 'quantitative', title: 'correlation r' },
+            color: {
+              field: 'curve',
+              type: 'nominal',
+              scale: {
+                domain: ['real', 'LHMM', 'TPLHMM', 'CTPLHMM'],
+                range: ['black', '#ff7f0e', '#2ca02c', '#1f77b4'],
+              },
+              legend: { orient: 'right', title: null },
+            },
+            strokeDash: {
+              field: 'curve',
+              type: 'nominal',
+              scale: {
+                domain: ['real', 'LHMM', 'TPLHMM', 'CTPLHMM'],
+                range: [
+                  [1, 0],
+                  [7, 3],
+                  [2, 2],
+                  [1, 0],
+                ],
+              },
+              legend: null,
+            },
+          },
+        };
+      })
+    : [];
+  const corr = corrPanels.length
+    ? [
+        {
+          title: {
+            text: `Lagged correlations pooled over the test episodes (beyond the paper; output "${beyond.output}", mean over seeds)`,
+            subtitle: opts.label,
+            anchor: 'start',
+          },
+          hconcat: corrPanels,
+          resolve: { scale: { color: 'shared' } },
+        },
+      ]
+    : [];
+
   return {
     $schema: 'https://vega.github.io/schema/vega-lite/v6.json',
     background: 'white',
     config: { font: 'DejaVu Sans', title: { fontSize: 14, subtitleFontSize: 11 }, view: { stroke: null } },
-    vconcat: [table, ...curves],
+    vconcat: [table, ...corr, ...curves],
     spacing: 28,
     resolve: { scale: { color: 'independent' }, legend: { color: 'independent' } },
   } as unknown as TopLevelSpec;
