@@ -21,7 +21,10 @@ import { PathScores, PitchFrameAnalyser, type PitchParams } from './praat-pitch.
  * intensity half window) plus the block size; see `latencySeconds`.
  */
 export interface StreamingOptions {
-  /** Path-finder look-ahead in frames (default 3: 24 ms at 125 fps). */
+  /**
+   * Path-finder look-ahead in frames (default 3: 24 ms at 125 fps). At least the frames that are
+   * complete anyway while the intensity window fills (1 at 8 ms steps) are used.
+   */
   lag?: number;
   /** Time of frame 0 (s); default 0, the motion grid k / 125. */
   phase?: number;
@@ -71,8 +74,8 @@ export class StreamingAnalyser {
   private readonly count: Uint8Array;
   private readonly psi: Int32Array;
   private readonly db: Float64Array;
-  private delta: Float64Array;
-  private deltaNext: Float64Array;
+  /** Viterbi scores per ring slot (normalised so that each frame's best is 0). */
+  private readonly delta: Float64Array;
 
   constructor(fs: number, options: StreamingOptions = {}) {
     this.fs = fs;
@@ -81,7 +84,11 @@ export class StreamingAnalyser {
     this.win = new IntensityWindow(fs, { ...options.intensity, timeStep: this.dt });
     this.scores = new PathScores(this.pitch.params, this.pitch.ceiling);
     this.mc = this.pitch.maxCandidates;
-    this.lag = Math.max(0, Math.floor(options.lag ?? DEFAULT_LAG));
+    // Look-ahead frames whose pitch windows end before the intensity window of the frame itself
+    // cost no latency, so the path decision always uses at least those.
+    const pitchHalf = this.pitch.halfWindow;
+    const freeLag = Math.max(0, Math.floor((this.win.half - pitchHalf - 2) / (this.dt * fs)));
+    this.lag = Math.max(freeLag, Math.floor(options.lag ?? DEFAULT_LAG));
     this.phase = options.phase ?? 0;
     this.fixedPeak = options.globalPeak;
     this.ringSize = this.lag + 8;
@@ -90,8 +97,7 @@ export class StreamingAnalyser {
     this.count = new Uint8Array(this.ringSize);
     this.psi = new Int32Array(this.ringSize * this.mc);
     this.db = new Float64Array(this.ringSize);
-    this.delta = new Float64Array(this.mc);
-    this.deltaNext = new Float64Array(this.mc);
+    this.delta = new Float64Array(this.ringSize * this.mc);
   }
 
   /** Seconds from a frame's time until its final values can be emitted (excluding block buffering). */
@@ -192,13 +198,13 @@ export class StreamingAnalyser {
         this.nextDb++;
         progressed = true;
       }
-      const head = this.nextPitch - 1;
-      while (
-        this.emitted < this.nextDb &&
-        this.emitted <= head &&
-        (head - this.emitted >= this.lag || (atEnd && !progressed))
-      )
-        out.push(this.decide(this.emitted, head));
+      // Frame k is decided from the best path ending at k + lag (or at the last frame, at the end),
+      // so the output does not depend on how the samples were split into blocks.
+      const last = this.nextPitch - 1;
+      while (this.emitted < this.nextDb && this.emitted + this.lag <= last)
+        out.push(this.decide(this.emitted, this.emitted + this.lag));
+      if (atEnd && !progressed)
+        while (this.emitted <= last && this.emitted < this.nextDb) out.push(this.decide(this.emitted, last));
       if (!progressed) break;
     }
     return out;
@@ -221,8 +227,9 @@ export class StreamingAnalyser {
     this.count[slot] = n;
     // Viterbi step.
     const s = this.scores;
+    const d = this.delta;
     if (k === 0) {
-      for (let j = 0; j < n; j++) this.delta[j] = s.local(this.freq[b + j], this.str[b + j], intensity);
+      for (let j = 0; j < n; j++) d[b + j] = s.local(this.freq[b + j], this.str[b + j], intensity);
       return;
     }
     const ps = (k - 1) % this.ringSize;
@@ -235,29 +242,26 @@ export class StreamingAnalyser {
       let m = Number.NEGATIVE_INFINITY;
       let place = 0;
       for (let i = 0; i < np; i++) {
-        const v = this.delta[i] - s.transition(this.freq[pb + i], f2) + local;
+        const v = d[pb + i] - s.transition(this.freq[pb + i], f2) + local;
         if (v > m) {
           m = v;
           place = i;
         }
       }
-      this.deltaNext[j] = m;
+      d[b + j] = m;
       this.psi[b + j] = place;
       if (m > best) best = m;
     }
     // Keep the scores bounded over long streams (argmaxes do not change).
-    for (let j = 0; j < n; j++) this.deltaNext[j] -= best;
-    const t = this.delta;
-    this.delta = this.deltaNext;
-    this.deltaNext = t;
+    for (let j = 0; j < n; j++) d[b + j] -= best;
   }
 
   /** Frame `k`'s values from the best path ending at frame `head` (head - k <= lag). */
   private decide(k: number, head: number): StreamFrame {
-    const hs = head % this.ringSize;
-    const n = this.count[hs];
+    const hb = (head % this.ringSize) * this.mc;
+    const n = this.count[head % this.ringSize];
     let place = 0;
-    for (let j = 1; j < n; j++) if (this.delta[j] > this.delta[place]) place = j;
+    for (let j = 1; j < n; j++) if (this.delta[hb + j] > this.delta[hb + place]) place = j;
     for (let t = head; t > k; t--) place = this.psi[(t % this.ringSize) * this.mc + place];
     const slot = k % this.ringSize;
     const f = this.freq[slot * this.mc + place];

@@ -84,6 +84,16 @@ describe('streaming analyser vs offline', () => {
   it('block sizes do not change the output; the measured latency is the stated one', () => {
     const fx = loadFixture('speech_48k');
     const x = fixtureSamples(fx) as Float64Array;
+    for (const lag of [0, 1, 5]) {
+      const a0 = stream(x, fx.fs, { lag });
+      const b0 = stream(x, fx.fs, { lag }, 128, 5 + lag);
+      expect(b0.frames).toEqual(a0.frames);
+      let worst0 = 0;
+      a0.seenAt.forEach((n, k) => {
+        worst0 = Math.max(worst0, n / fx.fs - a0.frames[k].time);
+      });
+      expect(worst0).toBeLessThanOrEqual(a0.analyser.latencySeconds + 128 / fx.fs + 1e-9);
+    }
     const a = stream(x, fx.fs, {});
     const b = stream(x, fx.fs, {}, 128, 17);
     expect(b.frames).toEqual(a.frames);
