@@ -5,13 +5,26 @@
  *   with the subject's mean PT amplitude around the mean pose, random phase per episode and stream.
  * Both use statistics of the test subject's real motion, i.e. they are oracles for level, frequency
  * and amplitude: a metric that cannot rank them below the models measures little beyond those.
+ * A third reference, otherEpisode, is not a baseline to beat but a floor: the real motion of another
+ * test episode of the same subject (the next one, looped or cut to length), i.e. what a perfect
+ * generator of this subject's motion that ignores the episode's own audio would score.
  */
 import type { Rng } from '../core/prng.ts';
 import { N_STREAMS } from '../core/streams.ts';
 import type { Motion } from '../core/types.ts';
 
-export type BaselineName = 'still' | 'oscillator';
-export const BASELINES: readonly BaselineName[] = ['still', 'oscillator'];
+export type BaselineName = 'still' | 'oscillator' | 'otherEpisode';
+export const BASELINES: readonly BaselineName[] = ['still', 'oscillator', 'otherEpisode'];
+/** The baselines that must score worse than every model. */
+export const MUST_LOSE: readonly BaselineName[] = ['still', 'oscillator'];
+
+/** Another episode's real motion, looped (or cut) to n frames. */
+export function otherEpisodeMotion(source: Motion, nFrames: number): Motion {
+  return {
+    fps: source.fps,
+    streams: source.streams.map((s) => Float64Array.from({ length: nFrames }, (_, k) => s[k % s.length])),
+  };
+}
 
 /** Per-stream mean angle over all frames of the given motions. */
 export function meanPose(motions: readonly Motion[]): number[] {

@@ -8,7 +8,15 @@ import { Rng } from '../core/prng.ts';
 import { N_STREAMS, STREAMS } from '../core/streams.ts';
 import type { AudioFeatures, Episode, Motion } from '../core/types.ts';
 import type { LhmmParams } from '../models/model-types.ts';
-import { BASELINES, type BaselineName, meanPose, oscillatorMotion, stillMotion } from './baselines.ts';
+import {
+  BASELINES,
+  type BaselineName,
+  MUST_LOSE,
+  meanPose,
+  oscillatorMotion,
+  otherEpisodeMotion,
+  stillMotion,
+} from './baselines.ts';
 import {
   AXIS_NAMES,
   compareMotionStats,
@@ -279,13 +287,15 @@ export function evaluate(
     for (const system of systems) {
       const isBaseline = (BASELINES as readonly string[]).includes(system);
       if (isBaseline && output !== opts.outputs[0]) continue; // baselines do not depend on the output mode
-      const seeds = system === 'still' ? [opts.seeds[0]] : opts.seeds;
+      const seeds = system === 'still' || system === 'otherEpisode' ? [opts.seeds[0]] : opts.seeds;
       const seedStats: MotionStats[] = [];
       for (const seed of seeds) {
         log(`synthesize and analyse ${system} (${output}) seed ${seed}`);
         const motions = episodes.map((ep, i) => {
           const n = ep.motion.streams[0].length;
           if (system === 'still') return stillMotion(pose, n, fps);
+          if (system === 'otherEpisode')
+            return otherEpisodeMotion(episodes[(i + 1) % episodes.length].motion, n);
           if (system === 'oscillator') {
             return oscillatorMotion(
               pose,
@@ -466,7 +476,7 @@ export function evaluate(
       if (v !== undefined) baselines[b] = v;
     }
     const worstModel = Math.max(...Object.values(models).filter(Number.isFinite));
-    const beaten = BASELINES.filter((b) => !((baselines[b] ?? Number.POSITIVE_INFINITY) > worstModel));
+    const beaten = MUST_LOSE.filter((b) => !((baselines[b] ?? Number.POSITIVE_INFINITY) > worstModel));
     discrimination.push({
       metric,
       output,

@@ -14,8 +14,9 @@ const SYSTEM_LABEL: Record<string, string> = {
   ctplhmm: 'CTPLHMM',
   still: 'still pose',
   oscillator: 'oscillator',
+  otherEpisode: 'other episode',
 };
-const SYSTEM_ORDER = ['LHMM', 'TPLHMM', 'CTPLHMM', 'still pose', 'oscillator'];
+const SYSTEM_ORDER = ['LHMM', 'TPLHMM', 'CTPLHMM', 'still pose', 'oscillator', 'other episode'];
 
 export interface FigureOptions {
   /** e.g. "measured on the simulated corpus (seed 1)". */
@@ -43,7 +44,13 @@ export function evaluationFigureSpec(r: EvaluationResult, opts: FigureOptions): 
       bars.push({
         system: SYSTEM_LABEL[sys],
         feature: f,
-        source: sys === 'still' || sys === 'oscillator' ? 'baseline (ours)' : 'measured (ours)',
+        source:
+          sys === 'otherEpisode'
+            ? 'real, other episode (floor)'
+            : sys === 'still' || sys === 'oscillator'
+              ? 'baseline (ours)'
+              : 'measured (ours)',
+        slot: 'ours',
         mean: c.mean,
         lo: Math.max(0, c.mean - c.std),
         hi: c.mean + c.std,
@@ -97,7 +104,7 @@ export function evaluationFigureSpec(r: EvaluationResult, opts: FigureOptions): 
               title: null,
               axis: { labelAngle: -30 },
             },
-            xOffset: { field: 'source', type: 'nominal', sort: colors.domain },
+            xOffset: { field: 'slot', type: 'nominal', sort: ['ours', 'paper'] },
             y: { field: 'mean', type: 'quantitative', title: 'normalized error' },
             color: {
               field: 'source',
@@ -111,7 +118,7 @@ export function evaluationFigureSpec(r: EvaluationResult, opts: FigureOptions): 
           mark: { type: 'rule', color: 'black' },
           encoding: {
             x: { field: 'system', type: 'nominal', sort: SYSTEM_ORDER },
-            xOffset: { field: 'source', type: 'nominal', sort: colors.domain },
+            xOffset: { field: 'slot', type: 'nominal', sort: ['ours', 'paper'] },
             y: { field: 'lo', type: 'quantitative' },
             y2: { field: 'hi' },
           },

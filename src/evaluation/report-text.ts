@@ -8,6 +8,7 @@ const NAMES: Record<SystemName, string> = {
   ctplhmm: 'CTPLHMM',
   still: 'still pose',
   oscillator: 'oscillator',
+  otherEpisode: 'other ep.',
 };
 
 const f2 = (v: number) => (Number.isFinite(v) ? v.toFixed(2) : '  - ');
