@@ -7,6 +7,8 @@ import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import { bvhToMotion, parseBvh } from '../../src/formats/bvh.ts';
 import { readLaughTextGrid } from '../../src/formats/laugh-textgrid.ts';
 import { encodeWav } from '../../src/formats/wav.ts';
+import { serializeBundle } from '../../src/models/bundle.ts';
+import { smallBundle } from '../models/bundle-fixture.ts';
 import {
   buildAndServe,
   canvasThumb,
@@ -185,6 +187,61 @@ describe('demo page', () => {
     expect(await demo(page, (d) => d.takes.length)).toBe(1);
     await page.setInputFiles('#bundle', []);
   });
+
+  it('synthesizes with LHMM, TPLHMM and CTPLHMM: seeded takes, the head bone on the synthesized curve', async () => {
+    let st = await demo(page, (d) => d.status);
+    if (!st.synthesis.ok) {
+      // No models/default.json in this build: load a small bundle trained here (the visitor's path).
+      const file = path.join(tmp, 'small-bundle.json');
+      fs.writeFileSync(file, serializeBundle(smallBundle()));
+      await page.setInputFiles('#bundle', file);
+      await page.waitForFunction(
+        () => (globalThis as unknown as { laughDemo: Demo }).laughDemo.status.synthesis.ok,
+        null,
+        { timeout: 30_000 },
+      );
+      st = await demo(page, (d) => d.status);
+    }
+    expect(st.models).toEqual(['lhmm', 'tplhmm', 'ctplhmm']);
+    const curves: Record<string, number[]> = {};
+    for (const m of ['lhmm', 'tplhmm', 'ctplhmm']) {
+      await page.selectOption('#model', m);
+      await page.waitForFunction(
+        (mm) => (globalThis as unknown as { laughDemo: Demo }).laughDemo.takes[0]?.model === mm,
+        m,
+        { timeout: 30_000 },
+      );
+      for (const t of [0.8, 2.4]) {
+        await demo(page, new Function('d', `d.player.seek(${t})`) as (d: Demo) => void);
+        const p = await headPose(page);
+        for (let a = 0; a < 3; a++) {
+          expect(Math.abs(p.head[a] - p.expectHead[a])).toBeLessThan(0.5);
+          expect(Math.abs(p.torso[a] - p.expectTorso[a])).toBeLessThan(0.5);
+        }
+      }
+      curves[m] = await demo(page, (d) => Array.from(d.takes[0].motion.streams[0]).slice(0, 400));
+    }
+    // A new take (next seed) differs; going back to the seed gives the same curve again.
+    await page.click('#new-take');
+    await page.waitForFunction(
+      () =>
+        (globalThis as unknown as { laughDemo: { takes: { seed: number }[] } }).laughDemo.takes[0]?.seed ===
+        2,
+    );
+    const other = await demo(page, (d) => Array.from(d.takes[0].motion.streams[0]).slice(0, 400));
+    expect(other).not.toEqual(curves.ctplhmm);
+    await page.fill('#seed', '1');
+    await page.dispatchEvent('#seed', 'change');
+    await page.waitForFunction(
+      () =>
+        (globalThis as unknown as { laughDemo: { takes: { seed: number }[] } }).laughDemo.takes[0]?.seed ===
+        1,
+    );
+    expect(await demo(page, (d) => Array.from(d.takes[0].motion.streams[0]).slice(0, 400))).toEqual(
+      curves.ctplhmm,
+    );
+    await shot(page, '03a-ctplhmm');
+  }, 90_000);
 
   it('shows two figures side by side', async () => {
     await page.check('#compare');

@@ -145,16 +145,16 @@ export async function shot(page: Page, name: string): Promise<string> {
   return file;
 }
 
-/** In-page canvas statistics: a 64x36 luminance thumbnail of the WebGL canvas. */
+/** In-page canvas statistics: a 192x108 luminance thumbnail of the WebGL canvas. */
 export async function canvasThumb(page: Page): Promise<number[]> {
   return page.evaluate(() => {
     const src = document.getElementById('canvas') as HTMLCanvasElement;
     const c = document.createElement('canvas');
-    c.width = 64;
-    c.height = 36;
+    c.width = 192;
+    c.height = 108;
     const g = c.getContext('2d')!;
-    g.drawImage(src, 0, 0, 64, 36);
-    const d = g.getImageData(0, 0, 64, 36).data;
+    g.drawImage(src, 0, 0, 192, 108);
+    const d = g.getImageData(0, 0, 192, 108).data;
     const out: number[] = [];
     for (let i = 0; i < d.length; i += 4) out.push(0.2126 * d[i] + 0.7152 * d[i + 1] + 0.0722 * d[i + 2]);
     return out;
