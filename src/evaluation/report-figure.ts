@@ -64,6 +64,7 @@ export function evaluationFigureSpec(r: EvaluationResult, opts: FigureOptions): 
         system: SYSTEM_LABEL[sys],
         feature: f,
         source: 'paper (Table 1)',
+        slot: 'paper',
         mean: m,
         lo: m - s,
         hi: m + s,
@@ -71,8 +72,8 @@ export function evaluationFigureSpec(r: EvaluationResult, opts: FigureOptions): 
     }
   }
   const colors = {
-    domain: ['measured (ours)', 'paper (Table 1)', 'baseline (ours)'],
-    range: ['#1f77b4', '#bbbbbb', '#d62728'],
+    domain: ['measured (ours)', 'paper (Table 1)', 'baseline (ours)', 'real, other episode (floor)'],
+    range: ['#1f77b4', '#bbbbbb', '#d62728', '#2ca02c'],
   };
   const table: Record<string, unknown> = {
     title: {
@@ -110,7 +111,7 @@ export function evaluationFigureSpec(r: EvaluationResult, opts: FigureOptions): 
               field: 'source',
               type: 'nominal',
               scale: colors,
-              legend: { orient: 'top', title: null },
+              legend: { orient: 'top', title: null, columns: 4, labelLimit: 260 },
             },
           },
         },
