@@ -42,13 +42,26 @@ export interface TranscriptionDetail {
   duration: number;
 }
 
+/** The sample rates the analysis accepts (as src/formats/wav.ts; not imported to keep wavefile out). */
+const MIN_SAMPLE_RATE = 8000;
+const MAX_SAMPLE_RATE = 192000;
+
 /** Checks the audio is usable; throws FormatError otherwise. */
 export function checkAudio(audio: AudioData, name = 'audio'): void {
   if (!audio || !Array.isArray(audio.channels) || audio.channels.length === 0) {
     throw new FormatError(name, 'channels', 'at least one channel of samples');
   }
-  if (!Number.isFinite(audio.sampleRate) || audio.sampleRate < 1000 || audio.sampleRate > 768000) {
-    throw new FormatError(name, 'sampleRate', 'a sample rate in 1000..768000 Hz', String(audio.sampleRate));
+  if (
+    !Number.isFinite(audio.sampleRate) ||
+    audio.sampleRate < MIN_SAMPLE_RATE ||
+    audio.sampleRate > MAX_SAMPLE_RATE
+  ) {
+    throw new FormatError(
+      name,
+      'sampleRate',
+      `a sample rate from ${MIN_SAMPLE_RATE} to ${MAX_SAMPLE_RATE} Hz`,
+      String(audio.sampleRate),
+    );
   }
   const n = audio.channels[0].length;
   audio.channels.forEach((ch, c) => {

@@ -1,12 +1,13 @@
 /**
  * Transcription speed: 60 s of real laughter audio (the 48 kHz justforlaughs recording from
  * ../shared/real-laughs, repeated) through transcribe() with the shipped model, in Node.
- * Figures: the whole call, and its parts (pitch/energy, log-mel + stacking, ONNX classifier,
- * Viterbi + intensity), as real-time factors (audio seconds per wall second).
+ * Figures: the whole call, and its parts timed alone (pitch/energy, log-mel + stacking, ONNX
+ * classifier, Viterbi), as real-time factors (audio seconds per wall second).
  */
 import { readFileSync } from 'node:fs';
 import { extractFeatures } from '../../src/analysis/features.ts';
 import { decodeWav } from '../../src/formats/wav.ts';
+import { decodeSegments } from '../../src/transcription/duration-viterbi.ts';
 import { baseFeatures, stackAll } from '../../src/transcription/frame-features.ts';
 import { loadPhoneModelFile } from '../../src/transcription/load-model-file.ts';
 import { transcribe } from '../../src/transcription/transcribe.ts';
@@ -30,7 +31,8 @@ const bench: Bench = async ({ quick }) => {
   const front = await timeIt(() => stackAll(baseFeatures(audio, acoustic.result)));
   const T = front.result.length / model.sidecar.inputDim;
   const clf = await timeIt(() => model.classifier.predict(front.result, T));
-  const rest = Math.max(1e-9, whole.seconds - acoustic.seconds - front.seconds - clf.seconds);
+  const s = model.sidecar;
+  const decode = await timeIt(() => decodeSegments(clf.result, T, s.segmentModel, s.decode));
   const rtf = (s: number) => seconds / s;
   await model.classifier.release();
   const note = `${seconds} s of ${fs / 1000} kHz real laughter (repeated)`;
@@ -74,8 +76,8 @@ const bench: Bench = async ({ quick }) => {
     },
     {
       id: 'transcription.decode.realtime_factor',
-      label: 'part: Viterbi + intensity (remainder)',
-      value: rtf(rest),
+      label: 'part: duration-aware Viterbi',
+      value: rtf(decode.seconds),
       unit: 'x real time',
       better: 'higher',
     },
