@@ -6,6 +6,7 @@
 import { Rng } from '../../../src/core/prng.ts';
 import {
   coupledLogLikelihood,
+  coupledLogLikelihoodAnnealed,
   coupledPosteriorMarginals,
   exactCoupledEM,
   exactCoupledPosterior,
@@ -34,6 +35,8 @@ for (const { C, N, T, seed } of [
     `C=${C} N=${N} T=${T}: exact LL ${exact.logLik.toFixed(3)}, PF(1500 x 5) ${pf.mean.toFixed(3)} sd ${pf.sd.toFixed(3)}` +
       ` (|diff|/sd ${(Math.abs(pf.mean - exact.logLik) / pf.sd).toFixed(2)}), independent LL ${independentLogLikelihood(params, seq).toFixed(3)}`,
   );
+  const ais = coupledLogLikelihoodAnnealed(params, seq, { rng: new Rng(seed + 4), levels: 200, runs: 5 });
+  console.log(`  AIS (200 levels x 5 runs): mean ${ais.mean.toFixed(3)} sd ${ais.sd.toFixed(3)} pooled ${ais.pooled.toFixed(3)}`);
   for (const raoBlackwell of [false, true]) {
     for (const K of [100, 1000]) {
       const g = coupledPosteriorMarginals(params, seq, {
@@ -111,5 +114,47 @@ for (const [c, d] of [
   console.log(
     `  U[${c}][${d}] (double-centred): corr(MCEM, truth) ${corr(m, t).toFixed(3)}, corr(MCEM, exact EM) ${corr(m, e).toFixed(3)}, ` +
       `|MCEM|/|truth| ${(norm(m) / norm(t)).toFixed(3)}, |exact|/|truth| ${(norm(e) / norm(t)).toFixed(3)}`,
+  );
+}
+
+// Optional: MCEM at the realistic size (C = 6, N = 10, 4000 frames): `... validation-figures.ts --large`.
+if (process.argv.includes('--large')) {
+  const big = toyCoupled(6, 10, 6, 71, 0.5, 0.5);
+  const r = new Rng(72);
+  const train = Array.from({ length: 40 }, () => toySequence(big, 100, r));
+  const heldOut = Array.from({ length: 10 }, () => toySequence(big, 100, r));
+  const fit = trainCoupled(initCoupled(big.chains), train, {
+    rng: new Rng(73),
+    iterations: 10,
+    samples: 20,
+    tol: 0,
+  });
+  let num = 0;
+  let da = 0;
+  let db = 0;
+  for (let c = 0; c < 6; c++)
+    for (let d = 0; d < 6; d++) {
+      if (c === d) continue;
+      const a = centredU(big, c, d);
+      const b = centredU(fit.params, c, d);
+      for (let q = 0; q < a.length; q++) {
+        num += a[q] * b[q];
+        da += a[q] ** 2;
+        db += b[q] ** 2;
+      }
+    }
+  const gain = (p: CtplhmmParams) => {
+    let g = 0;
+    let v = 0;
+    for (const [k, s] of heldOut.entries()) {
+      const e = coupledLogLikelihoodAnnealed(p, s, { rng: new Rng(k), levels: 30, runs: 3 });
+      g += e.pooled - e.independent;
+      v += e.sd ** 2 / 3;
+    }
+    return `${g.toFixed(1)} (sd ${Math.sqrt(v).toFixed(1)})`;
+  };
+  console.log(
+    `C=6 N=10, 4000 frames: corr(U learned, U true) ${(num / Math.sqrt(da * db)).toFixed(3)}, norm ratio ${Math.sqrt(db / da).toFixed(3)}; ` +
+      `held-out AIS gain over the same chains with U = 0: learned ${gain(fit.params)}, truth ${gain(big)}`,
   );
 }
