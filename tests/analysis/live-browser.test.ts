@@ -112,7 +112,13 @@ describe.skipIf(!have)('live features worklet in Chromium', () => {
     const got = (await p.evaluate(
       (sec) => (window as unknown as { runMic: (s: number) => Promise<unknown> }).runMic(sec),
       seconds,
-    )) as { frames: number[][]; delays: number[]; sampleRate: number; latency: number };
+    )) as {
+      frames: number[][];
+      delays: number[];
+      workletDelays: number[];
+      sampleRate: number;
+      latency: number;
+    };
     const n = got.frames.length;
     // 125 frames per second of capture (start-up and the look-ahead cost a few frames).
     expect(n).toBeGreaterThan(125 * (seconds - 0.8));
@@ -124,14 +130,20 @@ describe.skipIf(!have)('live features worklet in Chromium', () => {
     const refMedian = median(Array.from(ref.f0).filter((f) => f > 0));
     expect(f0.length).toBeGreaterThan(0.2 * n);
     expect(Math.abs(median(f0) - refMedian) / refMedian).toBeLessThan(0.05);
+    const w = [...got.workletDelays].sort((a, b) => a - b);
+    const wMax = w[w.length - 1];
     const d = [...got.delays].sort((a, b) => a - b);
     const p50 = d[Math.floor(d.length / 2)];
     const p95 = d[Math.floor(d.length * 0.95)];
     console.log(
       `live worklet in Chromium: ${n} frames in ${seconds} s at ${got.sampleRate} Hz; stated latency ` +
         `${(got.latency * 1000).toFixed(1)} ms; arrival after the sound (AudioContext clock): median ` +
-        `${(p50 * 1000).toFixed(1)} ms, 95th percentile ${(p95 * 1000).toFixed(1)} ms`,
+        `${(p50 * 1000).toFixed(1)} ms, 95th percentile ${(p95 * 1000).toFixed(1)} ms; final in the worklet ` +
+        `${(w[0] * 1000).toFixed(1)}-${(wMax * 1000).toFixed(1)} ms after the sound`,
     );
+    // In the worklet, values are final within the stated latency plus one 128-sample quantum.
+    expect(wMax).toBeLessThanOrEqual(got.latency + 128 / got.sampleRate + 1e-6);
+    expect(w[0]).toBeGreaterThanOrEqual(got.latency - 2 / got.sampleRate);
     expect(p50).toBeGreaterThanOrEqual(got.latency - 0.003);
   }, 90_000);
 });

@@ -28,6 +28,8 @@ class FeaturesProcessor extends scope.AudioWorkletProcessor {
   private readonly analyser: StreamingAnalyser | null = null;
   private mono = new Float32Array(128);
   private started = false;
+  private stopped = false;
+  private pushed = 0;
 
   constructor(options?: { processorOptions?: ProcessorOptions }) {
     super();
@@ -38,6 +40,7 @@ class FeaturesProcessor extends scope.AudioWorkletProcessor {
     }
     this.port.onmessage = (ev: MessageEvent<ToProcessor>) => {
       if (ev.data.type === 'flush' && this.analyser) this.post(this.analyser.flush());
+      if (ev.data.type === 'stop') this.stopped = true;
     };
   }
 
@@ -45,15 +48,15 @@ class FeaturesProcessor extends scope.AudioWorkletProcessor {
     this.port.postMessage(msg, transfer);
   }
 
-  private post(frames: ReturnType<StreamingAnalyser['push']>): void {
+  private post(frames: ReturnType<StreamingAnalyser['push']>, endFrame = scope.currentFrame): void {
     if (frames.length === 0) return;
     const data = packFrames(frames);
-    this.send({ type: 'frames', data }, [data.buffer]);
+    this.send({ type: 'frames', data, endFrame, pushed: this.pushed }, [data.buffer]);
   }
 
   process(inputs: Float32Array[][]): boolean {
     const a = this.analyser;
-    if (a === null) return false;
+    if (a === null || this.stopped) return false;
     if (!this.started) {
       this.started = true;
       this.send({
@@ -71,7 +74,8 @@ class FeaturesProcessor extends scope.AudioWorkletProcessor {
     // No input connected (or a stopped track) counts as silence, so frame times stay on the clock.
     for (const ch of chans) for (let i = 0; i < n; i++) m[i] += ch[i];
     if (chans.length > 1) for (let i = 0; i < n; i++) m[i] /= chans.length;
-    this.post(a.push(m));
+    this.pushed += n;
+    this.post(a.push(m), scope.currentFrame + n);
     return true;
   }
 }

@@ -4,13 +4,14 @@
  *
  *   const ctx = new AudioContext();
  *   const live = await startLiveFeatures(ctx, await openMicrophone(), (frames) => { ... });
- *   // frames: { index, time, f0 (Hz, 0 = unvoiced), strength, db, contextTime }[]
+ *   // frames: { index, time, f0 (Hz, 0 = unvoiced), strength, db, contextTime, finalTime }[]
  *   live.latencySeconds  // how long after its sound a frame's values are final (0.044 s by default)
  *   live.stop();
  *
- * Frame k describes the sound at `time` = k / 125 s after the first processed sample, i.e. at
- * AudioContext time `contextTime`; it arrives about `latencySeconds` (+ one 128-sample quantum and the
- * message hop) after that. Values are Praat's (src/analysis/praat-*.ts) with a fixed-lag path finder
+ * Frame k describes the sound at `time` = k / 125 s after the first analysed sample, i.e. at
+ * AudioContext time `contextTime`; its values are final at `finalTime` (<= contextTime +
+ * latencySeconds + one 128-sample quantum) and reach the callback after the message hop (measured in
+ * headless Chromium: a median 49 ms after the sound at the default lag). Values are Praat's (src/analysis/praat-*.ts) with a fixed-lag path finder
  * (src/analysis/streaming.ts: `lag` frames of look-ahead, default 3) and a running global peak.
  * Autoplay: the context must be resumed after a user gesture (or capture must be active).
  */
@@ -21,6 +22,8 @@ import { PROCESSOR_NAME, type ProcessorOptions, type ToPage, unpackFrames } from
 export interface LiveFrame extends StreamFrame {
   /** AudioContext time of the frame's sound (s). */
   contextTime: number;
+  /** AudioContext time at which the worklet had its final values (end of that quantum). */
+  finalTime: number;
 }
 
 export interface LiveFeatures {
@@ -73,17 +76,17 @@ export async function startLiveFeatures(
   input.connect(node);
   node.connect(ctx.destination);
 
-  let startTime = 0;
   let fail: (e: Error) => void = () => {};
   const ready = new Promise<void>((resolve, reject) => {
     fail = reject;
     node.port.onmessage = (ev: MessageEvent<ToPage>) => {
       const m = ev.data;
-      if (m.type === 'ready') {
-        startTime = m.startFrame / m.sampleRate;
-        resolve();
-      } else if (m.type === 'frames') {
-        onFrames(unpackFrames(m.data).map((f) => ({ ...f, contextTime: startTime + f.time })));
+      if (m.type === 'ready') resolve();
+      else if (m.type === 'frames') {
+        const sr = ctx.sampleRate;
+        const finalTime = m.endFrame / sr;
+        const offset = (m.endFrame - m.pushed) / sr;
+        onFrames(unpackFrames(m.data).map((f) => ({ ...f, contextTime: offset + f.time, finalTime })));
       } else fail(new Error(`features worklet: ${m.message}`));
     };
   });
@@ -96,6 +99,7 @@ export async function startLiveFeatures(
     ready,
     flush: () => node.port.postMessage({ type: 'flush' }),
     stop: () => {
+      node.port.postMessage({ type: 'stop' });
       input.disconnect(node);
       node.disconnect();
       node.port.onmessage = null;

@@ -11,10 +11,15 @@ export const FIELDS = 5;
 
 export type ToPage =
   | { type: 'ready'; sampleRate: number; latencySeconds: number; startFrame: number }
-  | { type: 'frames'; data: Float64Array }
+  /**
+   * endFrame: the sample frame (AudioContext clock) just after the quantum that completed them;
+   * pushed: samples analysed so far. endFrame - pushed maps analyser time to the context clock (it
+   * grows if the audio thread ever skipped the processor).
+   */
+  | { type: 'frames'; data: Float64Array; endFrame: number; pushed: number }
   | { type: 'error'; message: string };
 
-export type ToProcessor = { type: 'flush' };
+export type ToProcessor = { type: 'flush' } | { type: 'stop' };
 
 export type ProcessorOptions = StreamingOptions;
 

@@ -24,18 +24,24 @@ async function runOffline(url: string, sampleRate: number): Promise<{ frames: Ro
 }
 
 /** The (fake) microphone for `seconds`: frames, and how late each arrived after its sound. */
-async function runMic(
-  seconds: number,
-): Promise<{ frames: Row[]; delays: number[]; sampleRate: number; latency: number }> {
+async function runMic(seconds: number): Promise<{
+  frames: Row[];
+  delays: number[];
+  workletDelays: number[];
+  sampleRate: number;
+  latency: number;
+}> {
   const ctx = new AudioContext();
   const stream = await openMicrophone();
   const frames: LiveFrame[] = [];
   const delays: number[] = [];
+  const workletDelays: number[] = [];
   const live = await startLiveFeatures(ctx, stream, (batch) => {
     const now = ctx.currentTime;
     for (const f of batch) {
       frames.push(f);
       delays.push(now - f.contextTime);
+      workletDelays.push(f.finalTime - f.contextTime);
     }
   });
   await ctx.resume();
@@ -43,7 +49,13 @@ async function runMic(
   live.stop();
   for (const t of stream.getTracks()) t.stop();
   await ctx.close();
-  return { frames: rows(frames), delays, sampleRate: ctx.sampleRate, latency: live.latencySeconds };
+  return {
+    frames: rows(frames),
+    delays,
+    workletDelays,
+    sampleRate: ctx.sampleRate,
+    latency: live.latencySeconds,
+  };
 }
 
 Object.assign(window, { runOffline, runMic });
