@@ -492,19 +492,19 @@ function buildHeadGeometry(pal: Palette, col: (h: number) => THREE.Color): THREE
       weights: head,
       glossy: true,
     });
-    const rL = 0.0345;
+    const rL = 0.037;
     const lidGeo = (thetaStart: number, thetaLength: number) =>
       placed(new THREE.SphereGeometry(rL, 24, 10, 0, Math.PI, thetaStart, thetaLength), [c.x, c.y, c.z]);
-    const upper = lidGeo(0, Math.PI * 0.3);
-    const upperClosed = lidGeo(0, Math.PI * 0.57);
+    const upper = lidGeo(0, Math.PI * 0.24);
+    const upperClosed = lidGeo(0, Math.PI * 0.7);
     parts.push({
       geometry: upper,
       color: lid,
       weights: head,
       morphs: { [`eyeBlink${side}`]: upperClosed.getAttribute('position').array as Float32Array },
     });
-    const lower = lidGeo(Math.PI * 0.77, Math.PI * 0.23);
-    const lowerSquint = lidGeo(Math.PI * 0.56, Math.PI * 0.44);
+    const lower = lidGeo(Math.PI * 0.75, Math.PI * 0.25);
+    const lowerSquint = lidGeo(Math.PI * 0.58, Math.PI * 0.42);
     parts.push({
       geometry: lower,
       color: lid,
@@ -519,10 +519,10 @@ function buildHeadGeometry(pal: Palette, col: (h: number) => THREE.Color): THREE
         [Math.PI / 2, Math.PI, 0],
       );
     parts.push({
-      geometry: lash(Math.PI * 0.3),
+      geometry: lash(Math.PI * 0.24),
       color: col(pal.hair).multiplyScalar(0.6),
       weights: head,
-      morphs: { [`eyeBlink${side}`]: lash(Math.PI * 0.57).getAttribute('position').array as Float32Array },
+      morphs: { [`eyeBlink${side}`]: lash(Math.PI * 0.7).getAttribute('position').array as Float32Array },
     });
     // Brow: a tube along the brow ridge; browInnerUp lifts its inner end.
     const browCurve = (lift: number) =>
