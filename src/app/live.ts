@@ -26,7 +26,7 @@ export interface LiveOptions {
   canSynthesize: boolean;
   canTranscribe: boolean;
   /** A new rolling take: show it, return the mixers that play it. */
-  onUpdate: (take: { motion: Motion; face: FaceTrack }) => THREE.AnimationMixer[] | void;
+  onUpdate: (take: { motion: Motion; face: FaceTrack }) => THREE.AnimationMixer[];
   onStatus: (text: string) => void;
 }
 
@@ -174,7 +174,7 @@ export class LiveSession {
         motion: { fps: 125, streams: this.motion.map((s) => s.slice(0, n)) },
         face: { fps: 60, names: this.faceNames, values: this.face.map((v) => v.slice()) },
       });
-      if (mixers) this.mixers = mixers;
+      this.mixers = mixers;
       if (this.updates % 4 === 1) o.onStatus(this.describe());
     } catch (e) {
       this.opts.onStatus(`Live: ${(e as Error).message}`);
