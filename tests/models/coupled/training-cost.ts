@@ -6,6 +6,7 @@
  */
 import { Rng } from '../../../src/core/prng.ts';
 import {
+  compileCoupledModel,
   coupledLogLikelihood,
   initCoupled,
   sampleCoupledStates,
@@ -45,14 +46,16 @@ export function measureTrainingCost(quick = false, segmentFrames = 100): Trainin
   const phi = Array.from({ length: T60 }, (_, t) =>
     Float64Array.from([1, Math.sin(t / 30), Math.cos(t / 50), 0, 0, 0]),
   );
-  sampleCoupledStates(res.params, phi, T60, new Rng(74));
-  const s0 = performance.now();
-  const reps = 5;
-  for (let r = 0; r < reps; r++) sampleCoupledStates(res.params, phi, T60, new Rng(75 + r));
-  const synthMs = (performance.now() - s0) / reps;
-  const p0 = performance.now();
-  coupledLogLikelihood(res.params, seqs[0], { particles: 1000, rng: new Rng(76), runs: 1 });
-  const pfSeconds = (performance.now() - p0) / 1000;
+  // CPU time (the machine may be shared): synthesis of 60 s from a compiled model, as synthesize.ts does.
+  const model = compileCoupledModel(res.params);
+  sampleCoupledStates(model, phi, T60, new Rng(74));
+  const s0 = cpuSeconds();
+  const reps = 10;
+  for (let r = 0; r < reps; r++) sampleCoupledStates(model, phi, T60, new Rng(75 + r));
+  const synthMs = ((cpuSeconds() - s0) / reps) * 1000;
+  const p0 = cpuSeconds();
+  coupledLogLikelihood(model, seqs[0], { particles: 1000, rng: new Rng(76), runs: 1 });
+  const pfSeconds = cpuSeconds() - p0;
   return {
     frames: nSeg * segmentFrames,
     cpuSeconds: cpu,
@@ -76,14 +79,14 @@ const bench: Bench = async ({ quick }) => {
     },
     {
       id: 'ctplhmm.synth.msPer60s',
-      label: 'CTPLHMM ancestral sampling of 60 s (7500 frames, 6 streams)',
+      label: 'CTPLHMM ancestral sampling of 60 s (7500 frames, 6 streams; CPU ms)',
       value: r.synthMsPer60s,
       unit: 'ms',
       better: 'lower',
     },
     {
-      id: 'ctplhmm.pf.secondsPer100Frames',
-      label: 'CTPLHMM particle-filter LL, 1000 particles, 100 frames',
+      id: 'ctplhmm.pf.secondsPerSegment',
+      label: 'CTPLHMM particle-filter LL, 1000 particles, one training segment (CPU s)',
       value: r.pfSecondsPerSegment,
       unit: 's',
       better: 'lower',

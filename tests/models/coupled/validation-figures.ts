@@ -36,7 +36,9 @@ for (const { C, N, T, seed } of [
       ` (|diff|/sd ${(Math.abs(pf.mean - exact.logLik) / pf.sd).toFixed(2)}), independent LL ${independentLogLikelihood(params, seq).toFixed(3)}`,
   );
   const ais = coupledLogLikelihoodAnnealed(params, seq, { rng: new Rng(seed + 4), levels: 200, runs: 5 });
-  console.log(`  AIS (200 levels x 5 runs): mean ${ais.mean.toFixed(3)} sd ${ais.sd.toFixed(3)} pooled ${ais.pooled.toFixed(3)}`);
+  console.log(
+    `  AIS (200 levels x 5 runs): mean ${ais.mean.toFixed(3)} sd ${ais.sd.toFixed(3)} pooled ${ais.pooled.toFixed(3)}`,
+  );
   for (const raoBlackwell of [false, true]) {
     for (const K of [100, 1000]) {
       const g = coupledPosteriorMarginals(params, seq, {
