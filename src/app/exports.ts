@@ -5,6 +5,7 @@ import type { FaceTrack } from '../face/face-shapes.ts';
 import { motionToBvh, writeBvh } from '../formats/bvh.ts';
 import { writeLaughTextGrid } from '../formats/laugh-textgrid.ts';
 import type { AudioClockedPlayer } from '../render/audio-clocked-player.ts';
+import { withWebmDuration } from './webm-duration.ts';
 
 /** Downloads of a take: BVH, glTF clip, JSON curves, TextGrid, WebM video with the sound. */
 export function download(data: BlobPart, filename: string, type: string): void {
@@ -116,5 +117,8 @@ export async function recordWebm(canvas: HTMLCanvasElement, player: AudioClocked
   player.output.disconnect(dest);
   for (const t of video.getTracks()) t.stop();
   player.setLoop(wasLoop);
-  return new Blob(chunks, { type: 'video/webm' });
+  const raw = new Uint8Array(await new Blob(chunks).arrayBuffer());
+  return new Blob([withWebmDuration(raw, player.duration) as Uint8Array<ArrayBuffer>], {
+    type: 'video/webm',
+  });
 }

@@ -313,6 +313,22 @@ describe('demo page', () => {
     expect(webm.includes(Buffer.from('V_VP8')) || webm.includes(Buffer.from('V_VP9'))).toBe(true);
     expect(webm.includes(Buffer.from('A_OPUS'))).toBe(true);
     expect(webm.length).toBeGreaterThan(50_000);
+    // The page wrote a Duration into the WebM: a <video> element sees the take's length and a frame.
+    const dur = await demo(page, (d) => d.player.duration);
+    const meta = await page.evaluate(async (b64) => {
+      const bytes = Uint8Array.from(atob(b64), (c) => c.charCodeAt(0));
+      const v = document.createElement('video');
+      v.muted = true;
+      v.src = URL.createObjectURL(new Blob([bytes], { type: 'video/webm' }));
+      await new Promise((r, j) => {
+        v.onloadedmetadata = r;
+        v.onerror = () => j(new Error('video error'));
+      });
+      return { duration: v.duration, w: v.videoWidth, h: v.videoHeight };
+    }, webm.toString('base64'));
+    expect(meta.duration).toBeGreaterThan(dur - 0.5);
+    expect(meta.duration).toBeLessThan(dur + 1);
+    expect(meta.w).toBeGreaterThan(100);
   }, 90_000);
 
   it('analyses and animates an uploaded WAV', async () => {
