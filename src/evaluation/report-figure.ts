@@ -235,7 +235,7 @@ export function evaluationFigureSpec(r: EvaluationResult, opts: FigureOptions): 
         const fps = r.figures[0]?.fps ?? 125;
         const push = (curve: number[], name: string) => {
           const maxLag = (curve.length - 1) / 2;
-          curve.forEach((v, i) => values.push({ lag: (i - maxLag) / fps, r: v, curve: name }));
+          for (const [i, v] of curve.entries()) values.push({ lag: (i - maxLag) / fps, r: v, curve: name });
         };
         push(panel.get(beyond.real as never), 'real');
         for (const m of ['lhmm', 'tplhmm', 'ctplhmm']) {
