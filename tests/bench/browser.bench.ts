@@ -6,7 +6,9 @@
 import fs from 'node:fs';
 import path from 'node:path';
 import zlib from 'node:zlib';
+import { serializeBundle } from '../../src/models/bundle.ts';
 import { buildAndServe, launch, openDemo } from '../e2e/harness.ts';
+import { smallBundle } from '../models/bundle-fixture.ts';
 import type { Bench, BenchFigure } from './bench-api.ts';
 
 /** Scripts the HTML loads before any user action: the entry module and its modulepreloads. */
@@ -60,13 +62,29 @@ const bench: Bench = async ({ quick }) => {
       better: 'lower',
     });
 
-    // A new take: synthesis when the build has it, else the recorded take rebuilt (face in the worker).
+    // New CTPLHMM takes: with the bundled models, or (none in this build) a small bundle trained here.
     const runs = quick ? 2 : 5;
-    const hasSynthesis = await page.evaluate(
-      () =>
-        (globalThis as unknown as { laughDemo: { status: { synthesis: { ok: boolean } } } }).laughDemo.status
-          .synthesis.ok,
-    );
+    const synthOk = () =>
+      page.evaluate(
+        () =>
+          (globalThis as unknown as { laughDemo: { status: { synthesis: { ok: boolean } } } }).laughDemo
+            .status.synthesis.ok,
+      );
+    let modelsNote = 'bundled models';
+    if (!(await synthOk())) {
+      const file = path.join(served.outDir, 'bench-bundle.json');
+      fs.writeFileSync(file, serializeBundle(smallBundle()));
+      await page.setInputFiles('#bundle', file);
+      await page.waitForFunction(
+        () =>
+          (globalThis as unknown as { laughDemo: { takes: { model: string }[] } }).laughDemo.takes[0]
+            ?.model === 'ctplhmm',
+        null,
+        { timeout: 60_000 },
+      );
+      modelsNote = 'a small test bundle (no models/default.json in this build)';
+    }
+    const hasSynthesis = await synthOk();
     let worst = 0;
     let count = 0;
     let takeMs = 0;
@@ -102,7 +120,7 @@ const bench: Bench = async ({ quick }) => {
     })()`)) as { clips: number; plots: number; render: number };
     figures.push({
       id: 'browser.new-take.longtask-max.ms',
-      label: `Longest main-thread task during a new take (${hasSynthesis ? 'synthesis' : 'no synthesis in build: recorded take + face'})`,
+      label: `Longest main-thread task during a new take (${hasSynthesis ? `CTPLHMM synthesis, ${modelsNote}` : 'no synthesis'})`,
       value: worst,
       unit: 'ms',
       better: 'lower',
