@@ -99,7 +99,11 @@ export interface TrainCoupledOptions {
    * error is already small, so K is lowered to max(2, round(sampleBudget / frames)) when that is smaller.
    */
   sampleBudget?: number;
-  /** Ridge on U (default 1, in expected-count units). */
+  /**
+   * Ridge on U in expected-count units (default 10). algorithms.md 3.3 suggests about 1; on the simulated
+   * corpus (held-out subject s3, AIS likelihood) 1 overfitted (ne:low -2.8 nats, a:low -6.4) while 10 was
+   * the best of {1, 3, 10, 30} (ne:low +4.8, a:low -0.9).
+   */
   lambdaU?: number;
   /** Ridge pulling W towards the initial (TPLHMM) W (default 0.1). */
   lambdaW?: number;
@@ -147,7 +151,7 @@ export function trainCoupled(
     samples,
     samplesMin: Math.max(1, Math.min(samples, options.samplesMin ?? 5)),
     lambdaW: options.lambdaW ?? 0.1,
-    lambdaU: options.lambdaU ?? 1,
+    lambdaU: options.lambdaU ?? 10,
     fixU: options.fixU ?? false,
     tol: options.tol ?? 1e-4,
     minIterations: options.minIterations ?? 3,
@@ -383,7 +387,7 @@ export function exactCoupledEM(
     logLik.push(ll);
     mStep(m, builder.build(), {
       lambdaW: options.lambdaW ?? 0.1,
-      lambdaU: options.lambdaU ?? 1,
+      lambdaU: options.lambdaU ?? 10,
       W0,
       fixU: options.fixU,
       maxIter: options.mStepIterations,

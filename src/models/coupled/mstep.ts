@@ -44,6 +44,9 @@ export class ExampleBuilder {
       J *= ch.N;
     }
     this.J = J;
+    // Keys t * J + tuple must stay exact doubles for sequences up to 10^6 frames.
+    if (J > Number.MAX_SAFE_INTEGER / 1e6)
+      throw new RangeError(`joint state space too large for example keys (${J})`);
     this.maxDeg = m.chains.map((ch) => ch.maxDeg);
     this.D = Math.max(...m.chains.map((ch) => ch.D));
     this.prev = new Int16Array(this.cap * this.C);

@@ -60,6 +60,7 @@ describe('MCEM on data from a known coupled model (C = 2, N = 3, T = 3000)', () 
   const trace: number[] = [];
   const mcem = trainCoupled(tplhmm, seqs, {
     iterations: 10,
+    lambdaU: 1,
     rng: new Rng(63),
     tol: 0,
     onIteration: (_info, current) => {
@@ -67,7 +68,7 @@ describe('MCEM on data from a known coupled model (C = 2, N = 3, T = 3000)', () 
       return undefined;
     },
   });
-  const exact = exactCoupledEM(tplhmm, seqs, { iterations: 20 });
+  const exact = exactCoupledEM(tplhmm, seqs, { iterations: 20, lambdaU: 1 });
   const llMcem = exactLL(mcem.params, seqs);
   const llExact = exactLL(exact.params, seqs);
 

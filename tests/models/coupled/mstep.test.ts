@@ -99,7 +99,7 @@ describe('exact EM in the product space', () => {
     const truth = toyCoupled(2, 3, 2, 41, 1.5);
     const seqs = [toySequence(truth, 400, new Rng(42)), toySequence(truth, 400, new Rng(43))];
     const indep = exactCoupledEM(initCoupled(truth.chains), seqs, { iterations: 8, fixU: true });
-    const coupled = exactCoupledEM(indep.params, seqs, { iterations: 8 });
+    const coupled = exactCoupledEM(indep.params, seqs, { iterations: 8, lambdaU: 1 });
     for (const run of [indep, coupled])
       for (let k = 1; k < run.logLik.length; k++)
         expect(run.logLik[k]).toBeGreaterThanOrEqual(run.logLik[k - 1] - 1e-6 * Math.abs(run.logLik[k - 1]));

@@ -91,6 +91,7 @@ const tplhmm = exactCoupledEM(start, seqs, { iterations: 8, fixU: true }).params
 const trace: number[] = [];
 const mc = trainCoupled(tplhmm, seqs, {
   iterations: 10,
+  lambdaU: 1,
   rng: new Rng(63),
   tol: 0,
   onIteration: (_i, cur) => {
@@ -98,7 +99,7 @@ const mc = trainCoupled(tplhmm, seqs, {
     return undefined;
   },
 });
-const ex = exactCoupledEM(tplhmm, seqs, { iterations: 20 });
+const ex = exactCoupledEM(tplhmm, seqs, { iterations: 20, lambdaU: 1 });
 console.log(
   `MCEM vs exact EM (C=2, N=3, T=3000, strong U): truth LL ${ll(truth).toFixed(2)}, independent TPLHMMs ${ll(tplhmm).toFixed(2)}`,
 );
