@@ -117,7 +117,7 @@ export interface TrainCoupledOptions {
   rng: Rng;
   /**
    * Called after every iteration with the log entry and a getter of the current parameters; return
-   * 'stop' to end training (e.g. on a plateau of the held-out particle-filter LL, algorithms.md 3.3 step 4).
+   * 'stop' to end training (e.g. on a plateau of a held-out likelihood, algorithms.md 3.3 step 4).
    */
   onIteration?: (info: McemIterationInfo, current: () => CtplhmmParams) => 'stop' | undefined;
 }
