@@ -101,6 +101,7 @@ const quick = {
   seeds: [1, 2],
   outputs: ['means'] as ('means' | 'smooth')[],
   ptRules: ['fractional', 'integer'] as const,
+  models: ['lhmm', 'tplhmm', 'ctplhmm'] as ('lhmm' | 'tplhmm' | 'ctplhmm')[],
   permutations: 19,
   dependencyMinFrames: 100,
   figureEpisodes: 2,
