@@ -183,6 +183,19 @@ export interface EvaluationResult {
     note: string;
   }[];
   figures: FigureEpisode[];
+  /**
+   * Why the numbers look as they do: per stream, the real motion's std and its std after removing a
+   * 0.5 s moving average (the shake), the median gap between neighbouring LHMM state means over the
+   * generators, and how often each model's first-seed synthesis changes value (state) per second.
+   */
+  diagnostics: {
+    streams: string[];
+    realStd: number[];
+    realShakeStd: number[];
+    lhmmStateGap: number[];
+    changesPerSecond: Partial<Record<ModelName, number[]>>;
+    changesOutput: OutputMode;
+  };
   timings: Record<string, number>;
 }
 
@@ -499,6 +512,7 @@ export function evaluate(
     judge('energyTorsoRms', output, (s) => b.systems[s]?.energyTorso.rmsToReal);
     judge('headTorsoRmsMean', output, (s) => b.systems[s]?.headTorsoRmsMean);
   }
+  const diagnostics = computeDiagnostics(episodes, sets, access, synthMotions, opts.outputs[0]);
   timings.total = (now() - t0) / 1000;
 
   const { onProgress: _drop, ...settings } = opts;
@@ -525,6 +539,7 @@ export function evaluate(
     beyond,
     discrimination,
     figures,
+    diagnostics,
     timings,
   };
 }
@@ -581,4 +596,76 @@ function averageComparisons(list: MotionComparison[]): MotionComparison {
     headTorso: list[0].headTorso.map((_, k) => corr((c) => c.headTorso[k])),
     headTorsoRmsMean: avg((c) => c.headTorsoRmsMean),
   };
+}
+
+function computeDiagnostics(
+  episodes: readonly Episode[],
+  sets: readonly RealizationSet[],
+  access: ModelAccess,
+  synth: ReadonlyMap<string, Motion[]>,
+  output: OutputMode,
+): EvaluationResult['diagnostics'] {
+  const half = Math.round(0.25 * (episodes[0]?.motion.fps ?? 125));
+  const realStd: number[] = [];
+  const realShakeStd: number[] = [];
+  for (let c = 0; c < N_STREAMS; c++) {
+    let n = 0;
+    let s = 0;
+    let s2 = 0;
+    let hp = 0;
+    for (const ep of episodes) {
+      const x = ep.motion.streams[c];
+      // Prefix sums for the centred moving average.
+      const pre = new Float64Array(x.length + 1);
+      for (let t = 0; t < x.length; t++) pre[t + 1] = pre[t] + x[t];
+      for (let t = 0; t < x.length; t++) {
+        const lo = Math.max(0, t - half);
+        const hi = Math.min(x.length, t + half + 1);
+        const d = x[t] - (pre[hi] - pre[lo]) / (hi - lo);
+        hp += d * d;
+        s += x[t];
+        s2 += x[t] * x[t];
+        n++;
+      }
+    }
+    realStd.push(n > 1 ? Math.sqrt(Math.max(0, s2 / n - (s / n) ** 2)) : Number.NaN);
+    realShakeStd.push(n > 0 ? Math.sqrt(hp / n) : Number.NaN);
+  }
+  const keys = [...new Set(sets.flatMap((st) => st.list.map((r) => r.key)))];
+  const lhmmStateGap = Array.from({ length: N_STREAMS }, (_, c) => {
+    const gaps: number[] = [];
+    for (const k of keys) {
+      const m = access.lhmm(k, c);
+      if (!m) continue;
+      const u = [...new Set(m.means)].sort((a, b) => a - b);
+      const g = u.slice(1).map((v, i) => v - u[i]);
+      if (g.length) gaps.push(medianIqr(g).median);
+    }
+    return medianIqr(gaps).median;
+  });
+  const changesPerSecond: Partial<Record<ModelName, number[]>> = {};
+  for (const [model, motions] of synth) {
+    changesPerSecond[model as ModelName] = Array.from({ length: N_STREAMS }, (_, c) => {
+      let ch = 0;
+      let frames = 0;
+      for (const m of motions) {
+        const x = m.streams[c];
+        for (let t = 1; t < x.length; t++) if (Math.abs(x[t] - x[t - 1]) > 1e-9) ch++;
+        frames += x.length;
+      }
+      return frames ? ch / (frames / m0fps(motions)) : Number.NaN;
+    });
+  }
+  return {
+    streams: [...STREAMS],
+    realStd,
+    realShakeStd,
+    lhmmStateGap,
+    changesPerSecond,
+    changesOutput: output,
+  };
+}
+
+function m0fps(motions: readonly Motion[]): number {
+  return motions[0]?.fps ?? 125;
 }

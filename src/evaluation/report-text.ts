@@ -97,6 +97,18 @@ export function formatReport(r: EvaluationResult, label: string): string {
         `r ${f2(b.real.headTorso[0].peakR)} at ${b.real.headTorso[0].peakLagSeconds.toFixed(3)} s`,
     );
   }
+  const dg = r.diagnostics;
+  out.push('');
+  out.push('Diagnostics (per stream: ' + dg.streams.join(', ') + '):');
+  out.push(`  real std (deg)                       ${dg.realStd.map(f2).join('  ')}`);
+  out.push(`  real shake std, 0.5 s MA removed     ${dg.realShakeStd.map(f2).join('  ')}`);
+  out.push(`  LHMM state-mean gap (median, deg)    ${dg.lhmmStateGap.map(f2).join('  ')}`);
+  for (const [m, v] of Object.entries(dg.changesPerSecond)) {
+    if (v)
+      out.push(
+        `  ${pad(`${NAMES[m as SystemName]} value changes/s (${dg.changesOutput})`, 37)}${v.map(f2).join('  ')}`,
+      );
+  }
   out.push('');
   out.push('Can each metric tell the baselines from the models?');
   for (const x of r.discrimination)
