@@ -39,35 +39,57 @@ export interface FeatureNormalization {
 }
 
 interface Raw {
+  /** Recording frame of index 0. */
+  offset: number;
   log2f0: Float64Array; // NaN when unvoiced
   energy: Float64Array; // floored dB
   dLog2f0: Float64Array; // NaN when undefined
   dEnergy: Float64Array;
 }
 
+/** Regression delta over +-2 frames with edge clamping (no inner closure: this runs per frame). */
 function delta(x: Float64Array, t: number): number {
-  const n = x.length;
-  const at = (k: number) => x[Math.min(n - 1, Math.max(0, k))];
-  return (at(t + 1) - at(t - 1) + 2 * (at(t + 2) - at(t - 2))) / 10;
+  const last = x.length - 1;
+  const p1 = x[Math.min(t + 1, last)];
+  const m1 = x[Math.max(t - 1, 0)];
+  const p2 = x[Math.min(t + 2, last)];
+  const m2 = x[Math.max(t - 2, 0)];
+  return (p1 - m1 + 2 * (p2 - m2)) / 10;
 }
 
-function raw(f: AudioFeatures, energyFloorDb: number): Raw {
+/** Raw features of frames [from, to) of the recording (deltas read up to 2 frames beyond). */
+function raw(f: AudioFeatures, energyFloorDb: number, from = 0, to = f.pitchHz.length): Raw {
   const n = f.pitchHz.length;
-  const log2f0 = new Float64Array(n);
-  const energy = new Float64Array(n);
-  for (let t = 0; t < n; t++) {
-    const p = f.pitchHz[t];
+  const a = Math.max(0, from - 2);
+  const b = Math.min(n, to + 2);
+  const m = Math.max(0, b - a);
+  const log2f0 = new Float64Array(m);
+  const energy = new Float64Array(m);
+  for (let t = 0; t < m; t++) {
+    const p = f.pitchHz[a + t];
     log2f0[t] = p > 0 ? Math.log2(p) : Number.NaN;
-    const e = f.energyDb[t];
+    const e = f.energyDb[a + t];
     energy[t] = Number.isFinite(e) ? Math.max(e, energyFloorDb) : energyFloorDb;
   }
-  const dLog2f0 = new Float64Array(n);
-  const dEnergy = new Float64Array(n);
-  for (let t = 0; t < n; t++) {
-    dLog2f0[t] = delta(log2f0, t); // NaN propagates when any of the 5 frames is unvoiced
+  // Deltas use the whole recording's edges: clamp indices to [0, n) in the recording's frame numbers.
+  const dLog2f0 = new Float64Array(m);
+  const dEnergy = new Float64Array(m);
+  for (let t = 0; t < m; t++) {
+    const k = a + t;
+    if (k - 2 < a && a > 0) {
+      dLog2f0[t] = Number.NaN;
+      dEnergy[t] = Number.NaN;
+      continue;
+    }
+    if (k + 2 >= b && b < n) {
+      dLog2f0[t] = Number.NaN;
+      dEnergy[t] = Number.NaN;
+      continue;
+    }
+    dLog2f0[t] = delta(log2f0, t);
     dEnergy[t] = delta(energy, t);
   }
-  return { log2f0, energy, dLog2f0, dEnergy };
+  return { offset: a, log2f0, energy, dLog2f0, dEnergy };
 }
 
 function meanSd(values: Iterable<number>): { mean: number; sd: number } {
@@ -114,7 +136,9 @@ export function fitNormalization(all: readonly AudioFeatures[]): FeatureNormaliz
   };
 }
 
-const clip = (z: number, c: number) => Math.min(c, Math.max(-c, z));
+function clip(z: number, c: number): number {
+  return z > c ? c : Math.max(z, -c);
+}
 
 /**
  * phi for motion frames [start, end) of a recording (T*D row-major, T = end - start). Frames beyond the
@@ -129,19 +153,20 @@ export function contextFeatures(
   const D = CONTEXT_DIM;
   const T = Math.max(0, end - start);
   const out = new Float64Array(T * D);
-  const r = raw(f, norm.energyFloorDb);
   const n = f.pitchHz.length;
+  const r = raw(f, norm.energyFloorDb, Math.max(0, Math.min(n, start)), Math.max(0, Math.min(n, end)));
   const c = norm.clip;
   for (let t = 0; t < T; t++) {
     const k = start + t;
     const o = t * D;
     out[o] = 1;
     if (k < 0 || k >= n) continue;
+    const i = k - r.offset;
     const voiced = f.pitchHz[k] > 0;
-    out[o + 1] = voiced ? clip((r.log2f0[k] - norm.log2f0Mean) / norm.log2f0Sd, c) : 0;
-    out[o + 2] = clip((r.energy[k] - norm.energyMean) / norm.energySd, c);
-    out[o + 3] = Number.isFinite(r.dLog2f0[k]) ? clip(r.dLog2f0[k] / norm.dLog2f0Sd, c) : 0;
-    out[o + 4] = clip(r.dEnergy[k] / norm.dEnergySd, c);
+    out[o + 1] = voiced ? clip((r.log2f0[i] - norm.log2f0Mean) / norm.log2f0Sd, c) : 0;
+    out[o + 2] = clip((r.energy[i] - norm.energyMean) / norm.energySd, c);
+    out[o + 3] = Number.isFinite(r.dLog2f0[i]) ? clip(r.dLog2f0[i] / norm.dLog2f0Sd, c) : 0;
+    out[o + 4] = clip(r.dEnergy[i] / norm.dEnergySd, c);
     out[o + 5] = clip(((voiced ? 1 : 0) - norm.voicedMean) / norm.voicedSd, c);
   }
   return out;

@@ -103,10 +103,8 @@ export function trainGeneratorModels(
     const rng = new Rng(options.seed).fork(`coupled:${key}`);
     const res = trainCoupled(initCoupled(tpChains), seqs, {
       rng,
-      iterations: quick ? 3 : 10,
-      samples: quick ? 5 : 20,
-      samplesMin: quick ? 2 : 5,
-      burnIn: quick ? 5 : 20,
+      // The coupled helper's defaults (10 MCEM iterations, sample budget) unless quick.
+      ...(quick ? { iterations: 3, samples: 5, samplesMin: 2, burnIn: 5 } : {}),
       onIteration: (info) => {
         emit({ key, model: 'ctplhmm', stream: null, iteration: info.iteration, logLik: info.completeLogLik });
         return undefined;
