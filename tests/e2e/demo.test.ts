@@ -376,31 +376,54 @@ describe('demo page', () => {
       expect(a.source).toBe('none');
       expect(await page.textContent('#status')).toMatch(/no phones/);
     }
+    await page.locator('#canvas').scrollIntoViewIfNeeded();
     const before = await canvasThumb(page);
+    await page.check('#loop');
     await page.click('#play');
-    await page.waitForFunction(
-      () => (globalThis as unknown as { laughDemo: Demo }).laughDemo.player.time > 0.9,
-    );
-    const jaw = await page.evaluate(() => {
-      const d = (
-        globalThis as unknown as {
-          laughDemo: Demo & {
-            view: {
-              characters: {
-                face: { morphTargetInfluences: number[]; morphTargetDictionary: Record<string, number> };
-              }[];
-            };
-          };
-        }
-      ).laughDemo;
-      const f = d.view.characters[0].face;
-      return f.morphTargetInfluences[f.morphTargetDictionary.jawOpen];
+    await page.waitForFunction(() => {
+      const t = (globalThis as unknown as { laughDemo: Demo }).laughDemo.player.time;
+      return t > 0.9 && t < 1.8;
     });
-    await shot(page, '04-upload-playing');
     const after = await canvasThumb(page);
+    const jaws: number[] = [];
+    for (let i = 0; i < 8; i++) {
+      jaws.push(
+        await page.evaluate(() => {
+          const d = (
+            globalThis as unknown as {
+              laughDemo: Demo & {
+                view: {
+                  characters: {
+                    face: { morphTargetInfluences: number[]; morphTargetDictionary: Record<string, number> };
+                  }[];
+                };
+              };
+            }
+          ).laughDemo;
+          const f = d.view.characters[0].face;
+          return f.morphTargetInfluences[f.morphTargetDictionary.jawOpen];
+        }),
+      );
+      await page.waitForTimeout(90);
+    }
+    await shot(page, '04-upload-playing');
     expect(thumbDiff(before, after).changed).toBeGreaterThan(0.001);
-    expect(jaw).toBeGreaterThanOrEqual(0);
+    // The jaw opens and closes with the pulses of the uploaded sound.
+    expect(Math.max(...jaws) - Math.min(...jaws)).toBeGreaterThan(0.05);
+    await page.uncheck('#loop');
     await demo(page, (d) => d.player.pause());
+  });
+
+  it('says clearly when an upload is not audio, and keeps the previous take', async () => {
+    const junk = path.join(tmp, 'not-audio.wav');
+    fs.writeFileSync(junk, 'this is not a wave file\n'.repeat(50));
+    const before = await demo(page, (d) => d.takes.length);
+    await page.setInputFiles('#upload', junk);
+    await page.waitForFunction(() =>
+      /could not decode/.test(document.getElementById('status')?.textContent ?? ''),
+    );
+    expect(await page.textContent('#status')).toMatch(/not-audio\.wav/);
+    expect(await demo(page, (d) => d.takes.length)).toBe(before);
   });
 
   it('retargets onto an avatar the test builds (Mixamo names, odd rest pose) and onto RobotExpressive', async () => {

@@ -181,6 +181,25 @@ describe('retargeting', () => {
     }
   });
 
+  it('takes an explicit role mapping, and names a missing node', () => {
+    const av = oddAvatar();
+    const rig = rigFromObject(av.root, { mapping: { torso: 'mixamorigNeck', head: 'mixamorigHead' } });
+    expect(rig.bones.torso?.bone).toBe(av.neck);
+    expect(() => rigFromObject(av.root, { mapping: { head: 'NoSuchBone' } })).toThrow(/NoSuchBone.*head/);
+    // Face mapping: an avatar whose mouth shape has another name.
+    const g = new THREE.BoxGeometry();
+    g.morphAttributes.position = [g.getAttribute('position').clone()];
+    const mesh = new THREE.Mesh(g);
+    mesh.name = 'Mouth';
+    mesh.morphTargetDictionary = { MouthOpen: 0 };
+    mesh.morphTargetInfluences = [0];
+    av.head.add(mesh);
+    const withFace = rigFromObject(av.root, { faceMapping: { jawOpen: 'MouthOpen' } });
+    expect(withFace.face).toEqual([
+      { track: 'Mouth.morphTargetInfluences[MouthOpen]', shape: 'jawOpen', gain: 1 },
+    ]);
+  });
+
   it('moves the head and torso bones of the third-party RobotExpressive rig', async () => {
     const file = path.resolve('../shared/avatars/RobotExpressive.glb');
     const buf = fs.readFileSync(file);
