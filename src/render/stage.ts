@@ -78,7 +78,7 @@ export class Stage {
     this.frame();
   }
 
-  /** Upper-body framing (top of the head down about 1.1 m) that keeps every figure's width in view. */
+  /** Upper-body framing (top of the head down about 1 m) that keeps every figure's width in view. */
   frame(): void {
     const box = new THREE.Box3();
     for (const o of this.slots) {
@@ -87,7 +87,7 @@ export class Stage {
     }
     if (box.isEmpty()) box.set(new THREE.Vector3(-0.4, 0.8, -0.2), new THREE.Vector3(0.4, 1.9, 0.2));
     const top = box.max.y + 0.06;
-    const bottom = Math.max(box.min.y, top - 1.1);
+    const bottom = Math.max(box.min.y, top - 1.0);
     const cy = (top + bottom) / 2;
     const halfH = (top - bottom) / 2;
     const halfW = Math.max(Math.abs(box.min.x), Math.abs(box.max.x)) * 0.92 + 0.04;
