@@ -141,6 +141,9 @@ export async function openDemo(
 export async function shot(page: Page, name: string): Promise<string> {
   fs.mkdirSync(SCREENSHOTS, { recursive: true });
   const file = path.join(SCREENSHOTS, `${name}.png`);
+  // The character is the subject: the top of the page, whatever control was last scrolled to.
+  await page.evaluate(() => window.scrollTo(0, 0));
+  await page.waitForTimeout(100);
   await page.screenshot({ path: file });
   return file;
 }
