@@ -112,25 +112,43 @@ function onHead(x: number, y: number, lift = 0): THREE.Vector3 {
 
 type Weights = Partial<Record<FaceShape, number>>;
 
-/** A fan (centre + ring) laid on the head; returns the geometry and a re-layout for other weights. */
+/**
+ * A disc-like patch laid on the head: a centre and `rings` concentric rings out to the outline, so its
+ * triangles stay small and hug the curved surface; returns the geometry and a re-layout for other weights
+ * (positions are linear in the weights before projection, as morph targets need).
+ */
 function faceFan(
   outline: (theta: number, w: Weights) => [number, number],
   centre: (w: Weights) => [number, number],
   lift: number,
   segments = 40,
+  rings = 4,
 ): { geometry: THREE.BufferGeometry; at: (w: Weights) => Float32Array } {
   const at = (w: Weights): Float32Array => {
-    const out = new Float32Array((segments + 1) * 3);
+    const out = new Float32Array((1 + rings * segments) * 3);
     const c = centre(w);
     onHead(c[0], c[1], lift).toArray(out, 0);
     for (let s = 0; s < segments; s++) {
       const [x, y] = outline((2 * Math.PI * s) / segments, w);
-      onHead(x, y, lift).toArray(out, (s + 1) * 3);
+      for (let r = 1; r <= rings; r++) {
+        const f = r / rings;
+        onHead(c[0] + (x - c[0]) * f, c[1] + (y - c[1]) * f, lift).toArray(
+          out,
+          (1 + (r - 1) * segments + s) * 3,
+        );
+      }
     }
     return out;
   };
   const idx: number[] = [];
-  for (let s = 0; s < segments; s++) idx.push(0, 1 + s, 1 + ((s + 1) % segments));
+  const v = (r: number, s: number) => (r === 0 ? 0 : 1 + (r - 1) * segments + (s % segments));
+  for (let s = 0; s < segments; s++) {
+    idx.push(0, v(1, s), v(1, s + 1));
+    for (let r = 1; r < rings; r++) {
+      idx.push(v(r, s), v(r + 1, s), v(r + 1, s + 1));
+      idx.push(v(r, s), v(r + 1, s + 1), v(r, s + 1));
+    }
+  }
   const g = new THREE.BufferGeometry();
   g.setAttribute('position', new THREE.BufferAttribute(at({}), 3));
   g.setIndex(idx);
