@@ -1,0 +1,1 @@
+export { default } from '../models/coupled/training-cost.ts';
