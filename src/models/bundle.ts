@@ -10,6 +10,7 @@ import { FormatError } from '../core/errors.ts';
 import { GENERATOR_KEYS, PHONES } from '../core/phonemes.ts';
 import { ANGLE_CONVENTION, FPS, STREAMS } from '../core/streams.ts';
 import type { FeatureNormalization } from './context-features.ts';
+import { POSTURE_WINDOW } from './posture.ts';
 import type { CtplhmmParams, LhmmParams, TplhmmParams } from './model-types.ts';
 
 export const BUNDLE_FORMAT = 'laughmotion-bundle';
@@ -31,6 +32,8 @@ export interface GeneratorEntry {
   data: { segments: number; frames: number };
   /** When the generator had too little data: the generator whose models are used instead. */
   fallback: { to: string; reason: string } | null;
+  /** Mean slow posture per stream (degrees, posture.ts); the models generate the shake around it. */
+  posture: number[] | null;
   lhmm: { chains: LhmmParams[]; templates: string[] } | null;
   tplhmm: { chains: TplhmmParams[] } | null;
   ctplhmm: CtplhmmParams | null;
@@ -44,6 +47,8 @@ export interface Bundle {
   streams: string[];
   angleConvention: Record<string, string>;
   features: { names: string[]; normalization: FeatureNormalization; extractor: string };
+  /** Posture / shake split (posture.ts): centred moving-average window in frames. */
+  postureWindow: number;
   phones: string[];
   generators: Record<string, GeneratorEntry>;
   provenance: {
@@ -79,6 +84,7 @@ const logLikSchema = z.object({ lhmm: num, tplhmm: num, ctplhmm: num.nullable(),
 const generatorSchema = z.object({
   data: z.object({ segments: int.min(0), frames: int.min(0) }),
   fallback: z.object({ to: z.string(), reason: z.string() }).nullable(),
+  posture: z.array(num).nullable(),
   lhmm: z.object({ chains: z.array(lhmmSchema), templates: z.array(z.string()) }).nullable(),
   tplhmm: z.object({ chains: z.array(tplhmmSchema) }).nullable(),
   ctplhmm: ctplhmmSchema.nullable(),
@@ -109,6 +115,7 @@ const bundleSchema = z.object({
     extractor: z.string(),
   }),
   phones: z.array(z.string()),
+  postureWindow: int.min(1),
   generators: z.record(z.string(), generatorSchema),
   provenance: z.object({
     corpus: z.object({ name: z.string().nullable(), seed: num.nullable(), path: z.string().nullable() }),
@@ -225,7 +232,10 @@ function checkStructure(file: string, b: Bundle): void {
         throw new FormatError(file, `${at}.fallback.to`, 'a trained generator', g.fallback.to);
       continue;
     }
-    if (!g.lhmm || !g.tplhmm) throw new FormatError(file, `${at}`, 'lhmm and tplhmm models (or a fallback)');
+    if (!g.lhmm || !g.tplhmm || !g.posture)
+      throw new FormatError(file, `${at}`, 'posture, lhmm and tplhmm models (or a fallback)');
+    if (g.posture.length !== STREAMS.length)
+      throw new FormatError(file, `${at}.posture`, `${STREAMS.length} values`, String(g.posture.length));
     for (const [name, n] of [
       ['lhmm', g.lhmm.chains.length],
       ['tplhmm', g.tplhmm.chains.length],
@@ -336,9 +346,10 @@ export function serializeBundle(b: Bundle): string {
 /** The fixed header fields of a version-1 bundle. */
 export function bundleHeader(): Pick<
   Bundle,
-  'format' | 'version' | 'fps' | 'streams' | 'angleConvention' | 'phones'
+  'format' | 'version' | 'fps' | 'streams' | 'angleConvention' | 'phones' | 'postureWindow'
 > {
   return {
+    postureWindow: POSTURE_WINDOW,
     format: BUNDLE_FORMAT,
     version: BUNDLE_VERSION,
     fps: FPS,

@@ -53,6 +53,16 @@ export interface BaumWelchOptions {
   tol?: number;
   /** Floor of every allowed a_ij and pi_i (rows renormalised). */
   minProb?: number;
+  /**
+   * Box constraints of the loop (paper section 3: "the transition probability from one state to the
+   * previous state [should] be very small so that a likely state sequence will depict the entire chain"):
+   * a_back <= maxBack and a_next >= minNext (k = 2 and k = 1 in loopSuccessors order). The M-step then
+   * maximises the expected log-likelihood under these bounds exactly (boxedMultinomial), so Baum-Welch
+   * stays monotone. Without them EM often runs the shake backwards through mirrored states or parks in
+   * an absorbing state. Defaults 0.05 and 0.05; pass 0 and 1 to disable.
+   */
+  maxBack?: number;
+  minNext?: number;
   /** Learn pi (else keep it). */
   learnPi?: boolean;
   onIteration?: (iteration: number, logLik: number) => void;
@@ -86,21 +96,77 @@ export function lhmmLogLik(params: LhmmParams, sequences: readonly ArrayLike<num
   return ll;
 }
 
-/** Normalises edge probabilities per source row with a floor (algorithms.md 1.3). */
-export function normaliseRows(topo: Topology, counts: Float64Array, minProb: number): Float64Array {
+/**
+ * argmax sum_k c_k log p_k over the simplex with lo_k <= p_k <= hi_k: coordinates at an active bound are
+ * fixed and the free ones share the remaining mass in proportion to their counts (KKT), found by adding
+ * violated bounds until none is left (K <= 3 here). Assumes sum(lo) <= 1 <= sum(hi).
+ */
+export function boxedMultinomial(
+  counts: ArrayLike<number>,
+  lo: ArrayLike<number>,
+  hi: ArrayLike<number>,
+): Float64Array {
+  const K = counts.length;
+  const p = new Float64Array(K);
+  const fixed = new Uint8Array(K);
+  for (let pass = 0; pass <= K; pass++) {
+    let mass = 1;
+    let free = 0;
+    for (let k = 0; k < K; k++) if (fixed[k]) mass -= p[k];
+    for (let k = 0; k < K; k++) if (!fixed[k]) free += Math.max(counts[k], 0);
+    let nFree = 0;
+    for (let k = 0; k < K; k++) if (!fixed[k]) nFree++;
+    for (let k = 0; k < K; k++)
+      if (!fixed[k]) p[k] = free > 0 ? (mass * Math.max(counts[k], 0)) / free : mass / Math.max(nFree, 1);
+    let changed = false;
+    for (let k = 0; k < K; k++) {
+      if (fixed[k]) continue;
+      if (p[k] > hi[k]) {
+        p[k] = hi[k];
+        fixed[k] = 1;
+        changed = true;
+      } else if (p[k] < lo[k]) {
+        p[k] = lo[k];
+        fixed[k] = 1;
+        changed = true;
+      }
+    }
+    if (!changed) break;
+  }
+  return p;
+}
+
+/**
+ * M-step rows (algorithms.md 1.3): per source state, the expected counts normalised under the floor minProb
+ * and the loop bounds (maxBack on k = 2, minNext on k = 1).
+ */
+export function normaliseRows(
+  topo: Topology,
+  counts: Float64Array,
+  minProb: number,
+  maxBack = 1,
+  minNext = 0,
+): Float64Array {
   const out = new Float64Array(topo.nnz);
+  const lo = new Float64Array(3);
+  const hi = new Float64Array(3);
   for (let i = 0; i < topo.nStates; i++) {
     const a = topo.rowStart[i];
-    const b = topo.rowStart[i + 1];
-    let s = 0;
-    for (let e = a; e < b; e++) s += counts[e];
-    if (!(s > 0)) {
-      for (let e = a; e < b; e++) out[e] = 1 / (b - a);
+    const K = topo.rowStart[i + 1] - a;
+    if (K === 1) {
+      out[a] = 1;
       continue;
     }
-    let s2 = 0;
-    for (let e = a; e < b; e++) s2 += out[e] = Math.max(counts[e] / s, minProb);
-    for (let e = a; e < b; e++) out[e] /= s2;
+    const c = counts.subarray(a, a + K);
+    for (let k = 0; k < K; k++) {
+      lo[k] = k === 1 ? Math.max(minProb, minNext) : minProb;
+      hi[k] = k === 2 ? Math.max(minProb, maxBack) : 1;
+    }
+    const p =
+      K <= 3
+        ? boxedMultinomial(c, lo.subarray(0, K), hi.subarray(0, K))
+        : boxedMultinomial(c, new Float64Array(K).fill(minProb), new Float64Array(K).fill(1));
+    for (let k = 0; k < K; k++) out[a + k] = p[k];
   }
   return out;
 }
@@ -114,6 +180,8 @@ export function trainLhmm(
   const maxIter = options.maxIter ?? 100;
   const tol = options.tol ?? 1e-6;
   const minProb = options.minProb ?? 1e-6;
+  const maxBack = options.maxBack ?? 0.05;
+  const minNext = options.minNext ?? 0.05;
   const learnPi = options.learnPi ?? true;
   const topo = compileTopology(init.succ);
   const N = topo.nStates;
@@ -149,7 +217,7 @@ export function trainLhmm(
       };
     }
     prev = ll;
-    trans = normaliseRows(topo, xi, minProb);
+    trans = normaliseRows(topo, xi, minProb, maxBack, minNext);
     if (learnPi) {
       let s = 0;
       for (let j = 0; j < N; j++) s += pi[j] = Math.max(pi1[j] / used, minProb);

@@ -94,7 +94,12 @@ export interface GemOptions {
   tol?: number;
   /** Newton iterations per M-step (algorithms.md 2.3: 1-5). */
   newtonIter?: number;
-  /** Ridge on the intercepts, per unit of state occupancy (algorithms.md 2.4: ~1e-2). */
+  /**
+   * Ridge on the intercepts towards the LHMM's, times the source state's occupancy (default 1). Stronger
+   * than algorithms.md 2.4's 1e-2 on purpose: the LHMM is fitted under the loop bounds (loop-hmm.ts,
+   * maxBack / minNext) and an unanchored softmax drifts back to running the shake backwards; anchored,
+   * the average-context transitions stay near the LHMM's and the slopes carry the audio's influence.
+   */
   lambdaBias?: number;
   /** Ridge on the slopes (algorithms.md 2.4: ~1). */
   lambdaSlope?: number;
@@ -140,7 +145,7 @@ export function trainTplhmm(
   const maxIter = options.maxIter ?? 30;
   const tol = options.tol ?? 1e-6;
   const newtonIter = options.newtonIter ?? 3;
-  const lambdaBias = options.lambdaBias ?? 1e-2;
+  const lambdaBias = options.lambdaBias ?? 1;
   const lambdaSlope = options.lambdaSlope ?? 1;
   const pruneWeight = options.pruneWeight ?? 1e-3;
   const minWeight = 1e-12;
@@ -191,7 +196,7 @@ export function trainTplhmm(
         const K = rowStart[i + 1] - rowStart[i];
         let occ = 0;
         for (const g of wts[i]) occ += g;
-        const lb = (lambdaBias * Math.max(occ, 1)) / Math.max(totalFrames, 1);
+        const lb = lambdaBias * Math.max(occ, 1);
         const center = new Float64Array(K * D);
         const lambda = new Float64Array(K * D);
         for (let k = 0; k < K; k++)

@@ -47,6 +47,7 @@ export function templatesFor(quick: boolean): readonly EmissionTemplate[] {
 }
 
 export interface TrainedModels {
+  posture: number[];
   lhmm: { chains: LhmmParams[]; templates: string[] };
   tplhmm: { chains: TplhmmParams[] };
   ctplhmm: CtplhmmParams | null;
@@ -118,7 +119,13 @@ export function trainGeneratorModels(
         llC += coupledLogLikelihood(ctplhmm, s, { particles, rng: rng.fork(`pf:${r}`), runs: 1 }).mean;
     }
   }
+  const posture = Array.from({ length: N_STREAMS }, (_, c) => {
+    let sum = 0;
+    for (const s of segs) for (const v of s.posture[c]) sum += v;
+    return frames > 0 ? sum / frames : 0;
+  });
   return {
+    posture,
     lhmm: { chains: lhmmChains, templates },
     tplhmm: { chains: tpChains },
     ctplhmm,
@@ -217,6 +224,7 @@ export function assembleGenerators(
       out[key] = {
         data: stats.get(key) ?? { segments: 0, frames: 0 },
         fallback: { to: f.to, reason: f.reason },
+        posture: null,
         lhmm: null,
         tplhmm: null,
         ctplhmm: null,

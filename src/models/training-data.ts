@@ -7,6 +7,7 @@ import { generatorKey, type GeneratorKey } from '../core/phonemes.ts';
 import { N_STREAMS } from '../core/streams.ts';
 import type { AudioFeatures, Episode, PhoneSegment } from '../core/types.ts';
 import { CONTEXT_DIM, contextFeatures, type FeatureNormalization } from './context-features.ts';
+import { splitPosture } from './posture.ts';
 
 export interface TrainingSegment {
   key: GeneratorKey;
@@ -14,8 +15,10 @@ export interface TrainingSegment {
   episode: string;
   /** First motion frame of the segment. */
   start: number;
-  /** motion[c] = T values of stream c (degrees). */
+  /** motion[c] = T values of stream c's SHAKE (degrees, the angle minus its posture; posture.ts). */
   motion: Float64Array[];
+  /** posture[c] = T values of stream c's slow posture (degrees); motion + posture = the recorded angle. */
+  posture: Float64Array[];
   /** Context vectors phi_t, T * CONTEXT_DIM. */
   phi: Float64Array;
 }
@@ -49,16 +52,22 @@ export function cutEpisode(
 ): TrainingSegment[] {
   const nFrames = episode.motion.streams[0]?.length ?? 0;
   const out: TrainingSegment[] = [];
+  const split = episode.motion.streams.slice(0, N_STREAMS).map((y) => splitPosture(y));
   for (const run of generatorRuns(episode.phones, episode.motion.fps, nFrames)) {
     if (run.b - run.a < minFrames) continue;
     const motion: Float64Array[] = [];
-    for (let c = 0; c < N_STREAMS; c++) motion.push(episode.motion.streams[c].slice(run.a, run.b));
+    const posture: Float64Array[] = [];
+    for (let c = 0; c < N_STREAMS; c++) {
+      motion.push(split[c].shake.slice(run.a, run.b));
+      posture.push(split[c].posture.slice(run.a, run.b));
+    }
     out.push({
       key: run.key,
       subject: episode.subject,
       episode: episode.id,
       start: run.a,
       motion,
+      posture,
       phi: contextFeatures(features, norm, run.a, run.b),
     });
   }

@@ -2,7 +2,8 @@
  * Synthesis (paper section 3, "Animation Synthesis"): each phone segment is generated independently by its
  * (phoneme, intensity) generator: draw a state path from the transition probabilities (TPLHMM / CTPLHMM:
  * altered frame by frame by the audio context phi_t), then output the state means ('means', the paper) or a
- * continuous curve through them ('smooth', smooth-curve.ts). To avoid jumps at phone boundaries, every
+ * continuous curve through them ('smooth', smooth-curve.ts). The models generate the shake; the output adds
+ * the generators' mean posture, smoothed across phone boundaries (posture.ts explains the split). To avoid jumps at phone boundaries, every
  * segment after the first starts, in each stream, from the state whose mean is nearest the previous
  * segment's last value. Gaps between phones are filled with the silence generator.
  * Deterministic for a seed: one Rng forked per segment.
@@ -16,6 +17,7 @@ import { type Bundle, type ModelType, resolveGenerator } from '../models/bundle.
 import { contextFeatures } from '../models/context-features.ts';
 import { type CoupledModel, compileCoupledModel, sampleCoupledStates } from '../models/coupled-tplhmm.ts';
 import type { LhmmParams, TplhmmParams } from '../models/model-types.ts';
+import { postureLowPass } from '../models/posture.ts';
 import { smoothStateMeans } from './smooth-curve.ts';
 
 export interface SynthesisInput {
@@ -33,8 +35,10 @@ export interface SynthesisOptions {
 export interface SynthesisDetail extends Motion {
   /** states[c][t]: the sampled state of stream c at frame t. */
   states: Int32Array[];
-  /** The piecewise-constant state-mean curves (equal to `streams` when output = 'means'). */
+  /** The piecewise-constant state-mean (shake) curves. */
   means: Float64Array[];
+  /** The smoothed posture track added to the shake (streams = posture + means or its smooth curve). */
+  posture: Float64Array[];
   /** Frame bounds and generator of each synthesized segment (including silence gap fillers). */
   segments: { key: string; model: string; start: number; end: number }[];
 }
@@ -125,6 +129,7 @@ export function synthesizeDetailed(
   const T = plan.length > 0 ? plan[plan.length - 1].b : 0;
   const states = Array.from({ length: N_STREAMS }, () => new Int32Array(T));
   const means = Array.from({ length: N_STREAMS }, () => new Float64Array(T));
+  const postureSteps = Array.from({ length: N_STREAMS }, () => new Float64Array(T));
   const root = new Rng(options.seed);
   const D = bundle.features.names.length;
   const segments: SynthesisDetail['segments'] = [];
@@ -138,6 +143,7 @@ export function synthesizeDetailed(
     // Start states: nearest to where the previous segment ended (no jump), else from pi.
     const init: number[] | null =
       seg.a > 0 ? Array.from({ length: N_STREAMS }, (_, c) => means[c][seg.a - 1]) : null;
+    for (let c = 0; c < N_STREAMS; c++) postureSteps[c].fill(entry.posture?.[c] ?? 0, seg.a, seg.b);
     let model: ModelType = options.model;
     if (model === 'ctplhmm' && !entry.ctplhmm) model = 'tplhmm';
     if (model === 'ctplhmm') {
@@ -160,8 +166,16 @@ export function synthesizeDetailed(
     }
     segments.push({ key: seg.key, model, start: seg.a, end: seg.b });
   }
-  const streams = output === 'means' ? means.map((m) => m.slice()) : means.map((m) => smoothStateMeans(m));
-  return { fps, streams, states, means, segments };
+  // Posture: each generator's mean posture, as steps at phone boundaries smoothed by the same moving
+  // average that separated posture from shake in training (posture.ts), so it never jumps.
+  const posture = postureSteps.map((p) => postureLowPass(p, bundle.postureWindow));
+  const streams = means.map((m, c) => {
+    const shake = output === 'means' ? m : smoothStateMeans(m);
+    const out = new Float64Array(T);
+    for (let t = 0; t < T; t++) out[t] = posture[c][t] + shake[t];
+    return out;
+  });
+  return { fps, streams, states, means, posture, segments };
 }
 
 /** The 6 angle curves (degrees) at the bundle's fps for a phone sequence (+ optional audio features). */

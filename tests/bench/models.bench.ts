@@ -222,7 +222,15 @@ const bench: Bench = async ({ quick }) => {
   const init = lhmmFromTemplate(sineTemplate(8, 5), lo, hi);
   const nIter = quick ? 10 : 30;
   const ours = await timeIt(
-    () => trainLhmm(init, ys, { maxIter: nIter, tol: Number.NEGATIVE_INFINITY, minProb: 0, learnPi: false }),
+    () =>
+      trainLhmm(init, ys, {
+        maxIter: nIter,
+        tol: Number.NEGATIVE_INFINITY,
+        minProb: 0,
+        maxBack: 1,
+        minNext: 0,
+        learnPi: false,
+      }),
     3,
   );
   const missing = ensureHmmlearn();

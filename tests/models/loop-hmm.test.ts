@@ -1,7 +1,13 @@
 import { describe, expect, it } from 'vitest';
 import { Rng } from '../../src/core/prng.ts';
 import { DEFAULT_TEMPLATES, sineTemplate } from '../../src/models/emission-templates.ts';
-import { fitStreamLhmm, lhmmFromTemplate, lhmmLogLik, trainLhmm } from '../../src/models/loop-hmm.ts';
+import {
+  boxedMultinomial,
+  fitStreamLhmm,
+  lhmmFromTemplate,
+  lhmmLogLik,
+  trainLhmm,
+} from '../../src/models/loop-hmm.ts';
 import type { LhmmParams } from '../../src/models/model-types.ts';
 import { sampleLhmm } from './helpers.ts';
 
@@ -63,5 +69,45 @@ describe('Loop HMM', () => {
     const best = fit.candidates.reduce((a, b) => (b.score > a.score ? b : a));
     expect(fit.template).toBe(best.template);
     expect(fit.template).toBe('sine8x7');
+  });
+});
+
+describe('loop bounds in the M-step', () => {
+  it('boxedMultinomial is the exact constrained maximiser (grid search check)', () => {
+    const rng = new Rng(8);
+    for (let trial = 0; trial < 30; trial++) {
+      const c = [rng.next() * 100, rng.next() * 10, rng.next() * 30];
+      const lo = [1e-6, 0.05, 1e-6];
+      const hi = [1, 1, 0.05];
+      const p = boxedMultinomial(c, lo, hi);
+      expect(Math.abs(p[0] + p[1] + p[2] - 1)).toBeLessThan(1e-12);
+      for (let k = 0; k < 3; k++) {
+        expect(p[k]).toBeGreaterThanOrEqual(lo[k] - 1e-15);
+        expect(p[k]).toBeLessThanOrEqual(hi[k] + 1e-15);
+      }
+      const f = (q: number[]) => c.reduce((a, ck, k) => a + ck * Math.log(q[k]), 0);
+      let best = Number.NEGATIVE_INFINITY;
+      for (let x = 0.05; x <= 1; x += 0.001)
+        for (let z = 1e-6; z <= 0.05; z += 0.0005) {
+          const y = 1 - x - z;
+          if (y < 0.05) continue;
+          best = Math.max(best, f([y, x, z].map((v, k) => (k === 0 ? 1 - x - z : k === 1 ? x : z))));
+        }
+      expect(f(Array.from(p))).toBeGreaterThanOrEqual(best - 1e-6 * Math.abs(best));
+    }
+  });
+
+  it('keeps Baum-Welch monotone with active bounds and respects them', () => {
+    const truth = lhmmFromTemplate(sineTemplate(8, 5), -5, 5);
+    truth.A = truth.succ.map((r) => (r.length === 2 ? [0.97, 0.03] : [0.7, 0.02, 0.28])); // violates both bounds
+    const rng = new Rng(9);
+    const seqs = Array.from({ length: 10 }, () => sampleLhmm(truth, 300, rng));
+    const fit = trainLhmm(lhmmFromTemplate(sineTemplate(8, 5), -5, 5), seqs, { maxIter: 50 });
+    for (let k = 1; k < fit.history.length; k++)
+      expect(fit.history[k]).toBeGreaterThanOrEqual(fit.history[k - 1] - 1e-9 * Math.abs(fit.history[k - 1]));
+    for (const row of fit.params.A) {
+      expect(row[1]).toBeGreaterThanOrEqual(0.05 - 1e-12);
+      if (row.length === 3) expect(row[2]).toBeLessThanOrEqual(0.05 + 1e-12);
+    }
   });
 });

@@ -67,13 +67,16 @@ describe('TPLHMM (GEM)', () => {
     ).toBeLessThan(1e-9 * Math.abs(lhmm.logLik));
   });
 
-  it('never lowers the penalised objective nor the likelihood, and never ends below the LHMM', () => {
+  it('never lowers the penalised GEM objective, and the likelihood never falls below its LHMM start', () => {
+    // The M-step maximises LL - ridge (MAP-EM), so that objective is monotone; the LL itself may dip by
+    // a hair between iterations, but LL_k >= objective_k >= objective_0 = LL_0 (the ridge is 0 at the start).
     const tolOf = (v: number) => 1e-9 * Math.abs(v);
     for (let k = 1; k < fit.objectiveHistory.length; k++) {
       expect(fit.objectiveHistory[k]).toBeGreaterThanOrEqual(
         fit.objectiveHistory[k - 1] - tolOf(fit.objectiveHistory[k]),
       );
-      expect(fit.history[k]).toBeGreaterThanOrEqual(fit.history[k - 1] - tolOf(fit.history[k]));
+      expect(fit.history[k]).toBeGreaterThanOrEqual(fit.objectiveHistory[k] - tolOf(fit.history[k]));
+      expect(fit.history[k]).toBeGreaterThanOrEqual(fit.history[0]);
     }
     expect(fit.logLik).toBeGreaterThan(lhmm.logLik);
     expect(fit.iterations).toBeGreaterThan(2);

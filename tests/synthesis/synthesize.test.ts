@@ -41,7 +41,8 @@ describe('synthesis', () => {
         for (let c = 0; c < 6; c++)
           for (let t = seg.start; t < seg.end; t++) {
             const s = d.states[c][t];
-            expect(d.streams[c][t]).toBe(chains[c].means[s]);
+            expect(d.means[c][t]).toBe(chains[c].means[s]);
+            expect(d.streams[c][t]).toBe(d.posture[c][t] + d.means[c][t]);
             if (t > seg.start) expect(chains[c].succ[d.states[c][t - 1]]).toContain(s);
           }
       }
@@ -74,14 +75,14 @@ describe('synthesis', () => {
     const d = synthesizeDetailed(bundle, { phones, features }, { model: 'tplhmm', seed: 8 });
     for (let c = 0; c < 6; c++) {
       const m = d.means[c];
-      const s = d.streams[c];
+      const s = d.streams[c].map((v, t) => v - d.posture[c][t]);
       let maxMeanStep = 0;
       let maxSmoothStep = 0;
       for (let t = 1; t < m.length; t++) {
         maxMeanStep = Math.max(maxMeanStep, Math.abs(m[t] - m[t - 1]));
         maxSmoothStep = Math.max(maxSmoothStep, Math.abs(s[t] - s[t - 1]));
       }
-      expect(maxSmoothStep).toBeLessThanOrEqual(maxMeanStep + 1e-12);
+      expect(maxSmoothStep).toBeLessThanOrEqual(maxMeanStep + 1e-9);
       // Steps are spread over the runs: far fewer frames move by half the largest state step.
       const big = (x: Float64Array) =>
         x.reduce((n, v, t) => n + (t > 0 && Math.abs(v - x[t - 1]) >= 0.5 * maxMeanStep ? 1 : 0), 0);
@@ -89,8 +90,8 @@ describe('synthesis', () => {
       // The shake keeps its amplitude: knots sit at run centres (half-frames for even runs), so the frames
       // reach the state-mean extremes to within a small fraction of the range, and never beyond them.
       const range = Math.max(...m) - Math.min(...m);
-      expect(Math.max(...s)).toBeLessThanOrEqual(Math.max(...m));
-      expect(Math.min(...s)).toBeGreaterThanOrEqual(Math.min(...m));
+      expect(Math.max(...s)).toBeLessThanOrEqual(Math.max(...m) + 1e-9);
+      expect(Math.min(...s)).toBeGreaterThanOrEqual(Math.min(...m) - 1e-9);
       expect(Math.max(...m) - Math.max(...s)).toBeLessThan(0.02 * range);
       expect(Math.min(...s) - Math.min(...m)).toBeLessThan(0.02 * range);
     }
@@ -121,6 +122,26 @@ describe('synthesis', () => {
   });
 });
 
+describe('posture track', () => {
+  it('adds each generator mean posture, smoothed so that it never jumps at phone boundaries', () => {
+    const bundle = smallBundle();
+    const d = synthesizeDetailed(
+      bundle,
+      { phones: syntheticEpisode(901, 6).episode.phones },
+      { model: 'lhmm', seed: 1 },
+    );
+    for (let c = 0; c < 6; c++) {
+      let maxStep = 0;
+      for (let t = 1; t < d.posture[c].length; t++)
+        maxStep = Math.max(maxStep, Math.abs(d.posture[c][t] - d.posture[c][t - 1]));
+      const values = Object.values(bundle.generators).flatMap((g) => (g.posture ? [g.posture[c]] : []));
+      const spread = Math.max(...values) - Math.min(...values);
+      // A step between two generators' postures becomes a ramp over at least one moving-average window.
+      expect(maxStep).toBeLessThanOrEqual(spread / bundle.postureWindow + 1e-12);
+    }
+  });
+});
+
 describe('smooth curve', () => {
   it('passes through every run centre, never overshoots, and is exact on a constant', () => {
     const v = [0, 0, 0, 2, 2, 5, 5, 5, 5, 1, 1, 1];
@@ -138,5 +159,57 @@ describe('smooth curve', () => {
     for (let t = 2; t <= 6; t++) expect(s[t]).toBeGreaterThanOrEqual(s[t - 1]);
     for (let t = 8; t <= 10; t++) expect(s[t]).toBeLessThanOrEqual(s[t - 1]);
     expect(Array.from(smoothStateMeans([3, 3, 3]))).toEqual([3, 3, 3]);
+  });
+});
+
+describe('synthesis sampler', () => {
+  it('draws LHMM transitions with the model frequencies (chi-square over the allowed moves)', () => {
+    const bundle = smallBundle();
+    const seconds = 400;
+    const d = synthesizeDetailed(
+      bundle,
+      { phones: [{ label: 'sil', intensity: null, start: 0, end: seconds }] },
+      { model: 'lhmm', seed: 2, output: 'means' },
+    );
+    let chi2 = 0;
+    let df = 0;
+    for (let c = 0; c < 6; c++) {
+      const chain = bundle.generators.sil.lhmm!.chains[c];
+      const counts = chain.succ.map((r) => new Array<number>(r.length).fill(0));
+      const path = d.states[c];
+      for (let t = 1; t < path.length; t++) {
+        const k = chain.succ[path[t - 1]].indexOf(path[t]);
+        expect(k).toBeGreaterThanOrEqual(0);
+        counts[path[t - 1]][k]++;
+      }
+      for (let i = 0; i < chain.nStates; i++) {
+        const n = counts[i].reduce((a, b) => a + b, 0);
+        const z = chain.A[i].reduce((a, b) => a + b, 0);
+        let cells = 0;
+        let rest = 0;
+        let restE = 0;
+        for (let k = 0; k < counts[i].length; k++) {
+          const e = (n * chain.A[i][k]) / z;
+          if (e < 5) {
+            // Pool the rare moves of the row into one cell.
+            rest += counts[i][k];
+            restE += e;
+            continue;
+          }
+          chi2 += (counts[i][k] - e) ** 2 / e;
+          cells++;
+        }
+        if (restE >= 5) {
+          chi2 += (rest - restE) ** 2 / restE;
+          cells++;
+        } else expect(rest).toBeLessThan(restE + 10);
+        if (cells > 0) df += cells - 1;
+      }
+    }
+    // Upper 0.1% point of chi-square(df) via Wilson-Hilferty.
+    const z999 = 3.090232;
+    const crit = df * (1 - 2 / (9 * df) + z999 * Math.sqrt(2 / (9 * df))) ** 3;
+    expect(df).toBeGreaterThanOrEqual(6);
+    expect(chi2).toBeLessThan(crit);
   });
 });
