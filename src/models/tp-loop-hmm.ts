@@ -157,8 +157,6 @@ export function trainTplhmm(
     init,
     sequences.map((s) => s.y),
   ).map((lb, r) => scaleEmissions(lb, sequences[r].y.length, N));
-  let totalFrames = 0;
-  for (const s of sequences) totalFrames += s.y.length;
   const params: TplhmmParams = { ...init, W: init.W.map((r) => r.map((w) => w.slice())) };
   let priors: RidgePrior[] | null = null;
   const history: number[] = [];

@@ -91,7 +91,7 @@ describe('loop bounds in the M-step', () => {
         for (let z = 1e-6; z <= 0.05; z += 0.0005) {
           const y = 1 - x - z;
           if (y < 0.05) continue;
-          best = Math.max(best, f([y, x, z].map((v, k) => (k === 0 ? 1 - x - z : k === 1 ? x : z))));
+          best = Math.max(best, f([y, x, z]));
         }
       expect(f(Array.from(p))).toBeGreaterThanOrEqual(best - 1e-6 * Math.abs(best));
     }
