@@ -13,7 +13,7 @@ import { generatorKey } from '../core/phonemes.ts';
 import { Rng } from '../core/prng.ts';
 import { FPS, N_STREAMS } from '../core/streams.ts';
 import type { AudioFeatures, Motion, PhoneSegment } from '../core/types.ts';
-import { type Bundle, type ModelType, resolveGenerator } from '../models/bundle.ts';
+import { type Bundle, MODEL_TYPES, type ModelType, resolveGenerator } from '../models/bundle.ts';
 import { contextFeatures } from '../models/context-features.ts';
 import { type CoupledModel, compileCoupledModel, sampleCoupledStates } from '../models/coupled-tplhmm.ts';
 import type { LhmmParams, TplhmmParams } from '../models/model-types.ts';
@@ -123,6 +123,12 @@ export function synthesizeDetailed(
 ): SynthesisDetail {
   const fps = bundle.fps ?? FPS;
   const output = options.output ?? 'smooth';
+  if (!(MODEL_TYPES as readonly string[]).includes(options.model))
+    throw new FormatError('options', 'model', MODEL_TYPES.join(' | '), String(options.model));
+  if (output !== 'means' && output !== 'smooth')
+    throw new FormatError('options', 'output', "'means' | 'smooth'", String(output));
+  if (!Number.isFinite(options.seed))
+    throw new FormatError('options', 'seed', 'a finite number', String(options.seed));
   if (input.features && input.features.fps !== fps)
     throw new FormatError('features', 'fps', `${fps} (the bundle's frame rate)`, String(input.features.fps));
   const plan = planSegments(input.phones, fps);
