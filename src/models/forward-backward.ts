@@ -118,7 +118,7 @@ export function scaleEmissions(logEmis: ArrayLike<number>, T: number, N: number)
     logMax[t] = m;
     for (let j = 0; j < N; j++) {
       const v = Math.exp(logEmis[row + j] - m);
-      emis[row + j] = v > EMIS_FLOOR ? v : EMIS_FLOOR;
+      emis[row + j] = Math.max(v, EMIS_FLOOR);
     }
   }
   return { emis, logMax, finite };
