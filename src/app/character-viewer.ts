@@ -6,7 +6,10 @@ import { Stage } from '../render/stage.ts';
 
 /** character.html: the character with a slider for each angle and each face shape. */
 const canvas = document.getElementById('canvas') as HTMLCanvasElement;
-const stage = new Stage(canvas, { preserveDrawingBuffer: true });
+const stage = new Stage(canvas, {
+  preserveDrawingBuffer: true,
+  antialias: new URLSearchParams(location.search).get('aa') !== '0',
+});
 const ch = buildCharacter();
 stage.setCharacters([ch.root]);
 const angles = new Float64Array(6);

@@ -64,8 +64,10 @@ export interface Character {
   bones: Record<BoneName, THREE.Bone>;
   skeleton: THREE.Skeleton;
   body: THREE.SkinnedMesh;
-  /** The head mesh; its morph targets are FACE_SHAPES. */
+  /** The moving face features (lids, brows, mouth, cheeks); its morph targets are FACE_SHAPES. */
   face: THREE.SkinnedMesh;
+  /** The rest of the head (skull, hair, ears, nose, eyes): no morph targets, so it skins cheaply. */
+  head: THREE.SkinnedMesh;
 }
 
 const BONE_POS: Record<BoneName, [number, number, number]> = {
@@ -212,16 +214,19 @@ export function buildCharacter(palette: Palette = PALETTES.teal): Character {
 
   const body = new THREE.SkinnedMesh(buildBodyGeometry(palette, col), materials());
   body.name = 'body';
-  const face = new THREE.SkinnedMesh(buildHeadGeometry(palette, col), materials());
+  const headParts = buildHeadGeometry(palette, col);
+  const face = new THREE.SkinnedMesh(headParts.features, materials());
   face.name = 'face';
-  for (const m of [body, face]) {
+  const head = new THREE.SkinnedMesh(headParts.head, materials());
+  head.name = 'head-mesh';
+  for (const m of [body, head, face]) {
     m.castShadow = true;
     m.receiveShadow = true;
     m.frustumCulled = false;
     root.add(m);
     m.bind(skeleton);
   }
-  return { root, bones, skeleton, body, face };
+  return { root, bones, skeleton, body, face, head };
 }
 
 function materials(): THREE.Material[] {
@@ -264,7 +269,7 @@ function buildBodyGeometry(pal: Palette, col: (h: number) => THREE.Color): THREE
   // Collar and hem trims.
   parts.push({
     geometry: placed(
-      new THREE.TorusGeometry(0.062, 0.014, 10, 32),
+      new THREE.TorusGeometry(0.062, 0.014, 8, 28),
       [0, 1.445, 0],
       [Math.PI / 2, 0, 0],
       [1, 0.8, 1],
@@ -274,7 +279,7 @@ function buildBodyGeometry(pal: Palette, col: (h: number) => THREE.Color): THREE
   });
   parts.push({
     geometry: placed(
-      new THREE.TorusGeometry(0.163, 0.014, 10, 40),
+      new THREE.TorusGeometry(0.163, 0.014, 8, 36),
       [0, 0.93, 0],
       [Math.PI / 2, 0, 0],
       [1, 0.74, 1],
@@ -320,7 +325,7 @@ function buildBodyGeometry(pal: Palette, col: (h: number) => THREE.Color): THREE
     });
     parts.push({
       geometry: placed(
-        new THREE.SphereGeometry(1, 20, 12),
+        new THREE.SphereGeometry(1, 16, 10),
         [0.088 * sx, 0.05, 0.045],
         [0, 0, 0],
         [0.075, 0.055, 0.13],
@@ -347,7 +352,7 @@ function buildBodyGeometry(pal: Palette, col: (h: number) => THREE.Color): THREE
     const el = pos(`${side}LowerArm`);
     const wr = pos(`${side}Hand`);
     parts.push({
-      geometry: placed(new THREE.SphereGeometry(0.072, 20, 12), [sh.x - 0.01 * sx, sh.y - 0.005, sh.z]),
+      geometry: placed(new THREE.SphereGeometry(0.072, 16, 10), [sh.x - 0.01 * sx, sh.y - 0.005, sh.z]),
       color: col(pal.shirt),
       weights: rigid(shoulder),
     });
@@ -369,7 +374,7 @@ function buildBodyGeometry(pal: Palette, col: (h: number) => THREE.Color): THREE
     });
     parts.push({
       geometry: placed(
-        new THREE.SphereGeometry(0.052, 18, 12),
+        new THREE.SphereGeometry(0.052, 14, 10),
         [wr.x, wr.y, wr.z + 0.01],
         [0, 0, 0],
         [1, 0.85, 0.7],
@@ -381,7 +386,11 @@ function buildBodyGeometry(pal: Palette, col: (h: number) => THREE.Color): THREE
   return mergeParts(parts, []);
 }
 
-function buildHeadGeometry(pal: Palette, col: (h: number) => THREE.Color): THREE.BufferGeometry {
+/** The head in two geometries: static parts, and the morphing features (morph cost only where it moves). */
+function buildHeadGeometry(
+  pal: Palette,
+  col: (h: number) => THREE.Color,
+): { head: THREE.BufferGeometry; features: THREE.BufferGeometry } {
   const head = rigid(B.head);
   const parts: Part[] = [];
   const H = HEAD_C;
@@ -389,7 +398,7 @@ function buildHeadGeometry(pal: Palette, col: (h: number) => THREE.Color): THREE
   const lid = col(pal.skin).multiplyScalar(0.93);
 
   parts.push({
-    geometry: placed(new THREE.SphereGeometry(HEAD_R, 48, 32), [H.x, H.y, H.z], [0, 0, 0], [1, 1, 1]),
+    geometry: placed(new THREE.SphereGeometry(HEAD_R, 40, 26), [H.x, H.y, H.z], [0, 0, 0], [1, 1, 1]),
     color: skin,
     weights: head,
   });
@@ -397,7 +406,7 @@ function buildHeadGeometry(pal: Palette, col: (h: number) => THREE.Color): THREE
   for (const sx of [1, -1]) {
     parts.push({
       geometry: placed(
-        new THREE.SphereGeometry(1, 16, 10),
+        new THREE.SphereGeometry(1, 12, 8),
         [H.x + sx * HEAD_R * 0.97, H.y - 0.01, H.z - 0.01],
         [0, 0, 0],
         [0.022, 0.04, 0.03],
@@ -409,7 +418,7 @@ function buildHeadGeometry(pal: Palette, col: (h: number) => THREE.Color): THREE
   const nose = onHead(0, -0.028, -0.006);
   parts.push({
     geometry: placed(
-      new THREE.SphereGeometry(0.021, 18, 12),
+      new THREE.SphereGeometry(0.021, 14, 10),
       [nose.x, nose.y, nose.z],
       [0, 0, 0],
       [1.05, 0.85, 0.9],
@@ -422,7 +431,7 @@ function buildHeadGeometry(pal: Palette, col: (h: number) => THREE.Color): THREE
   const hair = col(pal.hair);
   parts.push({
     geometry: placed(
-      new THREE.SphereGeometry(HEAD_R * 1.07, 40, 16, 0, Math.PI * 2, 0, Math.PI * 0.36),
+      new THREE.SphereGeometry(HEAD_R * 1.07, 32, 10, 0, Math.PI * 2, 0, Math.PI * 0.36),
       [H.x, H.y + 0.004, H.z - 0.004],
       [-0.32, 0, 0],
     ),
@@ -430,7 +439,7 @@ function buildHeadGeometry(pal: Palette, col: (h: number) => THREE.Color): THREE
     weights: head,
   });
   parts.push({
-    geometry: placed(new THREE.SphereGeometry(HEAD_R * 1.05, 40, 20, Math.PI, Math.PI, 0, Math.PI * 0.7), [
+    geometry: placed(new THREE.SphereGeometry(HEAD_R * 1.05, 20, 14, Math.PI, Math.PI, 0, Math.PI * 0.7), [
       H.x,
       H.y,
       H.z - 0.004,
@@ -445,7 +454,7 @@ function buildHeadGeometry(pal: Palette, col: (h: number) => THREE.Color): THREE
     const y = 0.118 - Math.abs(i) * 0.005;
     parts.push({
       geometry: placed(
-        new THREE.SphereGeometry(1, 14, 10),
+        new THREE.SphereGeometry(1, 12, 8),
         [H.x + x, H.y + y, H.z + z - 0.01],
         [0.5, a, -i * 0.12],
         [0.046, 0.026, 0.03],
@@ -473,14 +482,14 @@ function buildHeadGeometry(pal: Palette, col: (h: number) => THREE.Color): THREE
     const c = H.clone().addScaledVector(n, HEAD_R - 0.014);
     const rE = 0.031;
     parts.push({
-      geometry: placed(new THREE.SphereGeometry(rE, 24, 16), [c.x, c.y, c.z]),
+      geometry: placed(new THREE.SphereGeometry(rE, 20, 14), [c.x, c.y, c.z]),
       color: col(0xfbfaf6),
       weights: head,
       glossy: true,
     });
     parts.push({
       geometry: placed(
-        new THREE.SphereGeometry(0.019, 20, 12),
+        new THREE.SphereGeometry(0.019, 16, 10),
         [c.x, c.y - 0.001, c.z + rE - 0.006],
         [0, 0, 0],
         [1, 1.08, 0.45],
@@ -491,7 +500,7 @@ function buildHeadGeometry(pal: Palette, col: (h: number) => THREE.Color): THREE
     });
     parts.push({
       geometry: placed(
-        new THREE.SphereGeometry(0.0095, 16, 10),
+        new THREE.SphereGeometry(0.0095, 12, 8),
         [c.x, c.y - 0.001, c.z + rE - 0.0025],
         [0, 0, 0],
         [1, 1.08, 0.4],
@@ -501,11 +510,7 @@ function buildHeadGeometry(pal: Palette, col: (h: number) => THREE.Color): THREE
       glossy: true,
     });
     parts.push({
-      geometry: placed(new THREE.SphereGeometry(0.0042, 10, 8), [
-        c.x + 0.006,
-        c.y + 0.007,
-        c.z + rE - 0.0005,
-      ]),
+      geometry: placed(new THREE.SphereGeometry(0.0042, 8, 6), [c.x + 0.006, c.y + 0.007, c.z + rE - 0.0005]),
       color: col(0xffffff),
       weights: head,
       glossy: true,
@@ -659,5 +664,14 @@ function buildHeadGeometry(pal: Palette, col: (h: number) => THREE.Color): THREE
     morphs: mouthMorphs(tongue.at),
     fixedNormals: true,
   });
-  return mergeParts(parts, FACE_SHAPES);
+  return {
+    head: mergeParts(
+      parts.filter((p) => !p.morphs),
+      [],
+    ),
+    features: mergeParts(
+      parts.filter((p) => p.morphs),
+      FACE_SHAPES,
+    ),
+  };
 }

@@ -173,7 +173,7 @@ export function capsuleBetween(
   radial = 16,
 ): THREE.BufferGeometry {
   const len = a.distanceTo(b);
-  const g = new THREE.CapsuleGeometry(radius, len, 6, radial);
+  const g = new THREE.CapsuleGeometry(radius, len, 4, radial);
   const q = new THREE.Quaternion().setFromUnitVectors(
     new THREE.Vector3(0, 1, 0),
     b.clone().sub(a).normalize(),
