@@ -1,4 +1,5 @@
 /// <reference types="vitest/config" />
+import { resolve } from 'node:path';
 import { defineConfig } from 'vite';
 
 // Cross-origin isolation lets onnxruntime-web use threads (see ../shared/toolchain.md, item 3).
@@ -7,7 +8,18 @@ const coi = { 'Cross-Origin-Opener-Policy': 'same-origin', 'Cross-Origin-Embedde
 export default defineConfig({
   root: 'public',
   publicDir: 'static',
-  build: { outDir: '../dist', emptyOutDir: true, target: 'es2022' },
+  build: {
+    outDir: '../dist',
+    emptyOutDir: true,
+    target: 'es2022',
+    // Two pages: the demo and the character viewer.
+    rolldownOptions: {
+      input: {
+        index: resolve(import.meta.dirname, 'public/index.html'),
+        character: resolve(import.meta.dirname, 'public/character.html'),
+      },
+    },
+  },
   server: { headers: coi, fs: { allow: ['..'] } },
   preview: { headers: coi },
   worker: { format: 'es' },
