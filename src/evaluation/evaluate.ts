@@ -68,6 +68,13 @@ export interface ModelAccess {
   ): Motion;
   /** The LHMM of a generator's stream (for state decoding), or null when the bundle lacks it. */
   lhmm(key: GeneratorKey, stream: number): LhmmParams | null;
+  /**
+   * The signal the LHMMs model, from a whole-episode stream (e.g. the shake after the bundle's posture
+   * split); identity when absent. States are decoded on it.
+   */
+  modelledSignal?(stream: Float64Array): Float64Array;
+  /** The sampled state paths of a synthesis ([stream][frame]), for the diagnostics. */
+  synthesizeStates?(episode: Episode, features: AudioFeatures, model: ModelName, seed: number): Int32Array[];
 }
 
 export interface EvaluationOptions {
@@ -184,17 +191,19 @@ export interface EvaluationResult {
   }[];
   figures: FigureEpisode[];
   /**
-   * Why the numbers look as they do: per stream, the real motion's std and its std after removing a
-   * 0.5 s moving average (the shake), the median gap between neighbouring LHMM state means over the
-   * generators, and how often each model's first-seed synthesis changes value (state) per second.
+   * Why the numbers look as they do: per stream, the real motion's std and the RMS of the signal the
+   * LHMMs model (the shake after the bundle's posture split), the median gap between neighbouring LHMM
+   * state means over the generators, and how often each model's first-seed synthesis changes state.
    */
   diagnostics: {
     streams: string[];
     realStd: number[];
+    /** RMS of the signal the LHMMs model (modelledSignal), over the real test frames. */
     realShakeStd: number[];
+    modelledSignal: string;
     lhmmStateGap: number[];
-    changesPerSecond: Partial<Record<ModelName, number[]>>;
-    changesOutput: OutputMode;
+    /** State changes per second of each model's synthesis (first seed); empty without synthesizeStates. */
+    stateChangesPerSecond: Partial<Record<ModelName, number[]>>;
   };
   timings: Record<string, number>;
 }
@@ -416,10 +425,12 @@ export function evaluate(
 
   // Stream dependency: the bundle's LHMMs decode the real test-subject motion, then each model's.
   const tDep = now();
+  const modelled = (x: Float64Array) => (access.modelledSignal ? access.modelledSignal(x) : x);
   const depSegments = (motions: readonly Motion[]): DependencySegment[] =>
-    motions.flatMap((m, i) =>
-      sets[i].list.map((r) => ({ key: r.key, streams: m.streams.map((s) => s.subarray(r.start, r.end)) })),
-    );
+    motions.flatMap((m, i) => {
+      const sig = m.streams.map(modelled);
+      return sets[i].list.map((r) => ({ key: r.key, streams: sig.map((s) => s.subarray(r.start, r.end)) }));
+    });
   const depOpts = { permutations: opts.permutations, minLag: fps, minFrames: opts.dependencyMinFrames };
   log(`stream dependency of the real motion (${opts.permutations} circular shifts per pair)`);
   const realGens = streamDependency(
@@ -512,7 +523,7 @@ export function evaluate(
     judge('energyTorsoRms', output, (s) => b.systems[s]?.energyTorso.rmsToReal);
     judge('headTorsoRmsMean', output, (s) => b.systems[s]?.headTorsoRmsMean);
   }
-  const diagnostics = computeDiagnostics(episodes, sets, access, synthMotions, opts.outputs[0]);
+  const diagnostics = computeDiagnostics(episodes, features, sets, access, opts);
   timings.total = (now() - t0) / 1000;
 
   const { onProgress: _drop, ...settings } = opts;
@@ -532,8 +543,9 @@ export function evaluate(
       real: { summary: summarizeDependency(realGens, opts.permutations), generators: realGens },
       synthetic: synthDep,
       note:
-        "States decoded by Viterbi with the bundle's LHMM of each generator and stream, on each phone " +
-        "realization's own frames, pooled per generator. Real = the test subject's motion; synthetic = " +
+        "States decoded by Viterbi with the bundle's LHMM of each generator and stream, on the signal the " +
+        `LHMMs model (${access.modelledSignal ? 'the shake after the posture split' : 'the raw angles'}), ` +
+        "each phone realization's own frames, pooled per generator. Real = the test subject's motion; synthetic = " +
         `each model's output (first seed, ${opts.outputs[0]}), permutation test with ${synthPerms} shifts.`,
     },
     beyond,
@@ -600,36 +612,30 @@ function averageComparisons(list: MotionComparison[]): MotionComparison {
 
 function computeDiagnostics(
   episodes: readonly Episode[],
+  features: readonly AudioFeatures[],
   sets: readonly RealizationSet[],
   access: ModelAccess,
-  synth: ReadonlyMap<string, Motion[]>,
-  output: OutputMode,
+  opts: EvaluationOptions,
 ): EvaluationResult['diagnostics'] {
-  const half = Math.round(0.25 * (episodes[0]?.motion.fps ?? 125));
   const realStd: number[] = [];
   const realShakeStd: number[] = [];
   for (let c = 0; c < N_STREAMS; c++) {
     let n = 0;
     let s = 0;
     let s2 = 0;
-    let hp = 0;
+    let m2 = 0;
     for (const ep of episodes) {
       const x = ep.motion.streams[c];
-      // Prefix sums for the centred moving average.
-      const pre = new Float64Array(x.length + 1);
-      for (let t = 0; t < x.length; t++) pre[t + 1] = pre[t] + x[t];
+      const y = access.modelledSignal ? access.modelledSignal(x) : x;
       for (let t = 0; t < x.length; t++) {
-        const lo = Math.max(0, t - half);
-        const hi = Math.min(x.length, t + half + 1);
-        const d = x[t] - (pre[hi] - pre[lo]) / (hi - lo);
-        hp += d * d;
         s += x[t];
         s2 += x[t] * x[t];
+        m2 += y[t] * y[t];
         n++;
       }
     }
     realStd.push(n > 1 ? Math.sqrt(Math.max(0, s2 / n - (s / n) ** 2)) : Number.NaN);
-    realShakeStd.push(n > 0 ? Math.sqrt(hp / n) : Number.NaN);
+    realShakeStd.push(n > 0 ? Math.sqrt(m2 / n) : Number.NaN);
   }
   const keys = [...new Set(sets.flatMap((st) => st.list.map((r) => r.key)))];
   const lhmmStateGap = Array.from({ length: N_STREAMS }, (_, c) => {
@@ -643,29 +649,27 @@ function computeDiagnostics(
     }
     return medianIqr(gaps).median;
   });
-  const changesPerSecond: Partial<Record<ModelName, number[]>> = {};
-  for (const [model, motions] of synth) {
-    changesPerSecond[model as ModelName] = Array.from({ length: N_STREAMS }, (_, c) => {
-      let ch = 0;
+  const stateChangesPerSecond: Partial<Record<ModelName, number[]>> = {};
+  if (access.synthesizeStates) {
+    for (const model of opts.models) {
+      const ch = new Array<number>(N_STREAMS).fill(0);
       let frames = 0;
-      for (const m of motions) {
-        const x = m.streams[c];
-        for (let t = 1; t < x.length; t++) if (Math.abs(x[t] - x[t - 1]) > 1e-9) ch++;
-        frames += x.length;
+      for (const [i, ep] of episodes.entries()) {
+        const st = access.synthesizeStates(ep, features[i], model, opts.seeds[0]);
+        for (let c = 0; c < N_STREAMS; c++)
+          for (let t = 1; t < st[c].length; t++) if (st[c][t] !== st[c][t - 1]) ch[c]++;
+        frames += st[0].length;
       }
-      return frames ? ch / (frames / m0fps(motions)) : Number.NaN;
-    });
+      const fps = episodes[0]?.motion.fps ?? 125;
+      stateChangesPerSecond[model] = ch.map((v) => (frames ? v / (frames / fps) : Number.NaN));
+    }
   }
   return {
     streams: [...STREAMS],
     realStd,
     realShakeStd,
+    modelledSignal: access.modelledSignal ? 'the bundle posture split (shake)' : 'the raw angles',
     lhmmStateGap,
-    changesPerSecond,
-    changesOutput: output,
+    stateChangesPerSecond,
   };
-}
-
-function m0fps(motions: readonly Motion[]): number {
-  return motions[0]?.fps ?? 125;
 }

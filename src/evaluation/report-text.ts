@@ -101,13 +101,12 @@ export function formatReport(r: EvaluationResult, label: string): string {
   out.push('');
   out.push('Diagnostics (per stream: ' + dg.streams.join(', ') + '):');
   out.push(`  real std (deg)                       ${dg.realStd.map(f2).join('  ')}`);
-  out.push(`  real shake std, 0.5 s MA removed     ${dg.realShakeStd.map(f2).join('  ')}`);
+  out.push(
+    `  real RMS of the modelled signal      ${dg.realShakeStd.map(f2).join('  ')}   (${dg.modelledSignal})`,
+  );
   out.push(`  LHMM state-mean gap (median, deg)    ${dg.lhmmStateGap.map(f2).join('  ')}`);
-  for (const [m, v] of Object.entries(dg.changesPerSecond)) {
-    if (v)
-      out.push(
-        `  ${pad(`${NAMES[m as SystemName]} value changes/s (${dg.changesOutput})`, 37)}${v.map(f2).join('  ')}`,
-      );
+  for (const [m, v] of Object.entries(dg.stateChangesPerSecond)) {
+    if (v) out.push(`  ${pad(`${NAMES[m as SystemName]} state changes/s`, 37)}${v.map(f2).join('  ')}`);
   }
   out.push('');
   out.push('Can each metric tell the baselines from the models?');
