@@ -60,7 +60,40 @@ function nearestState(chain: { means: number[] }, value: number): number {
   return best;
 }
 
-/** One stream's path for T frames: LHMM (constant rows) or TPLHMM (rows from phi_t, computed only for the current state). */
+/** A chain in flat typed arrays for the per-frame sampler (compiled once per bundle object). */
+interface FlatChain {
+  off: Int32Array;
+  tgt: Int32Array;
+  /** LHMM: A per edge; TPLHMM: W per edge, D weights each. */
+  w: Float64Array;
+  D: number;
+  pi: Float64Array;
+}
+const flatCache = new WeakMap<object, FlatChain>();
+function flatChain(chain: LhmmParams | TplhmmParams, kind: 'lhmm' | 'tplhmm'): FlatChain {
+  let f = flatCache.get(chain);
+  if (f) return f;
+  const N = chain.nStates;
+  const off = new Int32Array(N + 1);
+  for (let i = 0; i < N; i++) off[i + 1] = off[i] + chain.succ[i].length;
+  const tgt = Int32Array.from(chain.succ.flat());
+  const D = kind === 'lhmm' ? 1 : (chain as TplhmmParams).featureDim;
+  const w = new Float64Array(off[N] * D);
+  for (let i = 0; i < N; i++)
+    for (let k = 0; k < chain.succ[i].length; k++) {
+      const e = off[i] + k;
+      if (kind === 'lhmm') w[e] = (chain as LhmmParams).A[i][k];
+      else for (let d = 0; d < D; d++) w[e * D + d] = (chain as TplhmmParams).W[i][k][d];
+    }
+  f = { off, tgt, w, D, pi: Float64Array.from(chain.pi) };
+  flatCache.set(chain, f);
+  return f;
+}
+
+/**
+ * One stream's path for T frames: LHMM (constant rows) or TPLHMM (the row of the current state from phi_t,
+ * paper eq. 1). One rng.next() per frame after the first.
+ */
 function sampleChain(
   chain: LhmmParams | TplhmmParams,
   kind: 'lhmm' | 'tplhmm',
@@ -72,27 +105,35 @@ function sampleChain(
   offset: number,
 ): void {
   if (T === 0) return;
-  out[offset] = init ?? rng.categorical(chain.pi);
-  const w = new Float64Array(8);
+  const { off, tgt, w, D, pi } = flatChain(chain, kind);
+  out[offset] = init ?? rng.categorical(pi);
+  const p = new Float64Array(8);
   for (let t = 1; t < T; t++) {
     const i = out[offset + t - 1];
-    const succ = chain.succ[i];
-    const K = succ.length;
+    const e0 = off[i];
+    const K = off[i + 1] - e0;
+    let z = 0;
     if (kind === 'lhmm') {
-      out[offset + t] = succ[rng.categorical((chain as LhmmParams).A[i], K)];
-      continue;
+      for (let k = 0; k < K; k++) z += p[k] = w[e0 + k];
+    } else {
+      let mx = Number.NEGATIVE_INFINITY;
+      const po = t * D;
+      for (let k = 0; k < K; k++) {
+        const wo = (e0 + k) * D;
+        let a = w[wo];
+        if (phi) for (let d = 1; d < D; d++) a += w[wo + d] * phi[po + d];
+        p[k] = a;
+        if (a > mx) mx = a;
+      }
+      for (let k = 0; k < K; k++) z += p[k] = Math.exp(p[k] - mx);
     }
-    const W = (chain as TplhmmParams).W[i];
-    const D = (chain as TplhmmParams).featureDim;
-    let mx = Number.NEGATIVE_INFINITY;
-    for (let k = 0; k < K; k++) {
-      let a = W[k][0];
-      if (phi) for (let d = 1; d < D; d++) a += W[k][d] * phi[t * D + d];
-      w[k] = a;
-      if (a > mx) mx = a;
+    let r = rng.next() * z;
+    let k = 0;
+    for (; k < K - 1; k++) {
+      r -= p[k];
+      if (r < 0) break;
     }
-    for (let k = 0; k < K; k++) w[k] = Math.exp(w[k] - mx);
-    out[offset + t] = succ[rng.categorical(w, K)];
+    out[offset + t] = tgt[e0 + k];
   }
 }
 
