@@ -10,7 +10,7 @@ import { fitNormalization, type FeatureNormalization } from './context-features.
 import { cutEpisode, type TrainingSegment } from './training-data.ts';
 import { trainAllGenerators, type TrainOptions } from './train-generators.ts';
 
-export const INTERIM_EXTRACTOR = 'src/analysis/features.ts extractFeatures (125 fps pitch Hz + intensity dB)';
+export const DEFAULT_EXTRACTOR = 'src/analysis/features.ts extractFeatures (Praat To Pitch (ac) + To Intensity, 125 fps)';
 
 export function prepareSegments(
   episodes: readonly Episode[],
@@ -42,7 +42,7 @@ export function assembleBundle(
   for (const [k, g] of Object.entries(generators)) finalLogLik[k] = g.logLik;
   const bundle: Bundle = {
     ...bundleHeader(),
-    features: { names: norm.names, normalization: norm, extractor: prov.extractor ?? INTERIM_EXTRACTOR },
+    features: { names: norm.names, normalization: norm, extractor: prov.extractor ?? DEFAULT_EXTRACTOR },
     generators,
     provenance: {
       corpus: prov.corpus ?? { name: null, seed: null, path: null },
