@@ -63,7 +63,7 @@ export function formatReport(r: EvaluationResult, label: string): string {
   out.push(
     `  ${d.generatorsTested} generators, ${d.pairs} stream pairs: chi-square p < 0.001 for ${d.dependentChi2}/${d.pairs}; ` +
       `circular-shift permutation p <= ${fp(1 / (r.settings.permutations + 1))} for ${d.dependentPermMin}/${d.permutationsTested}, ` +
-      `p < 0.01 for ${d.dependentPerm01}/${d.permutationsTested}`,
+      `p < 0.01 for ${d.dependentPerm01}/${d.permutationsTested}; segment-shuffle p < 0.01 for ${d.dependentSegmentShuffle01}/${d.segmentShuffleTested}`,
   );
   out.push(
     `  normalized MI I(X;Y)/H(X): ${f3(d.nmiMin)}-${f3(d.nmiMax)} (median ${f3(d.nmiMedian)}; null median ${f3(d.nullNmiMedian)}); ` +
@@ -73,7 +73,7 @@ export function formatReport(r: EvaluationResult, label: string): string {
     if (!s) continue;
     out.push(
       `  synthesized by ${pad(NAMES[m as SystemName], 8)}: chi-square p < 0.001 ${s.dependentChi2}/${s.pairs}, perm p < 0.01 ` +
-        `${s.dependentPerm01}/${s.permutationsTested}, NMI ${f3(s.nmiMin)}-${f3(s.nmiMax)} (median ${f3(s.nmiMedian)}, null ${f3(s.nullNmiMedian)})`,
+        `${s.dependentPerm01}/${s.permutationsTested}, segment-shuffle p < 0.01 ${s.dependentSegmentShuffle01}/${s.segmentShuffleTested}, NMI ${f3(s.nmiMin)}-${f3(s.nmiMax)} (median ${f3(s.nmiMedian)}, null ${f3(s.nullNmiMedian)})`,
     );
   }
   for (const b of r.beyond) {

@@ -13,7 +13,7 @@ import type { LhmmParams } from '../models/model-types.ts';
 import { compileTopology, flattenRows, viterbi } from '../models/forward-backward.ts';
 import { gaussianLogEmissions } from '../models/gaussian.ts';
 import { chiSquareIndependence, circularShiftTest, contingency } from './stats/chi-square.ts';
-import { miSummary } from './stats/mutual-information.ts';
+import { miSummary, mutualInformation } from './stats/mutual-information.ts';
 
 /** Most likely LHMM state path of a stream segment. */
 export function decodeStates(lhmm: LhmmParams, y: ArrayLike<number>): Int32Array {
@@ -31,6 +31,8 @@ export interface PairDependency {
   pValue: number;
   /** Circular-shift permutation p-value (NaN when the pooled sequence is too short to shift by 1 s). */
   pPermutation: number;
+  /** Segment-shuffle permutation p-value (NaN with fewer than 4 realizations). */
+  pSegmentShuffle: number;
   /** I(X;Y)/H(X) with X = stream a, and I/H(Y). */
   nmiAB: number;
   nmiBA: number;
@@ -55,7 +57,19 @@ export function pairDependencies(
   rng: Rng,
   permutations: number,
   minLag: number,
+  /** Lengths of the pooled realizations, in order (for the segment-shuffle test); omitted = not run. */
+  segmentLengths?: readonly number[],
 ): PairDependency[] {
+  const split = (x: Int32Array): Int32Array[] => {
+    const out: Int32Array[] = [];
+    let o = 0;
+    for (const len of segmentLengths ?? []) {
+      out.push(x.subarray(o, o + len));
+      o += len;
+    }
+    return out;
+  };
+  const segs = segmentLengths ? states.map(split) : null;
   const out: PairDependency[] = [];
   for (let i = 0; i < N_STREAMS; i++) {
     for (let j = i + 1; j < N_STREAMS; j++) {
@@ -82,6 +96,16 @@ export function pairDependencies(
         df: chi.df,
         pValue: chi.pValue,
         pPermutation: perm ? perm.pValue : Number.NaN,
+        pSegmentShuffle: segs
+          ? segmentShuffleTest(
+              segs[i],
+              segs[j],
+              nStates[i],
+              nStates[j],
+              rng.fork(`seg:${i}-${j}`),
+              permutations,
+            )
+          : Number.NaN,
         nmiAB: mi.nmiX,
         nmiBA: mi.nmiY,
         nullNmiAB: perm ? perm.nullMeanNmi : Number.NaN,
@@ -91,6 +115,53 @@ export function pairDependencies(
     }
   }
   return out;
+}
+
+/**
+ * Segment-shuffle permutation test: the null pairs stream X of one realization with stream Y of another
+ * realization of the same generator (of similar length: shuffled within blocks of 8 after sorting by
+ * length), both aligned at the segment start and cut to the shorter one. Unlike the circular shift it
+ * keeps what realizations share by construction (the time since the segment start, the generator), so
+ * independent chains pooled over segments are not flagged. Statistic: plug-in MI; the null's shorter
+ * pairs have a larger plug-in bias, which makes the test conservative. p = (1 + #{MI_null >= MI_obs})/(1 + nPerm).
+ */
+export function segmentShuffleTest(
+  xs: readonly Int32Array[],
+  ys: readonly Int32Array[],
+  nx: number,
+  ny: number,
+  rng: Rng,
+  nPerm: number,
+): number {
+  const m = xs.length;
+  if (m < 4 || nPerm <= 0) return Number.NaN;
+  const table = (pairOf: (i: number) => number) => {
+    const t: number[][] = Array.from({ length: nx }, () => new Array<number>(ny).fill(0));
+    for (let i = 0; i < m; i++) {
+      const x = xs[i];
+      const y = ys[pairOf(i)];
+      const n = Math.min(x.length, y.length);
+      for (let k = 0; k < n; k++) t[x[k]][y[k]]++;
+    }
+    return t;
+  };
+  const obs = mutualInformation(table((i) => i));
+  const order = Array.from({ length: m }, (_, i) => i).sort((a, b) => xs[a].length - xs[b].length || a - b);
+  const perm = new Int32Array(m);
+  let ge = 0;
+  for (let k = 0; k < nPerm; k++) {
+    for (let b0 = 0; b0 < m; b0 += 8) {
+      const block = order.slice(b0, Math.min(m, b0 + 8));
+      const shuffled = block.slice();
+      for (let j = shuffled.length - 1; j > 0; j--) {
+        const r = rng.int(j + 1);
+        [shuffled[j], shuffled[r]] = [shuffled[r], shuffled[j]];
+      }
+      for (let j = 0; j < block.length; j++) perm[block[j]] = shuffled[j];
+    }
+    if (mutualInformation(table((i) => perm[i])) >= obs - 1e-12) ge++;
+  }
+  return (1 + ge) / (1 + nPerm);
 }
 
 export interface DependencySegment {
@@ -142,6 +213,7 @@ export function streamDependency(
             rng.fork(key),
             opts.permutations,
             opts.minLag,
+            segs.map((sg) => sg.streams[0].length),
           )
         : [];
     out.push({ key, frames, realizations: segs.length, pairs });
@@ -158,6 +230,9 @@ export interface DependencySummary {
   dependentPermMin: number;
   dependentPerm01: number;
   permutationsTested: number;
+  /** Pairs with segment-shuffle p < 0.01, out of those tested. */
+  dependentSegmentShuffle01: number;
+  segmentShuffleTested: number;
   /** Range and median of NMI over pairs (both directions). */
   nmiMin: number;
   nmiMax: number;
@@ -189,6 +264,8 @@ export function summarizeDependency(
     dependentPermMin: permTested.filter((p) => p.pPermutation <= pMin + 1e-12).length,
     dependentPerm01: permTested.filter((p) => p.pPermutation < 0.01).length,
     permutationsTested: permTested.length,
+    dependentSegmentShuffle01: pairs.filter((p) => p.pSegmentShuffle < 0.01).length,
+    segmentShuffleTested: pairs.filter((p) => Number.isFinite(p.pSegmentShuffle)).length,
     nmiMin: nmis.length ? Math.min(...nmis) : Number.NaN,
     nmiMax: nmis.length ? Math.max(...nmis) : Number.NaN,
     nmiMedian: median(nmis),

@@ -4,7 +4,9 @@ import {
   chiSquareIndependence,
   chiSquareSf,
   circularShiftTest,
+  contingency,
 } from '../../src/evaluation/stats/chi-square.ts';
+import { segmentShuffleTest } from '../../src/evaluation/stream-dependency.ts';
 import { betaI, studentTCdf, studentTTwoSided } from '../../src/evaluation/stats/incomplete-beta.ts';
 import { gammaP, gammaQ } from '../../src/evaluation/stats/incomplete-gamma.ts';
 import { logGamma } from '../../src/evaluation/stats/log-gamma.ts';
@@ -202,5 +204,45 @@ describe('Wilson interval (algorithms.md 5.4)', () => {
     expectCi(45, 60, 0.6276792992295218, 0.8422347746994333);
     expectCi(512, 1000, 0.48103255440609083, 0.5428756033902556);
     for (const c of ref.wilson) expectCi(c.k, c.n, c.lo, c.hi);
+  });
+});
+
+describe('segment-shuffle test (pooled realizations)', () => {
+  // Each realization: two 4-state forward chains that start in state 0 at the segment start.
+  function make(coupled: boolean, seed: number) {
+    const rng = new Rng(seed);
+    const xs: Int32Array[] = [];
+    const ys: Int32Array[] = [];
+    for (let r = 0; r < 80; r++) {
+      const n = 15 + rng.int(15);
+      const x = new Int32Array(n);
+      const y = new Int32Array(n);
+      for (let t = 1; t < n; t++) {
+        x[t] = rng.next() < 0.2 ? (x[t - 1] + 1) % 4 : x[t - 1];
+        y[t] = coupled && rng.next() < 0.8 ? x[t] : rng.next() < 0.2 ? (y[t - 1] + 1) % 4 : y[t - 1];
+      }
+      xs.push(x);
+      ys.push(y);
+    }
+    const cat = (a: Int32Array[]) => {
+      const out = new Int32Array(a.reduce((s, v) => s + v.length, 0));
+      let o = 0;
+      for (const v of a) {
+        out.set(v, o);
+        o += v.length;
+      }
+      return out;
+    };
+    return { xs, ys, x: cat(xs), y: cat(ys) };
+  }
+  it('does not flag independent chains that share only the segment start; flags coupled ones', () => {
+    const ind = make(false, 1);
+    // Pooled, the independent chains look dependent to the chi-square and the circular shift...
+    expect(chiSquareIndependence(contingency(ind.x, ind.y, 4, 4)).pValue).toBeLessThan(1e-3);
+    expect(circularShiftTest(ind.x, ind.y, 4, 4, new Rng(2), 199, 125).pValue).toBeLessThan(0.01);
+    // ...but not to the segment shuffle.
+    expect(segmentShuffleTest(ind.xs, ind.ys, 4, 4, new Rng(3), 199)).toBeGreaterThan(0.05);
+    const dep = make(true, 4);
+    expect(segmentShuffleTest(dep.xs, dep.ys, 4, 4, new Rng(5), 199)).toBeLessThan(0.01);
   });
 });
