@@ -10,7 +10,8 @@ import { fitNormalization, type FeatureNormalization } from './context-features.
 import { cutEpisode, type TrainingSegment } from './training-data.ts';
 import { trainAllGenerators, type TrainOptions } from './train-generators.ts';
 
-export const DEFAULT_EXTRACTOR = 'src/analysis/features.ts extractFeatures (Praat To Pitch (ac) + To Intensity, 125 fps)';
+export const DEFAULT_EXTRACTOR =
+  'src/analysis/features.ts extractFeatures (Praat To Pitch (ac) + To Intensity, 125 fps)';
 
 export function prepareSegments(
   episodes: readonly Episode[],
