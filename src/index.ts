@@ -1,7 +1,64 @@
-/** laughmotion: the core library (no DOM, no three.js). */
+/**
+ * laughmotion: the core library. No DOM, no three.js, no Node built-ins: it runs in Node,
+ * in a worker and in the page. Node-only file and corpus IO is in `laughmotion/node`;
+ * the three.js character and retargeting are in src/render.
+ */
 export * from './core/streams.ts';
 export * from './core/phonemes.ts';
 export * from './core/types.ts';
 export * from './core/errors.ts';
 export { Rng } from './core/prng.ts';
-export { extractFeatures, mixToMono } from './analysis/features.ts';
+
+// Formats (parsers take bytes or text plus a file name for error messages).
+export { parseTextGrid, writeTextGrid, type TextGrid, type TextGridFormat } from './formats/textgrid.ts';
+export { readLaughTextGrid, writeLaughTextGrid, laughTextGrid } from './formats/laugh-textgrid.ts';
+export { readMotionCsv, writeMotionCsv, MOTION_CSV_HEADER } from './formats/motion-csv.ts';
+export {
+  parseBvh,
+  writeBvh,
+  bvhToMotion,
+  motionToBvh,
+  DEFAULT_BVH_MAPPINGS,
+  type Bvh,
+  type BvhMapping,
+} from './formats/bvh.ts';
+export { decodeWav, encodeWav, inspectWav, type WavBitDepth } from './formats/wav.ts';
+
+// Audio analysis (Praat-exact pitch and intensity at 125 fps).
+export {
+  extractFeatures,
+  analyseAudio,
+  mixToMono,
+  validateAudio,
+  type FeatureOptions,
+} from './analysis/features.ts';
+export { praatPitch } from './analysis/praat-pitch.ts';
+export { praatIntensity } from './analysis/praat-intensity.ts';
+export { StreamingAnalyser } from './analysis/streaming.ts';
+
+// Pseudo-phoneme transcription (onnxruntime-web).
+export { transcribe, transcribeDetailed, transcribeToTextGrid } from './transcription/transcribe.ts';
+export { loadPhoneModel, type PhoneModel } from './transcription/phone-model.ts';
+
+// Models and synthesis.
+export {
+  parseBundle,
+  validateBundle,
+  serializeBundle,
+  BUNDLE_FORMAT,
+  BUNDLE_VERSION,
+  MODEL_TYPES,
+  type Bundle,
+  type ModelType,
+} from './models/bundle.ts';
+export {
+  synthesize,
+  synthesizeDetailed,
+  type SynthesisInput,
+  type SynthesisOptions,
+} from './synthesis/synthesize.ts';
+export { synthesizeFace, type FaceOptions } from './face/synthesize-face.ts';
+export type { LhmmParams, TplhmmParams, CtplhmmParams } from './models/model-types.ts';
+
+// Objective evaluation (paper section 4.1 and beyond).
+export { evaluate, type EvaluationResult } from './evaluation/evaluate.ts';

@@ -1,0 +1,5 @@
+/** laughmotion/node: Node-only IO (corpus folders, audio files, model files). */
+export { listEpisodes, readEpisode, readCorpus, type EpisodeRef } from './corpus/corpus-reader.ts';
+export { writeEpisode, writeCorpusMeta, writeFileAtomic } from './corpus/corpus-writer.ts';
+export { readAudioFile } from './analysis/node/read-audio-file.ts';
+export { loadPhoneModelFile } from './transcription/load-model-file.ts';
