@@ -1,6 +1,6 @@
 /**
  * Models: training time per model type (LHMM, TPLHMM, CTPLHMM) on the simulated corpus (data/corpus,
- * subjects s1+s2; --quick: the 4 largest generators), synthesis speed of 60 s of laughter per model type,
+ * subjects s1+s2; --quick: the generators ranked 5-8 by segment count), synthesis speed of 60 s of laughter per model type,
  * and our Baum-Welch side by side with hmmlearn (Python, pip-installed into .venv when missing) on the
  * same data and the same constrained LHMM (fixed Gaussians, fixed start, sparse loop transitions).
  * Single thread throughout (the train CLI spreads generators over worker threads).
@@ -112,7 +112,7 @@ const bench: Bench = async ({ quick }) => {
   const keys = [...by.keys()]
     .filter((k) => by.get(k)!.length >= 3)
     .sort((a, b) => by.get(b)!.length - by.get(a)!.length);
-  const used = quick ? keys.slice(0, 4) : keys;
+  const used = quick ? keys.slice(4, 8) : keys;
   let frames = 0;
   for (const k of used) for (const s of by.get(k)!) frames += s.motion[0].length;
   const subset = quick
