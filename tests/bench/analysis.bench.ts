@@ -6,18 +6,16 @@
  * Also: the streaming analyser's throughput and its latency (computed, see streaming.ts).
  */
 import { execFileSync } from 'node:child_process';
-import { existsSync, mkdirSync, writeFileSync } from 'node:fs';
+import { mkdirSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
-import { join, resolve } from 'node:path';
+import { join } from 'node:path';
 import { praatIntensity } from '../../src/analysis/praat-intensity.ts';
 import { praatPitch } from '../../src/analysis/praat-pitch.ts';
 import { StreamingAnalyser } from '../../src/analysis/streaming.ts';
 import { Rng } from '../../src/core/prng.ts';
 import { encodeWav } from '../../src/formats/wav.ts';
 import { type Bench, type BenchFigure, timeIt } from './bench-api.ts';
-
-const REPO = resolve(import.meta.dirname, '../..');
-const PY = join(REPO, '.venv/bin/python');
+import { VENV_PYTHON as PY, ensurePythonModules } from './python-env.ts';
 
 /** Laughter-like audio: 4.5 Hz bursts of a gliding harmonic complex (F0 180-420 Hz), breathy noise between. */
 function laughAudio(fs: number, seconds: number, seed = 1): Float32Array {
@@ -37,27 +35,6 @@ function laughAudio(fs: number, seconds: number, seed = 1): Float32Array {
     x[i] = 0.25 * voiced * s + (0.02 + 0.05 * (1 - voiced)) * rng.normal() * 0.3;
   }
   return x;
-}
-
-function ensurePython(): string | null {
-  const probe = () => {
-    try {
-      execFileSync(PY, ['-c', 'import parselmouth'], { stdio: 'ignore' });
-      return true;
-    } catch {
-      return false;
-    }
-  };
-  if (existsSync(PY) && probe()) return null;
-  try {
-    if (!existsSync(PY)) execFileSync('python3', ['-m', 'venv', join(REPO, '.venv')], { stdio: 'ignore' });
-    execFileSync(join(REPO, '.venv/bin/pip'), ['install', '-q', 'praat-parselmouth', 'numpy'], {
-      stdio: 'ignore',
-    });
-  } catch (e) {
-    return `pip install praat-parselmouth failed (${(e as Error).message.split('\n')[0]})`;
-  }
-  return probe() ? null : 'parselmouth still not importable after pip install';
 }
 
 const PRAAT_TIMER = `
@@ -86,7 +63,7 @@ const bench: Bench = async ({ quick }) => {
   // processes on the same cores) affects both alike.
   let baseline: { pitch: number; intensity: number } | null = null;
   let note = '';
-  const problem = ensurePython();
+  const problem = ensurePythonModules('parselmouth', ['praat-parselmouth', 'numpy']);
   if (problem !== null) note = `parselmouth baseline skipped: ${problem}`;
   let pitch = await timeIt(() => praatPitch(x, fs), 1);
   let intensity = await timeIt(() => praatIntensity(x, fs), 1);

@@ -8,7 +8,7 @@
 import { execFileSync } from 'node:child_process';
 import { existsSync, mkdirSync, readFileSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
-import { join, resolve } from 'node:path';
+import { join } from 'node:path';
 import { extractFeatures } from '../../src/analysis/features.ts';
 import { readCorpus } from '../../src/corpus/corpus-reader.ts';
 import { PHONES } from '../../src/core/phonemes.ts';
@@ -26,28 +26,7 @@ import { prepareSegments } from '../../src/models/train-bundle.ts';
 import { coupledSequences, groupSegments, templatesFor } from '../../src/models/train-generators.ts';
 import { synthesize } from '../../src/synthesis/synthesize.ts';
 import { type Bench, type BenchFigure, timeIt } from './bench-api.ts';
-
-const REPO = resolve(import.meta.dirname, '../..');
-const PY = join(REPO, '.venv/bin/python');
-
-function ensureHmmlearn(): string | null {
-  const probe = () => {
-    try {
-      execFileSync(PY, ['-c', 'import hmmlearn, numpy'], { stdio: 'ignore' });
-      return true;
-    } catch {
-      return false;
-    }
-  };
-  if (existsSync(PY) && probe()) return null;
-  try {
-    if (!existsSync(PY)) execFileSync('python3', ['-m', 'venv', join(REPO, '.venv')], { stdio: 'ignore' });
-    execFileSync(join(REPO, '.venv/bin/pip'), ['install', '-q', 'hmmlearn', 'numpy'], { stdio: 'ignore' });
-  } catch (e) {
-    return `pip install hmmlearn failed (${(e as Error).message.split('\n')[0]})`;
-  }
-  return probe() ? null : 'hmmlearn still not importable after pip install';
-}
+import { REPO, VENV_PYTHON as PY, ensurePythonModules } from './python-env.ts';
 
 async function corpusEpisodes(): Promise<{ episodes: Episode[]; features: AudioFeatures[] } | null> {
   const dir = join(REPO, 'data/corpus');
@@ -233,7 +212,7 @@ const bench: Bench = async ({ quick }) => {
       }),
     3,
   );
-  const missing = ensureHmmlearn();
+  const missing = ensurePythonModules('hmmlearn, numpy', ['hmmlearn', 'numpy']);
   let note: string;
   let baseline: BenchFigure['baseline'];
   let nFrames = 0;

@@ -1,20 +1,10 @@
 import { readFileSync } from 'node:fs';
 import { describe, expect, it } from 'vitest';
-import { FormatError } from '../../src/core/errors.ts';
 import { Rng } from '../../src/core/prng.ts';
 import type { Motion } from '../../src/core/types.ts';
 import { type Bvh, bvhToMotion, motionToBvh, parseBvh, writeBvh } from '../../src/formats/bvh.ts';
 import type { EulerOrder } from '../../src/formats/rotation.ts';
-
-function formatError(fn: () => unknown): FormatError {
-  try {
-    fn();
-  } catch (e) {
-    if (e instanceof FormatError) return e;
-    throw e;
-  }
-  throw new Error('expected a FormatError');
-}
+import { formatError } from './format-error.ts';
 
 const MIXAMO = 'tests/fixtures/formats/mixamo-laugh.bvh';
 const mixamoText = readFileSync(MIXAMO, 'utf8');

@@ -1,18 +1,8 @@
 import { describe, expect, it } from 'vitest';
-import { FormatError } from '../../src/core/errors.ts';
 import type { Motion } from '../../src/core/types.ts';
 import { MOTION_CSV_HEADER, readMotionCsv, writeMotionCsv } from '../../src/formats/motion-csv.ts';
 import { encodeText } from '../../src/formats/text-encoding.ts';
-
-function formatError(fn: () => unknown): FormatError {
-  try {
-    fn();
-  } catch (e) {
-    if (e instanceof FormatError) return e;
-    throw e;
-  }
-  throw new Error('expected a FormatError');
-}
+import { formatError } from './format-error.ts';
 
 // Six smooth test signals (degrees) of time; amplitudes and rates like laughter motion (2 to 5 Hz).
 const SIGNALS = [

@@ -1,24 +1,15 @@
 import { readFileSync } from 'node:fs';
 import { describe, expect, it } from 'vitest';
-import { FormatError } from '../../src/core/errors.ts';
 import type { PhoneSegment } from '../../src/core/types.ts';
 import { readLaughTextGrid, writeLaughTextGrid } from '../../src/formats/laugh-textgrid.ts';
 import { encodeText } from '../../src/formats/text-encoding.ts';
 import { parseTextGrid, type TextGrid, writeTextGrid } from '../../src/formats/textgrid.ts';
+import { formatError } from './format-error.ts';
 
 const FIX = 'tests/fixtures/formats';
 const fixture = (name: string) => new Uint8Array(readFileSync(`${FIX}/${name}`));
 
 /** Capture the FormatError thrown by fn. */
-function formatError(fn: () => unknown): FormatError {
-  try {
-    fn();
-  } catch (e) {
-    if (e instanceof FormatError) return e;
-    throw e;
-  }
-  throw new Error('expected a FormatError');
-}
 
 // The fixtures were saved by Praat 6.1.38 itself (through parselmouth): "Save as text file" and
 // "Save as short text file"; the *-utf16 ones hold non-Latin-1 characters, so Praat wrote UTF-16 BE.

@@ -4,16 +4,7 @@ import { FormatError } from '../../src/core/errors.ts';
 import { Rng } from '../../src/core/prng.ts';
 import type { AudioData } from '../../src/core/types.ts';
 import { decodeWav, encodeWav, type WavBitDepth } from '../../src/formats/wav.ts';
-
-function formatError(fn: () => unknown): FormatError {
-  try {
-    fn();
-  } catch (e) {
-    if (e instanceof FormatError) return e;
-    throw e;
-  }
-  throw new Error('expected a FormatError');
-}
+import { formatError } from './format-error.ts';
 
 // WAV files built byte by byte here, independently of the code under test.
 const ascii = (s: string) => Array.from(s, (c) => c.charCodeAt(0));
