@@ -4,29 +4,10 @@
  */
 import * as THREE from 'three';
 import { GLTFExporter } from 'three/examples/jsm/exporters/GLTFExporter.js';
-
-class NodeFileReader {
-  result: ArrayBuffer | string | null = null;
-  onload: (() => void) | null = null;
-  onloadend: (() => void) | null = null;
-  readAsArrayBuffer(blob: Blob): void {
-    void blob.arrayBuffer().then((b) => {
-      this.result = b;
-      this.onload?.();
-      this.onloadend?.();
-    });
-  }
-  readAsDataURL(blob: Blob): void {
-    void blob.arrayBuffer().then((b) => {
-      this.result = `data:${blob.type || 'application/octet-stream'};base64,${Buffer.from(b).toString('base64')}`;
-      this.onload?.();
-      this.onloadend?.();
-    });
-  }
-}
+import { installNodeFileReader } from '../render/node-file-reader.ts';
 
 export async function testAvatarGlb(): Promise<Buffer> {
-  (globalThis as { FileReader?: unknown }).FileReader ??= NodeFileReader;
+  installNodeFileReader();
   const scene = new THREE.Scene();
   const armature = new THREE.Group();
   armature.name = 'Armature';

@@ -5,24 +5,13 @@ import type { Motion } from '../../src/core/types.ts';
 import { FACE_SHAPES, type FaceTrack } from '../../src/face/face-shapes.ts';
 import { loadAvatar } from '../../src/app/scene-view.ts';
 import { buildLaughClip } from '../../src/render/clip.ts';
+import { installNodeFileReader } from './node-file-reader.ts';
 
 /**
  * A VRM 1.0 avatar the test builds: a humanoid skeleton exported by GLTFExporter, then the
  * VRMC_vrm extension (humanoid bones, an 'aa' expression bound to a morph target) written into
  * the GLB's JSON chunk by hand. Loaded through the page's loader (three-vrm), retargeted, played.
  */
-class NodeFileReader {
-  result: ArrayBuffer | null = null;
-  onload: (() => void) | null = null;
-  onloadend: (() => void) | null = null;
-  readAsArrayBuffer(blob: Blob): void {
-    void blob.arrayBuffer().then((b) => {
-      this.result = b;
-      this.onload?.();
-      this.onloadend?.();
-    });
-  }
-}
 
 const BONES: [string, string | null, [number, number, number]][] = [
   ['hips', null, [0, 1, 0]],
@@ -45,7 +34,7 @@ const BONES: [string, string | null, [number, number, number]][] = [
 ];
 
 async function buildVrm(): Promise<ArrayBuffer> {
-  (globalThis as { FileReader?: unknown }).FileReader ??= NodeFileReader;
+  installNodeFileReader();
   const scene = new THREE.Scene();
   const nodes = new Map<string, THREE.Bone>();
   for (const [name, parent, pos] of BONES) {
