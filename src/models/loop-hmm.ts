@@ -33,24 +33,9 @@ export function streamRange(sequences: readonly ArrayLike<number>[], q = 0.01): 
   return { lo, hi };
 }
 
-/**
- * sd of the interval Gaussians as a fraction of the interval width (paper section 3: "its variance is
- * defined according to the width of this interval", no factor given). 0.75 rather than 0.5: on the
- * simulated corpus (fricative:low, a:low, sil x 6 streams, held-out s3) it raised the held-out LHMM
- * log-likelihood from -2.84 to -1.66 nats/frame (0.625: -2.70, 1.0 worse on head pitch); the pooled
- * phone segments (median 14 frames, median range 0.34 deg) vary in amplitude, and 0.5 made every
- * frame outside the state's interval costly.
- */
-export const INTERVAL_SD_FACTOR = 0.75;
-
 /** An untrained LHMM with the template's emissions on [lo, hi] and the default loop transitions. */
-export function lhmmFromTemplate(
-  template: EmissionTemplate,
-  lo: number,
-  hi: number,
-  sdFactor = INTERVAL_SD_FACTOR,
-): LhmmParams {
-  const g = intervalGaussians(lo, hi, template.nIntervals, sdFactor);
+export function lhmmFromTemplate(template: EmissionTemplate, lo: number, hi: number): LhmmParams {
+  const g = intervalGaussians(lo, hi, template.nIntervals);
   const succ = loopSuccessors(template.nStates);
   return {
     nStates: template.nStates,
@@ -255,7 +240,7 @@ export interface StreamFit extends LhmmFit {
 export function fitStreamLhmm(
   sequences: readonly ArrayLike<number>[],
   templates: readonly EmissionTemplate[] = DEFAULT_TEMPLATES,
-  options: BaumWelchOptions & { screenIter?: number; sdFactor?: number } = {},
+  options: BaumWelchOptions & { screenIter?: number } = {},
 ): StreamFit {
   const { lo, hi } = streamRange(sequences);
   let total = 0;
@@ -265,7 +250,7 @@ export function fitStreamLhmm(
   const candidates: StreamFit['candidates'] = [];
   let best: { fit: LhmmFit; tpl: EmissionTemplate; score: number } | null = null;
   for (const tpl of templates) {
-    const fit = trainLhmm(lhmmFromTemplate(tpl, lo, hi, options.sdFactor), sequences, {
+    const fit = trainLhmm(lhmmFromTemplate(tpl, lo, hi), sequences, {
       ...options,
       maxIter: screenIter,
       onIteration: undefined,

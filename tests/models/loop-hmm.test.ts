@@ -11,13 +11,10 @@ import {
 import type { LhmmParams } from '../../src/models/model-types.ts';
 import { sampleLhmm } from './helpers.ts';
 
-/** Recovery tests use well-separated states (sd = half the interval width), not the wider default. */
-const SEPARATED = 0.5;
-
 /** Distinct emissions per state (a ramp that loops back) so that every a_ij is identifiable. */
 const RAMP = { name: 'ramp6', nStates: 6, nIntervals: 6, assign: [0, 1, 2, 3, 4, 5] };
 function truthModel(): LhmmParams {
-  const p = lhmmFromTemplate(RAMP, -10, 10, SEPARATED);
+  const p = lhmmFromTemplate(RAMP, -10, 10);
   p.A = p.succ.map((row, i) =>
     row.length === 2 ? [0.7, 0.3] : [0.55 + 0.05 * (i % 3), 0.4 - 0.05 * (i % 3), 0.05],
   );
@@ -43,7 +40,7 @@ describe('Loop HMM', () => {
     const truth = truthModel();
     const rng = new Rng(1);
     const seqs = Array.from({ length: 20 }, () => sampleLhmm(truth, 500, rng));
-    const init = lhmmFromTemplate(RAMP, -10, 10, SEPARATED);
+    const init = lhmmFromTemplate(RAMP, -10, 10);
     const fit = trainLhmm(init, seqs, { maxIter: 300, tol: 1e-10 });
     for (let k = 1; k < fit.history.length; k++)
       expect(fit.history[k]).toBeGreaterThanOrEqual(fit.history[k - 1] - 1e-9 * Math.abs(fit.history[k - 1]));
@@ -63,7 +60,7 @@ describe('Loop HMM', () => {
   });
 
   it('picks a shake template that explains a sampled shake better than the others', () => {
-    const truth = lhmmFromTemplate(sineTemplate(8, 7), -10, 10, SEPARATED);
+    const truth = lhmmFromTemplate(sineTemplate(8, 7), -10, 10);
     truth.A = truth.succ.map((row) => (row.length === 2 ? [0.5, 0.5] : [0.5, 0.45, 0.05]));
     const rng = new Rng(2);
     const seqs = Array.from({ length: 10 }, () => sampleLhmm(truth, 400, rng));
@@ -101,11 +98,11 @@ describe('loop bounds in the M-step', () => {
   });
 
   it('keeps Baum-Welch monotone with active bounds and respects them', () => {
-    const truth = lhmmFromTemplate(sineTemplate(8, 5), -5, 5, SEPARATED);
+    const truth = lhmmFromTemplate(sineTemplate(8, 5), -5, 5);
     truth.A = truth.succ.map((r) => (r.length === 2 ? [0.97, 0.03] : [0.7, 0.02, 0.28])); // violates both bounds
     const rng = new Rng(9);
     const seqs = Array.from({ length: 10 }, () => sampleLhmm(truth, 300, rng));
-    const fit = trainLhmm(lhmmFromTemplate(sineTemplate(8, 5), -5, 5, SEPARATED), seqs, { maxIter: 50 });
+    const fit = trainLhmm(lhmmFromTemplate(sineTemplate(8, 5), -5, 5), seqs, { maxIter: 50 });
     for (let k = 1; k < fit.history.length; k++)
       expect(fit.history[k]).toBeGreaterThanOrEqual(fit.history[k - 1] - 1e-9 * Math.abs(fit.history[k - 1]));
     for (const row of fit.params.A) {

@@ -12,15 +12,12 @@ import {
   trainTplhmm,
 } from '../../src/models/tp-loop-hmm.ts';
 
-/** Recovery tests use well-separated states (sd = half the interval width), not the wider default. */
-const SEPARATED = 0.5;
-
 const D = 2; // [1, z_energy]
 const SLOPE = 2;
 
 /** A TPLHMM whose self-transition logit rises with z_energy (slope +2) at every state. */
 function truthModel(): TplhmmParams {
-  const base = lhmmFromTemplate(sineTemplate(8, 7), -10, 10, SEPARATED);
+  const base = lhmmFromTemplate(sineTemplate(8, 7), -10, 10);
   const tp = tplhmmFromLhmm(base, D);
   tp.W = tp.succ.map((row) => row.map((_, k) => (k === 0 ? [0.5, SLOPE] : k === 1 ? [0, 0] : [-2.5, 0])));
   return tp;
@@ -48,7 +45,7 @@ describe('TPLHMM (GEM)', () => {
   const rng = new Rng(4);
   const train = sample(truth, 20, 500, rng);
   const test = sample(truth, 10, 500, rng);
-  const lhmmInit = lhmmFromTemplate(sineTemplate(8, 7), -10, 10, SEPARATED);
+  const lhmmInit = lhmmFromTemplate(sineTemplate(8, 7), -10, 10);
   const lhmm = trainLhmm(
     lhmmInit,
     train.map((s) => s.y),
