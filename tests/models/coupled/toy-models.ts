@@ -84,3 +84,29 @@ export function toySequence(
   });
   return { obs, phi, states };
 }
+
+/** U[c][d] with row and column means removed: the part of a coupling the softmax can identify. */
+export function centredU(p: CtplhmmParams, c: number, d: number): number[] {
+  const u = p.U[c][d];
+  const rm = u.map((r) => r.reduce((a, b) => a + b, 0) / r.length);
+  const cm = u[0].map((_, j) => u.reduce((a, r) => a + r[j], 0) / u.length);
+  const all = rm.reduce((a, b) => a + b, 0) / u.length;
+  return u.flatMap((r, i) => r.map((v, j) => v - rm[i] - cm[j] + all));
+}
+
+/** Pearson correlation of two equal-length arrays. */
+export function corr(a: number[], b: number[]): number {
+  const ma = a.reduce((x, y) => x + y, 0) / a.length;
+  const mb = b.reduce((x, y) => x + y, 0) / b.length;
+  let sab = 0;
+  let saa = 0;
+  let sbb = 0;
+  for (let i = 0; i < a.length; i++) {
+    sab += (a[i] - ma) * (b[i] - mb);
+    saa += (a[i] - ma) ** 2;
+    sbb += (b[i] - mb) ** 2;
+  }
+  return sab / Math.sqrt(saa * sbb);
+}
+
+export const norm = (a: number[]) => Math.sqrt(a.reduce((s, v) => s + v * v, 0));

@@ -15,7 +15,7 @@ import {
   trainCoupled,
 } from '../../../src/models/coupled-tplhmm.ts';
 import type { CtplhmmParams } from '../../../src/models/model-types.ts';
-import { toyCoupled, toySequence } from './toy-models.ts';
+import { centredU, corr, norm, toyCoupled, toySequence } from './toy-models.ts';
 
 function mae(a: ArrayLike<number>, b: ArrayLike<number>): number {
   let s = 0;
@@ -58,28 +58,6 @@ for (const { C, N, T, seed } of [
     }
   }
 }
-
-function centredU(p: CtplhmmParams, c: number, d: number): number[] {
-  const u = p.U[c][d];
-  const rm = u.map((r) => r.reduce((a, b) => a + b, 0) / r.length);
-  const cm = u[0].map((_, j) => u.reduce((a, r) => a + r[j], 0) / u.length);
-  const all = rm.reduce((a, b) => a + b, 0) / u.length;
-  return u.flatMap((r, i) => r.map((v, j) => v - rm[i] - cm[j] + all));
-}
-function corr(a: number[], b: number[]): number {
-  const ma = a.reduce((x, y) => x + y, 0) / a.length;
-  const mb = b.reduce((x, y) => x + y, 0) / b.length;
-  let sab = 0;
-  let saa = 0;
-  let sbb = 0;
-  for (let i = 0; i < a.length; i++) {
-    sab += (a[i] - ma) * (b[i] - mb);
-    saa += (a[i] - ma) ** 2;
-    sbb += (b[i] - mb) ** 2;
-  }
-  return sab / Math.sqrt(saa * sbb);
-}
-const norm = (a: number[]) => Math.sqrt(a.reduce((s, v) => s + v * v, 0));
 
 const truth = toyCoupled(2, 3, 2, 61, 2, 0.5);
 const rng = new Rng(62);
