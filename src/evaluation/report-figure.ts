@@ -18,6 +18,29 @@ const SYSTEM_LABEL: Record<string, string> = {
 };
 const SYSTEM_ORDER = ['LHMM', 'TPLHMM', 'CTPLHMM', 'still pose', 'oscillator', 'other episode'];
 
+/** One colour and dash per curve (real motion and the three models), shared by every curve plot. */
+const CURVES = ['real', 'LHMM', 'TPLHMM', 'CTPLHMM'];
+const CURVE_COLOR = {
+  field: 'curve',
+  type: 'nominal',
+  scale: { domain: CURVES, range: ['black', '#ff7f0e', '#2ca02c', '#1f77b4'] },
+  legend: { orient: 'right', title: null },
+} as const;
+const CURVE_DASH = {
+  field: 'curve',
+  type: 'nominal',
+  scale: {
+    domain: CURVES,
+    range: [
+      [1, 0],
+      [7, 3],
+      [2, 2],
+      [1, 0],
+    ],
+  },
+  legend: null,
+} as const;
+
 export interface FigureOptions {
   /** e.g. "measured on the simulated corpus (seed 1)". */
   label: string;
@@ -163,30 +186,9 @@ export function evaluationFigureSpec(r: EvaluationResult, opts: FigureOptions): 
           encoding: {
             x,
             y: { field: 'v', type: 'quantitative', title: 'deg' },
-            color: {
-              field: 'curve',
-              type: 'nominal',
-              scale: {
-                domain: ['real', 'LHMM', 'TPLHMM', 'CTPLHMM'],
-                range: ['black', '#ff7f0e', '#2ca02c', '#1f77b4'],
-              },
-              legend: { orient: 'right', title: null },
-            },
+            color: CURVE_COLOR,
             strokeWidth: { condition: { test: "datum.curve === 'real'", value: 2.2 }, value: 1.3 },
-            strokeDash: {
-              field: 'curve',
-              type: 'nominal',
-              scale: {
-                domain: ['real', 'LHMM', 'TPLHMM', 'CTPLHMM'],
-                range: [
-                  [1, 0],
-                  [7, 3],
-                  [2, 2],
-                  [1, 0],
-                ],
-              },
-              legend: null,
-            },
+            strokeDash: CURVE_DASH,
           },
         },
         {
@@ -251,29 +253,8 @@ export function evaluationFigureSpec(r: EvaluationResult, opts: FigureOptions): 
           encoding: {
             x: { field: 'lag', type: 'quantitative', title: 'lag (s): > 0 = second signal follows' },
             y: { field: 'r', type: 'quantitative', title: 'correlation r' },
-            color: {
-              field: 'curve',
-              type: 'nominal',
-              scale: {
-                domain: ['real', 'LHMM', 'TPLHMM', 'CTPLHMM'],
-                range: ['black', '#ff7f0e', '#2ca02c', '#1f77b4'],
-              },
-              legend: { orient: 'right', title: null },
-            },
-            strokeDash: {
-              field: 'curve',
-              type: 'nominal',
-              scale: {
-                domain: ['real', 'LHMM', 'TPLHMM', 'CTPLHMM'],
-                range: [
-                  [1, 0],
-                  [7, 3],
-                  [2, 2],
-                  [1, 0],
-                ],
-              },
-              legend: null,
-            },
+            color: CURVE_COLOR,
+            strokeDash: CURVE_DASH,
           },
         };
       })
