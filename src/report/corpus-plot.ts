@@ -57,6 +57,11 @@ function episodePanel(p: PlottedEpisode, title: string) {
     intensity: s.intensity ?? 'none',
   }));
   const xDomain = [0, e.audio.channels[0].length / fs];
+  // The phone timeline's bars span [start, end] on the episode's time axis.
+  const phoneSpan = {
+    x: { field: 'start', type: 'quantitative', scale: { domain: xDomain, nice: false }, title: null },
+    x2: { field: 'end' },
+  } as const;
   const x = {
     field: 't',
     type: 'quantitative',
@@ -96,13 +101,7 @@ function episodePanel(p: PlottedEpisode, title: string) {
             data: { values: phones },
             mark: { type: 'rect', y: 0, y2: 14 },
             encoding: {
-              x: {
-                field: 'start',
-                type: 'quantitative',
-                scale: { domain: xDomain, nice: false },
-                title: null,
-              },
-              x2: { field: 'end' },
+              ...phoneSpan,
               color: {
                 field: 'phone',
                 type: 'nominal',
@@ -115,13 +114,7 @@ function episodePanel(p: PlottedEpisode, title: string) {
             data: { values: phones.filter((s) => s.intensity === 'high') },
             mark: { type: 'rect', y: 16, y2: 22, color: '#111' },
             encoding: {
-              x: {
-                field: 'start',
-                type: 'quantitative',
-                scale: { domain: xDomain, nice: false },
-                title: null,
-              },
-              x2: { field: 'end' },
+              ...phoneSpan,
             },
           },
           {
