@@ -85,6 +85,25 @@ afterAll(async () => {
   fs.rmSync(tmp, { recursive: true, force: true });
 });
 
+/** The first character's jawOpen morph influence, read from the page. */
+function jawOpen(page: Page): Promise<number> {
+  return page.evaluate(() => {
+    const d = (
+      globalThis as unknown as {
+        laughDemo: {
+          view: {
+            characters: {
+              face: { morphTargetInfluences: number[]; morphTargetDictionary: Record<string, number> };
+            }[];
+          };
+        };
+      }
+    ).laughDemo;
+    const f = d.view.characters[0].face;
+    return f.morphTargetInfluences[f.morphTargetDictionary.jawOpen];
+  });
+}
+
 /** Head (and torso) Euler YXZ angles in degrees of the first figure, with the playhead they show. */
 async function headPose(
   p: Page,
@@ -387,23 +406,7 @@ describe('demo page', () => {
     const after = await canvasThumb(page);
     const jaws: number[] = [];
     for (let i = 0; i < 8; i++) {
-      jaws.push(
-        await page.evaluate(() => {
-          const d = (
-            globalThis as unknown as {
-              laughDemo: Demo & {
-                view: {
-                  characters: {
-                    face: { morphTargetInfluences: number[]; morphTargetDictionary: Record<string, number> };
-                  }[];
-                };
-              };
-            }
-          ).laughDemo;
-          const f = d.view.characters[0].face;
-          return f.morphTargetInfluences[f.morphTargetDictionary.jawOpen];
-        }),
-      );
+      jaws.push(await jawOpen(page));
       await page.waitForTimeout(90);
     }
     await shot(page, '04-upload-playing');
@@ -541,23 +544,7 @@ describe('microphone (Chromium fake capture)', () => {
     );
     const jaws: number[] = [];
     for (let i = 0; i < 12; i++) {
-      jaws.push(
-        await page.evaluate(() => {
-          const d = (
-            globalThis as unknown as {
-              laughDemo: {
-                view: {
-                  characters: {
-                    face: { morphTargetInfluences: number[]; morphTargetDictionary: Record<string, number> };
-                  }[];
-                };
-              };
-            }
-          ).laughDemo;
-          const f = d.view.characters[0].face;
-          return f.morphTargetInfluences[f.morphTargetDictionary.jawOpen];
-        }),
-      );
+      jaws.push(await jawOpen(page));
       await page.waitForTimeout(120);
     }
     await shot(page, '09-live-mic');
