@@ -5,6 +5,7 @@
 import * as THREE from 'three';
 import { GLTFExporter } from 'three/examples/jsm/exporters/GLTFExporter.js';
 import { installNodeFileReader } from '../render/node-file-reader.ts';
+import { restBone } from '../render/rest-bone.ts';
 
 export async function testAvatarGlb(): Promise<Buffer> {
   installNodeFileReader();
@@ -12,18 +13,11 @@ export async function testAvatarGlb(): Promise<Buffer> {
   const armature = new THREE.Group();
   armature.name = 'Armature';
   scene.add(armature);
-  const mk = (name: string, pos: [number, number, number], rot: [number, number, number]) => {
-    const b = new THREE.Bone();
-    b.name = name;
-    b.position.set(...pos);
-    b.quaternion.setFromEuler(new THREE.Euler(...rot));
-    return b;
-  };
   // Rest rotations chosen so local axes point anywhere; positions are in each parent's frame.
-  const hips = mk('mixamorigHips', [0, 1, 0], [0, 0, 0]);
-  const spine = mk('mixamorigSpine', [0, 0.1, 0], [0.4, -0.7, 0.3]);
-  const neck = mk('mixamorigNeck', [0, 0, 0], [-0.9, 0.2, 1.1]);
-  const head = mk('mixamorigHead', [0, 0, 0], [1.3, 0.5, -0.4]);
+  const hips = restBone('mixamorigHips', [0, 1, 0], [0, 0, 0]);
+  const spine = restBone('mixamorigSpine', [0, 0.1, 0], [0.4, -0.7, 0.3]);
+  const neck = restBone('mixamorigNeck', [0, 0, 0], [-0.9, 0.2, 1.1]);
+  const head = restBone('mixamorigHead', [0, 0, 0], [1.3, 0.5, -0.4]);
   armature.add(hips);
   hips.add(spine);
   spine.add(neck);

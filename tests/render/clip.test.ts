@@ -9,6 +9,7 @@ import { synthesizeFace } from '../../src/face/synthesize-face.ts';
 import { BONE_NAMES, buildCharacter } from '../../src/render/character.ts';
 import { buildLaughClip } from '../../src/render/clip.ts';
 import { normalizeBoneName, rigFromObject } from '../../src/render/rig.ts';
+import { restBone } from './rest-bone.ts';
 
 const DEG = Math.PI / 180;
 
@@ -101,17 +102,10 @@ function oddAvatar(): {
   head: THREE.Bone;
 } {
   const root = new THREE.Group();
-  const mk = (name: string, pos: [number, number, number], rot: [number, number, number]) => {
-    const b = new THREE.Bone();
-    b.name = name;
-    b.position.set(...pos);
-    b.quaternion.setFromEuler(new THREE.Euler(...rot));
-    return b;
-  };
-  const hips = mk('mixamorigHips', [0, 1, 0], [0.3, -0.8, 0.2]);
-  const spine = mk('mixamorigSpine', [0, 0.1, 0], [-1.2, 0.4, 0.9]);
-  const neck = mk('mixamorigNeck', [0, 0.4, 0], [0.5, 0.5, -0.5]);
-  const head = mk('mixamorigHead', [0, 0.1, 0], [2.0, -0.3, 0.1]);
+  const hips = restBone('mixamorigHips', [0, 1, 0], [0.3, -0.8, 0.2]);
+  const spine = restBone('mixamorigSpine', [0, 0.1, 0], [-1.2, 0.4, 0.9]);
+  const neck = restBone('mixamorigNeck', [0, 0.4, 0], [0.5, 0.5, -0.5]);
+  const head = restBone('mixamorigHead', [0, 0.1, 0], [2.0, -0.3, 0.1]);
   root.add(hips);
   hips.add(spine);
   spine.add(neck);
