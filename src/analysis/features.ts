@@ -7,6 +7,7 @@ import {
   type IntensityTrack,
   praatIntensity,
 } from './praat-intensity.ts';
+import { LAUGH_PITCH_CEILING, LAUGH_PITCH_FLOOR } from './laugh-pitch-range.ts';
 import { type PitchParams, type PitchTrack, praatPitch } from './praat-pitch.ts';
 
 /**
@@ -14,7 +15,7 @@ import { type PitchParams, type PitchTrack, praatPitch } from './praat-pitch.ts'
  * audio in, pitch (Hz) and energy (dB) at `fps` (125) frames per second on the motion grid
  * t_k = k / fps (frame 0 at t = 0), k = 0 .. round(duration * fps) - 1.
  *
- * Pitch is Praat's "To Pitch (ac)" (floor 75 Hz, ceiling 600 Hz, path finder included) and energy
+ * Pitch is Praat's "To Pitch (ac)" (floor 75 Hz, ceiling 1000 Hz: laugh-pitch-range.ts; path finder included) and energy
  * Praat's "To Intensity" (minimum pitch 100 Hz, mean subtracted), both computed on Praat's own frame
  * grid with time step 1 / fps (algorithms.md 6.1-6.2; they match praat-parselmouth to ~1e-10), then
  * mapped to the motion grid (algorithms.md 6.4):
@@ -113,8 +114,8 @@ export function analyseAudio(audio: AudioData, options: FeatureOptions = {}): Au
   const pitch = praatPitch(x, fs, {
     ...options.pitch,
     timeStep: dt,
-    pitchFloor: options.pitchFloor ?? 75,
-    pitchCeiling: options.pitchCeiling ?? 600,
+    pitchFloor: options.pitchFloor ?? LAUGH_PITCH_FLOOR,
+    pitchCeiling: options.pitchCeiling ?? LAUGH_PITCH_CEILING,
   });
   const intensity = praatIntensity(x, fs, { ...options.intensity, timeStep: dt });
   const nMotion = Math.max(0, Math.round((x.length / fs) * fps));

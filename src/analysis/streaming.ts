@@ -1,3 +1,4 @@
+import { LAUGH_PITCH_CEILING, LAUGH_PITCH_FLOOR } from './laugh-pitch-range.ts';
 import { type IntensityParams, IntensityWindow } from './praat-intensity.ts';
 import { PathScores, PitchFrameAnalyser, type PitchParams } from './praat-pitch.ts';
 
@@ -30,6 +31,7 @@ export interface StreamingOptions {
   phase?: number;
   /** Fixed global peak for the silence test (e.g. the offline value); default: running peak. */
   globalPeak?: number;
+  /** Praat pitch settings; the range defaults to the offline one (laugh-pitch-range.ts). */
   pitch?: Partial<PitchParams>;
   intensity?: Partial<Omit<IntensityParams, 'timeStep'>>;
 }
@@ -79,7 +81,11 @@ export class StreamingAnalyser {
 
   constructor(fs: number, options: StreamingOptions = {}) {
     this.fs = fs;
-    this.pitch = new PitchFrameAnalyser(fs, options.pitch ?? {});
+    this.pitch = new PitchFrameAnalyser(fs, {
+      pitchFloor: LAUGH_PITCH_FLOOR,
+      pitchCeiling: LAUGH_PITCH_CEILING,
+      ...options.pitch,
+    });
     this.dt = this.pitch.params.timeStep;
     this.win = new IntensityWindow(fs, { ...options.intensity, timeStep: this.dt });
     this.scores = new PathScores(this.pitch.params, this.pitch.ceiling);

@@ -1,6 +1,6 @@
 /**
  * Integer-factor decimation to about `targetRate` (windowed-sinc low-pass, Blackman, 31 taps) so the
- * live windows cost the analysis a third of the work at 48 kHz; pitch (< 600 Hz) and the energy
+ * live windows cost the analysis a third of the work at 48 kHz; pitch (< 1000 Hz) and the energy
  * envelope are unaffected.
  */
 export function decimateTo(

@@ -5,6 +5,7 @@
  * - with Chromium's fake microphone playing a laugh-like file it must stream 125 frames per second,
  *   voiced where the file is, with the arrival delay measured in the page.
  */
+import { LAUGH_PITCH_RANGE } from '../../src/analysis/laugh-pitch-range.ts';
 import { existsSync, mkdtempSync, readFileSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join, resolve } from 'node:path';
@@ -126,7 +127,11 @@ describe.skipIf(!have)('live features worklet in Chromium', () => {
     for (const [k, f] of got.frames.entries()) expect(f[0]).toBe(k);
     const f0 = got.frames.map((f) => f[2]).filter((f) => f > 0);
     // The file (Praat synthesizer speech, ~100 Hz male voice) is voiced in ~60% of its frames.
-    const ref = praatPitch(Float64Array.from(decodeWav(readFileSync(WAV), WAV).channels[0]), 48000);
+    const ref = praatPitch(
+      Float64Array.from(decodeWav(readFileSync(WAV), WAV).channels[0]),
+      48000,
+      LAUGH_PITCH_RANGE,
+    );
     const refMedian = median(Array.from(ref.f0).filter((f) => f > 0));
     expect(f0.length).toBeGreaterThan(0.2 * n);
     expect(Math.abs(median(f0) - refMedian) / refMedian).toBeLessThan(0.05);

@@ -1,4 +1,5 @@
 import { describe, expect, it } from 'vitest';
+import { LAUGH_PITCH_RANGE } from '../../src/analysis/laugh-pitch-range.ts';
 import { praatIntensity } from '../../src/analysis/praat-intensity.ts';
 import { globalPeakOf, praatPitch } from '../../src/analysis/praat-pitch.ts';
 import { type StreamFrame, StreamingAnalyser, type StreamingOptions } from '../../src/analysis/streaming.ts';
@@ -41,7 +42,7 @@ describe('streaming analyser vs offline', () => {
       continue;
     }
     it(`${name}: with enough look-ahead (lag 10) and the same global peak it equals the offline analysis`, () => {
-      const p = praatPitch(x, fx.fs);
+      const p = praatPitch(x, fx.fs, LAUGH_PITCH_RANGE);
       const { frames } = stream(x, fx.fs, { lag: 10, phase: p.t1, globalPeak: globalPeakOf(x) });
       expect(frames.length).toBe(p.nFrames);
       for (let k = 0; k < p.nFrames; k++) {
@@ -54,7 +55,7 @@ describe('streaming analyser vs offline', () => {
     });
 
     it(`${name}: at the default lag (3 frames) it differs only next to voicing boundaries`, () => {
-      const p = praatPitch(x, fx.fs);
+      const p = praatPitch(x, fx.fs, LAUGH_PITCH_RANGE);
       const { frames } = stream(x, fx.fs, { phase: p.t1, globalPeak: globalPeakOf(x) });
       const change: number[] = [];
       for (let k = 1; k < p.nFrames; k++) if (p.f0[k] > 0 !== p.f0[k - 1] > 0) change.push(k);
@@ -73,7 +74,7 @@ describe('streaming analyser vs offline', () => {
     const fx = loadFixture('real_korymath_justforlaughs__example_audio');
     const x = fixtureSamples(fx);
     if (typeof x === 'string') return;
-    const p = praatPitch(x, fx.fs);
+    const p = praatPitch(x, fx.fs, LAUGH_PITCH_RANGE);
     const { frames } = stream(x, fx.fs, { phase: p.t1 });
     let same = 0;
     for (let k = 0; k < p.nFrames; k++) if (frames[k].f0 === p.f0[k]) same++;
