@@ -5,8 +5,20 @@ import { defineConfig } from 'vite';
 // Cross-origin isolation lets onnxruntime-web use threads (see ../shared/toolchain.md, item 3).
 const coi = { 'Cross-Origin-Opener-Policy': 'same-origin', 'Cross-Origin-Embedder-Policy': 'require-corp' };
 
-export default defineConfig({
+export default defineConfig(({ command }) => ({
   root: 'public',
+  // Page build only: the bare onnxruntime-web import is Node's fallback (see src/app/ort-not-bundled.ts).
+  resolve:
+    command === 'build'
+      ? {
+          alias: [
+            {
+              find: /^onnxruntime-web$/,
+              replacement: resolve(import.meta.dirname, 'src/app/ort-not-bundled.ts'),
+            },
+          ],
+        }
+      : {},
   publicDir: 'static',
   build: {
     outDir: '../dist',
@@ -33,4 +45,4 @@ export default defineConfig({
     // In CI also write a JSON report, from which .ci/run prints the plain 'N passed, N failed' line.
     reporters: process.env.CI ? ['default', ['json', { outputFile: 'reports/vitest.json' }]] : ['default'],
   },
-});
+}));

@@ -144,6 +144,14 @@ const demo = <T>(p: Page, fn: (d: Demo) => T | Promise<T>) =>
   p.evaluate(`(${fn.toString()})(globalThis.laughDemo)`) as Promise<T>;
 
 describe('demo page', () => {
+  it('ships one onnxruntime wasm (the CPU build the page loads), not the WebGPU/JSEP one', () => {
+    const assets = fs.readdirSync(path.join(served.outDir, 'assets'));
+    const wasm = assets.filter((f) => f.endsWith('.wasm'));
+    expect(wasm).toHaveLength(1);
+    expect(wasm[0]).toMatch(/^ort-wasm-simd-threaded-[\w-]+\.wasm$/);
+    expect(assets.filter((f) => f.startsWith('ort.bundle'))).toEqual([]);
+  });
+
   it('loads a sample with no console errors and says what the build can do', async () => {
     await shot(page, '01-loaded-1280x720');
     expect(errors).toEqual([]);
