@@ -57,6 +57,7 @@ export class SceneView {
     for (const s of this.slots) s.mixer.stopAllAction();
     const count = Math.max(1, Math.min(2, takes.length));
     const roots: THREE.Object3D[] = [];
+    const pivots: (number | undefined)[] = [];
     this.slots = [];
     for (let i = 0; i < count; i++) {
       const useAvatar = i === 0 && this.avatar;
@@ -73,8 +74,10 @@ export class SceneView {
       }
       this.slots.push({ root, rig, mixer, clip, update: useAvatar ? this.avatar!.update : undefined });
       roots.push(root);
+      root.updateMatrixWorld(true);
+      pivots.push(rig.bones.torso?.bone.getWorldPosition(new THREE.Vector3()).y);
     }
-    this.stage.setCharacters(roots);
+    this.stage.setCharacters(roots, pivots);
   }
 
   private resetPose(rig: Rig): void {

@@ -16,6 +16,7 @@ export class Stage {
   readonly scene = new THREE.Scene();
   readonly camera = new THREE.PerspectiveCamera(30, 16 / 9, 0.1, 50);
   private slots: THREE.Object3D[] = [];
+  private pivots: number[] = [];
 
   constructor(canvas: HTMLCanvasElement, options: StageOptions = {}) {
     this.renderer = new THREE.WebGLRenderer({
@@ -64,10 +65,14 @@ export class Stage {
     s.add(floor);
   }
 
-  /** Places the characters side by side (1 or 2) and frames them. */
-  setCharacters(objects: THREE.Object3D[]): void {
+  /**
+   * Places the characters side by side (1 or 2) and frames them. `torsoPivots` are the heights (m)
+   * of each figure's torso bone, when known, so the framing shows what the laugh moves.
+   */
+  setCharacters(objects: THREE.Object3D[], torsoPivots: (number | undefined)[] = []): void {
     for (const o of this.slots) this.scene.remove(o);
     this.slots = objects;
+    this.pivots = torsoPivots.filter((y): y is number => y !== undefined && Number.isFinite(y));
     const gap = 0.85;
     objects.forEach((o, i) => {
       o.position.x = (i - (objects.length - 1) / 2) * gap;
@@ -78,7 +83,11 @@ export class Stage {
     this.frame();
   }
 
-  /** Upper-body framing (top of the head down about 1 m) that keeps every figure's width in view. */
+  /**
+   * Upper-body framing that keeps every figure's width in view: from the top of the head down 1 m,
+   * or lower when a torso pivot sits low (a big-headed robot), to a quarter of the head-to-pivot
+   * span below the pivot, so the torso the laugh bends is always in the picture.
+   */
   frame(): void {
     const box = new THREE.Box3();
     for (const o of this.slots) {
@@ -87,7 +96,9 @@ export class Stage {
     }
     if (box.isEmpty()) box.set(new THREE.Vector3(-0.4, 0.8, -0.2), new THREE.Vector3(0.4, 1.9, 0.2));
     const top = box.max.y + 0.06;
-    const bottom = Math.max(box.min.y, top - 1.0);
+    let bottom = top - 1.0;
+    for (const y of this.pivots) bottom = Math.min(bottom, y - 0.25 * (top - y));
+    bottom = Math.max(box.min.y, bottom);
     const cy = (top + bottom) / 2;
     const halfH = (top - bottom) / 2;
     const halfW = Math.max(Math.abs(box.min.x), Math.abs(box.max.x)) * 0.92 + 0.04;
