@@ -7,18 +7,26 @@
 
 /** Knots (frame position, value) at the centre of each run of identical values. */
 export function runKnots(values: ArrayLike<number>): { x: Float64Array; y: Float64Array } {
-  const xs: number[] = [];
-  const ys: number[] = [];
+  const x = new Float64Array(values.length);
+  const y = new Float64Array(values.length);
+  const K = runKnotsInto(values, x, y);
+  return { x: x.slice(0, K), y: y.slice(0, K) };
+}
+
+/** runKnots into caller buffers of at least values.length entries; returns the number of knots. */
+function runKnotsInto(values: ArrayLike<number>, x: Float64Array, y: Float64Array): number {
   const n = values.length;
+  let K = 0;
   let a = 0;
   for (let t = 1; t <= n; t++) {
     if (t === n || values[t] !== values[a]) {
-      xs.push((a + t - 1) / 2);
-      ys.push(values[a]);
+      x[K] = (a + t - 1) / 2;
+      y[K] = values[a];
+      K++;
       a = t;
     }
   }
-  return { x: Float64Array.from(xs), y: Float64Array.from(ys) };
+  return K;
 }
 
 /** Monotone cubic interpolation of the knots at frames 0..n-1 (constant before the first / after the last knot). */
@@ -29,15 +37,27 @@ export function pchip(
   out: Float64Array = new Float64Array(n),
 ): Float64Array {
   const K = x.length;
+  return pchipInto(x, y, K, n, out, new Float64Array(3 * Math.max(K, 1)));
+}
+
+/** pchip over the first K knots; `work` holds at least 3K numbers (h, delta and the slopes m). */
+function pchipInto(
+  x: Float64Array,
+  y: Float64Array,
+  K: number,
+  n: number,
+  out: Float64Array,
+  work: Float64Array,
+): Float64Array {
   if (K === 0) return out;
-  if (K === 1) return out.fill(y[0]);
-  const h = new Float64Array(K - 1);
-  const delta = new Float64Array(K - 1);
+  if (K === 1) return out.fill(y[0], 0, n);
+  const h = work.subarray(0, K - 1);
+  const delta = work.subarray(K, 2 * K - 1);
+  const m = work.subarray(2 * K, 3 * K);
   for (let k = 0; k < K - 1; k++) {
     h[k] = x[k + 1] - x[k];
     delta[k] = (y[k + 1] - y[k]) / h[k];
   }
-  const m = new Float64Array(K);
   for (let k = 1; k < K - 1; k++) {
     if (delta[k - 1] * delta[k] <= 0) m[k] = 0;
     else {
@@ -72,7 +92,22 @@ export function pchip(
   return out;
 }
 
-export function smoothStateMeans(values: ArrayLike<number>): Float64Array {
-  const { x, y } = runKnots(values);
-  return pchip(x, y, values.length);
+// Scratch for smoothStateMeans (synchronous, so one set per realm), grown on demand.
+let knotX = new Float64Array(0);
+let knotY = new Float64Array(0);
+let work = new Float64Array(0);
+
+/** The smooth curve of a state-mean sequence (runKnots + pchip), into `out` when given. */
+export function smoothStateMeans(
+  values: ArrayLike<number>,
+  out: Float64Array = new Float64Array(values.length),
+): Float64Array {
+  const n = values.length;
+  if (knotX.length < n) {
+    knotX = new Float64Array(n);
+    knotY = new Float64Array(n);
+    work = new Float64Array(3 * n);
+  }
+  const K = runKnotsInto(values, knotX, knotY);
+  return pchipInto(knotX, knotY, K, n, out, work);
 }

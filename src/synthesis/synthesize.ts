@@ -14,9 +14,11 @@ import { Rng } from '../core/prng.ts';
 import { FPS, N_STREAMS } from '../core/streams.ts';
 import type { AudioFeatures, Motion, PhoneSegment } from '../core/types.ts';
 import { type Bundle, MODEL_TYPES, type ModelType, resolveGenerator } from '../models/bundle.ts';
-import { contextFeatures } from '../models/context-features.ts';
-import { type CoupledModel, compileCoupledModel, sampleCoupledStates } from '../models/coupled-tplhmm.ts';
-import type { LhmmParams, TplhmmParams } from '../models/model-types.ts';
+import { CONTEXT_DIM, contextFeatures } from '../models/context-features.ts';
+import { type AncestralSampler, ancestralPathInto } from '../models/coupled/ancestral.ts';
+import { ancestralSampler } from '../models/coupled/ancestral.ts';
+import { compileCoupledModel } from '../models/coupled-tplhmm.ts';
+import type { CtplhmmParams, LhmmParams, TplhmmParams } from '../models/model-types.ts';
 import { postureLowPass } from '../models/posture.ts';
 import { smoothStateMeans } from './smooth-curve.ts';
 
@@ -43,89 +45,157 @@ export interface SynthesisDetail extends Motion {
   segments: { key: string; model: string; start: number; end: number }[];
 }
 
-const coupledCache = new WeakMap<object, CoupledModel>();
-function compiledCoupled(p: object): CoupledModel {
-  let m = coupledCache.get(p);
-  if (!m) {
-    m = compileCoupledModel(p as never);
-    coupledCache.set(p, m);
-  }
-  return m;
-}
-
-function nearestState(chain: { means: number[] }, value: number): number {
-  let best = 0;
-  for (let j = 1; j < chain.means.length; j++)
-    if (Math.abs(chain.means[j] - value) < Math.abs(chain.means[best] - value)) best = j;
-  return best;
-}
-
-/** A chain in flat typed arrays for the per-frame sampler (compiled once per bundle object). */
+/** A generator's chains compiled once per model object (WeakMap caches below): flat typed arrays. */
 interface FlatChain {
+  N: number;
   off: Int32Array;
   tgt: Int32Array;
   /** LHMM: A per edge; TPLHMM: W per edge, D weights each. */
   w: Float64Array;
   D: number;
+  /** LHMM: the row sums of A (summed in successor order, as the draw needs them). */
+  rowSum: Float64Array;
   pi: Float64Array;
+  means: Float64Array;
+  maxDeg: number;
 }
-const flatCache = new WeakMap<object, FlatChain>();
+
 function flatChain(chain: LhmmParams | TplhmmParams, kind: 'lhmm' | 'tplhmm'): FlatChain {
-  let f = flatCache.get(chain);
-  if (f) return f;
   const N = chain.nStates;
   const off = new Int32Array(N + 1);
   for (let i = 0; i < N; i++) off[i + 1] = off[i] + chain.succ[i].length;
   const tgt = Int32Array.from(chain.succ.flat());
   const D = kind === 'lhmm' ? 1 : (chain as TplhmmParams).featureDim;
   const w = new Float64Array(off[N] * D);
+  const rowSum = new Float64Array(N);
   for (let i = 0; i < N; i++)
     for (let k = 0; k < chain.succ[i].length; k++) {
       const e = off[i] + k;
-      if (kind === 'lhmm') w[e] = (chain as LhmmParams).A[i][k];
-      else for (let d = 0; d < D; d++) w[e * D + d] = (chain as TplhmmParams).W[i][k][d];
+      if (kind === 'lhmm') {
+        w[e] = (chain as LhmmParams).A[i][k];
+        rowSum[i] += w[e];
+      } else for (let d = 0; d < D; d++) w[e * D + d] = (chain as TplhmmParams).W[i][k][d];
     }
-  f = { off, tgt, w, D, pi: Float64Array.from(chain.pi) };
-  flatCache.set(chain, f);
+  let maxDeg = 0;
+  for (let i = 0; i < N; i++) maxDeg = Math.max(maxDeg, off[i + 1] - off[i]);
+  return {
+    N,
+    off,
+    tgt,
+    w,
+    D,
+    rowSum,
+    maxDeg,
+    pi: Float64Array.from(chain.pi),
+    means: Float64Array.from(chain.means),
+  };
+}
+
+interface CompiledCoupled {
+  sampler: AncestralSampler;
+  means: Float64Array[];
+}
+
+const chainsCache = new WeakMap<object, FlatChain[]>();
+function compiledChains(
+  model: { chains: (LhmmParams | TplhmmParams)[] },
+  kind: 'lhmm' | 'tplhmm',
+): FlatChain[] {
+  let f = chainsCache.get(model);
+  if (!f) {
+    f = model.chains.map((ch) => flatChain(ch, kind));
+    chainsCache.set(model, f);
+  }
   return f;
 }
 
+const coupledCache = new WeakMap<object, CompiledCoupled>();
+function compiledCoupled(p: CtplhmmParams): CompiledCoupled {
+  let m = coupledCache.get(p);
+  if (!m) {
+    m = {
+      sampler: ancestralSampler(compileCoupledModel(p).structure),
+      means: p.chains.map((ch) => Float64Array.from(ch.means)),
+    };
+    coupledCache.set(p, m);
+  }
+  return m;
+}
+
+function nearestState(means: Float64Array, value: number): number {
+  let best = 0;
+  for (let j = 1; j < means.length; j++)
+    if (Math.abs(means[j] - value) < Math.abs(means[best] - value)) best = j;
+  return best;
+}
+
+let scratchP = new Float64Array(8);
+
 /**
- * One stream's path for T frames: LHMM (constant rows) or TPLHMM (the row of the current state from phi_t,
- * paper eq. 1). One rng.next() per frame after the first.
+ * One stream's path for frames [a, a + T) of `out`: LHMM (constant rows) or TPLHMM (the row of the current
+ * state from phi_t, paper eq. 1; phi row-major with `stride` values per frame of the whole input, null =
+ * bias only). The first state is `init` or drawn from pi; then one rng.next() per frame.
  */
 function sampleChain(
-  chain: LhmmParams | TplhmmParams,
+  f: FlatChain,
   kind: 'lhmm' | 'tplhmm',
   phi: Float64Array | null,
+  stride: number,
   T: number,
   rng: Rng,
   init: number | null,
   out: Int32Array,
-  offset: number,
+  a: number,
 ): void {
   if (T === 0) return;
-  const { off, tgt, w, D, pi } = flatChain(chain, kind);
-  out[offset] = init ?? rng.categorical(pi);
-  const p = new Float64Array(8);
+  const { off, tgt, w, D, rowSum } = f;
+  out[a] = init ?? rng.categorical(f.pi);
+  if (kind === 'lhmm') {
+    for (let t = 1; t < T; t++) {
+      const i = out[a + t - 1];
+      const e0 = off[i];
+      const K = off[i + 1] - e0;
+      let r = rng.next() * rowSum[i];
+      let k = 0;
+      for (; k < K - 1; k++) {
+        r -= w[e0 + k];
+        if (r < 0) break;
+      }
+      out[a + t] = tgt[e0 + k];
+    }
+    return;
+  }
+  if (scratchP.length < f.maxDeg) scratchP = new Float64Array(f.maxDeg);
+  const p = scratchP;
   for (let t = 1; t < T; t++) {
-    const i = out[offset + t - 1];
+    const i = out[a + t - 1];
     const e0 = off[i];
     const K = off[i + 1] - e0;
-    let z = 0;
-    if (kind === 'lhmm') {
-      for (let k = 0; k < K; k++) z += p[k] = w[e0 + k];
-    } else {
-      let mx = Number.NEGATIVE_INFINITY;
-      const po = t * D;
-      for (let k = 0; k < K; k++) {
-        const wo = (e0 + k) * D;
-        let a = w[wo];
-        if (phi) for (let d = 1; d < D; d++) a += w[wo + d] * phi[po + d];
-        p[k] = a;
-        if (a > mx) mx = a;
+    let mx = Number.NEGATIVE_INFINITY;
+    const po = (a + t) * stride;
+    for (let k = 0; k < K; k++) {
+      const wo = (e0 + k) * D;
+      let v = w[wo];
+      // Unrolled for the project's 6 features: the same additions in the same order.
+      if (phi) {
+        if (D === 6) {
+          v += w[wo + 1] * phi[po + 1];
+          v += w[wo + 2] * phi[po + 2];
+          v += w[wo + 3] * phi[po + 3];
+          v += w[wo + 4] * phi[po + 4];
+          v += w[wo + 5] * phi[po + 5];
+        } else for (let d = 1; d < D; d++) v += w[wo + d] * phi[po + d];
       }
-      for (let k = 0; k < K; k++) z += p[k] = Math.exp(p[k] - mx);
+      p[k] = v;
+      if (v > mx) mx = v;
+    }
+    // exp(0) is exactly 1: the largest logit needs no Math.exp (same bits, fewer calls).
+    let z = 0;
+    for (let k = 0; k < K; k++) {
+      const x = p[k] - mx;
+      const e = x === 0 ? 1 : Math.exp(x);
+      p[k] = e;
+      z += e;
     }
     let r = rng.next() * z;
     let k = 0;
@@ -133,7 +203,7 @@ function sampleChain(
       r -= p[k];
       if (r < 0) break;
     }
-    out[offset + t] = tgt[e0 + k];
+    out[a + t] = tgt[e0 + k];
   }
 }
 
@@ -178,37 +248,47 @@ export function synthesizeDetailed(
   const means = Array.from({ length: N_STREAMS }, () => new Float64Array(T));
   const postureSteps = Array.from({ length: N_STREAMS }, () => new Float64Array(T));
   const root = new Rng(options.seed);
-  const D = bundle.features.names.length;
+  // phi for the whole input at once (row-major, CONTEXT_DIM per frame): the same values frame by frame
+  // as per segment (context-features.ts reads its deltas from the recording, not the segment). LHMM
+  // ignores it.
+  const phi =
+    input.features && options.model !== 'lhmm'
+      ? contextFeatures(input.features, bundle.features.normalization, 0, T)
+      : null;
+  const stride = CONTEXT_DIM;
+  const init = new Int32Array(N_STREAMS);
   const segments: SynthesisDetail['segments'] = [];
-  for (const [s, seg] of plan.entries()) {
+  for (let s = 0; s < plan.length; s++) {
+    const seg = plan[s];
     const { entry } = resolveGenerator(bundle, seg.key);
     const len = seg.b - seg.a;
     const rng = root.fork(`segment:${s}`);
-    const phi = input.features
-      ? contextFeatures(input.features, bundle.features.normalization, seg.a, seg.b)
-      : null;
     // Start states: nearest to where the previous segment ended (no jump), else from pi.
-    const init: number[] | null =
-      seg.a > 0 ? Array.from({ length: N_STREAMS }, (_, c) => means[c][seg.a - 1]) : null;
+    const first = seg.a === 0;
     for (let c = 0; c < N_STREAMS; c++) postureSteps[c].fill(entry.posture?.[c] ?? 0, seg.a, seg.b);
     let model: ModelType = options.model;
     if (model === 'ctplhmm' && !entry.ctplhmm) model = 'tplhmm';
     if (model === 'ctplhmm') {
-      const ct = entry.ctplhmm!;
-      const initStates = init ? Int32Array.from(ct.chains, (ch, c) => nearestState(ch, init[c])) : undefined;
-      const rows = phi ? Array.from({ length: len }, (_, t) => phi.subarray(t * D, (t + 1) * D)) : null;
-      const path = sampleCoupledStates(compiledCoupled(ct), rows, len, rng, initStates);
+      const ct = compiledCoupled(entry.ctplhmm!);
+      if (!first)
+        for (let c = 0; c < N_STREAMS; c++) init[c] = nearestState(ct.means[c], means[c][seg.a - 1]);
+      ancestralPathInto(ct.sampler, phi, seg.a, stride, len, rng, first ? null : init, states, seg.a);
       for (let c = 0; c < N_STREAMS; c++) {
-        states[c].set(path[c], seg.a);
-        for (let t = 0; t < len; t++) means[c][seg.a + t] = ct.chains[c].means[path[c][t]];
+        const st = states[c];
+        const mu = ct.means[c];
+        const out = means[c];
+        for (let t = seg.a; t < seg.b; t++) out[t] = mu[st[t]];
       }
     } else {
-      const chains = model === 'lhmm' ? entry.lhmm!.chains : entry.tplhmm!.chains;
+      const kind = model as 'lhmm' | 'tplhmm';
+      const chains = compiledChains(kind === 'lhmm' ? entry.lhmm! : entry.tplhmm!, kind);
       for (let c = 0; c < N_STREAMS; c++) {
         const ch = chains[c];
-        const start = init ? nearestState(ch, init[c]) : null;
-        sampleChain(ch, model as 'lhmm' | 'tplhmm', phi, len, rng.fork(c), start, states[c], seg.a);
-        for (let t = 0; t < len; t++) means[c][seg.a + t] = ch.means[states[c][seg.a + t]];
+        const start = first ? null : nearestState(ch.means, means[c][seg.a - 1]);
+        sampleChain(ch, kind, phi, stride, len, rng.fork(c), start, states[c], seg.a);
+        const st = states[c];
+        const out = means[c];
+        for (let t = seg.a; t < seg.b; t++) out[t] = ch.means[st[t]];
       }
     }
     segments.push({ key: seg.key, model, start: seg.a, end: seg.b });
@@ -217,9 +297,10 @@ export function synthesizeDetailed(
   // average that separated posture from shake in training (posture.ts), so it never jumps.
   const posture = postureSteps.map((p) => postureLowPass(p, bundle.postureWindow));
   const streams = means.map((m, c) => {
-    const shake = output === 'means' ? m : smoothStateMeans(m);
-    const out = new Float64Array(T);
-    for (let t = 0; t < T; t++) out[t] = posture[c][t] + shake[t];
+    const out = output === 'means' ? new Float64Array(T) : smoothStateMeans(m);
+    const pc = posture[c];
+    if (output === 'means') for (let t = 0; t < T; t++) out[t] = pc[t] + m[t];
+    else for (let t = 0; t < T; t++) out[t] = pc[t] + out[t];
     return out;
   });
   return { fps, streams, states, means, posture, segments };
