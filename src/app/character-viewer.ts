@@ -2,6 +2,7 @@ import * as THREE from 'three';
 import { STREAMS } from '../core/streams.ts';
 import { FACE_SHAPES } from '../face/face-shapes.ts';
 import { buildCharacter } from '../render/character.ts';
+import { INBETWEEN_SUFFIX, inbetweenWeight } from '../render/rig.ts';
 import { Stage } from '../render/stage.ts';
 
 /** character.html: the character with a slider for each angle and each face shape. */
@@ -44,9 +45,17 @@ STREAMS.forEach((s, i) => {
 });
 for (const shape of FACE_SHAPES) {
   slider(document.getElementById('shapes')!, shape, 0, 1, 0.01, (v) => {
-    const i = ch.face.morphTargetDictionary![shape];
-    ch.face.morphTargetInfluences![i] = v;
+    setShape(shape, v);
   });
+}
+
+/** Sets a face shape, and its in-between corrective when the mesh has one (rig.ts). */
+function setShape(shape: string, v: number): void {
+  const dict = ch.face.morphTargetDictionary!;
+  const inf = ch.face.morphTargetInfluences!;
+  if (dict[shape] !== undefined) inf[dict[shape]] = v;
+  const mid = dict[shape + INBETWEEN_SUFFIX];
+  if (mid !== undefined) inf[mid] = inbetweenWeight(v);
 }
 
 function pose(): void {
@@ -67,8 +76,7 @@ Object.assign(globalThis, {
   laughStage: stage,
   laughCharacter: {
     set(shape: string, v: number) {
-      const i = ch.face.morphTargetDictionary![shape];
-      if (i !== undefined) ch.face.morphTargetInfluences![i] = v;
+      setShape(shape, v);
     },
     angles(a: number[]) {
       a.forEach((v, i) => {

@@ -1,6 +1,24 @@
 import * as THREE from 'three';
 import { FACE_SHAPES, type FaceShape } from '../face/face-shapes.ts';
 import { blendY, capsuleBetween, mergeParts, type Part, placed, rigid } from './geometry-parts.ts';
+import { INBETWEEN_SUFFIX } from './rig.ts';
+
+/** The blink sweeps the lids over the eyeball: they carry in-between correctives (rig.ts). */
+const INBETWEEN_SHAPES = ['eyeBlinkLeft', 'eyeBlinkRight'].map((s) => s + INBETWEEN_SUFFIX);
+
+const positionsOf = (g: THREE.BufferGeometry) => g.getAttribute('position').array as Float32Array;
+
+/** base + (mid - (base + full) / 2): what the straight path misses at w = 1/2 (rig.ts INBETWEEN_SUFFIX). */
+function inbetweenTarget(
+  base: THREE.BufferGeometry,
+  full: THREE.BufferGeometry,
+  mid: THREE.BufferGeometry,
+): Float32Array {
+  const b = positionsOf(base);
+  const f = positionsOf(full);
+  const m = positionsOf(mid);
+  return b.map((x, i) => x + m[i] - (x + f[i]) / 2);
+}
 
 /**
  * laughmotion's own character, built in code: a stylized upper-body-forward figure with a
@@ -518,13 +536,17 @@ function buildHeadGeometry(
     const rL = 0.037;
     const lidGeo = (thetaStart: number, thetaLength: number) =>
       placed(new THREE.SphereGeometry(rL, 24, 10, 0, Math.PI, thetaStart, thetaLength), [c.x, c.y, c.z]);
+    const blink = `eyeBlink${side}`;
     const upper = lidGeo(0, Math.PI * 0.24);
     const upperClosed = lidGeo(0, Math.PI * 0.7);
     parts.push({
       geometry: upper,
       color: lid,
       weights: head,
-      morphs: { [`eyeBlink${side}`]: upperClosed.getAttribute('position').array as Float32Array },
+      morphs: {
+        [blink]: positionsOf(upperClosed),
+        [blink + INBETWEEN_SUFFIX]: inbetweenTarget(upper, upperClosed, lidGeo(0, Math.PI * 0.47)),
+      },
     });
     const lower = lidGeo(Math.PI * 0.75, Math.PI * 0.25);
     const lowerSquint = lidGeo(Math.PI * 0.58, Math.PI * 0.42);
@@ -541,11 +563,16 @@ function buildHeadGeometry(
         [c.x, c.y + rL * Math.cos(theta), c.z],
         [Math.PI / 2, Math.PI, 0],
       );
+    const lashOpen = lash(Math.PI * 0.24);
+    const lashClosed = lash(Math.PI * 0.7);
     parts.push({
-      geometry: lash(Math.PI * 0.24),
+      geometry: lashOpen,
       color: col(pal.hair).multiplyScalar(0.6),
       weights: head,
-      morphs: { [`eyeBlink${side}`]: lash(Math.PI * 0.7).getAttribute('position').array as Float32Array },
+      morphs: {
+        [blink]: positionsOf(lashClosed),
+        [blink + INBETWEEN_SUFFIX]: inbetweenTarget(lashOpen, lashClosed, lash(Math.PI * 0.47)),
+      },
     });
     // Brow: a tube along the brow ridge; browInnerUp lifts its inner end.
     const browCurve = (lift: number) =>
@@ -671,7 +698,7 @@ function buildHeadGeometry(
     ),
     features: mergeParts(
       parts.filter((p) => p.morphs),
-      FACE_SHAPES,
+      [...FACE_SHAPES, ...INBETWEEN_SHAPES],
     ),
   };
 }

@@ -1,7 +1,7 @@
 import * as THREE from 'three';
 import type { Motion } from '../core/types.ts';
 import type { FaceTrack } from '../face/face-shapes.ts';
-import type { Rig, RigBone, Role } from './rig.ts';
+import { inbetweenWeight, type Rig, type RigBone, type Role } from './rig.ts';
 
 /**
  * Motion (6 angles, corpus convention) + face track -> an ordinary THREE.AnimationClip:
@@ -108,7 +108,8 @@ export function buildLaughClip(
         const j = Math.floor(x);
         const f = x - j;
         const v = j + 1 < src.length ? src[j] * (1 - f) + src[j + 1] * f : src[j];
-        values[k] = Math.min(1, Math.max(0, v * fb.gain));
+        const w = Math.min(1, Math.max(0, v * fb.gain));
+        values[k] = fb.inbetween ? inbetweenWeight(w) : w;
       }
       tracks.push(new THREE.NumberKeyframeTrack(fb.track, times, values));
     }

@@ -25,7 +25,18 @@ export interface FaceBinding {
   shape: FaceShape;
   /** Gain applied to the face weight. */
   gain: number;
+  /** The target is the shape's in-between corrective: it gets inbetweenWeight(w), not w. */
+  inbetween?: boolean;
 }
+
+/**
+ * In-between correctives. A morph target moves vertices on straight lines, so a lid that sweeps
+ * over the eyeball cuts into it half-way (the iris shows through a half-closed lid). A target
+ * named `<shape>_inbetween` holds the offset from the straight path to the true sweep at w = 1/2;
+ * weighted by 4 w (1 - w) it is full at w = 1/2 and zero at 0 and 1.
+ */
+export const INBETWEEN_SUFFIX = '_inbetween';
+export const inbetweenWeight = (w: number): number => 4 * w * (1 - w);
 
 export interface Rig {
   root: THREE.Object3D;
@@ -115,6 +126,14 @@ export function rigFromObject(root: THREE.Object3D, options: RigOptions = {}): R
       const target = options.faceMapping?.[shape] ?? shape;
       if (mesh.morphTargetDictionary[target] === undefined) continue;
       face.push({ track: `${nodeIdOf(root, mesh)}.morphTargetInfluences[${target}]`, shape, gain: 1 });
+      const mid = `${target}${INBETWEEN_SUFFIX}`;
+      if (mesh.morphTargetDictionary[mid] !== undefined)
+        face.push({
+          track: `${nodeIdOf(root, mesh)}.morphTargetInfluences[${mid}]`,
+          shape,
+          gain: 1,
+          inbetween: true,
+        });
     }
   });
   return { root, bones, face };
