@@ -1,20 +1,18 @@
 /**
  * Models: training time per model type (LHMM, TPLHMM, CTPLHMM) on the simulated corpus (data/corpus,
- * subjects s1+s2; --quick: the generators ranked 5-8 by segment count), synthesis speed of 60 s of laughter per model type,
- * and our Baum-Welch side by side with hmmlearn (Python, pip-installed into .venv when missing) on the
- * same data and the same constrained LHMM (fixed Gaussians, fixed start, sparse loop transitions).
+ * subjects s1+s2; --quick: the generators ranked 5-8 by segment count) and our Baum-Welch side by side
+ * with hmmlearn (Python, pip-installed into .venv when missing) on the same data and the same
+ * constrained LHMM (fixed Gaussians, fixed start, sparse loop transitions).
  * Single thread throughout (the train CLI spreads generators over worker threads).
  */
 import { execFileSync } from 'node:child_process';
-import { existsSync, mkdirSync, readFileSync, writeFileSync } from 'node:fs';
+import { existsSync, mkdirSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { extractFeatures } from '../../src/analysis/features.ts';
 import { readCorpus } from '../../src/corpus/corpus-reader.ts';
-import { PHONES } from '../../src/core/phonemes.ts';
 import { Rng } from '../../src/core/prng.ts';
-import type { AudioFeatures, Episode, PhoneSegment } from '../../src/core/types.ts';
-import { type Bundle, parseBundle } from '../../src/models/bundle.ts';
+import type { AudioFeatures, Episode } from '../../src/core/types.ts';
 import { CONTEXT_DIM } from '../../src/models/context-features.ts';
 import { initCoupled, trainCoupled } from '../../src/models/coupled-tplhmm.ts';
 import { sineTemplate } from '../../src/models/emission-templates.ts';
@@ -24,7 +22,6 @@ import { FeatureCache } from '../../src/models/node/feature-cache.ts';
 import { tplhmmFromLhmm, trainTplhmm } from '../../src/models/tp-loop-hmm.ts';
 import { prepareSegments } from '../../src/models/train-bundle.ts';
 import { coupledSequences, groupSegments, templatesFor } from '../../src/models/train-generators.ts';
-import { synthesize } from '../../src/synthesis/synthesize.ts';
 import { type Bench, type BenchFigure, timeIt } from './bench-api.ts';
 import { REPO, VENV_PYTHON as PY, ensurePythonModules } from './python-env.ts';
 
@@ -41,35 +38,6 @@ async function corpusEpisodes(): Promise<{ episodes: Episode[]; features: AudioF
     return f;
   });
   return { episodes, features };
-}
-
-function randomPhones(seconds: number, rng: Rng): PhoneSegment[] {
-  const out: PhoneSegment[] = [];
-  let t = 0;
-  while (t < seconds) {
-    const label = PHONES[rng.int(PHONES.length)];
-    const d = Math.min(seconds - t, 0.08 + 0.5 * rng.next());
-    out.push({
-      label,
-      intensity: label === 'sil' ? null : rng.next() < 0.5 ? 'low' : 'high',
-      start: t,
-      end: t + d,
-    });
-    t += d;
-  }
-  return out;
-}
-
-function laughFeatures(seconds: number, rng: Rng): AudioFeatures {
-  const n = Math.round(seconds * 125);
-  const pitchHz = new Float64Array(n);
-  const energyDb = new Float64Array(n);
-  for (let k = 0; k < n; k++) {
-    const pulse = Math.max(0, Math.sin((2 * Math.PI * 4.5 * k) / 125));
-    energyDb[k] = 50 + 25 * pulse + rng.normal(0, 1);
-    pitchHz[k] = pulse > 0.3 ? 200 + 150 * pulse : 0;
-  }
-  return { fps: 125, pitchHz, energyDb };
 }
 
 function denseTransmat(p: LhmmParams): number[][] {
@@ -155,44 +123,7 @@ const bench: Bench = async ({ quick }) => {
       better: 'lower',
     });
 
-  // Synthesis speed: 60 s of laughter, per model type.
-  const bundlePath = join(REPO, 'models/default.json');
-  let bundle: Bundle | null = existsSync(bundlePath)
-    ? parseBundle(readFileSync(bundlePath, 'utf8'), bundlePath)
-    : null;
-  if (!bundle) {
-    const { trainBundle } = await import('../../src/models/train-bundle.ts');
-    bundle = trainBundle(
-      corpus.episodes.slice(0, 20),
-      corpus.features.slice(0, 20),
-      { seed: 1, quick: true },
-      { trainingSubjects: ['s1'] },
-    );
-  }
-  const rng = new Rng(5);
-  const phones = randomPhones(60, rng);
-  const features = laughFeatures(60, rng);
-  for (const model of ['lhmm', 'tplhmm', 'ctplhmm'] as const) {
-    for (const output of ['means', 'smooth'] as const) {
-      const b = bundle;
-      synthesize(b, { phones, features }, { model, seed: 1, output });
-      const { seconds } = await timeIt(
-        () => synthesize(b, { phones, features }, { model, seed: 1, output }),
-        quick ? 5 : 20,
-      );
-      figures.push({
-        id: `models.synth60s.${model}.${output}.ms`,
-        label: `synthesize 60 s of laughter, ${model}, ${output} (${phones.length} phones, with features)`,
-        value: seconds * 1000,
-        unit: 'ms',
-        better: 'lower',
-        note:
-          model === 'ctplhmm' && output === 'means'
-            ? `aim < 10 ms; ${(60 / seconds).toFixed(0)}x real time`
-            : undefined,
-      });
-    }
-  }
+  // Synthesis speed: tests/bench/synthesis.bench.ts (`npm run bench -- synthesis`).
 
   // Baum-Welch vs hmmlearn: the largest generator's torso pitch, template sine8x5, transitions only.
   const key = keys[0];

@@ -1,0 +1,284 @@
+/**
+ * The optimized synthesis (flat sampler tables, phi computed once per input, concatenated coupling tables,
+ * scratch-buffer smoothing) against a straightforward implementation written here from the plain-JSON
+ * parameters and the formulas (paper eq. 1; algorithms.md 3.3): per segment, per frame, per stream, the
+ * softmax over the current state's successors, one uniform per draw by sequential subtraction, then
+ * run-centre knots joined by monotone cubic Hermite pieces. Same seed => the same bits, for the 3 model
+ * types, both output modes, with and without audio features, on the shipped bundle and on a toy bundle
+ * with strong random coupling (past the U clamp).
+ */
+import { existsSync, readFileSync } from 'node:fs';
+import { describe, expect, it } from 'vitest';
+import { PHONES } from '../../src/core/phonemes.ts';
+import { Rng } from '../../src/core/prng.ts';
+import { N_STREAMS } from '../../src/core/streams.ts';
+import type { AudioFeatures, PhoneSegment } from '../../src/core/types.ts';
+import { type Bundle, parseBundle, resolveGenerator } from '../../src/models/bundle.ts';
+import { contextFeatures } from '../../src/models/context-features.ts';
+import { U_LIMIT } from '../../src/models/coupled/structure.ts';
+import type { CtplhmmParams, LhmmParams, TplhmmParams } from '../../src/models/model-types.ts';
+import { postureLowPass } from '../../src/models/posture.ts';
+import { planSegments, type SynthesisDetail, synthesizeDetailed } from '../../src/synthesis/synthesize.ts';
+import { smallBundle } from '../models/bundle-fixture.ts';
+
+type Model = 'lhmm' | 'tplhmm' | 'ctplhmm';
+type Output = 'means' | 'smooth';
+
+/** Sequential-subtraction draw from unnormalized weights (what every sampler of the project does). */
+function draw(weights: number[], u: number): number {
+  let z = 0;
+  for (const w of weights) z += w;
+  let r = u * z;
+  for (let k = 0; k < weights.length - 1; k++) {
+    r -= weights[k];
+    if (r < 0) return k;
+  }
+  return weights.length - 1;
+}
+
+function softmaxWeights(logits: number[]): number[] {
+  const mx = Math.max(...logits);
+  return logits.map((v) => Math.exp(v - mx));
+}
+
+function featureLogit(w: number[], phi: Float64Array | null, t: number, D: number): number {
+  let v = w[0];
+  if (phi) for (let f = 1; f < w.length; f++) v += w[f] * phi[t * D + f];
+  return v;
+}
+
+function nearest(means: number[], value: number): number {
+  let best = 0;
+  for (let j = 1; j < means.length; j++)
+    if (Math.abs(means[j] - value) < Math.abs(means[best] - value)) best = j;
+  return best;
+}
+
+function refChain(
+  ch: LhmmParams | TplhmmParams,
+  kind: 'lhmm' | 'tplhmm',
+  phi: Float64Array | null,
+  D: number,
+  T: number,
+  rng: Rng,
+  init: number | null,
+): number[] {
+  const path = [init ?? rng.categorical(ch.pi)];
+  for (let t = 1; t < T; t++) {
+    const i = path[t - 1];
+    const weights =
+      kind === 'lhmm'
+        ? (ch as LhmmParams).A[i]
+        : softmaxWeights((ch as TplhmmParams).W[i].map((w) => featureLogit(w, phi, t, D)));
+    path.push(ch.succ[i][draw(weights, rng.next())]);
+  }
+  return path;
+}
+
+function refCoupled(
+  ct: CtplhmmParams,
+  phi: Float64Array | null,
+  D: number,
+  T: number,
+  rng: Rng,
+  init: number[] | null,
+): number[][] {
+  const C = ct.chains.length;
+  const clampU = (u: number) => Math.max(-U_LIMIT, Math.min(U_LIMIT, u));
+  let prev: number[];
+  if (init) prev = init;
+  else
+    prev = ct.chains.map((ch) => {
+      let sum = 0;
+      for (const p of ch.pi) sum += p;
+      return draw(
+        ch.pi.map((p) => p / sum),
+        rng.next() * 1, // the start draw: normalized pi, one uniform per chain
+      );
+    });
+  const paths = prev.map((s) => [s]);
+  for (let t = 1; t < T; t++) {
+    const cur: number[] = [];
+    for (let c = 0; c < C; c++) {
+      const ch = ct.chains[c];
+      const i = prev[c];
+      const logits = ch.succ[i].map((j, k) => {
+        let v = featureLogit(ch.W[i][k], phi, t, D);
+        for (let d = 0; d < C; d++) if (d !== c) v += clampU(ct.U[c][d][prev[d]][j]);
+        return v;
+      });
+      cur.push(ch.succ[i][draw(softmaxWeights(logits), rng.next())]);
+    }
+    cur.forEach((s, c) => {
+      paths[c].push(s);
+    });
+    prev = cur;
+  }
+  return paths;
+}
+
+/** Run-centre knots + monotone cubic Hermite (Fritsch-Carlson), flat ends, as plainly as possible. */
+function refSmooth(values: Float64Array): Float64Array {
+  const n = values.length;
+  const xs: number[] = [];
+  const ys: number[] = [];
+  let a = 0;
+  for (let t = 1; t <= n; t++)
+    if (t === n || values[t] !== values[a]) {
+      xs.push((a + t - 1) / 2);
+      ys.push(values[a]);
+      a = t;
+    }
+  const K = xs.length;
+  const out = new Float64Array(n);
+  if (K === 0) return out;
+  if (K === 1) return out.fill(ys[0]);
+  const h = xs.slice(1).map((x, k) => x - xs[k]);
+  const delta = h.map((hk, k) => (ys[k + 1] - ys[k]) / hk);
+  const m = xs.map((_, k) => {
+    if (k === 0 || k === K - 1 || delta[k - 1] * delta[k] <= 0) return 0;
+    const w1 = 2 * h[k] + h[k - 1];
+    const w2 = h[k] + 2 * h[k - 1];
+    return (w1 + w2) / (w1 / delta[k - 1] + w2 / delta[k]);
+  });
+  for (let t = 0; t < n; t++) {
+    if (t <= xs[0]) out[t] = ys[0];
+    else if (t >= xs[K - 1]) out[t] = ys[K - 1];
+    else {
+      let k = 0;
+      while (xs[k + 1] < t) k++;
+      const s = (t - xs[k]) / h[k];
+      const s2 = s * s;
+      const s3 = s2 * s;
+      out[t] =
+        (2 * s3 - 3 * s2 + 1) * ys[k] +
+        (s3 - 2 * s2 + s) * h[k] * m[k] +
+        (-2 * s3 + 3 * s2) * ys[k + 1] +
+        (s3 - s2) * h[k] * m[k + 1];
+    }
+  }
+  return out;
+}
+
+function refSynthesize(
+  bundle: Bundle,
+  phones: PhoneSegment[],
+  features: AudioFeatures | undefined,
+  model: Model,
+  output: Output,
+  seed: number,
+): Pick<SynthesisDetail, 'streams' | 'states' | 'means' | 'posture'> {
+  const plan = planSegments(phones, bundle.fps);
+  const T = plan.length > 0 ? plan[plan.length - 1].b : 0;
+  const states = Array.from({ length: N_STREAMS }, () => new Int32Array(T));
+  const means = Array.from({ length: N_STREAMS }, () => new Float64Array(T));
+  const steps = Array.from({ length: N_STREAMS }, () => new Float64Array(T));
+  const root = new Rng(seed);
+  const D = bundle.features.names.length;
+  plan.forEach((seg, s) => {
+    const { entry } = resolveGenerator(bundle, seg.key);
+    const len = seg.b - seg.a;
+    const rng = root.fork(`segment:${s}`);
+    // phi per segment, as the first implementation did (the optimized one computes it once per input).
+    const phi = features ? contextFeatures(features, bundle.features.normalization, seg.a, seg.b) : null;
+    for (let c = 0; c < N_STREAMS; c++) steps[c].fill(entry.posture?.[c] ?? 0, seg.a, seg.b);
+    const kind: Model = model === 'ctplhmm' && !entry.ctplhmm ? 'tplhmm' : model;
+    const chains =
+      kind === 'lhmm' ? entry.lhmm!.chains : kind === 'tplhmm' ? entry.tplhmm!.chains : entry.ctplhmm!.chains;
+    const init = seg.a > 0 ? chains.map((ch, c) => nearest(ch.means, means[c][seg.a - 1])) : null;
+    const paths =
+      kind === 'ctplhmm'
+        ? refCoupled(entry.ctplhmm!, phi, D, len, rng, init)
+        : chains.map((ch, c) => refChain(ch, kind, phi, D, len, rng.fork(c), init ? init[c] : null));
+    for (let c = 0; c < N_STREAMS; c++)
+      for (let t = 0; t < len; t++) {
+        states[c][seg.a + t] = paths[c][t];
+        means[c][seg.a + t] = chains[c].means[paths[c][t]];
+      }
+  });
+  const posture = steps.map((p) => postureLowPass(p, bundle.postureWindow));
+  const streams = means.map((m, c) => {
+    const shake = output === 'means' ? m : refSmooth(m);
+    return Float64Array.from(shake, (v, t) => posture[c][t] + v);
+  });
+  return { streams, states, means, posture };
+}
+
+/** Index of the first value whose bits differ (Object.is), or -1. */
+function firstDifference(a: ArrayLike<number>, b: ArrayLike<number>): number {
+  if (a.length !== b.length) return -2;
+  for (let i = 0; i < a.length; i++) if (!Object.is(a[i], b[i])) return i;
+  return -1;
+}
+
+function randomInput(seconds: number, seed: number): { phones: PhoneSegment[]; features: AudioFeatures } {
+  const rng = new Rng(seed);
+  const phones: PhoneSegment[] = [];
+  let t = 0.3; // a leading gap (silence filler)
+  while (t < seconds) {
+    const label = PHONES[rng.int(PHONES.length)];
+    const d = Math.min(seconds - t, 0.08 + 0.5 * rng.next());
+    phones.push({
+      label,
+      intensity: label === 'sil' ? null : rng.next() < 0.5 ? 'low' : 'high',
+      start: t,
+      end: t + d,
+    });
+    t += d + (rng.next() < 0.1 ? 0.2 : 0); // and a few gaps
+  }
+  // Features a little shorter than the phones: the last frames take the neutral context.
+  const n = Math.round((seconds - 0.5) * 125);
+  const pitchHz = new Float64Array(n);
+  const energyDb = new Float64Array(n);
+  for (let k = 0; k < n; k++) {
+    const pulse = Math.max(0, Math.sin((2 * Math.PI * 4.5 * k) / 125));
+    energyDb[k] = 45 + 30 * pulse + rng.normal(0, 2);
+    pitchHz[k] = pulse > 0.3 ? 180 + 200 * pulse * rng.next() : 0;
+  }
+  return { phones, features: { fps: 125, pitchHz, energyDb } };
+}
+
+/** The small trained bundle with strong random coupling (some beyond the clamp) and perturbed W. */
+function toyBundle(): Bundle {
+  const b = structuredClone(smallBundle());
+  const rng = new Rng(404);
+  for (const g of Object.values(b.generators)) {
+    if (!g.ctplhmm) continue;
+    for (const row of g.ctplhmm.U)
+      for (const tab of row)
+        for (const r of tab) for (let j = 0; j < r.length; j++) r[j] = rng.uniform(-15, 15);
+    for (const ch of g.ctplhmm.chains)
+      for (const wi of ch.W) for (const w of wi) for (let f = 0; f < w.length; f++) w[f] += rng.normal(0, 1);
+    for (const ch of g.tplhmm!.chains)
+      for (const wi of ch.W) for (const w of wi) for (let f = 0; f < w.length; f++) w[f] += rng.normal(0, 1);
+  }
+  return b;
+}
+
+const SHIPPED = 'models/default.json';
+const bundles: [string, () => Bundle][] = [['toy bundle (random strong coupling)', toyBundle]];
+if (existsSync(SHIPPED))
+  bundles.unshift([SHIPPED, () => parseBundle(readFileSync(SHIPPED, 'utf8'), SHIPPED)]);
+
+describe.each(bundles)('optimized synthesis equals the straightforward one bit for bit: %s', (_, load) => {
+  const bundle = load();
+  const { phones, features } = randomInput(25, 31);
+  for (const model of ['lhmm', 'tplhmm', 'ctplhmm'] as const)
+    for (const output of ['means', 'smooth'] as const)
+      it(`${model}, ${output}`, () => {
+        for (const [seed, f] of [
+          [11, features],
+          [12, undefined],
+        ] as const) {
+          const got = synthesizeDetailed(bundle, { phones, features: f }, { model, seed, output });
+          const want = refSynthesize(bundle, phones, f, model, output, seed);
+          expect(got.segments.length).toBeGreaterThan(40);
+          for (let c = 0; c < N_STREAMS; c++) {
+            expect(firstDifference(got.states[c], want.states[c])).toBe(-1);
+            expect(firstDifference(got.means[c], want.means[c])).toBe(-1);
+            expect(firstDifference(got.posture[c], want.posture[c])).toBe(-1);
+            expect(firstDifference(got.streams[c], want.streams[c])).toBe(-1);
+          }
+        }
+      });
+});
