@@ -9,6 +9,7 @@ import { PipelineClient } from './pipeline-client.ts';
 import type { AnalysisResult, ModelChoice, PipelineStatus } from './pipeline-messages.ts';
 import { Plots } from './plots.ts';
 import { loadAvatar, SceneView } from './scene-view.ts';
+import { QualityGovernor, qualityLevels } from '../render/quality-governor.ts';
 import './styles.css';
 
 /** The demo page: inputs -> worker pipeline -> clips on one or two figures, audio-clocked playback, plots, exports. */
@@ -506,6 +507,8 @@ new ResizeObserver(resize).observe(ui.canvas.parentElement!);
 resize();
 let lastFrame = performance.now();
 let lastShown = -1;
+/** Steps the pixel ratio and shadows down when frames are slow (software GL), and back up. */
+const quality = new QualityGovernor(qualityLevels(globalThis.devicePixelRatio || 1));
 /** Main-thread milliseconds of the last 240 rendered frames (bench). */
 const renderTimes: number[] = [];
 view.stage.renderer.setAnimationLoop(() => {
@@ -521,6 +524,11 @@ view.stage.renderer.setAnimationLoop(() => {
   const r0 = performance.now();
   view.frame(dt);
   renderTimes.push(performance.now() - r0);
+  const q = quality.frame(now);
+  if (q) {
+    view.stage.setQuality(q);
+    dirty = true;
+  }
   if (renderTimes.length > 240) renderTimes.shift();
   if (!firstFrameMarked && takes.length > 0) {
     firstFrameMarked = true;
@@ -571,5 +579,9 @@ Object.assign(globalThis, {
       return live;
     },
     renderTimes,
+    /** The render quality the governor chose (pixel ratio, shadows). */
+    get quality() {
+      return { ...quality.current, level: quality.level };
+    },
   },
 });

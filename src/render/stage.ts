@@ -1,4 +1,5 @@
 import * as THREE from 'three';
+import type { QualityLevel } from './quality-governor.ts';
 
 /**
  * The scene the characters laugh in: soft key/fill/rim lights, a hemisphere sky, one shadow-casting
@@ -17,6 +18,7 @@ export class Stage {
   readonly camera = new THREE.PerspectiveCamera(30, 16 / 9, 0.1, 50);
   private slots: THREE.Object3D[] = [];
   private pivots: number[] = [];
+  private readonly keyLight: THREE.DirectionalLight;
 
   constructor(canvas: HTMLCanvasElement, options: StageOptions = {}) {
     this.renderer = new THREE.WebGLRenderer({
@@ -38,6 +40,7 @@ export class Stage {
     const key = new THREE.DirectionalLight(0xfff0dd, 2.3);
     key.position.set(1.6, 3.2, 2.6);
     key.castShadow = true;
+    this.keyLight = key;
     key.shadow.mapSize.set(1024, 1024);
     key.shadow.camera.left = -1.6;
     key.shadow.camera.right = 1.6;
@@ -113,6 +116,14 @@ export class Stage {
     this.camera.aspect = width / Math.max(1, height);
     this.camera.updateProjectionMatrix();
     this.frame();
+  }
+
+  /** Render quality (see quality-governor.ts): pixel ratio and the key light's shadow. */
+  setQuality(q: QualityLevel): void {
+    this.renderer.setPixelRatio(q.pixelRatio);
+    // Toggling the caster changes the lights' state, so three recompiles the lit materials.
+    this.renderer.shadowMap.enabled = q.shadows;
+    this.keyLight.castShadow = q.shadows;
   }
 
   render(): void {

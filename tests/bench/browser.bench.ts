@@ -131,10 +131,22 @@ const bench: Bench = async ({ quick }) => {
     await page.click('#play');
     const seconds = quick ? 2 : 4;
     // A string, not a function: tsx would wrap the inner arrow functions in its __name helper.
+    // The adaptive quality settles first (no change for 2.5 s, at most 12 s), then frames are timed.
     const frame = (await page.evaluate(`new Promise((resolve) => {
       const times = [];
       let last = performance.now();
-      const end = last + ${seconds * 1000};
+      let end = Infinity;
+      const t0 = last;
+      let level = globalThis.laughDemo.quality.level;
+      let changed = last;
+      function settle(now) {
+        const l = globalThis.laughDemo.quality.level;
+        if (l !== level) { level = l; changed = now; }
+        if (now - changed < 2500 && now - t0 < 12000) { requestAnimationFrame(settle); return; }
+        last = now;
+        end = now + ${seconds * 1000};
+        requestAnimationFrame(step);
+      }
       function step(now) {
         times.push(now - last);
         last = now;
@@ -143,17 +155,24 @@ const bench: Bench = async ({ quick }) => {
         const sorted = [...times].sort((a, b) => a - b);
         const c = document.getElementById('canvas');
         resolve({ mean: times.reduce((a, b) => a + b, 0) / times.length, p95: sorted[Math.floor(sorted.length * 0.95)],
-          n: times.length, w: c.width, h: c.height });
+          n: times.length, w: c.width, h: c.height, q: globalThis.laughDemo.quality });
       }
-      requestAnimationFrame(step);
-    })`)) as { mean: number; p95: number; n: number; w: number; h: number };
+      requestAnimationFrame(settle);
+    })`)) as {
+      mean: number;
+      p95: number;
+      n: number;
+      w: number;
+      h: number;
+      q: { pixelRatio: number; shadows: boolean; level: number };
+    };
     figures.push({
       id: 'browser.frame-time.1280x720.ms',
       label: 'Frame time while playing, 1280x720 page, headless Chromium (SwiftShader)',
       value: frame.mean,
       unit: 'ms',
       better: 'lower',
-      note: `${(1000 / frame.mean).toFixed(1)} fps, p95 ${frame.p95.toFixed(1)} ms, ${frame.n} frames, canvas ${frame.w}x${frame.h}; software GL, aim on a real GPU 60 fps`,
+      note: `${(1000 / frame.mean).toFixed(1)} fps, p95 ${frame.p95.toFixed(1)} ms, ${frame.n} frames, canvas ${frame.w}x${frame.h} (adaptive quality level ${frame.q.level}: pixel ratio ${frame.q.pixelRatio}, shadows ${frame.q.shadows ? 'on' : 'off'}); software GL, aim on a real GPU 60 fps`,
     });
     await context.close();
   } finally {
