@@ -1,9 +1,10 @@
 import { describe, expect, it } from 'vitest';
 import { praatIntensity } from '../../src/analysis/praat-intensity.ts';
 import { praatPitch } from '../../src/analysis/praat-pitch.ts';
-import { agreement, fixtureNames, fixtureSamples, loadFixture } from './praat-fixtures.ts';
+import { agreement, fixtureNames, fixtureRange, fixtureSamples, loadFixture } from './praat-fixtures.ts';
 
-// Acceptance bars of algorithms.md 6.4 / issue 6, against parselmouth 0.4.7 (Praat 6.1.38) fixtures.
+// Acceptance bars of algorithms.md 6.4 / issue 6, against parselmouth 0.4.7 (Praat 6.1.38) fixtures,
+// each at the pitch range it was made with (75-600 Hz, or laughmotion's 75-1000 Hz for laugh_*).
 describe('Praat agreement (tests/fixtures/praat)', () => {
   const names = fixtureNames();
   it('has the fixture cases', () => {
@@ -14,9 +15,13 @@ describe('Praat agreement (tests/fixtures/praat)', () => {
       'noise_bursts_44k',
       'silence_44k',
       'clipped_48k',
+      'laugh_glide_44k',
+      'laugh_cross_48k',
+      'laugh_corpus_0',
     ])
       expect(names).toContain(n);
     expect(names.some((n) => n.startsWith('real_'))).toBe(true);
+    expect(names.filter((n) => n.startsWith('laugh_real_')).length).toBe(4);
   });
 
   for (const name of names) {
@@ -28,7 +33,7 @@ describe('Praat agreement (tests/fixtures/praat)', () => {
     }
     it(`${name} (${fx.note})`, () => {
       expect(samples.length).toBe(fx.nSamples);
-      const p = praatPitch(samples, fx.fs);
+      const p = praatPitch(samples, fx.fs, fixtureRange(fx));
       const i = praatIntensity(samples, fx.fs);
       expect(p.nFrames).toBe(fx.pitch.nFrames);
       expect(Math.abs(p.t1 - fx.pitch.t1)).toBeLessThan(1e-12);

@@ -18,8 +18,15 @@ export interface PraatFixture {
   x1: number;
   audio?: string;
   source?: { path: string; decoder: 'wav' | 'sox-f32' };
+  /** Pitch range of the analysis; absent = Praat's default 75-600 Hz (the original fixtures). */
+  range?: { floor: number; ceiling: number };
   pitch: { t1: number; dt: number; nFrames: number; f0: number[]; strength: number[] };
   intensity: { t1: number | null; dt: number; nFrames: number; db: number[] };
+}
+
+/** The praatPitch range parameters the fixture was made with. */
+export function fixtureRange(fx: PraatFixture): { pitchFloor: number; pitchCeiling: number } {
+  return { pitchFloor: fx.range?.floor ?? 75, pitchCeiling: fx.range?.ceiling ?? 600 };
 }
 
 export function fixtureNames(): string[] {
