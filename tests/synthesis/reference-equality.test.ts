@@ -9,7 +9,6 @@
  */
 import { existsSync, readFileSync } from 'node:fs';
 import { describe, expect, it } from 'vitest';
-import { PHONES } from '../../src/core/phonemes.ts';
 import { Rng } from '../../src/core/prng.ts';
 import { N_STREAMS } from '../../src/core/streams.ts';
 import type { AudioFeatures, PhoneSegment } from '../../src/core/types.ts';
@@ -20,6 +19,7 @@ import type { CtplhmmParams, LhmmParams, TplhmmParams } from '../../src/models/m
 import { postureLowPass } from '../../src/models/posture.ts';
 import { planSegments, type SynthesisDetail, synthesizeDetailed } from '../../src/synthesis/synthesize.ts';
 import { smallBundle } from '../models/bundle-fixture.ts';
+import { randomInput } from './inputs.ts';
 
 type Model = 'lhmm' | 'tplhmm' | 'ctplhmm';
 type Output = 'means' | 'smooth';
@@ -209,33 +209,6 @@ function firstDifference(a: ArrayLike<number>, b: ArrayLike<number>): number {
   if (a.length !== b.length) return -2;
   for (let i = 0; i < a.length; i++) if (!Object.is(a[i], b[i])) return i;
   return -1;
-}
-
-function randomInput(seconds: number, seed: number): { phones: PhoneSegment[]; features: AudioFeatures } {
-  const rng = new Rng(seed);
-  const phones: PhoneSegment[] = [];
-  let t = 0.3; // a leading gap (silence filler)
-  while (t < seconds) {
-    const label = PHONES[rng.int(PHONES.length)];
-    const d = Math.min(seconds - t, 0.08 + 0.5 * rng.next());
-    phones.push({
-      label,
-      intensity: label === 'sil' ? null : rng.next() < 0.5 ? 'low' : 'high',
-      start: t,
-      end: t + d,
-    });
-    t += d + (rng.next() < 0.1 ? 0.2 : 0); // and a few gaps
-  }
-  // Features a little shorter than the phones: the last frames take the neutral context.
-  const n = Math.round((seconds - 0.5) * 125);
-  const pitchHz = new Float64Array(n);
-  const energyDb = new Float64Array(n);
-  for (let k = 0; k < n; k++) {
-    const pulse = Math.max(0, Math.sin((2 * Math.PI * 4.5 * k) / 125));
-    energyDb[k] = 45 + 30 * pulse + rng.normal(0, 2);
-    pitchHz[k] = pulse > 0.3 ? 180 + 200 * pulse * rng.next() : 0;
-  }
-  return { phones, features: { fps: 125, pitchHz, energyDb } };
 }
 
 /** The small trained bundle with strong random coupling (some beyond the clamp) and perturbed W. */

@@ -1,0 +1,81 @@
+/**
+ * Same seed => the same animation in Node and in the browser: the page (headless Chromium, skipped when
+ * /usr/bin/chromium is absent) loads models/default.json, synthesizes the same input for the 3 model types,
+ * both output modes, with and without features, and its bit digests of the streams and state paths must
+ * equal Node's. (Chromium runs V8 like Node; other engines may round Math.exp / Math.log2 differently in
+ * the last bit, which changes a draw only when a uniform falls within ~1e-16 of a boundary.)
+ */
+import { existsSync, readFileSync } from 'node:fs';
+import { resolve } from 'node:path';
+import { type Browser, chromium } from 'playwright-core';
+import { createServer, type ViteDevServer } from 'vite';
+import { afterAll, beforeAll, describe, expect, it } from 'vitest';
+import { parseBundle } from '../../src/models/bundle.ts';
+import { synthesizeDetailed } from '../../src/synthesis/synthesize.ts';
+import { bitsDigest } from './bits-digest.ts';
+import { randomInput } from './inputs.ts';
+
+const CHROMIUM = '/usr/bin/chromium';
+const REPO = resolve(import.meta.dirname, '../..');
+const BUNDLE = resolve(REPO, 'models/default.json');
+const ARGS = [
+  '--headless',
+  '--no-sandbox',
+  '--disable-gpu',
+  '--no-first-run',
+  '--disable-background-networking',
+];
+
+describe.skipIf(!existsSync(CHROMIUM) || !existsSync(BUNDLE))('synthesis in Chromium', () => {
+  let server: ViteDevServer;
+  let browser: Browser | undefined;
+  let base = '';
+  beforeAll(async () => {
+    server = await createServer({
+      configFile: false,
+      root: resolve(import.meta.dirname, 'browser-page'),
+      logLevel: 'error',
+      server: { port: 0, host: '127.0.0.1', fs: { allow: [REPO] } },
+    });
+    await server.listen();
+    const addr = server.httpServer?.address();
+    base = `http://127.0.0.1:${typeof addr === 'object' && addr ? addr.port : 0}`;
+  });
+  afterAll(async () => {
+    await browser?.close();
+    await server?.close();
+  });
+
+  it('gives bit for bit the Node output for a seed', { timeout: 120_000 }, async () => {
+    const { phones, features } = randomInput(30, 77);
+    const configs = (['lhmm', 'tplhmm', 'ctplhmm'] as const).flatMap((model) =>
+      (['means', 'smooth'] as const).flatMap((output) =>
+        [true, false].map((withFeatures) => ({ model, output, seed: 5, withFeatures })),
+      ),
+    );
+    const bundle = parseBundle(readFileSync(BUNDLE, 'utf8'), BUNDLE);
+    const want = configs.map((c) => {
+      const d = synthesizeDetailed(
+        bundle,
+        { phones, features: c.withFeatures ? features : undefined },
+        { model: c.model, seed: c.seed, output: c.output },
+      );
+      return bitsDigest([...d.streams, ...d.states]);
+    });
+    browser = await chromium.launch({ executablePath: CHROMIUM, headless: true, args: ARGS });
+    const page = await browser.newPage();
+    await page.goto(`${base}/index.html`);
+    await page.waitForFunction(() => document.title === 'ready', null, { timeout: 60_000 });
+    const input = { phones, pitchHz: Array.from(features.pitchHz), energyDb: Array.from(features.energyDb) };
+    const got = await page.evaluate(
+      ([url, inp, cfg]) =>
+        (
+          window as unknown as { runSynthesis: (u: string, i: unknown, c: unknown) => Promise<string[]> }
+        ).runSynthesis(url, inp, cfg),
+      [`/@fs${BUNDLE}`, input, configs] as const,
+    );
+    // The configs really differ, except LHMM with and without features (LHMM ignores them).
+    expect(new Set(want).size).toBe(configs.length - 2);
+    expect(got).toEqual(want);
+  });
+});
