@@ -1,8 +1,9 @@
 /**
  * Synthesis speed (issue 3): 60 s of laughter (random phones over the whole inventory, laughter-like pitch
  * and energy at 125 fps) from the shipped bundle models/default.json, per model type and output mode,
- * single thread. Median of the timed runs after warm-up (the machine may be shared; the best run is in
- * the note). Split from models.bench.ts so that `npm run bench -- synthesis` times synthesis alone.
+ * single thread. The figure is the median CPU time of the timed runs after warm-up (process.cpuUsage: the
+ * machine may be shared, and CPU time is what one core spends); wall-clock median and best are in the note.
+ * Split from models.bench.ts so that `npm run bench -- synthesis` times synthesis alone.
  */
 import { existsSync, readFileSync } from 'node:fs';
 import { join } from 'node:path';
@@ -72,14 +73,14 @@ const bench: Bench = async ({ quick }) => {
         const c = process.cpuUsage(c0);
         cpu.push((c.user + c.system) / 1000);
       }
-      const ms = median(wall);
+      const ms = median(cpu);
       figures.push({
         id: `models.synth60s.${model}.${output}.ms`,
-        label: `synthesize 60 s of laughter, ${model}, ${output} (${phones.length} phones, with features; median of ${runs})`,
+        label: `synthesize 60 s of laughter, ${model}, ${output} (${phones.length} phones, with features; CPU ms, median of ${runs})`,
         value: ms,
         unit: 'ms',
         better: 'lower',
-        note: `best ${Math.min(...wall).toFixed(2)} ms, CPU median ${median(cpu).toFixed(2)} ms; ${(60000 / ms).toFixed(0)}x real time${model === 'ctplhmm' ? ' (aim < 10 ms)' : ''}`,
+        note: `wall median ${median(wall).toFixed(2)} ms, wall best ${Math.min(...wall).toFixed(2)} ms; ${(60000 / ms).toFixed(0)}x real time on one core${model === 'ctplhmm' ? ' (aim < 10 ms)' : ''}`,
       });
     }
   }
