@@ -53,8 +53,12 @@ interface FlatChain {
   /** LHMM: A per edge; TPLHMM: W per edge, D weights each. */
   w: Float64Array;
   D: number;
-  /** LHMM: the row sums of A (summed in successor order, as the draw needs them). */
-  rowSum: Float64Array;
+  /**
+   * Constant rows: LHMM A, TPLHMM without features exp(W_e[0] - row max); their sums in successor order.
+   * The same numbers, in the same order, as the per-frame computation, so precomputing them keeps the bits.
+   */
+  constW: Float64Array;
+  constSum: Float64Array;
   pi: Float64Array;
   means: Float64Array;
   maxDeg: number;
@@ -67,24 +71,37 @@ function flatChain(chain: LhmmParams | TplhmmParams, kind: 'lhmm' | 'tplhmm'): F
   const tgt = Int32Array.from(chain.succ.flat());
   const D = kind === 'lhmm' ? 1 : (chain as TplhmmParams).featureDim;
   const w = new Float64Array(off[N] * D);
-  const rowSum = new Float64Array(N);
+  const constW = new Float64Array(off[N]);
+  const constSum = new Float64Array(N);
   for (let i = 0; i < N; i++)
     for (let k = 0; k < chain.succ[i].length; k++) {
       const e = off[i] + k;
-      if (kind === 'lhmm') {
-        w[e] = (chain as LhmmParams).A[i][k];
-        rowSum[i] += w[e];
-      } else for (let d = 0; d < D; d++) w[e * D + d] = (chain as TplhmmParams).W[i][k][d];
+      if (kind === 'lhmm') w[e] = constW[e] = (chain as LhmmParams).A[i][k];
+      else for (let d = 0; d < D; d++) w[e * D + d] = (chain as TplhmmParams).W[i][k][d];
     }
   let maxDeg = 0;
-  for (let i = 0; i < N; i++) maxDeg = Math.max(maxDeg, off[i + 1] - off[i]);
+  for (let i = 0; i < N; i++) {
+    const e0 = off[i];
+    const e1 = off[i + 1];
+    maxDeg = Math.max(maxDeg, e1 - e0);
+    if (kind === 'tplhmm') {
+      let mx = Number.NEGATIVE_INFINITY;
+      for (let e = e0; e < e1; e++) if (w[e * D] > mx) mx = w[e * D];
+      for (let e = e0; e < e1; e++) {
+        const x = w[e * D] - mx;
+        constW[e] = x === 0 ? 1 : Math.exp(x);
+      }
+    }
+    for (let e = e0; e < e1; e++) constSum[i] += constW[e];
+  }
   return {
     N,
     off,
     tgt,
     w,
     D,
-    rowSum,
+    constW,
+    constSum,
     maxDeg,
     pi: Float64Array.from(chain.pi),
     means: Float64Array.from(chain.means),
@@ -148,17 +165,17 @@ function sampleChain(
   a: number,
 ): void {
   if (T === 0) return;
-  const { off, tgt, w, D, rowSum } = f;
+  const { off, tgt, w, D, constW, constSum } = f;
   out[a] = init ?? rng.categorical(f.pi);
-  if (kind === 'lhmm') {
+  if (kind === 'lhmm' || !phi) {
     for (let t = 1; t < T; t++) {
       const i = out[a + t - 1];
       const e0 = off[i];
       const K = off[i + 1] - e0;
-      let r = rng.next() * rowSum[i];
+      let r = rng.next() * constSum[i];
       let k = 0;
       for (; k < K - 1; k++) {
-        r -= w[e0 + k];
+        r -= constW[e0 + k];
         if (r < 0) break;
       }
       out[a + t] = tgt[e0 + k];
@@ -177,15 +194,13 @@ function sampleChain(
       const wo = (e0 + k) * D;
       let v = w[wo];
       // Unrolled for the project's 6 features: the same additions in the same order.
-      if (phi) {
-        if (D === 6) {
-          v += w[wo + 1] * phi[po + 1];
-          v += w[wo + 2] * phi[po + 2];
-          v += w[wo + 3] * phi[po + 3];
-          v += w[wo + 4] * phi[po + 4];
-          v += w[wo + 5] * phi[po + 5];
-        } else for (let d = 1; d < D; d++) v += w[wo + d] * phi[po + d];
-      }
+      if (D === 6) {
+        v += w[wo + 1] * phi[po + 1];
+        v += w[wo + 2] * phi[po + 2];
+        v += w[wo + 3] * phi[po + 3];
+        v += w[wo + 4] * phi[po + 4];
+        v += w[wo + 5] * phi[po + 5];
+      } else for (let d = 1; d < D; d++) v += w[wo + d] * phi[po + d];
       p[k] = v;
       if (v > mx) mx = v;
     }
