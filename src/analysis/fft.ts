@@ -1,18 +1,25 @@
 /**
- * FFT of real sequences of length n = 2^k or 3 * 2^k, computed as one complex FFT of half the length
- * (even samples as real part, odd samples as imaginary part) followed by the usual split into the
- * spectrum of the real sequence. The complex FFT is radix-4 (plus one radix-2 stage when needed) on
- * bit-reversed input; for 3 * 2^k, three such FFTs of the stride-3 subsequences are combined by one
- * radix-3 pass. Tables are precomputed once per size. Used for the autocorrelations of Praat's pitch
- * analysis (algorithms.md 6.1 steps 4-5), where 3 * 2^k sizes save a quarter of the work.
+ * FFT of real sequences of length n = 2^k, 3 * 2^k or 5 * 2^k, computed as one complex FFT of half
+ * the length (even samples as real part, odd samples as imaginary part) followed by the usual split
+ * into the spectrum of the real sequence. The complex FFT works on interleaved [re, im] arrays: a
+ * decimation-in-time radix-4 FFT whose first pass (radix 8 when k is odd, else radix 4, no twiddles)
+ * reads the input straight from its bit-reversed places, so no separate permutation pass is needed;
+ * for 3 * 2^k and 5 * 2^k, three or five such FFTs of the stride-3 or stride-5 subsequences are
+ * combined by one radix-3 or radix-5 pass, done together with the real split. Tables (bit reversal,
+ * per-pass twiddles) are precomputed once per size and every buffer is reused, so a transform
+ * allocates nothing. Used for the autocorrelations of Praat's pitch analysis (algorithms.md 6.1
+ * steps 4-5), where the 3 * 2^k and 5 * 2^k sizes save work, and by the log-mel front end of
+ * src/transcription.
  */
 
-/** Complex FFT of a power-of-2 size, in place on arrays holding bit-reversed input. */
+/** Complex FFT of a power-of-2 size on interleaved data. */
 class Pow2Fft {
   readonly size: number;
-  readonly rev: Uint32Array;
-  readonly oddStages: boolean;
-  private readonly passTwiddles: Float64Array[];
+  private readonly rev: Uint32Array;
+  /** Size of the twiddle-free first pass: 1, 2, 4 or 8. */
+  private readonly first: number;
+  /** Per radix-4 pass of quarter-span q: [u, v, w] = [W^2j, W^j, W^3j], W = e^{-2 pi i / 4q}, j < q. */
+  private readonly twiddles: Float64Array[] = [];
 
   constructor(size: number) {
     this.size = size;
@@ -24,11 +31,8 @@ class Pow2Fft {
       for (let b = 0; b < bits; b++) if (i & (1 << b)) r |= 1 << (bits - 1 - b);
       this.rev[i] = r;
     }
-    this.oddStages = bits % 2 === 1;
-    // Per radix-4 pass of quarter-span q: [u, v, w] = [W^2j, W^j, W^3j] with W = e^{-2 pi i / 4q},
-    // for j < q, interleaved.
-    this.passTwiddles = [];
-    for (let q = this.oddStages ? 2 : 1; 4 * q <= size; q *= 4) {
+    this.first = bits === 0 ? 1 : bits === 1 ? 2 : bits % 2 === 0 ? 4 : 8;
+    for (let q = this.first; 4 * q <= size; q *= 4) {
       const tw = new Float64Array(6 * q);
       for (let j = 0; j < q; j++) {
         const ang = (-2 * Math.PI * j) / (4 * q);
@@ -39,200 +43,460 @@ class Pow2Fft {
         tw[6 * j + 4] = Math.cos(3 * ang);
         tw[6 * j + 5] = Math.sin(3 * ang);
       }
-      this.passTwiddles.push(tw);
+      this.twiddles.push(tw);
     }
   }
 
-  /** Forward FFT in place; `firstStageDone` when the caller already did the radix-2 stage. */
-  run(zr: Float64Array, zi: Float64Array, firstStageDone = false): void {
-    const m = this.size;
-    let q = 1;
-    if (this.oddStages) {
-      if (!firstStageDone) {
-        for (let a = 0; a < m; a += 2) {
-          const b = a + 1;
-          const xr = zr[b];
-          const xi = zi[b];
-          zr[b] = zr[a] - xr;
-          zi[b] = zi[a] - xi;
-          zr[a] += xr;
-          zi[a] += xi;
-        }
-      }
-      q = 2;
+  /**
+   * z (interleaved, natural order, 2 size values) = FFT of the complex sequence whose element j is
+   * (src[off + stride j], src[off + stride j + 1]).
+   */
+  transform(src: Float64Array, off: number, stride: number, z: Float64Array): void {
+    const { size: m, rev } = this;
+    const f = this.first;
+    if (f === 8) first8(src, off, stride, rev, m, z);
+    else if (f === 4) first4(src, off, stride, rev, m, z);
+    else if (f === 2) {
+      const a = off;
+      const b = off + stride;
+      z[0] = src[a] + src[b];
+      z[1] = src[a + 1] + src[b + 1];
+      z[2] = src[a] - src[b];
+      z[3] = src[a + 1] - src[b + 1];
+    } else {
+      z[0] = src[off];
+      z[1] = src[off + 1];
     }
-    for (let pass = 0; 4 * q <= m; q *= 4, pass++) {
-      const size = 4 * q;
-      const tw = this.passTwiddles[pass];
-      // Blocks outer, twiddles inner: sequential access to the data and to this pass's twiddles.
-      for (let start = 0; start < m; start += size) {
-        for (let j = 0; j < q; j++) {
-          const t = 6 * j;
-          const ur = tw[t];
-          const ui = tw[t + 1];
-          const vr = tw[t + 2];
-          const vi = tw[t + 3];
-          const wr = tw[t + 4];
-          const wi = tw[t + 5];
-          const a = start + j;
-          const a1 = a + q;
-          const a2 = a1 + q;
-          const a3 = a2 + q;
-          const x0r = zr[a];
-          const x0i = zi[a];
-          const x1r = zr[a1];
-          const x1i = zi[a1];
-          const x2r = zr[a2];
-          const x2i = zi[a2];
-          const x3r = zr[a3];
-          const x3i = zi[a3];
-          // u = v^2 on x1, v on x2, w = v^3 on x3 (radix 4 with three multiplications).
-          const t1r = x1r * ur - x1i * ui;
-          const t1i = x1r * ui + x1i * ur;
-          const t2r = x2r * vr - x2i * vi;
-          const t2i = x2r * vi + x2i * vr;
-          const t3r = x3r * wr - x3i * wi;
-          const t3i = x3r * wi + x3i * wr;
-          const ar = x0r + t1r;
-          const ai = x0i + t1i;
-          const br = x0r - t1r;
-          const bi = x0i - t1i;
-          const cr = t2r + t3r;
-          const ci = t2i + t3i;
-          const dr = t2r - t3r;
-          const di = t2i - t3i;
-          zr[a] = ar + cr;
-          zi[a] = ai + ci;
-          zr[a2] = ar - cr;
-          zi[a2] = ai - ci;
-          // b - i d and b + i d.
-          zr[a1] = br + di;
-          zi[a1] = bi - dr;
-          zr[a3] = br - di;
-          zi[a3] = bi + dr;
-        }
-      }
+    let pass = 0;
+    for (let q = f; 4 * q <= m; q *= 4) radix4Pass(z, m, q, this.twiddles[pass++]);
+  }
+}
+
+/** First pass, radix 4 without twiddles: block b of 4 outputs from the inputs rev[b..b+3]. */
+function first4(
+  src: Float64Array,
+  off: number,
+  stride: number,
+  rev: Uint32Array,
+  m: number,
+  z: Float64Array,
+) {
+  for (let b = 0; b < m; b += 4) {
+    const i0 = off + stride * rev[b];
+    const i1 = off + stride * rev[b + 1];
+    const i2 = off + stride * rev[b + 2];
+    const i3 = off + stride * rev[b + 3];
+    const x0r = src[i0];
+    const x0i = src[i0 + 1];
+    const x1r = src[i1];
+    const x1i = src[i1 + 1];
+    const x2r = src[i2];
+    const x2i = src[i2 + 1];
+    const x3r = src[i3];
+    const x3i = src[i3 + 1];
+    const ar = x0r + x1r;
+    const ai = x0i + x1i;
+    const br = x0r - x1r;
+    const bi = x0i - x1i;
+    const cr = x2r + x3r;
+    const ci = x2i + x3i;
+    const dr = x2r - x3r;
+    const di = x2i - x3i;
+    const o = 2 * b;
+    z[o] = ar + cr;
+    z[o + 1] = ai + ci;
+    z[o + 4] = ar - cr;
+    z[o + 5] = ai - ci;
+    // b - i d and b + i d.
+    z[o + 2] = br + di;
+    z[o + 3] = bi - dr;
+    z[o + 6] = br - di;
+    z[o + 7] = bi + dr;
+  }
+}
+
+/** First pass, radix 8 without general twiddles (only e^{-i pi k / 4}): block b of 8 outputs. */
+function first8(
+  src: Float64Array,
+  off: number,
+  stride: number,
+  rev: Uint32Array,
+  m: number,
+  z: Float64Array,
+) {
+  const H = Math.SQRT1_2;
+  for (let b = 0; b < m; b += 8) {
+    const i0 = off + stride * rev[b];
+    const i1 = off + stride * rev[b + 1];
+    const i2 = off + stride * rev[b + 2];
+    const i3 = off + stride * rev[b + 3];
+    const i4 = off + stride * rev[b + 4];
+    const i5 = off + stride * rev[b + 5];
+    const i6 = off + stride * rev[b + 6];
+    const i7 = off + stride * rev[b + 7];
+    // 2-point DFTs.
+    const p0r = src[i0];
+    const p0i = src[i0 + 1];
+    const p1r = src[i1];
+    const p1i = src[i1 + 1];
+    const p2r = src[i2];
+    const p2i = src[i2 + 1];
+    const p3r = src[i3];
+    const p3i = src[i3 + 1];
+    const p4r = src[i4];
+    const p4i = src[i4 + 1];
+    const p5r = src[i5];
+    const p5i = src[i5 + 1];
+    const p6r = src[i6];
+    const p6i = src[i6 + 1];
+    const p7r = src[i7];
+    const p7i = src[i7 + 1];
+    const a0r = p0r + p1r;
+    const a0i = p0i + p1i;
+    const a1r = p0r - p1r;
+    const a1i = p0i - p1i;
+    const a2r = p2r + p3r;
+    const a2i = p2i + p3i;
+    const a3r = p2r - p3r;
+    const a3i = p2i - p3i;
+    const a4r = p4r + p5r;
+    const a4i = p4i + p5i;
+    const a5r = p4r - p5r;
+    const a5i = p4i - p5i;
+    const a6r = p6r + p7r;
+    const a6i = p6i + p7i;
+    const a7r = p6r - p7r;
+    const a7i = p6i - p7i;
+    // 4-point DFTs (twiddle -i on the odd halves).
+    const b0r = a0r + a2r;
+    const b0i = a0i + a2i;
+    const b2r = a0r - a2r;
+    const b2i = a0i - a2i;
+    const b1r = a1r + a3i;
+    const b1i = a1i - a3r;
+    const b3r = a1r - a3i;
+    const b3i = a1i + a3r;
+    const b4r = a4r + a6r;
+    const b4i = a4i + a6i;
+    const b6r = a4r - a6r;
+    const b6i = a4i - a6i;
+    const b5r = a5r + a7i;
+    const b5i = a5i - a7r;
+    const b7r = a5r - a7i;
+    const b7i = a5i + a7r;
+    // 8-point DFT: b4..b7 times e^{-i pi k / 4}, k = 0..3.
+    const t5r = H * (b5r + b5i);
+    const t5i = H * (b5i - b5r);
+    const t7r = H * (b7i - b7r);
+    const t7i = -H * (b7r + b7i);
+    const o = 2 * b;
+    z[o] = b0r + b4r;
+    z[o + 1] = b0i + b4i;
+    z[o + 8] = b0r - b4r;
+    z[o + 9] = b0i - b4i;
+    z[o + 2] = b1r + t5r;
+    z[o + 3] = b1i + t5i;
+    z[o + 10] = b1r - t5r;
+    z[o + 11] = b1i - t5i;
+    z[o + 4] = b2r + b6i;
+    z[o + 5] = b2i - b6r;
+    z[o + 12] = b2r - b6i;
+    z[o + 13] = b2i + b6r;
+    z[o + 6] = b3r + t7r;
+    z[o + 7] = b3i + t7i;
+    z[o + 14] = b3r - t7r;
+    z[o + 15] = b3i - t7i;
+  }
+}
+
+/** One radix-4 DIT pass joining 4 DFTs of size q into one of size 4q, in place (interleaved, m complex). */
+function radix4Pass(z: Float64Array, m: number, q: number, tw: Float64Array): void {
+  const q2 = 2 * q;
+  const span = 8 * q;
+  const end = 2 * m;
+  // Twiddles outer, blocks inner: each twiddle triple is loaded once per pass.
+  for (let j = 0; j < q; j++) {
+    const t = 6 * j;
+    const ur = tw[t];
+    const ui = tw[t + 1];
+    const vr = tw[t + 2];
+    const vi = tw[t + 3];
+    const wr = tw[t + 4];
+    const wi = tw[t + 5];
+    for (let a = 2 * j; a < end; a += span) {
+      const a1 = a + q2;
+      const a2 = a1 + q2;
+      const a3 = a2 + q2;
+      const x0r = z[a];
+      const x0i = z[a + 1];
+      const x1r = z[a1];
+      const x1i = z[a1 + 1];
+      const x2r = z[a2];
+      const x2i = z[a2 + 1];
+      const x3r = z[a3];
+      const x3i = z[a3 + 1];
+      // The bit-reversed sub-DFT at offset q holds the inputs = 2 mod 4: it takes W^2j.
+      const t1r = x1r * ur - x1i * ui;
+      const t1i = x1r * ui + x1i * ur;
+      const t2r = x2r * vr - x2i * vi;
+      const t2i = x2r * vi + x2i * vr;
+      const t3r = x3r * wr - x3i * wi;
+      const t3i = x3r * wi + x3i * wr;
+      const ar = x0r + t1r;
+      const ai = x0i + t1i;
+      const br = x0r - t1r;
+      const bi = x0i - t1i;
+      const cr = t2r + t3r;
+      const ci = t2i + t3i;
+      const dr = t2r - t3r;
+      const di = t2i - t3i;
+      z[a] = ar + cr;
+      z[a + 1] = ai + ci;
+      z[a2] = ar - cr;
+      z[a2 + 1] = ai - ci;
+      // b - i d and b + i d.
+      z[a1] = br + di;
+      z[a1 + 1] = bi - dr;
+      z[a3] = br - di;
+      z[a3 + 1] = bi + dr;
     }
   }
 }
 
 const SIN60 = Math.sqrt(3) / 2;
+// 5-point DFT constants: cos and sin of 2 pi / 5 and 4 pi / 5.
+const C51 = Math.cos((2 * Math.PI) / 5);
+const C52 = Math.cos((4 * Math.PI) / 5);
+const S51 = Math.sin((2 * Math.PI) / 5);
+const S52 = Math.sin((4 * Math.PI) / 5);
+
+/**
+ * X[j] and X[m - j] (0 <= j <= m/2) from Z[j] = (a, b) and Z[m - j] = (c, d), each written when its
+ * index is <= kmax (as |X|^2 into outRe when `power`); j = 0 gives X[0] and X[m] from Z[0] alone.
+ */
+function emit(
+  outRe: Float64Array,
+  outIm: Float64Array,
+  w: Float64Array,
+  j: number,
+  m: number,
+  kmax: number,
+  power: boolean,
+  a: number,
+  b: number,
+  c: number,
+  d: number,
+): void {
+  let r1: number;
+  let i1: number;
+  let r2: number;
+  let i2: number;
+  if (j === 0) {
+    r1 = a + b;
+    i1 = 0;
+    r2 = a - b;
+    i2 = 0;
+  } else {
+    const er = 0.5 * (a + c);
+    const ei = 0.5 * (b - d);
+    const or = 0.5 * (b + d);
+    const oi = -0.5 * (a - c);
+    const w1 = w[2 * j];
+    const w2 = w[2 * j + 1];
+    const pr = w1 * or - w2 * oi;
+    const pi = w1 * oi + w2 * or;
+    r1 = er + pr;
+    i1 = ei + pi;
+    r2 = er - pr;
+    i2 = pi - ei;
+  }
+  const j2 = m - j;
+  if (power) {
+    outRe[j] = r1 * r1 + i1 * i1;
+    outRe[j2] = r2 * r2 + i2 * i2;
+    return;
+  }
+  if (j <= kmax) {
+    outRe[j] = r1;
+    outIm[j] = i1;
+  }
+  if (j2 <= kmax) {
+    outRe[j2] = r2;
+    outIm[j2] = i2;
+  }
+}
 
 export class RealFft {
   readonly n: number;
-  /** Complex size n / 2. */
+  /** Complex size n / 2 = radix * 2^k. */
   private readonly m: number;
-  /** 1 for m = 2^k, 3 for m = 3 * 2^k. */
+  /** 1, 3 or 5. */
   private readonly radix: number;
   private readonly sub: Pow2Fft;
-  /** e^{-2 pi i k / n} for k <= m (the real-to-complex split's twiddles). */
-  private readonly wr: Float64Array;
-  private readonly wi: Float64Array;
-  /** The complex FFT's result (natural order). */
-  private readonly zr: Float64Array;
-  private readonly zi: Float64Array;
-  /** For radix 3: the three sub-FFT buffers and the twiddles W_m^k, W_m^2k. */
-  private readonly br: Float64Array[] = [];
-  private readonly bi: Float64Array[] = [];
-  private readonly t1r: Float64Array = new Float64Array(0);
-  private readonly t1i: Float64Array = new Float64Array(0);
-  private readonly t2r: Float64Array = new Float64Array(0);
-  private readonly t2i: Float64Array = new Float64Array(0);
-  private readonly ur: Float64Array;
-  private readonly ui: Float64Array;
+  /** e^{-2 pi i k / n}, k <= m / 2, interleaved (the real-to-complex split's twiddles). */
+  private readonly w: Float64Array;
+  /** The complex FFT's result, interleaved, natural order. */
+  private readonly z: Float64Array;
+  /** For radix > 1: the sub-FFTs' results (interleaved, one after another). */
+  private readonly s: Float64Array;
+  /** Views of s, one per sub-FFT. */
+  private readonly subs: Float64Array[] = [];
+  /** W_m^(qk), q = 1..radix-1, k < m / radix, interleaved per k. */
+  private readonly wq: Float64Array;
+  /** One radix butterfly's outputs Z[k + sM], s < radix, for two groups (k and M - k). */
+  private readonly g = new Float64Array(20);
+  /** Zero-padded copy of input shorter than n (or not a Float64Array); interleaved input of inverse(). */
+  private readonly pad: Float64Array;
 
   constructor(n: number) {
     const p2 = (v: number) => v >= 1 && (v & (v - 1)) === 0;
-    if (!Number.isInteger(n) || n < 4 || !(p2(n) || (n % 3 === 0 && p2(n / 3) && n >= 6)))
-      throw new RangeError(`FFT size must be 2^k >= 4 or 3 * 2^k >= 6, got ${n}`);
+    const ok =
+      Number.isInteger(n) &&
+      n >= 4 &&
+      (p2(n) || (n % 3 === 0 && p2(n / 3) && n >= 6) || (n % 5 === 0 && p2(n / 5) && n >= 10));
+    if (!ok) throw new RangeError(`FFT size must be 2^k >= 4, 3 * 2^k >= 6 or 5 * 2^k >= 10, got ${n}`);
     this.n = n;
     const m = n >> 1;
     this.m = m;
-    this.radix = p2(m) ? 1 : 3;
-    const M = m / this.radix;
+    this.radix = p2(m) ? 1 : m % 3 === 0 ? 3 : 5;
+    const R = this.radix;
+    const M = m / R;
     this.sub = new Pow2Fft(M);
-    this.wr = new Float64Array(m + 1);
-    this.wi = new Float64Array(m + 1);
-    for (let k = 0; k <= m; k++) {
-      this.wr[k] = Math.cos((2 * Math.PI * k) / n);
-      this.wi[k] = -Math.sin((2 * Math.PI * k) / n);
+    const h = m >> 1;
+    this.w = new Float64Array(2 * (h + 1));
+    for (let k = 0; k <= h; k++) {
+      this.w[2 * k] = Math.cos((2 * Math.PI * k) / n);
+      this.w[2 * k + 1] = -Math.sin((2 * Math.PI * k) / n);
     }
-    this.zr = new Float64Array(m);
-    this.zi = new Float64Array(m);
-    this.ur = new Float64Array(m);
-    this.ui = new Float64Array(m);
-    if (this.radix === 3) {
-      for (let r = 0; r < 3; r++) {
-        this.br.push(new Float64Array(M));
-        this.bi.push(new Float64Array(M));
+    this.z = new Float64Array(2 * m);
+    this.pad = new Float64Array(n);
+    this.s = new Float64Array(R > 1 ? 2 * m : 0);
+    for (let r = 0; r < (R > 1 ? R : 0); r++) this.subs.push(this.s.subarray(2 * M * r, 2 * M * (r + 1)));
+    this.wq = new Float64Array(R > 1 ? 2 * (R - 1) * M : 0);
+    for (let k = 0; k < (R > 1 ? M : 0); k++)
+      for (let q = 1; q < R; q++) {
+        const o = 2 * ((R - 1) * k + q - 1);
+        this.wq[o] = Math.cos((2 * Math.PI * q * k) / m);
+        this.wq[o + 1] = -Math.sin((2 * Math.PI * q * k) / m);
       }
-      this.t1r = new Float64Array(M);
-      this.t1i = new Float64Array(M);
-      this.t2r = new Float64Array(M);
-      this.t2i = new Float64Array(M);
-      for (let k = 0; k < M; k++) {
-        this.t1r[k] = Math.cos((2 * Math.PI * k) / m);
-        this.t1i[k] = -Math.sin((2 * Math.PI * k) / m);
-        this.t2r[k] = Math.cos((4 * Math.PI * k) / m);
-        this.t2i[k] = -Math.sin((4 * Math.PI * k) / m);
-      }
-    }
   }
 
-  /** Complex FFT of (inR, inI) (length m, natural order; len values, the rest zero) into zr, zi. */
-  private complexForward(inR: Float64Array, inI: Float64Array): void {
-    const { m, zr, zi, sub } = this;
-    const rev = sub.rev;
-    if (this.radix === 1) {
-      for (let j = 0; j < m; j++) {
-        const r = rev[j];
-        zr[r] = inR[j];
-        zi[r] = inI[j];
-      }
-      sub.run(zr, zi);
+  /** The sub-FFTs of the radix's stride subsequences of (src[2j], src[2j + 1]) into s (or z for radix 1). */
+  private subTransforms(src: Float64Array): void {
+    const R = this.radix;
+    if (R === 1) {
+      this.sub.transform(src, 0, 2, this.z);
       return;
     }
-    const M = sub.size;
-    for (let r = 0; r < 3; r++) {
-      const br = this.br[r];
-      const bi = this.bi[r];
-      for (let t = 0; t < M; t++) {
-        const p = rev[t];
-        br[p] = inR[3 * t + r];
-        bi[p] = inI[3 * t + r];
-      }
-      sub.run(br, bi);
-    }
-    this.combine3();
+    // Sub-FFT r takes element Rt + r, i.e. (src[2Rt + 2r], src[2Rt + 2r + 1]).
+    const { subs } = this;
+    for (let r = 0; r < R; r++) this.sub.transform(src, 2 * r, 2 * R, subs[r]);
   }
 
-  /** X[k + sM] = A[k] + w^s W^k B[k] + w^2s W^2k C[k] (w = e^{-2 pi i / 3}), s = 0, 1, 2. */
-  private combine3(): void {
-    const { zr, zi, t1r, t1i, t2r, t2i } = this;
-    const M = this.sub.size;
-    const [ar, b1r, c1r] = this.br;
-    const [ai, b1i, c1i] = this.bi;
-    for (let k = 0; k < M; k++) {
-      const xr = ar[k];
-      const xi = ai[k];
-      const br = b1r[k] * t1r[k] - b1i[k] * t1i[k];
-      const bi = b1r[k] * t1i[k] + b1i[k] * t1r[k];
-      const cr = c1r[k] * t2r[k] - c1i[k] * t2i[k];
-      const ci = c1r[k] * t2i[k] + c1i[k] * t2r[k];
+  /** g[o..o + 2R) = Z[k + sM], s < R: the radix-3 or radix-5 butterfly of column k. */
+  private butterfly(k: number, o: number): void {
+    const { s, wq, g } = this;
+    const M2 = 2 * this.sub.size;
+    const k2 = 2 * k;
+    if (this.radix === 3) {
+      const t = 4 * k;
+      const xr = s[k2];
+      const xi = s[k2 + 1];
+      const b1r = s[M2 + k2];
+      const b1i = s[M2 + k2 + 1];
+      const c1r = s[2 * M2 + k2];
+      const c1i = s[2 * M2 + k2 + 1];
+      const br = b1r * wq[t] - b1i * wq[t + 1];
+      const bi = b1r * wq[t + 1] + b1i * wq[t];
+      const cr = c1r * wq[t + 2] - c1i * wq[t + 3];
+      const ci = c1r * wq[t + 3] + c1i * wq[t + 2];
       const sr = br + cr;
       const si = bi + ci;
       const dr = SIN60 * (br - cr);
       const di = SIN60 * (bi - ci);
       const hr = xr - 0.5 * sr;
       const hi = xi - 0.5 * si;
-      zr[k] = xr + sr;
-      zi[k] = xi + si;
+      g[o] = xr + sr;
+      g[o + 1] = xi + si;
       // -i sin60 d and +i sin60 d.
-      zr[k + M] = hr + di;
-      zi[k + M] = hi - dr;
-      zr[k + 2 * M] = hr - di;
-      zi[k + 2 * M] = hi + dr;
+      g[o + 2] = hr + di;
+      g[o + 3] = hi - dr;
+      g[o + 4] = hr - di;
+      g[o + 5] = hi + dr;
+      return;
     }
+    const t = 8 * k;
+    const x0r = s[k2];
+    const x0i = s[k2 + 1];
+    let ar = s[M2 + k2];
+    let ai = s[M2 + k2 + 1];
+    const x1r = ar * wq[t] - ai * wq[t + 1];
+    const x1i = ar * wq[t + 1] + ai * wq[t];
+    ar = s[2 * M2 + k2];
+    ai = s[2 * M2 + k2 + 1];
+    const x2r = ar * wq[t + 2] - ai * wq[t + 3];
+    const x2i = ar * wq[t + 3] + ai * wq[t + 2];
+    ar = s[3 * M2 + k2];
+    ai = s[3 * M2 + k2 + 1];
+    const x3r = ar * wq[t + 4] - ai * wq[t + 5];
+    const x3i = ar * wq[t + 5] + ai * wq[t + 4];
+    ar = s[4 * M2 + k2];
+    ai = s[4 * M2 + k2 + 1];
+    const x4r = ar * wq[t + 6] - ai * wq[t + 7];
+    const x4i = ar * wq[t + 7] + ai * wq[t + 6];
+    // 5-point DFT: X1,4 = a1 -+ i b1, X2,3 = a2 -+ i b2.
+    const t1r = x1r + x4r;
+    const t1i = x1i + x4i;
+    const t2r = x2r + x3r;
+    const t2i = x2i + x3i;
+    const t3r = x1r - x4r;
+    const t3i = x1i - x4i;
+    const t4r = x2r - x3r;
+    const t4i = x2i - x3i;
+    const a1r = x0r + C51 * t1r + C52 * t2r;
+    const a1i = x0i + C51 * t1i + C52 * t2i;
+    const a2r = x0r + C52 * t1r + C51 * t2r;
+    const a2i = x0i + C52 * t1i + C51 * t2i;
+    const b1r = S51 * t3r + S52 * t4r;
+    const b1i = S51 * t3i + S52 * t4i;
+    const b2r = S52 * t3r - S51 * t4r;
+    const b2i = S52 * t3i - S51 * t4i;
+    g[o] = x0r + t1r + t2r;
+    g[o + 1] = x0i + t1i + t2i;
+    g[o + 2] = a1r + b1i;
+    g[o + 3] = a1i - b1r;
+    g[o + 4] = a2r + b2i;
+    g[o + 5] = a2i - b2r;
+    g[o + 6] = a2r - b2i;
+    g[o + 7] = a2i + b2r;
+    g[o + 8] = a1r - b1i;
+    g[o + 9] = a1i + b1r;
+  }
+
+  /** z = complex FFT of the m values (src[2j], src[2j + 1]). */
+  private complexForward(src: Float64Array): void {
+    this.subTransforms(src);
+    const R = this.radix;
+    if (R === 1) return;
+    const { z, g } = this;
+    const M = this.sub.size;
+    for (let k = 0; k < M; k++) {
+      this.butterfly(k, 0);
+      for (let q = 0; q < R; q++) {
+        z[2 * (k + q * M)] = g[2 * q];
+        z[2 * (k + q * M) + 1] = g[2 * q + 1];
+      }
+    }
+  }
+
+  /** The input as a Float64Array of length n (zero-padded copy when shorter or of another type). */
+  private padded(x: Float64Array | readonly number[]): Float64Array {
+    if (x instanceof Float64Array && x.length === this.n) return x;
+    const { pad } = this;
+    const len = Math.min(x.length, this.n);
+    for (let i = 0; i < len; i++) pad[i] = x[i];
+    pad.fill(0, len);
+    return pad;
   }
 
   /**
@@ -240,75 +504,91 @@ export class RealFft {
    * outRe/outIm must have length >= n/2 + 1.
    */
   forward(x: Float64Array | readonly number[], outRe: Float64Array, outIm: Float64Array): void {
-    const { m, zr, zi } = this;
-    const len = Math.min(x.length, 2 * m);
-    if (this.radix === 1 && this.sub.oddStages && len <= m) {
-      // Only the first half of z is non-zero: its first radix-2 stage pairs z[j] (at rev[j], even)
-      // with the zero z[j + m/2] (at rev[j] + 1), so both outputs equal z[j]; do it while loading.
-      const rev = this.sub.rev;
-      for (let j = 0; j < m >> 1; j++) {
-        const r = rev[j];
-        const e = 2 * j;
-        const re = e < len ? x[e] : 0;
-        const im = e + 1 < len ? x[e + 1] : 0;
-        zr[r] = re;
-        zi[r] = im;
-        zr[r + 1] = re;
-        zi[r + 1] = im;
+    this.run(this.padded(x), outRe, outIm, this.m, false);
+  }
+
+  /** forward() for X[0..kmax] only (the other values of outRe/outIm are left as they were). */
+  forwardUpTo(
+    x: Float64Array | readonly number[],
+    outRe: Float64Array,
+    outIm: Float64Array,
+    kmax: number,
+  ): void {
+    this.run(this.padded(x), outRe, outIm, kmax, false);
+  }
+
+  /** Power spectrum |X[k]|^2, k = 0..n/2, of x (zero-padded to n when shorter). */
+  power(x: Float64Array | readonly number[], out: Float64Array): void {
+    this.run(this.padded(x), out, out, this.m, true);
+  }
+
+  /**
+   * X[0..kmax] into (outRe, outIm), or |X|^2 into outRe when `power`. With E, O the spectra of the
+   * even and odd samples, X[k] = E[k] + W^k O[k], E = (Z[k] + conj Z[m-k]) / 2,
+   * O = (Z[k] - conj Z[m-k]) / 2i, and X[m-k] = conj(E[k] - W^k O[k]): each pair (k, m - k) comes
+   * from Z[k] and Z[m-k] (see emit()).
+   */
+  private run(x: Float64Array, outRe: Float64Array, outIm: Float64Array, kmax: number, power: boolean): void {
+    const { m, z, w } = this;
+    const R = this.radix;
+    this.subTransforms(x);
+    if (R === 1) {
+      for (let k = 0; k <= m >> 1; k++) {
+        const j2 = k === 0 ? 0 : 2 * (m - k);
+        emit(outRe, outIm, w, k, m, kmax, power, z[2 * k], z[2 * k + 1], z[j2], z[j2 + 1]);
       }
-      this.sub.run(zr, zi, true);
-    } else if (this.radix === 3) {
-      // z[3t + r] = x[6t + 2r] + i x[6t + 2r + 1] goes straight to sub-FFT r, bit-reversed.
-      const sub = this.sub;
-      const rev = sub.rev;
-      const M = sub.size;
-      for (let r = 0; r < 3; r++) {
-        const br = this.br[r];
-        const bi = this.bi[r];
-        for (let t = 0; t < M; t++) {
-          const e = 6 * t + 2 * r;
-          const p = rev[t];
-          br[p] = e < len ? x[e] : 0;
-          bi[p] = e + 1 < len ? x[e + 1] : 0;
-        }
-        sub.run(br, bi);
-      }
-      this.combine3();
-    } else {
-      const { ur, ui } = this;
-      for (let j = 0; j < m; j++) {
-        const e = 2 * j;
-        ur[j] = e < len ? x[e] : 0;
-        ui[j] = e + 1 < len ? x[e + 1] : 0;
-      }
-      this.complexForward(ur, ui);
+      return;
     }
-    const { wr, wi } = this;
-    // X[k] = E[k] + W^k O[k], with E, O the spectra of the even and odd samples:
-    // E = (Z[k] + conj Z[m-k]) / 2, O = (Z[k] - conj Z[m-k]) / 2i.
-    outRe[0] = zr[0] + zi[0];
-    outIm[0] = 0;
-    outRe[m] = zr[0] - zi[0];
-    outIm[m] = 0;
-    for (let k = 1; k < m; k++) {
-      const a = zr[k];
-      const b = zi[k];
-      const c = zr[m - k];
-      const d = zi[m - k];
-      const er = 0.5 * (a + c);
-      const ei = 0.5 * (b - d);
-      const or = 0.5 * (b + d);
-      const oi = -0.5 * (a - c);
-      const w1 = wr[k];
-      const w2 = wi[k];
-      outRe[k] = er + w1 * or - w2 * oi;
-      outIm[k] = ei + w1 * oi + w2 * or;
+    // The radix butterflies fused with the split: the butterflies of columns k and M - k give
+    // Z[k + sM] and Z[M - k + sM] (s < R), and Z[k + sM] pairs with Z[m - k - sM] = Z[M - k + (R-1-s) M].
+    const { g } = this;
+    const M = this.sub.size;
+    const o2 = 2 * R;
+    const half = (R - 1) >> 1;
+    this.butterfly(0, 0);
+    emit(outRe, outIm, w, 0, m, kmax, power, g[0], g[1], g[0], g[1]);
+    for (let q = 1; q <= half; q++)
+      emit(
+        outRe,
+        outIm,
+        w,
+        q * M,
+        m,
+        kmax,
+        power,
+        g[2 * q],
+        g[2 * q + 1],
+        g[2 * (R - q)],
+        g[2 * (R - q) + 1],
+      );
+    for (let k = 1; k <= M >> 1; k++) {
+      this.butterfly(k, 0);
+      this.butterfly(M - k, o2);
+      for (let q = 0; q < R; q++) {
+        const p = o2 + 2 * (R - 1 - q);
+        if (q <= half)
+          emit(outRe, outIm, w, k + q * M, m, kmax, power, g[2 * q], g[2 * q + 1], g[p], g[p + 1]);
+        else
+          emit(
+            outRe,
+            outIm,
+            w,
+            M - k + (R - 1 - q) * M,
+            m,
+            kmax,
+            power,
+            g[p],
+            g[p + 1],
+            g[2 * q],
+            g[2 * q + 1],
+          );
+      }
     }
   }
 
   /** Real sequence (length n) whose spectrum is the Hermitian X[k], k = 0..n/2; inverse(forward(x)) = x. */
   inverse(re: Float64Array, im: Float64Array, out: Float64Array): void {
-    const { m, zr, zi, wr, wi, ur, ui } = this;
+    const { m, z, pad: u } = this;
     // Z[k] = E[k] + i O[k] with E = (X[k] + conj X[m-k]) / 2, O = (X[k] - conj X[m-k]) / 2 * W^-k; then an
     // inverse FFT as a forward FFT of the conjugate.
     for (let k = 0; k < m; k++) {
@@ -320,22 +600,25 @@ export class RealFft {
       const ei = 0.5 * (b + d);
       const dr = 0.5 * (a - c);
       const di = 0.5 * (b - d);
-      const or = dr * wr[k] + di * wi[k];
-      const oi = di * wr[k] - dr * wi[k];
-      ur[k] = er - oi;
-      ui[k] = -(ei + or);
+      const ang = (2 * Math.PI * k) / this.n;
+      const w1 = Math.cos(ang);
+      const w2 = -Math.sin(ang);
+      const or = dr * w1 + di * w2;
+      const oi = di * w1 - dr * w2;
+      u[2 * k] = er - oi;
+      u[2 * k + 1] = -(ei + or);
     }
-    this.complexForward(ur, ui);
+    this.complexForward(u);
     const s = 1 / m;
     for (let j = 0; j < m; j++) {
-      out[2 * j] = zr[j] * s;
-      out[2 * j + 1] = -zi[j] * s;
+      out[2 * j] = z[2 * j] * s;
+      out[2 * j + 1] = -z[2 * j + 1] * s;
     }
   }
 }
 
 /**
- * DCT-I of y[0..n] (n a power of 2 >= 4): Y_j = (y_0 + (-1)^j y_n) / 2 + sum_{k=1}^{n-1} y_k cos(pi j k / n),
+ * DCT-I of y[0..n] (n a RealFft size): Y_j = (y_0 + (-1)^j y_n) / 2 + sum_{k=1}^{n-1} y_k cos(pi j k / n),
  * j = 0..n, by one real FFT of length n (Numerical Recipes' cosft1 construction: fold y into
  * z_k = (y_k + y_{n-k}) / 2 - sin(pi k / n) (y_k - y_{n-k}); the even outputs are Re Z, the odd ones a
  * running sum of -Im Z). The inverse DFT of a real, even spectrum of length 2n is Y / n, so this gives
@@ -380,14 +663,13 @@ export class CosineTransform {
       sum += cs[k] * diff;
     }
     z[h] = y[h];
-    this.fft.forward(z, re, im);
+    this.fft.forwardUpTo(z, re, im, limit >> 1);
     // Y_{2m} = Re Z_m; Y_1 = sum; Y_{2m+1} = Y_{2m-1} - Im Z_m.
-    for (let j = 0; j <= limit; j++) {
-      if ((j & 1) === 0) out[j] = re[j >> 1];
-      else {
-        if (j > 1) sum -= im[(j - 1) >> 1];
-        out[j] = sum;
-      }
+    out[0] = re[0];
+    for (let j = 1; j <= limit; j += 2) {
+      if (j > 1) sum -= im[(j - 1) >> 1];
+      out[j] = sum;
+      if (j + 1 <= limit) out[j + 1] = re[(j + 1) >> 1];
     }
   }
 }

@@ -86,15 +86,23 @@ export class PitchFrameAnalyser {
   readonly ceiling: number;
   private readonly maximumLag: number;
   private readonly brentIxmax: number;
+  /** r is computed for lags 0..lagsUsed (<= brentIxmax); the lags beyond are never read (NaN). */
+  readonly lagsUsed: number;
   private readonly window: Float64Array;
   private readonly windowR: Float64Array;
   private readonly fft: RealFft;
   private readonly dct: CosineTransform;
+  /** The windowed frame, zero-padded to the FFT length (the padding is never written). */
   private readonly frame: Float64Array;
-  private readonly frameView: Float64Array;
-  private readonly re: Float64Array;
-  private readonly im: Float64Array;
+  private readonly power: Float64Array;
   private readonly ac: Float64Array;
+  /** Ranking score (strength - octaveCost log2(floor / f)) of each candidate of the current frame. */
+  private readonly rank: Float64Array;
+  /**
+   * Below this intensity (local peak / global peak) no voiced candidate can be on the best path,
+   * so the frame's autocorrelation is not computed (see the constructor).
+   */
+  readonly quietIntensity: number;
   /** r[-ixmax..ixmax] stored at r[ixmax + k]. */
   private readonly r: Float64Array;
   private readonly rLength: number;
@@ -120,29 +128,44 @@ export class PitchFrameAnalyser {
     this.nsampWindow = nw;
     this.maximumLag = Math.min(Math.floor(nw / 3) + 2, nw);
     this.brentIxmax = Math.floor(nw * 0.5);
-    // Any FFT length >= 1.5 nw gives the same lags 0..ixmax (Praat uses the next power of 2);
-    // 3 * 2^k is taken when it is smaller (3072 instead of 4096 at 44.1 and 48 kHz).
-    let nfft = 8;
-    while (nfft < nw * 1.5) nfft *= 2;
-    if ((3 * nfft) / 4 >= nw * 1.5 && (3 * nfft) / 4 >= 12) nfft = (3 * nfft) / 4;
+    // The lags of r the analysis reads: the candidate search up to kEnd, the sinc interpolations
+    // of depth 30 and 70 around lags < kEnd + 1.5, and those of depth 700 (f > 0.3 fs) around
+    // lags < 4.4; plus a margin of 2. Any FFT length >= nw + lagsUsed gives these lags exactly
+    // (the circular autocorrelation equals the linear one up to lag nfft - nw); Praat takes a
+    // power of 2 >= 1.5 nw = nw + ixmax. The smallest 2^k, 3 * 2^k or 5 * 2^k is taken (2560
+    // instead of 4096 at 44.1 kHz).
+    const kEnd = Math.min(this.maximumLag, this.brentIxmax);
+    this.lagsUsed = Math.min(this.brentIxmax, Math.max(kEnd + 72, 706));
+    const nfft = fftSizeAtLeast(nw + this.lagsUsed);
     this.fft = realFft(nfft);
     this.dct = new CosineTransform(nfft / 2);
     this.window = new Float64Array(nw);
     for (let i = 0; i < nw; i++) this.window[i] = 0.5 - 0.5 * Math.cos((2 * Math.PI * (i + 1)) / (nw + 1));
     this.frame = new Float64Array(nfft);
-    // The FFT zero-pads; giving it only the window's samples lets it skip the zeros.
-    this.frameView = this.frame.subarray(0, nw);
-    this.re = new Float64Array(nfft / 2 + 1);
-    this.im = new Float64Array(nfft / 2 + 1);
+    this.power = new Float64Array(nfft / 2 + 1);
     this.ac = new Float64Array(nfft / 2 + 1);
+    this.rank = new Float64Array(this.maxCandidates);
     this.frame.set(this.window);
     this.autocorrelate();
-    this.windowR = new Float64Array(this.brentIxmax + 1);
+    this.windowR = new Float64Array(this.lagsUsed + 1);
     // Stored as 1 / wR[k] (normalised to wR[0] = 1), so frames multiply instead of divide.
-    for (let k = 0; k <= this.brentIxmax; k++) this.windowR[k] = this.ac[0] / this.ac[k];
+    for (let k = 0; k <= this.lagsUsed; k++) this.windowR[k] = this.ac[0] / this.ac[k];
     this.frame.fill(0);
     this.rLength = 2 * this.brentIxmax + 1;
-    this.r = new Float64Array(this.rLength);
+    // NaN beyond lagsUsed: a read there would show in every result.
+    this.r = new Float64Array(this.rLength).fill(Number.NaN);
+    // Exact early exit. A voiced candidate scores at most 1 locally (strength <= 1, octave cost >= 0),
+    // and putting the frame's unvoiced candidate in its place changes each of the path's two
+    // transition costs by at most vuvCost. So when the unvoiced local score exceeds 1 + 2 vuvCost,
+    // every path through a voiced candidate of the frame is beaten by the same path through the
+    // unvoiced one, and the path finder's choice (hence F0 and strength) is the same without them.
+    // Unvoiced score = voicing + 2 - intensity (1 + voicing) / silence (algorithms.md 6.1 step 6).
+    const vuv = p.voicedUnvoicedCost * (0.01 / p.timeStep);
+    const margin = p.voicingThreshold + 2 - 1 - 2 * vuv;
+    this.quietIntensity =
+      p.silenceThreshold > 0 && p.octaveCost >= 0 && p.octaveJumpCost >= 0 && vuv >= 0 && margin > 0
+        ? (margin * p.silenceThreshold) / (1 + p.voicingThreshold)
+        : 0;
   }
 
   /**
@@ -150,10 +173,8 @@ export class PitchFrameAnalyser {
    * power spectrum is real and even, so its inverse is a DCT-I of half the length.
    */
   private autocorrelate(): void {
-    const { re, im } = this;
-    this.fft.forward(this.frameView, re, im);
-    for (let k = 0; k < re.length; k++) re[k] = re[k] * re[k] + im[k] * im[k];
-    this.dct.transform(re, this.ac, this.brentIxmax);
+    this.fft.power(this.frame, this.power);
+    this.dct.transform(this.power, this.ac, this.lagsUsed);
   }
 
   /**
@@ -176,30 +197,48 @@ export class PitchFrameAnalyser {
     this.lastIntensity = 0;
     if (globalPeak === 0) return 1;
 
-    let sum = 0;
-    for (let i = right0 - np; i <= left0 + np; i++) sum += x[i];
-    const localMean = sum / (2 * np);
+    // Local mean over [right0 - np, left0 + np] (2 np samples), in four partial sums.
+    let s0 = 0;
+    let s1 = 0;
+    let s2 = 0;
+    let s3 = 0;
+    const last = left0 + np;
+    let i = right0 - np;
+    for (; i + 3 <= last; i += 4) {
+      s0 += x[i];
+      s1 += x[i + 1];
+      s2 += x[i + 2];
+      s3 += x[i + 3];
+    }
+    for (; i <= last; i++) s0 += x[i];
+    const localMean = (s0 + s1 + (s2 + s3)) / (2 * np);
 
+    // Windowed frame; the local peak is over the middle [lo, hi] (a period either side).
     const start = right0 - half;
-    for (let j = 0; j < nw; j++) frame[j] = (x[start + j] - localMean) * window[j];
-
     let lo = half - this.halfPeriod;
     let hi = half + this.halfPeriod - 1;
     if (lo < 0) lo = 0;
     if (hi > nw - 1) hi = nw - 1;
+    let j = 0;
+    for (; j < lo; j++) frame[j] = (x[start + j] - localMean) * window[j];
     let localPeak = 0;
-    for (let j = lo; j <= hi; j++) {
-      const v = Math.abs(frame[j]);
-      if (v > localPeak) localPeak = v;
+    for (; j <= hi; j++) {
+      const v = (x[start + j] - localMean) * window[j];
+      frame[j] = v;
+      const a = v < 0 ? -v : v;
+      if (a > localPeak) localPeak = a;
     }
-    this.lastIntensity = localPeak > globalPeak ? 1 : localPeak / globalPeak;
-    if (localPeak === 0) return 1;
+    for (; j < nw; j++) frame[j] = (x[start + j] - localMean) * window[j];
+    const intensity = localPeak > globalPeak ? 1 : localPeak / globalPeak;
+    this.lastIntensity = intensity;
+    if (localPeak === 0 || intensity < this.quietIntensity) return 1;
 
     this.autocorrelate();
     const { ac, r, windowR, brentIxmax: ixmax } = this;
     const inv0 = 1 / ac[0];
     r[ixmax] = 1;
-    for (let k = 1; k <= ixmax; k++) {
+    const used = this.lagsUsed;
+    for (let k = 1; k <= used; k++) {
       const v = ac[k] * inv0 * windowR[k];
       r[ixmax + k] = v;
       r[ixmax - k] = v;
@@ -207,15 +246,19 @@ export class PitchFrameAnalyser {
 
     const p = this.params;
     const maxCand = this.maxCandidates;
+    const { rank } = this;
+    const octaveCost = p.octaveCost;
+    const floor = p.pitchFloor;
     const fsEff = 1 / dx;
     let n = 1;
     const kEnd = Math.min(this.maximumLag, ixmax);
     const halfVoicing = 0.5 * p.voicingThreshold;
     for (let k = 2; k < kEnd; k++) {
       const rk = r[ixmax + k];
+      if (!(rk > halfVoicing)) continue;
       const rPrev = r[ixmax + k - 1];
       const rNext = r[ixmax + k + 1];
-      if (!(rk > halfVoicing && rk > rPrev && rk >= rNext)) continue;
+      if (!(rk > rPrev && rk >= rNext)) continue;
       const dr = 0.5 * (rNext - rPrev);
       const d2r = 2 * rk - rPrev - rNext;
       const f = fsEff / (k + dr / d2r);
@@ -223,24 +266,20 @@ export class PitchFrameAnalyser {
       const xArr = fsEff / f + ixmax + 1;
       let s = interpolateSinc(r, this.rLength, xArr - 1, 30);
       if (s > 1) s = 1 / s;
+      // Ranked by strength - octaveCost log2(floor / f); a full list replaces its weakest.
+      const score = s - octaveCost * Math.log2(floor / f);
       let place = -1;
       if (n < maxCand) {
         place = n++;
       } else {
         let weakest = 1;
-        let weakestScore = strength[base + 1] - p.octaveCost * Math.log2(p.pitchFloor / freq[base + 1]);
-        for (let i = 2; i < n; i++) {
-          const score = strength[base + i] - p.octaveCost * Math.log2(p.pitchFloor / freq[base + i]);
-          if (score < weakestScore) {
-            weakestScore = score;
-            weakest = i;
-          }
-        }
-        if (s - p.octaveCost * Math.log2(p.pitchFloor / f) > weakestScore) place = weakest;
+        for (let i = 2; i < n; i++) if (rank[i] < rank[weakest]) weakest = i;
+        if (score > rank[weakest]) place = weakest;
       }
       if (place >= 0) {
         freq[base + place] = f;
         strength[base + place] = s;
+        rank[place] = score;
       }
     }
 
@@ -251,6 +290,10 @@ export class PitchFrameAnalyser {
       const f = freq[base + i];
       const depth = f > 0.3 * fsEff ? 700 : 70;
       const mid = Math.round(fsEff / f + ixmax + 1);
+      // The search stays within lags <= mid - ixmax - 1 + 1; if even that is above the ceiling, the
+      // candidate ends above it whatever the refinement gives (f >= ceiling already), and the path
+      // finder treats it as unvoiced, so its refinement cannot change the result.
+      if (fsEff / (mid - ixmax) >= this.ceiling) continue;
       const best = minimizeBrent((xa) => -interpolateSinc(rr, len, xa - 1, depth), mid - 1, mid + 1, 1e-10);
       const lag = best.x - ixmax - 1;
       let s = -best.fx;
@@ -260,6 +303,17 @@ export class PitchFrameAnalyser {
     }
     return n;
   }
+}
+
+/** The smallest real FFT size 2^k, 3 * 2^k or 5 * 2^k (k >= 1) that is >= n and >= 8. */
+export function fftSizeAtLeast(n: number): number {
+  let best = Number.POSITIVE_INFINITY;
+  for (const base of [1, 3, 5]) {
+    let v = 2 * base;
+    while (v < n || v < 8) v *= 2;
+    if (v < best) best = v;
+  }
+  return best;
 }
 
 /** Global peak for the silence test: max |x - mean(x)| over the whole sound. */

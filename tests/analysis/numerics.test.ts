@@ -18,9 +18,11 @@ function naiveDft(x: Float64Array): { re: Float64Array; im: Float64Array } {
 }
 
 describe('RealFft', () => {
-  it('matches a direct DFT and inverts, for sizes 2^k and 3 * 2^k from 4 to 3072', () => {
+  it('matches a direct DFT and inverts, for sizes 2^k, 3 * 2^k and 5 * 2^k from 4 to 3072', () => {
     const rng = new Rng(7);
-    for (const n of [4, 6, 8, 12, 16, 24, 48, 64, 96, 256, 384, 1024, 3072]) {
+    for (const n of [
+      4, 6, 8, 10, 12, 16, 20, 24, 40, 48, 64, 80, 96, 160, 256, 320, 384, 640, 1024, 2560, 3072,
+    ]) {
       const x = new Float64Array(n);
       for (let i = 0; i < n; i++) x[i] = rng.normal();
       const f = new RealFft(n);
@@ -47,6 +49,8 @@ describe('RealFft', () => {
       [4096, 1764],
       [3072, 1764],
       [96, 40],
+      [2560, 1764],
+      [160, 100],
     ]) {
       const x = new Float64Array(n);
       for (let i = 0; i < len; i++) x[i] = rng.normal();
@@ -77,7 +81,7 @@ describe('RealFft', () => {
     f.forward([1, 1], re, im);
     expect(re[0]).toBeCloseTo(2, 12);
     expect(re[16]).toBeCloseTo(0, 12);
-    expect(() => new RealFft(20)).toThrow(RangeError);
+    expect(() => new RealFft(28)).toThrow(RangeError);
     expect(() => new RealFft(9)).toThrow(RangeError);
   });
 });
@@ -85,7 +89,7 @@ describe('RealFft', () => {
 describe('CosineTransform (DCT-I)', () => {
   it('matches the direct sum', () => {
     const rng = new Rng(5);
-    for (const n of [4, 6, 12, 16, 48, 512, 1536]) {
+    for (const n of [4, 6, 10, 12, 16, 20, 48, 80, 512, 1280, 1536]) {
       const y = new Float64Array(n + 1);
       for (let i = 0; i <= n; i++) y[i] = rng.normal();
       const out = new Float64Array(n + 1);
@@ -120,21 +124,34 @@ describe('interpolateSinc', () => {
     }
   });
 
-  it('matches the direct formula with a raised-cosine window', () => {
+  it('matches the direct formula with a raised-cosine window (depths 10, 30, 70, 700; clipped at the edges)', () => {
     const rng = new Rng(3);
-    const n = 100;
+    const n = 1765;
     const y = new Float64Array(n);
     for (let i = 0; i < n; i++) y[i] = rng.normal();
-    const x = 47.3;
-    const D = 10;
-    const ml = 47;
-    let s = 0;
-    for (let i = ml + 1 - D; i <= ml + D; i++) {
-      const d = x - i;
-      const L = i <= ml ? x - (ml + 1 - D) + 1 : ml + D - x + 1;
-      s += ((y[i] * Math.sin(Math.PI * d)) / (Math.PI * d)) * 0.5 * (1 + Math.cos((Math.PI * d) / L));
+    const direct = (x: number, maxDepth: number) => {
+      const ml = Math.floor(x);
+      const D = Math.min(maxDepth, ml + 1, n - 1 - ml);
+      let s = 0;
+      for (let i = ml + 1 - D; i <= ml + D; i++) {
+        const d = x - i;
+        const L = i <= ml ? x - (ml + 1 - D) + 1 : ml + D - x + 1;
+        s += ((y[i] * Math.sin(Math.PI * d)) / (Math.PI * d)) * 0.5 * (1 + Math.cos((Math.PI * d) / L));
+      }
+      return s;
+    };
+    for (const [x, D] of [
+      [47.3, 10],
+      [882.71, 30],
+      [883.5, 70],
+      [901.0625, 70],
+      [885.2, 700],
+      [12.4, 70],
+      [1760.9, 70],
+    ]) {
+      const got = interpolateSinc(y, n, x, D);
+      expect(Math.abs(got - direct(x, D))).toBeLessThan(1e-12 * (1 + Math.abs(got)));
     }
-    expect(interpolateSinc(y, n, x, D)).toBeCloseTo(s, 12);
   });
 });
 

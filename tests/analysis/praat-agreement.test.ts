@@ -39,6 +39,8 @@ describe('Praat agreement (tests/fixtures/praat)', () => {
       expect(Math.abs(p.t1 - fx.pitch.t1)).toBeLessThan(1e-12);
       expect(i.nFrames).toBe(fx.intensity.nFrames);
       if (fx.intensity.t1 !== null) expect(Math.abs(i.t1 - fx.intensity.t1)).toBeLessThan(1e-12);
+      // Lags of r past lagsUsed are NaN in the analyser: a read there would show up here.
+      expect(p.f0.every(Number.isFinite) && p.strength.every(Number.isFinite)).toBe(true);
       const a = agreement(fx.pitch.f0, p.f0, fx.intensity.db, i.db);
       expect(a.voicingAgreement).toBeGreaterThanOrEqual(0.995);
       expect(a.medianRelF0).toBeLessThan(1e-6);

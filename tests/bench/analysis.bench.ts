@@ -1,21 +1,31 @@
 /**
  * Audio analysis speed: Praat pitch + intensity of 60 s of 44.1 kHz laughter-like audio in Node,
- * as a real-time factor and side by side with praat-parselmouth (Praat 6.1.38's native code) on the
- * same WAV file in the same run. The Python venv (.venv, git-ignored) is created and
- * praat-parselmouth pip-installed when missing; if that fails the baseline is skipped and said so.
+ * as a real-time factor and side by side with praat-parselmouth (Praat 6.1.38's native code, which
+ * runs the pitch frames on all cores) on the same WAV file in the same run, both with the settings
+ * the product uses (pitch range 75-1000 Hz, laugh-pitch-range.ts; time step 8 ms). The same for the
+ * real laughs of ../shared/real-laughs (when present), whose pauses the analysis skips exactly.
+ * The Python venv (.venv, git-ignored) is created and praat-parselmouth pip-installed when missing;
+ * if that fails the baseline is skipped and said so.
  * Also: the streaming analyser's throughput and its latency (computed, see streaming.ts).
  */
 import { execFileSync } from 'node:child_process';
-import { mkdirSync, writeFileSync } from 'node:fs';
+import { existsSync, mkdirSync, readdirSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
+import { mixToMono64 } from '../../src/analysis/features.ts';
+import {
+  LAUGH_PITCH_CEILING,
+  LAUGH_PITCH_FLOOR,
+  LAUGH_PITCH_RANGE,
+} from '../../src/analysis/laugh-pitch-range.ts';
+import { readAudioFile } from '../../src/analysis/node/read-audio-file.ts';
 import { praatIntensity } from '../../src/analysis/praat-intensity.ts';
 import { praatPitch } from '../../src/analysis/praat-pitch.ts';
 import { StreamingAnalyser } from '../../src/analysis/streaming.ts';
 import { Rng } from '../../src/core/prng.ts';
 import { encodeWav } from '../../src/formats/wav.ts';
 import { type Bench, type BenchFigure, timeIt } from './bench-api.ts';
-import { VENV_PYTHON as PY, ensurePythonModules } from './python-env.ts';
+import { VENV_PYTHON as PY, REPO, ensurePythonModules } from './python-env.ts';
 
 /** Laughter-like audio: 4.5 Hz bursts of a gliding harmonic complex (F0 180-420 Hz), breathy noise between. */
 function laughAudio(fs: number, seconds: number, seed = 1): Float32Array {
@@ -37,16 +47,38 @@ function laughAudio(fs: number, seconds: number, seed = 1): Float32Array {
   return x;
 }
 
+// argv: wav, repeats, floor, ceiling. Best of the repeats, per analysis.
 const PRAAT_TIMER = `
 import sys, time, parselmouth
 snd = parselmouth.Sound(sys.argv[1])
+lo, hi = float(sys.argv[3]), float(sys.argv[4])
 best_p = best_i = 1e9
 for _ in range(int(sys.argv[2])):
-    t0 = time.perf_counter(); p = snd.to_pitch_ac(time_step=0.008, pitch_floor=75, pitch_ceiling=600)
+    t0 = time.perf_counter(); p = snd.to_pitch_ac(time_step=0.008, pitch_floor=lo, pitch_ceiling=hi)
     t1 = time.perf_counter(); it = snd.to_intensity(minimum_pitch=100, time_step=0.008, subtract_mean=True)
     t2 = time.perf_counter(); best_p = min(best_p, t1 - t0); best_i = min(best_i, t2 - t1)
 print(best_p, best_i)
 `;
+
+function praatTimes(wav: string, repeat: number): { pitch: number; intensity: number } {
+  const args = [
+    '-c',
+    PRAAT_TIMER,
+    wav,
+    String(repeat),
+    String(LAUGH_PITCH_FLOOR),
+    String(LAUGH_PITCH_CEILING),
+  ];
+  const out = execFileSync(PY, args, { encoding: 'utf8' }).trim().split(/\s+/);
+  return { pitch: Number(out[0]), intensity: Number(out[1]) };
+}
+
+/** Node's pitch + intensity time of x (best of `repeat`). */
+async function nodeTimes(x: Float64Array, fs: number, repeat: number) {
+  const pitch = await timeIt(() => praatPitch(x, fs, LAUGH_PITCH_RANGE), repeat);
+  const intensity = await timeIt(() => praatIntensity(x, fs), repeat);
+  return { pitch, intensity };
+}
 
 const bench: Bench = async ({ quick }) => {
   const fs = 44100;
@@ -65,18 +97,17 @@ const bench: Bench = async ({ quick }) => {
   let note = '';
   const problem = ensurePythonModules('parselmouth', ['praat-parselmouth', 'numpy']);
   if (problem !== null) note = `parselmouth baseline skipped: ${problem}`;
-  let pitch = await timeIt(() => praatPitch(x, fs), 1);
-  let intensity = await timeIt(() => praatIntensity(x, fs), 1);
+  // Warm-up (JIT) on the first 2 s, so that --quick's single run is not a cold start.
+  await nodeTimes(x.subarray(0, 2 * fs), fs, 1);
+  let { pitch, intensity } = await nodeTimes(x, fs, 1);
   for (let r = 0; r < repeat; r++) {
     if (r > 0) {
-      const p = await timeIt(() => praatPitch(x, fs), 1);
-      if (p.seconds < pitch.seconds) pitch = p;
-      const i = await timeIt(() => praatIntensity(x, fs), 1);
-      if (i.seconds < intensity.seconds) intensity = i;
+      const t = await nodeTimes(x, fs, 1);
+      if (t.pitch.seconds < pitch.seconds) pitch = t.pitch;
+      if (t.intensity.seconds < intensity.seconds) intensity = t.intensity;
     }
     if (problem === null) {
-      const out = execFileSync(PY, ['-c', PRAAT_TIMER, wav, '1'], { encoding: 'utf8' }).trim().split(/\s+/);
-      const b = { pitch: Number(out[0]), intensity: Number(out[1]) };
+      const b = praatTimes(wav, 1);
       baseline =
         baseline === null
           ? b
@@ -88,29 +119,63 @@ const bench: Bench = async ({ quick }) => {
   }
   const total = pitch.seconds + intensity.seconds;
 
+  // The real laughs, each decoded once (Ogg by sox) to a float WAV that both sides read.
+  const realDir = join(REPO, '../shared/real-laughs');
+  let real: { seconds: number; node: number; praat: number | null; files: number } | null = null;
+  if (existsSync(realDir)) {
+    real = { seconds: 0, node: 0, praat: problem === null ? 0 : null, files: 0 };
+    for (const f of readdirSync(realDir)
+      .filter((n) => /\.(wav|ogg)$/.test(n))
+      .sort()) {
+      let audio: ReturnType<typeof readAudioFile>;
+      try {
+        audio = readAudioFile(join(realDir, f));
+      } catch {
+        continue; // e.g. no sox for the Ogg files
+      }
+      const xr = mixToMono64(audio);
+      const w = join(dir, `${f}.wav`);
+      writeFileSync(
+        w,
+        encodeWav({ sampleRate: audio.sampleRate, channels: [Float32Array.from(xr)] }, { bitDepth: '32f' }),
+      );
+      const t = await nodeTimes(xr, audio.sampleRate, repeat);
+      real.node += t.pitch.seconds + t.intensity.seconds;
+      if (real.praat !== null) {
+        const b = praatTimes(w, repeat);
+        real.praat += b.pitch + b.intensity;
+      }
+      real.seconds += xr.length / audio.sampleRate;
+      real.files++;
+    }
+    if (real.files === 0) real = null;
+  }
+
   const stream = await timeIt(() => {
-    const s = new StreamingAnalyser(fs);
+    const s = new StreamingAnalyser(fs); // laughter range by default
     let frames = 0;
     for (let i = 0; i < x.length; i += 128) frames += s.push(x.subarray(i, i + 128)).length;
     return frames + s.flush().length;
   }, 1);
 
   const voiced = pitch.result.f0.filter((f) => f > 0).length / pitch.result.nFrames;
+  const range = `${LAUGH_PITCH_FLOOR}-${LAUGH_PITCH_CEILING} Hz`;
   const figs: BenchFigure[] = [
     {
       id: 'analysis.offline.seconds',
-      label: `pitch + intensity of ${seconds} s of 44.1 kHz audio (Node)`,
+      label: `pitch (${range}) + intensity of ${seconds} s of 44.1 kHz audio (Node)`,
       value: total,
       unit: 's',
       better: 'lower',
       ...(baseline
         ? { baseline: { label: 'praat-parselmouth', value: baseline.pitch + baseline.intensity } }
         : {}),
-      note: note || `voiced share ${(100 * voiced).toFixed(1)} %; best of ${repeat}`,
+      note:
+        note || `voiced share ${(100 * voiced).toFixed(1)} %; best of ${repeat}; Node and Praat alternate`,
     },
     {
       id: 'analysis.pitch.seconds',
-      label: `To Pitch (ac) of ${seconds} s`,
+      label: `To Pitch (ac) of ${seconds} s (${range})`,
       value: pitch.seconds,
       unit: 's',
       better: 'lower',
@@ -124,6 +189,17 @@ const bench: Bench = async ({ quick }) => {
       better: 'lower',
       ...(baseline ? { baseline: { label: 'praat-parselmouth', value: baseline.intensity } } : {}),
     },
+    ...(baseline
+      ? [
+          {
+            id: 'analysis.offline.ratio-to-praat',
+            label: `offline pitch + intensity time / praat-parselmouth's (aim <= 2)`,
+            value: total / (baseline.pitch + baseline.intensity),
+            unit: 'x',
+            better: 'lower' as const,
+          },
+        ]
+      : []),
     {
       id: 'analysis.offline.realtime',
       label: 'offline analysis real-time factor (audio s per compute s)',
@@ -131,6 +207,19 @@ const bench: Bench = async ({ quick }) => {
       unit: 'x',
       better: 'higher',
     },
+    ...(real
+      ? [
+          {
+            id: 'analysis.real-laughs.seconds',
+            label: `pitch + intensity of the ${real.files} real laughs (${real.seconds.toFixed(1)} s, 32-48 kHz)`,
+            value: real.node,
+            unit: 's',
+            better: 'lower' as const,
+            ...(real.praat !== null ? { baseline: { label: 'praat-parselmouth', value: real.praat } } : {}),
+            note: `real-time factor ${(real.seconds / real.node).toFixed(0)}x; best of ${repeat} per file`,
+          },
+        ]
+      : []),
     {
       id: 'analysis.streaming.realtime',
       label: 'streaming analyser real-time factor (128-sample blocks)',
