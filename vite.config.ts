@@ -29,6 +29,7 @@ export default defineConfig(({ command }) => ({
       input: {
         index: resolve(import.meta.dirname, 'public/index.html'),
         character: resolve(import.meta.dirname, 'public/character.html'),
+        study: resolve(import.meta.dirname, 'public/study.html'),
       },
     },
   },

@@ -1,0 +1,50 @@
+import { closeSync, fsyncSync, openSync, renameSync, rmSync, writeSync } from 'node:fs';
+import path from 'node:path';
+
+let counter = 0;
+
+/**
+ * Durable atomic replace: write a temp file beside the target, fsync it, rename it over the target,
+ * fsync the folder. A crash at any point leaves either the old or the new file, never a torn one.
+ * Synchronous on purpose: the study server persists inside one request, with no interleaving.
+ */
+export function writeFileAtomicSync(target: string, data: Uint8Array | string): void {
+  const dir = path.dirname(target);
+  const tmp = path.join(dir, `.${path.basename(target)}.${process.pid}.${++counter}.tmp`);
+  const bytes = typeof data === 'string' ? Buffer.from(data) : data;
+  let fd = -1;
+  try {
+    fd = openSync(tmp, 'w', 0o600);
+    let off = 0;
+    while (off < bytes.length) off += writeSync(fd, bytes, off, bytes.length - off);
+    fsyncSync(fd);
+    closeSync(fd);
+    fd = -1;
+    renameSync(tmp, target);
+  } catch (e) {
+    if (fd >= 0) closeSync(fd);
+    rmSync(tmp, { force: true });
+    throw e;
+  }
+  try {
+    const dfd = openSync(dir, 'r');
+    try {
+      fsyncSync(dfd);
+    } finally {
+      closeSync(dfd);
+    }
+  } catch {
+    // Some file systems cannot fsync a folder; the rename is still atomic.
+  }
+}
+
+/** Appends one line and fsyncs it (the journal). */
+export function appendLineSync(file: string, line: string): void {
+  const fd = openSync(file, 'a', 0o600);
+  try {
+    writeSync(fd, `${line}\n`);
+    fsyncSync(fd);
+  } finally {
+    closeSync(fd);
+  }
+}

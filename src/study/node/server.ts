@@ -1,0 +1,455 @@
+/**
+ * The study server (fastify 5): the built page (dist/study.html), the stimuli, and a JSON API.
+ *   GET  /api/study                 public study info (design, questions, number of trials)
+ *   POST /api/sessions              {consent: true, age?, gender?} -> 201 {token, participant, trials}
+ *   GET  /api/session               (Bearer token) the assignment and what is answered (resume)
+ *   POST /api/session/responses     (Bearer) {trial, stimuli, answers, plays, elapsedMs} -> 201, or 200 if identical repeat
+ *   POST /api/session/finish        (Bearer) -> {completionCode}
+ *   GET  /api/admin/export?format=csv|json   (Bearer admin token) one row per answer
+ *   GET  /api/admin/summary         (Bearer admin) counts and per-clip balance
+ * Every rejected request gets a 4xx JSON body {error, field, expected, found?, message} and changes nothing.
+ */
+import { createHash, randomBytes, timingSafeEqual } from 'node:crypto';
+import { existsSync } from 'node:fs';
+import path from 'node:path';
+import fastifyStatic from '@fastify/static';
+import Fastify, { type FastifyInstance, type FastifyReply, type FastifyRequest } from 'fastify';
+import type { z } from 'zod';
+import { assign, choosePattern, patternCount } from '../assignment.ts';
+import { type StudyManifest, stimulusIndex } from '../manifest.ts';
+import { describeIssue } from '../zod-issue.ts';
+import { createSessionBody, responseBody } from './api-schemas.ts';
+import { type Limit, RateLimiter } from './rate-limit.ts';
+import type { ExportRow, ParticipantRow, StudyStore } from './storage.ts';
+
+export interface RateLimits {
+  /** New sessions per IP. */
+  sessionsPerIp: Limit;
+  /** Any API request per IP. */
+  requestsPerIp: Limit;
+  /** Submissions per participant token. */
+  responsesPerToken: Limit;
+}
+
+export const DEFAULT_LIMITS: RateLimits = {
+  sessionsPerIp: { max: 20, windowMs: 10 * 60_000 },
+  requestsPerIp: { max: 600, windowMs: 60_000 },
+  responsesPerToken: { max: 30, windowMs: 60_000 },
+};
+
+export interface StudyServerOptions {
+  studyDir: string;
+  manifest: StudyManifest;
+  store: StudyStore;
+  adminToken: string;
+  /** The built site (dist/): study.html and assets/. Null: API and stimuli only. */
+  pageDir: string | null;
+  limits?: RateLimits;
+  /** Unfinished sessions stop counting towards Likert balance after this long. */
+  activeMs?: number;
+  bodyLimit?: number;
+  logger?: boolean;
+  now?: () => number;
+}
+
+export class ApiError extends Error {
+  constructor(
+    readonly statusCode: number,
+    readonly field: string,
+    readonly expected: string,
+    readonly found?: string,
+    readonly headers: Record<string, string> = {},
+  ) {
+    super(`${field}: expected ${expected}${found === undefined ? '' : `, found ${found}`}`);
+  }
+}
+
+export const hashToken = (t: string): string => createHash('sha256').update(t).digest('hex');
+const TOKEN_RE = /^[A-Za-z0-9_-]{43}$/;
+
+function parseBody<T extends z.ZodType>(schema: T, body: unknown): z.infer<T> {
+  const r = schema.safeParse(body ?? null);
+  if (r.success) return r.data;
+  const { where, expected, found } = describeIssue(r.error, body);
+  throw new ApiError(400, where === '(root)' ? 'body' : where, expected, found);
+}
+
+function csvCell(v: unknown): string {
+  let s = v === null || v === undefined ? '' : String(v);
+  // Spreadsheet formula injection: neutralise a leading = + - @ (ids never start with one).
+  if (/^[=+\-@\t\r]/.test(s)) s = `'${s}`;
+  return /[",\n\r]/.test(s) ? `"${s.replace(/"/g, '""')}"` : s;
+}
+
+export const EXPORT_COLUMNS: (keyof ExportRow)[] = [
+  'participant',
+  'simulated',
+  'age',
+  'gender',
+  'pattern',
+  'finished',
+  'trial',
+  'sampleId',
+  'shown',
+  'plays',
+  'elapsedMs',
+  'question',
+  'stimulusId',
+  'condition',
+  'value',
+  'answeredAt',
+];
+
+export function exportCsv(rows: readonly ExportRow[]): string {
+  return `${[EXPORT_COLUMNS.join(','), ...rows.map((r) => EXPORT_COLUMNS.map((c) => csvCell(r[c])).join(','))].join('\n')}\n`;
+}
+
+/** What the page needs for one trial (urls under /stimuli/; ids opaque). */
+function clientTrials(m: StudyManifest, p: ParticipantRow) {
+  const byId = new Map(m.samples.map((s) => [s.id, s]));
+  return p.assignment.trials.map((t) => {
+    const s = byId.get(t.sampleId)!;
+    return {
+      index: t.index,
+      sampleId: s.id,
+      durationS: s.durationS,
+      audio: `/${s.audio}`,
+      face: `/${s.face}`,
+      stimuli: t.stimuli.map((id) => ({ id, motion: `/${s.stimuli.find((x) => x.id === id)!.motion}` })),
+    };
+  });
+}
+
+export async function buildStudyServer(o: StudyServerOptions): Promise<FastifyInstance> {
+  const m = o.manifest;
+  const limits = o.limits ?? DEFAULT_LIMITS;
+  const now = o.now ?? Date.now;
+  const activeMs = o.activeMs ?? 2 * 3600_000;
+  const limiter = new RateLimiter();
+  const stimuli = stimulusIndex(m);
+  const adminHash = Buffer.from(hashToken(o.adminToken), 'hex');
+  const app = Fastify({ logger: o.logger ?? false, bodyLimit: o.bodyLimit ?? 16 * 1024, trustProxy: false });
+
+  app.addHook('onSend', async (req, reply, payload) => {
+    reply.header('X-Content-Type-Options', 'nosniff');
+    reply.header('Referrer-Policy', 'no-referrer');
+    reply.header('X-Frame-Options', 'DENY');
+    reply.header(
+      'Content-Security-Policy',
+      "default-src 'self'; script-src 'self'; style-src 'self' 'unsafe-inline'; img-src 'self' data:; connect-src 'self'; media-src 'self' blob:; frame-ancestors 'none'",
+    );
+    if (req.url.startsWith('/api/')) reply.header('Cache-Control', 'no-store');
+    return payload;
+  });
+
+  app.setErrorHandler((err: Error & { statusCode?: number; code?: string }, _req, reply) => {
+    if (err instanceof ApiError) {
+      for (const [k, v] of Object.entries(err.headers)) reply.header(k, v);
+      return reply.code(err.statusCode).send({
+        error:
+          err.statusCode === 429
+            ? 'Too Many Requests'
+            : err.statusCode === 401
+              ? 'Unauthorized'
+              : 'Bad Request',
+        field: err.field,
+        expected: err.expected,
+        ...(err.found === undefined ? {} : { found: err.found }),
+        message: err.message,
+      });
+    }
+    const code = err.statusCode && err.statusCode >= 400 && err.statusCode < 500 ? err.statusCode : 500;
+    if (code === 500) app.log.error(err);
+    const expected =
+      err.code === 'FST_ERR_CTP_BODY_TOO_LARGE'
+        ? `a body of at most ${o.bodyLimit ?? 16 * 1024} bytes`
+        : err.code === 'FST_ERR_CTP_INVALID_MEDIA_TYPE'
+          ? 'Content-Type: application/json'
+          : err.code?.startsWith('FST_ERR_CTP')
+            ? 'a JSON body'
+            : 'a valid request';
+    return reply.code(code).send({
+      error: code === 500 ? 'Internal Server Error' : 'Bad Request',
+      field: code === 500 ? '' : 'body',
+      expected: code === 500 ? 'no server error' : expected,
+      ...(code === 500 ? {} : { found: err.message }),
+      message:
+        code === 500
+          ? 'internal error (nothing was saved)'
+          : `body: expected ${expected}, found ${err.message}`,
+    });
+  });
+
+  app.addHook('onRequest', async (req) => {
+    if (!req.url.startsWith('/api/')) return;
+    const wait = limiter.hit(`ip:${req.ip}`, limits.requestsPerIp, now());
+    if (wait !== null)
+      throw new ApiError(
+        429,
+        'rate',
+        `at most ${limits.requestsPerIp.max} requests per ${limits.requestsPerIp.windowMs / 1000} s`,
+        undefined,
+        {
+          'Retry-After': String(wait),
+        },
+      );
+  });
+
+  const participantOf = (req: FastifyRequest): ParticipantRow => {
+    const h = req.headers.authorization;
+    const token = typeof h === 'string' && h.startsWith('Bearer ') ? h.slice(7).trim() : null;
+    if (!token || !TOKEN_RE.test(token))
+      throw new ApiError(
+        401,
+        'authorization',
+        'header "Authorization: Bearer <participant token from POST /api/sessions>"',
+      );
+    const p = o.store.participantByTokenHash(hashToken(token));
+    if (!p)
+      throw new ApiError(
+        401,
+        'authorization',
+        'a participant token issued by this study',
+        'an unknown token',
+      );
+    return p;
+  };
+
+  const requireAdmin = (req: FastifyRequest): void => {
+    const h = req.headers.authorization;
+    const token = typeof h === 'string' && h.startsWith('Bearer ') ? h.slice(7).trim() : '';
+    const got = Buffer.from(hashToken(token), 'hex');
+    if (!token || !timingSafeEqual(got, adminHash))
+      throw new ApiError(
+        401,
+        'authorization',
+        'header "Authorization: Bearer <admin token printed at server start>"',
+      );
+  };
+
+  app.get('/api/study', async () => ({
+    name: m.name,
+    design: m.design,
+    trials: m.samples.length,
+    questions: m.questions.map((q) => ({ id: q.id, short: q.short, text: q.text })),
+    likert: m.likert,
+    simulatedCorpus: m.simulatedCorpus,
+  }));
+
+  app.post('/api/sessions', async (req, reply) => {
+    const wait = limiter.hit(`session-ip:${req.ip}`, limits.sessionsPerIp, now());
+    if (wait !== null)
+      throw new ApiError(
+        429,
+        'rate',
+        `at most ${limits.sessionsPerIp.max} new sessions per ${limits.sessionsPerIp.windowMs / 60_000} min from one address`,
+        undefined,
+        {
+          'Retry-After': String(wait),
+        },
+      );
+    const body = parseBody(createSessionBody, req.body);
+    const id = o.store.nextParticipantId();
+    const pattern = choosePattern(o.store.patternCounts(patternCount(m), now(), activeMs));
+    const assignment = assign(m, id, pattern);
+    const token = randomBytes(32).toString('base64url');
+    const row = {
+      id,
+      tokenHash: hashToken(token),
+      pattern: assignment.pattern,
+      assignment,
+      createdAt: new Date(now()).toISOString(),
+      age: body.age ?? null,
+      gender: body.gender ?? null,
+      simulated: body.simulated ?? false,
+    };
+    o.store.addParticipant(row);
+    const p = o.store.participantByTokenHash(row.tokenHash)!;
+    return reply.code(201).send({ token, participant: id, design: m.design, trials: clientTrials(m, p) });
+  });
+
+  app.get('/api/session', async (req) => {
+    const p = participantOf(req);
+    return {
+      participant: p.id,
+      design: m.design,
+      trials: clientTrials(m, p),
+      answered: o.store.answeredTrials(p.id),
+      finished: p.finishedAt !== null,
+      completionCode: p.completionCode,
+    };
+  });
+
+  app.post('/api/session/responses', async (req, reply: FastifyReply) => {
+    const p = participantOf(req);
+    const wait = limiter.hit(`token:${p.id}`, limits.responsesPerToken, now());
+    if (wait !== null)
+      throw new ApiError(
+        429,
+        'rate',
+        `at most ${limits.responsesPerToken.max} submissions per minute`,
+        undefined,
+        {
+          'Retry-After': String(wait),
+        },
+      );
+    const b = parseBody(responseBody, req.body);
+    if (p.finishedAt)
+      throw new ApiError(409, 'trial', 'an unfinished session (this one is finished; answers are final)');
+    const t = p.assignment.trials[b.trial];
+    if (!t)
+      throw new ApiError(400, 'trial', `a trial index 0..${p.assignment.trials.length - 1}`, String(b.trial));
+    b.stimuli.forEach((id, i) => {
+      if (!stimuli.has(id))
+        throw new ApiError(400, `stimuli[${i}]`, 'a stimulus id of this study', JSON.stringify(id));
+    });
+    if (b.stimuli.length !== t.stimuli.length || b.stimuli.some((id, i) => id !== t.stimuli[i]))
+      throw new ApiError(
+        400,
+        'stimuli',
+        `the stimuli of your trial ${b.trial}, in the order shown: ${JSON.stringify(t.stimuli)}`,
+        JSON.stringify(b.stimuli),
+      );
+    const qids = m.questions.map((q) => q.id);
+    for (const k of Object.keys(b.answers))
+      if (!qids.includes(k as never))
+        throw new ApiError(
+          400,
+          `answers.${k}`,
+          `only the questions ${qids.join(', ')}`,
+          'an unknown question',
+        );
+    const sample = m.samples.find((s) => s.id === t.sampleId)!;
+    const answers = qids.map((q) => {
+      const v = b.answers[q];
+      if (v === undefined) throw new ApiError(400, `answers.${q}`, 'an answer to every question', 'nothing');
+      if (m.design === 'pairwise') {
+        if (typeof v !== 'string' || !t.stimuli.includes(v))
+          throw new ApiError(
+            400,
+            `answers.${q}`,
+            `the id of one of the two animations shown: ${t.stimuli.join(' or ')}`,
+            JSON.stringify(v),
+          );
+        return { question: q, stimulusId: v, condition: stimuli.get(v)!.condition, value: null };
+      }
+      if (typeof v !== 'number')
+        throw new ApiError(400, `answers.${q}`, 'an integer rating 1..5', JSON.stringify(v));
+      const id = t.stimuli[0];
+      return {
+        question: q,
+        stimulusId: id,
+        condition: sample.stimuli.find((s) => s.id === id)!.condition,
+        value: v,
+      };
+    });
+    const prev = o.store.response(p.id, b.trial);
+    if (prev) {
+      const same =
+        JSON.stringify(prev.stimuli) === JSON.stringify(b.stimuli) &&
+        qids.every((q) => prev.answers[q] === b.answers[q]);
+      if (same) return reply.code(200).send({ saved: false, duplicate: true, trial: b.trial });
+      throw new ApiError(
+        409,
+        'trial',
+        `a trial not answered yet (trial ${b.trial} is saved; answers are final)`,
+      );
+    }
+    o.store.saveResponse({
+      participant: p.id,
+      trial: b.trial,
+      sampleId: t.sampleId,
+      stimuli: b.stimuli,
+      plays: b.plays,
+      elapsedMs: b.elapsedMs,
+      answers,
+    });
+    return reply
+      .code(201)
+      .send({ saved: true, trial: b.trial, answered: o.store.answeredTrials(p.id).length });
+  });
+
+  app.post('/api/session/finish', async (req) => {
+    const p = participantOf(req);
+    if (p.finishedAt) return { completionCode: p.completionCode, finished: true };
+    const answered = new Set(o.store.answeredTrials(p.id));
+    const missing = p.assignment.trials.map((t) => t.index).filter((i) => !answered.has(i));
+    if (missing.length)
+      throw new ApiError(
+        409,
+        'trial',
+        'every trial answered before finishing',
+        `trials ${missing.join(', ')} unanswered`,
+      );
+    const code = randomBytes(4).toString('hex').toUpperCase();
+    o.store.finish(p.id, code);
+    return { completionCode: code, finished: true };
+  });
+
+  app.get('/api/admin/export', async (req, reply) => {
+    requireAdmin(req);
+    const q = req.query as Record<string, unknown>;
+    const format = q.format ?? 'json';
+    if (format !== 'csv' && format !== 'json')
+      throw new ApiError(400, 'format', '"csv" or "json"', JSON.stringify(format));
+    const rows = o.store.exportRows();
+    if (format === 'csv')
+      return reply
+        .type('text/csv; charset=utf-8')
+        .header('Content-Disposition', `attachment; filename="${m.name}-answers.csv"`)
+        .send(exportCsv(rows));
+    return {
+      study: m.name,
+      design: m.design,
+      conditions: m.conditions,
+      participants: o.store.participants().map(publicParticipant),
+      answers: rows,
+    };
+  });
+
+  app.get('/api/admin/summary', async (req) => {
+    requireAdmin(req);
+    const rows = o.store.exportRows();
+    const perClip: Record<string, number> = {};
+    for (const r of rows)
+      if (r.question === m.questions[0].id)
+        perClip[r.stimulusId] = (perClip[r.stimulusId] ?? 0) + (m.design === 'likert' ? 1 : 0);
+    return { ...o.store.counts(), ...(m.design === 'likert' ? { answersPerClip: perClip } : {}) };
+  });
+
+  await app.register(fastifyStatic, {
+    root: path.resolve(o.studyDir, 'stimuli'),
+    prefix: '/stimuli/',
+    decorateReply: false,
+    index: false,
+    dotfiles: 'deny',
+  });
+  if (o.pageDir && existsSync(path.join(o.pageDir, 'study.html'))) {
+    await app.register(fastifyStatic, {
+      root: path.resolve(o.pageDir),
+      index: 'study.html',
+      dotfiles: 'deny',
+    });
+  } else {
+    app.get('/', async (_req, reply) =>
+      reply
+        .type('text/plain')
+        .send('The study page is not built: run `npm run build` (or npm run study:serve builds it).'),
+    );
+  }
+  return app;
+}
+
+function publicParticipant(p: ParticipantRow) {
+  return {
+    participant: p.id,
+    simulated: p.simulated,
+    age: p.age,
+    gender: p.gender,
+    pattern: p.pattern,
+    createdAt: p.createdAt,
+    finishedAt: p.finishedAt,
+    completionCode: p.completionCode,
+    trials: p.assignment.trials,
+  };
+}

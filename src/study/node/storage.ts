@@ -1,0 +1,377 @@
+/**
+ * Study storage: SQLite in WASM (sql.js, no native build) held in memory and persisted to
+ * `<study>/responses.sqlite` after every transaction by write-temp + fsync + rename, so a crash never
+ * loses or tears what was already acknowledged. Every change is also an event appended (fsynced) to
+ * `<study>/journal.jsonl` before the file is replaced; on open, events newer than the file's last
+ * sequence number are replayed, so a crash between the two writes loses nothing either.
+ * Stored: participant number, a SHA-256 hash of the token (not the token), the assignment, optional age
+ * and gender, timestamps, and the answers. No IP address, user agent or free text.
+ */
+import { existsSync, readFileSync } from 'node:fs';
+import initSqlJs, { type Database, type SqlValue } from 'sql.js';
+import type { Assignment } from '../assignment.ts';
+import type { ConditionId } from '../manifest.ts';
+import type { QuestionId } from '../questions.ts';
+import { appendLineSync, writeFileAtomicSync } from './atomic-file.ts';
+
+export const SCHEMA_VERSION = 1;
+
+export type Gender = 'female' | 'male' | 'other' | 'undisclosed';
+
+export interface ParticipantRow {
+  id: number;
+  tokenHash: string;
+  pattern: number;
+  assignment: Assignment;
+  createdAt: string;
+  finishedAt: string | null;
+  completionCode: string | null;
+  age: number | null;
+  gender: Gender | null;
+  simulated: boolean;
+}
+
+export interface AnswerInput {
+  question: QuestionId;
+  stimulusId: string;
+  condition: ConditionId;
+  value: number | null;
+}
+
+export interface ResponseInput {
+  participant: number;
+  trial: number;
+  sampleId: string;
+  stimuli: string[];
+  plays: number;
+  elapsedMs: number;
+  answers: AnswerInput[];
+}
+
+type StudyEvent =
+  | {
+      seq: number;
+      at: string;
+      type: 'participant';
+      row: Omit<ParticipantRow, 'finishedAt' | 'completionCode'>;
+    }
+  | { seq: number; at: string; type: 'response'; response: ResponseInput }
+  | { seq: number; at: string; type: 'finish'; participant: number; completionCode: string };
+
+type NewEvent = StudyEvent extends infer E
+  ? E extends StudyEvent
+    ? Omit<E, 'seq' | 'at'> & { at?: string }
+    : never
+  : never;
+
+export interface ExportRow {
+  participant: number;
+  simulated: boolean;
+  age: number | null;
+  gender: string | null;
+  pattern: number;
+  finished: boolean;
+  trial: number;
+  sampleId: string;
+  shown: string;
+  plays: number;
+  elapsedMs: number;
+  question: string;
+  stimulusId: string;
+  condition: string;
+  value: number | null;
+  answeredAt: string;
+}
+
+const SCHEMA = `
+CREATE TABLE IF NOT EXISTS meta (key TEXT PRIMARY KEY, value TEXT NOT NULL);
+CREATE TABLE IF NOT EXISTS participants (
+  id INTEGER PRIMARY KEY, token_hash TEXT NOT NULL UNIQUE, pattern INTEGER NOT NULL, assignment TEXT NOT NULL,
+  created_at TEXT NOT NULL, finished_at TEXT, completion_code TEXT, age INTEGER, gender TEXT,
+  simulated INTEGER NOT NULL DEFAULT 0);
+CREATE TABLE IF NOT EXISTS responses (
+  participant_id INTEGER NOT NULL REFERENCES participants(id), trial INTEGER NOT NULL, sample_id TEXT NOT NULL,
+  stimuli TEXT NOT NULL, plays INTEGER NOT NULL, elapsed_ms INTEGER NOT NULL, created_at TEXT NOT NULL,
+  PRIMARY KEY (participant_id, trial));
+CREATE TABLE IF NOT EXISTS answers (
+  participant_id INTEGER NOT NULL, trial INTEGER NOT NULL, question TEXT NOT NULL, stimulus_id TEXT NOT NULL,
+  condition TEXT NOT NULL, value INTEGER, PRIMARY KEY (participant_id, trial, question));
+`;
+
+let sqlPromise: ReturnType<typeof initSqlJs> | null = null;
+
+export class StudyStore {
+  /** Opened for reading (analysis next to a running server): never writes the file or the journal. */
+  private readOnly = false;
+  private constructor(
+    private db: Database,
+    readonly file: string,
+    readonly journal: string | null,
+    /** Journal events replayed on open (after a crash between the journal and the file). */
+    readonly replayed: number,
+  ) {}
+
+  /** Opens (or creates) the store; `journal: null` turns the journal off. */
+  static async open(
+    file: string,
+    options: { journal?: string | null; study?: string; readOnly?: boolean } = {},
+  ): Promise<StudyStore> {
+    sqlPromise ??= initSqlJs();
+    const SQL = await sqlPromise;
+    const db = existsSync(file) ? new SQL.Database(readFileSync(file)) : new SQL.Database();
+    db.exec(SCHEMA);
+    const journal =
+      options.journal === undefined ? `${file.replace(/\.sqlite$/, '')}.journal.jsonl` : options.journal;
+    const store = new StudyStore(db, file, journal, 0);
+    const meta = store.meta();
+    if (options.study) {
+      if (meta.study && meta.study !== options.study)
+        throw new Error(`${file} belongs to study "${meta.study}", not "${options.study}"`);
+      if (!meta.study) store.setMeta('study', options.study);
+    }
+    if (!meta.schema) store.setMeta('schema', String(SCHEMA_VERSION));
+    const replayed = journal && existsSync(journal) ? store.replay(journal) : 0;
+    if (options.readOnly) store.readOnly = true;
+    else store.persist();
+    return Object.assign(store, { replayed });
+  }
+
+  private meta(): Record<string, string> {
+    const out: Record<string, string> = {};
+    const r = this.db.exec('SELECT key, value FROM meta');
+    for (const [k, v] of r[0]?.values ?? []) out[String(k)] = String(v);
+    return out;
+  }
+
+  private setMeta(key: string, value: string): void {
+    this.db.run(
+      'INSERT INTO meta(key, value) VALUES (?, ?) ON CONFLICT(key) DO UPDATE SET value = excluded.value',
+      [key, value],
+    );
+  }
+
+  get lastSeq(): number {
+    return Number(this.meta().last_seq ?? 0);
+  }
+
+  private replay(journal: string): number {
+    if (!existsSync(journal)) return 0;
+    const last = this.lastSeq;
+    let n = 0;
+    const lines = readFileSync(journal, 'utf8').split('\n');
+    for (const [i, line] of lines.entries()) {
+      if (!line.trim()) continue;
+      let ev: StudyEvent;
+      try {
+        ev = JSON.parse(line) as StudyEvent;
+      } catch {
+        // Only the last line can be torn (a crash mid-append): it was never acknowledged.
+        if (i >= lines.length - 2) break;
+        throw new Error(`${journal}: line ${i + 1}: expected a JSON event`);
+      }
+      if (ev.seq <= last) continue;
+      this.transaction(() => this.apply(ev));
+      n++;
+    }
+    return n;
+  }
+
+  private transaction<T>(fn: () => T): T {
+    this.db.exec('BEGIN');
+    try {
+      const r = fn();
+      this.db.exec('COMMIT');
+      return r;
+    } catch (e) {
+      this.db.exec('ROLLBACK');
+      throw e;
+    }
+  }
+
+  private apply(ev: StudyEvent): void {
+    if (ev.type === 'participant') {
+      const r = ev.row;
+      this.db.run(
+        'INSERT INTO participants(id, token_hash, pattern, assignment, created_at, age, gender, simulated) VALUES (?,?,?,?,?,?,?,?)',
+        [
+          r.id,
+          r.tokenHash,
+          r.pattern,
+          JSON.stringify(r.assignment),
+          r.createdAt,
+          r.age,
+          r.gender,
+          r.simulated ? 1 : 0,
+        ],
+      );
+    } else if (ev.type === 'response') {
+      const x = ev.response;
+      this.db.run(
+        'INSERT INTO responses(participant_id, trial, sample_id, stimuli, plays, elapsed_ms, created_at) VALUES (?,?,?,?,?,?,?)',
+        [x.participant, x.trial, x.sampleId, JSON.stringify(x.stimuli), x.plays, x.elapsedMs, ev.at],
+      );
+      for (const a of x.answers)
+        this.db.run(
+          'INSERT INTO answers(participant_id, trial, question, stimulus_id, condition, value) VALUES (?,?,?,?,?,?)',
+          [x.participant, x.trial, a.question, a.stimulusId, a.condition, a.value],
+        );
+    } else {
+      this.db.run('UPDATE participants SET finished_at = ?, completion_code = ? WHERE id = ?', [
+        ev.at,
+        ev.completionCode,
+        ev.participant,
+      ]);
+    }
+    this.setMeta('last_seq', String(ev.seq));
+  }
+
+  /** Apply in memory (rolled back on error), journal it, persist the file: only then is it acknowledged. */
+  private commit(ev: NewEvent): void {
+    if (this.readOnly) throw new Error(`${this.file} is open read-only`);
+    const full = { ...ev, seq: this.lastSeq + 1, at: ev.at ?? new Date().toISOString() } as StudyEvent;
+    this.transaction(() => this.apply(full));
+    if (this.journal) appendLineSync(this.journal, JSON.stringify(full));
+    this.persist();
+  }
+
+  persist(): void {
+    writeFileAtomicSync(this.file, this.db.export());
+  }
+
+  private rows<T>(sql: string, params: SqlValue[] = []): T[] {
+    const st = this.db.prepare(sql);
+    try {
+      st.bind(params);
+      const out: T[] = [];
+      while (st.step()) out.push(st.getAsObject() as T);
+      return out;
+    } finally {
+      st.free();
+    }
+  }
+
+  nextParticipantId(): number {
+    const r = this.rows<{ m: number | null }>('SELECT MAX(id) AS m FROM participants');
+    return (r[0]?.m ?? 0) + 1;
+  }
+
+  addParticipant(row: Omit<ParticipantRow, 'finishedAt' | 'completionCode'>): void {
+    this.commit({ type: 'participant', row, at: row.createdAt });
+  }
+
+  private toParticipant(r: Record<string, SqlValue>): ParticipantRow {
+    return {
+      id: Number(r.id),
+      tokenHash: String(r.token_hash),
+      pattern: Number(r.pattern),
+      assignment: JSON.parse(String(r.assignment)) as Assignment,
+      createdAt: String(r.created_at),
+      finishedAt: r.finished_at === null ? null : String(r.finished_at),
+      completionCode: r.completion_code === null ? null : String(r.completion_code),
+      age: r.age === null ? null : Number(r.age),
+      gender: r.gender === null ? null : (String(r.gender) as Gender),
+      simulated: Number(r.simulated) === 1,
+    };
+  }
+
+  participantByTokenHash(hash: string): ParticipantRow | null {
+    const r = this.rows<Record<string, SqlValue>>('SELECT * FROM participants WHERE token_hash = ?', [hash]);
+    return r[0] ? this.toParticipant(r[0]) : null;
+  }
+
+  participants(): ParticipantRow[] {
+    return this.rows<Record<string, SqlValue>>('SELECT * FROM participants ORDER BY id').map((r) =>
+      this.toParticipant(r),
+    );
+  }
+
+  /**
+   * Participants per counterbalancing pattern that count towards balance: finished, or started less
+   * than `activeMs` ago (still watching). Abandoned sessions stop counting, so their pattern is refilled.
+   */
+  patternCounts(patterns: number, nowMs: number, activeMs: number): number[] {
+    const counts = new Array<number>(patterns).fill(0);
+    const since = new Date(nowMs - activeMs).toISOString();
+    for (const r of this.rows<{ pattern: number; c: number }>(
+      'SELECT pattern, COUNT(*) AS c FROM participants WHERE (finished_at IS NOT NULL OR created_at >= ?) GROUP BY pattern',
+      [since],
+    ))
+      if (r.pattern < patterns) counts[r.pattern] = r.c;
+    return counts;
+  }
+
+  /** The saved response of a trial (stimuli + answers), for idempotency checks. */
+  response(
+    participant: number,
+    trial: number,
+  ): { stimuli: string[]; answers: Record<string, string | number> } | null {
+    const r = this.rows<{ stimuli: string }>(
+      'SELECT stimuli FROM responses WHERE participant_id = ? AND trial = ?',
+      [participant, trial],
+    );
+    if (!r[0]) return null;
+    const answers: Record<string, string | number> = {};
+    for (const a of this.rows<{ question: string; stimulus_id: string; value: number | null }>(
+      'SELECT question, stimulus_id, value FROM answers WHERE participant_id = ? AND trial = ?',
+      [participant, trial],
+    ))
+      answers[a.question] = a.value ?? a.stimulus_id;
+    return { stimuli: JSON.parse(r[0].stimuli) as string[], answers };
+  }
+
+  answeredTrials(participant: number): number[] {
+    return this.rows<{ trial: number }>(
+      'SELECT trial FROM responses WHERE participant_id = ? ORDER BY trial',
+      [participant],
+    ).map((r) => r.trial);
+  }
+
+  saveResponse(x: ResponseInput): void {
+    this.commit({ type: 'response', response: x });
+  }
+
+  finish(participant: number, completionCode: string): void {
+    this.commit({ type: 'finish', participant, completionCode });
+  }
+
+  counts(): { participants: number; finished: number; responses: number; answers: number } {
+    const one = (sql: string) => Number(this.db.exec(sql)[0]?.values[0][0] ?? 0);
+    return {
+      participants: one('SELECT COUNT(*) FROM participants'),
+      finished: one('SELECT COUNT(*) FROM participants WHERE finished_at IS NOT NULL'),
+      responses: one('SELECT COUNT(*) FROM responses'),
+      answers: one('SELECT COUNT(*) FROM answers'),
+    };
+  }
+
+  /** One row per answer, joined with its participant and trial (the export). */
+  exportRows(): ExportRow[] {
+    return this.rows<Record<string, SqlValue>>(
+      `SELECT p.id AS participant, p.simulated, p.age, p.gender, p.pattern, p.finished_at, a.trial, r.sample_id,
+              r.stimuli, r.plays, r.elapsed_ms, a.question, a.stimulus_id, a.condition, a.value, r.created_at
+         FROM answers a JOIN responses r ON r.participant_id = a.participant_id AND r.trial = a.trial
+         JOIN participants p ON p.id = a.participant_id ORDER BY p.id, a.trial, a.question`,
+    ).map((r) => ({
+      participant: Number(r.participant),
+      simulated: Number(r.simulated) === 1,
+      age: r.age === null ? null : Number(r.age),
+      gender: r.gender === null ? null : String(r.gender),
+      pattern: Number(r.pattern),
+      finished: r.finished_at !== null,
+      trial: Number(r.trial),
+      sampleId: String(r.sample_id),
+      shown: (JSON.parse(String(r.stimuli)) as string[]).join(' '),
+      plays: Number(r.plays),
+      elapsedMs: Number(r.elapsed_ms),
+      question: String(r.question),
+      stimulusId: String(r.stimulus_id),
+      condition: String(r.condition),
+      value: r.value === null ? null : Number(r.value),
+      answeredAt: String(r.created_at),
+    }));
+  }
+
+  close(): void {
+    this.db.close();
+  }
+}

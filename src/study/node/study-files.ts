@@ -1,0 +1,42 @@
+/** Where a study's files live, and the lock a running server holds on them. */
+import { existsSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
+import path from 'node:path';
+
+export function studyPaths(studyDir: string) {
+  return {
+    manifest: path.join(studyDir, 'manifest.json'),
+    db: path.join(studyDir, 'responses.sqlite'),
+    journal: path.join(studyDir, 'responses.journal.jsonl'),
+    lock: path.join(studyDir, 'server.lock'),
+    stimuli: path.join(studyDir, 'stimuli'),
+  };
+}
+
+function alive(pid: number): boolean {
+  try {
+    process.kill(pid, 0);
+    return true;
+  } catch (e) {
+    return (e as NodeJS.ErrnoException).code === 'EPERM';
+  }
+}
+
+/** The live server holding the study, if any ({pid, url}); a stale lock (dead pid) is ignored. */
+export function serverLock(studyDir: string): { pid: number; url: string } | null {
+  const p = studyPaths(studyDir).lock;
+  if (!existsSync(p)) return null;
+  try {
+    const l = JSON.parse(readFileSync(p, 'utf8')) as { pid: number; url: string };
+    return l.pid !== process.pid && alive(l.pid) ? l : null;
+  } catch {
+    return null;
+  }
+}
+
+export function takeLock(studyDir: string, url: string): () => void {
+  const held = serverLock(studyDir);
+  if (held) throw new Error(`${studyDir} is already served by process ${held.pid} at ${held.url}`);
+  const p = studyPaths(studyDir).lock;
+  writeFileSync(p, JSON.stringify({ pid: process.pid, url }));
+  return () => rmSync(p, { force: true });
+}

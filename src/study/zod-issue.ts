@@ -1,0 +1,53 @@
+import type { z } from 'zod';
+
+/** JSON path of a zod issue as text: samples[2].conditions[0].motion ("(root)" for the root). */
+export function issuePath(path: readonly PropertyKey[]): string {
+  let out = '';
+  for (const p of path) {
+    if (typeof p === 'number') out += `[${p}]`;
+    else if (typeof p === 'string' && /^[A-Za-z_$][\w$]*$/.test(p)) out += out === '' ? p : `.${p}`;
+    else out += `[${JSON.stringify(String(p))}]`;
+  }
+  return out === '' ? '(root)' : out;
+}
+
+export function typeName(v: unknown): string {
+  if (v === null) return 'null';
+  if (Array.isArray(v)) return 'array';
+  if (typeof v === 'number' && !Number.isFinite(v)) return String(v);
+  return typeof v;
+}
+
+function valueAt(root: unknown, path: readonly PropertyKey[]): unknown {
+  let v: unknown = root;
+  for (const p of path) {
+    if (v === null || typeof v !== 'object') return undefined;
+    v = (v as Record<PropertyKey, unknown>)[p];
+  }
+  return v;
+}
+
+/** The first issue of a failed parse as { where, expected, found } (found: the JSON type there). */
+export function describeIssue(
+  error: z.ZodError,
+  input: unknown,
+): { where: string; expected: string; found: string } {
+  const issue = error.issues[0];
+  // An unknown field is named itself, so the message points at what to remove.
+  const where = issuePath(issue.code === 'unrecognized_keys' ? [...issue.path, issue.keys[0]] : issue.path);
+  const expected = issue.message
+    .replace(/^Invalid (input|option|value|string|element|key)?:? ?/, '')
+    .replace(/^expected /, '');
+  const v = valueAt(input, issue.path);
+  let found: string = v === undefined ? 'nothing' : typeName(v);
+  if (issue.code === 'unrecognized_keys') {
+    return {
+      where,
+      expected: 'no such field (it is not part of the format)',
+      found: `unknown field(s) ${issue.keys.join(', ')}`,
+    };
+  }
+  if (typeof v === 'string' && v.length <= 40) found = JSON.stringify(v);
+  else if (typeof v === 'number' || typeof v === 'boolean') found = String(v);
+  return { where, expected, found };
+}
