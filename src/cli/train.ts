@@ -1,6 +1,6 @@
 /**
  * `npm run train -- --corpus <dir> --train-subjects s1,s2 --out models/<name>.json [--seed N] [--quick]
- *                   [--eval-subjects s3] [--workers N] [--particles N] [--no-coupled]`
+ *                   [--eval-subjects s3] [--workers N] [--ais-levels N] [--no-coupled]`
  * Trains the 23 Animation Generators x {LHMM, TPLHMM, CTPLHMM} (paper section 3) and writes a bundle.
  * Audio features come from src/analysis/features.ts (cached per episode in data/cache/features/<hash of
  * src/analysis>), generators train in worker threads, and every EM iteration's log-likelihood goes to
@@ -28,6 +28,7 @@ import {
 } from '../models/bundle.ts';
 import { audioChecksum, FeatureCache } from '../models/node/feature-cache.ts';
 import { WorkerPool } from '../models/node/worker-pool.ts';
+import { AIS_LEVELS } from '../models/evaluate-generators.ts';
 import type { WorkerTask } from '../models/node/train-worker.ts';
 import { assembleBundle, prepareSegments } from '../models/train-bundle.ts';
 import {
@@ -38,11 +39,12 @@ import {
   segmentStats,
   type TrainedModels,
   type TrainOptions,
+  choicesNote,
 } from '../models/train-generators.ts';
 import { cutEpisode, type TrainingSegment } from '../models/training-data.ts';
 
 const USAGE = `usage: npm run train -- --corpus DIR --train-subjects s1,s2 --out models/NAME.json
-                        [--seed N] [--quick] [--eval-subjects s3] [--workers N] [--particles N] [--no-coupled]
+                        [--seed N] [--quick] [--eval-subjects s3] [--workers N] [--ais-levels N] [--no-coupled]
   --corpus          corpus folder (src/corpus/corpus-reader.ts layout)
   --train-subjects  comma-separated subject folders to train on
   --out             bundle path (JSON)
@@ -50,7 +52,7 @@ const USAGE = `usage: npm run train -- --corpus DIR --train-subjects s1,s2 --out
   --quick           fewer templates and iterations (a smoke run)
   --eval-subjects   held-out subjects to score (default: the others in the corpus; "none" to skip)
   --workers         worker threads (default: number of cores, at most 4)
-  --particles       particles of the CTPLHMM likelihood estimate (default 256; 0 = skip)
+  --ais-levels      annealing levels of the CTPLHMM likelihood (AIS, default 50; 0 = skip)
   --no-coupled      do not train the CTPLHMM`;
 
 function fail(msg: string): never {
@@ -166,7 +168,7 @@ async function main() {
         quick: { type: 'boolean' },
         'eval-subjects': { type: 'string' },
         workers: { type: 'string' },
-        particles: { type: 'string' },
+        'ais-levels': { type: 'string' },
         'no-coupled': { type: 'boolean' },
         help: { type: 'boolean' },
       },
@@ -190,7 +192,7 @@ async function main() {
   const seed = intArg('seed', values.seed as string | undefined, 0, 1);
   const quick = values.quick === true;
   const workers = intArg('workers', values.workers as string | undefined, 1, Math.min(4, cpus().length));
-  const particles = intArg('particles', values.particles as string | undefined, 0, 256);
+  const aisLevels = intArg('ais-levels', values['ais-levels'] as string | undefined, 0, AIS_LEVELS);
   const skipCoupled = values['no-coupled'] === true;
   const t0 = performance.now();
 
@@ -236,14 +238,16 @@ async function main() {
     // Largest generators first, so the pool finishes together.
     const order = [...trained].sort((a, b) => stats.get(b)!.frames - stats.get(a)!.frames);
     const results: Record<GeneratorKey, GeneratorEntry> = {};
+    const choiceNotes = new Map<GeneratorKey, string>();
     const tTrain = performance.now();
     await Promise.all(
       order.map(async (key) => {
         const t = performance.now();
-        const m = await pool.run<TrainedModels>(
+        const { choices, ...m } = await pool.run<TrainedModels>(
           { task: 'train', key, segments: by.get(key)!, options } satisfies WorkerTask,
           (e) => logLines.push(JSON.stringify(e as LogEvent)),
         );
+        choiceNotes.set(key, choicesNote(key, choices));
         results[key] = { data: stats.get(key)!, fallback: null, ...m };
         gb.increment(1, { stage: 'trained', key });
         bars.log(
@@ -266,13 +270,15 @@ async function main() {
         extractor: 'src/analysis/features.ts extractFeatures: Praat To Pitch (ac) + To Intensity at 125 fps',
         notes: [
           `training wall-clock ${trainSeconds.toFixed(1)} s on ${workers} worker(s)`,
-          'logLik figures are summed over the 6 streams; ctplhmm by particle filter',
+          'logLik figures are summed over the 6 streams; ctplhmm by annealed importance sampling from the independent TPLHMMs',
+          'duration-prior strength and TPLHMM slope ridge chosen per generator and stream on validation inside the training subjects (src/models/validation.ts, one-standard-error rule)',
+          ...trained.map((k) => choiceNotes.get(k)!),
         ],
       },
       trainSeconds,
     );
 
-    // Score the ROUNDED bundle on training and held-out segments (ctplhmm by particle filter).
+    // Score the ROUNDED bundle on training and held-out segments (ctplhmm by AIS).
     const eb = bars.create(trained.length * 2, 'evaluating');
     const heldBy = groupSegments(heldSegments);
     const trainLL: Record<string, ModelLogLik> = {};
@@ -284,7 +290,7 @@ async function main() {
             task: 'evaluate',
             entry: bundle.generators[key],
             segments: by.get(key)!,
-            particles,
+            aisLevels,
             seed,
           } satisfies WorkerTask)
           .then((r) => {
@@ -299,7 +305,7 @@ async function main() {
             task: 'evaluate',
             entry: bundle.generators[key],
             segments: segs,
-            particles,
+            aisLevels,
             seed: seed + 1,
           } satisfies WorkerTask);
           eb.increment(1, { stage: 'evaluated (held-out)', key });

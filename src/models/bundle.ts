@@ -344,12 +344,11 @@ export function serializeBundle(b: Bundle): string {
 }
 
 /** The fixed header fields of a version-1 bundle. */
-export function bundleHeader(): Pick<
-  Bundle,
-  'format' | 'version' | 'fps' | 'streams' | 'angleConvention' | 'phones' | 'postureWindow'
-> {
+export function bundleHeader(
+  postureWindow = POSTURE_WINDOW,
+): Pick<Bundle, 'format' | 'version' | 'fps' | 'streams' | 'angleConvention' | 'phones' | 'postureWindow'> {
   return {
-    postureWindow: POSTURE_WINDOW,
+    postureWindow,
     format: BUNDLE_FORMAT,
     version: BUNDLE_VERSION,
     fps: FPS,

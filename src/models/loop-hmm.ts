@@ -65,7 +65,41 @@ export interface BaumWelchOptions {
   minNext?: number;
   /** Learn pi (else keep it). */
   learnPi?: boolean;
+  /**
+   * MAP Baum-Welch: a Dirichlet prior on each state's transition row, given as pseudo-counts
+   * prior[i][k] >= 0 (the Dirichlet parameters minus 1) in succ[i] order. The M-step then maximises
+   * sum_k (xi_ik + prior_ik) log a_ik under the same bounds, so EM climbs LL + log prior (`objective`).
+   * durationPrior() builds one from a target dwell time per state.
+   */
+  prior?: readonly (readonly number[])[];
   onIteration?: (iteration: number, logLik: number) => void;
+}
+
+/**
+ * Pseudo-counts of a Dirichlet prior whose mean row makes state i last `dwell[i]` frames on average
+ * (a_self = 1 - 1/dwell, a_next = 1/dwell, a_back = 0), with `strength` pseudo-transitions per state.
+ */
+export function durationPrior(
+  succ: readonly (readonly number[])[],
+  dwell: ArrayLike<number>,
+  strength: number,
+): number[][] {
+  return succ.map((row, i) => {
+    if (row.length === 1) return [0];
+    const d = Math.max(1, dwell[i]);
+    return row.map((_, k) => (k === 0 ? strength * (1 - 1 / d) : k === 1 ? strength / d : 0));
+  });
+}
+
+/** log p(A) of the prior up to a constant: sum prior_ik log a_ik. */
+export function priorLogDensity(
+  prior: readonly (readonly number[])[],
+  A: readonly (readonly number[])[],
+): number {
+  let s = 0;
+  for (let i = 0; i < prior.length; i++)
+    for (let k = 0; k < prior[i].length; k++) if (prior[i][k] > 0) s += prior[i][k] * Math.log(A[i][k]);
+  return s;
 }
 
 export interface LhmmFit {
@@ -74,6 +108,8 @@ export interface LhmmFit {
   logLik: number;
   /** LL before each M-step (history[0] = the start), then the final LL. */
   history: number[];
+  /** LL + log prior at the same points (equals history without a prior); never decreases. */
+  objectiveHistory: number[];
   iterations: number;
 }
 
@@ -187,8 +223,10 @@ export function trainLhmm(
   const N = topo.nStates;
   const scaled = lhmmLogEmissions(init, sequences).map((lb, r) => scaleEmissions(lb, sequences[r].length, N));
   let trans = flattenRows(topo, init.A);
+  const prior = options.prior ? flattenRows(topo, options.prior) : null;
   const pi = Float64Array.from(init.pi);
   const history: number[] = [];
+  const objectiveHistory: number[] = [];
   let iterations = 0;
   let prev = Number.NEGATIVE_INFINITY;
   for (;;) {
@@ -205,18 +243,23 @@ export function trainLhmm(
       used++;
       for (let j = 0; j < N; j++) pi1[j] += fb.gamma[j];
     }
+    let obj = ll;
+    if (prior) for (let e = 0; e < topo.nnz; e++) if (prior[e] > 0) obj += prior[e] * Math.log(trans[e]);
     history.push(ll);
+    objectiveHistory.push(obj);
     options.onIteration?.(iterations, ll);
-    const converged = iterations > 0 && ll - prev <= tol * Math.abs(ll);
+    const converged = iterations > 0 && obj - prev <= tol * Math.abs(obj);
     if (converged || iterations >= maxIter || used === 0) {
       return {
         params: { ...init, pi: Array.from(pi), A: unflattenRows(topo, trans) },
         logLik: ll,
         history,
+        objectiveHistory,
         iterations,
       };
     }
-    prev = ll;
+    prev = obj;
+    if (prior) for (let e = 0; e < topo.nnz; e++) xi[e] += prior[e];
     trans = normaliseRows(topo, xi, minProb, maxBack, minNext);
     if (learnPi) {
       let s = 0;
@@ -240,7 +283,11 @@ export interface StreamFit extends LhmmFit {
 export function fitStreamLhmm(
   sequences: readonly ArrayLike<number>[],
   templates: readonly EmissionTemplate[] = DEFAULT_TEMPLATES,
-  options: BaumWelchOptions & { screenIter?: number } = {},
+  options: BaumWelchOptions & {
+    screenIter?: number;
+    /** MAP duration prior per template: one loop lasts cycleFrames on average (dwell cycleFrames / N per state). */
+    duration?: { cycleFrames: number; strength: number };
+  } = {},
 ): StreamFit {
   const { lo, hi } = streamRange(sequences);
   let total = 0;
@@ -249,9 +296,20 @@ export function fitStreamLhmm(
   // Screen every template with a few Baum-Welch iterations, then run the best one to convergence.
   const candidates: StreamFit['candidates'] = [];
   let best: { fit: LhmmFit; tpl: EmissionTemplate; score: number } | null = null;
+  const priorOf = (tpl: EmissionTemplate) =>
+    options.duration && options.duration.strength > 0
+      ? durationPrior(
+          loopSuccessors(tpl.nStates),
+          new Array<number>(tpl.nStates).fill(options.duration.cycleFrames / tpl.nStates),
+          options.duration.strength,
+        )
+      : undefined;
+  let bestPrior: number[][] | undefined;
   for (const tpl of templates) {
+    const prior = priorOf(tpl);
     const fit = trainLhmm(lhmmFromTemplate(tpl, lo, hi), sequences, {
       ...options,
+      prior,
       maxIter: screenIter,
       onIteration: undefined,
     });
@@ -259,15 +317,21 @@ export function fitStreamLhmm(
     const k = nnz - tpl.nStates + (tpl.nStates - 1);
     const score = fit.logLik - 0.5 * k * Math.log(Math.max(total, 2));
     candidates.push({ template: tpl.name, logLik: fit.logLik, score });
-    if (!best || score > best.score) best = { fit, tpl, score };
+    if (!best || score > best.score) {
+      best = { fit, tpl, score };
+      bestPrior = prior;
+    }
   }
   const rest = Math.max(0, (options.maxIter ?? 100) - best!.fit.iterations);
   const first = best!.fit;
-  const cont = rest > 0 ? trainLhmm(first.params, sequences, { ...options, maxIter: rest }) : first;
+  const cont =
+    rest > 0 ? trainLhmm(first.params, sequences, { ...options, prior: bestPrior, maxIter: rest }) : first;
   const history = [...first.history.slice(0, -1), ...cont.history];
+  const objectiveHistory = [...first.objectiveHistory.slice(0, -1), ...cont.objectiveHistory];
   return {
     ...cont,
     history,
+    objectiveHistory,
     iterations: first.iterations + cont.iterations,
     template: best!.tpl.name,
     candidates,

@@ -74,19 +74,28 @@ export interface ContextSequence {
   phi: ArrayLike<number>;
 }
 
-export function tplhmmLogLik(params: TplhmmParams, sequences: readonly ContextSequence[]): number {
+/** Exact log-likelihood of each sequence. */
+export function tplhmmSequenceLogLiks(
+  params: TplhmmParams,
+  sequences: readonly ContextSequence[],
+): Float64Array {
   const topo = compileTopology(params.succ);
   const logB = lhmmLogEmissions(
     params,
     sequences.map((s) => s.y),
   );
-  let ll = 0;
+  const out = new Float64Array(sequences.length);
   for (let r = 0; r < sequences.length; r++) {
     const T = sequences[r].y.length;
+    if (T === 0) continue;
     const trans = tplhmmTransitions(params, topo, sequences[r].phi, T);
-    ll += forwardBackward(topo, params.pi, logB[r], T, trans, topo.nnz).logLik;
+    out[r] = forwardBackward(topo, params.pi, logB[r], T, trans, topo.nnz).logLik;
   }
-  return ll;
+  return out;
+}
+
+export function tplhmmLogLik(params: TplhmmParams, sequences: readonly ContextSequence[]): number {
+  return tplhmmSequenceLogLiks(params, sequences).reduce((a, b) => a + b, 0);
 }
 
 export interface GemOptions {
@@ -109,6 +118,8 @@ export interface GemOptions {
    * above 1e-12) did not decrease, so the GEM guarantee holds. Default 1e-3.
    */
   pruneWeight?: number;
+  /** Centre of the ridge (default `init`): e.g. the LHMM start when `init` is a warm start on a ridge path. */
+  priorCenter?: TplhmmParams;
   onIteration?: (iteration: number, logLik: number, objective: number) => void;
 }
 
@@ -199,7 +210,7 @@ export function trainTplhmm(
         const lambda = new Float64Array(K * D);
         for (let k = 0; k < K; k++)
           for (let d = 0; d < D; d++) {
-            center[k * D + d] = init.W[i][k][d];
+            center[k * D + d] = (options.priorCenter ?? init).W[i][k][d];
             lambda[k * D + d] = d === 0 ? lb : lambdaSlope;
           }
         priors.push({ center, lambda });

@@ -7,6 +7,7 @@ import type { GeneratorKey } from '../core/phonemes.ts';
 import type { AudioFeatures, Episode } from '../core/types.ts';
 import { type Bundle, bundleHeader, type GeneratorEntry, roundBundle, validateBundle } from './bundle.ts';
 import { fitNormalization, type FeatureNormalization } from './context-features.ts';
+import { POSTURE_WINDOW } from './posture.ts';
 import { cutEpisode, type TrainingSegment } from './training-data.ts';
 import { trainAllGenerators, type TrainOptions } from './train-generators.ts';
 
@@ -17,9 +18,10 @@ export function prepareSegments(
   episodes: readonly Episode[],
   features: readonly AudioFeatures[],
   norm?: FeatureNormalization,
+  postureWindow = POSTURE_WINDOW,
 ): { norm: FeatureNormalization; segments: TrainingSegment[] } {
   const n = norm ?? fitNormalization(features);
-  const segments = episodes.flatMap((ep, i) => cutEpisode(ep, features[i], n));
+  const segments = episodes.flatMap((ep, i) => cutEpisode(ep, features[i], n, 2, postureWindow));
   return { norm: n, segments };
 }
 
@@ -38,11 +40,12 @@ export function assembleBundle(
   options: TrainOptions,
   prov: ProvenanceInput,
   trainingSeconds: number,
+  postureWindow = POSTURE_WINDOW,
 ): Bundle {
   const finalLogLik: Bundle['provenance']['finalLogLik'] = {};
   for (const [k, g] of Object.entries(generators)) finalLogLik[k] = g.logLik;
   const bundle: Bundle = {
-    ...bundleHeader(),
+    ...bundleHeader(postureWindow),
     features: { names: norm.names, normalization: norm, extractor: prov.extractor ?? DEFAULT_EXTRACTOR },
     generators,
     provenance: {
@@ -70,6 +73,13 @@ export function trainBundle(
 ): Bundle {
   const t0 = performance.now();
   const { norm, segments } = prepareSegments(episodes, features);
-  const generators = trainAllGenerators(segments, options);
-  return assembleBundle(norm, generators, options, prov, (performance.now() - t0) / 1000);
+  const notes: string[] = [];
+  const generators = trainAllGenerators(segments, options, undefined, notes);
+  return assembleBundle(
+    norm,
+    generators,
+    options,
+    { ...prov, notes: [...(prov.notes ?? []), ...notes] },
+    (performance.now() - t0) / 1000,
+  );
 }

@@ -9,12 +9,19 @@ import { Rng } from '../core/prng.ts';
 import { N_STREAMS } from '../core/streams.ts';
 import type { GeneratorEntry, ModelLogLik } from './bundle.ts';
 import { CONTEXT_DIM } from './context-features.ts';
-import { type CoupledSequence, coupledLogLikelihood, initCoupled, trainCoupled } from './coupled-tplhmm.ts';
-import { DEFAULT_TEMPLATES, type EmissionTemplate } from './emission-templates.ts';
+import {
+  type CoupledSequence,
+  compileCoupledModel,
+  coupledLogLikelihoodAnnealed,
+  initCoupled,
+  trainCoupled,
+} from './coupled-tplhmm.ts';
+import { DEFAULT_TEMPLATES, type EmissionTemplate, templateByName } from './emission-templates.ts';
 import { fitStreamLhmm, lhmmLogLik } from './loop-hmm.ts';
 import type { CtplhmmParams, LhmmParams, TplhmmParams } from './model-types.ts';
 import { tplhmmFromLhmm, tplhmmLogLik, trainTplhmm } from './tp-loop-hmm.ts';
 import { phiRows, type TrainingSegment } from './training-data.ts';
+import { chooseDurationStrength, chooseRidge, shakeCycleFrames, validationFolds } from './validation.ts';
 
 export interface LogEvent {
   key: GeneratorKey;
@@ -35,8 +42,8 @@ export interface TrainOptions {
   minFrames?: number;
   /** Skip the coupled model (CTPLHMM slot left null). */
   skipCoupled?: boolean;
-  /** Particles of the coupled model's likelihood estimate on the training data (0 = skip; default 0). */
-  pfParticles?: number;
+  /** Annealing levels of the coupled model's AIS likelihood on the training data (0 = skip; default 0). */
+  aisLevels?: number;
   onLog?: (e: LogEvent) => void;
 }
 
@@ -46,16 +53,49 @@ export function templatesFor(quick: boolean): readonly EmissionTemplate[] {
     : DEFAULT_TEMPLATES;
 }
 
+/** What validation chose for one generator, per stream (for the bundle's provenance notes). */
+export interface TrainingChoices {
+  /** 'subjects' (leave one subject out), 'episodes' (odd/even) or 'none' (too little data: defaults). */
+  folds: 'subjects' | 'episodes' | 'none';
+  /** Frames per shake cycle measured on the training frames (null: no crossing, no prior). */
+  cycleFrames: (number | null)[];
+  /** Chosen duration-prior strength (pseudo-transitions per state; 0 = plain ML). */
+  durationStrength: number[];
+  /** Chosen TPLHMM slope ridge. */
+  lambdaSlope: number[];
+}
+
 export interface TrainedModels {
   posture: number[];
   lhmm: { chains: LhmmParams[]; templates: string[] };
   tplhmm: { chains: TplhmmParams[] };
   ctplhmm: CtplhmmParams | null;
   logLik: ModelLogLik;
+  choices: TrainingChoices;
 }
+
+/** Candidate duration-prior strengths and slope ridges tried on validation (training.md-style grids). */
+export const DURATION_STRENGTHS = [0, 10, 100, 1000, 10000] as const;
+export const SLOPE_RIDGES = [1e4, 100, 10, 1] as const;
+/** Ridge of the slopes when validation is impossible (one episode): the most regularised candidate. */
+const DEFAULT_RIDGE = SLOPE_RIDGES[0];
 
 export function coupledSequences(segs: readonly TrainingSegment[]): CoupledSequence[] {
   return segs.map((s) => ({ obs: s.motion, phi: phiRows(s.phi, s.motion[0].length) }));
+}
+
+/** CTPLHMM log-likelihood of segments by AIS (one run per segment, `levels` temperatures). */
+export function coupledSegmentsLogLik(
+  params: CtplhmmParams,
+  segments: readonly TrainingSegment[],
+  levels: number,
+  rng: Rng,
+): number {
+  const model = compileCoupledModel(params);
+  let ll = 0;
+  for (const [r, s] of coupledSequences(segments).entries())
+    ll += coupledLogLikelihoodAnnealed(model, s, { rng: rng.fork(r), levels, runs: 1 }).mean;
+  return ll;
 }
 
 /** Trains the three model types of one generator on its segments. */
@@ -73,24 +113,65 @@ export function trainGeneratorModels(
   let llT = 0;
   let frames = 0;
   for (const s of segs) frames += s.motion[0].length;
+  const folds = validationFolds(segs);
+  const choices: TrainingChoices = {
+    folds: !folds ? 'none' : new Set(segs.map((s) => s.subject)).size >= 2 ? 'subjects' : 'episodes',
+    cycleFrames: [],
+    durationStrength: [],
+    lambdaSlope: [],
+  };
+  const lhmmIter = quick ? 15 : 40;
   for (let c = 0; c < N_STREAMS; c++) {
     const ys = segs.map((s) => s.motion[c]);
-    const fit = fitStreamLhmm(ys, templatesFor(quick), {
-      maxIter: quick ? 15 : 40,
+    const ctx = segs.map((s) => ({ y: s.motion[c], phi: s.phi }));
+    // Template by penalised training LL (plain ML), then the duration prior's strength on validation.
+    let fit = fitStreamLhmm(ys, templatesFor(quick), {
+      maxIter: lhmmIter,
       screenIter: quick ? 5 : 10,
       tol: 1e-6,
     });
+    const cycle = shakeCycleFrames(segs, c);
+    let strength = 0;
+    if (folds && cycle !== null) {
+      const tpl = templateByName(fit.template)!;
+      strength = chooseDurationStrength(ys, folds, tpl, cycle, {
+        strengths: quick ? [0, 10] : DURATION_STRENGTHS,
+        maxIter: quick ? 8 : 12,
+      }).chosen;
+      if (strength > 0) {
+        const candidates = fit.candidates;
+        fit = {
+          ...fitStreamLhmm(ys, [tpl], {
+            maxIter: lhmmIter,
+            tol: 1e-6,
+            duration: { cycleFrames: cycle, strength },
+          }),
+          candidates,
+        };
+      }
+    }
+    choices.cycleFrames.push(cycle === null ? null : Math.round(cycle * 10) / 10);
+    choices.durationStrength.push(strength);
     fit.history.forEach((ll, it) => {
       emit({ key, model: 'lhmm', stream: c, template: fit.template, iteration: it, logLik: ll });
     });
     lhmmChains.push(fit.params);
     templates.push(fit.template);
     llL += fit.logLik;
-    const gem = trainTplhmm(
-      tplhmmFromLhmm(fit.params, CONTEXT_DIM),
-      segs.map((s) => ({ y: s.motion[c], phi: s.phi })),
-      { maxIter: quick ? 5 : 15, newtonIter: 2, tol: 1e-6 },
-    );
+    const lambdaSlope = folds
+      ? chooseRidge(fit.params, ctx, folds, CONTEXT_DIM, {
+          lambdas: quick ? [1e4, 1] : SLOPE_RIDGES,
+          maxIter: quick ? 2 : 3,
+          newtonIter: 2,
+        }).chosen
+      : DEFAULT_RIDGE;
+    choices.lambdaSlope.push(lambdaSlope);
+    const gem = trainTplhmm(tplhmmFromLhmm(fit.params, CONTEXT_DIM), ctx, {
+      maxIter: quick ? 5 : 15,
+      newtonIter: 2,
+      tol: 1e-6,
+      lambdaSlope,
+    });
     gem.history.forEach((ll, it) => {
       emit({ key, model: 'tplhmm', stream: c, iteration: it, logLik: ll });
     });
@@ -112,12 +193,8 @@ export function trainGeneratorModels(
       },
     });
     ctplhmm = res.params;
-    const particles = options.pfParticles ?? 0;
-    if (particles > 0) {
-      llC = 0;
-      for (const [r, s] of seqs.entries())
-        llC += coupledLogLikelihood(ctplhmm, s, { particles, rng: rng.fork(`pf:${r}`), runs: 1 }).mean;
-    }
+    const levels = options.aisLevels ?? 0;
+    if (levels > 0) llC = coupledSegmentsLogLik(ctplhmm, segs, levels, rng.fork('ais'));
   }
   const posture = Array.from({ length: N_STREAMS }, (_, c) => {
     let sum = 0;
@@ -130,7 +207,14 @@ export function trainGeneratorModels(
     tplhmm: { chains: tpChains },
     ctplhmm,
     logLik: { lhmm: llL, tplhmm: llT, ctplhmm: llC, frames },
+    choices,
   };
+}
+
+/** One provenance line per generator: what validation chose, per stream. */
+export function choicesNote(key: string, ch: TrainingChoices): string {
+  const f = (xs: readonly (number | null)[]) => xs.map((x) => (x === null ? '-' : String(x))).join(',');
+  return `${key}: validation ${ch.folds}; shake cycle frames [${f(ch.cycleFrames)}]; duration-prior strength [${f(ch.durationStrength)}]; TPLHMM slope ridge [${f(ch.lambdaSlope)}]`;
 }
 
 export interface FallbackDecision {
@@ -198,13 +282,16 @@ export function trainAllGenerators(
   segments: readonly TrainingSegment[],
   options: TrainOptions,
   onGenerator?: (key: GeneratorKey, done: number, total: number) => void,
+  /** Receives one choicesNote line per trained generator (what validation chose). */
+  notes?: string[],
 ): Record<GeneratorKey, GeneratorEntry> {
   const by = groupSegments(segments);
   const stats = segmentStats(by);
   const { trained, fallbacks } = decideFallbacks(stats, options.minSegments ?? 3, options.minFrames ?? 250);
   const out: Record<GeneratorKey, GeneratorEntry> = {};
   trained.forEach((key, n) => {
-    const m = trainGeneratorModels(key, by.get(key)!, options);
+    const { choices, ...m } = trainGeneratorModels(key, by.get(key)!, options);
+    notes?.push(choicesNote(key, choices));
     out[key] = { data: stats.get(key)!, fallback: null, ...m };
     onGenerator?.(key, n + 1, trained.length);
   });

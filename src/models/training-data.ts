@@ -7,7 +7,7 @@ import { generatorKey, type GeneratorKey } from '../core/phonemes.ts';
 import { N_STREAMS } from '../core/streams.ts';
 import type { AudioFeatures, Episode, PhoneSegment } from '../core/types.ts';
 import { CONTEXT_DIM, contextFeatures, type FeatureNormalization } from './context-features.ts';
-import { splitPosture } from './posture.ts';
+import { POSTURE_WINDOW, splitPosture } from './posture.ts';
 
 export interface TrainingSegment {
   key: GeneratorKey;
@@ -21,6 +21,34 @@ export interface TrainingSegment {
   posture: Float64Array[];
   /** Context vectors phi_t, T * CONTEXT_DIM. */
   phi: Float64Array;
+  /**
+   * crossings[c] = dead-band mean crossings of stream c's shake that happen in this segment's frames, the
+   * hysteresis run over the whole episode (so short segments do not lose the crossings they contain;
+   * shakeCrossings). Training uses them for the loop's prior duration (validation.ts shakeCycleFrames).
+   */
+  crossings: number[];
+}
+
+/**
+ * Frames at which a zero-mean signal crosses from below -h to above h or back (Schmitt trigger), with
+ * h = 3 x its sensor-noise sd estimated from second differences (white noise e: var(e_{t+1} - 2 e_t +
+ * e_{t-1}) = 6 var(e); median-based, so the shake itself barely counts), so noise makes no crossings.
+ */
+export function shakeCrossings(y: ArrayLike<number>): Int32Array {
+  const d2: number[] = [];
+  for (let t = 1; t < y.length - 1; t++) d2.push(Math.abs(y[t + 1] - 2 * y[t] + y[t - 1]));
+  if (d2.length === 0) return new Int32Array(0);
+  d2.sort((a, b) => a - b);
+  const h = (3 * d2[Math.floor(d2.length / 2)]) / 0.6745 / Math.sqrt(6);
+  const out: number[] = [];
+  let side = 0;
+  for (let t = 0; t < y.length; t++) {
+    const s = y[t] > h ? 1 : y[t] < -h ? -1 : 0;
+    if (s === 0) continue;
+    if (side !== 0 && s !== side) out.push(t);
+    side = s;
+  }
+  return Int32Array.from(out);
 }
 
 /** Phone segments -> generator runs with frame bounds [a, b) on the `fps` grid, merged when the key repeats. */
@@ -49,10 +77,12 @@ export function cutEpisode(
   features: AudioFeatures,
   norm: FeatureNormalization,
   minFrames = 2,
+  postureWindow = POSTURE_WINDOW,
 ): TrainingSegment[] {
   const nFrames = episode.motion.streams[0]?.length ?? 0;
   const out: TrainingSegment[] = [];
-  const split = episode.motion.streams.slice(0, N_STREAMS).map((y) => splitPosture(y));
+  const split = episode.motion.streams.slice(0, N_STREAMS).map((y) => splitPosture(y, postureWindow));
+  const cross = split.map((sp) => shakeCrossings(sp.shake));
   for (const run of generatorRuns(episode.phones, episode.motion.fps, nFrames)) {
     if (run.b - run.a < minFrames) continue;
     const motion: Float64Array[] = [];
@@ -69,6 +99,7 @@ export function cutEpisode(
       motion,
       posture,
       phi: contextFeatures(features, norm, run.a, run.b),
+      crossings: cross.map((cr) => cr.filter((t) => t >= run.a && t < run.b).length),
     });
   }
   return out;

@@ -13,7 +13,7 @@ import { type TrainOptions, trainGeneratorModels } from '../train-generators.ts'
 export type WorkerTask =
   | { task: 'features'; audio: AudioData; name: string }
   | { task: 'train'; key: string; segments: TrainingSegment[]; options: Omit<TrainOptions, 'onLog'> }
-  | { task: 'evaluate'; entry: GeneratorEntry; segments: TrainingSegment[]; particles: number; seed: number };
+  | { task: 'evaluate'; entry: GeneratorEntry; segments: TrainingSegment[]; aisLevels: number; seed: number };
 
 parentPort!.on('message', (msg: WorkerTask) => {
   try {
@@ -24,7 +24,7 @@ parentPort!.on('message', (msg: WorkerTask) => {
         ...msg.options,
         onLog: (e) => parentPort!.postMessage({ kind: 'event', value: e }),
       });
-    else value = evaluateGenerator(msg.entry, msg.segments, msg.particles, msg.seed);
+    else value = evaluateGenerator(msg.entry, msg.segments, msg.aisLevels, msg.seed);
     parentPort!.postMessage({ kind: 'done', value });
   } catch (e) {
     parentPort!.postMessage({ kind: 'error', value: (e as Error).stack ?? String(e) });
