@@ -1,0 +1,209 @@
+import { execFileSync } from 'node:child_process';
+import fs from 'node:fs';
+import os from 'node:os';
+import path from 'node:path';
+import type { FastifyInstance } from 'fastify';
+import type { Browser, Page } from 'playwright-core';
+import { afterAll, beforeAll, describe, expect, it } from 'vitest';
+import type { StudyManifest } from '../../src/study/manifest.ts';
+import { prepareStudy } from '../../src/study/node/prepare.ts';
+import { buildStudyServer } from '../../src/study/node/server.ts';
+import { StudyStore } from '../../src/study/node/storage.ts';
+import { studyPaths } from '../../src/study/node/study-files.ts';
+import { canvasThumb, collectErrors, freePort, launch, REPO, SCREENSHOTS, thumbDiff } from './harness.ts';
+
+/**
+ * One participant completes a short pairwise study in Debian's chromium: the production build of
+ * public/study.html served by the study server, stimuli prepared from the hand-made corpus fixture
+ * (real formats: WAV at 16/8 kHz, TextGrid, motion CSV and BVH). Screenshots: reports/screenshots/study-*.png.
+ */
+const tmp = fs.mkdtempSync(path.join(os.tmpdir(), 'laughmotion-study-e2e-'));
+const studyDir = path.join(tmp, 'e2e-pairwise');
+const dist = path.join(tmp, 'dist');
+let manifest: StudyManifest;
+let store: StudyStore;
+let app: FastifyInstance;
+let url: string;
+let browser: Browser;
+
+type StudyState = {
+  screen: string;
+  trialReady: number;
+  watched: boolean;
+  player: { isPlaying: boolean } | null;
+};
+const state = (p: Page) =>
+  p.evaluate(() => (globalThis as unknown as { laughStudy: StudyState }).laughStudy.screen);
+
+beforeAll(async () => {
+  execFileSync(
+    path.join(REPO, 'node_modules/.bin/vite'),
+    ['build', '--outDir', dist, '--emptyOutDir', '--logLevel', 'error'],
+    {
+      cwd: REPO,
+      stdio: 'pipe',
+    },
+  );
+  manifest = await prepareStudy({
+    bundle: path.join(REPO, 'models/default.json'),
+    corpus: path.join(REPO, 'tests/fixtures/handmade-corpus'),
+    testSubject: 's01',
+    design: 'pairwise',
+    out: studyDir,
+    seed: 3,
+    featureCache: null,
+  });
+  const files = studyPaths(studyDir);
+  store = await StudyStore.open(files.db, { journal: files.journal, study: manifest.name });
+  app = await buildStudyServer({ studyDir, manifest, store, adminToken: 'e2e-admin', pageDir: dist });
+  const port = await freePort();
+  url = await app.listen({ port, host: '127.0.0.1' });
+  browser = await launch();
+}, 180_000);
+
+afterAll(async () => {
+  await browser?.close();
+  await app?.close();
+  store?.close();
+  fs.rmSync(tmp, { recursive: true, force: true });
+});
+
+async function shot(page: Page, name: string, fullPage = true): Promise<void> {
+  fs.mkdirSync(SCREENSHOTS, { recursive: true });
+  await page.waitForTimeout(150);
+  await page.screenshot({ path: path.join(SCREENSHOTS, `study-${name}.png`), fullPage });
+}
+
+describe('study page (pairwise), end to end', () => {
+  it('prepared the hand-made corpus as a real (not simulated) corpus', () => {
+    expect(manifest.simulatedCorpus).toBe(false);
+    expect(manifest.samples.map((s) => s.episode.id).sort()).toEqual(['ep01', 'ep02', 'ep10']);
+    expect(manifest.conditions.map((c) => c.id)).toEqual(['ctplhmm', 'tplhmm']);
+  });
+
+  it('a participant consents, watches each pair, answers (mouse and keyboard) and finishes', async () => {
+    const page = await browser.newPage({ viewport: { width: 1280, height: 900 } });
+    const errors = collectErrors(page);
+    await page.goto(url);
+    await page.waitForSelector('#screen-consent:not([hidden])');
+    await shot(page, 'consent');
+    expect(await page.isDisabled('#consent-next')).toBe(true);
+    await page.check('#consent');
+    await page.click('#consent-next');
+    await page.waitForSelector('#screen-about:not([hidden])');
+    // A bad age is refused on the page, with a message.
+    await page.fill('#age', '7');
+    await page.click('#about-next');
+    expect(await page.isVisible('#age-error')).toBe(true);
+    await page.fill('#age', '34');
+    await page.selectOption('#gender', 'other');
+    await shot(page, 'about');
+    await page.click('#about-next');
+
+    for (let i = 0; i < manifest.samples.length; i++) {
+      await page.waitForFunction(
+        (n) => (globalThis as unknown as { laughStudy: StudyState }).laughStudy.trialReady === n,
+        i,
+        {
+          timeout: 30_000,
+        },
+      );
+      expect(await page.textContent('#progress-text')).toBe(`Clip ${i + 1} of ${manifest.samples.length}`);
+      // Locked until the pair has been watched through.
+      expect(await page.isDisabled('#next')).toBe(true);
+      expect(await page.isDisabled('#questions input >> nth=0')).toBe(true);
+      if (i === 0) await shot(page, 'trial-locked');
+      const before = await canvasThumb(page);
+      await page.click('#play');
+      await page.waitForTimeout(400);
+      const during = await canvasThumb(page);
+      if (i === 0) {
+        await shot(page, 'trial-playing');
+        // The figures move while it plays.
+        expect(thumbDiff(before, during).changed).toBeGreaterThan(0.002);
+      }
+      await page.waitForFunction(
+        () => (globalThis as unknown as { laughStudy: StudyState }).laughStudy.watched,
+        null,
+        {
+          timeout: 20_000,
+        },
+      );
+      if (i === 0) {
+        // Replay once: allowed as often as wanted.
+        await page.click('#play');
+        await page.waitForFunction(
+          () => !(globalThis as unknown as { laughStudy: StudyState }).laughStudy.player?.isPlaying,
+          null,
+          {
+            timeout: 20_000,
+          },
+        );
+      }
+      expect(await page.isDisabled('#questions input >> nth=0')).toBe(false);
+      if (i === 1) {
+        // Keyboard only: Tab into each radio group, arrow to B, Space to select.
+        for (const q of manifest.questions) {
+          await page.focus(`#q-${q.id}-0`);
+          await page.keyboard.press('ArrowRight');
+        }
+        expect(await page.isChecked(`#q-${manifest.questions[0].id}-1`)).toBe(true);
+        await page.focus('#next');
+        await page.keyboard.press('Enter');
+      } else {
+        for (const [k, q] of manifest.questions.entries()) await page.check(`#q-${q.id}-${k % 2}`);
+        if (i === 0) await shot(page, 'trial-answered');
+        await page.click('#next');
+      }
+    }
+    await page.waitForSelector('#screen-thanks:not([hidden])');
+    expect(await state(page)).toBe('thanks');
+    expect(await page.textContent('#completion-code')).toMatch(/^[0-9A-F]{8}$/);
+    await shot(page, 'thanks');
+    expect(errors).toEqual([]);
+
+    // What the server stored: one finished participant, every trial, the sides as shown.
+    const [p] = store.participants();
+    expect(p).toMatchObject({ age: 34, gender: 'other', simulated: false });
+    expect(p.finishedAt).not.toBeNull();
+    const rows = store.exportRows();
+    expect(rows).toHaveLength(manifest.samples.length * 4);
+    const trial0 = rows.filter((r) => r.trial === 0);
+    expect(trial0[0].plays).toBe(2);
+    const shown0 = p.assignment.trials[0].stimuli;
+    // Mouse answers on trial 0: question k chose side k % 2.
+    for (const r of trial0) {
+      const k = manifest.questions.findIndex((q) => q.id === r.question);
+      expect(r.stimulusId).toBe(shown0[k % 2]);
+    }
+    // Keyboard answers on trial 1: all B (right).
+    for (const r of rows.filter((x) => x.trial === 1))
+      expect(r.stimulusId).toBe(p.assignment.trials[1].stimuli[1]);
+    await page.close();
+  });
+
+  it('phone layout: the pair, the player and the questions fit a 390 px wide screen', async () => {
+    const ctx = await browser.newContext({
+      viewport: { width: 390, height: 844 },
+      deviceScaleFactor: 2,
+      isMobile: true,
+      hasTouch: true,
+    });
+    const page = await ctx.newPage();
+    await page.goto(url);
+    await page.check('#consent');
+    await page.tap('#consent-next');
+    await page.tap('#about-next');
+    await page.waitForFunction(
+      () => (globalThis as unknown as { laughStudy: StudyState }).laughStudy.trialReady === 0,
+      null,
+      {
+        timeout: 30_000,
+      },
+    );
+    await shot(page, 'phone');
+    const overflow = await page.evaluate(() => document.documentElement.scrollWidth - window.innerWidth);
+    expect(overflow).toBeLessThanOrEqual(0);
+    await ctx.close();
+  });
+});
