@@ -1,7 +1,12 @@
 /**
  * `npm run train:phones -- --corpus data/corpus [--train-subjects s1,s2] [--test-subjects s3]
  *                          [--out models/phones.onnx] [--seed 1] [--epochs 12] [--hidden 64,64]
- *                          [--stride 2] [--max-episodes N] [--quiet]`
+ *                          [--stride 2] [--max-episodes N] [--augment 1] [--no-cache] [--quiet]`
+ * --augment N adds N augmented copies of every training episode (augment-audio.ts: reverb, band
+ * limits, noise, resampling, gain, clipping, DC; seeded). Pitch and energy are cached per episode
+ * (and per augmented copy) in data/cache/features/<hash of src/analysis> unless --no-cache.
+ * The held-out subjects are measured twice: clean, and each episode under one random condition
+ * (seed 1001). --evaluate MODEL.onnx only measures an existing model that way (no training).
  * Trains the pseudo-phoneme transcriber on the training subjects, writes the ONNX classifier and
  * its JSON sidecar, then measures it on the held-out subjects through the shipped path
  * (onnxruntime-web + Viterbi + intensity) and stores those metrics in the sidecar.
@@ -10,12 +15,19 @@ import { mkdir, readFile, writeFile } from 'node:fs/promises';
 import path from 'node:path';
 import { parseArgs } from 'node:util';
 import { PHONES } from '../core/phonemes.ts';
+import { extractFeatures } from '../analysis/features.ts';
+import { Rng } from '../core/prng.ts';
+import type { Episode } from '../core/types.ts';
 import { listEpisodes, readEpisode } from '../corpus/corpus-reader.ts';
+import { audioChecksum, FeatureCache } from '../models/node/feature-cache.ts';
+import { augmentAudio, DEFAULT_AUGMENT } from '../transcription/augment-audio.ts';
+import { FEATURE_FPS, type FeatureOptions } from '../transcription/frame-features.ts';
 import { poolScores, type TranscriptionScore } from '../transcription/evaluate-transcription.ts';
 import { sidecarPathOf } from '../transcription/load-model-file.ts';
 import { mlpForward } from '../transcription/mlp.ts';
 import { mlpToOnnx } from '../transcription/onnx-export.ts';
-import { loadPhoneModel, serializeSidecar } from '../transcription/phone-model.ts';
+import { loadPhoneModelFile } from '../transcription/load-model-file.ts';
+import { loadPhoneModel, type PhoneModel, serializeSidecar } from '../transcription/phone-model.ts';
 import {
   intensityAccuracyOnReference,
   intensitySamples,
@@ -26,7 +38,8 @@ import {
 import { transcribeDetailed } from '../transcription/transcribe.ts';
 
 const USAGE = `usage: npm run train:phones -- --corpus DIR [--train-subjects s1,s2] [--test-subjects s3]
-        [--out models/phones.onnx] [--seed 1] [--epochs 12] [--hidden 64,64] [--stride 2] [--max-episodes N]`;
+        [--out models/phones.onnx] [--seed 1] [--epochs 12] [--hidden 64,64] [--stride 2] [--max-episodes N]
+        [--augment 1] [--mel-cmn] [--pitch-absolute] [--no-cache] [--evaluate MODEL.onnx]`;
 
 function fail(msg: string): never {
   console.error(`train:phones: ${msg}\n${USAGE}`);
@@ -58,23 +71,147 @@ async function corpusIdentity(dir: string): Promise<Record<string, unknown>> {
   }
 }
 
+/** Pitch and energy from the per-episode cache (src/models/node/feature-cache.ts) or computed and stored. */
+function cachedFeatures(cache: FeatureCache | null, ep: Episode) {
+  if (!cache) return extractFeatures(ep.audio, { fps: FEATURE_FPS });
+  const sum = audioChecksum(ep);
+  const hit = cache.get(ep, sum);
+  if (hit && hit.fps === FEATURE_FPS) return hit;
+  const f = extractFeatures(ep.audio, { fps: FEATURE_FPS });
+  cache.set(ep, f, sum);
+  return f;
+}
+
 async function readPrepared(
   dir: string,
   subjects: string[],
   max: number | undefined,
   log: (m: string) => void,
+  opts: { cache: FeatureCache | null; augmentCopies: number; seed: number; featureOptions: FeatureOptions },
 ) {
   const refs = await listEpisodes(dir, { subjects });
   const chosen = max === undefined ? refs : refs.slice(0, max);
   const out: PreparedEpisode[] = [];
   const audios = new Map<string, Awaited<ReturnType<typeof readEpisode>>['audio']>();
+  const rng = new Rng(opts.seed).fork('audio-augmentation');
+  let n = 0;
   for (const ref of chosen) {
     const ep = await readEpisode(ref);
-    out.push(prepareEpisode(ep));
-    audios.set(`${ep.subject}/${ep.id}`, ep.audio);
-    if (out.length % 25 === 0) log(`  read ${out.length}/${chosen.length} episodes of ${subjects.join(',')}`);
+    const group = `${ep.subject}/${ep.id}`;
+    out.push(prepareEpisode(ep, cachedFeatures(opts.cache, ep), group, opts.featureOptions));
+    audios.set(group, ep.audio);
+    // Augmented copies: a seeded channel/room condition per copy (augment-audio.ts), cached under
+    // their own id (the cache checks the audio checksum, so a changed recipe is recomputed).
+    for (let k = 0; k < opts.augmentCopies; k++) {
+      const aug = augmentAudio(ep.audio, rng.fork(`${group}/${k}`));
+      const copy: Episode = { ...ep, id: `${ep.id}~aug${k}`, audio: aug.audio };
+      out.push(prepareEpisode(copy, cachedFeatures(opts.cache, copy), group, opts.featureOptions));
+      audios.set(`${copy.subject}/${copy.id}`, copy.audio);
+    }
+    if (++n % 25 === 0) log(`  read ${n}/${chosen.length} episodes of ${subjects.join(',')}`);
   }
   return { prepared: out, audios };
+}
+
+/** Seed of the augmented held-out test (not the training seed, so its conditions are new). */
+const TEST_AUGMENT_SEED = 1001;
+
+/** The shipped path (ORT + Viterbi + intensity) on the held-out subjects, clean or augmented. */
+async function evaluateHeldOut(
+  model: PhoneModel,
+  corpus: string,
+  testSubjects: string[],
+  maxEpisodes: number | undefined,
+  cache: FeatureCache | null,
+  augmented: boolean,
+  log: (m: string) => void,
+): Promise<Record<string, unknown>> {
+  const test = await readPrepared(corpus, testSubjects, maxEpisodes, log, {
+    cache,
+    augmentCopies: augmented ? 1 : 0,
+    seed: TEST_AUGMENT_SEED,
+    featureOptions: model.sidecar.featureOptions ?? {},
+  });
+  // Augmented: score only the augmented copy of each episode (the clean one is scored apart).
+  const scored = augmented ? test.prepared.filter((e) => e.episode.id.includes('~aug')) : test.prepared;
+  const items: {
+    ref: PreparedEpisode['episode']['phones'];
+    hyp: PreparedEpisode['episode']['phones'];
+    duration: number;
+  }[] = [];
+  const tEval = performance.now();
+  let audioSeconds = 0;
+  for (const e of scored) {
+    const audio = test.audios.get(`${e.episode.subject}/${e.episode.id}`);
+    if (!audio) continue;
+    const d = await transcribeDetailed(audio, model, { acoustic: e.base.acoustic });
+    items.push({ ref: e.episode.phones, hyp: d.segments, duration: e.duration });
+    audioSeconds += e.duration;
+  }
+  const evalSeconds = (performance.now() - tEval) / 1000;
+  const score = poolScores(items);
+  // Baseline: every frame the majority class of the training frames (silence), one segment.
+  const counts = new Float64Array(PHONES.length);
+  for (const e of scored) for (const l of e.labels) counts[l]++;
+  const majority = PHONES[counts.indexOf(Math.max(...counts))];
+  const baseline = poolScores(
+    items.map((it) => ({ ...it, hyp: [{ label: majority, intensity: null, start: 0, end: it.duration }] })),
+  );
+  const oracleIntensity = intensityAccuracyOnReference(model.sidecar.intensity, intensitySamples(scored));
+  // Per-class frame recall and phone counts.
+  const perClass: Record<
+    string,
+    { refFrames: number; recall: number; refPhones: number; hypPhones: number }
+  > = {};
+  const { frameLabels } = await import('../transcription/evaluate-transcription.ts');
+  for (const p of PHONES) perClass[p] = { refFrames: 0, recall: 0, refPhones: 0, hypPhones: 0 };
+  for (const it of items) {
+    const n = Math.round(it.duration * 125);
+    const r = frameLabels(it.ref, n, 125);
+    const h = frameLabels(it.hyp, n, 125);
+    for (let k = 0; k < n; k++) {
+      perClass[r[k].label].refFrames++;
+      if (r[k].label === h[k].label) perClass[r[k].label].recall++;
+    }
+    for (const s of it.ref) perClass[s.label].refPhones++;
+    for (const s of it.hyp) perClass[s.label].hypPhones++;
+  }
+  for (const p of PHONES)
+    perClass[p].recall = perClass[p].refFrames ? perClass[p].recall / perClass[p].refFrames : Number.NaN;
+  log(
+    summary(
+      `held-out ${testSubjects.join(',')} (SIMULATED audio${augmented ? ', one random channel/room condition each' : ''}, ${items.length} episodes)`,
+      score,
+    ),
+  );
+  log(summary(`majority-class baseline (all ${majority})`, baseline));
+  log(`intensity accuracy on reference segments (oracle segmentation): ${fmt(oracleIntensity)}`);
+  log(`per-class frame recall: ${PHONES.map((p) => `${p} ${fmt(perClass[p].recall, 2)}`).join(', ')}`);
+  log(
+    `transcription speed: ${audioSeconds.toFixed(1)} s of audio in ${evalSeconds.toFixed(2)} s (pitch/energy reused from training-time features)`,
+  );
+  return {
+    note: augmented
+      ? 'measured on SIMULATED audio (held-out subject), each episode under one random channel/room condition (augment-audio.ts, seed 1001)'
+      : 'measured on SIMULATED audio (held-out subject of the simulated corpus)',
+    subjects: testSubjects,
+    episodes: items.length,
+    frameAccuracy: score.frameAccuracy,
+    phoneErrorRate: score.phoneErrorRate,
+    boundaryF1At20ms: score.boundary.f1,
+    boundaryPrecision: score.boundary.precision,
+    boundaryRecall: score.boundary.recall,
+    intensityAccuracy: score.intensityAccuracy,
+    intensityAccuracyOracleSegments: oracleIntensity,
+    refPhones: score.refPhones,
+    hypPhones: score.hypPhones,
+    majorityBaseline: {
+      label: majority,
+      frameAccuracy: baseline.frameAccuracy,
+      phoneErrorRate: baseline.phoneErrorRate,
+    },
+    perClass,
+  };
 }
 
 async function main() {
@@ -91,6 +228,11 @@ async function main() {
         hidden: { type: 'string' },
         stride: { type: 'string' },
         'max-episodes': { type: 'string' },
+        augment: { type: 'string' },
+        'mel-cmn': { type: 'boolean' },
+        'pitch-absolute': { type: 'boolean' },
+        evaluate: { type: 'string' },
+        'no-cache': { type: 'boolean' },
         quiet: { type: 'boolean' },
         help: { type: 'boolean' },
       },
@@ -123,6 +265,12 @@ async function main() {
   const epochs = int('epochs', 12, 1);
   const stride = int('stride', 2, 1);
   const maxEpisodes = values['max-episodes'] === undefined ? undefined : int('max-episodes', 0, 1);
+  const augmentCopies = int('augment', 1, 0);
+  const cache = values['no-cache'] ? null : new FeatureCache();
+  const featureOptions = {
+    melMeanNormalisation: Boolean(values['mel-cmn']),
+    pitchRelativeToRecording: !values['pitch-absolute'],
+  };
   const log = values.quiet ? () => {} : (m: string) => console.log(m);
 
   const all = await listEpisodes(corpus);
@@ -133,17 +281,40 @@ async function main() {
   for (const s of trainSubjects)
     if (!subjects.includes(s)) fail(`no subject "${s}" in ${corpus} (has ${subjects.join(', ')})`);
 
+  if (values.evaluate) {
+    // Only measure an existing model (e.g. the shipped one) on the held-out subjects.
+    const model = await loadPhoneModelFile(values.evaluate as string);
+    const clean = await evaluateHeldOut(model, corpus, testSubjects, maxEpisodes, cache, false, log);
+    const aug = await evaluateHeldOut(model, corpus, testSubjects, maxEpisodes, cache, true, log);
+    console.log(JSON.stringify({ model: values.evaluate, heldOut: clean, heldOutAugmented: aug }, null, 1));
+    await model.classifier.release();
+    return;
+  }
   const t0 = performance.now();
   log(
     `train:phones: training on ${trainSubjects.join(',')} of ${corpus} (seed ${seed}); held out: ${testSubjects.join(',') || 'none'}`,
   );
-  const train = await readPrepared(corpus, trainSubjects, maxEpisodes, log);
+  const train = await readPrepared(corpus, trainSubjects, maxEpisodes, log, {
+    cache,
+    augmentCopies,
+    seed,
+    featureOptions,
+  });
   train.audios.clear();
   const trained = trainPhoneModel(train.prepared, {
     seed,
     epochs,
     hidden,
     frameStride: stride,
+    featureOptions,
+    audioAugmentation:
+      augmentCopies > 0
+        ? {
+            copiesPerEpisode: augmentCopies,
+            recipe: 'src/transcription/augment-audio.ts',
+            ...DEFAULT_AUGMENT,
+          }
+        : null,
     onProgress: log,
   });
   const onnx = mlpToOnnx(trained.mlp);
@@ -170,82 +341,10 @@ async function main() {
   }
 
   let heldOut: Record<string, unknown> | null = null;
+  let heldOutAugmented: Record<string, unknown> | null = null;
   if (testSubjects.length > 0) {
-    const test = await readPrepared(corpus, testSubjects, maxEpisodes, log);
-    const items: {
-      ref: PreparedEpisode['episode']['phones'];
-      hyp: PreparedEpisode['episode']['phones'];
-      duration: number;
-    }[] = [];
-    const tEval = performance.now();
-    let audioSeconds = 0;
-    for (const e of test.prepared) {
-      const audio = test.audios.get(`${e.episode.subject}/${e.episode.id}`);
-      if (!audio) continue;
-      const d = await transcribeDetailed(audio, model, { acoustic: e.base.acoustic });
-      items.push({ ref: e.episode.phones, hyp: d.segments, duration: e.duration });
-      audioSeconds += e.duration;
-    }
-    const evalSeconds = (performance.now() - tEval) / 1000;
-    const score = poolScores(items);
-    // Baseline: every frame the majority class of the training frames (silence), one segment.
-    const counts = new Float64Array(PHONES.length);
-    for (const e of train.prepared) for (const l of e.labels) counts[l]++;
-    const majority = PHONES[counts.indexOf(Math.max(...counts))];
-    const baseline = poolScores(
-      items.map((it) => ({ ...it, hyp: [{ label: majority, intensity: null, start: 0, end: it.duration }] })),
-    );
-    const oracleIntensity = intensityAccuracyOnReference(
-      trained.sidecar.intensity,
-      intensitySamples(test.prepared),
-    );
-    // Per-class frame recall and phone counts.
-    const perClass: Record<
-      string,
-      { refFrames: number; recall: number; refPhones: number; hypPhones: number }
-    > = {};
-    const { frameLabels } = await import('../transcription/evaluate-transcription.ts');
-    for (const p of PHONES) perClass[p] = { refFrames: 0, recall: 0, refPhones: 0, hypPhones: 0 };
-    for (const it of items) {
-      const n = Math.round(it.duration * 125);
-      const r = frameLabels(it.ref, n, 125);
-      const h = frameLabels(it.hyp, n, 125);
-      for (let k = 0; k < n; k++) {
-        perClass[r[k].label].refFrames++;
-        if (r[k].label === h[k].label) perClass[r[k].label].recall++;
-      }
-      for (const s of it.ref) perClass[s.label].refPhones++;
-      for (const s of it.hyp) perClass[s.label].hypPhones++;
-    }
-    for (const p of PHONES)
-      perClass[p].recall = perClass[p].refFrames ? perClass[p].recall / perClass[p].refFrames : Number.NaN;
-    log(summary(`held-out ${testSubjects.join(',')} (SIMULATED audio, ${items.length} episodes)`, score));
-    log(summary(`majority-class baseline (all ${majority})`, baseline));
-    log(`intensity accuracy on reference segments (oracle segmentation): ${fmt(oracleIntensity)}`);
-    log(`per-class frame recall: ${PHONES.map((p) => `${p} ${fmt(perClass[p].recall, 2)}`).join(', ')}`);
-    log(
-      `transcription speed: ${audioSeconds.toFixed(1)} s of audio in ${evalSeconds.toFixed(2)} s (pitch/energy reused from training-time features)`,
-    );
-    heldOut = {
-      note: 'measured on SIMULATED audio (held-out subject of the simulated corpus)',
-      subjects: testSubjects,
-      episodes: items.length,
-      frameAccuracy: score.frameAccuracy,
-      phoneErrorRate: score.phoneErrorRate,
-      boundaryF1At20ms: score.boundary.f1,
-      boundaryPrecision: score.boundary.precision,
-      boundaryRecall: score.boundary.recall,
-      intensityAccuracy: score.intensityAccuracy,
-      intensityAccuracyOracleSegments: oracleIntensity,
-      refPhones: score.refPhones,
-      hypPhones: score.hypPhones,
-      majorityBaseline: {
-        label: majority,
-        frameAccuracy: baseline.frameAccuracy,
-        phoneErrorRate: baseline.phoneErrorRate,
-      },
-      perClass,
-    };
+    heldOut = await evaluateHeldOut(model, corpus, testSubjects, maxEpisodes, cache, false, log);
+    heldOutAugmented = await evaluateHeldOut(model, corpus, testSubjects, maxEpisodes, cache, true, log);
   }
   const sidecar = {
     ...trained.sidecar,
@@ -255,7 +354,7 @@ async function main() {
       trainSubjects,
       seconds: trainSeconds,
     },
-    metrics: { validation: trained.validation, heldOut },
+    metrics: { validation: trained.validation, heldOut, heldOutAugmented },
   };
   await mkdir(path.dirname(out) || '.', { recursive: true });
   await writeFile(out, onnx);

@@ -9,9 +9,11 @@
  * centre frame with the 23 static values at offsets -10, -5, -2, +2, +5, +10 frames (+-80 ms),
  * INPUT_DIM = 44 + 6 * 23 = 182.
  *
- * Reference level: the 95th percentile of the frame energies, but never below 50 dB (an RMS of
- * 6e-3, about -44 dBFS), so that a silent or near-silent recording stays quiet instead of being
- * normalised up to loud (the simulated corpus: references 57-77 dB, its noise floor 24 dB).
+ * Reference level: the 95th percentile of the frame energies, but never below 35 dB (an RMS of
+ * 1.1e-3, about -59 dBFS), so that a silent or near-silent recording stays quiet instead of being
+ * normalised up to loud (the simulated corpus: references 57-77 dB, its noise floor 24 dB; the
+ * floor is low enough that a real laugh recorded 20 dB quieter, references from about 55 dB,
+ * keeps the same relative levels).
  */
 import { extractFeatures, mixToMono } from '../analysis/features.ts';
 import type { AudioData, AudioFeatures } from '../core/types.ts';
@@ -26,9 +28,27 @@ export const BASE_DIM = STATIC_DIM + N_MEL + 1;
 export const CONTEXT_OFFSETS: readonly number[] = [-10, -5, -2, 2, 5, 10];
 export const INPUT_DIM = BASE_DIM + CONTEXT_OFFSETS.length * STATIC_DIM;
 
-const MIN_REFERENCE_DB = 50;
+const MIN_REFERENCE_DB = 35;
 const FLOOR_REL_DB = -60;
+const MEL_FLOOR_DB = MIN_REFERENCE_DB + FLOOR_REL_DB - 5;
 const DELTA_SPAN = 2;
+
+/** Per-recording options of the features, stored in the model's sidecar (default: all off). */
+export interface FeatureOptions {
+  /**
+   * Mel mean normalisation (CMN): each mel band minus its mean over the recording's active frames
+   * (within ACTIVE_REL_DB of the reference), which removes a fixed channel colouring (microphone,
+   * room, codec) and part of the speaker's spectral envelope. The energy keeps the level.
+   */
+  melMeanNormalisation?: boolean;
+  /**
+   * Log pitch relative to the recording's median voiced F0 instead of to 300 Hz: a speaker
+   * normalisation (a low male laugh and a high female one give the same contour values).
+   */
+  pitchRelativeToRecording?: boolean;
+}
+
+export const ACTIVE_REL_DB = 40;
 
 export interface BaseFeatures {
   nFrames: number;
@@ -37,29 +57,57 @@ export interface BaseFeatures {
   /** The pitch and energy the features were made from (same grid). */
   acoustic: AudioFeatures;
   referenceDb: number;
+  /** The 95th percentile of the energy before the 35 dB floor. */
+  rawReferenceDb: number;
 }
 
-export function referenceLevel(energyDb: ArrayLike<number>): number {
+/** 95th percentile of the finite energies (-Infinity when there are none). */
+export function rawReferenceLevel(energyDb: ArrayLike<number>): number {
   const v = Array.from(energyDb)
     .filter(Number.isFinite)
     .sort((a, b) => a - b);
-  if (v.length === 0) return MIN_REFERENCE_DB;
-  return Math.max(MIN_REFERENCE_DB, v[Math.min(v.length - 1, Math.floor(0.95 * v.length))]);
+  if (v.length === 0) return Number.NEGATIVE_INFINITY;
+  return v[Math.min(v.length - 1, Math.floor(0.95 * v.length))];
+}
+
+export function referenceLevel(energyDb: ArrayLike<number>): number {
+  return Math.max(MIN_REFERENCE_DB, rawReferenceLevel(energyDb));
+}
+
+/** Median F0 of the voiced frames among the first n (300 Hz when none is voiced). */
+export function medianVoicedF0(pitchHz: ArrayLike<number>, n: number): number {
+  const v: number[] = [];
+  for (let k = 0; k < n; k++) if (Number.isFinite(pitchHz[k]) && pitchHz[k] > 0) v.push(pitchHz[k]);
+  if (v.length === 0) return 300;
+  v.sort((a, b) => a - b);
+  return v[v.length >> 1];
 }
 
 /**
  * Base features of a recording. `acoustic` may be passed when the caller already ran
  * extractFeatures on the same audio at 125 fps (it is the expensive part).
  */
-export function baseFeatures(audio: AudioData, acoustic?: AudioFeatures): BaseFeatures {
+export function baseFeatures(
+  audio: AudioData,
+  acoustic?: AudioFeatures,
+  options: FeatureOptions = {},
+): BaseFeatures {
   const x = mixToMono(audio);
   const feats = acoustic ?? extractFeatures(audio, { fps: FEATURE_FPS });
   if (feats.fps !== FEATURE_FPS)
     throw new RangeError(`features must be at ${FEATURE_FPS} fps, got ${feats.fps}`);
-  const mel = logMelSpectrogram(x, audio.sampleRate, { fps: FEATURE_FPS, nMel: N_MEL });
+  // Floor far below any reference (>= 35 dB) minus FLOOR_REL_DB, so that only the relative floor
+  // acts and a quieter copy of a recording gives the same relative levels.
+  const mel = logMelSpectrogram(x, audio.sampleRate, {
+    fps: FEATURE_FPS,
+    nMel: N_MEL,
+    floorDb: MEL_FLOOR_DB,
+  });
   const nFrames = Math.min(mel.nFrames, feats.energyDb.length, feats.pitchHz.length);
-  const ref = referenceLevel(feats.energyDb.subarray(0, nFrames));
+  const rawRef = rawReferenceLevel(feats.energyDb.subarray(0, nFrames));
+  const ref = Math.max(MIN_REFERENCE_DB, rawRef);
   const data = new Float32Array(nFrames * BASE_DIM);
+  const pitchRef = options.pitchRelativeToRecording ? medianVoicedF0(feats.pitchHz, nFrames) : 300;
   const rel = (db: number): number => (Number.isFinite(db) ? Math.max(FLOOR_REL_DB, db - ref) : FLOOR_REL_DB);
   for (let k = 0; k < nFrames; k++) {
     const o = k * BASE_DIM;
@@ -68,7 +116,19 @@ export function baseFeatures(audio: AudioData, acoustic?: AudioFeatures): BaseFe
     const f0 = feats.pitchHz[k];
     const voiced = Number.isFinite(f0) && f0 > 0;
     data[o + N_MEL + 1] = voiced ? 1 : 0;
-    data[o + N_MEL + 2] = voiced ? Math.log2(f0 / 300) : 0;
+    data[o + N_MEL + 2] = voiced ? Math.log2(f0 / pitchRef) : 0;
+  }
+  if (options.melMeanNormalisation) {
+    const mean = new Float64Array(N_MEL);
+    let n = 0;
+    for (let k = 0; k < nFrames; k++) {
+      if (!(feats.energyDb[k] > ref - ACTIVE_REL_DB)) continue;
+      for (let b = 0; b < N_MEL; b++) mean[b] += data[k * BASE_DIM + b];
+      n++;
+    }
+    // Too few active frames for a stable mean (under 80 ms): leave the levels as they are.
+    if (n >= 10)
+      for (let k = 0; k < nFrames; k++) for (let b = 0; b < N_MEL; b++) data[k * BASE_DIM + b] -= mean[b] / n;
   }
   // Deltas by linear regression over +-DELTA_SPAN frames, edges clamped.
   let norm = 0;
@@ -85,7 +145,7 @@ export function baseFeatures(audio: AudioData, acoustic?: AudioFeatures): BaseFe
       data[o + j] = s / norm;
     }
   }
-  return { nFrames, data, acoustic: feats, referenceDb: ref };
+  return { nFrames, data, acoustic: feats, referenceDb: ref, rawReferenceDb: rawRef };
 }
 
 /** Writes the classifier input of frame t (INPUT_DIM values) into out at outOffset. */

@@ -8,6 +8,7 @@
  */
 import type { Intensity } from '../core/phonemes.ts';
 import type { AudioFeatures } from '../core/types.ts';
+import { BASE_DIM, type BaseFeatures, N_MEL } from './frame-features.ts';
 
 export const INTENSITY_FEATURES = [
   'energyAbs',
@@ -15,6 +16,23 @@ export const INTENSITY_FEATURES = [
   'energyMaxRel',
   'pitchRelRecording',
   'pitchAbs',
+  'voicedShare',
+  'logDuration',
+  'energyRelVoiced',
+  'spectralTilt',
+] as const;
+
+/**
+ * The features that do not change with the recording's gain (all but energyAbs) nor with the
+ * speaker's voice (all but pitchAbs): what real recordings, made at any level, can be judged on.
+ * spectralTilt is level-invariant too but left out: the simulator does not tie brightness to
+ * effort, and the channel augmentation's filters move it more than intensity does.
+ */
+export const LEVEL_INVARIANT_INTENSITY_FEATURES = [
+  'energyRel',
+  'energyMaxRel',
+  'energyRelVoiced',
+  'pitchRelRecording',
   'voicedShare',
   'logDuration',
 ] as const;
@@ -37,13 +55,57 @@ export interface IntensityContext {
   medianF0: number;
   /** dB added to the absolute energy (calibration of a recording's level). */
   gainDb: number;
+  /**
+   * Median energy (dB) of the recording's voiced frames (of its frames within 30 dB of the
+   * reference when none is voiced): the level of its own voice, whatever the gain.
+   */
+  voicedMedianDb: number;
+  /** Mel levels (frame-major, `melStride` values a frame, the first N bands used), optional. */
+  mel?: { data: Float32Array; stride: number; bands: number };
 }
 
-export function intensityContext(acoustic: AudioFeatures, referenceDb: number, gainDb = 0): IntensityContext {
-  const v = Array.from(acoustic.pitchHz)
-    .filter((f) => Number.isFinite(f) && f > 0)
-    .sort((a, b) => a - b);
-  return { acoustic, referenceDb, medianF0: v.length ? v[Math.floor(v.length / 2)] : Number.NaN, gainDb };
+const medianOf = (v: number[]): number => {
+  if (v.length === 0) return Number.NaN;
+  const s = [...v].sort((a, b) => a - b);
+  return s[Math.floor(s.length / 2)];
+};
+
+export function intensityContext(
+  acoustic: AudioFeatures,
+  referenceDb: number,
+  gainDb = 0,
+  mel?: IntensityContext['mel'],
+): IntensityContext {
+  const { pitchHz, energyDb } = acoustic;
+  const f0: number[] = [];
+  const ev: number[] = [];
+  const eLoud: number[] = [];
+  for (let k = 0; k < pitchHz.length; k++) {
+    const e = energyDb[k];
+    if (Number.isFinite(pitchHz[k]) && pitchHz[k] > 0) {
+      f0.push(pitchHz[k]);
+      if (Number.isFinite(e)) ev.push(e);
+    }
+    if (Number.isFinite(e) && e > referenceDb - 30) eLoud.push(e);
+  }
+  const vm = medianOf(ev.length >= 5 ? ev : eLoud);
+  return {
+    acoustic,
+    referenceDb,
+    medianF0: medianOf(f0),
+    gainDb,
+    voicedMedianDb: Number.isFinite(vm) ? vm : referenceDb,
+    mel,
+  };
+}
+
+/** The context of a recording's frame features (mel levels included, for spectralTilt). */
+export function intensityContextOf(f: BaseFeatures, gainDb = 0): IntensityContext {
+  return intensityContext(f.acoustic, f.referenceDb, gainDb, {
+    data: f.data,
+    stride: BASE_DIM,
+    bands: N_MEL,
+  });
 }
 
 /** All INTENSITY_FEATURES of the frames [start, end) (clamped to the recording). */
@@ -68,6 +130,25 @@ export function segmentIntensityFeatures(ctx: IntensityContext, start: number, e
   }
   const m = b - a;
   const eMean = n > 0 ? eSum / m : 0;
+  // Spectral balance: upper half of the mel bands minus the lower half (louder voices are
+  // brighter; a gain change does not move it).
+  let tilt = Number.NaN;
+  if (ctx.mel) {
+    const { data, stride, bands } = ctx.mel;
+    const h = bands >> 1;
+    const nm = data.length / stride;
+    let s = 0;
+    let c = 0;
+    for (let k = a; k < Math.min(b, nm); k++) {
+      let lo = 0;
+      let hi = 0;
+      for (let j = 0; j < h; j++) lo += data[k * stride + j];
+      for (let j = h; j < bands; j++) hi += data[k * stride + j];
+      s += hi / (bands - h) - lo / h;
+      c++;
+    }
+    tilt = c > 0 ? s / c : Number.NaN;
+  }
   const meanLp = nv > 0 ? lpSum / nv : Number.NaN;
   const recLp = Number.isFinite(ctx.medianF0) ? Math.log2(ctx.medianF0) : Number.NaN;
   return [
@@ -78,6 +159,8 @@ export function segmentIntensityFeatures(ctx: IntensityContext, start: number, e
     nv > 0 ? meanLp - Math.log2(300) : 0,
     m > 0 ? nv / m : 0,
     Math.log(Math.max(1, end - start)),
+    (eMean - ctx.voicedMedianDb) / 10,
+    tilt / 10,
   ];
 }
 
@@ -191,11 +274,13 @@ function solve(A: Float64Array[], b: Float64Array): Float64Array {
   return x;
 }
 
+/** P(high); a feature that could not be measured (NaN, e.g. no spectrum) counts as the mean. */
 export function highProbability(model: IntensityModel, allFeatures: number[], label: number): number {
   const idx = model.features.map((f) => (INTENSITY_FEATURES as readonly string[]).indexOf(f));
   let s = model.bias[label] ?? 0;
   idx.forEach((i, f) => {
-    s += model.weights[f] * ((allFeatures[i] - model.mean[f]) / model.sd[f]);
+    const v = allFeatures[i];
+    if (Number.isFinite(v)) s += model.weights[f] * ((v - model.mean[f]) / model.sd[f]);
   });
   return 1 / (1 + Math.exp(-s));
 }

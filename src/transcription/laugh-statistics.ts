@@ -85,3 +85,43 @@ export function laughStatistics(transcriptions: readonly (readonly PhoneSegment[
     syllableRateHz: mi > 0 ? 1 / mi : Number.NaN,
   };
 }
+
+/** Phone shares (by merged-run count) in PHONES order, from laughStatistics. */
+export function shareVector(st: LaughStats, labels: readonly Phone[]): number[] {
+  return labels.map((l) => st.byLabel[l]?.share ?? 0);
+}
+
+/** Total variation distance 0.5 * sum |p - q| (0 = same shares, 1 = disjoint). */
+export function totalVariation(p: readonly number[], q: readonly number[]): number {
+  let s = 0;
+  for (let i = 0; i < p.length; i++) s += Math.abs(p[i] - q[i]);
+  return 0.5 * s;
+}
+
+/** Jensen-Shannon divergence in bits (0 = same, 1 = disjoint); inputs are normalised first. */
+export function jensenShannon(p: readonly number[], q: readonly number[]): number {
+  const sp = p.reduce((a, b) => a + b, 0);
+  const sq = q.reduce((a, b) => a + b, 0);
+  if (!(sp > 0) || !(sq > 0)) return Number.NaN;
+  let js = 0;
+  for (let i = 0; i < p.length; i++) {
+    const a = p[i] / sp;
+    const b = q[i] / sq;
+    const m = 0.5 * (a + b);
+    if (a > 0) js += 0.5 * a * Math.log2(a / m);
+    if (b > 0) js += 0.5 * b * Math.log2(b / m);
+  }
+  return js;
+}
+
+/** Share of non-silent time labelled high (NaN when nothing is non-silent). */
+export function highTimeShare(segments: readonly PhoneSegment[]): number {
+  let all = 0;
+  let high = 0;
+  for (const s of segments) {
+    if (s.label === 'sil') continue;
+    all += s.end - s.start;
+    if (s.intensity === 'high') high += s.end - s.start;
+  }
+  return all > 0 ? high / all : Number.NaN;
+}

@@ -4,7 +4,8 @@
  *
  * Band powers are scaled so that they are mean-square contributions (Parseval), i.e. the same
  * sound gives the same band levels at any sample rate once the band lies below Nyquist; levels
- * are in dB re 4e-10 (Praat's intensity reference, ../shared/algorithms.md 6.2).
+ * are in dB re 4e-10 (Praat's intensity reference, ../shared/algorithms.md 6.2), floored at
+ * `floorDb` (default 0 dB), which also covers digital silence.
  */
 
 import { realFft } from '../analysis/fft.ts';
@@ -16,6 +17,8 @@ export interface LogMelOptions {
   windowSeconds: number;
   fMin: number;
   fMax: number;
+  /** Level floor in dB re 4e-10 (band powers below it, digital silence included, are set to it). */
+  floorDb: number;
 }
 
 export const DEFAULT_LOG_MEL: LogMelOptions = {
@@ -24,10 +27,8 @@ export const DEFAULT_LOG_MEL: LogMelOptions = {
   windowSeconds: 0.025,
   fMin: 60,
   fMax: 8000,
+  floorDb: 0,
 };
-
-/** dB floor: band powers below 4e-10 (0 dB) are clipped there, which also covers digital silence. */
-const POWER_FLOOR = 4e-10;
 
 const hzToMel = (f: number): number => 2595 * Math.log10(1 + f / 700);
 const melToHz = (m: number): number => 700 * (10 ** (m / 2595) - 1);
@@ -92,6 +93,7 @@ export function logMelSpectrogram(
   }
   const bands = melFilterbank(nFft, sampleRate, o.nMel, o.fMin, o.fMax);
   const scale = 2 / (nFft * sumW2);
+  const powerFloor = 4e-10 * 10 ** (o.floorDb / 10);
   const frame = new Float64Array(nFft);
   const re = new Float64Array(nFft / 2 + 1);
   const im = new Float64Array(nFft / 2 + 1);
@@ -112,7 +114,7 @@ export function logMelSpectrogram(
         const kk = first + i;
         p += weights[i] * (re[kk] * re[kk] + im[kk] * im[kk]);
       }
-      data[k * o.nMel + b] = 10 * Math.log10(Math.max(p * scale, POWER_FLOOR) / 4e-10);
+      data[k * o.nMel + b] = 10 * Math.log10(Math.max(p * scale, powerFloor) / 4e-10);
     }
   }
   return { nFrames, nMel: o.nMel, data };

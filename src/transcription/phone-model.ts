@@ -10,7 +10,7 @@ import { FormatError } from '../core/errors.ts';
 import { isPhone, PHONES, type Phone } from '../core/phonemes.ts';
 import { createOnnxClassifier, type FrameClassifier, type OrtModule } from './classifier.ts';
 import type { DecodeOptions, SegmentModel } from './duration-viterbi.ts';
-import { FEATURE_FPS, INPUT_DIM } from './frame-features.ts';
+import { FEATURE_FPS, type FeatureOptions, INPUT_DIM } from './frame-features.ts';
 import { INTENSITY_FEATURES, type IntensityModel } from './intensity.ts';
 
 export const SIDECAR_FORMAT = 'laughmotion-phones';
@@ -29,6 +29,8 @@ export interface PhoneModelSidecar {
   segmentModel: SegmentModel;
   decode: Required<DecodeOptions>;
   intensity: IntensityModel;
+  /** Per-recording feature options (absent in models made before they existed: all off). */
+  featureOptions?: FeatureOptions;
   /** Free-form record of how it was trained and what it scored (not read back by the code). */
   training?: unknown;
   metrics?: unknown;
@@ -73,6 +75,13 @@ const sidecarSchema = z.object({
     weights: z.array(num),
     bias: z.array(num),
   }),
+  featureOptions: z
+    .object({
+      melMeanNormalisation: z.boolean().optional(),
+      pitchRelativeToRecording: z.boolean().optional(),
+    })
+    .strict()
+    .optional(),
   training: z.unknown().optional(),
   metrics: z.unknown().optional(),
 });

@@ -15,6 +15,7 @@ import {
   baseFeatures,
   CONTEXT_OFFSETS,
   FEATURE_FPS,
+  type FeatureOptions,
   INPUT_DIM,
   N_MEL,
   STATIC_DIM,
@@ -22,10 +23,10 @@ import {
 } from './frame-features.ts';
 import {
   fitIntensityModel,
-  INTENSITY_FEATURES,
   type IntensityModel,
   type IntensitySample,
-  intensityContext,
+  intensityContextOf,
+  LEVEL_INVARIANT_INTENSITY_FEATURES,
   predictIntensity,
   segmentIntensityFeatures,
 } from './intensity.ts';
@@ -52,6 +53,13 @@ export interface PhoneTrainOptions {
    * or room colours the spectrum; the simulated corpus has one channel). 0 = off.
    */
   tiltAugmentDb: number;
+  /**
+   * Per-recording feature options (stored in the sidecar). Episodes passed already prepared must
+   * have been prepared with the same options.
+   */
+  featureOptions: FeatureOptions;
+  /** Free-form description of the audio augmentation of the episodes given (stored in the sidecar). */
+  audioAugmentation?: unknown;
   onProgress?: (message: string) => void;
 }
 
@@ -61,9 +69,10 @@ export const DEFAULT_PHONE_TRAIN: PhoneTrainOptions = {
   epochs: 12,
   frameStride: 2,
   validationShare: 0.15,
-  intensityFeatures: [...INTENSITY_FEATURES],
+  intensityFeatures: [...LEVEL_INVARIANT_INTENSITY_FEATURES],
   learningRate: DEFAULT_TRAIN.learningRate,
   tiltAugmentDb: 6,
+  featureOptions: { pitchRelativeToRecording: true },
 };
 
 /** Features and frame labels of one episode (the audio itself is not kept). */
@@ -75,13 +84,24 @@ export interface PreparedEpisode {
   /** Reference segments on the frame grid. */
   frameSegments: FrameSegment[];
   duration: number;
+  /**
+   * Copies of one recording (the clean episode and its augmented versions) share a group, so the
+   * validation split keeps them together. Default: subject/id.
+   */
+  group?: string;
 }
 
 const LABELS = [...PHONES];
 const labelIndex = new Map<string, number>(LABELS.map((l, i) => [l, i]));
 
-export function prepareEpisode(episode: Episode): PreparedEpisode {
-  const base = baseFeatures(episode.audio);
+/** `acoustic`: extractFeatures of the same audio, when already known (e.g. from a cache). */
+export function prepareEpisode(
+  episode: Episode,
+  acoustic?: BaseFeatures['acoustic'],
+  group?: string,
+  featureOptions: FeatureOptions = {},
+): PreparedEpisode {
+  const base = baseFeatures(episode.audio, acoustic, featureOptions);
   const duration = episode.audio.channels[0].length / episode.audio.sampleRate;
   const fl = frameLabels(episode.phones, base.nFrames, FEATURE_FPS);
   const labels = new Uint8Array(base.nFrames);
@@ -100,8 +120,11 @@ export function prepareEpisode(episode: Episode): PreparedEpisode {
     labels,
     frameSegments,
     duration,
+    group,
   };
 }
+
+const groupOf = (e: PreparedEpisode): string => e.group ?? `${e.episode.subject}/${e.episode.id}`;
 
 function buildSet(
   eps: PreparedEpisode[],
@@ -165,7 +188,7 @@ export function segmentsFromPosteriors(
 ): PhoneSegment[] {
   const T = e.base.nFrames;
   const fsegs = T > 0 ? decodeSegments(post, T, s.segmentModel, decode) : [];
-  const ctx = intensityContext(e.base.acoustic, e.base.referenceDb);
+  const ctx = intensityContextOf(e.base);
   return frameSegmentsToSeconds(fsegs, T, e.duration, s.labels).map((t, i) => ({
     ...t,
     intensity:
@@ -183,7 +206,7 @@ export function segmentsFromPosteriors(
 export function intensitySamples(eps: PreparedEpisode[]): IntensitySample[] {
   const out: IntensitySample[] = [];
   for (const e of eps) {
-    const ctx = intensityContext(e.base.acoustic, e.base.referenceDb);
+    const ctx = intensityContextOf(e.base);
     for (const p of e.episode.phones) {
       if (p.label === 'sil' || p.end <= p.start) continue;
       const a = Math.max(0, Math.round(p.start * FEATURE_FPS));
@@ -224,18 +247,21 @@ export function trainPhoneModel(
   const log = o.onProgress ?? (() => {});
   const t0 = performance.now();
   const rng = new Rng(o.seed);
-  const prepared = episodes.map((e) => ('base' in e ? e : prepareEpisode(e)));
-  // Validation split: a seeded shuffle of the episodes, per subject so both voices are in each part.
-  const order = prepared.map((_, i) => i);
+  const prepared = episodes.map((e) =>
+    'base' in e ? e : prepareEpisode(e, undefined, undefined, o.featureOptions),
+  );
+  // Validation split: a seeded shuffle of the recordings (all copies of one recording on one side).
+  const groups = [...new Set(prepared.map(groupOf))];
+  const order = groups.map((_, i) => i);
   const sr = rng.fork('split');
   for (let i = order.length - 1; i > 0; i--) {
     const j = sr.int(i + 1);
     [order[i], order[j]] = [order[j], order[i]];
   }
-  const nVal = prepared.length >= 4 ? Math.max(1, Math.round(o.validationShare * prepared.length)) : 0;
-  const valSet = new Set(order.slice(0, nVal));
-  const train = prepared.filter((_, i) => !valSet.has(i));
-  const val = prepared.filter((_, i) => valSet.has(i));
+  const nVal = groups.length >= 4 ? Math.max(1, Math.round(o.validationShare * groups.length)) : 0;
+  const valSet = new Set(order.slice(0, nVal).map((i) => groups[i]));
+  const train = prepared.filter((e) => !valSet.has(groupOf(e)));
+  const val = prepared.filter((e) => valSet.has(groupOf(e)));
   log(`features: ${prepared.length} episodes (${train.length} train, ${val.length} validation)`);
 
   const tr = buildSet(train, o.frameStride, 0, { maxDb: o.tiltAugmentDb, rng: rng.fork('tilt') });
@@ -328,6 +354,7 @@ export function trainPhoneModel(
     segmentModel,
     decode: bestDecode,
     intensity,
+    featureOptions: o.featureOptions,
     training: {
       seed: o.seed,
       episodes: prepared.length,
@@ -339,6 +366,8 @@ export function trainPhoneModel(
       hidden: o.hidden,
       learningRate: o.learningRate,
       tiltAugmentDb: o.tiltAugmentDb,
+      audioAugmentation: o.audioAugmentation ?? null,
+      intensityFeatures: o.intensityFeatures,
     },
   };
   return { mlp, sidecar, validation: bestScore as TranscriptionScore, seconds };

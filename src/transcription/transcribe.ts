@@ -13,7 +13,7 @@ import { writeLaughTextGrid } from '../formats/laugh-textgrid.ts';
 import type { TextGridFormat } from '../formats/textgrid.ts';
 import { type DecodeOptions, decodeSegments, type FrameSegment } from './duration-viterbi.ts';
 import { type BaseFeatures, baseFeatures, FEATURE_FPS, INPUT_DIM, stackAll } from './frame-features.ts';
-import { intensityContext, predictIntensity, segmentIntensityFeatures } from './intensity.ts';
+import { intensityContextOf, predictIntensity, segmentIntensityFeatures } from './intensity.ts';
 import type { PhoneModel, PhoneModelSidecar } from './phone-model.ts';
 
 export interface TranscribeOptions {
@@ -76,17 +76,23 @@ export function checkAudio(audio: AudioData, name = 'audio'): void {
 }
 
 /**
- * Frames quieter than 20 dB (RMS 2e-4, about -74 dBFS; digital silence is -300 dB) are silence
- * whatever the classifier says: the training corpus has a noise floor near 24 dB, so the network
- * never saw such frames and its output there is an extrapolation.
+ * Silence gate, relative to the recording so that its gain does not matter: frames more than
+ * SILENCE_GATE_REL_DB below the recording's reference level (frame-features.ts; at least 35 dB)
+ * are silence whatever the classifier says, and so is a whole recording whose reference is under
+ * QUIET_RECORDING_DB (RMS 6e-4, about -70 dBFS at full scale 1: nothing there to transcribe).
+ * The simulated corpus' noise floor (24 dB) sits 33-53 dB below its references (57-77 dB); real
+ * room noise in ../shared/real-laughs 35-65 dB below.
  */
-export const SILENCE_GATE_DB = 20;
+export const SILENCE_GATE_REL_DB = 45;
+export const QUIET_RECORDING_DB = 30;
 
 export function gateSilence(post: Float32Array, f: BaseFeatures, sil: number, K: number): void {
   if (sil < 0) return;
   const e = f.acoustic.energyDb;
+  const gate =
+    f.rawReferenceDb < QUIET_RECORDING_DB ? Number.POSITIVE_INFINITY : f.referenceDb - SILENCE_GATE_REL_DB;
   for (let t = 0; t < f.nFrames; t++) {
-    if (e[t] >= SILENCE_GATE_DB) continue;
+    if (e[t] >= gate) continue;
     for (let j = 0; j < K; j++) post[t * K + j] = j === sil ? 1 - 1e-6 * (K - 1) : 1e-6;
   }
 }
@@ -122,7 +128,7 @@ export async function transcribeDetailed(
   if (s.inputDim !== INPUT_DIM)
     throw new FormatError('phones.json', '$.inputDim', `${INPUT_DIM}`, `${s.inputDim}`);
   const duration = audio.channels[0].length / audio.sampleRate;
-  const features = baseFeatures(audio, options.acoustic);
+  const features = baseFeatures(audio, options.acoustic, s.featureOptions);
   const T = features.nFrames;
   const K = s.labels.length;
   let posteriors: Float32Array = new Float32Array(0);
@@ -136,7 +142,7 @@ export async function transcribeDetailed(
   }
   const silIndex = s.labels.indexOf('sil');
   if (frameSegments.length === 0 && duration > 0) frameSegments = [{ label: silIndex, start: 0, end: T }];
-  const ctx = intensityContext(features.acoustic, features.referenceDb, options.intensityGainDb ?? 0);
+  const ctx = intensityContextOf(features, options.intensityGainDb ?? 0);
   const timed = frameSegmentsToSeconds(frameSegments, T, duration, s.labels);
   const segments: PhoneSegment[] = timed.map((t, i) => {
     const fs = frameSegments[i];

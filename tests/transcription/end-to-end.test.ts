@@ -71,7 +71,7 @@ describe('transcription end to end on a tiny simulated corpus', () => {
   });
 
   it('training is reproducible: same episodes and seed give the same ONNX bytes', () => {
-    const train = [...episodes('s1', 2), ...episodes('s2', 2)].map(prepareEpisode);
+    const train = [...episodes('s1', 2), ...episodes('s2', 2)].map((e) => prepareEpisode(e));
     const a = mlpToOnnx(trainPhoneModel(train, { seed: 9, epochs: 2, hidden: [16] }).mlp);
     const b = mlpToOnnx(trainPhoneModel(train, { seed: 9, epochs: 2, hidden: [16] }).mlp);
     const c = mlpToOnnx(trainPhoneModel(train, { seed: 10, epochs: 2, hidden: [16] }).mlp);
