@@ -33,6 +33,8 @@ export class IntensityWindow {
   readonly half: number;
   readonly weights: Float64Array;
   readonly windowDuration: number;
+  /** Sum of the weights, in index order. */
+  readonly weightSum: number;
 
   constructor(fs: number, params: Partial<IntensityParams> = {}) {
     const p = { ...DEFAULT_INTENSITY_PARAMS, ...params };
@@ -54,6 +56,9 @@ export class IntensityWindow {
       // At |u| = 1 (when fs * 3.2 / minPitch is an integer) the weight is I0(0) = 1, not 0.
       this.weights[i + this.half] = besselI0AS(beta * Math.sqrt(Math.max(0, 1 - u * u)));
     }
+    let sw = 0;
+    for (let i = 0; i < this.weights.length; i++) sw += this.weights[i];
+    this.weightSum = sw;
   }
 
   /** dB of the frame centred on sample `centre0` (0-based) of x, window clipped to [0, n - 1]. */
@@ -63,20 +68,49 @@ export class IntensityWindow {
     let hi = centre0 + half;
     if (lo < 0) lo = 0;
     if (hi > n - 1) hi = n - 1;
+    // Sums in four interleaved parts (independent additions instead of one serial chain).
     let mean = 0;
     if (this.params.subtractMean) {
-      let sum = 0;
-      for (let i = lo; i <= hi; i++) sum += x[i];
-      mean = sum / (hi - lo + 1);
+      let s0 = 0;
+      let s1 = 0;
+      let s2 = 0;
+      let s3 = 0;
+      let i = lo;
+      for (; i + 3 <= hi; i += 4) {
+        s0 += x[i];
+        s1 += x[i + 1];
+        s2 += x[i + 2];
+        s3 += x[i + 3];
+      }
+      for (; i <= hi; i++) s0 += x[i];
+      mean = (s0 + s1 + (s2 + s3)) / (hi - lo + 1);
     }
-    let sxw = 0;
-    let sw = 0;
     const off = half - centre0;
-    for (let i = lo; i <= hi; i++) {
+    let a0 = 0;
+    let a1 = 0;
+    let a2 = 0;
+    let a3 = 0;
+    let i = lo;
+    for (; i + 3 <= hi; i += 4) {
+      const p0 = x[i] - mean;
+      const p1 = x[i + 1] - mean;
+      const p2 = x[i + 2] - mean;
+      const p3 = x[i + 3] - mean;
+      a0 += p0 * p0 * weights[i + off];
+      a1 += p1 * p1 * weights[i + 1 + off];
+      a2 += p2 * p2 * weights[i + 2 + off];
+      a3 += p3 * p3 * weights[i + 3 + off];
+    }
+    for (; i <= hi; i++) {
       const p = x[i] - mean;
-      const w = weights[i + off];
-      sxw += p * p * w;
-      sw += w;
+      a0 += p * p * weights[i + off];
+    }
+    const sxw = a0 + a1 + (a2 + a3);
+    // The weights' sum: the whole window's (precomputed) unless the window is clipped.
+    let sw = this.weightSum;
+    if (lo !== centre0 - half || hi !== centre0 + half) {
+      sw = 0;
+      for (let j = lo; j <= hi; j++) sw += weights[j + off];
     }
     const intensity = sxw / sw / 4e-10;
     return intensity < 1e-30 ? -300 : 10 * Math.log10(intensity);

@@ -318,12 +318,22 @@ export function fftSizeAtLeast(n: number): number {
 
 /** Global peak for the silence test: max |x - mean(x)| over the whole sound. */
 export function globalPeakOf(x: Float64Array): number {
-  let sum = 0;
-  for (let i = 0; i < x.length; i++) sum += x[i];
-  const mean = sum / x.length;
+  let s0 = 0;
+  let s1 = 0;
+  let s2 = 0;
+  let s3 = 0;
+  let i = 0;
+  for (; i + 3 < x.length; i += 4) {
+    s0 += x[i];
+    s1 += x[i + 1];
+    s2 += x[i + 2];
+    s3 += x[i + 3];
+  }
+  for (; i < x.length; i++) s0 += x[i];
+  const mean = (s0 + s1 + (s2 + s3)) / x.length;
   let peak = 0;
-  for (let i = 0; i < x.length; i++) {
-    const v = Math.abs(x[i] - mean);
+  for (let j = 0; j < x.length; j++) {
+    const v = Math.abs(x[j] - mean);
     if (v > peak) peak = v;
   }
   return peak;

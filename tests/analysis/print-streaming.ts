@@ -3,6 +3,7 @@
  * Share of frames (all fixtures with audio) whose streamed F0 equals the offline one, with the
  * offline global peak (fixed) and with the live default (running peak).
  */
+import { LAUGH_PITCH_RANGE } from '../../src/analysis/laugh-pitch-range.ts';
 import { globalPeakOf, praatPitch } from '../../src/analysis/praat-pitch.ts';
 import { type StreamFrame, StreamingAnalyser } from '../../src/analysis/streaming.ts';
 import { fixtureNames, fixtureSamples, loadFixture } from './praat-fixtures.ts';
@@ -15,7 +16,8 @@ for (const running of [false, true])
     let same = 0;
     let total = 0;
     for (const { fx, x } of cases) {
-      const p = praatPitch(x, fx.fs);
+      // The streaming analyser's default range is the laughter range.
+      const p = praatPitch(x, fx.fs, LAUGH_PITCH_RANGE);
       const s = new StreamingAnalyser(fx.fs, {
         lag,
         phase: p.t1,
