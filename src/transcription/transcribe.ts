@@ -24,9 +24,9 @@ export interface TranscribeOptions {
   /** Name used in error messages (e.g. the file name). */
   name?: string;
   /**
-   * dB added to the absolute energy seen by the intensity model. Intensity is learned on the
-   * simulated corpus' calibrated levels (absolute energy is its strongest cue), so a recording made
-   * at another gain can be brought to that calibration here; it does not affect the phones.
+   * dB added to the absolute energy (`energyAbs`) seen by the intensity model, for models that use
+   * it (the first shipped model did; the current one judges intensity relative to the recording
+   * and ignores this). It does not affect the phones.
    */
   intensityGainDb?: number;
 }
