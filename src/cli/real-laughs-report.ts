@@ -22,7 +22,13 @@ import { minMaxDownsample, type TopLevelSpec, writePlot } from '../report/plot.t
 import { type AvlcLaugh, parseAvlcSequences } from '../transcription/avlc.ts';
 import { frameLabels } from '../transcription/evaluate-transcription.ts';
 import { FEATURE_FPS, N_MEL, referenceLevel } from '../transcription/frame-features.ts';
-import { intensityContext, predictIntensity, segmentIntensityFeatures } from '../transcription/intensity.ts';
+import {
+  INTENSITY_FEATURES,
+  intensityContext,
+  intensityContextOf,
+  predictIntensity,
+  segmentIntensityFeatures,
+} from '../transcription/intensity.ts';
 import {
   highTimeShare,
   jensenShannon,
@@ -114,6 +120,41 @@ function avlcIntensity(model: PhoneModel, l: AvlcLaugh) {
     out.push({ ...p, intensity });
   }
   return out;
+}
+
+/**
+ * Mean level-invariant cues per phone: energy re the recording reference (dB), energy re its voiced
+ * median (dB) and pitch re its median F0 (semitones), over the segments of one set of recordings.
+ */
+function cueMeans(items: { segs: PhoneSegment[]; ctx: ReturnType<typeof intensityContext> }[]) {
+  const sums = new Map<Phone, { n: number; rel: number; relVoiced: number; pitch: number; nPitch: number }>();
+  const iRel = INTENSITY_FEATURES.indexOf('energyRel');
+  const iVoiced = INTENSITY_FEATURES.indexOf('energyRelVoiced');
+  const iPitch = INTENSITY_FEATURES.indexOf('pitchRelRecording');
+  const iShare = INTENSITY_FEATURES.indexOf('voicedShare');
+  for (const { segs, ctx } of items) {
+    for (const p of segs) {
+      const a = Math.round(p.start * FEATURE_FPS);
+      const b = Math.min(Math.round(p.end * FEATURE_FPS), ctx.acoustic.energyDb.length);
+      if (
+        b <= a ||
+        !Number.isFinite(ctx.acoustic.energyDb[a]) ||
+        !Number.isFinite(ctx.acoustic.energyDb[b - 1])
+      )
+        continue;
+      const f = segmentIntensityFeatures(ctx, a, b);
+      const s = sums.get(p.label) ?? { n: 0, rel: 0, relVoiced: 0, pitch: 0, nPitch: 0 };
+      s.n++;
+      s.rel += 10 * f[iRel];
+      s.relVoiced += 10 * f[iVoiced];
+      if (f[iShare] > 0) {
+        s.pitch += 12 * f[iPitch];
+        s.nPitch++;
+      }
+      sums.set(p.label, s);
+    }
+  }
+  return sums;
 }
 
 function statsRow(name: string, st: LaughStats, ref: number[], extra: string[]): string {
@@ -325,6 +366,31 @@ async function main() {
   const pooledHigh = highTimeShare(recs.flatMap((r) => r.detail.segments));
   const pooledHighCount = highCountShare(recs.flatMap((r) => r.detail.segments));
   const avlcIntens = avlc.map((l) => ({ name: l.name, segs: avlcIntensity(model, l) }));
+  const avlcCues = cueMeans(
+    avlc.map((l) => {
+      const ac = avlcAcoustic(l);
+      return {
+        segs: l.phones,
+        ctx: intensityContext(ac, referenceLevel(Array.from(ac.energyDb).filter(Number.isFinite))),
+      };
+    }),
+  );
+  const realCues = cueMeans(
+    recs.map((r) => ({ segs: r.detail.segments, ctx: intensityContextOf(r.detail.features) })),
+  );
+  const cueCell = (c: ReturnType<typeof cueMeans>, p: Phone) => {
+    const s = c.get(p);
+    return s
+      ? `${fmt(s.rel / s.n, 1)} / ${fmt(s.relVoiced / s.n, 1)} / ${s.nPitch ? fmt(s.pitch / s.nPitch, 1) : '·'} (${s.n})`
+      : '·';
+  };
+  const cueTable = [
+    '| phone | REAL (automatic segments) | AVLC (manual segments) |',
+    '|---|---|---|',
+    ...PHONES.filter((p) => avlcCues.has(p) || realCues.has(p)).map(
+      (p) => `| ${p} | ${cueCell(realCues, p)} | ${cueCell(avlcCues, p)} |`,
+    ),
+  ];
 
   const head = `| | phones | s | ${PHONES.join(' | ')} | syll. Hz | high (time) | high (count) | TV vs AVLC | JS vs AVLC (bits) |`;
   const sep = `|---|---|---|${PHONES.map(() => '---').join('|')}|---|---|---|---|---|`;
@@ -373,6 +439,12 @@ async function main() {
       ['REAL pooled', pooled],
       ['AVLC pooled', avlcStats],
     ]),
+    '',
+    '## Level-invariant cues per phone: energy re reference dB / energy re voiced median dB / pitch re median F0 semitones (segments)',
+    '',
+    'AVLC energy is 20 log10(RMS / 2e-5) of its 10 ms RMS contour (not Praat intensity), its pitch octave-jumpy.',
+    '',
+    ...cueTable,
     '',
     '## Level change: share of frames whose label changes vs 0 dB, and high share of non-silent time',
     '',
