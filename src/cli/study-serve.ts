@@ -1,5 +1,6 @@
 /**
- * `npm run study:serve -- --study study/<name> [--port 8080] [--host 127.0.0.1] [--admin-token T] [--no-build]`
+ * `npm run study:serve -- --study study/<name> [--port 8080] [--host 127.0.0.1] [--admin-token T] [--no-build]
+ *   [--sessions-per-ip N] [--requests-per-ip N]`
  * Serves the built study page, the stimuli and the API (src/study/node/server.ts); prints the admin
  * token for the export. Builds the page first when dist/study.html is missing.
  */
@@ -23,6 +24,7 @@ const { values: v } = parseArgs({
     'no-build': { type: 'boolean', default: false },
     dist: { type: 'string', default: 'dist' },
     'sessions-per-ip': { type: 'string' },
+    'requests-per-ip': { type: 'string' },
   },
 });
 

@@ -17,7 +17,7 @@ const USAGE = `usage: npm run study -- <command> [options]
   prepare  --bundle models/default.json --corpus data/corpus --test-subject s3 --design pairwise|likert
            --out study/<name> [--seed N] [--episodes ep1,ep2,...] [--force]
   simulate --study study/<name> [--participants 120] [--seed N] [--url http://host:port]
-  analyze  --study study/<name> [--out reports] [--real-only] [--finished-only]
+  analyze  --study study/<name> [--out reports] [--real-only] [--include-unfinished]
   export   --study study/<name> [--format csv|json] [--out FILE]`;
 
 function fail(msg: string): never {
@@ -41,7 +41,7 @@ const { values: v } = parseArgs({
     participants: { type: 'string', default: '120' },
     url: { type: 'string' },
     'real-only': { type: 'boolean', default: false },
-    'finished-only': { type: 'boolean', default: false },
+    'include-unfinished': { type: 'boolean', default: false },
     format: { type: 'string', default: 'csv' },
   },
 });
@@ -122,7 +122,7 @@ async function main(): Promise<void> {
   }
   const store = await StudyStore.open(files.db, { journal: files.journal, study: m.name, readOnly: true });
   if (command === 'analyze') {
-    const a = storeAnalysis(m, store, { realOnly: v['real-only'], finishedOnly: v['finished-only'] });
+    const a = storeAnalysis(m, store, { realOnly: v['real-only'], finishedOnly: !v['include-unfinished'] });
     const out = await writeAnalysis(m, a, v.out ?? 'reports');
     console.log(out.text);
     console.log(`\nwrote ${out.files.join(', ')}`);

@@ -50,10 +50,37 @@ export interface LikertQuestionResult {
   perSample: { sampleId: string; condition: ConditionId; n: number; mean: number }[];
 }
 
+export interface Demographics {
+  /** Participants who gave an age, and its mean, sd, range (the paper reports these). */
+  ageN: number;
+  ageMean: number;
+  ageSd: number;
+  ageMin: number;
+  ageMax: number;
+  /** Counts per answer, "not given" included. */
+  gender: Record<string, number>;
+}
+
+export function demographicsSummary(
+  people: readonly { age: number | null; gender: string | null }[],
+): Demographics {
+  const ages = people.map((p) => p.age).filter((a): a is number => a !== null);
+  const gender: Record<string, number> = {};
+  for (const p of people) gender[p.gender ?? 'not given'] = (gender[p.gender ?? 'not given'] ?? 0) + 1;
+  return {
+    ageN: ages.length,
+    ageMean: ages.length ? ages.reduce((a, b) => a + b, 0) / ages.length : Number.NaN,
+    ageSd: sd(ages),
+    ageMin: ages.length ? Math.min(...ages) : Number.NaN,
+    ageMax: ages.length ? Math.max(...ages) : Number.NaN,
+    gender,
+  };
+}
+
 export interface StudyAnalysis {
   design: StudyManifest['design'];
   study: string;
-  participants: { total: number; finished: number; simulated: number };
+  participants: { total: number; finished: number; simulated: number; demographics?: Demographics };
   focus: { id: ConditionId; label: string };
   reference: { id: ConditionId; label: string };
   pairwise: PairwiseQuestionResult[] | null;
@@ -69,7 +96,7 @@ function sd(x: number[]): number {
 export function analyzeStudy(
   m: StudyManifest,
   rows: readonly AnswerRow[],
-  participants: { total: number; finished: number; simulated: number },
+  participants: StudyAnalysis['participants'],
 ): StudyAnalysis {
   const [focus, reference] = m.conditions;
   const base = { design: m.design, study: m.name, participants, focus, reference };
@@ -149,6 +176,15 @@ export function analysisText(a: StudyAnalysis, dataNote: string): string {
       (sim ? `; ${sim} SIMULATED participants (dry run, not people)` : ''),
   );
   lines.push(dataNote);
+  const d = a.participants.demographics;
+  if (d) {
+    const g = Object.entries(d.gender)
+      .map(([k, n]) => `${n} ${k}`)
+      .join(', ');
+    lines.push(
+      `Age (${d.ageN} gave it): mean ${num(d.ageMean, 1)}, SD ${num(d.ageSd, 1)}, range ${num(d.ageMin, 0)}-${num(d.ageMax, 0)}; gender: ${g}`,
+    );
+  }
   if (a.pairwise) {
     lines.push(
       '',

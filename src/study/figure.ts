@@ -102,12 +102,14 @@ export function studyFigureSpec(a: StudyAnalysis, dataNote: string): TopLevelSpe
   );
   const stars = lk
     .filter((q) => q.welch && q.welch.pValue < 0.05)
-    .map((q) => ({ question: q.label, y: 5.25, star: '★' }));
+    .map((q) => ({ question: q.label, y: 5.35, star: '★ p < .05' }));
+  const yTitle = 'mean rating (1-5) with 95% CI; label: mean (sd)';
+  const y = { field: 'mean', type: 'quantitative', scale: { domain: [1, 5.5] }, title: yTitle } as const;
   return {
     $schema: 'https://vega.github.io/schema/vega-lite/v6.json',
     title,
-    width: 460,
-    height: 260,
+    width: 560,
+    height: 280,
     layer: [
       {
         data: { values: rows },
@@ -117,45 +119,43 @@ export function studyFigureSpec(a: StudyAnalysis, dataNote: string): TopLevelSpe
             type: 'nominal',
             sort: null,
             title: null,
-            axis: { labelAngle: 0, labelLimit: 120 },
+            axis: { labelAngle: 0, labelLimit: 200, labelExpr: "split(datum.label, ' ')" },
           },
           xOffset: { field: 'condition', type: 'nominal', sort: conds.map((c) => c.label) },
           color: {
             field: 'condition',
             type: 'nominal',
             sort: conds.map((c) => c.label),
-            scale: { range: ['#1f77b4', '#7f7f7f'] },
-            legend: { orient: 'bottom', title: null },
+            scale: { range: ['#1f77b4', '#9a9a9a'] },
+            legend: { orient: 'bottom', title: null, labelLimit: 300 },
           },
         },
         layer: [
+          { mark: { type: 'bar', clip: true }, encoding: { y, y2: { datum: 1 } } },
           {
-            mark: 'bar',
+            mark: { type: 'errorbar', ticks: true },
             encoding: {
-              y: {
-                field: 'mean',
-                type: 'quantitative',
-                scale: { domain: [1, 5.5] },
-                title: 'mean rating (1-5) with 95% CI; label: mean (sd)',
-              },
+              y: { field: 'lo', type: 'quantitative', title: yTitle },
+              y2: { field: 'hi' },
+              color: { value: 'black' },
             },
           },
           {
-            mark: { type: 'errorbar', ticks: true },
-            encoding: { y: { field: 'lo', type: 'quantitative' }, y2: { field: 'hi' } },
-          },
-          {
-            mark: { type: 'text', dy: 8, baseline: 'top', fontSize: 9, color: 'white' },
-            encoding: { y: { value: 250 }, text: { field: 'label' } },
+            mark: { type: 'text', dy: -8, fontSize: 9 },
+            encoding: {
+              y: { field: 'hi', type: 'quantitative', title: yTitle },
+              text: { field: 'label' },
+              color: { value: '#333' },
+            },
           },
         ],
       },
       {
         data: { values: stars },
-        mark: { type: 'text', fontSize: 16 },
+        mark: { type: 'text', fontSize: 11 },
         encoding: {
-          x: { field: 'question', type: 'nominal', sort: null },
-          y: { field: 'y', type: 'quantitative' },
+          x: { field: 'question', type: 'nominal', sort: null, title: null },
+          y: { field: 'y', type: 'quantitative', title: yTitle },
           text: { field: 'star' },
         },
       },

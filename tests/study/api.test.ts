@@ -411,6 +411,50 @@ describe('study API: hostile submissions get a 4xx naming the field and change n
     expect(store.counts()).toMatchObject({ participants: 2, responses: 0 });
   });
 
+  it('serves only the stimuli: no traversal, no manifest or database; odd bodies and finished sessions', async () => {
+    const { app, store, manifest } = await start('pairwise');
+    const ok = await app.inject({ method: 'GET', url: `/${manifest.samples[0].audio}` });
+    expect(ok.statusCode).toBe(200);
+    for (const url of [
+      '/stimuli/../manifest.json',
+      '/stimuli/%2e%2e/responses.sqlite',
+      '/manifest.json',
+      '/responses.sqlite',
+      '/stimuli/..%2fmanifest.json',
+    ]) {
+      const r = await app.inject({ method: 'GET', url });
+      expect(r.statusCode, url).toBeGreaterThanOrEqual(400);
+      expect(r.body, url).not.toContain('laughmotion-study');
+    }
+    const s = await session(app);
+    // Prototype pollution attempt: refused by the JSON parser, nothing stored.
+    const proto = await req(
+      app,
+      'POST',
+      '/api/session/responses',
+      undefined,
+      s.token,
+      '{"__proto__":{"admin":true},"trial":0}',
+    );
+    expect(proto.status).toBe(400);
+    const text = await app.inject({
+      method: 'POST',
+      url: '/api/sessions',
+      payload: 'consent=true',
+      headers: { 'content-type': 'text/plain' },
+    });
+    expect([400, 415]).toContain(text.statusCode);
+    expect(JSON.parse(text.body).field).toBe('body');
+    for (const t of s.trials) await req(app, 'POST', '/api/session/responses', pairwiseAnswer(t), s.token);
+    expect((await req(app, 'POST', '/api/session/finish', {}, s.token)).status).toBe(200);
+    // Finishing twice returns the same code; answering after the end is refused.
+    const code = store.participants()[0].completionCode;
+    expect((await req(app, 'POST', '/api/session/finish', {}, s.token)).json.completionCode).toBe(code);
+    const late = await req(app, 'POST', '/api/session/responses', pairwiseAnswer(s.trials[0], 1), s.token);
+    expect(late.status).toBe(409);
+    expect(store.counts()).toMatchObject({ participants: 1, responses: 3, answers: 12 });
+  });
+
   it('likert: out-of-range, non-integer and string ratings', async () => {
     const { app, store } = await start('likert');
     const s = await session(app, { consent: true });

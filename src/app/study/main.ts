@@ -85,6 +85,7 @@ function setPlay(playing: boolean): void {
 function buildQuestions(t: ClientTrial): void {
   const form = $<HTMLFormElement>('questions');
   form.replaceChildren();
+  form.classList.toggle('likert-design', info.design === 'likert');
   info.questions.forEach((q, qi) => {
     const fs = document.createElement('fieldset');
     fs.className = 'question';
@@ -93,10 +94,10 @@ function buildQuestions(t: ClientTrial): void {
     fs.append(lg);
     const opts = document.createElement('div');
     opts.className = info.design === 'pairwise' ? 'choices' : 'likert';
-    const options =
+    const options: { value: string; label: string; num?: string }[] =
       info.design === 'pairwise'
         ? t.stimuli.map((s, i) => ({ value: s.id, label: i === 0 ? 'A (left)' : 'B (right)' }))
-        : (info.likert?.labels ?? []).map((l, i) => ({ value: String(i + 1), label: `${i + 1} · ${l}` }));
+        : (info.likert?.labels ?? []).map((l, i) => ({ value: String(i + 1), label: l, num: String(i + 1) }));
     for (const [oi, o] of options.entries()) {
       const id = `q-${q.id}-${oi}`;
       const wrap = document.createElement('label');
@@ -110,7 +111,12 @@ function buildQuestions(t: ClientTrial): void {
       input.addEventListener('change', updateGate);
       const span = document.createElement('span');
       span.textContent = o.label;
-      wrap.append(input, span);
+      if (o.num) {
+        const num = document.createElement('span');
+        num.className = 'num';
+        num.textContent = o.num;
+        wrap.append(input, num, span);
+      } else wrap.append(input, span);
       opts.append(wrap);
     }
     fs.append(opts);

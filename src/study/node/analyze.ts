@@ -2,7 +2,13 @@
 import { mkdirSync, writeFileSync } from 'node:fs';
 import path from 'node:path';
 import { svgToPng, vegaLiteToSvg } from '../../report/plot.ts';
-import { type AnswerRow, analysisText, analyzeStudy, type StudyAnalysis } from '../analysis.ts';
+import {
+  type AnswerRow,
+  analysisText,
+  analyzeStudy,
+  demographicsSummary,
+  type StudyAnalysis,
+} from '../analysis.ts';
 import { studyFigureSpec } from '../figure.ts';
 import type { ConditionId, StudyManifest } from '../manifest.ts';
 import type { QuestionId } from '../questions.ts';
@@ -37,6 +43,7 @@ export function storeAnalysis(
     total: people.length,
     finished: people.filter((p) => p.finishedAt).length,
     simulated: people.filter((p) => p.simulated).length,
+    demographics: demographicsSummary(people),
   });
 }
 

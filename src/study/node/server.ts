@@ -409,12 +409,18 @@ export async function buildStudyServer(o: StudyServerOptions): Promise<FastifyIn
 
   app.get('/api/admin/summary', async (req) => {
     requireAdmin(req);
-    const rows = o.store.exportRows();
+    // Likert balance: how often each clip has been rated (first question), finished participants only.
+    const finished = new Set(
+      o.store
+        .participants()
+        .filter((p) => p.finishedAt)
+        .map((p) => p.id),
+    );
     const perClip: Record<string, number> = {};
-    for (const r of rows)
-      if (r.question === m.questions[0].id)
-        perClip[r.stimulusId] = (perClip[r.stimulusId] ?? 0) + (m.design === 'likert' ? 1 : 0);
-    return { ...o.store.counts(), ...(m.design === 'likert' ? { answersPerClip: perClip } : {}) };
+    for (const r of o.store.exportRows())
+      if (r.question === m.questions[0].id && finished.has(r.participant))
+        perClip[r.stimulusId] = (perClip[r.stimulusId] ?? 0) + 1;
+    return { ...o.store.counts(), ...(m.design === 'likert' ? { ratingsPerClip: perClip } : {}) };
   });
 
   await app.register(fastifyStatic, {
