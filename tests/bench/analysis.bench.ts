@@ -10,7 +10,7 @@
  */
 import { execFileSync } from 'node:child_process';
 import { existsSync, mkdirSync, readdirSync, writeFileSync } from 'node:fs';
-import { tmpdir } from 'node:os';
+import { cpus, tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { mixToMono64 } from '../../src/analysis/features.ts';
 import {
@@ -47,20 +47,25 @@ function laughAudio(fs: number, seconds: number, seed = 1): Float32Array {
   return x;
 }
 
-// argv: wav, repeats, floor, ceiling. Best of the repeats, per analysis.
+// argv: wav, repeats, floor, ceiling. Best of the repeats, per analysis; also the process CPU time
+// of the best pitch run (Praat's pitch uses all cores, so CPU >= wall there).
 const PRAAT_TIMER = `
 import sys, time, parselmouth
 snd = parselmouth.Sound(sys.argv[1])
 lo, hi = float(sys.argv[3]), float(sys.argv[4])
-best_p = best_i = 1e9
+best_p = best_i = best_c = 1e9
 for _ in range(int(sys.argv[2])):
+    c0 = time.process_time()
     t0 = time.perf_counter(); p = snd.to_pitch_ac(time_step=0.008, pitch_floor=lo, pitch_ceiling=hi)
-    t1 = time.perf_counter(); it = snd.to_intensity(minimum_pitch=100, time_step=0.008, subtract_mean=True)
-    t2 = time.perf_counter(); best_p = min(best_p, t1 - t0); best_i = min(best_i, t2 - t1)
-print(best_p, best_i)
+    t1 = time.perf_counter(); c1 = time.process_time()
+    it = snd.to_intensity(minimum_pitch=100, time_step=0.008, subtract_mean=True)
+    t2 = time.perf_counter()
+    if t1 - t0 < best_p: best_p, best_c = t1 - t0, c1 - c0
+    best_i = min(best_i, t2 - t1)
+print(best_p, best_i, best_c)
 `;
 
-function praatTimes(wav: string, repeat: number): { pitch: number; intensity: number } {
+function praatTimes(wav: string, repeat: number): { pitch: number; intensity: number; pitchCpu: number } {
   const args = [
     '-c',
     PRAAT_TIMER,
@@ -70,14 +75,16 @@ function praatTimes(wav: string, repeat: number): { pitch: number; intensity: nu
     String(LAUGH_PITCH_CEILING),
   ];
   const out = execFileSync(PY, args, { encoding: 'utf8' }).trim().split(/\s+/);
-  return { pitch: Number(out[0]), intensity: Number(out[1]) };
+  return { pitch: Number(out[0]), intensity: Number(out[1]), pitchCpu: Number(out[2]) };
 }
 
-/** Node's pitch + intensity time of x (best of `repeat`). */
+/** Node's pitch + intensity time of x (best of `repeat`), and the pitch's mean CPU seconds per run. */
 async function nodeTimes(x: Float64Array, fs: number, repeat: number) {
+  const c0 = process.cpuUsage();
   const pitch = await timeIt(() => praatPitch(x, fs, LAUGH_PITCH_RANGE), repeat);
+  const c = process.cpuUsage(c0);
   const intensity = await timeIt(() => praatIntensity(x, fs), repeat);
-  return { pitch, intensity };
+  return { pitch, intensity, pitchCpu: (c.user + c.system) / 1e6 / repeat };
 }
 
 const bench: Bench = async ({ quick }) => {
@@ -93,17 +100,20 @@ const bench: Bench = async ({ quick }) => {
 
   // Node and Praat are timed alternately, best of `repeat` each, so that a busy machine (other
   // processes on the same cores) affects both alike.
-  let baseline: { pitch: number; intensity: number } | null = null;
+  let baseline: { pitch: number; intensity: number; pitchCpu: number } | null = null;
   let note = '';
   const problem = ensurePythonModules('parselmouth', ['praat-parselmouth', 'numpy']);
   if (problem !== null) note = `parselmouth baseline skipped: ${problem}`;
   // Warm-up (JIT) on the first 2 s, so that --quick's single run is not a cold start.
   await nodeTimes(x.subarray(0, 2 * fs), fs, 1);
-  let { pitch, intensity } = await nodeTimes(x, fs, 1);
+  let { pitch, intensity, pitchCpu } = await nodeTimes(x, fs, 1);
   for (let r = 0; r < repeat; r++) {
     if (r > 0) {
       const t = await nodeTimes(x, fs, 1);
-      if (t.pitch.seconds < pitch.seconds) pitch = t.pitch;
+      if (t.pitch.seconds < pitch.seconds) {
+        pitch = t.pitch;
+        pitchCpu = t.pitchCpu;
+      }
       if (t.intensity.seconds < intensity.seconds) intensity = t.intensity;
     }
     if (problem === null) {
@@ -114,6 +124,7 @@ const bench: Bench = async ({ quick }) => {
           : {
               pitch: Math.min(baseline.pitch, b.pitch),
               intensity: Math.min(baseline.intensity, b.intensity),
+              pitchCpu: b.pitch < baseline.pitch ? b.pitchCpu : baseline.pitchCpu,
             };
     }
   }
@@ -191,6 +202,15 @@ const bench: Bench = async ({ quick }) => {
     },
     ...(baseline
       ? [
+          {
+            id: 'analysis.pitch.praat-cpu-seconds',
+            label: `To Pitch (ac) of ${seconds} s, CPU time: Node (one thread) vs Praat (all cores)`,
+            value: pitchCpu,
+            unit: 's',
+            better: 'lower' as const,
+            baseline: { label: 'praat-parselmouth CPU', value: baseline.pitchCpu },
+            note: `Praat's pitch wall time is ${(baseline.pitch * 1000).toFixed(0)} ms on ${cpus().length} cores`,
+          },
           {
             id: 'analysis.offline.ratio-to-praat',
             label: `offline pitch + intensity time / praat-parselmouth's (aim <= 2)`,
