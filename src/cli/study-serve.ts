@@ -1,6 +1,7 @@
 /**
  * `npm run study:serve -- --study study/<name> [--port 8080] [--host 127.0.0.1] [--admin-token T] [--no-build]
- *   [--sessions-per-ip N] [--requests-per-ip N]`
+ *   [--sessions-per-ip N] [--requests-per-ip N] [--trust-proxy ADDR]`
+ * (--trust-proxy: the reverse proxy's address, e.g. 127.0.0.1, so rate limits see the clients' addresses.)
  * Serves the built study page, the stimuli and the API (src/study/node/server.ts); prints the admin
  * token for the export. Builds the page first when dist/study.html is missing.
  */
@@ -12,8 +13,7 @@ import { parseArgs } from 'node:util';
 import { FormatError } from '../core/errors.ts';
 import { loadManifest } from '../study/node/prepare.ts';
 import { buildStudyServer, DEFAULT_LIMITS } from '../study/node/server.ts';
-import { StudyStore } from '../study/node/storage.ts';
-import { studyPaths, takeLock } from '../study/node/study-files.ts';
+import { openStudyStore, studyPaths, takeLock } from '../study/node/study-files.ts';
 
 const { values: v } = parseArgs({
   options: {
@@ -25,6 +25,7 @@ const { values: v } = parseArgs({
     dist: { type: 'string', default: 'dist' },
     'sessions-per-ip': { type: 'string' },
     'requests-per-ip': { type: 'string' },
+    'trust-proxy': { type: 'string' },
   },
 });
 
@@ -46,7 +47,7 @@ async function main(): Promise<void> {
   const port = Number(v.port);
   if (!Number.isInteger(port) || port < 0 || port > 65535)
     throw new RangeError(`--port: expected 0..65535, found ${v.port}`);
-  const store = await StudyStore.open(files.db, { journal: files.journal, study: m.name });
+  const store = await openStudyStore(dir, m);
   if (store.replayed)
     console.log(`replayed ${store.replayed} journal events the database file did not have yet`);
   const adminToken = v['admin-token'] ?? randomBytes(24).toString('base64url');

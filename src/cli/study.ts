@@ -10,8 +10,7 @@ import { writeAnalysis, storeAnalysis } from '../study/node/analyze.ts';
 import { loadManifest, prepareStudy } from '../study/node/prepare.ts';
 import { buildStudyServer, exportCsv } from '../study/node/server.ts';
 import { injectCall, simulateParticipants, httpCall } from '../study/node/simulate.ts';
-import { StudyStore } from '../study/node/storage.ts';
-import { serverLock, studyPaths } from '../study/node/study-files.ts';
+import { openStudyStore, serverLock, studyPaths } from '../study/node/study-files.ts';
 
 const USAGE = `usage: npm run study -- <command> [options]
   prepare  --bundle models/default.json --corpus data/corpus --test-subject s3 --design pairwise|likert
@@ -94,7 +93,7 @@ async function main(): Promise<void> {
       console.log(`done: ${r.finished} simulated participants finished, ${r.answers} answers`);
       return;
     }
-    const store = await StudyStore.open(files.db, { journal: files.journal, study: m.name });
+    const store = await openStudyStore(dir, m);
     // In-process server with the real routes; limits raised because every participant comes from one address.
     const app = await buildStudyServer({
       studyDir: dir,
@@ -120,7 +119,7 @@ async function main(): Promise<void> {
     );
     return;
   }
-  const store = await StudyStore.open(files.db, { journal: files.journal, study: m.name, readOnly: true });
+  const store = await openStudyStore(dir, m, { readOnly: true });
   if (command === 'analyze') {
     const a = storeAnalysis(m, store, { realOnly: v['real-only'], finishedOnly: !v['include-unfinished'] });
     const out = await writeAnalysis(m, a, v.out ?? 'reports');

@@ -81,6 +81,8 @@ export interface StudyAnalysis {
   design: StudyManifest['design'];
   study: string;
   participants: { total: number; finished: number; simulated: number; demographics?: Demographics };
+  /** Data quality: trials, those answered sooner (server clock) than the clip lasts, mean plays per trial. */
+  quality?: { trials: number; tooFast: number; meanPlays: number };
   focus: { id: ConditionId; label: string };
   reference: { id: ConditionId; label: string };
   pairwise: PairwiseQuestionResult[] | null;
@@ -97,9 +99,10 @@ export function analyzeStudy(
   m: StudyManifest,
   rows: readonly AnswerRow[],
   participants: StudyAnalysis['participants'],
+  quality?: StudyAnalysis['quality'],
 ): StudyAnalysis {
   const [focus, reference] = m.conditions;
-  const base = { design: m.design, study: m.name, participants, focus, reference };
+  const base = { design: m.design, study: m.name, participants, quality, focus, reference };
   if (m.design === 'pairwise') {
     const pairwise = m.questions.map((q): PairwiseQuestionResult => {
       const qr = rows.filter((r) => r.question === q.id);
@@ -185,6 +188,11 @@ export function analysisText(a: StudyAnalysis, dataNote: string): string {
       `Age (${d.ageN} gave it): mean ${num(d.ageMean, 1)}, SD ${num(d.ageSd, 1)}, range ${num(d.ageMin, 0)}-${num(d.ageMax, 0)}; gender: ${g}`,
     );
   }
+  const qa = a.quality;
+  if (qa)
+    lines.push(
+      `Trials: ${qa.trials}, played ${num(qa.meanPlays, 2)} times on average; answered sooner than the clip lasts (server clock): ${qa.tooFast}`,
+    );
   if (a.pairwise) {
     lines.push(
       '',

@@ -8,8 +8,8 @@ import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import type { StudyManifest } from '../../src/study/manifest.ts';
 import { prepareStudy } from '../../src/study/node/prepare.ts';
 import { buildStudyServer } from '../../src/study/node/server.ts';
-import { StudyStore } from '../../src/study/node/storage.ts';
-import { studyPaths } from '../../src/study/node/study-files.ts';
+import type { StudyStore } from '../../src/study/node/storage.ts';
+import { openStudyStore } from '../../src/study/node/study-files.ts';
 import { canvasThumb, collectErrors, freePort, launch, REPO, SCREENSHOTS, thumbDiff } from './harness.ts';
 
 /**
@@ -53,8 +53,7 @@ beforeAll(async () => {
     seed: 3,
     featureCache: null,
   });
-  const files = studyPaths(studyDir);
-  store = await StudyStore.open(files.db, { journal: files.journal, study: manifest.name });
+  store = await openStudyStore(studyDir, manifest);
   app = await buildStudyServer({ studyDir, manifest, store, adminToken: 'e2e-admin', pageDir: dist });
   const port = await freePort();
   url = await app.listen({ port, host: '127.0.0.1' });
@@ -154,6 +153,13 @@ describe('study page (pairwise), end to end', () => {
         for (const [k, q] of manifest.questions.entries()) await page.check(`#q-${q.id}-${k % 2}`);
         if (i === 0) await shot(page, 'trial-answered');
         await page.click('#next');
+        if (i === 0) {
+          // A reload resumes at the next unanswered clip (token in localStorage, progress on the server).
+          await page.waitForFunction(
+            () => (globalThis as unknown as { laughStudy: StudyState }).laughStudy.trialReady === 1,
+          );
+          await page.reload();
+        }
       }
     }
     await page.waitForSelector('#screen-thanks:not([hidden])');

@@ -5,7 +5,7 @@ import { afterEach, describe, expect, it } from 'vitest';
 import { buildStudyServer, type RateLimits } from '../../src/study/node/server.ts';
 import { injectCall, simulateParticipants } from '../../src/study/node/simulate.ts';
 import { StudyStore } from '../../src/study/node/storage.ts';
-import { studyPaths } from '../../src/study/node/study-files.ts';
+import { openStudyStore, studyPaths } from '../../src/study/node/study-files.ts';
 import type { Design, StudyManifest } from '../../src/study/manifest.ts';
 import { makeStudyDir } from './fixture.ts';
 
@@ -14,17 +14,18 @@ const open: { app: FastifyInstance; store: StudyStore; dir: string }[] = [];
 
 async function start(
   design: Design,
-  opts: { dir?: string; manifest?: StudyManifest; limits?: Partial<RateLimits> } = {},
+  opts: { dir?: string; manifest?: StudyManifest; limits?: Partial<RateLimits>; now?: () => number } = {},
 ) {
   const made = opts.dir ? { dir: opts.dir, manifest: opts.manifest! } : makeStudyDir(design, 3);
   const files = studyPaths(made.dir);
-  const store = await StudyStore.open(files.db, { journal: files.journal, study: made.manifest.name });
+  const store = await openStudyStore(made.dir, made.manifest);
   const app = await buildStudyServer({
     studyDir: made.dir,
     manifest: made.manifest,
     store,
     adminToken: ADMIN,
     pageDir: null,
+    now: opts.now,
     limits: {
       sessionsPerIp: { max: 1000, windowMs: 60_000 },
       requestsPerIp: { max: 100_000, windowMs: 60_000 },
@@ -88,7 +89,7 @@ async function session(app: FastifyInstance, body: unknown = { consent: true, ag
   return r.json as {
     token: string;
     participant: number;
-    trials: { index: number; stimuli: { id: string }[] }[];
+    trials: { index: number; sampleId: string; stimuli: { id: string }[] }[];
   };
 }
 
@@ -129,7 +130,7 @@ describe('study API: happy path', () => {
     expect(csv.statusCode).toBe(200);
     const lines = csv.body.trim().split('\n');
     expect(lines[0]).toBe(
-      'participant,simulated,age,gender,pattern,finished,trial,sampleId,shown,plays,elapsedMs,question,stimulusId,condition,value,answeredAt',
+      'participant,simulated,age,gender,pattern,finished,trial,sampleId,shown,plays,elapsedMs,serverElapsedMs,tooFast,question,stimulusId,condition,value,answeredAt',
     );
     expect(lines).toHaveLength(13);
     expect(lines[1]).toMatch(/^1,false,30,female,0,true,0,sample\d,/);
@@ -590,6 +591,37 @@ describe('study storage: persistence', () => {
     st.close();
     expect(existsSync(db)).toBe(true);
     rmSync(dir, { recursive: true, force: true });
+  });
+});
+
+describe('study storage: integrity', () => {
+  it('refuses a database prepared for another manifest (re-prepared stimuli)', async () => {
+    const a = await start('pairwise');
+    await session(a.app);
+    await stop(a);
+    const changed = structuredClone(a.manifest);
+    changed.samples[0].stimuli[0].id = 'xchanged';
+    await expect(openStudyStore(a.dir, changed)).rejects.toThrow(/another version of the study's stimuli/);
+    // The same manifest opens fine.
+    const again = await openStudyStore(a.dir, a.manifest);
+    expect(again.counts().participants).toBe(1);
+    again.close();
+  });
+
+  it('flags answers given sooner (server clock) than the clip lasts', async () => {
+    let clock = Date.parse('2026-12-13T13:00:00Z');
+    const { app, store, manifest } = await start('pairwise', { now: () => clock });
+    const s = await session(app);
+    const dur = (i: number) => manifest.samples.find((x) => x.id === s.trials[i].sampleId)!.durationS * 1000;
+    clock += 1000; // 1 s for a clip of 9-11 s: cannot have been watched
+    await req(app, 'POST', '/api/session/responses', pairwiseAnswer(s.trials[0]), s.token);
+    clock += dur(1) + 5000;
+    await req(app, 'POST', '/api/session/responses', pairwiseAnswer(s.trials[1]), s.token);
+    const rows = store.exportRows().filter((r) => r.question === 'naturalness');
+    expect(rows.map((r) => [r.trial, r.serverElapsedMs, r.tooFast])).toEqual([
+      [0, 1000, true],
+      [1, dur(1) + 5000, false],
+    ]);
   });
 });
 

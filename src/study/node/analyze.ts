@@ -29,22 +29,31 @@ export function storeAnalysis(
     .participants()
     .filter((p) => (!options.realOnly || !p.simulated) && (!options.finishedOnly || p.finishedAt));
   const keep = new Set(people.map((p) => p.id));
-  const rows: AnswerRow[] = store
-    .exportRows()
-    .filter((r) => keep.has(r.participant))
-    .map((r) => ({
-      participant: r.participant,
-      sampleId: r.sampleId,
-      question: r.question as QuestionId,
-      condition: r.condition as ConditionId,
-      value: r.value,
-    }));
-  return analyzeStudy(m, rows, {
-    total: people.length,
-    finished: people.filter((p) => p.finishedAt).length,
-    simulated: people.filter((p) => p.simulated).length,
-    demographics: demographicsSummary(people),
-  });
+  const all = store.exportRows().filter((r) => keep.has(r.participant));
+  const trials = all.filter((r) => r.question === m.questions[0].id);
+  const quality = {
+    trials: trials.length,
+    tooFast: trials.filter((r) => r.tooFast).length,
+    meanPlays: trials.length ? trials.reduce((s, r) => s + r.plays, 0) / trials.length : Number.NaN,
+  };
+  const rows: AnswerRow[] = all.map((r) => ({
+    participant: r.participant,
+    sampleId: r.sampleId,
+    question: r.question as QuestionId,
+    condition: r.condition as ConditionId,
+    value: r.value,
+  }));
+  return analyzeStudy(
+    m,
+    rows,
+    {
+      total: people.length,
+      finished: people.filter((p) => p.finishedAt).length,
+      simulated: people.filter((p) => p.simulated).length,
+      demographics: demographicsSummary(people),
+    },
+    quality,
+  );
 }
 
 export async function writeAnalysis(

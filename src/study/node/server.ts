@@ -48,6 +48,8 @@ export interface StudyServerOptions {
   /** Unfinished sessions stop counting towards Likert balance after this long. */
   activeMs?: number;
   bodyLimit?: number;
+  /** Behind a reverse proxy: trust its X-Forwarded-For (fastify's trustProxy), so rate limits see clients. */
+  trustProxy?: boolean | string;
   logger?: boolean;
   now?: () => number;
 }
@@ -93,6 +95,8 @@ export const EXPORT_COLUMNS: (keyof ExportRow)[] = [
   'shown',
   'plays',
   'elapsedMs',
+  'serverElapsedMs',
+  'tooFast',
   'question',
   'stimulusId',
   'condition',
@@ -128,7 +132,11 @@ export async function buildStudyServer(o: StudyServerOptions): Promise<FastifyIn
   const limiter = new RateLimiter();
   const stimuli = stimulusIndex(m);
   const adminHash = Buffer.from(hashToken(o.adminToken), 'hex');
-  const app = Fastify({ logger: o.logger ?? false, bodyLimit: o.bodyLimit ?? 16 * 1024, trustProxy: false });
+  const app = Fastify({
+    logger: o.logger ?? false,
+    bodyLimit: o.bodyLimit ?? 16 * 1024,
+    trustProxy: o.trustProxy ?? false,
+  });
 
   app.addHook('onSend', async (req, reply, payload) => {
     reply.header('X-Content-Type-Options', 'nosniff');
@@ -355,15 +363,20 @@ export async function buildStudyServer(o: StudyServerOptions): Promise<FastifyIn
         `a trial not answered yet (trial ${b.trial} is saved; answers are final)`,
       );
     }
-    o.store.saveResponse({
-      participant: p.id,
-      trial: b.trial,
-      sampleId: t.sampleId,
-      stimuli: b.stimuli,
-      plays: b.plays,
-      elapsedMs: b.elapsedMs,
-      answers,
-    });
+    o.store.saveResponse(
+      {
+        participant: p.id,
+        trial: b.trial,
+        sampleId: t.sampleId,
+        stimuli: b.stimuli,
+        plays: b.plays,
+        elapsedMs: b.elapsedMs,
+        serverElapsedMs: Math.max(0, Math.round(now() - Date.parse(o.store.lastActivity(p.id)))),
+        durationMs: Math.round(sample.durationS * 1000),
+        answers,
+      },
+      new Date(now()).toISOString(),
+    );
     return reply
       .code(201)
       .send({ saved: true, trial: b.trial, answered: o.store.answeredTrials(p.id).length });
@@ -382,7 +395,7 @@ export async function buildStudyServer(o: StudyServerOptions): Promise<FastifyIn
         `trials ${missing.join(', ')} unanswered`,
       );
     const code = randomBytes(4).toString('hex').toUpperCase();
-    o.store.finish(p.id, code);
+    o.store.finish(p.id, code, new Date(now()).toISOString());
     return { completionCode: code, finished: true };
   });
 

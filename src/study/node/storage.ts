@@ -45,6 +45,10 @@ export interface ResponseInput {
   stimuli: string[];
   plays: number;
   elapsedMs: number;
+  /** Server clock: ms since the participant's previous accepted event (session start or last answer). */
+  serverElapsedMs: number;
+  /** The clip's duration, ms (for the too-fast flag). */
+  durationMs: number;
   answers: AnswerInput[];
 }
 
@@ -76,6 +80,9 @@ export interface ExportRow {
   shown: string;
   plays: number;
   elapsedMs: number;
+  serverElapsedMs: number;
+  /** The answer came sooner (server clock) than the clip lasts: it cannot have been watched through. */
+  tooFast: boolean;
   question: string;
   stimulusId: string;
   condition: string;
@@ -91,7 +98,8 @@ CREATE TABLE IF NOT EXISTS participants (
   simulated INTEGER NOT NULL DEFAULT 0);
 CREATE TABLE IF NOT EXISTS responses (
   participant_id INTEGER NOT NULL REFERENCES participants(id), trial INTEGER NOT NULL, sample_id TEXT NOT NULL,
-  stimuli TEXT NOT NULL, plays INTEGER NOT NULL, elapsed_ms INTEGER NOT NULL, created_at TEXT NOT NULL,
+  stimuli TEXT NOT NULL, plays INTEGER NOT NULL, elapsed_ms INTEGER NOT NULL, server_elapsed_ms INTEGER NOT NULL,
+  duration_ms INTEGER NOT NULL, created_at TEXT NOT NULL,
   PRIMARY KEY (participant_id, trial));
 CREATE TABLE IF NOT EXISTS answers (
   participant_id INTEGER NOT NULL, trial INTEGER NOT NULL, question TEXT NOT NULL, stimulus_id TEXT NOT NULL,
@@ -114,7 +122,7 @@ export class StudyStore {
   /** Opens (or creates) the store; `journal: null` turns the journal off. */
   static async open(
     file: string,
-    options: { journal?: string | null; study?: string; readOnly?: boolean } = {},
+    options: { journal?: string | null; study?: string; manifestDigest?: string; readOnly?: boolean } = {},
   ): Promise<StudyStore> {
     sqlPromise ??= initSqlJs();
     const SQL = await sqlPromise;
@@ -128,6 +136,14 @@ export class StudyStore {
       if (meta.study && meta.study !== options.study)
         throw new Error(`${file} belongs to study "${meta.study}", not "${options.study}"`);
       if (!meta.study) store.setMeta('study', options.study);
+    }
+    if (options.manifestDigest) {
+      // Answers refer to stimulus ids: a database must never be reused with a re-prepared manifest.
+      if (meta.manifest && meta.manifest !== options.manifestDigest)
+        throw new Error(
+          `${file} holds answers to another version of the study's stimuli (manifest changed since); prepare a new study folder or move the database away`,
+        );
+      if (!meta.manifest && !options.readOnly) store.setMeta('manifest', options.manifestDigest);
     }
     if (!meta.schema) store.setMeta('schema', String(SCHEMA_VERSION));
     const replayed = journal && existsSync(journal) ? store.replay(journal) : 0;
@@ -207,8 +223,18 @@ export class StudyStore {
     } else if (ev.type === 'response') {
       const x = ev.response;
       this.db.run(
-        'INSERT INTO responses(participant_id, trial, sample_id, stimuli, plays, elapsed_ms, created_at) VALUES (?,?,?,?,?,?,?)',
-        [x.participant, x.trial, x.sampleId, JSON.stringify(x.stimuli), x.plays, x.elapsedMs, ev.at],
+        'INSERT INTO responses(participant_id, trial, sample_id, stimuli, plays, elapsed_ms, server_elapsed_ms, duration_ms, created_at) VALUES (?,?,?,?,?,?,?,?,?)',
+        [
+          x.participant,
+          x.trial,
+          x.sampleId,
+          JSON.stringify(x.stimuli),
+          x.plays,
+          x.elapsedMs,
+          x.serverElapsedMs,
+          x.durationMs,
+          ev.at,
+        ],
       );
       for (const a of x.answers)
         this.db.run(
@@ -319,6 +345,15 @@ export class StudyStore {
     return { stimuli: JSON.parse(r[0].stimuli) as string[], answers };
   }
 
+  /** Time (ISO) of the participant's last accepted event: session start or latest answer. */
+  lastActivity(participant: number): string {
+    const r = this.rows<{ t: string }>(
+      'SELECT MAX(t) AS t FROM (SELECT created_at AS t FROM participants WHERE id = ? UNION ALL SELECT created_at AS t FROM responses WHERE participant_id = ?)',
+      [participant, participant],
+    );
+    return r[0]?.t ?? new Date(0).toISOString();
+  }
+
   answeredTrials(participant: number): number[] {
     return this.rows<{ trial: number }>(
       'SELECT trial FROM responses WHERE participant_id = ? ORDER BY trial',
@@ -326,12 +361,12 @@ export class StudyStore {
     ).map((r) => r.trial);
   }
 
-  saveResponse(x: ResponseInput): void {
-    this.commit({ type: 'response', response: x });
+  saveResponse(x: ResponseInput, at?: string): void {
+    this.commit({ type: 'response', response: x, at });
   }
 
-  finish(participant: number, completionCode: string): void {
-    this.commit({ type: 'finish', participant, completionCode });
+  finish(participant: number, completionCode: string, at?: string): void {
+    this.commit({ type: 'finish', participant, completionCode, at });
   }
 
   counts(): { participants: number; finished: number; responses: number; answers: number } {
@@ -348,7 +383,7 @@ export class StudyStore {
   exportRows(): ExportRow[] {
     return this.rows<Record<string, SqlValue>>(
       `SELECT p.id AS participant, p.simulated, p.age, p.gender, p.pattern, p.finished_at, a.trial, r.sample_id,
-              r.stimuli, r.plays, r.elapsed_ms, a.question, a.stimulus_id, a.condition, a.value, r.created_at
+              r.stimuli, r.plays, r.elapsed_ms, r.server_elapsed_ms, r.duration_ms, a.question, a.stimulus_id, a.condition, a.value, r.created_at
          FROM answers a JOIN responses r ON r.participant_id = a.participant_id AND r.trial = a.trial
          JOIN participants p ON p.id = a.participant_id ORDER BY p.id, a.trial, a.question`,
     ).map((r) => ({
@@ -363,6 +398,8 @@ export class StudyStore {
       shown: (JSON.parse(String(r.stimuli)) as string[]).join(' '),
       plays: Number(r.plays),
       elapsedMs: Number(r.elapsed_ms),
+      serverElapsedMs: Number(r.server_elapsed_ms),
+      tooFast: Number(r.server_elapsed_ms) < Number(r.duration_ms),
       question: String(r.question),
       stimulusId: String(r.stimulus_id),
       condition: String(r.condition),

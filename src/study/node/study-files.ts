@@ -1,6 +1,9 @@
-/** Where a study's files live, and the lock a running server holds on them. */
+/** Where a study's files live, the lock a running server holds on them, and opening its store. */
+import { createHash } from 'node:crypto';
 import { existsSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
 import path from 'node:path';
+import type { StudyManifest } from '../manifest.ts';
+import { StudyStore } from './storage.ts';
 
 export function studyPaths(studyDir: string) {
   return {
@@ -39,4 +42,30 @@ export function takeLock(studyDir: string, url: string): () => void {
   const p = studyPaths(studyDir).lock;
   writeFileSync(p, JSON.stringify({ pid: process.pid, url }));
   return () => rmSync(p, { force: true });
+}
+
+/** What the stored answers depend on: study name, design, conditions and every sample's stimulus ids. */
+export function manifestDigest(m: StudyManifest): string {
+  const key = {
+    name: m.name,
+    design: m.design,
+    conditions: m.conditions.map((c) => c.id),
+    samples: m.samples.map((s) => ({ id: s.id, stimuli: s.stimuli.map((x) => [x.id, x.condition]) })),
+  };
+  return createHash('sha256').update(JSON.stringify(key)).digest('hex');
+}
+
+/** Opens the study's database (and journal), refusing one that belongs to another study or manifest. */
+export function openStudyStore(
+  studyDir: string,
+  m: StudyManifest,
+  options: { readOnly?: boolean } = {},
+): Promise<StudyStore> {
+  const files = studyPaths(studyDir);
+  return StudyStore.open(files.db, {
+    journal: files.journal,
+    study: m.name,
+    manifestDigest: manifestDigest(m),
+    readOnly: options.readOnly,
+  });
 }
