@@ -103,6 +103,11 @@ export class PitchFrameAnalyser {
    * so the frame's autocorrelation is not computed (see the constructor).
    */
   readonly quietIntensity: number;
+  /**
+   * The exact early exits (quiet frames, refinement of candidates above the ceiling). Turning them
+   * off gives the same track, only slower (tests/analysis/early-exits.test.ts checks that).
+   */
+  earlyExits = true;
   /** r[-ixmax..ixmax] stored at r[ixmax + k]. */
   private readonly r: Float64Array;
   private readonly rLength: number;
@@ -231,7 +236,7 @@ export class PitchFrameAnalyser {
     for (; j < nw; j++) frame[j] = (x[start + j] - localMean) * window[j];
     const intensity = localPeak > globalPeak ? 1 : localPeak / globalPeak;
     this.lastIntensity = intensity;
-    if (localPeak === 0 || intensity < this.quietIntensity) return 1;
+    if (localPeak === 0 || (this.earlyExits && intensity < this.quietIntensity)) return 1;
 
     this.autocorrelate();
     const { ac, r, windowR, brentIxmax: ixmax } = this;
@@ -293,7 +298,7 @@ export class PitchFrameAnalyser {
       // The search stays within lags <= mid - ixmax - 1 + 1; if even that is above the ceiling, the
       // candidate ends above it whatever the refinement gives (f >= ceiling already), and the path
       // finder treats it as unvoiced, so its refinement cannot change the result.
-      if (fsEff / (mid - ixmax) >= this.ceiling) continue;
+      if (this.earlyExits && fsEff / (mid - ixmax) >= this.ceiling) continue;
       const best = minimizeBrent((xa) => -interpolateSinc(rr, len, xa - 1, depth), mid - 1, mid + 1, 1e-10);
       const lag = best.x - ixmax - 1;
       let s = -best.fx;
