@@ -235,23 +235,25 @@ if (existsSync(SHIPPED))
 
 describe.each(bundles)('optimized synthesis equals the straightforward one bit for bit: %s', (_, load) => {
   const bundle = load();
-  const { phones, features } = randomInput(25, 31);
+  // A long input, then a shorter one: the samplers' and the smoother's reused scratch buffers must not leak.
+  const inputs = [randomInput(25, 31), randomInput(6, 32)];
   for (const model of ['lhmm', 'tplhmm', 'ctplhmm'] as const)
     for (const output of ['means', 'smooth'] as const)
       it(`${model}, ${output}`, () => {
-        for (const [seed, f] of [
-          [11, features],
-          [12, undefined],
-        ] as const) {
-          const got = synthesizeDetailed(bundle, { phones, features: f }, { model, seed, output });
-          const want = refSynthesize(bundle, phones, f, model, output, seed);
-          expect(got.segments.length).toBeGreaterThan(40);
-          for (let c = 0; c < N_STREAMS; c++) {
-            expect(firstDifference(got.states[c], want.states[c])).toBe(-1);
-            expect(firstDifference(got.means[c], want.means[c])).toBe(-1);
-            expect(firstDifference(got.posture[c], want.posture[c])).toBe(-1);
-            expect(firstDifference(got.streams[c], want.streams[c])).toBe(-1);
+        for (const [n, { phones, features }] of inputs.entries())
+          for (const [seed, f] of [
+            [11, features],
+            [12, undefined],
+          ] as const) {
+            const got = synthesizeDetailed(bundle, { phones, features: f }, { model, seed, output });
+            const want = refSynthesize(bundle, phones, f, model, output, seed);
+            expect(got.segments.length).toBeGreaterThan(n === 0 ? 40 : 8);
+            for (let c = 0; c < N_STREAMS; c++) {
+              expect(firstDifference(got.states[c], want.states[c])).toBe(-1);
+              expect(firstDifference(got.means[c], want.means[c])).toBe(-1);
+              expect(firstDifference(got.posture[c], want.posture[c])).toBe(-1);
+              expect(firstDifference(got.streams[c], want.streams[c])).toBe(-1);
+            }
           }
-        }
       });
 });
