@@ -1,19 +1,24 @@
 /**
  * `npm run study:serve -- --study study/<name> [--port 8080] [--host 127.0.0.1] [--admin-token T] [--no-build]
  *   [--sessions-per-ip N] [--requests-per-ip N] [--trust-proxy ADDR]`
- * (--trust-proxy: the reverse proxy's address, e.g. 127.0.0.1, so rate limits see the clients' addresses.)
  * Serves the built study page, the stimuli and the API (src/study/node/server.ts); prints the admin
- * token for the export. Builds the page first when dist/study.html is missing.
+ * token for the export (or takes it from --admin-token / $STUDY_ADMIN_TOKEN). Builds the page first
+ * when dist/study.html is missing or older than the page's sources. --trust-proxy: the reverse proxy's
+ * address (e.g. 127.0.0.1), so the rate limits see the clients' addresses.
  */
 import { execFileSync } from 'node:child_process';
 import { randomBytes } from 'node:crypto';
-import { existsSync } from 'node:fs';
+import { existsSync, readdirSync, statSync } from 'node:fs';
 import path from 'node:path';
 import { parseArgs } from 'node:util';
 import { FormatError } from '../core/errors.ts';
 import { loadManifest } from '../study/node/prepare.ts';
 import { buildStudyServer, DEFAULT_LIMITS } from '../study/node/server.ts';
-import { openStudyStore, studyPaths, takeLock } from '../study/node/study-files.ts';
+import { openStudyStore, serverLock, studyPaths, takeLock } from '../study/node/study-files.ts';
+
+const USAGE =
+  'usage: npm run study:serve -- --study study/<name> [--port 8080] [--host 127.0.0.1] [--admin-token T]\n' +
+  '         [--no-build] [--dist dist] [--sessions-per-ip N] [--requests-per-ip N] [--trust-proxy ADDR]';
 
 const { values: v } = parseArgs({
   options: {
@@ -29,31 +34,55 @@ const { values: v } = parseArgs({
   },
 });
 
+function count(name: string, s: string, min: number, max: number): number {
+  const n = Number(s);
+  if (!Number.isInteger(n) || n < min || n > max)
+    throw new RangeError(`--${name}: expected an integer ${min}..${max}, found ${s}\n${USAGE}`);
+  return n;
+}
+
+/** Newest modification time of the page's own sources (its build is stale when older). */
+function newestSource(): number {
+  let t = 0;
+  const walk = (p: string) => {
+    if (!existsSync(p)) return;
+    const st = statSync(p);
+    if (st.isDirectory()) for (const f of readdirSync(p)) walk(path.join(p, f));
+    else t = Math.max(t, st.mtimeMs);
+  };
+  for (const p of ['public/study.html', 'public/study.ts', 'src/app/study']) walk(p);
+  return t;
+}
+
 async function main(): Promise<void> {
-  if (!v.study)
-    throw new RangeError(
-      'usage: npm run study:serve -- --study study/<name> [--port 8080] [--host 127.0.0.1]',
-    );
+  if (!v.study) throw new RangeError(USAGE);
   const dir = v.study;
   const m = loadManifest(dir);
   const files = studyPaths(dir);
+  const held = serverLock(dir);
+  if (held) throw new RangeError(`${dir} is already served by process ${held.pid} at ${held.url}`);
+  const port = count('port', v.port!, 0, 65535);
+  const limits = { ...DEFAULT_LIMITS };
+  if (v['sessions-per-ip'])
+    limits.sessionsPerIp = {
+      max: count('sessions-per-ip', v['sessions-per-ip'], 1, 1e9),
+      windowMs: 10 * 60_000,
+    };
+  if (v['requests-per-ip'])
+    limits.requestsPerIp = { max: count('requests-per-ip', v['requests-per-ip'], 1, 1e9), windowMs: 60_000 };
   const dist = path.resolve(v.dist!);
-  if (!existsSync(path.join(dist, 'study.html')) && !v['no-build']) {
+  const page = path.join(dist, 'study.html');
+  if (!v['no-build'] && (!existsSync(page) || statSync(page).mtimeMs < newestSource())) {
     console.log('building the page (vite build) ...');
-    execFileSync(path.resolve('node_modules/.bin/vite'), ['build', '--logLevel', 'warn'], {
+    execFileSync(path.resolve('node_modules/.bin/vite'), ['build', '--outDir', dist, '--logLevel', 'warn'], {
       stdio: 'inherit',
     });
   }
-  const port = Number(v.port);
-  if (!Number.isInteger(port) || port < 0 || port > 65535)
-    throw new RangeError(`--port: expected 0..65535, found ${v.port}`);
   const store = await openStudyStore(dir, m);
   if (store.replayed)
     console.log(`replayed ${store.replayed} journal events the database file did not have yet`);
-  const adminToken = v['admin-token'] ?? randomBytes(24).toString('base64url');
-  const limits = { ...DEFAULT_LIMITS };
-  if (v['sessions-per-ip'])
-    limits.sessionsPerIp = { max: Number(v['sessions-per-ip']), windowMs: 10 * 60_000 };
+  const adminToken =
+    v['admin-token'] ?? process.env.STUDY_ADMIN_TOKEN ?? randomBytes(24).toString('base64url');
   const app = await buildStudyServer({
     studyDir: dir,
     manifest: m,
@@ -61,9 +90,16 @@ async function main(): Promise<void> {
     adminToken,
     pageDir: dist,
     limits,
+    trustProxy: v['trust-proxy'],
     logger: false,
   });
-  const addr = await app.listen({ port, host: v.host });
+  let addr: string;
+  try {
+    addr = await app.listen({ port, host: v.host });
+  } catch (e) {
+    store.close();
+    throw new RangeError(`cannot listen on ${v.host}:${port}: ${(e as Error).message}`);
+  }
   const release = takeLock(dir, addr);
   const c = store.counts();
   console.log(

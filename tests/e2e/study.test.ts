@@ -83,6 +83,11 @@ describe('study page (pairwise), end to end', () => {
   it('a participant consents, watches each pair, answers (mouse and keyboard) and finishes', async () => {
     const page = await browser.newPage({ viewport: { width: 1280, height: 900 } });
     const errors = collectErrors(page);
+    // No run-time downloads: every request goes to the study server (or is inline data).
+    const foreign: string[] = [];
+    page.on('request', (r) => {
+      if (!r.url().startsWith(url) && !/^(data|blob):/.test(r.url())) foreign.push(r.url());
+    });
     await page.goto(url);
     await page.waitForSelector('#screen-consent:not([hidden])');
     await shot(page, 'consent');
@@ -167,6 +172,9 @@ describe('study page (pairwise), end to end', () => {
     expect(await page.textContent('#completion-code')).toMatch(/^[0-9A-F]{8}$/);
     await shot(page, 'thanks');
     expect(errors).toEqual([]);
+    expect(foreign).toEqual([]);
+    // The build's other pages (the demo) are not part of the study site.
+    expect((await page.request.get(`${url}/index.html`)).status()).toBeGreaterThanOrEqual(400);
 
     // What the server stored: one finished participant, every trial, the sides as shown.
     const [p] = store.participants();

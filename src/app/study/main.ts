@@ -152,6 +152,7 @@ async function startTrial(i: number): Promise<void> {
   show('trial');
   const t = trials[i];
   $('trial-title').textContent = `Clip ${i + 1} of ${trials.length}`;
+  $('next').textContent = i === trials.length - 1 ? 'Finish' : 'Next';
   $('side-labels').hidden = t.stimuli.length < 2;
   watched = false;
   plays = 0;

@@ -444,10 +444,12 @@ export async function buildStudyServer(o: StudyServerOptions): Promise<FastifyIn
     dotfiles: 'deny',
   });
   if (o.pageDir && existsSync(path.join(o.pageDir, 'study.html'))) {
+    // Only the study page and its assets (the build also holds the demo, which is not this site).
     await app.register(fastifyStatic, {
       root: path.resolve(o.pageDir),
       index: 'study.html',
       dotfiles: 'deny',
+      allowedPath: (p) => p === '/' || p === '/study.html' || p.startsWith('/assets/'),
     });
   } else {
     app.get('/', async (_req, reply) =>
