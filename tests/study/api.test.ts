@@ -559,6 +559,14 @@ describe('study storage: persistence', () => {
     writeFileSync(a.files.journal, `${j}{"seq":99,"type":"resp`);
     const c = await start('pairwise', { dir: a.dir, manifest: a.manifest });
     expect(c.store.counts()).toMatchObject({ participants: 1, responses: 1 });
+    // The torn line was cut off, so later events append cleanly and the journal replays again.
+    expect(readFileSync(a.files.journal, 'utf8')).toBe(j);
+    await req(c.app, 'POST', '/api/session/responses', pairwiseAnswer(s.trials[1]), s.token);
+    await stop(c);
+    copyFileSync(old, a.files.db);
+    const d = await start('pairwise', { dir: a.dir, manifest: a.manifest });
+    expect(d.store.replayed).toBe(2);
+    expect(d.store.counts()).toMatchObject({ participants: 1, responses: 2 });
   });
 
   it('the database file is never half-written: SIGKILL during writes leaves a readable prefix', async () => {

@@ -197,13 +197,18 @@ async function submitTrial(): Promise<void> {
   const t = trials[current];
   $<HTMLButtonElement>('next').disabled = true;
   player?.pause();
-  await api.respond(token, {
-    trial: t.index,
-    stimuli: t.stimuli.map((s) => s.id),
-    answers: a,
-    plays: Math.max(1, plays),
-    elapsedMs: Math.round(performance.now() - trialStart),
-  });
+  try {
+    await api.respond(token, {
+      trial: t.index,
+      stimuli: t.stimuli.map((s) => s.id),
+      answers: a,
+      plays: Math.max(1, plays),
+      elapsedMs: Math.round(performance.now() - trialStart),
+    });
+  } catch (e) {
+    updateGate(); // Next again, so the participant can retry
+    throw e;
+  }
   await startTrial(current + 1);
 }
 

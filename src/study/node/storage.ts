@@ -7,7 +7,7 @@
  * Stored: participant number, a SHA-256 hash of the token (not the token), the assignment, optional age
  * and gender, timestamps, and the answers. No IP address, user agent or free text.
  */
-import { existsSync, readFileSync } from 'node:fs';
+import { existsSync, readFileSync, truncateSync } from 'node:fs';
 import initSqlJs, { type Database, type SqlValue } from 'sql.js';
 import type { Assignment } from '../assignment.ts';
 import type { ConditionId } from '../manifest.ts';
@@ -146,7 +146,7 @@ export class StudyStore {
       if (!meta.manifest && !options.readOnly) store.setMeta('manifest', options.manifestDigest);
     }
     if (!meta.schema) store.setMeta('schema', String(SCHEMA_VERSION));
-    const replayed = journal && existsSync(journal) ? store.replay(journal) : 0;
+    const replayed = journal && existsSync(journal) ? store.replay(journal, options.readOnly ?? false) : 0;
     if (options.readOnly) store.readOnly = true;
     else store.persist();
     return Object.assign(store, { replayed });
@@ -170,20 +170,24 @@ export class StudyStore {
     return Number(this.meta().last_seq ?? 0);
   }
 
-  private replay(journal: string): number {
+  private replay(journal: string, readOnly: boolean): number {
     if (!existsSync(journal)) return 0;
     const last = this.lastSeq;
     let n = 0;
-    const lines = readFileSync(journal, 'utf8').split('\n');
-    for (const [i, line] of lines.entries()) {
+    let text = readFileSync(journal, 'utf8');
+    // A crash mid-append leaves a torn last line (never acknowledged): cut it off, so the next append
+    // starts on a clean line.
+    if (text.length > 0 && !text.endsWith('\n')) {
+      text = text.slice(0, text.lastIndexOf('\n') + 1);
+      if (!readOnly) truncateSync(journal, Buffer.byteLength(text));
+    }
+    for (const [i, line] of text.split('\n').entries()) {
       if (!line.trim()) continue;
       let ev: StudyEvent;
       try {
         ev = JSON.parse(line) as StudyEvent;
       } catch {
-        // Only the last line can be torn (a crash mid-append): it was never acknowledged.
-        if (i >= lines.length - 2) break;
-        throw new Error(`${journal}: line ${i + 1}: expected a JSON event`);
+        throw new Error(`${journal}: line ${i + 1}: expected a JSON event (the journal is damaged)`);
       }
       if (ev.seq <= last) continue;
       this.transaction(() => this.apply(ev));
@@ -255,8 +259,11 @@ export class StudyStore {
   private commit(ev: NewEvent): void {
     if (this.readOnly) throw new Error(`${this.file} is open read-only`);
     const full = { ...ev, seq: this.lastSeq + 1, at: ev.at ?? new Date().toISOString() } as StudyEvent;
-    this.transaction(() => this.apply(full));
-    if (this.journal) appendLineSync(this.journal, JSON.stringify(full));
+    // The journal line is written inside the transaction: if it cannot be written, nothing changes.
+    this.transaction(() => {
+      this.apply(full);
+      if (this.journal) appendLineSync(this.journal, JSON.stringify(full));
+    });
     this.persist();
   }
 
