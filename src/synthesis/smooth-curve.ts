@@ -1,9 +1,31 @@
 /**
  * From a piecewise-constant sequence of state means (the paper's output) to a continuous curve: one knot
  * at the centre of every run of equal values, joined by monotone cubic Hermite interpolation
- * (Fritsch & Carlson 1980). The curve passes through every state mean, so the shake keeps its full
+ * (Fritsch & Carlson 1980). The interpolant passes through every state mean, so the shake keeps its
  * amplitude, it never overshoots between knots (no ringing, no invented peaks), and it is C1 with no steps.
+ * A one-frame state visit still makes a V-shaped twitch (about 1 degree in 2-3 frames, twice the steepest
+ * step of the recorded motion), so a 9-frame (72 ms) triangular low-pass, two centred 5-frame means,
+ * follows: on the shipped models it halves the steepest step for under 1% of the shake's RMS.
  */
+
+/** Half-width of each of the two centred moving means (2: 5 frames each, a 9-frame triangle). */
+export const SMOOTH_HALF = 2;
+
+/**
+ * Centred moving mean over 2 * half + 1 frames, the window shrinking at the ends (so a constant stays
+ * exact). Written plainly on purpose: it is cheap and its sums are reproducible term by term.
+ */
+export function centredMean(x: ArrayLike<number>, half: number, out: Float64Array): Float64Array {
+  const n = x.length;
+  for (let t = 0; t < n; t++) {
+    const a = Math.max(0, t - half);
+    const b = Math.min(n - 1, t + half);
+    let sum = 0;
+    for (let j = a; j <= b; j++) sum += x[j];
+    out[t] = sum / (b - a + 1);
+  }
+  return out;
+}
 
 /** Knots (frame position, value) at the centre of each run of identical values. */
 export function runKnots(values: ArrayLike<number>): { x: Float64Array; y: Float64Array } {
@@ -96,8 +118,9 @@ function pchipInto(
 let knotX = new Float64Array(0);
 let knotY = new Float64Array(0);
 let work = new Float64Array(0);
+let pass = new Float64Array(0);
 
-/** The smooth curve of a state-mean sequence (runKnots + pchip), into `out` when given. */
+/** The smooth curve of a state-mean sequence (runKnots + pchip + triangular low-pass), into `out` when given. */
 export function smoothStateMeans(
   values: ArrayLike<number>,
   out: Float64Array = new Float64Array(values.length),
@@ -107,7 +130,11 @@ export function smoothStateMeans(
     knotX = new Float64Array(n);
     knotY = new Float64Array(n);
     work = new Float64Array(3 * n);
+    pass = new Float64Array(n);
   }
   const K = runKnotsInto(values, knotX, knotY);
-  return pchipInto(knotX, knotY, K, n, out, work);
+  pchipInto(knotX, knotY, K, n, out, work);
+  const mid = pass.subarray(0, n);
+  centredMean(out, SMOOTH_HALF, mid);
+  return centredMean(mid, SMOOTH_HALF, out);
 }

@@ -2,7 +2,7 @@
  * Synthesis (paper section 3, "Animation Synthesis"): each phone segment is generated independently by its
  * (phoneme, intensity) generator: draw a state path from the transition probabilities (TPLHMM / CTPLHMM:
  * altered frame by frame by the audio context phi_t), then output the state means ('means', the paper) or a
- * continuous curve through them ('smooth', smooth-curve.ts). The models generate the shake; the output adds
+ * continuous, low-passed curve through them ('smooth', smooth-curve.ts). The models generate the shake; the output adds
  * the generators' mean posture, smoothed across phone boundaries (posture.ts explains the split). To avoid jumps at phone boundaries, every
  * segment after the first starts, in each stream, from the state whose mean is nearest the previous
  * segment's last value. Gaps between phones are filled with the silence generator.

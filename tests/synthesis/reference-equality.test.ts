@@ -160,6 +160,19 @@ function refSmooth(values: Float64Array): Float64Array {
   return out;
 }
 
+/** Two centred 5-frame means with shrinking end windows (the 9-frame triangle of smooth-curve.ts). */
+function refLowPass(x: Float64Array): Float64Array {
+  const mean5 = (v: Float64Array) =>
+    Float64Array.from(v, (_, t) => {
+      const a = Math.max(0, t - 2);
+      const b = Math.min(v.length - 1, t + 2);
+      let sum = 0;
+      for (let j = a; j <= b; j++) sum += v[j];
+      return sum / (b - a + 1);
+    });
+  return mean5(mean5(x));
+}
+
 function refSynthesize(
   bundle: Bundle,
   phones: PhoneSegment[],
@@ -198,7 +211,7 @@ function refSynthesize(
   });
   const posture = steps.map((p) => postureLowPass(p, bundle.postureWindow));
   const streams = means.map((m, c) => {
-    const shake = output === 'means' ? m : refSmooth(m);
+    const shake = output === 'means' ? m : refLowPass(refSmooth(m));
     return Float64Array.from(shake, (v, t) => posture[c][t] + v);
   });
   return { streams, states, means, posture };

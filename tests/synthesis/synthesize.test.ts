@@ -87,13 +87,21 @@ describe('synthesis', () => {
       const big = (x: Float64Array) =>
         x.reduce((n, v, t) => n + (t > 0 && Math.abs(v - x[t - 1]) >= 0.5 * maxMeanStep ? 1 : 0), 0);
       expect(big(s)).toBeLessThan(0.5 * big(m));
-      // The shake keeps its amplitude: knots sit at run centres (half-frames for even runs), so the frames
-      // reach the state-mean extremes to within a small fraction of the range, and never beyond them.
+      // The shake keeps its amplitude: the curve never goes beyond the state-mean extremes, and the 72 ms
+      // low-pass after the interpolation takes a little off the briefest extremes only.
       const range = Math.max(...m) - Math.min(...m);
       expect(Math.max(...s)).toBeLessThanOrEqual(Math.max(...m) + 1e-9);
       expect(Math.min(...s)).toBeGreaterThanOrEqual(Math.min(...m) - 1e-9);
-      expect(Math.max(...m) - Math.max(...s)).toBeLessThan(0.02 * range);
-      expect(Math.min(...s) - Math.min(...m)).toBeLessThan(0.02 * range);
+      expect(Math.max(...s) - Math.min(...s)).toBeGreaterThan(0.8 * range);
+      const rms = (x: ArrayLike<number>) => {
+        const a = Array.from(x);
+        const mu = a.reduce((p, q) => p + q, 0) / a.length;
+        return Math.sqrt(a.reduce((p, q) => p + (q - mu) ** 2, 0) / a.length);
+      };
+      // The low-pass costs little of the interpolated shake's RMS: 9% on this fast-switching toy bundle,
+      // 1-3% on the shipped models.
+      const k = runKnots(m);
+      expect(rms(s)).toBeGreaterThan(0.88 * rms(pchip(k.x, k.y, m.length)));
     }
   });
 
@@ -159,6 +167,26 @@ describe('smooth curve', () => {
     for (let t = 2; t <= 6; t++) expect(s[t]).toBeGreaterThanOrEqual(s[t - 1]);
     for (let t = 8; t <= 10; t++) expect(s[t]).toBeLessThanOrEqual(s[t - 1]);
     expect(Array.from(smoothStateMeans([3, 3, 3]))).toEqual([3, 3, 3]);
+  });
+
+  it('turns one-frame state visits into a swing, not a twitch', () => {
+    // Two one-frame visits in a row (+1 then -1): the interpolant swings by 2 in one frame.
+    const v = [...new Array(10).fill(0), 1, -1, ...new Array(10).fill(0)];
+    const { x, y } = runKnots(v);
+    const raw = pchip(x, y, v.length);
+    const s = smoothStateMeans(v);
+    const maxStep = (a: ArrayLike<number>) => {
+      let m = 0;
+      for (let t = 1; t < a.length; t++) m = Math.max(m, Math.abs(a[t] - a[t - 1]));
+      return m;
+    };
+    expect(maxStep(raw)).toBeGreaterThan(1.5);
+    expect(maxStep(s)).toBeLessThan(0.5 * maxStep(raw));
+    // The swing is still there, in place, antisymmetric about its centre, and settles back to 0.
+    expect(Math.max(...s)).toBeGreaterThan(0.2);
+    expect(s.indexOf(Math.max(...s))).toBeLessThanOrEqual(10);
+    for (let t = 0; t < v.length; t++) expect(s[t]).toBeCloseTo(-s[v.length - 1 - t], 12);
+    expect(s[0]).toBe(0);
   });
 });
 
