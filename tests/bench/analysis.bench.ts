@@ -162,12 +162,15 @@ const bench: Bench = async ({ quick }) => {
     if (real.files === 0) real = null;
   }
 
-  const stream = await timeIt(() => {
-    const s = new StreamingAnalyser(fs); // laughter range by default
-    let frames = 0;
-    for (let i = 0; i < x.length; i += 128) frames += s.push(x.subarray(i, i + 128)).length;
-    return frames + s.flush().length;
-  }, 1);
+  const stream = await timeIt(
+    () => {
+      const s = new StreamingAnalyser(fs); // laughter range by default
+      let frames = 0;
+      for (let i = 0; i < x.length; i += 128) frames += s.push(x.subarray(i, i + 128)).length;
+      return frames + s.flush().length;
+    },
+    Math.min(repeat, 3),
+  );
 
   const voiced = pitch.result.f0.filter((f) => f > 0).length / pitch.result.nFrames;
   const range = `${LAUGH_PITCH_FLOOR}-${LAUGH_PITCH_CEILING} Hz`;
@@ -242,7 +245,7 @@ const bench: Bench = async ({ quick }) => {
       : []),
     {
       id: 'analysis.streaming.realtime',
-      label: 'streaming analyser real-time factor (128-sample blocks)',
+      label: `streaming analyser real-time factor (128-sample blocks, best of ${Math.min(repeat, 3)})`,
       value: seconds / stream.seconds,
       unit: 'x',
       better: 'higher',
