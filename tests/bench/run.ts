@@ -1,7 +1,9 @@
 /**
  * `npm run bench [-- [--quick] [--save-reference] [filter...]]`: runs every tests/bench/*.bench.ts,
  * prints its figures beside the reference run and writes tests/bench/last-run.json.
- * `--save-reference` stores this run as the new reference.
+ * `--save-reference` stores this run's figures in the reference, by figure id: a filtered run
+ * (`npm run bench -- synthesis --save-reference`) replaces only its own figures and keeps the rest;
+ * each stored figure records when it was saved.
  */
 import { existsSync, readdirSync, readFileSync, writeFileSync } from 'node:fs';
 import { dirname, join } from 'node:path';
@@ -16,11 +18,12 @@ const save = args.includes('--save-reference');
 const filters = args.filter((a) => !a.startsWith('--'));
 
 const refPath = join(here, 'reference.json');
+type StoredFigure = BenchFigure & { savedAt?: string };
 interface RunFile {
   date: string;
   machine: string;
   node: string;
-  figures: BenchFigure[];
+  figures: StoredFigure[];
 }
 const reference: RunFile | null = existsSync(refPath) ? JSON.parse(readFileSync(refPath, 'utf8')) : null;
 const refById = new Map((reference?.figures ?? []).map((f) => [f.id, f]));
@@ -50,7 +53,9 @@ for (const file of files) {
   for (const f of figures) {
     all.push(f);
     const ref = refById.get(f.id);
-    const refText = ref ? `ref ${fmt(ref.value)} (x${fmt(f.value / ref.value)})` : 'ref -';
+    const refText = ref
+      ? `ref ${fmt(ref.value)} (x${fmt(f.value / ref.value)}${ref.savedAt ? `, ${ref.savedAt.slice(0, 16)}` : ''})`
+      : 'ref -';
     const base = f.baseline
       ? ` | ${f.baseline.label} ${fmt(f.baseline.value)} (ratio ${fmt(f.value / f.baseline.value)})`
       : '';
@@ -66,6 +71,13 @@ const run: RunFile = {
 };
 writeFileSync(join(here, 'last-run.json'), `${JSON.stringify(run, null, 2)}\n`);
 if (save) {
-  writeFileSync(refPath, `${JSON.stringify(run, null, 2)}\n`);
-  console.log(`\nstored as reference: ${refPath}`);
+  const fresh = new Map(all.map((f) => [f.id, { ...f, savedAt: run.date }]));
+  const kept = (reference?.figures ?? [])
+    .filter((f) => !fresh.has(f.id))
+    .map((f) => ({ ...f, savedAt: f.savedAt ?? reference?.date }));
+  const merged: RunFile = { ...run, figures: [...kept, ...fresh.values()] };
+  writeFileSync(refPath, `${JSON.stringify(merged, null, 2)}\n`);
+  console.log(
+    `\nstored ${fresh.size} figure(s) in the reference (${kept.length} kept from earlier runs): ${refPath}`,
+  );
 }
