@@ -219,6 +219,11 @@ export function analysisText(a: StudyAnalysis, dataNote: string): string {
       );
     lines.push('Each answer is one observation, as in the paper; per-participant share sd:');
     lines.push(`  ${a.pairwise.map((q) => `${q.label} ${num(q.perParticipant.sdShare)}`).join(', ')}`);
+    lines.push('', `Per sample, share for ${a.focus.label} (${a.pairwise.map((q) => q.label).join(' / ')}):`);
+    for (const [i, ps] of a.pairwise[0].perSample.entries())
+      lines.push(
+        `  ${ps.sampleId.padEnd(10)} ${a.pairwise.map((q) => pct(q.perSample[i].share).padStart(7)).join(' ')}   n=${ps.n}`,
+      );
   }
   if (a.likert) {
     const f = a.focus.id;
@@ -248,6 +253,13 @@ export function analysisText(a: StudyAnalysis, dataNote: string): string {
           num(q.welch?.df ?? Number.NaN, 1).padStart(7),
           pval(q.welch?.pValue ?? Number.NaN).padStart(10),
         ].join(' '),
+      );
+    }
+    lines.push('', `Per clip, mean rating (${a.likert.map((q) => q.label).join(' / ')}):`);
+    for (const [i, ps] of a.likert[0].perSample.entries()) {
+      const cond = a.focus.id === ps.condition ? a.focus.label : a.reference.label;
+      lines.push(
+        `  ${ps.sampleId.padEnd(10)} ${cond.padEnd(18)} ${a.likert.map((q) => num(q.perSample[i].mean).padStart(5)).join(' ')}   n=${ps.n}`,
       );
     }
   }

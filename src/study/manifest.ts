@@ -50,6 +50,8 @@ const manifestSchema = z
       corpus: z.string(),
       testSubject: z.string(),
       bundle: z.string(),
+      /** SHA-256 of the bundle file the stimuli were synthesized with (it may be retrained later). */
+      bundleSha256: z.string().regex(/^[0-9a-f]{64}$/, '64 hex digits'),
       bundleTrainingSubjects: z.array(z.string()),
     }),
     /** [focus, reference]: pairwise reports the share preferring the focus; Likert compares the two. */

@@ -5,6 +5,7 @@
  * appearance), and writes study/<name>/stimuli/* and manifest.json. Any corpus in the documented
  * formats works (src/corpus); the manifest says whether it is the simulated one.
  */
+import { createHash } from 'node:crypto';
 import { existsSync, mkdirSync, readFileSync, rmSync } from 'node:fs';
 import path from 'node:path';
 import { extractFeatures } from '../../analysis/features.ts';
@@ -91,7 +92,9 @@ export async function prepareStudy(o: PrepareOptions): Promise<StudyManifest> {
     throw new RangeError(
       `--out ${o.out}: the folder name "${name}" must be letters, digits, _ or - (it names the study)`,
     );
-  const bundle = parseBundle(readFileSync(o.bundle, 'utf8'), o.bundle);
+  const bundleText = readFileSync(o.bundle, 'utf8');
+  const bundle = parseBundle(bundleText, o.bundle);
+  const bundleSha256 = createHash('sha256').update(bundleText).digest('hex');
   const trained = bundle.provenance.trainingSubjects;
   if (trained.includes(o.testSubject))
     throw new RangeError(
@@ -190,6 +193,7 @@ export async function prepareStudy(o: PrepareOptions): Promise<StudyManifest> {
         corpus: o.corpus,
         testSubject: o.testSubject,
         bundle: o.bundle,
+        bundleSha256,
         bundleTrainingSubjects: trained,
       },
       conditions: conditions.map((id) => ({ id, label: LABEL[id] })),
