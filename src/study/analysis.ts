@@ -179,6 +179,10 @@ export function analysisText(a: StudyAnalysis, dataNote: string): string {
       (sim ? `; ${sim} SIMULATED participants (dry run, not people)` : ''),
   );
   lines.push(dataNote);
+  if (sim)
+    lines.push(
+      "Simulated answers follow the paper's reported preferences by construction: this checks the pipeline, not the models.",
+    );
   const d = a.participants.demographics;
   if (d) {
     const g = Object.entries(d.gender)

@@ -15,12 +15,17 @@ export const PAPER_PAIRWISE_CI: Record<string, [number, number]> = {
   interCorrelation: [0.63, 0.74],
 };
 
+export const SIMULATED_CAVEAT =
+  "Simulated answers follow the paper's reported preferences by construction: this checks the pipeline, not the models.";
+
 export function studyTitle(a: StudyAnalysis, dataNote: string): string[] {
   const who =
     a.participants.simulated > 0
       ? `SIMULATED participants (${a.participants.simulated} of ${a.participants.total}; dry run, not people)`
       : `${a.participants.total} participants`;
-  return [`Study "${a.study}" (${a.design}): ${who}`, dataNote];
+  const lines = [`Study "${a.study}" (${a.design}): ${who}`, dataNote];
+  if (a.participants.simulated > 0) lines.push(SIMULATED_CAVEAT);
+  return lines;
 }
 
 export function studyFigureSpec(a: StudyAnalysis, dataNote: string): TopLevelSpec {
