@@ -269,6 +269,9 @@ $('consent-next').addEventListener('click', () => {
   audio(); // created on a user gesture, so the browser lets it play
   show('about');
 });
+$('age').addEventListener('input', () => {
+  $('age-error').hidden = true;
+});
 $('about-form').addEventListener(
   'submit',
   guard(async () => {
