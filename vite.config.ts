@@ -24,7 +24,7 @@ export default defineConfig(({ command }) => ({
     outDir: '../dist',
     emptyOutDir: true,
     target: 'es2022',
-    // Two pages: the demo and the character viewer.
+    // Three pages: the demo, the character viewer and the perceptual study.
     rolldownOptions: {
       input: {
         index: resolve(import.meta.dirname, 'public/index.html'),
