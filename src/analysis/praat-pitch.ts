@@ -354,32 +354,54 @@ export function pitchCandidates(
   const dt = analyser.params.timeStep;
   const grid = shortTermGrid(x.length, fs, analyser.windowDuration, dt);
   const nFrames = grid.nFrames;
-  const mc = analyser.maxCandidates;
-  const candidates: PitchCandidates = {
-    nFrames,
-    maxCandidates: mc,
-    count: new Uint8Array(nFrames),
-    frequency: new Float64Array(nFrames * mc),
-    strength: new Float64Array(nFrames * mc),
-    intensity: new Float64Array(nFrames),
-  };
+  const candidates = allocatePitchCandidates(nFrames, analyser.maxCandidates);
   const globalPeak = nFrames > 0 ? globalPeakOf(x) : 0;
-  const dx = 1 / fs;
-  const x1 = 0.5 * dx;
-  for (let k = 0; k < nFrames; k++) {
-    const t = grid.t1 + k * dt;
-    const left0 = Math.floor((t - x1) / dx + 1) - 1;
-    candidates.count[k] = analyser.analyse(
-      x,
-      left0,
-      globalPeak,
-      candidates.frequency,
-      candidates.strength,
-      k * mc,
-    );
-    candidates.intensity[k] = analyser.lastIntensity;
-  }
+  analysePitchFrames(analyser, x, grid.t1, globalPeak, candidates, 0, nFrames);
   return { candidates, t1: grid.t1, dt, analyser };
+}
+
+/** Zeroed candidate arrays for nFrames frames (on `alloc`'s buffers, e.g. SharedArrayBuffers). */
+export function allocatePitchCandidates(
+  nFrames: number,
+  maxCandidates: number,
+  alloc: (bytes: number) => ArrayBufferLike = (bytes) => new ArrayBuffer(bytes),
+): PitchCandidates {
+  const n = nFrames * maxCandidates;
+  return {
+    nFrames,
+    maxCandidates,
+    count: new Uint8Array(alloc(nFrames)),
+    frequency: new Float64Array(alloc(8 * n)),
+    strength: new Float64Array(alloc(8 * n)),
+    intensity: new Float64Array(alloc(8 * nFrames)),
+  };
+}
+
+/**
+ * Candidates of frames from..to-1 of the grid t_k = t1 + k timeStep, written into `c` (the arrays of
+ * all frames). Each frame depends only on x, the global peak and the settings, so disjoint frame
+ * ranges can be analysed in any order or in parallel (src/analysis/node/parallel-analysis.ts) with
+ * the same result as one pass.
+ */
+export function analysePitchFrames(
+  analyser: PitchFrameAnalyser,
+  x: Float64Array,
+  t1: number,
+  globalPeak: number,
+  c: PitchCandidates,
+  from: number,
+  to: number,
+): void {
+  const dt = analyser.params.timeStep;
+  const mc = c.maxCandidates;
+  const dx = 1 / analyser.fs;
+  const x1 = 0.5 * dx;
+  for (let k = from; k < to; k++) {
+    const t = t1 + k * dt;
+    const left0 = Math.floor((t - x1) / dx + 1) - 1;
+    c.count[k] = analyser.analyse(x, left0, globalPeak, c.frequency, c.strength, k * mc);
+    c.intensity[k] = analyser.lastIntensity;
+  }
 }
 
 /** Scores of the path finder (algorithms.md 6.1 step 6), shared by the offline and streaming versions. */
@@ -473,7 +495,18 @@ export function praatPitch(
 ): PitchTrack {
   const x = samples instanceof Float64Array ? samples : Float64Array.from(samples);
   const { candidates, t1, dt, analyser } = pitchCandidates(x, fs, params);
-  const scores = new PathScores(analyser.params, analyser.ceiling);
+  return pitchTrackFromCandidates(candidates, t1, dt, analyser.params, analyser.ceiling);
+}
+
+/** The path finder over all frames' candidates, and the track it chooses (praatPitch's last step). */
+export function pitchTrackFromCandidates(
+  candidates: PitchCandidates,
+  t1: number,
+  dt: number,
+  params: PitchParams,
+  ceiling: number,
+): PitchTrack {
+  const scores = new PathScores(params, ceiling);
   const choice = findPath(candidates, scores);
   const n = candidates.nFrames;
   const f0 = new Float64Array(n);
@@ -486,5 +519,5 @@ export function praatPitch(
       strength[t] = candidates.strength[t * mc + choice[t]];
     }
   }
-  return { t1, dt, nFrames: n, f0, strength, intensity: candidates.intensity, ceiling: analyser.ceiling };
+  return { t1, dt, nFrames: n, f0, strength, intensity: candidates.intensity, ceiling };
 }

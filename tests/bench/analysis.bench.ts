@@ -6,24 +6,33 @@
  * real laughs of ../shared/real-laughs (when present), whose pauses the analysis skips exactly.
  * The Python venv (.venv, git-ignored) is created and praat-parselmouth pip-installed when missing;
  * if that fails the baseline is skipped and said so.
+ * The parallel offline path (src/analysis/node/parallel-analysis.ts, 2 threads: this one and one
+ * worker, as Praat uses both cores) is timed as a whole analyseAudioParallel call, in the same
+ * alternation; its worker start-up is timed apart (the pool is persistent).
  * Also: the streaming analyser's throughput and its latency (computed, see streaming.ts).
  */
 import { execFileSync } from 'node:child_process';
 import { existsSync, mkdirSync, readdirSync, writeFileSync } from 'node:fs';
 import { cpus, tmpdir } from 'node:os';
 import { join } from 'node:path';
-import { mixToMono64 } from '../../src/analysis/features.ts';
+import { analyseAudio, mixToMono64 } from '../../src/analysis/features.ts';
 import {
   LAUGH_PITCH_CEILING,
   LAUGH_PITCH_FLOOR,
   LAUGH_PITCH_RANGE,
 } from '../../src/analysis/laugh-pitch-range.ts';
+import {
+  analyseAudioParallel,
+  closeSharedPitchPools,
+  sharedPitchPool,
+} from '../../src/analysis/node/parallel-analysis.ts';
 import { readAudioFile } from '../../src/analysis/node/read-audio-file.ts';
 import { praatIntensity } from '../../src/analysis/praat-intensity.ts';
 import { praatPitch } from '../../src/analysis/praat-pitch.ts';
 import { StreamingAnalyser } from '../../src/analysis/streaming.ts';
 import { Rng } from '../../src/core/prng.ts';
 import { encodeWav } from '../../src/formats/wav.ts';
+import type { AudioData } from '../../src/core/types.ts';
 import { type Bench, type BenchFigure, timeIt } from './bench-api.ts';
 import { VENV_PYTHON as PY, REPO, ensurePythonModules } from './python-env.ts';
 
@@ -87,6 +96,15 @@ async function nodeTimes(x: Float64Array, fs: number, repeat: number) {
   return { pitch, intensity, pitchCpu: (c.user + c.system) / 1e6 / repeat };
 }
 
+const PARALLEL_THREADS = 2;
+
+/** Wall time of one whole analyseAudioParallel call (2 threads) and of analyseAudio on the same audio. */
+async function wholeTimes(audio: AudioData) {
+  const parallel = await timeIt(() => analyseAudioParallel(audio, { threads: PARALLEL_THREADS }), 1);
+  const single = await timeIt(() => analyseAudio(audio), 1);
+  return { parallel: parallel.seconds, single: single.seconds };
+}
+
 const bench: Bench = async ({ quick }) => {
   const fs = 44100;
   const seconds = quick ? 10 : 60;
@@ -104,11 +122,19 @@ const bench: Bench = async ({ quick }) => {
   let note = '';
   const problem = ensurePythonModules('parselmouth', ['praat-parselmouth', 'numpy']);
   if (problem !== null) note = `parselmouth baseline skipped: ${problem}`;
+  const t0 = performance.now();
+  await sharedPitchPool(PARALLEL_THREADS - 1).ready();
+  const poolStartup = (performance.now() - t0) / 1000;
+  const whole: AudioData = { sampleRate: fs, channels: [audio] };
   // Warm-up (JIT) on the first 2 s, so that --quick's single run is not a cold start.
   await nodeTimes(x.subarray(0, 2 * fs), fs, 1);
+  await wholeTimes({ sampleRate: fs, channels: [audio.subarray(0, 2 * fs)] });
   let { pitch, intensity, pitchCpu } = await nodeTimes(x, fs, 1);
+  let par = await wholeTimes(whole);
   for (let r = 0; r < repeat; r++) {
     if (r > 0) {
+      const w = await wholeTimes(whole);
+      par = { parallel: Math.min(par.parallel, w.parallel), single: Math.min(par.single, w.single) };
       const t = await nodeTimes(x, fs, 1);
       if (t.pitch.seconds < pitch.seconds) {
         pitch = t.pitch;
@@ -132,9 +158,15 @@ const bench: Bench = async ({ quick }) => {
 
   // The real laughs, each decoded once (Ogg by sox) to a float WAV that both sides read.
   const realDir = join(REPO, '../shared/real-laughs');
-  let real: { seconds: number; node: number; praat: number | null; files: number } | null = null;
+  let real: {
+    seconds: number;
+    node: number;
+    parallel: number;
+    praat: number | null;
+    files: number;
+  } | null = null;
   if (existsSync(realDir)) {
-    real = { seconds: 0, node: 0, praat: problem === null ? 0 : null, files: 0 };
+    real = { seconds: 0, node: 0, parallel: 0, praat: problem === null ? 0 : null, files: 0 };
     for (const f of readdirSync(realDir)
       .filter((n) => /\.(wav|ogg)$/.test(n))
       .sort()) {
@@ -152,6 +184,9 @@ const bench: Bench = async ({ quick }) => {
       );
       const t = await nodeTimes(xr, audio.sampleRate, repeat);
       real.node += t.pitch.seconds + t.intensity.seconds;
+      let bestPar = Number.POSITIVE_INFINITY;
+      for (let r = 0; r < repeat; r++) bestPar = Math.min(bestPar, (await wholeTimes(audio)).parallel);
+      real.parallel += bestPar;
       if (real.praat !== null) {
         const b = praatTimes(w, repeat);
         real.praat += b.pitch + b.intensity;
@@ -244,6 +279,55 @@ const bench: Bench = async ({ quick }) => {
         ]
       : []),
     {
+      id: 'analysis.parallel.offline.seconds',
+      label: `analyseAudioParallel (${PARALLEL_THREADS} threads), whole call, ${seconds} s of 44.1 kHz audio`,
+      value: par.parallel,
+      unit: 's',
+      better: 'lower',
+      ...(baseline
+        ? { baseline: { label: 'praat-parselmouth', value: baseline.pitch + baseline.intensity } }
+        : {}),
+      note: `single-thread analyseAudio, whole call: ${par.single.toFixed(3)} s (speed-up ${(par.single / par.parallel).toFixed(2)}x); best of ${repeat}`,
+    },
+    ...(baseline
+      ? [
+          {
+            id: 'analysis.parallel.ratio-to-praat',
+            label: `parallel (${PARALLEL_THREADS} threads) offline time / praat-parselmouth's (aim <= 2)`,
+            value: par.parallel / (baseline.pitch + baseline.intensity),
+            unit: 'x',
+            better: 'lower' as const,
+          },
+        ]
+      : []),
+    {
+      id: 'analysis.parallel.realtime',
+      label: `parallel (${PARALLEL_THREADS} threads) offline real-time factor (audio s per compute s)`,
+      value: seconds / par.parallel,
+      unit: 'x',
+      better: 'higher',
+    },
+    {
+      id: 'analysis.parallel.pool-startup.ms',
+      label: `start-up of the persistent pitch worker pool (${PARALLEL_THREADS - 1} worker, tsx boot), once per process`,
+      value: poolStartup * 1000,
+      unit: 'ms',
+      better: 'lower',
+    },
+    ...(real
+      ? [
+          {
+            id: 'analysis.parallel.real-laughs.seconds',
+            label: `analyseAudioParallel (${PARALLEL_THREADS} threads) of the ${real.files} real laughs (${real.seconds.toFixed(1)} s)`,
+            value: real.parallel,
+            unit: 's',
+            better: 'lower' as const,
+            ...(real.praat !== null ? { baseline: { label: 'praat-parselmouth', value: real.praat } } : {}),
+            note: `real-time factor ${(real.seconds / real.parallel).toFixed(0)}x; whole calls (files under 1 s stay on one thread)`,
+          },
+        ]
+      : []),
+    {
       id: 'analysis.streaming.realtime',
       label: `streaming analyser real-time factor (128-sample blocks, best of ${Math.min(repeat, 3)})`,
       value: seconds / stream.seconds,
@@ -258,6 +342,7 @@ const bench: Bench = async ({ quick }) => {
       better: 'lower',
     },
   ];
+  await closeSharedPitchPools();
   return figs;
 };
 export default bench;
