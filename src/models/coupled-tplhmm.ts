@@ -105,8 +105,11 @@ export interface TrainCoupledOptions {
    * the best of {1, 3, 10, 30} (ne:low +4.8, a:low -0.9).
    */
   lambdaU?: number;
-  /** Ridge pulling W towards the initial (TPLHMM) W (default 0.1). */
-  lambdaW?: number;
+  /**
+   * Ridge pulling W towards the initial (TPLHMM) W (default 0.1), or per chain one value per W entry
+   * (lambdaW[c][i][k][d], the shape of chains[c].W), e.g. the TPLHMM's own ridge (GemFit.ridge).
+   */
+  lambdaW?: number | number[][][][];
   /** Keep U fixed (the U = 0 sanity run). */
   fixU?: boolean;
   /** Stop once the M-step's relative gain is below this, after `minIterations` (defaults 1e-4 and 3). */
@@ -125,6 +128,10 @@ export interface TrainCoupledOptions {
 export interface TrainCoupledResult {
   params: CtplhmmParams;
   log: McemIterationInfo[];
+}
+
+function flatLambdaW(l: number | number[][][][]): number | Float64Array[] {
+  return typeof l === 'number' ? l : l.map((ch) => Float64Array.from(ch.flat(2)));
 }
 
 /** Monte Carlo EM (algorithms.md 3.3) from `init` (usually initCoupled of the trained TPLHMMs). */
@@ -150,7 +157,7 @@ export function trainCoupled(
     sweeps: options.sweeps ?? 3,
     samples,
     samplesMin: Math.max(1, Math.min(samples, options.samplesMin ?? 5)),
-    lambdaW: options.lambdaW ?? 0.1,
+    lambdaW: flatLambdaW(options.lambdaW ?? 0.1),
     lambdaU: options.lambdaU ?? 10,
     fixU: options.fixU ?? false,
     tol: options.tol ?? 1e-4,

@@ -131,6 +131,8 @@ export interface GemFit {
   /** Penalised objective LL - ridge at each E-step (never decreases). */
   objectiveHistory: number[];
   iterations: number;
+  /** The ridge strengths used, ridge[i][k][d] (the shape of W): lambdaBias x occupancy, lambdaSlope. */
+  ridge: number[][][];
 }
 
 function ridgePenalty(params: TplhmmParams, priors: RidgePrior[]): number {
@@ -221,8 +223,12 @@ export function trainTplhmm(
     objectiveHistory.push(obj);
     options.onIteration?.(iterations, ll, obj);
     const converged = iterations > 0 && obj - prevObj <= tol * Math.abs(obj);
-    if (converged || iterations >= maxIter)
-      return { params, logLik: ll, history, objectiveHistory, iterations };
+    if (converged || iterations >= maxIter) {
+      const ridge = params.W.map((row, i) =>
+        row.map((_w, k) => Array.from(priors![i].lambda.subarray(k * D, (k + 1) * D))),
+      );
+      return { params, logLik: ll, history, objectiveHistory, iterations, ridge };
+    }
     prevObj = obj;
     // M-step: each source state's regression, warm-started at the current W_i.
     for (let i = 0; i < N; i++) {

@@ -40,6 +40,9 @@ export interface TrainOptions {
   /** A generator needs at least this many segments and frames of its own (defaults 3 and 250 = 2 s). */
   minSegments?: number;
   minFrames?: number;
+  /** Candidate duration-prior strengths and slope ridges for validation (defaults below; quick: 2 each). */
+  durationStrengths?: readonly number[];
+  slopeRidges?: readonly number[];
   /** Skip the coupled model (CTPLHMM slot left null). */
   skipCoupled?: boolean;
   /** Annealing levels of the coupled model's AIS likelihood on the training data (0 = skip; default 0). */
@@ -109,6 +112,7 @@ export function trainGeneratorModels(
   const lhmmChains: LhmmParams[] = [];
   const templates: string[] = [];
   const tpChains: TplhmmParams[] = [];
+  const tpRidges: number[][][][] = [];
   let llL = 0;
   let llT = 0;
   let frames = 0;
@@ -135,7 +139,7 @@ export function trainGeneratorModels(
     if (folds && cycle !== null) {
       const tpl = templateByName(fit.template)!;
       strength = chooseDurationStrength(ys, folds, tpl, cycle, {
-        strengths: quick ? [0, 10] : DURATION_STRENGTHS,
+        strengths: options.durationStrengths ?? (quick ? [0, 10] : DURATION_STRENGTHS),
         maxIter: quick ? 8 : 12,
       }).chosen;
       if (strength > 0) {
@@ -160,7 +164,7 @@ export function trainGeneratorModels(
     llL += fit.logLik;
     const lambdaSlope = folds
       ? chooseRidge(fit.params, ctx, folds, CONTEXT_DIM, {
-          lambdas: quick ? [1e4, 1] : SLOPE_RIDGES,
+          lambdas: options.slopeRidges ?? (quick ? [1e4, 1] : SLOPE_RIDGES),
           maxIter: quick ? 2 : 3,
           newtonIter: 2,
         }).chosen
@@ -176,6 +180,7 @@ export function trainGeneratorModels(
       emit({ key, model: 'tplhmm', stream: c, iteration: it, logLik: ll });
     });
     tpChains.push(gem.params);
+    tpRidges.push(gem.ridge);
     llT += gem.logLik;
   }
   let ctplhmm: CtplhmmParams | null = null;
@@ -185,6 +190,9 @@ export function trainGeneratorModels(
     const rng = new Rng(options.seed).fork(`coupled:${key}`);
     const res = trainCoupled(initCoupled(tpChains), seqs, {
       rng,
+      // W keeps the TPLHMM's own (validated) ridge: the coupled M-step adds the coupling, it does not
+      // refit the audio slopes and intercepts with less regularisation than the TPLHMM had.
+      lambdaW: tpRidges,
       // The coupled helper's defaults (10 MCEM iterations, sample budget) unless quick.
       ...(quick ? { iterations: 3, samples: 5, samplesMin: 2, burnIn: 5 } : {}),
       onIteration: (info) => {

@@ -21,7 +21,12 @@ import type { LhmmParams, TplhmmParams } from '../../src/models/model-types.ts';
 import { FeatureCache } from '../../src/models/node/feature-cache.ts';
 import { tplhmmFromLhmm, trainTplhmm } from '../../src/models/tp-loop-hmm.ts';
 import { prepareSegments } from '../../src/models/train-bundle.ts';
-import { coupledSequences, groupSegments, templatesFor } from '../../src/models/train-generators.ts';
+import {
+  coupledSequences,
+  groupSegments,
+  templatesFor,
+  trainGeneratorModels,
+} from '../../src/models/train-generators.ts';
 import { type Bench, type BenchFigure, timeIt } from './bench-api.ts';
 import { REPO, VENV_PYTHON as PY, ensurePythonModules } from './python-env.ts';
 
@@ -110,7 +115,14 @@ const bench: Bench = async ({ quick }) => {
       )
     ).seconds;
   }
+  // The train CLI's per-generator pipeline without the coupled model: LHMM and TPLHMM as above plus the
+  // validation (leave-one-subject-out) of the duration prior and of the slope ridge (validation.ts).
+  let tV = 0;
+  for (const key of used)
+    tV += (await timeIt(() => trainGeneratorModels(key, by.get(key)!, { seed: 1, skipCoupled: true })))
+      .seconds;
   for (const [id, label, v] of [
+    ['validated', 'LHMM + TPLHMM with validated duration prior and slope ridge (train CLI pipeline)', tV],
     ['lhmm', 'LHMM (6 streams, template choice + Baum-Welch)', tL],
     ['tplhmm', 'TPLHMM (6 streams, GEM from the LHMM)', tT],
     ['ctplhmm', 'CTPLHMM (MCEM from the TPLHMMs)', tC],

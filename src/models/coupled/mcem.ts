@@ -20,7 +20,7 @@ export interface McemOptions {
   sweeps: number;
   samplesMin: number;
   samples: number;
-  lambdaW: number;
+  lambdaW: number | readonly Float64Array[];
   lambdaU: number;
   fixU: boolean;
   tol: number;

@@ -140,8 +140,8 @@ export class ExampleBuilder {
 }
 
 export interface MStepOptions {
-  /** Ridge towards W0 (the TPLHMM weights). */
-  lambdaW: number;
+  /** Ridge towards W0 (the TPLHMM weights): one value, or per chain one per W entry (flat like W0). */
+  lambdaW: number | readonly Float64Array[];
   /** Ridge on U. */
   lambdaU: number;
   /** W0 per chain, flat like ChainStructure.W. */
@@ -310,10 +310,13 @@ export function chainObjective(
     grad.set(gFull.subarray(0, nW));
   }
   const W0 = opts.W0[c];
+  const lw = typeof opts.lambdaW === 'number' ? null : opts.lambdaW[c];
+  const lw0 = typeof opts.lambdaW === 'number' ? opts.lambdaW : 0;
   for (let q = 0; q < nnz * D; q++) {
     const dw = x[q] - W0[q];
-    f += 0.5 * opts.lambdaW * dw * dw;
-    grad[q] += opts.lambdaW * dw;
+    const l = lw ? lw[q] : lw0;
+    f += 0.5 * l * dw * dw;
+    grad[q] += l * dw;
   }
   if (!fixU)
     for (let q = nnz * D; q < x.length; q++) {

@@ -108,3 +108,30 @@ describe('MCEM on data from a known coupled model (C = 2, N = 3, T = 3000)', () 
     expect(Math.abs(exactLL(run.params, seqs) - llIndep) / Math.abs(llIndep)).toBeLessThan(2e-4);
   });
 });
+
+describe('MCEM with a per-entry ridge on W (the TPLHMM ridge kept in the coupled model)', () => {
+  const truth = toyCoupled(2, 3, 2, 71, 2, 0.5);
+  const rng = new Rng(72);
+  const seqs = Array.from({ length: 2 }, () => toySequence(truth, 600, rng));
+  const start = initCoupled(truth.chains);
+  for (const ch of start.chains) for (const row of ch.W) for (const w of row) w[0] += 0.5 * rng.normal();
+  const run = (lambdaW: number | number[][][][]) =>
+    trainCoupled(start, seqs, { iterations: 4, lambdaU: 1, lambdaW, rng: new Rng(73), tol: 0 }).params;
+  const maxMove = (p: CtplhmmParams, c: number, d: number) =>
+    Math.max(
+      ...p.chains[c].W.flatMap((row, i) => row.map((w, k) => Math.abs(w[d] - start.chains[c].W[i][k][d]))),
+    );
+
+  it('pins the entries with a huge ridge and frees the others', () => {
+    // chain 0: every W entry pinned; chain 1: intercepts free, slopes pinned
+    const lw = start.chains.map((ch, c) =>
+      ch.W.map((row) => row.map((w) => w.map((_, d) => (c === 0 || d > 0 ? 1e9 : 1e-3)))),
+    );
+    const p = run(lw);
+    for (let d = 0; d < start.chains[0].featureDim; d++) expect(maxMove(p, 0, d)).toBeLessThan(1e-6);
+    expect(maxMove(p, 1, 1)).toBeLessThan(1e-3);
+    expect(maxMove(p, 1, 0)).toBeGreaterThan(1e-2);
+    // a scalar ridge of the same small value moves chain 0 too
+    expect(maxMove(run(1e-3), 0, 0)).toBeGreaterThan(1e-2);
+  });
+});
