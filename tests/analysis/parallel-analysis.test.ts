@@ -10,6 +10,7 @@ import {
   sharedPitchPool,
 } from '../../src/analysis/node/parallel-analysis.ts';
 import { PitchWorkerPool } from '../../src/analysis/node/pitch-worker-pool.ts';
+import { allocatePitchCandidates, DEFAULT_PITCH_PARAMS } from '../../src/analysis/praat-pitch.ts';
 import { FormatError } from '../../src/core/errors.ts';
 import type { AudioData } from '../../src/core/types.ts';
 import { fixtureSamples, loadFixture } from './praat-fixtures.ts';
@@ -149,6 +150,32 @@ describe('worker pool clean-up', () => {
     await closeSharedPitchPools();
     expect(sharedPitchPool(1).usable).toBe(true);
     await closeSharedPitchPools();
+  });
+
+  it('a worker error rejects the call instead of hanging, and the pool is then given up', async () => {
+    const pool = new PitchWorkerPool(1);
+    const x = new Float64Array(new SharedArrayBuffer(8 * 4410));
+    const job = {
+      x,
+      fs: 44100,
+      // A pitch floor the worker's analyser refuses (RangeError in the worker).
+      params: { ...DEFAULT_PITCH_PARAMS, pitchFloor: -1 },
+      t1: 0.02,
+      globalPeak: 1,
+      candidates: allocatePitchCandidates(4, 15, (b) => new SharedArrayBuffer(b)),
+      chunkFrames: 4,
+      nChunks: 1,
+      control: new Int32Array(new SharedArrayBuffer(8)),
+    };
+    await expect(
+      pool.run(
+        job,
+        () => {},
+        () => {},
+      ),
+    ).rejects.toThrow(/pitch worker: RangeError: pitch parameters/);
+    expect(pool.usable).toBe(false);
+    await pool.close();
   });
 
   it('a process that leaves the shared pool open still exits (idle workers are unref-ed)', () => {

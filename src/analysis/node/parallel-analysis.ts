@@ -15,7 +15,6 @@ import {
   analyseAudio,
   dbToGrid,
   type FeatureOptions,
-  mixToMono64,
   pitchToGrid,
   validateAudio,
 } from '../features.ts';
@@ -76,6 +75,24 @@ export async function closeSharedPitchPools(): Promise<void> {
   await Promise.all(pools.map((p) => p.close()));
 }
 
+/**
+ * features.ts mixToMono64 (the same additions in the same order), written straight into a
+ * SharedArrayBuffer that the workers read.
+ */
+function mixToSharedMono(audio: AudioData): Float64Array {
+  const { channels } = audio;
+  const n = channels[0].length;
+  const out = new Float64Array(new SharedArrayBuffer(8 * n));
+  if (channels.length === 1) {
+    out.set(channels[0]);
+    return out;
+  }
+  for (const ch of channels) for (let i = 0; i < n; i++) out[i] += ch[i];
+  const inv = 1 / channels.length;
+  for (let i = 0; i < n; i++) out[i] *= inv;
+  return out;
+}
+
 /** analyseAudio's result (same options, same values bit for bit), with the pitch frames on `threads` threads. */
 export async function analyseAudioParallel(
   audio: AudioData,
@@ -112,9 +129,7 @@ export async function analyseAudioParallel(
   const pool = givenPool ?? sharedPitchPool(threads - 1);
   if (pool.size !== threads - 1)
     throw new RangeError(`threads = ${threads} needs a pool of ${threads - 1} workers, got ${pool.size}`);
-  const mono = mixToMono64(audio);
-  const x = new Float64Array(new SharedArrayBuffer(8 * nSamples));
-  x.set(mono);
+  const x = mixToSharedMono(audio);
   const nFrames = grid.nFrames;
   const candidates = allocatePitchCandidates(
     nFrames,
@@ -137,7 +152,7 @@ export async function analyseAudioParallel(
       control: new Int32Array(new SharedArrayBuffer(8)),
     },
     () => {
-      intensity = praatIntensity(mono, fs, intensityParams);
+      intensity = praatIntensity(x, fs, intensityParams);
     },
     (job) => {
       if (mainThreadWorks !== false) workOnPitchJob(job, analyser);
