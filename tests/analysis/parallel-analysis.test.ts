@@ -122,6 +122,17 @@ describe('analyseAudioParallel = analyseAudio, bit for bit', () => {
     expectSame(await analyseAudioParallel(audio, { ...opts, threads: 3, mainThreadWorks: false }), single);
   });
 
+  it('concurrent calls on one pool each get their own result', async () => {
+    const a = mono(44100, callAndNoise(44100, 1.5));
+    const b = mono(16000, harmonic(16000, 2, 180, 0.3, 0.05));
+    const [pa, pb] = await Promise.all([
+      analyseAudioParallel(a, { threads: 3, mainThreadWorks: false }),
+      analyseAudioParallel(b, { threads: 3, mainThreadWorks: false }),
+    ]);
+    expectSame(pa, analyseAudio(a));
+    expectSame(pb, analyseAudio(b));
+  });
+
   it('bad input: the same FormatError / RangeError as analyseAudio', async () => {
     const x = Float32Array.from(harmonic(44100, 2, 200));
     x[5000] = Number.NaN;
