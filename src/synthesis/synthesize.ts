@@ -139,11 +139,30 @@ function compiledCoupled(p: CtplhmmParams): CompiledCoupled {
   return m;
 }
 
-function nearestState(means: Float64Array, value: number): number {
+/**
+ * The start state of a segment: the state whose mean is nearest the previous segment's last value. A
+ * loop template emits most intervals twice, once on the way up and once on the way down (mid -> high ->
+ * mid -> low), so the nearest mean is often a tie; it is broken by the direction the motion was moving
+ * (`dir`, the sign of its last change), so the shake carries on through the boundary. Taking the first
+ * of the tied states always restarted the rising branch: across short phones the motion then kept
+ * climbing back to the upper states and the shake lost about half its amplitude.
+ */
+export function nearestState(means: Float64Array, value: number, dir: number): number {
+  const n = means.length;
   let best = 0;
-  for (let j = 1; j < means.length; j++)
-    if (Math.abs(means[j] - value) < Math.abs(means[best] - value)) best = j;
+  for (let j = 1; j < n; j++) if (Math.abs(means[j] - value) < Math.abs(means[best] - value)) best = j;
+  if (dir === 0) return best;
+  const d = Math.abs(means[best] - value);
+  for (let j = 0; j < n; j++)
+    if (Math.abs(means[j] - value) === d && Math.sign(means[(j + 1) % n] - means[j]) === dir) return j;
   return best;
+}
+
+/** The sign of the last change of `x` before frame `end` (0 if it has not moved). */
+function lastDirection(x: Float64Array, end: number): number {
+  const v = x[end - 1];
+  for (let t = end - 2; t >= 0; t--) if (x[t] !== v) return Math.sign(v - x[t]);
+  return 0;
 }
 
 let scratchP = new Float64Array(8);
@@ -286,7 +305,8 @@ export function synthesizeDetailed(
     if (model === 'ctplhmm') {
       const ct = compiledCoupled(entry.ctplhmm!);
       if (!first)
-        for (let c = 0; c < N_STREAMS; c++) init[c] = nearestState(ct.means[c], means[c][seg.a - 1]);
+        for (let c = 0; c < N_STREAMS; c++)
+          init[c] = nearestState(ct.means[c], means[c][seg.a - 1], lastDirection(means[c], seg.a));
       ancestralPathInto(ct.sampler, phi, seg.a, stride, len, rng, first ? null : init, states, seg.a);
       for (let c = 0; c < N_STREAMS; c++) {
         const st = states[c];
@@ -299,7 +319,9 @@ export function synthesizeDetailed(
       const chains = compiledChains(kind === 'lhmm' ? entry.lhmm! : entry.tplhmm!, kind);
       for (let c = 0; c < N_STREAMS; c++) {
         const ch = chains[c];
-        const start = first ? null : nearestState(ch.means, means[c][seg.a - 1]);
+        const start = first
+          ? null
+          : nearestState(ch.means, means[c][seg.a - 1], lastDirection(means[c], seg.a));
         sampleChain(ch, kind, phi, stride, len, rng.fork(c), start, states[c], seg.a);
         const st = states[c];
         const out = means[c];

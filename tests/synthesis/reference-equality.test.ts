@@ -47,11 +47,15 @@ function featureLogit(w: number[], phi: Float64Array | null, t: number, D: numbe
   return v;
 }
 
-function nearest(means: number[], value: number): number {
-  let best = 0;
-  for (let j = 1; j < means.length; j++)
-    if (Math.abs(means[j] - value) < Math.abs(means[best] - value)) best = j;
-  return best;
+/** Nearest state mean; among tied states, one whose loop successor moves the way the motion was going. */
+function nearest(means: number[], value: number, history: Float64Array, end: number): number {
+  const dist = means.map((m) => Math.abs(m - value));
+  const d = Math.min(...dist);
+  let dir = 0;
+  for (let t = end - 2; t >= 0 && dir === 0; t--) dir = Math.sign(history[end - 1] - history[t]);
+  const tied = means.map((_, j) => j).filter((j) => dist[j] === d);
+  const along = tied.find((j) => Math.sign(means[(j + 1) % means.length] - means[j]) === dir);
+  return dir !== 0 && along !== undefined ? along : tied[0];
 }
 
 function refChain(
@@ -198,7 +202,8 @@ function refSynthesize(
     const kind: Model = model === 'ctplhmm' && !entry.ctplhmm ? 'tplhmm' : model;
     const chains =
       kind === 'lhmm' ? entry.lhmm!.chains : kind === 'tplhmm' ? entry.tplhmm!.chains : entry.ctplhmm!.chains;
-    const init = seg.a > 0 ? chains.map((ch, c) => nearest(ch.means, means[c][seg.a - 1])) : null;
+    const init =
+      seg.a > 0 ? chains.map((ch, c) => nearest(ch.means, means[c][seg.a - 1], means[c], seg.a)) : null;
     const paths =
       kind === 'ctplhmm'
         ? refCoupled(entry.ctplhmm!, phi, D, len, rng, init)

@@ -1,8 +1,9 @@
+import { readFileSync } from 'node:fs';
 import { describe, expect, it } from 'vitest';
 import type { PhoneSegment } from '../../src/core/types.ts';
 import { parseBundle, resolveGenerator, serializeBundle } from '../../src/models/bundle.ts';
 import { pchip, runKnots, smoothStateMeans } from '../../src/synthesis/smooth-curve.ts';
-import { synthesize, synthesizeDetailed } from '../../src/synthesis/synthesize.ts';
+import { nearestState, synthesize, synthesizeDetailed } from '../../src/synthesis/synthesize.ts';
 import { smallBundle } from '../models/bundle-fixture.ts';
 import { syntheticEpisode } from '../models/synthetic-episodes.ts';
 
@@ -239,5 +240,43 @@ describe('synthesis sampler', () => {
     const crit = df * (1 - 2 / (9 * df) + z999 * Math.sqrt(2 / (9 * df))) ** 3;
     expect(df).toBeGreaterThanOrEqual(6);
     expect(chi2).toBeLessThan(crit);
+  });
+});
+
+describe('segment start state', () => {
+  // A loop template's means: mid, up, high, down, mid, down, low, up (the intervals are used twice).
+  const means = Float64Array.from([0, 0.5, 1, 0.5, 0, -0.5, -1, -0.5]);
+  it('is the nearest state, and among tied states the one moving the way the motion was going', () => {
+    expect(nearestState(means, 0.45, 1)).toBe(1);
+    expect(nearestState(means, 0.45, -1)).toBe(3);
+    expect(nearestState(means, -0.55, -1)).toBe(5);
+    expect(nearestState(means, -0.55, 1)).toBe(7);
+    expect(nearestState(means, 0.02, -1)).toBe(4);
+    // Not moving yet: the first nearest; a unique nearest state wins whatever the direction.
+    expect(nearestState(means, 0.45, 0)).toBe(1);
+    expect(nearestState(means, 0.95, 1)).toBe(2);
+  });
+
+  it('keeps the shake going across short phones (the amplitude of a run of 0.1 s phones)', () => {
+    // 60 s of 0.1 s phones alternating between two generators: with the first tied state always taken,
+    // every restart climbed the rising branch again and the shake shrank.
+    const phones = Array.from({ length: 600 }, (_, i) => ({
+      label: i % 2 ? ('fricative' as const) : ('ic' as const),
+      intensity: 'low' as const,
+      start: i * 0.1,
+      end: (i + 1) * 0.1,
+    }));
+    const shipped = parseBundle(readFileSync('models/default.json', 'utf8'), 'models/default.json');
+    const d = synthesizeDetailed(shipped, { phones }, { model: 'lhmm', seed: 3, output: 'means' });
+    for (let c = 0; c < 6; c++) {
+      const m = d.means[c];
+      const mu = m.reduce((a, b) => a + b, 0) / m.length;
+      // The shake is centred: restarts no longer pile up on one branch of the loop.
+      const sd = Math.sqrt(m.reduce((a, b) => a + (b - mu) ** 2, 0) / m.length);
+      const lo = Math.min(...m);
+      const hi = Math.max(...m);
+      expect(Math.abs(mu - (lo + hi) / 2), `stream ${c}`).toBeLessThan(0.25 * (hi - lo));
+      expect(sd, `stream ${c}`).toBeGreaterThan(0.15 * (hi - lo));
+    }
   });
 });
