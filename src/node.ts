@@ -2,4 +2,9 @@
 export { listEpisodes, readEpisode, readCorpus, type EpisodeRef } from './corpus/corpus-reader.ts';
 export { writeEpisode, writeCorpusMeta, writeFileAtomic } from './corpus/corpus-writer.ts';
 export { readAudioFile } from './analysis/node/read-audio-file.ts';
+export {
+  analyseAudioParallel,
+  closeSharedPitchPools,
+  type ParallelAnalysisOptions,
+} from './analysis/node/parallel-analysis.ts';
 export { loadPhoneModelFile } from './transcription/load-model-file.ts';

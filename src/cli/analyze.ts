@@ -12,7 +12,8 @@
 import { existsSync, writeFileSync } from 'node:fs';
 import { dirname, join } from 'node:path';
 import { fileURLToPath } from 'node:url';
-import { analyseAudio, type AudioAnalysis } from '../analysis/features.ts';
+import type { AudioAnalysis } from '../analysis/features.ts';
+import { analyseAudioParallel } from '../analysis/node/parallel-analysis.ts';
 import { readAudioFile } from '../analysis/node/read-audio-file.ts';
 import { FormatError } from '../core/errors.ts';
 import type { AudioData } from '../core/types.ts';
@@ -115,7 +116,8 @@ export async function main(argv: string[]): Promise<number> {
   try {
     const audio = readAudioFile(file);
     const t0 = performance.now();
-    const a = analyseAudio(audio, { source: file });
+    // Frames in parallel on every core, as Praat does; the same result as analyseAudio bit for bit.
+    const a = await analyseAudioParallel(audio, { source: file });
     const seconds = (performance.now() - t0) / 1000;
     const s = summarise(a);
     console.log(`${file}: ${audio.sampleRate} Hz, ${audio.channels.length} channel(s)`);
