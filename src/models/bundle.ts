@@ -7,6 +7,7 @@
  */
 import { z } from 'zod';
 import { FormatError } from '../core/errors.ts';
+import { issuePath, typeName, valueAt } from '../formats/zod-issue.ts';
 import { GENERATOR_KEYS, PHONES } from '../core/phonemes.ts';
 import { ANGLE_CONVENTION, FPS, STREAMS } from '../core/streams.ts';
 import type { FeatureNormalization } from './context-features.ts';
@@ -138,35 +139,10 @@ const bundleSchema = z.object({
   }),
 });
 
-/** JSON path text: generators["a:high"].tplhmm.chains[2].W[3][1] */
+/** Map-like objects of the bundle: their keys are data, always quoted in paths. */
 const RECORDS = new Set(['generators', 'finalLogLik', 'angleConvention']);
-export function formatPath(path: readonly PropertyKey[]): string {
-  let out = '';
-  for (const [n, p] of path.entries()) {
-    const inRecord = n > 0 && RECORDS.has(String(path[n - 1]));
-    if (typeof p === 'number') out += `[${p}]`;
-    else if (!inRecord && typeof p === 'string' && /^[A-Za-z_$][\w$]*$/.test(p))
-      out += out === '' ? p : `.${p}`;
-    else out += `[${JSON.stringify(String(p))}]`;
-  }
-  return out === '' ? '(root)' : out;
-}
-
-function typeName(v: unknown): string {
-  if (v === null) return 'null';
-  if (Array.isArray(v)) return 'array';
-  if (typeof v === 'number' && !Number.isFinite(v)) return String(v);
-  return typeof v;
-}
-
-function valueAt(root: unknown, path: readonly PropertyKey[]): unknown {
-  let v: unknown = root;
-  for (const p of path) {
-    if (v === null || typeof v !== 'object') return undefined;
-    v = (v as Record<PropertyKey, unknown>)[p];
-  }
-  return v;
-}
+/** JSON path text: generators["a:high"].tplhmm.chains[2].W[3][1] */
+export const formatPath = (path: readonly PropertyKey[]): string => issuePath(path, RECORDS);
 
 /** Shape checks the schema cannot express: array lengths agree with nStates / succ / featureDim, rows are distributions. */
 function checkChain(

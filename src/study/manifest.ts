@@ -6,7 +6,7 @@
 import { z } from 'zod';
 import { FormatError } from '../core/errors.ts';
 import { LIKERT_LABELS, QUESTION_IDS } from './questions.ts';
-import { describeIssue, typeName } from './zod-issue.ts';
+import { describeIssue, typeName } from '../formats/zod-issue.ts';
 
 export const MANIFEST_FORMAT = 'laughmotion-study';
 export const MANIFEST_VERSION = 1;

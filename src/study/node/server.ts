@@ -17,7 +17,7 @@ import Fastify, { type FastifyInstance, type FastifyReply, type FastifyRequest }
 import type { z } from 'zod';
 import { assign, choosePattern, patternCount } from '../assignment.ts';
 import { type StudyManifest, stimulusIndex } from '../manifest.ts';
-import { describeIssue } from '../zod-issue.ts';
+import { describeIssue } from '../../formats/zod-issue.ts';
 import { createSessionBody, responseBody } from './api-schemas.ts';
 import { type Limit, RateLimiter } from './rate-limit.ts';
 import type { ExportRow, ParticipantRow, StudyStore } from './storage.ts';

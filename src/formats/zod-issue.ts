@@ -1,11 +1,18 @@
 import type { z } from 'zod';
 
-/** JSON path of a zod issue as text: samples[2].conditions[0].motion ("(root)" for the root). */
-export function issuePath(path: readonly PropertyKey[]): string {
+/**
+ * JSON path of a zod issue as text, e.g. samples[2].conditions[0].motion ("(root)" for the root). Keys
+ * of the objects named in `records` (maps keyed by data, such as generators) are always quoted:
+ * generators["a:high"].tplhmm.chains[2].W[3][1]. One writer for the bundle, the study manifest and the
+ * study API, so every JSON error names its place the same way.
+ */
+export function issuePath(path: readonly PropertyKey[], records: ReadonlySet<string> = new Set()): string {
   let out = '';
-  for (const p of path) {
+  for (const [n, p] of path.entries()) {
+    const inRecord = n > 0 && records.has(String(path[n - 1]));
     if (typeof p === 'number') out += `[${p}]`;
-    else if (typeof p === 'string' && /^[A-Za-z_$][\w$]*$/.test(p)) out += out === '' ? p : `.${p}`;
+    else if (!inRecord && typeof p === 'string' && /^[A-Za-z_$][\w$]*$/.test(p))
+      out += out === '' ? p : `.${p}`;
     else out += `[${JSON.stringify(String(p))}]`;
   }
   return out === '' ? '(root)' : out;
@@ -18,7 +25,8 @@ export function typeName(v: unknown): string {
   return typeof v;
 }
 
-function valueAt(root: unknown, path: readonly PropertyKey[]): unknown {
+/** The value at a zod issue's path in the parsed input (undefined when absent). */
+export function valueAt(root: unknown, path: readonly PropertyKey[]): unknown {
   let v: unknown = root;
   for (const p of path) {
     if (v === null || typeof v !== 'object') return undefined;
