@@ -52,11 +52,16 @@ export function mixToMono(audio: AudioData): Float32Array {
   return Float32Array.from(mixToMono64(audio));
 }
 
-/** Average of the channels in double precision (what the analysis uses). */
-export function mixToMono64(audio: AudioData): Float64Array {
+/**
+ * Average of the channels in double precision (what the analysis uses), into `out` when given (e.g. a
+ * Float64Array over a SharedArrayBuffer for the parallel path; it must be zero-filled and long enough).
+ */
+export function mixToMono64<B extends ArrayBufferLike = ArrayBuffer>(
+  audio: AudioData,
+  out: Float64Array<B> = new Float64Array(audio.channels[0].length) as Float64Array<B>,
+): Float64Array<B> {
   const { channels } = audio;
   const n = channels[0].length;
-  const out = new Float64Array(n);
   if (channels.length === 1) {
     out.set(channels[0]);
     return out;

@@ -15,6 +15,7 @@ import {
   analyseAudio,
   dbToGrid,
   type FeatureOptions,
+  mixToMono64,
   pitchToGrid,
   validateAudio,
 } from '../features.ts';
@@ -76,21 +77,11 @@ export async function closeSharedPitchPools(): Promise<void> {
 }
 
 /**
- * features.ts mixToMono64 (the same additions in the same order), written straight into a
+ * features.ts mixToMono64, written straight into a
  * SharedArrayBuffer that the workers read.
  */
 function mixToSharedMono(audio: AudioData): Float64Array {
-  const { channels } = audio;
-  const n = channels[0].length;
-  const out = new Float64Array(new SharedArrayBuffer(8 * n));
-  if (channels.length === 1) {
-    out.set(channels[0]);
-    return out;
-  }
-  for (const ch of channels) for (let i = 0; i < n; i++) out[i] += ch[i];
-  const inv = 1 / channels.length;
-  for (let i = 0; i < n; i++) out[i] *= inv;
-  return out;
+  return mixToMono64(audio, new Float64Array(new SharedArrayBuffer(8 * audio.channels[0].length)));
 }
 
 /** analyseAudio's result (same options, same values bit for bit), with the pitch frames on `threads` threads. */
