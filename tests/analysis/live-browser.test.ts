@@ -10,12 +10,13 @@ import { existsSync, mkdtempSync, readFileSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join, resolve } from 'node:path';
 import { type Browser, chromium } from 'playwright-core';
-import { createServer, type ViteDevServer } from 'vite';
+import type { ViteDevServer } from 'vite';
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import { praatPitch } from '../../src/analysis/praat-pitch.ts';
 import { StreamingAnalyser } from '../../src/analysis/streaming.ts';
 import { decodeWav } from '../../src/formats/wav.ts';
-import { FIXTURE_DIR, REPO_ROOT } from './praat-fixtures.ts';
+import { devServerFor } from '../e2e/harness.ts';
+import { FIXTURE_DIR } from './praat-fixtures.ts';
 import { median } from './signals.ts';
 
 const CHROMIUM = '/usr/bin/chromium';
@@ -37,16 +38,9 @@ describe.skipIf(!have)('live features worklet in Chromium', () => {
   let base = '';
   let browser: Browser | undefined;
   beforeAll(async () => {
-    server = await createServer({
-      configFile: false,
-      root: resolve(import.meta.dirname, 'live-page'),
-      logLevel: 'error',
-      server: { port: 0, host: '127.0.0.1', fs: { allow: [REPO_ROOT] } },
+    ({ server, base } = await devServerFor(resolve(import.meta.dirname, 'live-page'), {
       worker: { format: 'es' },
-    });
-    await server.listen();
-    const addr = server.httpServer?.address();
-    base = `http://127.0.0.1:${typeof addr === 'object' && addr ? addr.port : 0}`;
+    }));
   });
   afterAll(async () => {
     await browser?.close();

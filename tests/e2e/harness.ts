@@ -174,3 +174,24 @@ export function thumbDiff(a: number[], b: number[]): { mean: number; changed: nu
   }
   return { mean: s / a.length, changed: changed / a.length };
 }
+
+/**
+ * Vite's dev server on a test page folder (root), on a free port, allowed to read the repository
+ * (src/ modules), for checks that run our core code in the browser. Returns the server and its URL.
+ */
+export async function devServerFor(
+  root: string,
+  extra: { worker?: { format: 'es' } } = {},
+): Promise<{ server: import('vite').ViteDevServer; base: string }> {
+  const { createServer } = await import('vite');
+  const server = await createServer({
+    configFile: false,
+    root,
+    logLevel: 'error',
+    server: { port: 0, host: '127.0.0.1', fs: { allow: [REPO] } },
+    ...extra,
+  });
+  await server.listen();
+  const addr = server.httpServer?.address();
+  return { server, base: `http://127.0.0.1:${typeof addr === 'object' && addr ? addr.port : 0}` };
+}

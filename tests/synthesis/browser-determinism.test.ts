@@ -8,10 +8,11 @@
 import { existsSync, readFileSync } from 'node:fs';
 import { resolve } from 'node:path';
 import { type Browser, chromium } from 'playwright-core';
-import { createServer, type ViteDevServer } from 'vite';
+import type { ViteDevServer } from 'vite';
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import { parseBundle } from '../../src/models/bundle.ts';
 import { synthesizeDetailed } from '../../src/synthesis/synthesize.ts';
+import { devServerFor } from '../e2e/harness.ts';
 import { bitsDigest } from './bits-digest.ts';
 import { randomInput } from './inputs.ts';
 
@@ -31,15 +32,7 @@ describe.skipIf(!existsSync(CHROMIUM) || !existsSync(BUNDLE))('synthesis in Chro
   let browser: Browser | undefined;
   let base = '';
   beforeAll(async () => {
-    server = await createServer({
-      configFile: false,
-      root: resolve(import.meta.dirname, 'browser-page'),
-      logLevel: 'error',
-      server: { port: 0, host: '127.0.0.1', fs: { allow: [REPO] } },
-    });
-    await server.listen();
-    const addr = server.httpServer?.address();
-    base = `http://127.0.0.1:${typeof addr === 'object' && addr ? addr.port : 0}`;
+    ({ server, base } = await devServerFor(resolve(import.meta.dirname, 'browser-page')));
   });
   afterAll(async () => {
     await browser?.close();
