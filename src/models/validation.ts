@@ -119,36 +119,23 @@ export function chooseDurationStrength(
   options: DurationValidationOptions,
 ): ValidationChoice<number> {
   const order = [...options.strengths].sort((a, b) => b - a);
-  const perSegment = order.map(() => new Float64Array(seqs.length));
-  let frames = 0;
-  for (const y of seqs) frames += y.length;
-  for (let f = 0; f < folds.nFolds; f++) {
-    const tr = seqs.filter((_, r) => folds.fold[r] !== f);
-    const vaIdx = seqs.map((_, r) => r).filter((r) => folds.fold[r] === f);
-    if (tr.length === 0 || vaIdx.length === 0) continue;
-    const { lo, hi } = streamRange(tr);
-    const init = lhmmFromTemplate(template, lo, hi);
-    const dwell = new Array<number>(template.nStates).fill(cycleFrames / template.nStates);
-    order.forEach((strength, c) => {
-      const prior =
-        strength > 0 ? durationPrior(loopSuccessors(template.nStates), dwell, strength) : undefined;
-      const fit = trainLhmm(init, tr, { maxIter: options.maxIter, tol: options.tol ?? 1e-6, prior });
-      const ll = lhmmSequenceLogLiks(
-        fit.params,
-        vaIdx.map((r) => seqs[r]),
-      );
-      vaIdx.forEach((r, k) => {
-        perSegment[c][r] = ll[k];
-      });
-    });
-  }
-  const { index, se } = oneStandardErrorRule(perSegment);
-  return {
-    chosen: order[index],
-    candidates: order.map((value, c) => ({ value, logLik: perSegment[c].reduce((a, b) => a + b, 0) })),
-    se,
-    frames,
-  };
+  return validateInFolds(
+    order,
+    seqs,
+    folds,
+    (y) => y.length,
+    (tr) => {
+      const { lo, hi } = streamRange(tr);
+      const init = lhmmFromTemplate(template, lo, hi);
+      const dwell = new Array<number>(template.nStates).fill(cycleFrames / template.nStates);
+      return (strength, validation) => {
+        const prior =
+          strength > 0 ? durationPrior(loopSuccessors(template.nStates), dwell, strength) : undefined;
+        const fit = trainLhmm(init, tr, { maxIter: options.maxIter, tol: options.tol ?? 1e-6, prior });
+        return lhmmSequenceLogLiks(fit.params, validation);
+      };
+    },
+  );
 }
 
 export interface RidgeValidationOptions {
@@ -172,29 +159,53 @@ export function chooseRidge(
   options: RidgeValidationOptions,
 ): ValidationChoice<number> {
   const order = [...options.lambdas].sort((a, b) => b - a);
+  return validateInFolds(
+    order,
+    seqs,
+    folds,
+    (s) => s.y.length,
+    (tr) => {
+      const start = tplhmmFromLhmm(lhmm, featureDim);
+      let params = start;
+      return (lambdaSlope, validation) => {
+        // The ridge is centred on the LHMM start (not on the previous path point); only the iterate is warm.
+        const fit = trainTplhmm(params, tr, {
+          maxIter: options.maxIter,
+          newtonIter: options.newtonIter,
+          lambdaSlope,
+          lambdaBias: options.lambdaBias,
+          priorCenter: start,
+        });
+        params = fit.params;
+        return tplhmmSequenceLogLiks(params, validation);
+      };
+    },
+  );
+}
+
+/**
+ * The fold loop both validations share: for each fold, `fold(train)` prepares a scorer that is called with
+ * every candidate in `order` (in that order, so a scorer may warm-start) and returns the validation
+ * segments' log-likelihoods; then the one-standard-error rule picks a candidate.
+ */
+function validateInFolds<T, S>(
+  order: readonly T[],
+  seqs: readonly S[],
+  folds: { fold: Int32Array; nFolds: number },
+  length: (s: S) => number,
+  fold: (train: S[]) => (candidate: T, validation: S[]) => ArrayLike<number>,
+): ValidationChoice<T> {
   const perSegment = order.map(() => new Float64Array(seqs.length));
   let frames = 0;
-  for (const s of seqs) frames += s.y.length;
+  for (const s of seqs) frames += length(s);
   for (let f = 0; f < folds.nFolds; f++) {
     const tr = seqs.filter((_, r) => folds.fold[r] !== f);
     const vaIdx = seqs.map((_, r) => r).filter((r) => folds.fold[r] === f);
     if (tr.length === 0 || vaIdx.length === 0) continue;
-    const start = tplhmmFromLhmm(lhmm, featureDim);
-    let params = start;
-    order.forEach((lambdaSlope, c) => {
-      // The ridge is centred on the LHMM start (not on the previous path point); only the iterate is warm.
-      const fit = trainTplhmm(params, tr, {
-        maxIter: options.maxIter,
-        newtonIter: options.newtonIter,
-        lambdaSlope,
-        lambdaBias: options.lambdaBias,
-        priorCenter: start,
-      });
-      params = fit.params;
-      const ll = tplhmmSequenceLogLiks(
-        params,
-        vaIdx.map((r) => seqs[r]),
-      );
+    const score = fold(tr);
+    const validation = vaIdx.map((r) => seqs[r]);
+    order.forEach((candidate, c) => {
+      const ll = score(candidate, validation);
       vaIdx.forEach((r, k) => {
         perSegment[c][r] = ll[k];
       });
