@@ -12,11 +12,11 @@ import { parseArgs } from 'node:util';
 import { readFileSync } from 'node:fs';
 import { extractFeatures } from '../analysis/features.ts';
 import { listEpisodes, readEpisode } from '../corpus/corpus-reader.ts';
-import { PHONES } from '../core/phonemes.ts';
 import { STREAMS } from '../core/streams.ts';
 import type { AudioFeatures, Episode, PhoneSegment } from '../core/types.ts';
 import { parseBundle } from '../models/bundle.ts';
 import { FeatureCache } from '../models/node/feature-cache.ts';
+import { PHONE_COLOUR_SCALE } from '../report/phone-colours.ts';
 import { type TopLevelSpec, writePlot } from '../report/plot.ts';
 import { synthesize } from '../synthesis/synthesize.ts';
 
@@ -226,7 +226,7 @@ const spec = {
             color: {
               field: 'phone',
               type: 'nominal',
-              scale: { domain: [...PHONES], scheme: 'tableau20' },
+              scale: PHONE_COLOUR_SCALE,
               legend: { orient: 'top', columns: 12, title: null },
             },
             opacity: { condition: { test: 'datum.high', value: 1 }, value: 0.45 },

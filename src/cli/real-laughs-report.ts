@@ -18,6 +18,7 @@ import { extractFeatures } from '../analysis/features.ts';
 import { readAudioFile } from '../analysis/node/read-audio-file.ts';
 import { PHONES, type Phone } from '../core/phonemes.ts';
 import type { AudioData, PhoneSegment } from '../core/types.ts';
+import { PHONE_COLOUR_SCALE } from '../report/phone-colours.ts';
 import { minMaxDownsample, type TopLevelSpec, writePlot } from '../report/plot.ts';
 import { type AvlcLaugh, parseAvlcSequences } from '../transcription/avlc.ts';
 import { frameLabels } from '../transcription/evaluate-transcription.ts';
@@ -280,7 +281,7 @@ function recordingPanel(r: Recording): object {
               color: {
                 field: 'phone',
                 type: 'nominal',
-                scale: { domain: [...PHONES], scheme: 'category20' },
+                scale: PHONE_COLOUR_SCALE,
               },
             },
           },

@@ -2,7 +2,7 @@
  * Plot of simulated episodes: audio energy envelope with the phone timeline (colour = phone,
  * opacity = intensity), the generated F0, torso angles and head angles, on one time axis per episode.
  */
-import { PHONES } from '../core/phonemes.ts';
+import { PHONE_COLOUR_SCALE } from './phone-colours.ts';
 import { STREAMS } from '../core/streams.ts';
 import type { Episode } from '../core/types.ts';
 import type { TopLevelSpec } from './plot.ts';
@@ -30,22 +30,6 @@ export function energyEnvelopeDb(
 }
 
 const WIDTH = 1100;
-/** One fixed colour per phone, in PHONES order (sil light grey), so every episode reads the same. */
-const PHONE_COLOURS = [
-  '#e6e6e6',
-  '#17becf',
-  '#8c564b',
-  '#bcbd22',
-  '#7f7f7f',
-  '#ff7f0e',
-  '#2ca02c',
-  '#9467bd',
-  '#e377c2',
-  '#393b79',
-  '#d62728',
-  '#1f77b4',
-];
-
 function episodePanel(p: PlottedEpisode, title: string) {
   const e = p.episode;
   const fs = e.audio.sampleRate;
@@ -105,7 +89,7 @@ function episodePanel(p: PlottedEpisode, title: string) {
               color: {
                 field: 'phone',
                 type: 'nominal',
-                scale: { domain: [...PHONES], range: PHONE_COLOURS },
+                scale: PHONE_COLOUR_SCALE,
                 legend: { columns: 2 },
               },
             },
