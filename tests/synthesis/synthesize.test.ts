@@ -1,13 +1,23 @@
 import { readFileSync } from 'node:fs';
 import { describe, expect, it } from 'vitest';
 import type { PhoneSegment } from '../../src/core/types.ts';
-import { parseBundle, resolveGenerator, serializeBundle } from '../../src/models/bundle.ts';
+import { type Bundle, parseBundle, resolveGenerator, serializeBundle } from '../../src/models/bundle.ts';
 import { pchip, runKnots, smoothStateMeans } from '../../src/synthesis/smooth-curve.ts';
 import { nearestState, synthesize, synthesizeDetailed } from '../../src/synthesis/synthesize.ts';
 import { smallBundle } from '../models/bundle-fixture.ts';
 import { syntheticEpisode } from '../models/synthetic-episodes.ts';
 
 const MODELS = ['lhmm', 'tplhmm', 'ctplhmm'] as const;
+
+/** The chains a segment was drawn from (its generator's model of the segment's type). */
+function chainsOf(b: Bundle, seg: { key: string; model: string }) {
+  const { entry } = resolveGenerator(b, seg.key);
+  return seg.model === 'lhmm'
+    ? entry.lhmm!.chains
+    : seg.model === 'tplhmm'
+      ? entry.tplhmm!.chains
+      : entry.ctplhmm!.chains;
+}
 
 describe('synthesis', () => {
   const bundle = smallBundle();
@@ -32,13 +42,7 @@ describe('synthesis', () => {
     for (const model of MODELS) {
       const d = synthesizeDetailed(bundle, { phones, features }, { model, seed: 5, output: 'means' });
       for (const seg of d.segments) {
-        const { entry } = resolveGenerator(bundle, seg.key);
-        const chains =
-          seg.model === 'lhmm'
-            ? entry.lhmm!.chains
-            : seg.model === 'tplhmm'
-              ? entry.tplhmm!.chains
-              : entry.ctplhmm!.chains;
+        const chains = chainsOf(bundle, seg);
         for (let c = 0; c < 6; c++)
           for (let t = seg.start; t < seg.end; t++) {
             const s = d.states[c][t];
@@ -55,13 +59,7 @@ describe('synthesis', () => {
       const d = synthesizeDetailed(bundle, { phones, features }, { model, seed: 6, output: 'means' });
       expect(d.segments.length).toBeGreaterThan(3);
       for (const seg of d.segments.slice(1)) {
-        const { entry } = resolveGenerator(bundle, seg.key);
-        const chains =
-          seg.model === 'lhmm'
-            ? entry.lhmm!.chains
-            : seg.model === 'tplhmm'
-              ? entry.tplhmm!.chains
-              : entry.ctplhmm!.chains;
+        const chains = chainsOf(bundle, seg);
         for (let c = 0; c < 6; c++) {
           const prev = d.means[c][seg.start - 1];
           const jump = Math.abs(d.means[c][seg.start] - prev);
