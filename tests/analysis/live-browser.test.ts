@@ -15,22 +15,11 @@ import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import { praatPitch } from '../../src/analysis/praat-pitch.ts';
 import { StreamingAnalyser } from '../../src/analysis/streaming.ts';
 import { decodeWav } from '../../src/formats/wav.ts';
-import { devServerFor } from '../e2e/harness.ts';
+import { BASE_ARGS, CHROMIUM, devServerFor } from '../e2e/harness.ts';
 import { FIXTURE_DIR } from './praat-fixtures.ts';
 import { median } from './signals.ts';
 
-const CHROMIUM = '/usr/bin/chromium';
 const have = existsSync(CHROMIUM);
-const ARGS = [
-  '--headless',
-  '--no-sandbox',
-  '--disable-gpu',
-  '--no-first-run',
-  '--disable-background-networking',
-  '--disable-component-update',
-  '--disable-sync',
-  '--autoplay-policy=no-user-gesture-required',
-];
 const WAV = join(FIXTURE_DIR, 'speech_48k.wav');
 
 describe.skipIf(!have)('live features worklet in Chromium', () => {
@@ -51,7 +40,7 @@ describe.skipIf(!have)('live features worklet in Chromium', () => {
     browser = await chromium.launch({
       executablePath: CHROMIUM,
       headless: true,
-      args: [...ARGS, ...extraArgs],
+      args: [...BASE_ARGS, ...extraArgs],
     });
     const p = await browser.newPage();
     await p.goto(`${base}/index.html`);

@@ -13,6 +13,9 @@ export const REPO = path.resolve(import.meta.dirname, '../..');
 export const SCREENSHOTS = path.join(REPO, 'reports', 'screenshots');
 const VITE = path.join(REPO, 'node_modules', '.bin', 'vite');
 
+/** Debian's chromium, which .ci/run installs. */
+export const CHROMIUM = '/usr/bin/chromium';
+
 export const BASE_ARGS = [
   '--headless',
   '--no-sandbox',
@@ -97,7 +100,7 @@ export async function buildAndServe(): Promise<Served> {
 
 export async function launch(extraArgs: string[] = []): Promise<Browser> {
   return chromium.launch({
-    executablePath: '/usr/bin/chromium',
+    executablePath: CHROMIUM,
     headless: true,
     args: [...BASE_ARGS, ...extraArgs],
   });

@@ -12,20 +12,12 @@ import type { ViteDevServer } from 'vite';
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import { parseBundle } from '../../src/models/bundle.ts';
 import { synthesizeDetailed } from '../../src/synthesis/synthesize.ts';
-import { devServerFor } from '../e2e/harness.ts';
+import { BASE_ARGS, CHROMIUM, devServerFor } from '../e2e/harness.ts';
 import { bitsDigest } from './bits-digest.ts';
 import { randomInput } from './inputs.ts';
 
-const CHROMIUM = '/usr/bin/chromium';
 const REPO = resolve(import.meta.dirname, '../..');
 const BUNDLE = resolve(REPO, 'models/default.json');
-const ARGS = [
-  '--headless',
-  '--no-sandbox',
-  '--disable-gpu',
-  '--no-first-run',
-  '--disable-background-networking',
-];
 
 describe.skipIf(!existsSync(CHROMIUM) || !existsSync(BUNDLE))('synthesis in Chromium', () => {
   let server: ViteDevServer;
@@ -55,7 +47,7 @@ describe.skipIf(!existsSync(CHROMIUM) || !existsSync(BUNDLE))('synthesis in Chro
       );
       return bitsDigest([...d.streams, ...d.states]);
     });
-    browser = await chromium.launch({ executablePath: CHROMIUM, headless: true, args: ARGS });
+    browser = await chromium.launch({ executablePath: CHROMIUM, headless: true, args: BASE_ARGS });
     const page = await browser.newPage();
     await page.goto(`${base}/index.html`);
     await page.waitForFunction(() => document.title === 'ready', null, { timeout: 60_000 });
