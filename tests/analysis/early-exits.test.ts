@@ -10,6 +10,7 @@ import {
   type PitchParams,
   praatPitch,
 } from '../../src/analysis/praat-pitch.ts';
+import { failUnreadable } from './fail-unreadable.ts';
 import { fixtureSamples, loadFixture } from './praat-fixtures.ts';
 
 /** praatPitch's frame loop and path, with the analyser's early exits on or off. */
@@ -75,7 +76,7 @@ describe('exact early exits of the pitch analysis', () => {
     const fx = loadFixture(name);
     const x = fixtureSamples(fx);
     if (typeof x === 'string') {
-      it.skip(`${name}: skipped because ${x}`, () => {});
+      failUnreadable(name, x);
       continue;
     }
     it(`${name}: the same F0 and strength with and without them`, () => {

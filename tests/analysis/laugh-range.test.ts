@@ -3,6 +3,7 @@ import { analyseAudio, dbToGrid, extractFeatures, pitchToGrid } from '../../src/
 import { LAUGH_PITCH_CEILING, LAUGH_PITCH_FLOOR } from '../../src/analysis/laugh-pitch-range.ts';
 import type { PitchTrack } from '../../src/analysis/praat-pitch.ts';
 import type { AudioData } from '../../src/core/types.ts';
+import { failUnreadable } from './fail-unreadable.ts';
 import { agreement, fixtureNames, fixtureSamples, loadFixture } from './praat-fixtures.ts';
 
 // The product's analysis (extractFeatures / analyseAudio with their default laughter range) against
@@ -34,7 +35,7 @@ describe('laughter range 75-1000 Hz: extractFeatures vs parselmouth', () => {
     const fx = loadFixture(name);
     const x = fixtureSamples(fx);
     if (typeof x === 'string') {
-      it.skip(`${name}: skipped because ${x}`, () => {});
+      failUnreadable(name, x);
       continue;
     }
     it(`${name} (${fx.note})`, () => {

@@ -13,6 +13,7 @@ import { PitchWorkerPool } from '../../src/analysis/node/pitch-worker-pool.ts';
 import { allocatePitchCandidates, DEFAULT_PITCH_PARAMS } from '../../src/analysis/praat-pitch.ts';
 import { FormatError } from '../../src/core/errors.ts';
 import type { AudioData } from '../../src/core/types.ts';
+import { failUnreadable } from './fail-unreadable.ts';
 import { fixtureSamples, loadFixture } from './praat-fixtures.ts';
 import { harmonic, noise } from './signals.ts';
 
@@ -97,7 +98,7 @@ describe('analyseAudioParallel = analyseAudio, bit for bit', () => {
   for (const [label, make] of cases) {
     const audio = make();
     if (typeof audio === 'string') {
-      it.skip(`${label}: skipped because ${audio}`, () => {});
+      failUnreadable(label, audio);
       continue;
     }
     it(label, async () => {

@@ -1,6 +1,7 @@
 import { describe, expect, it } from 'vitest';
 import { praatIntensity } from '../../src/analysis/praat-intensity.ts';
 import { praatPitch } from '../../src/analysis/praat-pitch.ts';
+import { failUnreadable } from './fail-unreadable.ts';
 import { agreement, fixtureNames, fixtureRange, fixtureSamples, loadFixture } from './praat-fixtures.ts';
 
 // Acceptance bars of algorithms.md 6.4 / issue 6, against parselmouth 0.4.7 (Praat 6.1.38) fixtures,
@@ -28,7 +29,7 @@ describe('Praat agreement (tests/fixtures/praat)', () => {
     const fx = loadFixture(name);
     const samples = fixtureSamples(fx);
     if (typeof samples === 'string') {
-      it.skip(`${name}: skipped because ${samples}`, () => {});
+      failUnreadable(name, samples);
       continue;
     }
     it(`${name} (${fx.note})`, () => {

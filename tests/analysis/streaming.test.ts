@@ -4,6 +4,7 @@ import { praatIntensity } from '../../src/analysis/praat-intensity.ts';
 import { globalPeakOf, praatPitch } from '../../src/analysis/praat-pitch.ts';
 import { type StreamFrame, StreamingAnalyser, type StreamingOptions } from '../../src/analysis/streaming.ts';
 import { Rng } from '../../src/core/prng.ts';
+import { failUnreadable } from './fail-unreadable.ts';
 import { fixtureSamples, loadFixture } from './praat-fixtures.ts';
 
 function stream(x: Float64Array, fs: number, opts: StreamingOptions, block = 128, seed = 0) {
@@ -38,7 +39,7 @@ describe('streaming analyser vs offline', () => {
     const fx = loadFixture(name);
     const x = fixtureSamples(fx);
     if (typeof x === 'string') {
-      it.skip(`${name}: skipped because ${x}`, () => {});
+      failUnreadable(name, x);
       continue;
     }
     it(`${name}: with enough look-ahead (lag 10) and the same global peak it equals the offline analysis`, () => {
