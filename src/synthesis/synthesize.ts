@@ -32,7 +32,15 @@ export interface SynthesisOptions {
   model: ModelType;
   seed: number;
   output?: 'means' | 'smooth';
+  /**
+   * Gain on the motion around the rest pose (the silence generator's posture): 1 = as trained, 0 = still,
+   * 2 = twice the excursion. Scales shake and posture changes alike, so rhythm and couplings are kept.
+   */
+  expressiveness?: number;
 }
+
+/** The bounds of `expressiveness`: beyond 4x the angles leave any plausible range. */
+export const EXPRESSIVENESS_RANGE = [0, 4] as const;
 
 export interface SynthesisDetail extends Motion {
   /** states[c][t]: the sampled state of stream c at frame t. */
@@ -274,6 +282,14 @@ export function synthesizeDetailed(
     throw new FormatError('options', 'output', "'means' | 'smooth'", String(output));
   if (!Number.isFinite(options.seed))
     throw new FormatError('options', 'seed', 'a finite number', String(options.seed));
+  const gain = options.expressiveness ?? 1;
+  if (!(gain >= EXPRESSIVENESS_RANGE[0] && gain <= EXPRESSIVENESS_RANGE[1]))
+    throw new FormatError(
+      'options',
+      'expressiveness',
+      `a number in [${EXPRESSIVENESS_RANGE.join(', ')}]`,
+      String(gain),
+    );
   if (input.features && input.features.fps !== fps)
     throw new FormatError('features', 'fps', `${fps} (the bundle's frame rate)`, String(input.features.fps));
   const plan = planSegments(input.phones, fps);
@@ -338,6 +354,10 @@ export function synthesizeDetailed(
     const pc = posture[c];
     if (output === 'means') for (let t = 0; t < T; t++) out[t] = pc[t] + m[t];
     else for (let t = 0; t < T; t++) out[t] = pc[t] + out[t];
+    if (gain !== 1) {
+      const rest = resolveGenerator(bundle, 'sil').entry.posture?.[c] ?? 0;
+      for (let t = 0; t < T; t++) out[t] = rest + gain * (out[t] - rest);
+    }
     return out;
   });
   return { fps, streams, states, means, posture, segments };

@@ -127,6 +127,24 @@ describe('synthesis', () => {
       synthesize(bundle, { phones, features: { ...features, fps: 100 } }, { model: 'lhmm', seed: 1 }),
     ).toThrow(/fps/);
   });
+
+  it('scales the excursion around the rest pose by expressiveness (0 = still, 2 = twice as far)', () => {
+    const rest = resolveGenerator(bundle, 'sil').entry.posture?.map((v) => v ?? 0) ?? [];
+    const base = synthesize(bundle, { phones, features }, { model: 'tplhmm', seed: 5 });
+    const still = synthesize(bundle, { phones, features }, { model: 'tplhmm', seed: 5, expressiveness: 0 });
+    const big = synthesize(bundle, { phones, features }, { model: 'tplhmm', seed: 5, expressiveness: 2 });
+    for (let c = 0; c < 6; c++)
+      for (let t = 0; t < base.streams[c].length; t += 37) {
+        expect(still.streams[c][t]).toBeCloseTo(rest[c], 12);
+        expect(big.streams[c][t] - rest[c]).toBeCloseTo(2 * (base.streams[c][t] - rest[c]), 9);
+      }
+    expect(() =>
+      synthesize(bundle, { phones }, { model: 'lhmm', seed: 1, expressiveness: Number.NaN }),
+    ).toThrow(/expressiveness/);
+    expect(() => synthesize(bundle, { phones }, { model: 'lhmm', seed: 1, expressiveness: 9 })).toThrow(
+      /expressiveness/,
+    );
+  });
 });
 
 describe('posture track', () => {
