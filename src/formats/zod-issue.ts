@@ -1,4 +1,5 @@
 import type { z } from 'zod';
+import { PREVIEW_CHARS } from './limits.ts';
 
 /**
  * JSON path of a zod issue as text, e.g. samples[2].conditions[0].motion ("(root)" for the root). Keys
@@ -58,4 +59,29 @@ export function describeIssue(
   if (typeof v === 'string' && v.length <= 40) found = JSON.stringify(v);
   else if (typeof v === 'number' || typeof v === 'boolean') found = String(v);
   return { where, expected, found };
+}
+
+/**
+ * A short, bounded rendering of any parsed JSON value for an error message: never walks into nested
+ * values (a deeply nested one must not overflow the stack) and never prints more than `max` characters.
+ */
+export function preview(v: unknown, max = PREVIEW_CHARS): string {
+  const cut = (s: string) => (s.length > max ? `${s.slice(0, max)}...` : s);
+  if (v === undefined) return 'nothing';
+  if (typeof v === 'string') return cut(JSON.stringify(v.length > max ? v.slice(0, max + 1) : v));
+  if (typeof v === 'number' || typeof v === 'boolean' || v === null) return String(v);
+  if (Array.isArray(v)) return `an array of ${v.length} item${v.length === 1 ? '' : 's'}`;
+  if (typeof v === 'object') {
+    const keys: string[] = [];
+    for (const k in v as object) {
+      if (!Object.hasOwn(v as object, k)) continue;
+      if (keys.length === 5) {
+        keys.push('...');
+        break;
+      }
+      keys.push(k.length > 20 ? `${k.slice(0, 20)}...` : k);
+    }
+    return cut(keys.length ? `an object with fields ${keys.join(', ')}` : 'an empty object');
+  }
+  return typeof v;
 }

@@ -7,7 +7,8 @@
  */
 import { z } from 'zod';
 import { FormatError } from '../core/errors.ts';
-import { issuePath, typeName, valueAt } from '../formats/zod-issue.ts';
+import { MAX_POSTURE_WINDOW } from '../formats/limits.ts';
+import { issuePath, preview, typeName, valueAt } from '../formats/zod-issue.ts';
 import { GENERATOR_KEYS, PHONES } from '../core/phonemes.ts';
 import { ANGLE_CONVENTION, FPS, STREAMS } from '../core/streams.ts';
 import type { FeatureNormalization } from './context-features.ts';
@@ -116,7 +117,8 @@ const bundleSchema = z.object({
     extractor: z.string(),
   }),
   phones: z.array(z.string()),
-  postureWindow: int.min(1),
+  // Bounded: synthesis cost grows with the window.
+  postureWindow: int.min(1).max(MAX_POSTURE_WINDOW),
   generators: z.record(z.string(), generatorSchema),
   provenance: z.object({
     corpus: z.object({ name: z.string().nullable(), seed: num.nullable(), path: z.string().nullable() }),
@@ -203,9 +205,10 @@ function checkStructure(file: string, b: Bundle): void {
   for (const [key, g] of Object.entries(b.generators)) {
     const at = `generators[${JSON.stringify(key)}]`;
     if (g.fallback) {
-      const target = b.generators[g.fallback.to];
+      // Own keys only: "constructor" or "toString" would otherwise resolve to Object.prototype members.
+      const target = Object.hasOwn(b.generators, g.fallback.to) ? b.generators[g.fallback.to] : undefined;
       if (!target || target.fallback)
-        throw new FormatError(file, `${at}.fallback.to`, 'a trained generator', g.fallback.to);
+        throw new FormatError(file, `${at}.fallback.to`, 'a trained generator', preview(g.fallback.to));
       continue;
     }
     if (!g.lhmm || !g.tplhmm || !g.posture)
@@ -265,7 +268,7 @@ export function validateBundle(json: unknown, file = 'bundle'): Bundle {
     throw new FormatError(file, '(root)', 'a JSON object', typeName(json));
   const obj = json as Record<string, unknown>;
   if (obj.format !== BUNDLE_FORMAT)
-    throw new FormatError(file, 'format', JSON.stringify(BUNDLE_FORMAT), JSON.stringify(obj.format));
+    throw new FormatError(file, 'format', JSON.stringify(BUNDLE_FORMAT), preview(obj.format));
   if (typeof obj.version !== 'number' || !Number.isInteger(obj.version))
     throw new FormatError(file, 'version', 'an integer', typeName(obj.version));
   if (obj.version > BUNDLE_VERSION)

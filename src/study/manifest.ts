@@ -6,7 +6,8 @@
 import { z } from 'zod';
 import { FormatError } from '../core/errors.ts';
 import { LIKERT_LABELS, QUESTION_IDS } from './questions.ts';
-import { describeIssue, typeName } from '../formats/zod-issue.ts';
+import { MAX_TEXT_BYTES } from '../formats/limits.ts';
+import { describeIssue, preview, typeName } from '../formats/zod-issue.ts';
 
 export const MANIFEST_FORMAT = 'laughmotion-study';
 export const MANIFEST_VERSION = 1;
@@ -113,18 +114,13 @@ export function validateManifest(json: unknown, file = 'manifest.json'): StudyMa
     throw new FormatError(file, '(root)', 'a JSON object', typeName(json));
   const o = json as Record<string, unknown>;
   if (o.format !== MANIFEST_FORMAT)
-    throw new FormatError(
-      file,
-      'format',
-      JSON.stringify(MANIFEST_FORMAT),
-      JSON.stringify(o.format) ?? 'nothing',
-    );
+    throw new FormatError(file, 'format', JSON.stringify(MANIFEST_FORMAT), preview(o.format));
   if (o.version !== MANIFEST_VERSION)
     throw new FormatError(
       file,
       'version',
       `${MANIFEST_VERSION} (the study manifest version this build reads)`,
-      JSON.stringify(o.version) ?? 'nothing',
+      preview(o.version),
     );
   const r = manifestSchema.safeParse(json);
   if (!r.success) {
@@ -135,6 +131,8 @@ export function validateManifest(json: unknown, file = 'manifest.json'): StudyMa
 }
 
 export function parseManifest(text: string, file = 'manifest.json'): StudyManifest {
+  if (text.length > MAX_TEXT_BYTES)
+    throw new FormatError(file, 'JSON', `at most ${MAX_TEXT_BYTES} characters`, String(text.length));
   let json: unknown;
   try {
     json = JSON.parse(text);
