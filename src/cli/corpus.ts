@@ -1,30 +1,34 @@
 /**
- * `npm run corpus -- [--out data/corpus] [--seed 1] [--episodes N] [--subjects s1,s2,s3] [--workers N]
- *                    [--params overrides.json] [--plot [reports/corpus-episodes.png]]`
- * Generates the SIMULATED reference laughter corpus and prints its summary (also `npm start`).
+ * `npm run corpus -- [--out data/corpus] [--seed 1] [--style default] [--episodes N] [--subjects s1,s2,s3]
+ *                    [--workers N] [--params overrides.json] [--plot [reports/corpus-episodes.png]]`
+ * Generates the SIMULATED reference laughter corpus and prints its summary, including the measured
+ * motion per subject (also `npm start`). --params is merged on top of the --style.
  */
 import { readFileSync } from 'node:fs';
 import { parseArgs } from 'node:util';
 import { generateEpisode, planOf } from '../corpus/simulator/generate.ts';
 import {
-  defaultParams,
   GENERATOR_NAME,
   GENERATOR_VERSION,
   mergeParams,
   validateParams,
 } from '../corpus/simulator/params.ts';
+import { motionTable } from '../corpus/simulator/motion-stats.ts';
+import { STYLES, styleParams } from '../corpus/simulator/styles.ts';
 import { writeSimulatedCorpus } from '../corpus/simulator/write-corpus.ts';
 import { episodesPlotSpec } from '../report/corpus-plot.ts';
 import { writePlot } from '../report/plot.ts';
 
-const USAGE = `usage: npm run corpus -- [--out DIR] [--seed N] [--episodes N] [--subjects s1,s2,s3]
+const USAGE = `usage: npm run corpus -- [--out DIR] [--seed N] [--style NAME] [--episodes N] [--subjects s1,s2,s3]
                          [--workers N] [--params FILE.json] [--plot [FILE.png]] [--quiet]
   --out       output folder (default data/corpus)
   --seed      random seed (default 1); same seed => byte-identical corpus
+  --style     named parameter preset (default "default"):
+${STYLES.map((s) => `              ${s.id}: ${s.description}`).join('\n')}
   --episodes  total episodes, split over subjects like the default 103/102/54 (default 259)
   --subjects  comma-separated subject ids (default all: s1,s2,s3)
   --workers   worker threads (default 2; 1 = no worker)
-  --params    JSON file deep-merged into the default parameters (see corpus.json "parameters")
+  --params    JSON file deep-merged into the style's parameters (see corpus.json "parameters")
   --plot      also plot one intense episode per subject (default reports/corpus-episodes.png)`;
 
 function fail(msg: string): never {
@@ -51,6 +55,7 @@ async function main() {
       options: {
         out: { type: 'string' },
         seed: { type: 'string' },
+        style: { type: 'string' },
         episodes: { type: 'string' },
         subjects: { type: 'string' },
         workers: { type: 'string' },
@@ -75,7 +80,10 @@ async function main() {
   const seed = intArg('seed', v.seed as string | undefined, 0) ?? 1;
   const totalEpisodes = intArg('episodes', v.episodes as string | undefined, 1);
   const workers = intArg('workers', v.workers as string | undefined, 1) ?? 2;
-  let params = defaultParams(seed);
+  const styleId = (v.style as string | undefined) ?? 'default';
+  if (!STYLES.some((s) => s.id === styleId))
+    fail(`unknown --style "${styleId}" (known: ${STYLES.map((s) => s.id).join(', ')})`);
+  let params = styleParams(styleId, seed);
   if (typeof v.params === 'string') {
     let override: unknown;
     try {
@@ -97,7 +105,7 @@ async function main() {
     if (!known.includes(s)) fail(`unknown subject "${s}" (known: ${known.join(', ')})`);
 
   console.log(
-    `${GENERATOR_NAME} ${GENERATOR_VERSION}: generating a SIMULATED laughter corpus (seed ${seed}) into ${out}`,
+    `${GENERATOR_NAME} ${GENERATOR_VERSION}: generating a SIMULATED laughter corpus (style ${styleId}, seed ${seed}) into ${out}`,
   );
   const t0 = performance.now();
   let lastPrint = 0;
@@ -148,6 +156,16 @@ async function main() {
       `    ${r.label.padEnd(9)} ${String(n).padStart(6)} ${share}%${r.sil ? '' : `   low ${r.low}, high ${r.high}`}`,
     );
   }
+  console.log(
+    '  simulated motion per subject (pitch, deg; 3-6 Hz rms inside bouts; lean/tilt back from the opening posture; ' +
+      'peak r within +-0.3 s, positive lag = the second follows):',
+  );
+  console.log(
+    motionTable(s.motion)
+      .split('\n')
+      .map((l) => `    ${l}`)
+      .join('\n'),
+  );
 
   const plotArg =
     typeof v.plot === 'string' ? v.plot : v['plot-default'] ? 'reports/corpus-episodes.png' : null;

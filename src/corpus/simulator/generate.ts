@@ -9,6 +9,12 @@ import { ANGLE_CONVENTION, STREAMS } from '../../core/streams.ts';
 import type { Episode, PhoneSegment } from '../../core/types.ts';
 import { drawDuration, type LaughPlan, planEpisode, transcribe } from './laugh-structure.ts';
 import { simulateMotion } from './motion-sim.ts';
+import {
+  type EpisodeMotionStats,
+  episodeMotionStats,
+  type MotionSummary,
+  poolMotion,
+} from './motion-stats.ts';
 import { GENERATOR_NAME, GENERATOR_VERSION, type SimulatorParams } from './params.ts';
 import { buildDrive, type RespiratoryDrive } from './respiration.ts';
 import type { SubjectStyle } from './subjects.ts';
@@ -101,6 +107,7 @@ export interface EpisodeStats {
   durationS: number;
   frames: number;
   phones: PhoneSegment[];
+  motion: EpisodeMotionStats;
 }
 
 export function episodeStats(e: Episode): EpisodeStats {
@@ -110,6 +117,7 @@ export function episodeStats(e: Episode): EpisodeStats {
     durationS: e.audio.channels[0].length / e.audio.sampleRate,
     frames: e.motion.streams[0].length,
     phones: e.phones,
+    motion: episodeMotionStats(e),
   };
 }
 
@@ -121,6 +129,8 @@ export interface CorpusSummary {
   perSubject: Record<string, { episodes: number; frames: number; durationS: number }>;
   /** Phone counts after merging runs: sil as a number, others as { low, high }. */
   phoneCounts: Record<string, { low: number; high: number } | number>;
+  /** Measured motion per subject (motion-stats.ts): shake, sway, lean, audio and head coupling. */
+  motion: Record<string, MotionSummary>;
 }
 
 export function summarize(stats: EpisodeStats[]): CorpusSummary {
@@ -154,6 +164,12 @@ export function summarize(stats: EpisodeStats[]): CorpusSummary {
     },
     perSubject,
     phoneCounts,
+    motion: Object.fromEntries(
+      Object.keys(perSubject).map((id) => [
+        id,
+        poolMotion(stats.filter((s) => s.subject === id).map((s) => s.motion)),
+      ]),
+    ),
   };
 }
 
@@ -166,6 +182,7 @@ export function corpusMeta(params: SimulatorParams, stats: EpisodeStats[]) {
       '(glottal source + formant filters + shaped noise) and head/torso motion driven by the same respiratory drive.',
     generator: { name: GENERATOR_NAME, version: GENERATOR_VERSION },
     seed: params.seed,
+    style: params.style,
     format: {
       audio: `<subject>/<episode>.wav, mono 16-bit PCM, ${params.synth.sampleRate} Hz`,
       transcription:

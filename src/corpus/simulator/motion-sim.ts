@@ -1,23 +1,33 @@
 /**
- * Physical-style head and torso dynamics driven by the respiratory drive (respiration.ts).
+ * Physical-style head and torso dynamics driven by the respiratory drive (respiration.ts). Every
+ * angle is a damped spring, theta'' = w^2 (target - theta) - 2 zeta w theta', integrated at the
+ * drive rate (1 kHz, semi-implicit Euler) and sampled at 125 fps with mocap noise.
  *
- * Torso (relative to the pelvis), each angle a damped spring (natural frequency f, damping zeta):
- *   theta'' = w^2 (target - theta) - 2 zeta w theta'
- *   pitch target = jolt * (0.6 + 0.8 effort) * exhale(t - delay)     each pulse flexes the trunk forward
- *                - lift * inhale(t)                                  inhalation extends it (lifts)
- *                + volumeFlex * (1 - lungVolume(t))                  emptying lungs curl the trunk forward
- *                - leanBack * effort(t)^1.5                          intense laughs throw it backward
- *                + slow sway + small saccades
- *   roll / yaw targets = per-bout side factor * pulse, smaller (sideways rocking, twist).
- * Head (relative to the torso), a second spring-damper that follows the torso's deviation with a lag
- * and gain (the neck carries the head along after the trunk moves), plus its own motion:
- *   pitch target = coupling * dTorsoPitch(t - lag) + nod * exhale(t - nodLag)
- *                - tiltBack * effort^1.5 (head back on forced exhalation, Ruch & Ekman 2001)
- *                + saccadic trembling (random steps, more in intense laughs) + slow sway
- *   yaw target = -0.4 coupling * dTorsoYaw(t - lag) (gaze stabilisation) + per-bout side shake with
- *                each pulse + gaze shifts + saccades
- *   roll target = 0.8 coupling * dTorsoRoll(t - lag) + side tilt with effort + saccades
- * Integrated at the drive rate (1 kHz, semi-implicit Euler), sampled at 125 fps, plus mocap noise.
+ * Torso (relative to the pelvis): the sum of two modes (laughter-facts.md, "Motion").
+ * - Shake mode (chest and shoulders, natural frequency near the pulse rate, ~5 Hz as Ruch & Ekman):
+ *     force  = (0.6 + 0.8 effort) * exhale(t - muscleDelay)
+ *     target = shake * (force - runningMean(force, shakeHoldTime))
+ *   each syllable's expiratory pulse jolts the trunk forward around the held posture, so the shake
+ *   is locked to the pulses and torso velocity follows the audio energy (same drive).
+ * - Body mode (whole trunk, 1.27-3.66 Hz as Mancini et al. 2012):
+ *     target = volumeFlex * (1 - lungVolume) - lift * inhale - leanBack * effort^1.5
+ *            + rock * effort-weighted noise + sway + saccades
+ *   emptying lungs curl the trunk forward, inhalations lift it, intense laughs throw it backward
+ *   ("the whole body is often thrown backward and shakes", Darwin 1872), and the irregular push of
+ *   laughing makes the lightly damped body mode ring at its own 1.3-3.7 Hz frequency (the swaying).
+ * Roll and yaw: the same two modes with a per-bout side and twist factor (each bout rocks to its
+ * own side), smaller.
+ * Head (relative to the torso): a stiffer neck spring that follows both torso modes with a lag and
+ * its own gain each (linked, not locked: laughter-facts.md gives NMI 17-22%); a positive gain
+ * carries the head along with the trunk, a negative one counter-rotates it (gaze stabilisation).
+ *   pitch target = kShake * shake(t - lag) + kBody * body(t - lag)
+ *                + nod * (0.6 + 0.8 effort) * exhale(t - nodLag)   (negative nod: rocks back)
+ *                - tiltBack * effort^1.5                           (head back on forced exhalation)
+ *                + trembling (effort-weighted random push) + saccadic steps + slow sway
+ *   yaw   = 0.5 (kShake shakeYaw + kBody bodyYaw)(t - lag) + per-bout twist per pulse + gaze + ...
+ *   roll  = 0.8 (kShake shakeRoll + kBody bodyRoll)(t - lag) + side tilt with effort + ...
+ * No published amplitude exists (laughter-facts.md): every gain is a documented, overridable choice
+ * in subjects.ts, written to corpus.json.
  */
 import type { Rng } from '../../core/prng.ts';
 import { FPS } from '../../core/streams.ts';
@@ -29,16 +39,22 @@ import type { MotionStyle } from './subjects.ts';
 export interface MotionParams {
   /** Electromechanical delay from a respiratory pulse to trunk force (s). */
   muscleDelayS: number;
-  /** Frequency ratio of the roll and yaw springs to the pitch spring. */
+  /** Frequency ratio of the roll and yaw springs to the pitch spring (both modes). */
   rollFreqRatio: number;
   yawFreqRatio: number;
-  /** Resting posture sd per episode (deg): torso pitch offset mean, and sds. */
+  /** Resting posture per episode (deg): torso pitch offset mean, and the sd of every offset. */
   postureTorsoPitchMeanDeg: number;
   postureSdDeg: number;
   /** Forward flexion of the trunk per unit of lung volume spent (deg). */
   volumeFlexDeg: number;
   /** Sideways head tilt at full effort (deg). */
   headSideTiltDeg: number;
+  /** Time constant (s) of the running mean of the pulse force that the posture holds. */
+  shakeHoldTimeS: number;
+  /** Correlation time of the effort-weighted forcing of the body mode (s). */
+  rockForceTimeS: number;
+  /** Correlation time of the head's own trembling forcing (s). */
+  headJitterTimeS: number;
   /** White mocap sensor noise sd (deg) and output frame rate. */
   sensorNoiseDeg: number;
   fps: number;
@@ -50,8 +66,11 @@ export const DEFAULT_MOTION: MotionParams = {
   yawFreqRatio: 1.25,
   postureTorsoPitchMeanDeg: 2,
   postureSdDeg: 1.5,
-  volumeFlexDeg: 4,
+  volumeFlexDeg: 3,
   headSideTiltDeg: 3,
+  shakeHoldTimeS: 0.25,
+  rockForceTimeS: 0.08,
+  headJitterTimeS: 0.04,
   sensorNoiseDeg: 0.04,
   fps: FPS,
 };
@@ -115,14 +134,14 @@ export function simulateMotion(
   const n = drive.exhale.length;
   const dt = 1 / drive.rate;
   const amp = style.amplitude;
-  const wT = 2 * Math.PI * style.torsoFreqHz;
+  const wS = 2 * Math.PI * style.shakeFreqHz;
+  const wB = 2 * Math.PI * style.bodyFreqHz;
   const wH = 2 * Math.PI * style.headFreqHz;
-  const tPitch = new Spring(wT, style.torsoDamping);
-  const tYaw = new Spring(wT * params.yawFreqRatio, style.torsoDamping * 1.2);
-  const tRoll = new Spring(wT * params.rollFreqRatio, style.torsoDamping);
-  const hPitch = new Spring(wH, style.headDamping);
-  const hYaw = new Spring(wH, style.headDamping * 1.2);
-  const hRoll = new Spring(wH, style.headDamping);
+  const ratio = [1, params.yawFreqRatio, params.rollFreqRatio];
+  // Torso pitch, yaw, roll: a shake mode and a body mode each.
+  const shake = ratio.map((r, k) => new Spring(wS * r, style.shakeDamping * (k === 1 ? 1.2 : 1)));
+  const body = ratio.map((r, k) => new Spring(wB * r, style.bodyDamping * (k === 1 ? 1.2 : 1)));
+  const head = [0, 1, 2].map((k) => new Spring(wH, style.headDamping * (k === 1 ? 1.2 : 1)));
 
   const swayT = [0, 1, 2].map((k) =>
     sway(rng.fork(`sway-t${k}`), n, dt, style.swayDeg * amp * (k === 0 ? 1 : 0.6), style.swayTimeS),
@@ -130,6 +149,20 @@ export function simulateMotion(
   const swayH = [0, 1, 2].map((k) =>
     sway(rng.fork(`sway-h${k}`), n, dt, style.swayDeg * amp * 0.8, style.swayTimeS * 0.7),
   );
+  // Forcing of the body mode: a short-correlated random push, as strong as the laugh is intense.
+  const rock = [0, 1, 2].map((k) => {
+    const f = sway(rng.fork(`rock-${k}`), n, dt, 1, params.rockForceTimeS);
+    const g = style.rockDeg * amp * (k === 0 ? 1 : 0.7);
+    for (let i = 0; i < n; i++) f[i] *= g * (0.15 + drive.effort[i]);
+    return f;
+  });
+  // The head's own trembling: random pushes on the neck spring, stronger as the laugh is intense.
+  const jitH = [0, 1, 2].map((k) => {
+    const f = sway(rng.fork(`jitter-h${k}`), n, dt, 1, params.headJitterTimeS);
+    const g = style.headJitterDeg * amp * (k === 0 ? 1 : 0.7);
+    for (let i = 0; i < n; i++) f[i] *= g * (0.15 + drive.effort[i]);
+    return f;
+  });
   const sacH = [0, 1, 2].map((k) =>
     saccades(
       rng.fork(`sac-h${k}`),
@@ -182,59 +215,60 @@ export function simulateMotion(
   const muscle = Math.round(params.muscleDelayS * drive.rate);
   const lag = Math.round(style.headLagS * drive.rate);
   const nodLag = Math.round(style.headNodLagS * drive.rate);
-  const tp = new Float64Array(n);
-  const ty = new Float64Array(n);
-  const tr = new Float64Array(n);
-  const hp = new Float64Array(n);
-  const hy = new Float64Array(n);
-  const hr = new Float64Array(n);
-  const kc = style.headCouplingGain;
+  // Torso modes kept separately (the head follows each with its own gain); outputs as 6 streams.
+  const sh = [0, 1, 2].map(() => new Float64Array(n));
+  const bo = [0, 1, 2].map(() => new Float64Array(n));
+  const out = Array.from({ length: 6 }, () => new Float64Array(n));
+  const kS = style.headShakeCoupling;
+  const kB = style.headBodyCoupling;
+  const axisGain = [1, 0.5, 0.8];
+  // The sustained part of the expiratory effort is held by the trunk's posture (the body mode's
+  // volumeFlex term); the shake mode receives the pulse-to-pulse variation around it.
+  const kHold = 1 - Math.exp(-dt / params.shakeHoldTimeS);
+  let held = 0;
   for (let i = 0; i < n; i++) {
     const e = drive.effort[i];
     const e15 = e * Math.sqrt(e);
     const ex = i >= muscle ? drive.exhale[i - muscle] : 0;
-    const jolt = amp * (0.6 + 0.8 * e) * ex;
-    tp[i] = tPitch.step(
-      style.torsoJoltDeg * jolt +
-        amp * params.volumeFlexDeg * (1 - drive.volume[i]) -
+    const force = amp * (0.6 + 0.8 * e) * ex;
+    held += kHold * (force - held);
+    const jolt = force - held;
+    sh[0][i] = shake[0].step(style.shakeDeg * jolt, dt);
+    sh[1][i] = shake[1].step(style.torsoYawShakeDeg * twist[i] * jolt, dt);
+    sh[2][i] = shake[2].step(style.torsoRollShakeDeg * side[i] * jolt, dt);
+    bo[0][i] = body[0].step(
+      amp * params.volumeFlexDeg * (1 - drive.volume[i]) -
         amp * style.torsoInhaleLiftDeg * drive.inhale[i] -
         amp * style.torsoLeanBackDeg * e15 +
+        rock[0][i] +
         swayT[0][i] +
         sacT[i],
       dt,
     );
-    ty[i] = tYaw.step(style.torsoYawJoltDeg * twist[i] * jolt + swayT[1][i], dt);
-    tr[i] = tRoll.step(style.torsoRollJoltDeg * side[i] * jolt + swayT[2][i] + 0.5 * sacT[i], dt);
+    bo[1][i] = body[1].step(rock[1][i] + swayT[1][i], dt);
+    bo[2][i] = body[2].step(rock[2][i] + swayT[2][i] + 0.5 * sacT[i], dt);
     const j = i - lag;
-    const dTp = j >= 0 ? tp[j] : 0;
-    const dTy = j >= 0 ? ty[j] : 0;
-    const dTr = j >= 0 ? tr[j] : 0;
+    const follow = (k: number) => (j >= 0 ? axisGain[k] * (kS * sh[k][j] + kB * bo[k][j]) : 0);
     const exNod = i >= nodLag ? drive.exhale[i - nodLag] : 0;
-    hp[i] = hPitch.step(
-      kc * dTp +
-        amp * style.headNodDeg * (0.6 + 0.8 * e) * exNod -
-        amp * style.headTiltBackDeg * e15 +
-        sacH[0][i] +
-        swayH[0][i],
+    const nod = amp * style.headNodDeg * (0.6 + 0.8 * e) * exNod;
+    out[0][i] = head[0].step(
+      follow(0) + nod - amp * style.headTiltBackDeg * e15 + jitH[0][i] + sacH[0][i] + swayH[0][i],
       dt,
     );
-    hy[i] = hYaw.step(
-      -0.4 * kc * dTy +
-        0.8 * amp * style.headNodDeg * twist[i] * (0.6 + 0.8 * e) * exNod +
-        gaze[i] +
-        sacH[1][i] +
-        swayH[1][i],
+    out[1][i] = head[1].step(
+      follow(1) + 0.8 * Math.abs(nod) * twist[i] + gaze[i] + jitH[1][i] + sacH[1][i] + swayH[1][i],
       dt,
     );
-    hr[i] = hRoll.step(
-      0.8 * kc * dTr + amp * params.headSideTiltDeg * episodeSide * e15 + sacH[2][i] + swayH[2][i],
+    out[2][i] = head[2].step(
+      follow(2) + amp * params.headSideTiltDeg * episodeSide * e15 + jitH[2][i] + sacH[2][i] + swayH[2][i],
       dt,
     );
+    for (let k = 0; k < 3; k++) out[3 + k][i] = sh[k][i] + bo[k][i];
   }
   const fps = params.fps;
   const nF = Math.round(plan.duration * fps);
   const noise = rng.fork('sensor');
-  const streams = [hp, hy, hr, tp, ty, tr].map((src, k) => {
+  const streams = out.map((src, k) => {
     const outS = new Float64Array(nF);
     for (let f = 0; f < nF; f++) {
       const i = Math.min(n - 1, Math.round((f / fps) * drive.rate));

@@ -10,10 +10,12 @@ import { DEFAULT_SUBJECTS, type SubjectStyle } from './subjects.ts';
 import { DEFAULT_SYNTH, type SynthParams } from './voice-synth.ts';
 
 export const GENERATOR_NAME = 'laughmotion-laugh-simulator';
-export const GENERATOR_VERSION = '1.0.0';
+export const GENERATOR_VERSION = '2.0.0';
 
 export interface SimulatorParams {
   seed: number;
+  /** The named style (styles.ts) these parameters started from. */
+  style: string;
   subjects: SubjectStyle[];
   structure: StructureParams;
   respiration: RespirationParams;
@@ -24,6 +26,7 @@ export interface SimulatorParams {
 export function defaultParams(seed = 1): SimulatorParams {
   return structuredClone({
     seed,
+    style: 'default',
     subjects: DEFAULT_SUBJECTS as SubjectStyle[],
     structure: DEFAULT_STRUCTURE,
     respiration: DEFAULT_RESPIRATION,

@@ -46,33 +46,42 @@ export interface RhythmStyle {
   highThreshold: number;
 }
 
-/** Motion style: torso and head dynamics (degrees, Hz, seconds). */
+/** Motion style: torso and head dynamics (degrees, Hz, seconds); see motion-sim.ts for the equations. */
 export interface MotionStyle {
   /** Global gain on every motion amplitude. */
   amplitude: number;
-  /** Torso natural frequency (Hz) and damping ratio of the spring-damper. Mancini 2012: 1.27-3.66 Hz. */
-  torsoFreqHz: number;
-  torsoDamping: number;
-  /** Forward torso jolt per unit exhalation pulse (deg). */
-  torsoJoltDeg: number;
+  /** Shake mode of the torso: natural frequency (Hz, near the ~5 Hz pulse rate), damping ratio. */
+  shakeFreqHz: number;
+  shakeDamping: number;
+  /** Forward torso jolt per unit exhalation pulse (deg): the pulse-locked shake. */
+  shakeDeg: number;
+  /** Sideways rock and twist per unit pulse (deg, times a per-bout side factor). */
+  torsoRollShakeDeg: number;
+  torsoYawShakeDeg: number;
+  /** Body mode of the torso: natural frequency (Hz; Mancini 2012: 1.27-3.66 Hz) and damping ratio. */
+  bodyFreqHz: number;
+  bodyDamping: number;
+  /** Effort-weighted random forcing of the body mode (deg): the swaying. */
+  rockDeg: number;
   /** Backward lift per unit inhalation flow (deg). */
   torsoInhaleLiftDeg: number;
-  /** Backward lean at full loudness (deg): "the whole body is often thrown backward". */
+  /** Backward lean at full effort (deg): "the whole body is often thrown backward". */
   torsoLeanBackDeg: number;
-  /** Sideways rock per pulse (deg) and twist per pulse (deg). */
-  torsoRollJoltDeg: number;
-  torsoYawJoltDeg: number;
   /** Head natural frequency (Hz), damping of the neck spring-damper. */
   headFreqHz: number;
   headDamping: number;
-  /** Lag (s) and gain of the head following the torso (head relative angle follows torso deviation). */
+  /** Lag (s) of the head after the torso, and its gains on the torso's shake and body modes
+   * (positive: carried along; negative: counter-rotating, gaze stabilisation). */
   headLagS: number;
-  headCouplingGain: number;
-  /** Own head nod per pulse (deg) and its lag after the pulse (s). */
+  headShakeCoupling: number;
+  headBodyCoupling: number;
+  /** Own head nod per pulse (deg; negative rocks the head back) and its lag after the pulse (s). */
   headNodDeg: number;
   headNodLagS: number;
-  /** Head tilt back at full loudness during forced exhalation (deg). */
+  /** Head tilt back at full effort during forced exhalation (deg). */
   headTiltBackDeg: number;
+  /** The head's own trembling: effort-weighted random forcing of the neck spring (deg). */
+  headJitterDeg: number;
   /** Saccadic trembling: step size sd (deg) and mean interval (s). */
   saccadeDeg: number;
   saccadeIntervalS: number;
@@ -96,23 +105,28 @@ export interface SubjectStyle {
 
 const baseMotion: MotionStyle = {
   amplitude: 1,
-  torsoFreqHz: 2.8,
-  torsoDamping: 0.4,
-  torsoJoltDeg: 7,
+  shakeFreqHz: 4.8,
+  shakeDamping: 0.3,
+  shakeDeg: 4,
+  torsoRollShakeDeg: 1.2,
+  torsoYawShakeDeg: 0.8,
+  bodyFreqHz: 2.4,
+  bodyDamping: 0.3,
+  rockDeg: 1.5,
   torsoInhaleLiftDeg: 2.5,
-  torsoLeanBackDeg: 9,
-  torsoRollJoltDeg: 2,
-  torsoYawJoltDeg: 1.2,
-  headFreqHz: 3.6,
-  headDamping: 0.38,
-  headLagS: 0.06,
-  headCouplingGain: 0.7,
-  headNodDeg: 3,
-  headNodLagS: 0.05,
-  headTiltBackDeg: 8,
-  saccadeDeg: 0.5,
+  torsoLeanBackDeg: 14,
+  headFreqHz: 7,
+  headDamping: 0.6,
+  headLagS: 0.04,
+  headShakeCoupling: 0.6,
+  headBodyCoupling: 0.3,
+  headNodDeg: 1.5,
+  headNodLagS: 0.04,
+  headTiltBackDeg: 6,
+  headJitterDeg: 2,
+  saccadeDeg: 0.4,
   saccadeIntervalS: 0.18,
-  swayDeg: 1.2,
+  swayDeg: 1,
   swayTimeS: 1.5,
   gazeShiftDeg: 2.5,
   gazeIntervalS: 2.5,
@@ -122,7 +136,8 @@ export const DEFAULT_SUBJECTS: readonly SubjectStyle[] = [
   {
     id: 's1',
     episodes: 103,
-    description: 'low voice, slower pulses (4.6 Hz), moderate motion, head tightly coupled to the torso',
+    description:
+      'low voice, slower pulses (4.6 Hz); the strong shaker: large pulse-locked torso shake, head closely coupled',
     voice: {
       f0MedianHz: 255,
       f0LoudnessSemitones: 9,
@@ -144,12 +159,26 @@ export const DEFAULT_SUBJECTS: readonly SubjectStyle[] = [
       arousalConcentration: 5,
       highThreshold: 0.45,
     },
-    motion: { ...baseMotion, amplitude: 0.9, torsoFreqHz: 2.8, headLagS: 0.05, headCouplingGain: 0.85 },
+    // The strong shaker: a large, lightly damped pulse-locked shake, head carried along closely.
+    motion: {
+      ...baseMotion,
+      shakeDeg: 7.5,
+      shakeDamping: 0.25,
+      bodyFreqHz: 2.6,
+      rockDeg: 1,
+      torsoLeanBackDeg: 16,
+      headLagS: 0.03,
+      headShakeCoupling: 0.45,
+      headNodDeg: 1,
+      headNodLagS: 0.09,
+      saccadeDeg: 0.6,
+    },
   },
   {
     id: 's2',
     episodes: 102,
-    description: 'high voice, fast pulses (5.2 Hz), smaller motion, strong head tilt-back',
+    description:
+      'high voice, fast pulses (5.2 Hz); the stiff one: small shake, little sway or lean, strong head tilt-back',
     voice: {
       f0MedianHz: 430,
       f0LoudnessSemitones: 8,
@@ -171,21 +200,30 @@ export const DEFAULT_SUBJECTS: readonly SubjectStyle[] = [
       arousalConcentration: 4,
       highThreshold: 0.45,
     },
+    // The stiff one: a small, damped shake, little sway and lean; the head does the tilting back.
     motion: {
       ...baseMotion,
-      amplitude: 0.75,
-      torsoFreqHz: 3.2,
-      headFreqHz: 4.2,
-      headLagS: 0.07,
-      headCouplingGain: 0.6,
-      headTiltBackDeg: 11,
-      headNodDeg: 2.4,
+      shakeFreqHz: 5.6,
+      shakeDamping: 0.45,
+      shakeDeg: 3,
+      bodyFreqHz: 3.2,
+      bodyDamping: 0.5,
+      rockDeg: 0.4,
+      torsoLeanBackDeg: 5,
+      torsoInhaleLiftDeg: 1.2,
+      swayDeg: 0.5,
+      headLagS: 0.05,
+      headShakeCoupling: 0.5,
+      headTiltBackDeg: 12,
+      headNodDeg: 1.2,
+      headJitterDeg: 1,
     },
   },
   {
     id: 's3',
     episodes: 54,
-    description: 'mid voice, 4.9 Hz pulses, large motion, loose and slower head-torso coupling',
+    description:
+      'mid voice, 4.9 Hz pulses; the swayer: medium shake, large slow 1.3-3.7 Hz body movement, deep lean',
     voice: {
       f0MedianHz: 340,
       f0LoudnessSemitones: 10,
@@ -207,17 +245,20 @@ export const DEFAULT_SUBJECTS: readonly SubjectStyle[] = [
       arousalConcentration: 4,
       highThreshold: 0.45,
     },
+    // The swayer: a medium shake (between s1's and s2's), a loose slow body mode that rings at
+    // ~1.9 Hz, a deep lean, and a looser, later head.
     motion: {
       ...baseMotion,
-      amplitude: 1.3,
-      torsoFreqHz: 2.4,
-      torsoDamping: 0.35,
-      torsoLeanBackDeg: 12,
-      headFreqHz: 3.2,
-      headLagS: 0.1,
-      headCouplingGain: 0.5,
-      saccadeDeg: 0.7,
+      shakeDeg: 4.5,
+      bodyFreqHz: 1.9,
+      bodyDamping: 0.18,
+      rockDeg: 3,
+      torsoLeanBackDeg: 17,
       swayDeg: 1.6,
+      headLagS: 0.06,
+      headShakeCoupling: 0.5,
+      headBodyCoupling: 0.4,
+      saccadeDeg: 0.6,
     },
   },
 ];

@@ -1,0 +1,107 @@
+/**
+ * Named simulator styles: small, self-describing parameter overrides (deep-merged into the defaults
+ * like a --params file, subjects by id) that make SIMULATED corpora in other regimes, so a method
+ * chosen on one corpus can be checked on another it was not tuned on. The style id is stored in
+ * corpus.json with all the merged parameters.
+ */
+import { defaultParams, mergeParams, type SimulatorParams, validateParams } from './params.ts';
+
+export interface SimulatorStyle {
+  id: string;
+  description: string;
+  /** Deep-merged into defaultParams (see params.ts mergeParams). */
+  override: Record<string, unknown>;
+}
+
+/** Head counter-rotating against the torso (gaze stabilisation), for every subject of `alt`. */
+const counterRotatingHead = {
+  headFreqHz: 8,
+  headDamping: 0.7,
+  headLagS: 0.02,
+  headShakeCoupling: -0.7,
+  headBodyCoupling: -0.5,
+  headNodDeg: -1,
+  headNodLagS: 0.03,
+};
+
+export const STYLES: readonly SimulatorStyle[] = [
+  {
+    id: 'default',
+    description:
+      's1 the strong shaker, s2 the stiff one, s3 (held out) the swayer with a shake between theirs; ' +
+      'head carried along with the torso (positive head-torso velocity correlation)',
+    override: {},
+  },
+  {
+    id: 'alt',
+    description:
+      'a second regime: wider pulse-rate range (s1 slower, s2 faster), head counter-rotating against ' +
+      'the torso (negative head-torso velocity correlation), longer muscle delay, shake modes tuned ' +
+      'off the pulse rate, stronger lean, and s2 the strong shaker, s1 the stiff one, s3 between',
+    override: {
+      structure: { minRateHz: 3.5, maxRateHz: 6.2 },
+      motion: { muscleDelayS: 0.05, shakeHoldTimeS: 0.4 },
+      subjects: [
+        {
+          id: 's1',
+          rhythm: { pulseRateHz: 3.9 },
+          motion: {
+            ...counterRotatingHead,
+            shakeFreqHz: 6,
+            shakeDamping: 0.5,
+            shakeDeg: 2.5,
+            bodyFreqHz: 3.4,
+            bodyDamping: 0.55,
+            rockDeg: 0.5,
+            torsoLeanBackDeg: 7,
+            headTiltBackDeg: 15,
+            headJitterDeg: 1,
+            swayDeg: 0.5,
+          },
+        },
+        {
+          id: 's2',
+          rhythm: { pulseRateHz: 5.5 },
+          motion: {
+            ...counterRotatingHead,
+            shakeFreqHz: 4.6,
+            shakeDamping: 0.3,
+            shakeDeg: 14,
+            headJitterDeg: 3,
+            bodyFreqHz: 2,
+            bodyDamping: 0.3,
+            rockDeg: 1.5,
+            torsoLeanBackDeg: 16,
+          },
+        },
+        {
+          id: 's3',
+          rhythm: { pulseRateHz: 4.4 },
+          motion: {
+            ...counterRotatingHead,
+            shakeFreqHz: 4.6,
+            shakeDeg: 5,
+            bodyFreqHz: 1.5,
+            bodyDamping: 0.2,
+            rockDeg: 2.5,
+            torsoLeanBackDeg: 15,
+          },
+        },
+      ],
+    },
+  },
+];
+
+export function styleOf(id: string): SimulatorStyle {
+  const s = STYLES.find((x) => x.id === id);
+  if (!s) throw new RangeError(`unknown style "${id}" (known: ${STYLES.map((x) => x.id).join(', ')})`);
+  return s;
+}
+
+/** The parameters of a named style, validated. */
+export function styleParams(id: string, seed = 1): SimulatorParams {
+  const params = mergeParams(defaultParams(seed), styleOf(id).override);
+  params.style = id;
+  validateParams(params, `style ${id}`);
+  return params;
+}
