@@ -58,6 +58,8 @@ export {
   type SynthesisOptions,
 } from './synthesis/synthesize.ts';
 export { synthesizeFace, type FaceOptions } from './face/synthesize-face.ts';
+export type { FaceShape, FaceTrack } from './face/face-shapes.ts';
+export { laughFromAudio, type Laugh, type LaughOptions } from './laugh.ts';
 export type { LhmmParams, TplhmmParams, CtplhmmParams } from './models/model-types.ts';
 
 // Objective evaluation (paper section 4.1 and beyond).

@@ -8,3 +8,9 @@ export {
   type ParallelAnalysisOptions,
 } from './analysis/node/parallel-analysis.ts';
 export { loadPhoneModelFile } from './transcription/load-model-file.ts';
+export {
+  DEFAULT_MODEL_FILES,
+  loadBundleFile,
+  loadDefaultBundle,
+  loadDefaultPhoneModel,
+} from './node-models.ts';

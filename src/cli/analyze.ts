@@ -31,7 +31,11 @@ export type CliTranscriber = (
   file: string,
 ) => Promise<CliTranscription>;
 
-const HOOK = join(dirname(fileURLToPath(import.meta.url)), '../transcription/cli-hook.ts');
+// .ts from the sources (tsx), .js from dist/ (the npm package).
+const HOOK = join(
+  dirname(fileURLToPath(import.meta.url)),
+  `../transcription/cli-hook${import.meta.url.endsWith('.ts') ? '.ts' : '.js'}`,
+);
 
 async function loadTranscriber(): Promise<CliTranscriber | null> {
   if (!existsSync(HOOK)) return null;

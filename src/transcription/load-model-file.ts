@@ -3,7 +3,7 @@
  * fetches the two files and calls loadPhoneModel itself.)
  */
 import { readFile } from 'node:fs/promises';
-import path from 'node:path';
+import { fileURLToPath } from 'node:url';
 import { FormatError } from '../core/errors.ts';
 import type { OrtModule } from './classifier.ts';
 import { loadPhoneModel, type PhoneModel } from './phone-model.ts';
@@ -11,7 +11,8 @@ import { loadPhoneModel, type PhoneModel } from './phone-model.ts';
 /** The sidecar of `x.onnx` is `x.json`. */
 export const sidecarPathOf = (onnxPath: string): string => onnxPath.replace(/\.onnx$/i, '') + '.json';
 
-export const DEFAULT_MODEL_PATH = path.join('models', 'phones.onnx');
+// Next to the package's sources and dist/ alike, so it does not depend on the working directory.
+export const DEFAULT_MODEL_PATH = fileURLToPath(new URL('../../models/phones.onnx', import.meta.url));
 
 export async function loadPhoneModelFile(
   onnxPath = DEFAULT_MODEL_PATH,

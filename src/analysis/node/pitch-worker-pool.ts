@@ -24,10 +24,14 @@ export class PitchWorkerPool {
   constructor(size: number) {
     if (!(Number.isInteger(size) && size >= 1))
       throw new RangeError(`pool size must be an integer >= 1, got ${size}`);
-    const api = import.meta.resolve('tsx/esm/api');
-    const body = new URL('./pitch-worker.ts', import.meta.url).href;
+    // Compiled (dist/, the npm package) the worker is plain JavaScript and needs no tsx.
+    const compiled = import.meta.url.endsWith('.js');
+    const body = new URL(compiled ? './pitch-worker.js' : './pitch-worker.ts', import.meta.url).href;
+    const register = compiled
+      ? ''
+      : `const { register } = await import(${JSON.stringify(import.meta.resolve('tsx/esm/api'))}); register();`;
     // The worker says 'up' once its module (and so its message handler) is loaded.
-    const code = `const { register } = await import(${JSON.stringify(api)}); register(); await import(${JSON.stringify(body)}); (await import('node:worker_threads')).parentPort.postMessage('up');`;
+    const code = `${register} await import(${JSON.stringify(body)}); (await import('node:worker_threads')).parentPort.postMessage('up');`;
     const boot = new URL(`data:text/javascript,${encodeURIComponent(code)}`);
     for (let i = 0; i < size; i++) {
       const w = new Worker(boot);

@@ -1,0 +1,248 @@
+#!/usr/bin/env node
+/**
+ * The `laughmotion` command (package.json `bin`): `synth` turns a laugh recording into an animation
+ * file; `analyze`, `corpus`, `train` and `evaluate` dispatch to the repository's CLI modules.
+ * Exit codes: 0 ok, 1 runtime failure (the message names the file), 2 usage error.
+ */
+import { existsSync, readFileSync, realpathSync, writeFileSync } from 'node:fs';
+import { extname } from 'node:path';
+import { fileURLToPath } from 'node:url';
+import { parseArgs } from 'node:util';
+import { analyseAudioParallel, closeSharedPitchPools } from '../analysis/node/parallel-analysis.ts';
+import { readAudioFile } from '../analysis/node/read-audio-file.ts';
+import { curvesJson } from '../app/exports.ts';
+import type { AudioFeatures, PhoneSegment } from '../core/types.ts';
+import { motionToBvh, writeBvh } from '../formats/bvh.ts';
+import { readLaughTextGrid } from '../formats/laugh-textgrid.ts';
+import { writeMotionCsv } from '../formats/motion-csv.ts';
+import { type Laugh, laughFromAudio } from '../laugh.ts';
+import { MODEL_TYPES, type ModelType } from '../models/bundle.ts';
+import { DEFAULT_MODEL_FILES, loadBundleFile, loadDefaultPhoneModel } from '../node-models.ts';
+import { main as analyzeMain } from './analyze.ts';
+
+/** A usage error: printed with the command's help, exit code 2. */
+class UsageError extends Error {}
+
+const SOURCE = import.meta.url.endsWith('.ts');
+const EXT = SOURCE ? '.ts' : '.js';
+
+const TOP_HELP = `laughmotion: upper-body laughter animation from laughter audio (Ding et al., IVA 2014)
+
+usage: laughmotion <command> [options]    (laughmotion <command> --help for details)
+
+commands:
+  synth <audio> -o <out.bvh|out.json|out.csv>   synthesize head and torso motion (and the face, in .json)
+  analyze <audio> [--out x.json|x.TextGrid]     Praat pitch and intensity, and the automatic transcription
+  corpus | train | evaluate                     the study kit (from a clone of the repository)
+
+exit codes: 0 ok, 1 failure (the message names the file), 2 usage error`;
+
+const SYNTH_HELP = `usage: laughmotion synth <audio> -o <out.bvh|out.json|out.csv> [options]
+
+Analyses the audio (pitch, energy), transcribes its pseudo-phonemes with the shipped recognizer
+(unless --textgrid gives them), and synthesizes 6 head/torso angles at 125 fps.
+
+  -o, --out <file>       .bvh (skeleton + motion), .json (angles, face weights, phones, features;
+                         format laughmotion-curves v1) or .csv (time_s + 6 angles, degrees)
+  --model <m>            lhmm | tplhmm | ctplhmm (default ctplhmm)
+  --seed <n>             integer seed (default 1); the same seed gives the same motion
+  --textgrid <file>      phones from a Praat TextGrid (tiers "phones" and "intensity")
+  --bundle <file>        a model bundle (default: the shipped models/default.json)
+  --expressiveness <g>   motion gain around the rest pose, 0..4 (default 1)
+  -q, --quiet            no progress on stderr
+  -h, --help             this help
+
+The audio: WAV (any PCM/float format); Ogg, MP3, FLAC... through sox or ffmpeg when installed.
+(.glb output is not offered: three's GLTFExporter needs browser APIs; the demo page exports GLB.)`;
+
+const ANALYZE_HELP = `usage: laughmotion analyze <audio> [--out <file.json | file.TextGrid>]
+
+Praat-exact pitch and intensity at 125 fps and the automatic pseudo-phoneme transcription;
+prints a summary; --out writes the tracks (JSON) or the transcription (TextGrid).`;
+
+const STUDY_KIT = ['corpus', 'train', 'evaluate'] as const;
+
+function progress(quiet: boolean, text: string): void {
+  if (!quiet) process.stderr.write(`laughmotion: ${text}\n`);
+}
+
+function intOption(name: string, value: string | undefined, fallback: number): number {
+  if (value === undefined) return fallback;
+  const n = Number(value);
+  if (!Number.isSafeInteger(n)) throw new UsageError(`--${name}: expected an integer, found "${value}"`);
+  return n;
+}
+
+/** The take as plain JSON (the demo page's "JSON curves" export, format laughmotion-curves v1). */
+function curvesText(laugh: Laugh, label: string): string {
+  return curvesJson({
+    label,
+    model: laugh.model,
+    seed: laugh.seed,
+    motion: laugh.motion,
+    face: laugh.face,
+    phones: laugh.phones,
+    features: laugh.features,
+  });
+}
+
+async function synth(argv: string[]): Promise<number> {
+  const { values, positionals } = parseArgs({
+    args: argv,
+    allowPositionals: true,
+    options: {
+      out: { type: 'string', short: 'o' },
+      model: { type: 'string' },
+      seed: { type: 'string' },
+      textgrid: { type: 'string' },
+      bundle: { type: 'string' },
+      expressiveness: { type: 'string' },
+      quiet: { type: 'boolean', short: 'q' },
+      help: { type: 'boolean', short: 'h' },
+    },
+  });
+  if (values.help) {
+    console.log(SYNTH_HELP);
+    return 0;
+  }
+  if (positionals.length !== 1) throw new UsageError('synth: expected one audio file');
+  const input = positionals[0];
+  const out = values.out;
+  if (!out) throw new UsageError('synth: -o <out.bvh|out.json|out.csv> is required');
+  const kind = extname(out).toLowerCase();
+  if (kind === '.glb' || kind === '.gltf')
+    throw new UsageError(
+      `${out}: glTF output needs browser APIs (three's GLTFExporter); write .bvh or .json, or export GLB from the demo page`,
+    );
+  if (!['.bvh', '.json', '.csv'].includes(kind))
+    throw new UsageError(`${out}: expected a .bvh, .json or .csv file name`);
+  const model = (values.model ?? 'ctplhmm') as ModelType;
+  if (!MODEL_TYPES.includes(model))
+    throw new UsageError(`--model: expected one of ${MODEL_TYPES.join(', ')}, found "${values.model}"`);
+  const seed = intOption('seed', values.seed, 1);
+  let expressiveness: number | undefined;
+  if (values.expressiveness !== undefined) {
+    expressiveness = Number(values.expressiveness);
+    if (!(expressiveness >= 0 && expressiveness <= 4))
+      throw new UsageError(`--expressiveness: expected a number in [0, 4], found "${values.expressiveness}"`);
+  }
+  const quiet = values.quiet ?? false;
+
+  const t0 = performance.now();
+  const audio = readAudioFile(input);
+  const seconds = (audio.channels[0]?.length ?? 0) / audio.sampleRate;
+  let phones: PhoneSegment[] | undefined;
+  if (values.textgrid) {
+    const tgFile = values.textgrid;
+    if (!existsSync(tgFile)) throw new Error(`${tgFile}: no such file`);
+    const tg = readLaughTextGrid(new Uint8Array(readFileSync(tgFile)), tgFile);
+    for (const w of tg.warnings) progress(quiet, `warning: ${w}`);
+    phones = tg.phones;
+  }
+  const bundleFile = values.bundle ?? DEFAULT_MODEL_FILES.bundle;
+  if (!existsSync(bundleFile)) throw new Error(`${bundleFile}: no such file`);
+  progress(quiet, `${input}: ${seconds.toFixed(2)} s at ${audio.sampleRate} Hz; pitch and energy ...`);
+  let features: AudioFeatures;
+  try {
+    features = (await analyseAudioParallel(audio, { source: input })).features;
+  } finally {
+    await closeSharedPitchPools();
+  }
+  const phoneModel = phones ? undefined : await loadDefaultPhoneModel();
+  try {
+    if (!phones) progress(quiet, `${input}: transcribing pseudo-phonemes ...`);
+    const bundle = await loadBundleFile(bundleFile);
+    progress(quiet, `${input}: synthesizing (${model.toUpperCase()}, seed ${seed}) ...`);
+    const laugh = await laughFromAudio(audio, bundle, {
+      model,
+      seed,
+      features,
+      name: input,
+      ...(phones ? { phones } : {}),
+      ...(phoneModel ? { phoneModel } : {}),
+      ...(expressiveness === undefined ? {} : { expressiveness }),
+    });
+    const text =
+      kind === '.bvh'
+        ? writeBvh(motionToBvh(laugh.motion))
+        : kind === '.csv'
+          ? writeMotionCsv(laugh.motion)
+          : curvesText(laugh, `${model} seed ${seed}`);
+    writeFileSync(out, text);
+    const frames = laugh.motion.streams[0]?.length ?? 0;
+    const nonSilent = laugh.phones.filter((p) => p.label !== 'sil').length;
+    progress(
+      quiet,
+      `wrote ${out}: ${frames} frames at ${laugh.motion.fps} fps, ${nonSilent} phones (${laugh.phonesSource}), ${((performance.now() - t0) / 1000).toFixed(1)} s`,
+    );
+    return 0;
+  } finally {
+    await phoneModel?.classifier.release();
+  }
+}
+
+async function analyze(argv: string[]): Promise<number> {
+  if (argv.includes('--help') || argv.includes('-h')) {
+    console.log(ANALYZE_HELP);
+    return 0;
+  }
+  return analyzeMain(argv);
+}
+
+/**
+ * corpus / train / evaluate run their module as a script, which reads process.argv and sets the
+ * exit code itself when its (possibly still running) work ends: null = leave the process alone.
+ */
+async function studyKit(command: (typeof STUDY_KIT)[number], argv: string[]): Promise<number | null> {
+  const file = fileURLToPath(new URL(`./${command}${EXT}`, import.meta.url));
+  if (!existsSync(file)) {
+    console.error(
+      `laughmotion ${command}: part of the study kit, which runs from a clone of the repository\n` +
+        `  (its worker threads and plotting libraries are not in the npm package):\n` +
+        `  git clone <repository> && cd laughmotion && npm ci && npm run ${command} -- ${argv.join(' ')}`,
+    );
+    return 1;
+  }
+  process.argv = [process.argv[0], file, ...argv];
+  await import(file);
+  return null;
+}
+
+export async function main(argv: string[]): Promise<number | null> {
+  const [command, ...rest] = argv;
+  try {
+    if (command === undefined || command === '--help' || command === '-h' || command === 'help') {
+      console.log(TOP_HELP);
+      return command === undefined ? 2 : 0;
+    }
+    if (command === '--version' || command === '-v') {
+      const pkg = JSON.parse(readFileSync(new URL('../../package.json', import.meta.url), 'utf8')) as {
+        version: string;
+      };
+      console.log(pkg.version);
+      return 0;
+    }
+    if (command === 'synth') return await synth(rest);
+    if (command === 'analyze') return await analyze(rest);
+    if ((STUDY_KIT as readonly string[]).includes(command))
+      return await studyKit(command as (typeof STUDY_KIT)[number], rest);
+    throw new UsageError(`unknown command "${command}"`);
+  } catch (e) {
+    if (e instanceof UsageError || (e as { code?: string }).code?.startsWith('ERR_PARSE_ARGS')) {
+      console.error(`laughmotion: ${(e as Error).message}`);
+      console.error(command === 'synth' ? SYNTH_HELP : TOP_HELP);
+      return 2;
+    }
+    console.error(`laughmotion: error: ${(e as Error).message}`);
+    return 1;
+  }
+}
+
+// Run when this file is the entry point, also through npm's node_modules/.bin symlink.
+const invoked = process.argv[1];
+if (invoked && existsSync(invoked) && realpathSync(invoked) === fileURLToPath(import.meta.url)) {
+  // process.exit: onnxruntime's threads would otherwise keep the process alive.
+  main(process.argv.slice(2)).then((code) => {
+    if (code !== null) process.exit(code);
+  });
+}
