@@ -1,7 +1,8 @@
 /**
  * `npm run evaluate -- --corpus <dir> --test-subject <id> --bundle models/default.json [--seeds 3] [--out reports/]`
- * Objective evaluation of issue 4 (paper section 4.1 and beyond): prints the tables, writes
- * <out>/evaluation.json (every number + bundle provenance + corpus seed), <out>/evaluation.svg and .png.
+ * Objective evaluation (paper section 4.1 and beyond): prints the tables, writes <out>/evaluation.json
+ * (every number + bundle provenance + corpus seed), <out>/evaluation.svg and .png.
+ * Quick check while developing the models: `--motion-only --episodes 20 --seeds 1`.
  */
 import { mkdir, readFile, writeFile } from 'node:fs/promises';
 import path from 'node:path';
@@ -9,7 +10,7 @@ import { parseArgs } from 'node:util';
 import { extractFeatures } from '../analysis/features.ts';
 import { FormatError } from '../core/errors.ts';
 import { readCorpus } from '../corpus/corpus-reader.ts';
-import { bundleAccess, bundleSummary } from '../evaluation/bundle-access.ts';
+import { bundleAccess, bundleSummary, type ExtraSynthesisOptions } from '../evaluation/bundle-access.ts';
 import {
   DEFAULT_OPTIONS,
   evaluate,
@@ -33,7 +34,12 @@ const USAGE = `usage: npm run evaluate -- --corpus DIR --test-subject ID --bundl
   --window-policy P     context (default) | skip: phone realizations shorter than --min-window
   --min-window S        seconds (default 1)
   --permutations N      circular-shift permutations for the dependency test (default 999)
-  --quick               fewer permutations (199), rules fractional,integer, output means only`;
+  --quick               fewer permutations (199), rules fractional,integer, output means only
+  --motion-only         skip Table 1 and the stream dependency: motion metrics, laugh figures, verdict only
+  --episodes N          only the first N test episodes (natural order of their names)
+  --verdict-models LIST the models the done-when targets apply to (default ctplhmm)
+  --synthesis-options J JSON object passed to synthesize() with every call, e.g. '{"expressiveness":1.5}'
+                        (model, seed and output are set by the evaluation)`;
 
 function fail(msg: string): never {
   process.stderr.write(`${msg}\n\n${USAGE}\n`);
@@ -74,6 +80,10 @@ async function main(): Promise<void> {
         'min-window': { type: 'string' },
         permutations: { type: 'string' },
         quick: { type: 'boolean' },
+        'motion-only': { type: 'boolean' },
+        episodes: { type: 'string' },
+        'verdict-models': { type: 'string' },
+        'synthesis-options': { type: 'string' },
         help: { type: 'boolean' },
       },
     }).values;
@@ -118,6 +128,32 @@ async function main(): Promise<void> {
   if (!Number.isInteger(permutations) || permutations < 0)
     fail('--permutations must be a non-negative integer');
   const outDir = (args.out as string | undefined) ?? 'reports';
+  const motionOnly = Boolean(args['motion-only']);
+  const episodesArg = args.episodes as string | undefined;
+  const maxEpisodes = episodesArg === undefined ? Number.POSITIVE_INFINITY : Number(episodesArg);
+  if (!(Number.isInteger(maxEpisodes) && maxEpisodes >= 1) && episodesArg !== undefined)
+    fail(`--episodes must be a positive integer, got "${episodesArg}"`);
+  const verdictModels = list<ModelName>(
+    'verdict-models',
+    args['verdict-models'] as string | undefined,
+    MODELS,
+    DEFAULT_OPTIONS.verdictModels,
+  );
+  for (const m of verdictModels)
+    if (!models.includes(m)) fail(`--verdict-models: ${m} is not among the evaluated --models`);
+  let synthesisOptions: ExtraSynthesisOptions = {};
+  const synthArg = args['synthesis-options'] as string | undefined;
+  if (synthArg !== undefined) {
+    try {
+      synthesisOptions = JSON.parse(synthArg);
+    } catch (e) {
+      fail(`--synthesis-options: not JSON (${(e as Error).message})`);
+    }
+    if (typeof synthesisOptions !== 'object' || synthesisOptions === null || Array.isArray(synthesisOptions))
+      fail('--synthesis-options must be a JSON object');
+    for (const k of ['model', 'seed', 'output'])
+      if (k in synthesisOptions) fail(`--synthesis-options: "${k}" is set by the evaluation`);
+  }
 
   const t0 = performance.now();
   // The corpus first: a missing file is reported before anything is computed.
@@ -129,6 +165,8 @@ async function main(): Promise<void> {
   const bundle = parseBundle(bundleText, bundlePath);
   if (corpus.episodes.length === 0)
     throw new FormatError(corpusDir, `subject ${subject}`, 'at least one episode', 'none');
+  const totalEpisodes = corpus.episodes.length;
+  corpus.episodes = corpus.episodes.slice(0, maxEpisodes);
   if (bundle.provenance.trainingSubjects.includes(subject)) {
     process.stderr.write(`WARNING: test subject ${subject} is one of the bundle's training subjects\n`);
   }
@@ -141,17 +179,23 @@ async function main(): Promise<void> {
     generator?: { name?: string; version?: string };
   } | null;
   const simulated = meta?.simulated === true;
+  const subset =
+    corpus.episodes.length < totalEpisodes
+      ? `, first ${corpus.episodes.length} of ${totalEpisodes} episodes of ${subject}`
+      : '';
   const label = simulated
-    ? `measured on the simulated corpus (seed ${meta?.seed ?? '?'})`
-    : `measured on corpus ${path.basename(path.resolve(corpusDir))}`;
+    ? `measured on the simulated corpus (seed ${meta?.seed ?? '?'}${subset})`
+    : `measured on corpus ${path.basename(path.resolve(corpusDir))}${subset}`;
 
-  const result = evaluate(corpus.episodes, features, bundleAccess(bundle), {
+  const result = evaluate(corpus.episodes, features, bundleAccess(bundle, synthesisOptions), {
     seeds,
     models,
     outputs,
     ptRules,
     window: { policy, minSeconds },
     permutations,
+    motionOnly,
+    verdictModels,
     onProgress: (m) => process.stderr.write(`  ${m}\n`),
   });
   result.timings.readCorpusAndFeatures = readSeconds;
@@ -166,8 +210,11 @@ async function main(): Promise<void> {
       seed: meta?.seed ?? null,
       generator: meta?.generator ?? null,
       testSubject: subject,
+      episodesEvaluated: corpus.episodes.length,
+      episodesOfSubject: totalEpisodes,
       warnings: corpus.warnings.length,
     },
+    synthesisOptions,
     bundle: {
       path: path.resolve(bundlePath),
       provenance: bundle.provenance,

@@ -4,17 +4,21 @@ import type { Bundle } from '../models/bundle.ts';
 import { resolveGenerator } from '../models/bundle.ts';
 import type { LhmmParams } from '../models/model-types.ts';
 import { splitPosture } from '../models/posture.ts';
-import { synthesize, synthesizeDetailed } from '../synthesis/synthesize.ts';
+import { type SynthesisOptions, synthesize, synthesizeDetailed } from '../synthesis/synthesize.ts';
 import type { ModelAccess } from './evaluate.ts';
 
-export function bundleAccess(bundle: Bundle): ModelAccess {
+/** Synthesis options the evaluation passes through unchanged (it sets model, seed and output itself). */
+export type ExtraSynthesisOptions = Omit<Partial<SynthesisOptions>, 'model' | 'seed' | 'output'>;
+
+export function bundleAccess(bundle: Bundle, extra: ExtraSynthesisOptions = {}): ModelAccess {
   return {
     synthesize: (ep, features, model, seed, output) =>
-      synthesize(bundle, { phones: ep.phones, features }, { model, seed, output }),
+      synthesize(bundle, { phones: ep.phones, features }, { ...extra, model, seed, output }),
     // The models see the shake: the stream minus the bundle's posture low-pass (src/models/posture.ts).
     modelledSignal: (x) => splitPosture(x, bundle.postureWindow).shake,
     synthesizeStates: (ep, features, model, seed) =>
-      synthesizeDetailed(bundle, { phones: ep.phones, features }, { model, seed, output: 'means' }).states,
+      synthesizeDetailed(bundle, { phones: ep.phones, features }, { ...extra, model, seed, output: 'means' })
+        .states,
     lhmm(key: GeneratorKey, stream: number): LhmmParams | null {
       if (!bundle.generators[key]) return null;
       return resolveGenerator(bundle, key).entry.lhmm?.chains[stream] ?? null;

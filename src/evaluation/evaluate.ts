@@ -17,9 +17,19 @@ import {
   otherEpisodeMotion,
   stillMotion,
 } from './baselines.ts';
+import { PEAK_LAG_SECONDS, PULSE_BAND, vowelOnsets } from './laugh-metrics.ts';
+import {
+  DEFAULT_CRITERIA,
+  type LaughSystem,
+  type LaughVerdict,
+  laughSystem,
+  laughVerdict,
+} from './laugh-verdict.ts';
 import {
   AXIS_NAMES,
   compareMotionStats,
+  type LaughMotion,
+  laughMotion,
   type MotionComparison,
   MotionStats,
   realCorrelations,
@@ -95,6 +105,18 @@ export interface EvaluationOptions {
   figureEpisodes: number;
   /** Threshold for the per-realization "fraction with error below" (algorithms.md 4.4 step 6). */
   goodError: number;
+  /**
+   * Skip the Table 1 periodicity errors and the stream dependency: only the motion metrics (MotionStats
+   * and the laugh-motion figures with their verdict). The real motion is still PT-analysed once with the
+   * primary rule, for the oscillator baseline's frequency and amplitude.
+   */
+  motionOnly: boolean;
+  /** The models the done-when targets apply to (every model must still beat the baselines). */
+  verdictModels: readonly ModelName[];
+  /** Circular shifts of each episode's vowel onsets for the pulse-sync chance rate. */
+  pulseShifts: number;
+  /** Seed of those shifts (the same shifts for every system). */
+  pulseSeed: number;
   onProgress?: (message: string) => void;
 }
 
@@ -111,6 +133,10 @@ export const DEFAULT_OPTIONS: EvaluationOptions = {
   maxLagSeconds: 0.5,
   figureEpisodes: 3,
   goodError: 0.2,
+  motionOnly: false,
+  verdictModels: ['ctplhmm'],
+  pulseShifts: 20,
+  pulseSeed: 1,
 };
 
 export interface FeatureCell {
@@ -169,18 +195,33 @@ export interface EvaluationResult {
     realStreamsWithoutPeriod: number;
   };
   paper: typeof PAPER_TABLE1;
+  /** Empty with motionOnly. */
   table1: Table1Result[];
+  /** Null with motionOnly. */
   dependency: {
     real: { summary: DependencySummary; generators: GeneratorDependency[] };
     synthetic: Partial<Record<ModelName, DependencySummary>>;
     note: string;
-  };
+  } | null;
   beyond: {
     output: OutputMode;
     systems: Partial<Record<SystemName, MotionComparison & { seedSpread: Record<string, number> }>>;
     real: ReturnType<typeof realCorrelations>;
     axisNames: readonly string[];
   }[];
+  /**
+   * Does the body laugh (laugh-metrics.ts)? Per output mode: the real motion's figures and each
+   * system's, as ratios to real where they are magnitudes; the verdict per output mode.
+   */
+  laugh: {
+    output: OutputMode;
+    streams: string[];
+    band: readonly [number, number];
+    peakLagSeconds: number;
+    real: LaughMotion;
+    systems: Partial<Record<SystemName, LaughSystem>>;
+  }[];
+  verdict: LaughVerdict[];
   discrimination: {
     metric: string;
     output: OutputMode;
@@ -259,7 +300,8 @@ export function evaluate(
   );
   const pt = (rule: PtRule) => ({ rule, fMin: opts.fMin, fMax: opts.fMax, linearDetrend: true });
   const realFeat = new Map<PtRule, RealizationFeatures[][]>();
-  for (const rule of opts.ptRules) {
+  // Motion only: the primary rule alone, for the oscillator baseline's parameters.
+  for (const rule of opts.motionOnly ? opts.ptRules.slice(0, 1) : opts.ptRules) {
     realFeat.set(
       rule,
       episodes.map((ep, i) => analyseMotion(ep.motion, sets[i], pt(rule))),
@@ -279,8 +321,16 @@ export function evaluate(
   const systems: SystemName[] = [...opts.models, ...BASELINES];
   const errors = new Map<string, EpisodeErrors[][]>(); // `${rule}|${output}|${system}` -> [seed][episode]
   const stats = new Map<string, MotionStats[]>(); // `${output}|${system}` -> [seed]
-  const realStats = new MotionStats(fps, opts.maxLagSeconds);
-  for (const [i, ep] of episodes.entries()) realStats.add(ep.motion, features[i]);
+  const pulseOpts = { shifts: opts.pulseShifts };
+  const newStats = () => new MotionStats(fps, opts.maxLagSeconds, pulseOpts);
+  // Each episode's onsets and chance-shift Rng, recreated per system so all are scored on the same shifts.
+  const onsets = episodes.map((ep) => vowelOnsets(ep.phones));
+  const pulse = (i: number) => ({
+    onsets: onsets[i],
+    rng: new Rng(opts.pulseSeed).fork(`pulse:${episodes[i].subject}/${episodes[i].id}`),
+  });
+  const realStats = newStats();
+  for (const [i, ep] of episodes.entries()) realStats.add(ep.motion, features[i], pulse(i));
   const figureIdx = pickFigureEpisodes(episodes, opts.figureEpisodes);
   const figures: FigureEpisode[] = figureIdx.map((i) => ({
     id: `${episodes[i].subject}/${episodes[i].id}`,
@@ -341,8 +391,9 @@ export function evaluate(
         tick('synthesis');
         // Secondary output modes are analysed with the primary PT rule only (the rules differ in cost, not in kind).
         // The faithful mbest is the slowest rule: first seed only (reported with its seed count).
-        const rules =
-          output !== opts.outputs[0]
+        const rules = opts.motionOnly
+          ? []
+          : output !== opts.outputs[0]
             ? opts.ptRules.slice(0, 1)
             : opts.ptRules.filter((r, k) => k === 0 || r !== 'mbest' || seed === seeds[0]);
         for (const rule of rules) {
@@ -354,8 +405,8 @@ export function evaluate(
           errors.set(key, list);
         }
         tick('ptAnalysis');
-        const st = new MotionStats(fps, opts.maxLagSeconds);
-        for (const [i, m] of motions.entries()) st.add(m, features[i]);
+        const st = newStats();
+        for (const [i, m] of motions.entries()) st.add(m, features[i], pulse(i));
         seedStats.push(st);
         tick('motionStats');
       }
@@ -366,7 +417,7 @@ export function evaluate(
 
   // Table 1 per rule and output.
   const table1: Table1Result[] = [];
-  for (const rule of opts.ptRules) {
+  for (const rule of opts.motionOnly ? [] : opts.ptRules) {
     for (const output of opts.outputs) {
       if (rule !== opts.ptRules[0] && output !== opts.outputs[0]) continue;
       const res: Table1Result = { rule, output, systems: {}, comparisons: [], realMeans: {} };
@@ -432,16 +483,19 @@ export function evaluate(
       return sets[i].list.map((r) => ({ key: r.key, streams: sig.map((s) => s.subarray(r.start, r.end)) }));
     });
   const depOpts = { permutations: opts.permutations, minLag: fps, minFrames: opts.dependencyMinFrames };
-  log(`stream dependency of the real motion (${opts.permutations} circular shifts per pair)`);
-  const realGens = streamDependency(
-    depSegments(episodes.map((e) => e.motion)),
-    (k, c) => access.lhmm(k, c),
-    new Rng(opts.seeds[0]).fork('dependency:real'),
-    depOpts,
-  );
+  let realGens: GeneratorDependency[] = [];
+  if (!opts.motionOnly) {
+    log(`stream dependency of the real motion (${opts.permutations} circular shifts per pair)`);
+    realGens = streamDependency(
+      depSegments(episodes.map((e) => e.motion)),
+      (k, c) => access.lhmm(k, c),
+      new Rng(opts.seeds[0]).fork('dependency:real'),
+      depOpts,
+    );
+  }
   const synthDep: Partial<Record<ModelName, DependencySummary>> = {};
   const synthPerms = Math.min(opts.permutations, 199);
-  for (const model of opts.models) {
+  for (const model of opts.motionOnly ? [] : opts.models) {
     const motions = synthMotions.get(model);
     if (!motions) continue;
     log(`stream dependency of ${model} output`);
@@ -486,6 +540,32 @@ export function evaluate(
     beyond.push(entry);
   }
 
+  // Does the body laugh? The laugh-motion figures per output mode and the done-when verdict.
+  const realLaugh = laughMotion(realStats, PEAK_LAG_SECONDS);
+  const laugh: EvaluationResult['laugh'] = [];
+  const verdict: LaughVerdict[] = [];
+  for (const output of opts.outputs) {
+    const sysLaugh: Partial<Record<SystemName, LaughSystem>> = {};
+    for (const system of systems) {
+      const isBaseline = (BASELINES as readonly string[]).includes(system);
+      const seedStats = stats.get(`${isBaseline ? opts.outputs[0] : output}|${system}`);
+      if (!seedStats) continue;
+      sysLaugh[system] = laughSystem(
+        realLaugh,
+        seedStats.map((s) => laughMotion(s, PEAK_LAG_SECONDS)),
+      );
+    }
+    laugh.push({
+      output,
+      streams: [...STREAMS],
+      band: PULSE_BAND,
+      peakLagSeconds: PEAK_LAG_SECONDS,
+      real: realLaugh,
+      systems: sysLaugh,
+    });
+    verdict.push(laughVerdict(output, realLaugh, sysLaugh, opts.verdictModels, DEFAULT_CRITERIA));
+  }
+
   // Which metrics rank both baselines below every model?
   const discrimination: EvaluationResult['discrimination'] = [];
   const judge = (metric: string, output: OutputMode, value: (s: SystemName) => number | undefined) => {
@@ -514,8 +594,10 @@ export function evaluate(
     });
   };
   for (const output of opts.outputs) {
-    const t = table1.find((x) => x.rule === opts.ptRules[0] && x.output === output)!;
-    for (const f of FEATURES) judge(`table1.${opts.ptRules[0]}.${f}`, output, (s) => t.systems[s]?.[f].mean);
+    const t = table1.find((x) => x.rule === opts.ptRules[0] && x.output === output);
+    if (t)
+      for (const f of FEATURES)
+        judge(`table1.${opts.ptRules[0]}.${f}`, output, (s) => t.systems[s]?.[f].mean);
     const b = beyond.find((x) => x.output === output)!;
     judge('lsdMean', output, (s) => b.systems[s]?.lsdMean);
     judge('w1VelocityRelMean', output, (s) => b.systems[s]?.w1VelocityRelMean);
@@ -539,16 +621,20 @@ export function evaluate(
     },
     paper: PAPER_TABLE1,
     table1,
-    dependency: {
-      real: { summary: summarizeDependency(realGens, opts.permutations), generators: realGens },
-      synthetic: synthDep,
-      note:
-        "States decoded by Viterbi with the bundle's LHMM of each generator and stream, on the signal the " +
-        `LHMMs model (${access.modelledSignal ? 'the shake after the posture split' : 'the raw angles'}), ` +
-        "each phone realization's own frames, pooled per generator. Real = the test subject's motion; synthetic = " +
-        `each model's output (first seed, ${opts.outputs[0]}), permutation test with ${synthPerms} shifts.`,
-    },
+    dependency: opts.motionOnly
+      ? null
+      : {
+          real: { summary: summarizeDependency(realGens, opts.permutations), generators: realGens },
+          synthetic: synthDep,
+          note:
+            "States decoded by Viterbi with the bundle's LHMM of each generator and stream, on the signal the " +
+            `LHMMs model (${access.modelledSignal ? 'the shake after the posture split' : 'the raw angles'}), ` +
+            "each phone realization's own frames, pooled per generator. Real = the test subject's motion; synthetic = " +
+            `each model's output (first seed, ${opts.outputs[0]}), permutation test with ${synthPerms} shifts.`,
+        },
     beyond,
+    laugh,
+    verdict,
     discrimination,
     figures,
     diagnostics,

@@ -5,12 +5,25 @@
  * - velocity and acceleration distributions per stream, Wasserstein-1 to the real ones (deg/s,
  *   deg/s^2, and divided by the real distribution's std so streams are comparable);
  * - lagged correlation between audio energy (dB) and torso pitch velocity, +-0.5 s;
- * - head-torso lagged correlation of the velocities of each axis (pitch, yaw, roll), +-0.5 s.
+ * - head-torso lagged correlation of the velocities of each axis (pitch, yaw, roll), +-0.5 s;
+ * - what laugh-metrics.ts reads from them (LaughMotion): within-episode sd, 3-6 Hz band power, the
+ *   correlation peaks within +-0.3 s and the laugh-pulse sync of the torso pitch velocity.
  */
 import { N_STREAMS, STREAMS } from '../core/streams.ts';
+import type { Rng } from '../core/prng.ts';
 import type { AudioFeatures, Motion } from '../core/types.ts';
-import { curveRmsDifference, LaggedCorrelation, peakOf } from './cross-correlation.ts';
+import { type CorrelationPeak, curveRmsDifference, LaggedCorrelation, peakOf } from './cross-correlation.ts';
 import { derivatives, wasserstein1 } from './distribution-distance.ts';
+import {
+  bandPower,
+  PEAK_LAG_SECONDS,
+  PooledSd,
+  PULSE_BAND,
+  PulseSync,
+  type PulseSyncOptions,
+  type PulseSyncResult,
+  peakWithin,
+} from './laugh-metrics.ts';
 import { logSpectralDistance, type Psd, WelchAccumulator } from './spectral.ts';
 
 const TORSO_PITCH = STREAMS.indexOf('torso_pitch');
@@ -38,8 +51,10 @@ export class MotionStats {
   readonly acceleration: number[][];
   readonly energyTorso: LaggedCorrelation;
   readonly headTorso: LaggedCorrelation[];
+  readonly sd: PooledSd[];
+  readonly pulseSync: PulseSync;
 
-  constructor(fps: number, maxLagSeconds = 0.5) {
+  constructor(fps: number, maxLagSeconds = 0.5, pulse: PulseSyncOptions = {}) {
     this.fps = fps;
     this.maxLag = Math.round(maxLagSeconds * fps);
     this.psd = Array.from({ length: N_STREAMS }, () => new WelchAccumulator({ fs: fps, nperseg: 256 }));
@@ -47,13 +62,20 @@ export class MotionStats {
     this.acceleration = Array.from({ length: N_STREAMS }, () => []);
     this.energyTorso = new LaggedCorrelation(this.maxLag);
     this.headTorso = AXIS_PAIRS.map(() => new LaggedCorrelation(this.maxLag));
+    this.sd = Array.from({ length: N_STREAMS }, () => new PooledSd());
+    this.pulseSync = new PulseSync(pulse);
   }
 
-  add(motion: Motion, features: AudioFeatures | null): void {
+  /**
+   * pulse: the episode's vowel onsets (s) and the Rng of its chance shifts (the same for every
+   * system, see PulseSync); without it the episode adds nothing to the pulse sync.
+   */
+  add(motion: Motion, features: AudioFeatures | null, pulse?: { onsets: readonly number[]; rng: Rng }): void {
     const vel: Float64Array[] = [];
     for (let c = 0; c < N_STREAMS; c++) {
       const x = motion.streams[c];
       this.psd[c].add(x);
+      this.sd[c].add(x);
       const d = derivatives(x, motion.fps);
       vel.push(d.velocity);
       for (const v of d.velocity) this.velocity[c].push(v);
@@ -64,6 +86,7 @@ export class MotionStats {
       this.energyTorso.add(clampedEnergy(features, n), vel[TORSO_PITCH].subarray(0, n));
     }
     for (const [k, [h, t]] of AXIS_PAIRS.entries()) this.headTorso[k].add(vel[t], vel[h]);
+    if (pulse) this.pulseSync.add(vel[TORSO_PITCH], motion.fps, pulse.onsets, pulse.rng);
   }
 
   spectra(): Psd[] {
@@ -151,5 +174,29 @@ export function realCorrelations(real: MotionStats): {
   return {
     energyTorso: summarize(real.energyTorso.result(), real.maxLag, real.fps),
     headTorso: real.headTorso.map((h) => summarize(h.result(), real.maxLag, real.fps)),
+  };
+}
+
+/** One system's laugh-motion figures (absolute values; laugh-verdict.ts reads them against the real). */
+export interface LaughMotion {
+  /** Pooled within-episode sd per stream (deg). */
+  sd: number[];
+  /** Welch power in the 3-6 Hz pulse band per stream (deg^2). */
+  bandPower: number[];
+  /** Audio energy vs torso pitch velocity: peak within +-0.3 s (lag > 0: torso follows energy). */
+  energyTorso: CorrelationPeak;
+  /** Head vs torso velocity per axis (pitch, yaw, roll): peak within +-0.3 s (lag > 0: head follows torso). */
+  headTorso: CorrelationPeak[];
+  pulseSync: PulseSyncResult;
+}
+
+export function laughMotion(s: MotionStats, peakLagSeconds = PEAK_LAG_SECONDS): LaughMotion {
+  const peak = (c: LaggedCorrelation) => peakWithin(c.result(), s.maxLag, s.fps, peakLagSeconds);
+  return {
+    sd: s.sd.map((x) => x.result()),
+    bandPower: s.spectra().map((p) => bandPower(p, PULSE_BAND[0], PULSE_BAND[1])),
+    energyTorso: peak(s.energyTorso),
+    headTorso: s.headTorso.map(peak),
+    pulseSync: s.pulseSync.result(),
   };
 }

@@ -1,7 +1,7 @@
 /**
  * Vega-Lite spec of the evaluation figure (DOM-free: the CLI renders it with src/report/plot.ts, the
- * page can hand it to vega-embed): Table 1 as bars with error bars beside the paper's figures, and
- * for a few test episodes the real and the three synthesized torso pitch curves over the phone
+ * page can hand it to vega-embed): Table 1 as bars with error bars beside the paper's figures (absent
+ * with motionOnly), the laugh-motion figures against the done-when targets, and for a few test episodes the real and the three synthesized torso pitch curves over the phone
  * timeline. Every panel carries the data label (e.g. "measured on the simulated corpus").
  */
 import type { TopLevelSpec } from 'vega-lite';
@@ -57,8 +57,7 @@ function downsample(y: readonly number[], fps: number, max: number): { t: number
   return out;
 }
 
-export function evaluationFigureSpec(r: EvaluationResult, opts: FigureOptions): TopLevelSpec {
-  const t = r.table1[opts.tableIndex ?? 0];
+function table1Panel(r: EvaluationResult, t: EvaluationResult['table1'][number], label: string) {
   const bars: Record<string, unknown>[] = [];
   for (const [sys, tab] of Object.entries(t.systems)) {
     if (!tab) continue;
@@ -101,7 +100,7 @@ export function evaluationFigureSpec(r: EvaluationResult, opts: FigureOptions): 
   const table: Record<string, unknown> = {
     title: {
       text: `Table 1: normalized errors, mean ± std over ${r.counts.episodes} test episodes (seeds ${r.settings.seeds.join(',')})`,
-      subtitle: `${opts.label}; PT rule "${t.rule}", synthesis output "${t.output}"; grey = the paper's figures (real mocap)`,
+      subtitle: `${label}; PT rule "${t.rule}", synthesis output "${t.output}"; grey = the paper's figures (real mocap)`,
       anchor: 'start',
     },
     data: { values: bars },
@@ -151,7 +150,133 @@ export function evaluationFigureSpec(r: EvaluationResult, opts: FigureOptions): 
     },
     resolve: { scale: { y: 'independent' } },
   };
+  return table;
+}
 
+/** Ratios below this are drawn at it (the still pose has ratio 0; the axis is logarithmic). */
+const RATIO_FLOOR = 0.01;
+
+/** The laugh-motion figures of one output mode: ratios on a log axis, correlations and pulse sync vs real. */
+function laughPanel(r: EvaluationResult, output: string, label: string): Record<string, unknown>[] {
+  const l = r.laugh.find((x) => x.output === output) ?? r.laugh[0];
+  const v = r.verdict.find((x) => x.output === output) ?? r.verdict[0];
+  if (!l || !v) return [];
+  const streams = ['head_pitch', 'torso_pitch'];
+  const ratios: Record<string, unknown>[] = [];
+  const scores: Record<string, unknown>[] = [];
+  for (const [sys, s] of Object.entries(l.systems)) {
+    if (!s) continue;
+    for (const st of streams) {
+      const c = l.streams.indexOf(st);
+      for (const [metric, val] of [
+        ['sd ratio', s.sdRatio[c]],
+        [`${l.band[0]}-${l.band[1]} Hz power ratio`, s.bandPowerRatio[c]],
+      ] as const) {
+        ratios.push({
+          system: SYSTEM_LABEL[sys],
+          panel: `${metric}, ${st}`,
+          value: Math.max(RATIO_FLOOR, Number.isFinite(val) ? val : RATIO_FLOOR),
+          shown: Number.isFinite(val) ? val.toFixed(2) : '-',
+          base: 1,
+        });
+      }
+    }
+    const metrics: [string, number, number][] = [
+      ['energy~torso pitch vel. peak r', s.energyTorso.r, l.real.energyTorso.r],
+      ['head~torso pitch vel. peak r', s.headTorso[0].r, l.real.headTorso[0].r],
+      [
+        `pulse sync excess, ${s.pulseSync.polarity} (hit - chance)`,
+        s.pulseSync.excess,
+        l.real.pulseSync[s.pulseSync.polarity].excess,
+      ],
+    ];
+    for (const [panel, value, real] of metrics)
+      scores.push({ system: SYSTEM_LABEL[sys], panel, value: Number.isFinite(value) ? value : 0, real });
+  }
+  const sysAxis = {
+    field: 'system',
+    type: 'nominal',
+    sort: SYSTEM_ORDER,
+    title: null,
+    axis: { labelAngle: -30 },
+  };
+  const band = [{ y: v.criteria.ratioRange[0], y2: v.criteria.ratioRange[1] }];
+  const ratioPanel = {
+    data: { values: ratios },
+    facet: { column: { field: 'panel', type: 'nominal', title: null, sort: null } },
+    spec: {
+      width: 150,
+      height: 160,
+      layer: [
+        {
+          data: { values: band },
+          mark: { type: 'rect', color: '#2ca02c', opacity: 0.12 },
+          encoding: { y: { field: 'y', type: 'quantitative' }, y2: { field: 'y2' } },
+        },
+        {
+          mark: { type: 'bar', color: '#1f77b4' },
+          encoding: {
+            x: sysAxis,
+            y: {
+              field: 'value',
+              type: 'quantitative',
+              scale: { type: 'log', domain: [RATIO_FLOOR, 10] },
+              title: 'system / real (log)',
+            },
+            // Bars grow from 1 (= real): a log axis has no zero.
+            y2: { field: 'base' },
+            tooltip: [{ field: 'shown' }],
+          },
+        },
+        {
+          data: { values: [{ y: 1 }] },
+          mark: { type: 'rule', color: 'black' },
+          encoding: { y: { field: 'y', type: 'quantitative' } },
+        },
+      ],
+    },
+  };
+  const scorePanel = {
+    data: { values: scores },
+    facet: { column: { field: 'panel', type: 'nominal', title: null, sort: null } },
+    spec: {
+      width: 150,
+      height: 160,
+      layer: [
+        {
+          mark: { type: 'bar', color: '#1f77b4' },
+          encoding: {
+            x: sysAxis,
+            y: { field: 'value', type: 'quantitative', title: 'value (black line = real)' },
+          },
+        },
+        {
+          mark: { type: 'rule', color: 'black', strokeWidth: 2 },
+          encoding: { y: { aggregate: 'mean', field: 'real', type: 'quantitative' } },
+        },
+      ],
+    },
+    resolve: { scale: { y: 'independent' } },
+  };
+  const chosen = v.models.map((m) => SYSTEM_LABEL[m]).join(', ');
+  return [
+    {
+      title: {
+        text: `Does the body laugh? Output "${l.output}", pooled over ${r.counts.episodes} test episodes; verdict for ${chosen}: ${v.pass ? 'PASS' : 'FAIL'}`,
+        subtitle: `${label}; green band = target [${v.criteria.ratioRange.join(', ')}]; ratios below ${RATIO_FLOOR} drawn at ${RATIO_FLOOR} (still pose = 0)`,
+        anchor: 'start',
+      },
+      vconcat: [ratioPanel, scorePanel],
+      spacing: 12,
+    },
+  ];
+}
+
+export function evaluationFigureSpec(r: EvaluationResult, opts: FigureOptions): TopLevelSpec {
+  const t = r.table1[opts.tableIndex ?? 0];
+  const output = t?.output ?? r.settings.outputs[0];
+  const table = t ? [table1Panel(r, t, opts.label)] : [];
+  const laugh = laughPanel(r, output, opts.label);
   const max = opts.maxPoints ?? 600;
   const curves = r.figures.map((fig) => {
     const stream = 0; // torso_pitch
@@ -171,7 +296,7 @@ export function evaluationFigureSpec(r: EvaluationResult, opts: FigureOptions): 
     const x = { field: 't', type: 'quantitative', title: 'time (s)', scale: { domain: [0, dur] } };
     return {
       title: {
-        text: `Episode ${fig.id}: ${fig.streams[stream]} (deg), real vs synthesized (seed ${r.settings.seeds[0]}, ${t.output})`,
+        text: `Episode ${fig.id}: ${fig.streams[stream]} (deg), real vs synthesized (seed ${r.settings.seeds[0]}, ${r.settings.outputs[0]})`,
         subtitle: opts.label,
         anchor: 'start',
       },
@@ -221,7 +346,7 @@ export function evaluationFigureSpec(r: EvaluationResult, opts: FigureOptions): 
   });
 
   // Lagged correlations (beyond the paper), for the output mode of the drawn table.
-  const beyond = r.beyond.find((b) => b.output === t.output) ?? r.beyond[0];
+  const beyond = r.beyond.find((b) => b.output === output) ?? r.beyond[0];
   const corrPanels = beyond
     ? [
         {
@@ -277,7 +402,7 @@ export function evaluationFigureSpec(r: EvaluationResult, opts: FigureOptions): 
     $schema: 'https://vega.github.io/schema/vega-lite/v6.json',
     background: 'white',
     config: { font: 'DejaVu Sans', title: { fontSize: 14, subtitleFontSize: 11 }, view: { stroke: null } },
-    vconcat: [table, ...corr, ...curves],
+    vconcat: [...table, ...laugh, ...corr, ...curves],
     spacing: 28,
     resolve: { scale: { color: 'independent' }, legend: { color: 'independent' } },
   } as unknown as TopLevelSpec;

@@ -1,5 +1,15 @@
-/** The console report of an evaluation: Table 1 in the paper's layout, dependency, beyond-the-paper metrics. */
+/**
+ * The console report of an evaluation: Table 1 in the paper's layout, dependency, beyond-the-paper
+ * metrics, the laugh-motion figures and the done-when verdict.
+ */
 import type { EvaluationResult, SystemName } from './evaluate.ts';
+import { POLARITIES, type PulseSyncResult, scoredPolarity } from './laugh-metrics.ts';
+import type { LaughVerdict } from './laugh-verdict.ts';
+
+const ORDER: SystemName[] = ['lhmm', 'tplhmm', 'ctplhmm', 'still', 'oscillator', 'otherEpisode'];
+const sgn = (v: number) => (v >= 0 ? '+' : '');
+const peakText = (p: { r: number; lagSeconds: number }) =>
+  `${sgn(p.r)}${f2(p.r)} @ ${sgn(p.lagSeconds)}${p.lagSeconds.toFixed(3)}`;
 import { FEATURES } from './table1.ts';
 
 const NAMES: Record<SystemName, string> = {
@@ -25,6 +35,7 @@ export function formatReport(r: EvaluationResult, label: string): string {
       `(${r.counts.extendedToWindow} shorter than ${r.settings.window.minSeconds} s analysed with context, ` +
       `${r.counts.skipped} skipped); seeds ${seeds}`,
   );
+  if (r.settings.motionOnly) out.push('motion only: Table 1 and the stream dependency were not computed');
   for (const t of r.table1) {
     out.push('');
     out.push(
@@ -57,24 +68,27 @@ export function formatReport(r: EvaluationResult, label: string): string {
       );
     out.push(`  differences per episode: ${cmp.join('; ')}`);
   }
-  const d = r.dependency.real.summary;
-  out.push('');
-  out.push('Dependency between streams (LHMM states, real test-subject motion):');
-  out.push(
-    `  ${d.generatorsTested} generators, ${d.pairs} stream pairs: chi-square p < 0.001 for ${d.dependentChi2}/${d.pairs}; ` +
-      `circular-shift permutation p <= ${fp(1 / (r.settings.permutations + 1))} for ${d.dependentPermMin}/${d.permutationsTested}, ` +
-      `p < 0.01 for ${d.dependentPerm01}/${d.permutationsTested}; segment-shuffle p < 0.01 for ${d.dependentSegmentShuffle01}/${d.segmentShuffleTested}`,
-  );
-  out.push(
-    `  normalized MI I(X;Y)/H(X): ${f3(d.nmiMin)}-${f3(d.nmiMax)} (median ${f3(d.nmiMedian)}; null median ${f3(d.nullNmiMedian)}); ` +
-      `Cramer's V median ${f3(d.cramersVMedian)}   [paper: all pairs p < 0.001, NMI 0.17-0.22]`,
-  );
-  for (const [m, s] of Object.entries(r.dependency.synthetic)) {
-    if (!s) continue;
+  const dep = r.dependency;
+  if (dep) {
+    const d = dep.real.summary;
+    out.push('');
+    out.push('Dependency between streams (LHMM states, real test-subject motion):');
     out.push(
-      `  synthesized by ${pad(NAMES[m as SystemName], 8)}: chi-square p < 0.001 ${s.dependentChi2}/${s.pairs}, perm p < 0.01 ` +
-        `${s.dependentPerm01}/${s.permutationsTested}, segment-shuffle p < 0.01 ${s.dependentSegmentShuffle01}/${s.segmentShuffleTested}, NMI ${f3(s.nmiMin)}-${f3(s.nmiMax)} (median ${f3(s.nmiMedian)}, null ${f3(s.nullNmiMedian)})`,
+      `  ${d.generatorsTested} generators, ${d.pairs} stream pairs: chi-square p < 0.001 for ${d.dependentChi2}/${d.pairs}; ` +
+        `circular-shift permutation p <= ${fp(1 / (r.settings.permutations + 1))} for ${d.dependentPermMin}/${d.permutationsTested}, ` +
+        `p < 0.01 for ${d.dependentPerm01}/${d.permutationsTested}; segment-shuffle p < 0.01 for ${d.dependentSegmentShuffle01}/${d.segmentShuffleTested}`,
     );
+    out.push(
+      `  normalized MI I(X;Y)/H(X): ${f3(d.nmiMin)}-${f3(d.nmiMax)} (median ${f3(d.nmiMedian)}; null median ${f3(d.nullNmiMedian)}); ` +
+        `Cramer's V median ${f3(d.cramersVMedian)}   [paper: all pairs p < 0.001, NMI 0.17-0.22]`,
+    );
+    for (const [m, s] of Object.entries(dep.synthetic)) {
+      if (!s) continue;
+      out.push(
+        `  synthesized by ${pad(NAMES[m as SystemName], 8)}: chi-square p < 0.001 ${s.dependentChi2}/${s.pairs}, perm p < 0.01 ` +
+          `${s.dependentPerm01}/${s.permutationsTested}, segment-shuffle p < 0.01 ${s.dependentSegmentShuffle01}/${s.segmentShuffleTested}, NMI ${f3(s.nmiMin)}-${f3(s.nmiMax)} (median ${f3(s.nmiMedian)}, null ${f3(s.nullNmiMedian)})`,
+      );
+    }
   }
   for (const b of r.beyond) {
     out.push('');
@@ -97,6 +111,8 @@ export function formatReport(r: EvaluationResult, label: string): string {
         `r ${f2(b.real.headTorso[0].peakR)} at ${b.real.headTorso[0].peakLagSeconds.toFixed(3)} s`,
     );
   }
+  out.push(...laughLines(r, label));
+  for (const v of r.verdict) out.push(...verdictLines(v, label));
   const dg = r.diagnostics;
   out.push('');
   out.push('Diagnostics (per stream: ' + dg.streams.join(', ') + '):');
@@ -119,4 +135,101 @@ export function formatReport(r: EvaluationResult, label: string): string {
       .join(', ')}`,
   );
   return out.join('\n');
+}
+
+function laughLines(r: EvaluationResult, label: string): string[] {
+  const out: string[] = [];
+  for (const l of r.laugh) {
+    const present = ORDER.filter((s) => l.systems[s]);
+    const row = (name: string, v: readonly number[], fmt = f2) =>
+      `  ${pad(name, 14)}${v.map((x) => pad(fmt(x), 12)).join('')}`;
+    out.push('');
+    out.push(
+      `Laugh motion (output "${l.output}", pooled over the test episodes, mean over seeds) - ${label}`,
+    );
+    out.push(`  ${pad('', 14)}${l.streams.map((s) => pad(s, 12)).join('')}`);
+    out.push('  sd, each episode around its own mean: system / real');
+    out.push(row('real (deg)', l.real.sd));
+    for (const s of present) out.push(row(NAMES[s], l.systems[s]!.sdRatio));
+    out.push(`  ${l.band[0]}-${l.band[1]} Hz Welch band power (laugh-pulse band): system / real`);
+    out.push(row('real (deg^2)', l.real.bandPower, f3));
+    for (const s of present) out.push(row(NAMES[s], l.systems[s]!.bandPowerRatio));
+    out.push(
+      `  peak lagged correlation within +-${l.peakLagSeconds} s, r @ lag (s): energy>0 = torso follows energy; head~torso >0 = head follows torso`,
+    );
+    out.push(
+      `  ${pad('', 14)}${pad('energy~torso_pitch vel', 24)}${pad('head~torso pitch vel', 22)}${pad('yaw', 18)}roll`,
+    );
+    const corrRow = (
+      name: string,
+      e: { r: number; lagSeconds: number },
+      h: { r: number; lagSeconds: number }[],
+    ) =>
+      `  ${pad(name, 14)}${pad(peakText(e), 24)}${pad(peakText(h[0]), 22)}${pad(peakText(h[1]), 18)}${peakText(h[2])}`;
+    out.push(corrRow('real', l.real.energyTorso, l.real.headTorso));
+    for (const s of present) out.push(corrRow(NAMES[s], l.systems[s]!.energyTorso, l.systems[s]!.headTorso));
+    const ps = l.real.pulseSync;
+    const scored = scoredPolarity(ps);
+    out.push(
+      `  laugh-pulse sync over ${ps.onsets} vowel onsets: share with a torso-pitch velocity peak (72 ms moving average, ` +
+        `> 0.5 episode sd) within +-60 ms; chance = onsets circularly shifted (${r.settings.pulseShifts} shifts); ` +
+        `hit / chance / excess = hit - chance per polarity; scored: ${scored} (larger real excess)`,
+    );
+    out.push(
+      `  ${pad('', 14)}${POLARITIES.map((p) => pad(p === 'any' ? 'any (|v| peaks)' : p, 27)).join('')}`,
+    );
+    const syncRow = (name: string, p: PulseSyncResult) =>
+      `  ${pad(name, 14)}${POLARITIES.map((k) => pad(`${f3(p[k].hitRate)} ${f3(p[k].chanceRate)} ${sgn(p[k].excess)}${f3(p[k].excess)}`, 27)).join('')}`;
+    out.push(syncRow('real', ps));
+    for (const s of present) out.push(syncRow(NAMES[s], l.systems[s]!.pulseSync));
+  }
+  return out;
+}
+
+/** The done-when block: metric | real | models | still | oscillator | pass. */
+function verdictLines(v: LaughVerdict, label: string): string[] {
+  const out: string[] = [];
+  const cols: SystemName[] = ['lhmm', 'tplhmm', 'ctplhmm', 'still', 'oscillator'];
+  const chosen = v.models.map((m) => NAMES[m]).join(', ');
+  out.push('');
+  out.push(`Done-when verdict (output "${v.output}"; targets for ${chosen}) - ${label}`);
+  const c = v.criteria;
+  out.push(
+    `  targets: ratios in [${c.ratioRange.join(', ')}]; correlations of the real sign within ${c.correlationTolerance} of real; ` +
+      `pulse-sync excess within ${Math.round(c.syncRelativeTolerance * 100)}% of real; and every model closer to real ` +
+      'than both still and oscillator (|log ratio|, |r - r_real|, |excess - excess_real|). * = not closer than both baselines',
+  );
+  out.push(`  ${pad('metric', 32)}${pad('real', 14)}${cols.map((s) => pad(NAMES[s], 11)).join('')}pass`);
+  for (const row of v.rows) {
+    const real =
+      row.kind === 'ratio'
+        ? `1 (${row.realAbsolute !== undefined ? f3(row.realAbsolute) : '-'})`
+        : `${sgn(row.real)}${f3(row.real)}`;
+    const cells = cols.map((s) => {
+      const x = row.values[s];
+      if (x === undefined) return pad('', 11);
+      const mark = s in row.beats && row.beats[s as 'lhmm'] === false ? '*' : '';
+      return pad(`${row.kind === 'ratio' ? f2(x) : `${sgn(x)}${f3(x)}`}${mark}`, 11);
+    });
+    const missed = v.models.filter((m) => row.meets[m] === false).map((m) => NAMES[m]);
+    const lost = (Object.keys(row.beats) as SystemName[]).filter((m) => row.beats[m as 'lhmm'] === false);
+    const why = [
+      missed.length ? `target: ${missed.join(', ')}` : '',
+      lost.length ? `baselines: ${lost.map((m) => NAMES[m]).join(', ')}` : '',
+    ]
+      .filter(Boolean)
+      .join('; ');
+    out.push(`  ${pad(row.metric, 32)}${pad(real, 14)}${cells.join('')}${row.pass ? 'yes' : `NO (${why})`}`);
+  }
+  out.push(`  ratio columns: real = 1 (real sd in deg, or 3-6 Hz power in deg^2)`);
+  for (const m of v.perModel) {
+    const n = v.rows.length;
+    const met = v.rows.filter((r) => r.meets[m.model] === true).length;
+    const beat = v.rows.filter((r) => r.beats[m.model] === true).length;
+    out.push(
+      `  ${pad(NAMES[m.model], 9)} ${m.chosen ? `targets met ${met}/${n}, ` : ''}closer to real than both baselines ${beat}/${n}`,
+    );
+  }
+  out.push(`  verdict: ${v.pass ? 'PASS' : 'FAIL'}`);
+  return out;
 }

@@ -42,7 +42,7 @@ describe('evaluate with a bundle trained in the test', () => {
     }
     expect(t.systems.still!.frequency.mean).toBeCloseTo(1, 12);
     expect(a.figures[0].synth.ctplhmm!.length).toBe(2);
-    expect(a.dependency.real.generators.length).toBeGreaterThan(0);
+    expect(a.dependency!.real.generators.length).toBeGreaterThan(0);
   });
 
   it('accepts another corpus in the documented formats (the hand-made one: BVH, 100 fps CSV, UTF-16 TextGrids)', async () => {

@@ -150,7 +150,7 @@ describe('evaluate (in-memory subject and fake models)', () => {
     const freq = r.discrimination.find((d) => d.metric === 'table1.fractional.frequency')!;
     expect(freq.separates).toBe(false);
     // Streams of the real subject share one frequency but random phases: dependency counts are reported.
-    expect(r.dependency.real.summary.pairs).toBeGreaterThan(0);
+    expect(r.dependency!.real.summary.pairs).toBeGreaterThan(0);
     expect(r.counts.realizations).toBeGreaterThan(30);
   });
 
