@@ -160,7 +160,7 @@ export async function readEpisode(ref: EpisodeRef, options: ReadEpisodeOptions =
     readFile(ref.motionPath),
   ]);
   const u8 = (b: Buffer) => new Uint8Array(b.buffer, b.byteOffset, b.byteLength);
-  const audio = decodeWav(u8(wavBytes), ref.wavPath);
+  const audio = decodeWav(u8(wavBytes), ref.wavPath, { onWarning: options.onWarning });
   const { phones, warnings } = readLaughTextGrid(u8(tgBytes), ref.textGridPath);
   const motion = ref.motionPath.toLowerCase().endsWith('.bvh')
     ? bvhToMotion(parseBvh(u8(motionBytes), ref.motionPath), {

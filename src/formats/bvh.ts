@@ -9,6 +9,15 @@
 import { FormatError } from '../core/errors.ts';
 import { FPS, N_STREAMS } from '../core/streams.ts';
 import type { Motion } from '../core/types.ts';
+import {
+  checkDuration,
+  checkTextSize,
+  MAX_ABS_VALUE,
+  MAX_BVH_DEPTH,
+  MAX_BVH_JOINTS,
+  MAX_MOTION_FRAMES,
+  PREVIEW_CHARS,
+} from './limits.ts';
 import { resampleUniform } from './resample.ts';
 import {
   type Axis,
@@ -76,7 +85,7 @@ class Words {
   }
   found(): string {
     const w = this.words[this.i];
-    return w ? JSON.stringify(w.text) : 'end of file';
+    return w ? JSON.stringify(w.text.slice(0, PREVIEW_CHARS)) : 'end of file';
   }
   next(expected: string): Word {
     const w = this.words[this.i];
@@ -86,7 +95,7 @@ class Words {
   }
   expect(text: string): Word {
     const w = this.words[this.i];
-    if (!w || w.text !== text) throw new FormatError(this.file, this.where(), `"${text}"`, this.found());
+    if (w?.text !== text) throw new FormatError(this.file, this.where(), `"${text}"`, this.found());
     this.i++;
     return w;
   }
@@ -96,6 +105,14 @@ class Words {
     if (!w || w.text === '' || !Number.isFinite(v)) {
       throw new FormatError(this.file, this.where(), `a number (${what})`, this.found());
     }
+    if (Math.abs(v) > MAX_ABS_VALUE) {
+      throw new FormatError(
+        this.file,
+        this.where(),
+        `a number of magnitude at most ${MAX_ABS_VALUE} (${what}, input limit)`,
+        w.text.slice(0, PREVIEW_CHARS),
+      );
+    }
     this.i++;
     return v;
   }
@@ -103,6 +120,7 @@ class Words {
 
 /** Parse a BVH file (bytes or text). Errors name the line. */
 export function parseBvh(input: Uint8Array | string, file: string): Bvh {
+  checkTextSize(input, file);
   const { text } = decodeText(input);
   if (text.trim() === '') throw new FormatError(file, 'line 1', '"HIERARCHY"', 'an empty file');
   const lines = text.split('\n');
@@ -130,15 +148,32 @@ export function parseBvh(input: Uint8Array | string, file: string): Bvh {
   let channelCount = 0;
   const names = new Set<string>();
 
-  const readJoint = (parent: number): void => {
+  // The header of a joint, after its ROOT/JOINT keyword: name, "{", OFFSET and CHANNELS.
+  const readJointHeader = (parent: number, depth: number): { index: number; name: string } => {
     const nameWord = w.next('a joint name');
     if (nameWord.text === '{') throw new FormatError(file, `line ${nameWord.line}`, 'a joint name', '"{"');
+    if (joints.length >= MAX_BVH_JOINTS) {
+      throw new FormatError(
+        file,
+        `line ${nameWord.line}`,
+        `at most ${MAX_BVH_JOINTS} joints (input limit)`,
+        'more',
+      );
+    }
+    if (depth > MAX_BVH_DEPTH) {
+      throw new FormatError(
+        file,
+        `line ${nameWord.line}`,
+        `joints nested at most ${MAX_BVH_DEPTH} deep (input limit)`,
+        'deeper nesting',
+      );
+    }
     if (names.has(nameWord.text)) {
       throw new FormatError(
         file,
         `line ${nameWord.line}`,
         'a unique joint name',
-        `a second "${nameWord.text}"`,
+        `a second "${nameWord.text.slice(0, PREVIEW_CHARS)}"`,
       );
     }
     names.add(nameWord.text);
@@ -163,7 +198,7 @@ export function parseBvh(input: Uint8Array | string, file: string): Bvh {
             file,
             `line ${cw.line}`,
             `a channel name (${[...CHANNEL_NAMES].join(', ')})`,
-            `"${cw.text}"`,
+            JSON.stringify(cw.text.slice(0, PREVIEW_CHARS)),
           );
         }
         if (channels.includes(cw.text as BvhChannel)) {
@@ -180,39 +215,48 @@ export function parseBvh(input: Uint8Array | string, file: string): Bvh {
     const index = joints.length;
     joints.push({ name: nameWord.text, parent, offset, channels, channelStart: channelCount, endSite: null });
     channelCount += channels.length;
-    for (;;) {
+    return { index, name: nameWord.text };
+  };
+
+  // The hierarchy is read with an explicit stack of open joints: its depth is input-controlled, so
+  // recursion would overflow the call stack on a hostile file.
+  if (w.peek()?.text !== 'ROOT') throw new FormatError(file, w.where(), '"ROOT"', w.found());
+  while (w.peek()?.text === 'ROOT') {
+    w.next('ROOT');
+    const open = [readJointHeader(-1, 1)];
+    while (open.length > 0) {
+      const top = open[open.length - 1];
       const t = w.peek();
-      if (!t)
-        throw new FormatError(file, w.where(), `"}" closing joint "${nameWord.text}"`, 'end of hierarchy');
+      if (!t) {
+        throw new FormatError(
+          file,
+          w.where(),
+          `"}" closing joint "${top.name.slice(0, PREVIEW_CHARS)}"`,
+          'end of hierarchy',
+        );
+      }
       if (t.text === '}') {
         w.next('}');
-        return;
-      }
-      if (t.text === 'JOINT') {
+        open.pop();
+      } else if (t.text === 'JOINT') {
         w.next('JOINT');
-        readJoint(index);
+        open.push(readJointHeader(top.index, open.length + 1));
       } else if (t.text === 'End') {
         w.next('End');
         w.expect('Site');
         w.expect('{');
         w.expect('OFFSET');
-        joints[index].endSite = [w.number('End Site x'), w.number('End Site y'), w.number('End Site z')];
+        joints[top.index].endSite = [w.number('End Site x'), w.number('End Site y'), w.number('End Site z')];
         w.expect('}');
       } else {
         throw new FormatError(
           file,
           `line ${t.line}`,
-          `"JOINT", "End Site" or "}" in joint "${nameWord.text}"`,
-          `"${t.text}"`,
+          `"JOINT", "End Site" or "}" in joint "${top.name.slice(0, PREVIEW_CHARS)}"`,
+          JSON.stringify(t.text.slice(0, PREVIEW_CHARS)),
         );
       }
     }
-  };
-
-  if (w.peek()?.text !== 'ROOT') throw new FormatError(file, w.where(), '"ROOT"', w.found());
-  while (w.peek()?.text === 'ROOT') {
-    w.next('ROOT');
-    readJoint(-1);
   }
   if (w.peek()) throw new FormatError(file, w.where(), '"ROOT" or "MOTION"', w.found());
   if (motionLine < 0) throw new FormatError(file, `line ${lines.length}`, '"MOTION"', 'end of file');
@@ -243,7 +287,6 @@ export function parseBvh(input: Uint8Array | string, file: string): Bvh {
   const frameTime = h.number('frame time');
   if (!(frameTime > 0) || frameTime > 10)
     throw new FormatError(file, ftLine, 'a frame time in (0, 10] s', String(frameTime));
-
   // Check the declared count against the lines present before allocating (a corrupt count must not
   // allocate gigabytes).
   if (frameCount > lines.length - dataStart) {
@@ -254,6 +297,17 @@ export function parseBvh(input: Uint8Array | string, file: string): Bvh {
       `at most ${lines.length - dataStart} lines (truncated?)`,
     );
   }
+  if (frameCount > MAX_MOTION_FRAMES) {
+    throw new FormatError(
+      file,
+      fcLine,
+      `at most ${MAX_MOTION_FRAMES} frames (input limit)`,
+      String(frameCount),
+    );
+  }
+  // Readers resample to a fixed rate, so the duration, not the frame count, sets the output size.
+  checkDuration(Math.max(0, frameCount - 1) * frameTime, file, ftLine);
+
   const data = new Float64Array(frameCount * channelCount);
   let f = 0;
   for (l = dataStart; l < lines.length; l++) {
@@ -279,12 +333,12 @@ export function parseBvh(input: Uint8Array | string, file: string): Bvh {
     const base = f * channelCount;
     for (let c = 0; c < channelCount; c++) {
       const v = Number(parts[c]);
-      if (!Number.isFinite(v)) {
+      if (!Number.isFinite(v) || Math.abs(v) > MAX_ABS_VALUE) {
         throw new FormatError(
           file,
           `line ${l + 1} (frame ${f + 1}), value ${c + 1}`,
-          'a number',
-          JSON.stringify(parts[c]),
+          Number.isFinite(v) ? `a number of magnitude at most ${MAX_ABS_VALUE} (input limit)` : 'a number',
+          JSON.stringify(parts[c].slice(0, PREVIEW_CHARS)),
         );
       }
       data[base + c] = v;

@@ -12,8 +12,10 @@ import {
   type TextGrid,
   type TextGridFormat,
   type TextGridInterval,
+  short,
   writeTextGrid,
 } from './textgrid.ts';
+import { MAX_DURATION_S } from './limits.ts';
 
 export const PHONES_TIER = 'phones';
 export const INTENSITY_TIER = 'intensity';
@@ -26,20 +28,45 @@ export interface LaughTranscription {
 
 const ALLOWED = `${PHONES.join(', ')} (or empty = sil; aliases ${Object.keys(PHONE_ALIASES).join(', ')})`;
 
-/** The intensity interval under the phone's midpoint (tiers usually share boundaries). */
+/**
+ * The intensity interval under the phone's midpoint (tiers usually share boundaries). Tried at the
+ * previous hit and the one after it first, then by binary search over the start times (a parsed tier
+ * is contiguous, hence sorted), so aligning whole tiers stays O(n log n) however they line up.
+ */
 function intensityAt(
   tier: IntervalTier,
   t: number,
   from: number,
+  sorted: boolean,
 ): { index: number; iv: TextGridInterval } | null {
   const ivs = tier.intervals;
-  for (let k = Math.max(0, from); k < ivs.length; k++) {
-    if (t >= ivs[k].xmin && t < ivs[k].xmax) return { index: k, iv: ivs[k] };
+  const hit = (k: number) => k >= 0 && k < ivs.length && t >= ivs[k].xmin && t < ivs[k].xmax;
+  if (hit(from)) return { index: from, iv: ivs[from] };
+  if (hit(from + 1)) return { index: from + 1, iv: ivs[from + 1] };
+  if (sorted) {
+    // Last interval starting at or before t; an earlier one may still hold t when boundaries overlap
+    // by rounding, or when zero-length intervals sit at t.
+    let lo = 0;
+    let hi = ivs.length - 1;
+    let last = -1;
+    while (lo <= hi) {
+      const mid = (lo + hi) >> 1;
+      if (ivs[mid].xmin <= t) {
+        last = mid;
+        lo = mid + 1;
+      } else hi = mid - 1;
+    }
+    for (let k = Math.max(0, last - 2); k <= last; k++) if (hit(k)) return { index: k, iv: ivs[k] };
+    return null;
   }
-  for (let k = 0; k < Math.min(from, ivs.length); k++) {
-    if (t >= ivs[k].xmin && t < ivs[k].xmax) return { index: k, iv: ivs[k] };
-  }
+  for (let k = 0; k < ivs.length; k++) if (hit(k)) return { index: k, iv: ivs[k] };
   return null;
+}
+
+/** True when the intervals start in non-decreasing order (always so for a parsed tier). */
+function startsSorted(ivs: readonly TextGridInterval[]): boolean {
+  for (let k = 1; k < ivs.length; k++) if (ivs[k].xmin < ivs[k - 1].xmin) return false;
+  return true;
 }
 
 /** Read the laughter transcription of a TextGrid (bytes in any supported encoding, or text). */
@@ -64,22 +91,32 @@ export function readLaughTextGrid(input: Uint8Array | string | TextGrid, file: s
   }
   const phones: PhoneSegment[] = [];
   let cursor = 0;
+  const intSorted = intTier ? startsSorted(intTier.intervals) : true;
   phonesTier.intervals.forEach((iv, k) => {
-    const where = `tier "${PHONES_TIER}", interval ${k + 1} (${iv.xmin}-${iv.xmax} s)`;
+    // Built only for a message: a long tier would otherwise pay for it on every interval.
+    const where = () => `tier "${PHONES_TIER}", interval ${k + 1} (${iv.xmin}-${iv.xmax} s)`;
     const raw = iv.text.trim().toLowerCase();
     let label: Phone;
     if (raw === '') label = 'sil';
     else if (isPhone(raw)) label = raw;
     else if (raw in PHONE_ALIASES) {
       label = PHONE_ALIASES[raw];
-      warnings.push(`${file}: ${where}: label "${iv.text}" read as "${label}"`);
-    } else throw new FormatError(file, where, `one of ${ALLOWED}`, `"${iv.text}"`);
+      warnings.push(`${file}: ${where()}: label "${iv.text}" read as "${label}"`);
+    } else throw new FormatError(file, where(), `one of ${ALLOWED}`, short(iv.text));
+    if (iv.xmax > MAX_DURATION_S || iv.xmin < -MAX_DURATION_S) {
+      throw new FormatError(
+        file,
+        where(),
+        `times within +-${MAX_DURATION_S} s (input limit)`,
+        `${iv.xmin}-${iv.xmax} s`,
+      );
+    }
     if (iv.xmax <= iv.xmin) {
-      warnings.push(`${file}: ${where}: zero-length interval skipped`);
+      warnings.push(`${file}: ${where()}: zero-length interval skipped`);
       return;
     }
     let intensity: Intensity | null = null;
-    const hit = intTier ? intensityAt(intTier, (iv.xmin + iv.xmax) / 2, cursor) : null;
+    const hit = intTier ? intensityAt(intTier, (iv.xmin + iv.xmax) / 2, cursor, intSorted) : null;
     if (hit) cursor = hit.index;
     const intLabel = hit ? hit.iv.text.trim().toLowerCase() : '';
     if (intLabel !== '' && intLabel !== 'low' && intLabel !== 'high') {
@@ -87,16 +124,16 @@ export function readLaughTextGrid(input: Uint8Array | string | TextGrid, file: s
         file,
         `tier "${INTENSITY_TIER}", interval ${hit!.index + 1} (${hit!.iv.xmin}-${hit!.iv.xmax} s)`,
         '"low", "high" or empty',
-        `"${hit!.iv.text}"`,
+        short(hit!.iv.text),
       );
     }
     if (label === 'sil') {
-      if (intLabel !== '') warnings.push(`${file}: ${where}: intensity "${intLabel}" on silence ignored`);
+      if (intLabel !== '') warnings.push(`${file}: ${where()}: intensity "${intLabel}" on silence ignored`);
     } else {
       if (intLabel === '') {
         throw new FormatError(
           file,
-          where,
+          where(),
           `an intensity ("low" or "high") for phone "${label}" in tier "${INTENSITY_TIER}"`,
           intTier ? 'none' : `no tier "${INTENSITY_TIER}"`,
         );

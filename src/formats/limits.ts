@@ -4,6 +4,7 @@
  * reader allocate gigabytes, run for minutes or exhaust the stack. A breach is a FormatError naming the
  * file, the place and the limit.
  */
+import { FormatError } from '../core/errors.ts';
 
 /** Longest recording any reader accepts (motion, audio, transcription), in seconds: one hour. */
 export const MAX_DURATION_S = 3600;
@@ -38,7 +39,26 @@ export const MAX_BUNDLE_BYTES = 256 * 1024 * 1024;
 /** Characters of a bad value shown in an error message. */
 export const PREVIEW_CHARS = 80;
 
-/** "a string of 1000 characters (limit 256)" style text for a size breach. */
-export function overLimit(what: string, size: number, limit: number): string {
-  return `${what} of ${size} (limit ${limit})`;
+/** Refuses a text input larger than MAX_TEXT_BYTES before it is decoded or split. */
+export function checkTextSize(input: Uint8Array | string, file: string): void {
+  if (input.length > MAX_TEXT_BYTES) {
+    throw new FormatError(
+      file,
+      'byte 0',
+      `a file of at most ${MAX_TEXT_BYTES} bytes (input limit)`,
+      `${input.length} ${typeof input === 'string' ? 'characters' : 'bytes'}`,
+    );
+  }
+}
+
+/** Refuses a recording longer than MAX_DURATION_S (what a reader would otherwise allocate for). */
+export function checkDuration(seconds: number, file: string, where: string): void {
+  if (!(seconds <= MAX_DURATION_S)) {
+    throw new FormatError(
+      file,
+      where,
+      `a duration of at most ${MAX_DURATION_S} s (input limit)`,
+      `${Number.isFinite(seconds) ? seconds.toPrecision(6) : String(seconds)} s`,
+    );
+  }
 }

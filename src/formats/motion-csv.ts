@@ -10,6 +10,7 @@
 import { FormatError } from '../core/errors.ts';
 import { FPS, N_STREAMS, STREAMS } from '../core/streams.ts';
 import type { Motion } from '../core/types.ts';
+import { checkTextSize, MAX_ABS_VALUE, MAX_DURATION_S, MAX_MOTION_FRAMES } from './limits.ts';
 import { resampleUniform } from './resample.ts';
 import { decodeText } from './text-encoding.ts';
 
@@ -31,6 +32,7 @@ export interface MotionCsvData {
 
 /** Parse the rows of a motion CSV without resampling (checks header, cells, time order, constant rate). */
 export function parseMotionCsvRows(input: Uint8Array | string, file: string): MotionCsvData {
+  checkTextSize(input, file);
   const { text } = decodeText(input);
   const lines = text.split('\n');
   let last = lines.length;
@@ -47,6 +49,13 @@ export function parseMotionCsvRows(input: Uint8Array | string, file: string): Mo
   }
   const rows = last - 1;
   if (rows < 1) throw new FormatError(file, 'line 2', 'at least one data row', 'none');
+  if (rows > MAX_MOTION_FRAMES)
+    throw new FormatError(
+      file,
+      `line ${MAX_MOTION_FRAMES + 2}`,
+      `at most ${MAX_MOTION_FRAMES} rows (input limit)`,
+      String(rows),
+    );
   const times = new Float64Array(rows);
   const streams = Array.from({ length: N_STREAMS }, () => new Float64Array(rows));
   for (let r = 0; r < rows; r++) {
@@ -70,6 +79,18 @@ export function parseMotionCsvRows(input: Uint8Array | string, file: string): Mo
           `line ${lineNo}, column ${c + 1} (${MOTION_CSV_COLUMNS[c]})`,
           'a decimal number',
           JSON.stringify(cell.slice(0, 40)),
+        );
+      }
+      // Times are bounded because the reader allocates the resampled grid up to the last one.
+      const limit = c === 0 ? MAX_DURATION_S : MAX_ABS_VALUE;
+      if (Math.abs(v) > limit) {
+        throw new FormatError(
+          file,
+          `line ${lineNo}, column ${c + 1} (${MOTION_CSV_COLUMNS[c]})`,
+          c === 0
+            ? `a time within +-${MAX_DURATION_S} s (input limit)`
+            : `an angle of magnitude at most ${MAX_ABS_VALUE} (input limit)`,
+          cell.slice(0, 40),
         );
       }
       if (c === 0) times[r] = v;

@@ -9,6 +9,7 @@
  * so it reads long, short and hand-made files alike.
  */
 import { FormatError } from '../core/errors.ts';
+import { checkTextSize, MAX_TEXTGRID_ITEMS, MAX_TEXTGRID_TIERS, PREVIEW_CHARS } from './limits.ts';
 import { decodeText } from './text-encoding.ts';
 
 export interface TextGridInterval {
@@ -110,6 +111,15 @@ function tokenize(text: string, file: string): Token[] {
   return tokens;
 }
 
+/** A quoted string for an error message, cut to PREVIEW_CHARS. */
+export function short(s: string): string {
+  return s.length > PREVIEW_CHARS ? `"${s.slice(0, PREVIEW_CHARS)}..."` : `"${s}"`;
+}
+
+/** What a token is read as; a function when building the text per interval would cost more than the read. */
+type What = string | (() => string);
+const say = (what: What): string => (typeof what === 'string' ? what : what());
+
 class TokenReader {
   pos = 0;
   constructor(
@@ -123,36 +133,38 @@ class TokenReader {
   private found(): string {
     const t = this.tokens[this.pos];
     if (!t) return 'end of file';
-    if (t.kind === 'string') return `string "${t.value}"`;
+    if (t.kind === 'string') return `string ${short(t.value)}`;
     if (t.kind === 'flag') return t.value ? '<exists>' : '<absent>';
-    return `number ${t.raw}`;
+    return `number ${t.raw.slice(0, PREVIEW_CHARS)}`;
   }
-  number(what: string): number {
+  number(what: What): number {
     const t = this.tokens[this.pos];
     if (t?.kind !== 'number' || !Number.isFinite(t.value)) {
-      throw new FormatError(this.file, this.where(), `a number (${what})`, this.found());
+      throw new FormatError(this.file, this.where(), `a number (${say(what)})`, this.found());
     }
     this.pos++;
     return t.value;
   }
-  count(what: string): number {
+  count(what: What, limit: number): number {
     const line = this.where();
     const v = this.number(what);
     if (!Number.isInteger(v) || v < 0)
-      throw new FormatError(this.file, line, `a count >= 0 (${what})`, String(v));
+      throw new FormatError(this.file, line, `a count >= 0 (${say(what)})`, String(v));
+    if (v > limit)
+      throw new FormatError(this.file, line, `a count <= ${limit} (${say(what)}, input limit)`, String(v));
     return v;
   }
-  string(what: string): string {
+  string(what: What): string {
     const t = this.tokens[this.pos];
     if (t?.kind !== 'string')
-      throw new FormatError(this.file, this.where(), `a quoted string (${what})`, this.found());
+      throw new FormatError(this.file, this.where(), `a quoted string (${say(what)})`, this.found());
     this.pos++;
     return t.value;
   }
-  flag(what: string): boolean {
+  flag(what: What): boolean {
     const t = this.tokens[this.pos];
     if (t?.kind !== 'flag')
-      throw new FormatError(this.file, this.where(), `<exists> or <absent> (${what})`, this.found());
+      throw new FormatError(this.file, this.where(), `<exists> or <absent> (${say(what)})`, this.found());
     this.pos++;
     return t.value;
   }
@@ -166,6 +178,7 @@ class TokenReader {
 
 /** Parse a TextGrid in long or short text format from bytes (any supported encoding) or a string. */
 export function parseTextGrid(input: Uint8Array | string, file: string): TextGrid {
+  checkTextSize(input, file);
   const { text } = decodeText(input);
   if (text.trim() === '')
     throw new FormatError(file, 'byte 0', 'a Praat TextGrid text file', 'an empty file');
@@ -175,44 +188,41 @@ export function parseTextGrid(input: Uint8Array | string, file: string): TextGri
   const r = new TokenReader(tokenize(text, file), file);
   const fileType = r.string('File type');
   if (!fileType.startsWith('ooTextFile')) {
-    throw new FormatError(file, 'line 1', 'File type = "ooTextFile"', `"${fileType}"`);
+    throw new FormatError(file, 'line 1', 'File type = "ooTextFile"', short(fileType));
   }
   const objectLine = r.line();
   const objectClass = r.string('Object class');
   if (objectClass !== 'TextGrid')
-    throw new FormatError(file, objectLine, 'Object class = "TextGrid"', `"${objectClass}"`);
+    throw new FormatError(file, objectLine, 'Object class = "TextGrid"', short(objectClass));
   const xmin = r.number('TextGrid xmin');
   const xmax = r.number('TextGrid xmax');
   if (xmax < xmin) throw new FormatError(file, r.line(), 'TextGrid xmax >= xmin', `${xmin}..${xmax}`);
   const hasTiers = r.flag('tiers?');
-  const nTiers = hasTiers ? r.count('number of tiers') : 0;
+  const nTiers = hasTiers ? r.count('number of tiers', MAX_TEXTGRID_TIERS) : 0;
   const tiers: TextGridTier[] = [];
   for (let t = 0; t < nTiers; t++) {
     const classLine = r.line();
     const cls = r.string(`class of tier ${t + 1}`);
     const name = r.string(`name of tier ${t + 1}`);
-    const txmin = r.number(`xmin of tier "${name}"`);
-    const txmax = r.number(`xmax of tier "${name}"`);
-    const size = r.count(`size of tier "${name}"`);
+    // Bounded once: messages for every interval are built from it.
+    const tn = short(name);
+    const txmin = r.number(`xmin of tier ${tn}`);
+    const txmax = r.number(`xmax of tier ${tn}`);
+    const size = r.count(`size of tier ${tn}`, MAX_TEXTGRID_ITEMS);
     if (cls === 'IntervalTier') {
       const intervals: TextGridInterval[] = [];
       for (let k = 0; k < size; k++) {
         const at = r.line();
-        const a = r.number(`xmin of interval ${k + 1} of tier "${name}"`);
-        const b = r.number(`xmax of interval ${k + 1} of tier "${name}"`);
-        const label = r.string(`text of interval ${k + 1} of tier "${name}"`);
+        const a = r.number(() => `xmin of interval ${k + 1} of tier ${tn}`);
+        const b = r.number(() => `xmax of interval ${k + 1} of tier ${tn}`);
+        const label = r.string(() => `text of interval ${k + 1} of tier ${tn}`);
         if (b < a)
-          throw new FormatError(
-            file,
-            `${at}, tier "${name}", interval ${k + 1}`,
-            'xmax >= xmin',
-            `${a}..${b}`,
-          );
+          throw new FormatError(file, `${at}, tier ${tn}, interval ${k + 1}`, 'xmax >= xmin', `${a}..${b}`);
         const prev = intervals[k - 1];
         if (prev && Math.abs(prev.xmax - a) > 1e-9 * Math.max(1, Math.abs(a))) {
           throw new FormatError(
             file,
-            `${at}, tier "${name}", interval ${k + 1}`,
+            `${at}, tier ${tn}, interval ${k + 1}`,
             `intervals without gaps (xmin = previous xmax = ${prev.xmax})`,
             String(a),
           );
@@ -223,8 +233,8 @@ export function parseTextGrid(input: Uint8Array | string, file: string): TextGri
     } else if (cls === 'TextTier' || cls === 'PointTier') {
       const points: TextGridPoint[] = [];
       for (let k = 0; k < size; k++) {
-        const time = r.number(`time of point ${k + 1} of tier "${name}"`);
-        const mark = r.string(`mark of point ${k + 1} of tier "${name}"`);
+        const time = r.number(() => `time of point ${k + 1} of tier ${tn}`);
+        const mark = r.string(() => `mark of point ${k + 1} of tier ${tn}`);
         points.push({ time, mark });
       }
       tiers.push({ kind: 'point', name, xmin: txmin, xmax: txmax, points });
@@ -233,7 +243,7 @@ export function parseTextGrid(input: Uint8Array | string, file: string): TextGri
         file,
         `${classLine}, tier ${t + 1}`,
         'class "IntervalTier" or "TextTier"',
-        `"${cls}"`,
+        short(cls),
       );
     }
   }

@@ -15,6 +15,7 @@
 import * as wavefileModule from 'wavefile';
 import { FormatError } from '../core/errors.ts';
 import type { AudioData } from '../core/types.ts';
+import { checkDuration, MAX_WAV_BYTES } from './limits.ts';
 
 // wavefile ships CommonJS for Node (namespace.default.WaveFile) and ESM for bundlers (namespace.WaveFile).
 type WaveFileInstance = {
@@ -76,6 +77,13 @@ export function inspectWav(bytes: Uint8Array, file: string): WavInfo {
   const len = bytes.length;
   if (len === 0) throw new FormatError(file, 'byte 0', 'a RIFF/WAVE file', 'an empty file');
   if (len < 12) throw new FormatError(file, 'byte 0', 'a 12-byte RIFF/WAVE header', `${len} bytes`);
+  if (len > MAX_WAV_BYTES)
+    throw new FormatError(
+      file,
+      'byte 0',
+      `a file of at most ${MAX_WAV_BYTES} bytes (input limit)`,
+      `${len} bytes`,
+    );
   const dv = new DataView(bytes.buffer, bytes.byteOffset, bytes.byteLength);
   const riff = fourcc(bytes, 0);
   if (riff !== 'RIFF') {
@@ -191,6 +199,7 @@ export function inspectWav(bytes: Uint8Array, file: string): WavInfo {
       `${data.length} bytes`,
     );
   }
+  checkDuration(data.length / frameBytes / fmt.rate, file, `chunk "data" at byte ${data.at}`);
   return {
     format: fmt.tag as 1 | 3,
     channels: fmt.channels,
@@ -279,8 +288,17 @@ function decodeWithWavefile(bytes: Uint8Array, info: WavInfo, file: string): Flo
   });
 }
 
-/** Decode a WAV file to float channels in [-1, 1]. Any malformed or unsupported input is a FormatError. */
-export function decodeWav(bytes: Uint8Array, file: string, options: { engine?: WavEngine } = {}): AudioData {
+export interface DecodeWavOptions {
+  engine?: WavEngine;
+  /** Receives remarks on samples that decode but look wrong (audioWarnings); the samples are kept as is. */
+  onWarning?: (message: string) => void;
+}
+
+/**
+ * Decode a WAV file to float channels (integer formats land in [-1, 1); float files are returned as
+ * stored). Any malformed or unsupported input is a FormatError.
+ */
+export function decodeWav(bytes: Uint8Array, file: string, options: DecodeWavOptions = {}): AudioData {
   const info = inspectWav(bytes, file);
   if (info.frames === 0) {
     return {
@@ -290,7 +308,63 @@ export function decodeWav(bytes: Uint8Array, file: string, options: { engine?: W
   }
   const channels =
     options.engine === 'wavefile' ? decodeWithWavefile(bytes, info, file) : decodeNative(bytes, info);
-  return { sampleRate: info.sampleRate, channels };
+  const audio = { sampleRate: info.sampleRate, channels };
+  if (options.onWarning) for (const w of audioWarnings(audio, file)) options.onWarning(w);
+  return audio;
+}
+
+/** A mix this far below the mean channel power (-30 dB) means the channels cancel. */
+const CANCEL_RATIO = 1e-3;
+/** Below this mean-square power (-80 dBFS) a recording is taken as silence, not as cancelling. */
+const SILENCE_POWER = 1e-8;
+
+/**
+ * Remarks (not errors) on audio that decodes but would mislead the analysis: float samples outside
+ * [-1, 1] (the analysis reads them unscaled) and channels that cancel when averaged to mono (e.g. one
+ * channel inverted: the mix is near silence, so no frame is voiced).
+ */
+export function audioWarnings(audio: AudioData, file: string): string[] {
+  const out: string[] = [];
+  const { channels } = audio;
+  const n = channels[0]?.length ?? 0;
+  channels.forEach((ch, c) => {
+    let over = 0;
+    let peak = 0;
+    let first = -1;
+    for (let i = 0; i < ch.length; i++) {
+      const a = Math.abs(ch[i]);
+      if (a > 1) {
+        if (first < 0) first = i;
+        over++;
+        if (a > peak) peak = a;
+      }
+    }
+    if (over > 0)
+      out.push(
+        `${file}: channel ${c + 1}: ${over} sample(s) outside [-1, 1] (peak ${peak.toPrecision(4)}, first at ${(first / audio.sampleRate).toFixed(3)} s); read as they are, not clipped`,
+      );
+  });
+  if (channels.length > 1 && n > 0) {
+    let chPower = 0;
+    let mixPower = 0;
+    const inv = 1 / channels.length;
+    for (let i = 0; i < n; i++) {
+      let m = 0;
+      for (const ch of channels) {
+        m += ch[i];
+        chPower += ch[i] * ch[i];
+      }
+      m *= inv;
+      mixPower += m * m;
+    }
+    chPower /= n * channels.length;
+    mixPower /= n;
+    if (chPower > SILENCE_POWER && mixPower < CANCEL_RATIO * chPower)
+      out.push(
+        `${file}: the ${channels.length} channels cancel when mixed to mono (mix ${(10 * Math.log10(mixPower / chPower || 1e-30)).toFixed(1)} dB below the channels); is one channel inverted?`,
+      );
+  }
+  return out;
 }
 
 export type WavBitDepth = 8 | 16 | 24 | 32 | '32f' | '64f';
