@@ -33,6 +33,15 @@ describe('npm run evaluate: bad input fails clearly', () => {
     expect(r.status).toBe(1);
     expect(r.stderr).toContain('subject folders s9');
   });
+  it('rejects bad quick-check and pass-through options with usage', () => {
+    const base = ['--corpus', tmp, '--test-subject', 's3', '--bundle', 'x.json'];
+    const r = run([...base, '--motion-only', '--episodes', '0']);
+    expect(r.status).toBe(2);
+    expect(r.stderr).toContain('--episodes must be a positive integer');
+    const s = run([...base, '--synthesis-options', '{"seed":3}']);
+    expect(s.status).toBe(2);
+    expect(s.stderr).toContain('"seed" is set by the evaluation');
+  });
   it('rejects a missing required argument with usage', () => {
     const r = run(['--corpus', tmp]);
     expect(r.status).toBe(2);

@@ -3,6 +3,8 @@ import { Rng } from '../../src/core/prng.ts';
 import { FPS, N_STREAMS } from '../../src/core/streams.ts';
 import type { AudioFeatures, Episode, Motion, PhoneSegment } from '../../src/core/types.ts';
 import { evaluate, type ModelAccess, type ModelName } from '../../src/evaluation/evaluate.ts';
+import { evaluationFigureSpec } from '../../src/evaluation/report-figure.ts';
+import { formatReport } from '../../src/evaluation/report-text.ts';
 import { realizations } from '../../src/evaluation/table1.ts';
 import type { LhmmParams } from '../../src/models/model-types.ts';
 
@@ -152,6 +154,40 @@ describe('evaluate (in-memory subject and fake models)', () => {
     // Streams of the real subject share one frequency but random phases: dependency counts are reported.
     expect(r.dependency!.real.summary.pairs).toBeGreaterThan(0);
     expect(r.counts.realizations).toBeGreaterThan(30);
+  });
+
+  it('motion only: no Table 1 or dependency; laugh figures and verdict; a perfect model meets every target', () => {
+    const r = evaluate(episodes, features, fakeAccess(episodes, 'ctplhmm'), {
+      ...quick,
+      ptRules: ['fractional'],
+      motionOnly: true,
+    });
+    expect(r.table1).toEqual([]);
+    expect(r.dependency).toBeNull();
+    expect(r.laugh).toHaveLength(1);
+    const l = r.laugh[0];
+    for (let c = 0; c < 6; c++) {
+      expect(l.systems.ctplhmm!.sdRatio[c]).toBeCloseTo(1, 12);
+      expect(l.systems.ctplhmm!.bandPowerRatio[c]).toBeCloseTo(1, 12);
+    }
+    expect(l.systems.still!.sdRatio[0]).toBeCloseTo(0, 12);
+    expect(l.real.pulseSync.onsets).toBeGreaterThan(20);
+    // The perfect model has the real pulse sync (same shifts for every system).
+    expect(l.systems.ctplhmm!.pulseSync.excess).toBe(
+      l.real.pulseSync[l.systems.ctplhmm!.pulseSync.polarity].excess,
+    );
+    const v = r.verdict[0];
+    expect(v.models).toEqual(['ctplhmm']);
+    expect(v.rows.every((row) => row.meets.ctplhmm === true)).toBe(true);
+    const text = formatReport(r, 'measured on the simulated corpus (seed 1)');
+    expect(text).toContain('motion only');
+    expect(text).toMatch(
+      /Done-when verdict \(output "means"; targets for CTPLHMM\) - measured on the simulated corpus/,
+    );
+    const spec = evaluationFigureSpec(r, { label: 'measured on the simulated corpus (seed 1)' }) as {
+      vconcat: { title?: { subtitle?: string } }[];
+    };
+    for (const panel of spec.vconcat) expect(panel.title?.subtitle).toContain('simulated corpus');
   });
 
   it('windows: short realizations get a context window or are skipped, and are counted', () => {
