@@ -1,4 +1,5 @@
 import { spawnSync } from 'node:child_process';
+import { createHash } from 'node:crypto';
 import { mkdtempSync, readdirSync, readFileSync, rmSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import path from 'node:path';
@@ -8,9 +9,29 @@ import { PHONES } from '../../src/core/phonemes.ts';
 import { STREAMS } from '../../src/core/streams.ts';
 import type { Episode } from '../../src/core/types.ts';
 import { readCorpus } from '../../src/corpus/corpus-reader.ts';
+import { writeEpisode } from '../../src/corpus/corpus-writer.ts';
 import { corpusEpisodes, generateEpisode, planOf } from '../../src/corpus/simulator/generate.ts';
 import { transcribe } from '../../src/corpus/simulator/laugh-structure.ts';
-import { defaultParams, mergeParams, validateParams } from '../../src/corpus/simulator/params.ts';
+import {
+  addLagSums,
+  type EpisodeMotionStats,
+  energyDb,
+  episodeMotionStats,
+  type LagSums,
+  lagSums,
+  MAX_LAG_S,
+  type MotionSummary,
+  peakCorrelation,
+  poolMotion,
+  velocity,
+} from '../../src/corpus/simulator/motion-stats.ts';
+import {
+  defaultParams,
+  mergeParams,
+  type SimulatorParams,
+  validateParams,
+} from '../../src/corpus/simulator/params.ts';
+import { STYLES, styleParams } from '../../src/corpus/simulator/styles.ts';
 import { writeSimulatedCorpus } from '../../src/corpus/simulator/write-corpus.ts';
 import { encodeWav } from '../../src/formats/wav.ts';
 
@@ -402,11 +423,178 @@ describe('simulated corpus: motion', () => {
   });
 });
 
+/** Seed of the style checks (any seed should do; the ranges leave room for a few episodes' spread). */
+const STYLE_SEED = 7;
+
+interface StyleSample {
+  params: SimulatorParams;
+  /** The first 4 episodes of each subject. */
+  first: Record<string, { episode: Episode; stats: EpisodeMotionStats }[]>;
+  /** The 2 loudest of each subject's first 40 episodes that last at most 10 s. */
+  intense: Record<string, EpisodeMotionStats[]>;
+}
+
+function sampleStyle(id: string): StyleSample {
+  const params = styleParams(id, STYLE_SEED);
+  const first: StyleSample['first'] = {};
+  const intense: StyleSample['intense'] = {};
+  for (const s of params.subjects) {
+    first[s.id] = [0, 1, 2, 3].map((i) => {
+      const episode = generateEpisode(params, s.id, i).episode;
+      return { episode, stats: episodeMotionStats(episode) };
+    });
+    const loud = Array.from({ length: 40 }, (_, i) => ({ i, plan: planOf(params, s.id, i) }))
+      .filter((x) => x.plan.duration <= 10)
+      .map((x) => ({ i: x.i, L: Math.max(...x.plan.bouts.map((b) => b.loudness)) }))
+      .sort((a, b) => b.L - a.L)
+      .slice(0, 2);
+    intense[s.id] = loud.map((x) => episodeMotionStats(generateEpisode(params, s.id, x.i).episode));
+  }
+  return { params, first, intense };
+}
+
+const samples = new Map<string, StyleSample>();
+const sampleOf = (id: string) => {
+  if (!samples.has(id)) samples.set(id, sampleStyle(id));
+  return samples.get(id)!;
+};
+
+describe('simulated corpus: motion styles, measured on generated episodes', () => {
+  it('keeps the audio and the transcription of the default style byte-identical (recorded hashes)', async () => {
+    // sha256 of the files written before the motion was recalibrated (seed 1): the voice, rhythm and
+    // phones the bundled phone recognizer was trained on must not move when only the motion changes.
+    const recorded: Record<string, [number, string, string]> = {
+      s1: [
+        0,
+        '6c05854839786012eb37a993a668a1069c35562746b8aeb6b51887e37265457b',
+        '8f611fb75fd36167b0e0e9bf935a978fac317725da8fc85a3077c037960a9013',
+      ],
+      s2: [
+        1,
+        '25801f49d7181eab2e38ea951de650163a83fdd537c64a4b8290aef8112ce4ad',
+        'e313084c7011b38c2a42833c2f090206feed2b1fdc6158b06eafd174df7caaad',
+      ],
+      s3: [
+        2,
+        '69c1d248a099d91a09ee7947487e47883b7c2e991781ab7e84f85593a6fcca3c',
+        '3db0fd5a39b376ef7ce73c3da497cd03e663e777352a189dedae97b2cc501eff',
+      ],
+    };
+    const dir = mkdtempSync(path.join(tmpdir(), 'lm-sim-hash-'));
+    const sha = (f: string) => createHash('sha256').update(readFileSync(f)).digest('hex');
+    try {
+      for (const [subject, [index, wav, textGrid]] of Object.entries(recorded)) {
+        const w = await writeEpisode(dir, generateEpisode(styleParams('default', 1), subject, index).episode);
+        expect(sha(w.wavPath), `${subject} wav`).toBe(wav);
+        expect(sha(w.textGridPath), `${subject} TextGrid`).toBe(textGrid);
+      }
+    } finally {
+      rmSync(dir, { recursive: true, force: true });
+    }
+  });
+
+  it.each(STYLES.map((s) => s.id))(
+    '%s: the pulse-locked torso shake (3-6 Hz rms in bouts) is in its documented range',
+    (id) => {
+      const { first } = sampleOf(id);
+      const expected = STYLES.find((s) => s.id === id)!.expected.shakeRmsDeg;
+      for (const [subject, eps] of Object.entries(first)) {
+        const rms = poolMotion(eps.map((e) => e.stats)).torsoPitchBandRmsDeg;
+        expect(rms, `${id} ${subject}`).toBeGreaterThanOrEqual(expected[subject][0]);
+        expect(rms, `${id} ${subject}`).toBeLessThanOrEqual(expected[subject][1]);
+      }
+    },
+  );
+
+  it('default: s1 shakes most, s2 least, s3 (held out) between; s3 sways most at 1.3-3.7 Hz', () => {
+    const m = Object.fromEntries(
+      Object.entries(sampleOf('default').first).map(([k, v]) => [k, poolMotion(v.map((e) => e.stats))]),
+    );
+    expect(m.s1.torsoPitchBandRmsDeg).toBeGreaterThan(m.s3.torsoPitchBandRmsDeg);
+    expect(m.s3.torsoPitchBandRmsDeg).toBeGreaterThan(m.s2.torsoPitchBandRmsDeg);
+    // A strong shaker: about 3-5 deg peak to peak (rms x 2.83) during bouts.
+    expect(m.s1.torsoPitchBandRmsDeg * 2 * Math.SQRT2).toBeGreaterThan(2.3);
+    expect(m.s3.torsoPitchSlowRmsDeg).toBeGreaterThan(m.s1.torsoPitchSlowRmsDeg);
+    expect(m.s1.torsoPitchSlowRmsDeg).toBeGreaterThan(m.s2.torsoPitchSlowRmsDeg);
+  });
+
+  it('alt: another ordering, s2 shakes most, s1 least, s3 between', () => {
+    const m = Object.fromEntries(
+      Object.entries(sampleOf('alt').first).map(([k, v]) => [k, poolMotion(v.map((e) => e.stats))]),
+    );
+    expect(m.s2.torsoPitchBandRmsDeg).toBeGreaterThan(m.s3.torsoPitchBandRmsDeg);
+    expect(m.s3.torsoPitchBandRmsDeg).toBeGreaterThan(m.s1.torsoPitchBandRmsDeg);
+  });
+
+  it.each(STYLES.map((s) => s.id))(
+    '%s: intense laughs lean the torso or tilt the head back by 10-20 deg',
+    (id) => {
+      const { first, intense } = sampleOf(id);
+      for (const [subject, eps] of Object.entries(intense)) {
+        const back = eps.map((s) => Math.max(s.leanBackDeg, s.headTiltBackDeg));
+        expect(Math.max(...back), `${id} ${subject}`).toBeGreaterThanOrEqual(10);
+        expect(Math.max(...back), `${id} ${subject}`).toBeLessThanOrEqual(20);
+        // Ordinary laughs lean less.
+        const ordinary = first[subject].map((e) => Math.max(e.stats.leanBackDeg, e.stats.headTiltBackDeg));
+        expect(median(ordinary), `${id} ${subject}`).toBeLessThan(Math.max(...back));
+      }
+    },
+  );
+
+  it.each(STYLES.map((s) => s.id))(
+    '%s: audio energy and torso-pitch velocity correlate (same drive), unlike a shifted null',
+    (id) => {
+      const { first } = sampleOf(id);
+      const all = Object.values(first).flat();
+      const real = poolMotion(all.map((e) => e.stats)).energyTorsoVelPeak;
+      let nullSums: LagSums | null = null;
+      for (const { episode } of all) {
+        const en = energyDb(episode);
+        const shifted = Float64Array.from(en, (_, i) => en[(i + (en.length >> 1)) % en.length]);
+        const v = velocity(episode.motion.streams[3], episode.motion.fps);
+        nullSums = addLagSums(nullSums, lagSums(shifted, v, Math.round(MAX_LAG_S * 125)));
+      }
+      const nul = peakCorrelation(nullSums!, 125);
+      expect(Math.abs(real.r)).toBeGreaterThan(0.3);
+      expect(Math.abs(nul.r)).toBeLessThan(0.5 * Math.abs(real.r));
+    },
+  );
+
+  it.each(STYLES.map((s) => s.id))(
+    "%s: head and torso are linked, not locked, with the style's sign",
+    (id) => {
+      const { first } = sampleOf(id);
+      const sign = STYLES.find((s) => s.id === id)!.expected.headTorsoSign;
+      const pooled = poolMotion(Object.values(first).flatMap((v) => v.map((e) => e.stats))).torsoHeadVelPeak;
+      expect(Math.sign(pooled.r), id).toBe(sign);
+      expect(Math.abs(pooled.r), id).toBeGreaterThan(0.25);
+      expect(Math.abs(pooled.r), id).toBeLessThan(0.9);
+      // The head follows the torso (or reacts to it) within 0.15 s.
+      expect(pooled.lagS).toBeGreaterThanOrEqual(0);
+      expect(pooled.lagS).toBeLessThanOrEqual(0.15);
+      for (const [subject, v] of Object.entries(first)) {
+        const r = poolMotion(v.map((e) => e.stats)).torsoHeadVelPeak.r;
+        expect(Math.sign(r), `${id} ${subject}`).toBe(sign);
+      }
+    },
+  );
+
+  it('alt moves differently from default on the same episode', () => {
+    const a = sampleOf('default').first.s3[0].episode.motion.streams;
+    const b = sampleOf('alt').first.s3[0].episode.motion.streams;
+    const n = Math.min(a[0].length, b[0].length);
+    let d = 0;
+    for (let i = 0; i < n; i++) d += (a[0][i] - b[0][i]) ** 2;
+    expect(Math.sqrt(d / n)).toBeGreaterThan(0.5);
+  });
+});
+
 describe('simulated corpus: corpus.json', () => {
   it('says it is simulated and stores the generator, seed and all parameters', () => {
     expect(meta.simulated).toBe(true);
     expect(String(meta.description)).toMatch(/simulated/i);
     expect(meta.seed).toBe(7);
+    expect(meta.style).toBe('default');
     const params = meta.parameters as ReturnType<typeof defaultParams>;
     expect(params).toEqual(JSON.parse(JSON.stringify(defaultParams(7))));
     expect((meta.generator as { name: string }).name).toBeTruthy();
@@ -417,6 +605,7 @@ describe('simulated corpus: corpus.json', () => {
       episodes: number;
       frames: number;
       perSubject: Record<string, { episodes: number; frames: number }>;
+      motion: Record<string, MotionSummary>;
       phoneCounts: Record<string, number | { low: number; high: number }>;
       totalDurationS: number;
     };
@@ -429,6 +618,8 @@ describe('simulated corpus: corpus.json', () => {
     }
     const total = episodes.reduce((a, e) => a + e.audio.channels[0].length / 44100, 0);
     expect(summary.totalDurationS).toBeCloseTo(total, 2);
+    expect(Object.keys(summary.motion).sort()).toEqual(['s1', 's2', 's3']);
+    for (const m of Object.values(summary.motion)) expect(m.torsoPitchBandRmsDeg).toBeGreaterThan(0);
     for (const label of PHONES) {
       const segs = episodes.flatMap((e) => e.phones.filter((p) => p.label === label));
       const c = summary.phoneCounts[label];
@@ -491,6 +682,37 @@ describe('simulator parameters and CLI', () => {
       );
       expect(bad.status).toBe(2);
       expect(bad.stderr).toMatch(/--episodes must be an integer/);
+    } finally {
+      rmSync(dir, { recursive: true, force: true });
+    }
+  });
+
+  it('npm run corpus --style alt writes the alt parameters, its id and different motion', async () => {
+    const dir = mkdtempSync(path.join(tmpdir(), 'lm-sim-style-'));
+    const run = (args: string[]) =>
+      spawnSync(
+        process.execPath,
+        ['--import', 'tsx', 'src/cli/corpus.ts', '--out', dir, '--episodes', '3', '--workers', '1', ...args],
+        { encoding: 'utf8' },
+      );
+    try {
+      const r = run(['--seed', '4', '--style', 'alt']);
+      expect(r.status, r.stderr).toBe(0);
+      expect(r.stdout).toMatch(/style alt/);
+      expect(r.stdout).toMatch(/simulated motion per subject/);
+      const alt = await readCorpus(dir);
+      const altMeta = alt.meta as { style: string; parameters: unknown };
+      expect(altMeta.style).toBe('alt');
+      expect(altMeta.parameters).toEqual(JSON.parse(JSON.stringify(styleParams('alt', 4))));
+      const written = alt.episodes.find((e) => e.subject === 's1' && e.id === 'ep001')!.motion.streams;
+      const def = generateEpisode(defaultParams(4), 's1', 0).episode.motion.streams;
+      let d = 0;
+      const n = Math.min(written[3].length, def[3].length);
+      for (let i = 0; i < n; i++) d += (written[3][i] - def[3][i]) ** 2;
+      expect(Math.sqrt(d / n)).toBeGreaterThan(0.5);
+      const unknown = run(['--style', 'nope']);
+      expect(unknown.status).toBe(2);
+      expect(unknown.stderr).toMatch(/unknown --style "nope" \(known: default, alt\)/);
     } finally {
       rmSync(dir, { recursive: true, force: true });
     }

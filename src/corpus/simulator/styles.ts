@@ -11,6 +11,12 @@ export interface SimulatorStyle {
   description: string;
   /** Deep-merged into defaultParams (see params.ts mergeParams). */
   override: Record<string, unknown>;
+  /**
+   * What the style is meant to produce, as measured by motion-stats.ts (and checked by the tests on
+   * a few episodes): per subject, the torso-pitch 3-6 Hz rms inside bouts (deg; a sinusoid of p deg
+   * peak to peak has rms p / 2.83), and the sign of the head~torso pitch velocity correlation.
+   */
+  expected: { shakeRmsDeg: Record<string, [number, number]>; headTorsoSign: 1 | -1 };
 }
 
 /** Head counter-rotating against the torso (gaze stabilisation), for every subject of `alt`. */
@@ -31,6 +37,7 @@ export const STYLES: readonly SimulatorStyle[] = [
       's1 the strong shaker, s2 the stiff one, s3 (held out) the swayer with a shake between theirs; ' +
       'head carried along with the torso (positive head-torso velocity correlation)',
     override: {},
+    expected: { shakeRmsDeg: { s1: [0.8, 1.8], s2: [0.12, 0.45], s3: [0.45, 1] }, headTorsoSign: 1 },
   },
   {
     id: 'alt',
@@ -53,8 +60,8 @@ export const STYLES: readonly SimulatorStyle[] = [
             bodyFreqHz: 3.4,
             bodyDamping: 0.55,
             rockDeg: 0.5,
-            torsoLeanBackDeg: 7,
-            headTiltBackDeg: 15,
+            torsoLeanBackDeg: 16,
+            headTiltBackDeg: 5,
             headJitterDeg: 1,
             swayDeg: 0.5,
           },
@@ -64,14 +71,14 @@ export const STYLES: readonly SimulatorStyle[] = [
           rhythm: { pulseRateHz: 5.5 },
           motion: {
             ...counterRotatingHead,
-            shakeFreqHz: 4.6,
+            shakeFreqHz: 5,
             shakeDamping: 0.3,
             shakeDeg: 14,
-            headJitterDeg: 3,
+            headJitterDeg: 4,
             bodyFreqHz: 2,
             bodyDamping: 0.3,
             rockDeg: 1.5,
-            torsoLeanBackDeg: 16,
+            torsoLeanBackDeg: 15,
           },
         },
         {
@@ -80,7 +87,7 @@ export const STYLES: readonly SimulatorStyle[] = [
           motion: {
             ...counterRotatingHead,
             shakeFreqHz: 4.6,
-            shakeDeg: 5,
+            shakeDeg: 4.5,
             bodyFreqHz: 1.5,
             bodyDamping: 0.2,
             rockDeg: 2.5,
@@ -89,6 +96,7 @@ export const STYLES: readonly SimulatorStyle[] = [
         },
       ],
     },
+    expected: { shakeRmsDeg: { s1: [0.12, 0.45], s2: [0.9, 2], s3: [0.45, 1] }, headTorsoSign: -1 },
   },
 ];
 
