@@ -23,6 +23,8 @@ export const LIVE_LATENCY = HOP + 0.35;
 export interface LiveOptions {
   model: ModelChoice;
   seed: number;
+  /** synthesize()'s gain on the motion (the page's slider); default 1. */
+  expressiveness?: number;
   canSynthesize: boolean;
   canTranscribe: boolean;
   /** A new rolling take: show it, return the mixers that play it. */
@@ -154,6 +156,8 @@ export class LiveSession {
             o.model,
             (o.seed + this.chunk) >>> 0,
             dur,
+            undefined,
+            o.expressiveness ?? 1,
           );
           motion = r.motion;
           face = r.face;

@@ -40,6 +40,8 @@ export interface DemoTake {
   face: FaceTrack;
   /** False when the angles are a placeholder (no synthesis in this build): the face still plays. */
   hasMotion: boolean;
+  /** The gain the take was synthesized with (recorded motion: 1, shown as recorded). */
+  expressiveness: number;
 }
 
 const $ = <T extends HTMLElement>(id: string): T => document.getElementById(id) as T;
@@ -56,6 +58,9 @@ const ui = {
   phonesSource: $<HTMLSelectElement>('phones-source'),
   seed: $<HTMLInputElement>('seed'),
   newTake: $<HTMLButtonElement>('new-take'),
+  expressiveness: $<HTMLInputElement>('expressiveness'),
+  expressivenessValue: $<HTMLOutputElement>('expressiveness-value'),
+  expressivenessNote: $<HTMLParagraphElement>('expressiveness-note'),
   modelNote: $<HTMLParagraphElement>('model-note'),
   play: $<HTMLButtonElement>('play'),
   loop: $<HTMLInputElement>('loop'),
@@ -163,10 +168,12 @@ function applyStatus(): void {
     ui.phonesSource.value = 'given';
   const anyModel = Array.from(ui.model.options).some((o) => !o.disabled);
   ui.newTake.disabled = !synthOk;
+  ui.expressiveness.disabled = !synthOk;
   ui.compare.disabled = !anyModel;
   ui.model.disabled = !anyModel;
   ui.micLive.disabled = !live.supported();
   ui.modelNote.textContent = notes.join(' ');
+  showExpressiveness();
 }
 
 // ---------- the pipeline ----------
@@ -201,15 +208,34 @@ async function makeTake(model: Choice, seed: number): Promise<DemoTake> {
   const features: AudioFeatures = a.features;
   if (model === 'recorded' && source?.recorded) {
     const face = await client.face(a.phones, features, seed, a.duration);
-    return { label: 'Recorded', model, seed, motion: source!.recorded!, face, hasMotion: true };
+    const motion = source!.recorded!;
+    return { label: 'Recorded', model, seed, motion, face, hasMotion: true, expressiveness: 1 };
   }
   if (!status?.synthesis.ok || a.phones.length === 0 || model === 'recorded') {
     const face = await client.face(a.phones, features, seed, a.duration);
-    return { label: 'Face only', model, seed, motion: zeroMotion(a.duration), face, hasMotion: false };
+    const motion = zeroMotion(a.duration);
+    return { label: 'Face only', model, seed, motion, face, hasMotion: false, expressiveness: 1 };
   }
   const m = model as ModelChoice;
-  const r = await client.synthesize(a.phones, features, m, seed, a.duration, progress);
-  return { label: m.toUpperCase(), model: m, seed, motion: r.motion, face: r.face, hasMotion: true };
+  const gain = expressiveness();
+  const r = await client.synthesize(a.phones, features, m, seed, a.duration, progress, gain);
+  const label = gain === 1 ? m.toUpperCase() : `${m.toUpperCase()} ×${gain.toFixed(1)}`;
+  return { label, model: m, seed, motion: r.motion, face: r.face, hasMotion: true, expressiveness: gain };
+}
+
+/** The slider's gain, rounded to its step (0..2). */
+function expressiveness(): number {
+  const v = Math.round(Number(ui.expressiveness.value) * 10) / 10;
+  return Number.isFinite(v) ? Math.min(2, Math.max(0, v)) : 1;
+}
+
+/** The slider's value, and a note saying that recorded motion is not scaled. */
+function showExpressiveness(): void {
+  ui.expressivenessValue.value = `${expressiveness().toFixed(1)}×`;
+  const recorded = [ui.model.value, ...(ui.compare.checked ? [ui.model2.value] : [])].includes('recorded');
+  ui.expressivenessNote.textContent = recorded
+    ? 'Recorded motion is shown as recorded: the gain applies to the synthesized takes only.'
+    : 'Gain on the synthesized head, torso, shoulder and arm motion around the rest pose (1 = as trained).';
 }
 
 async function makeTakes(): Promise<void> {
@@ -245,7 +271,16 @@ function showTakes(): void {
     ...takes.map((t) => t.motion.streams[0].length / t.motion.fps),
   );
   const t0 = performance.now();
-  view.setTakes(takes.map((t) => ({ label: t.label, motion: t.motion, face: t.face })));
+  const features = analysis?.features ?? null;
+  view.setTakes(
+    takes.map((t) => ({
+      label: t.label,
+      motion: t.motion,
+      face: t.face,
+      features,
+      expressiveness: t.expressiveness,
+    })),
+  );
   performance.measure('laugh:clips', { start: t0 });
   dirty = true;
   player.setMixers(view.mixers);
@@ -344,6 +379,7 @@ async function toggleLive(): Promise<void> {
   await live.start({
     model,
     seed: Number(ui.seed.value) >>> 0,
+    expressiveness: expressiveness(),
     canSynthesize: !!status?.synthesis.ok && status.models.includes(model),
     canTranscribe: !!status?.transcription.ok,
     onUpdate: (take) => {
@@ -395,6 +431,10 @@ ui.micLive.addEventListener('click', guard(toggleLive));
 ui.model.addEventListener('change', guard(makeTakes));
 ui.model2.addEventListener('change', guard(makeTakes));
 ui.compare.addEventListener('change', guard(makeTakes));
+for (const el of [ui.model, ui.model2, ui.compare]) el.addEventListener('change', showExpressiveness);
+ui.expressiveness.addEventListener('input', showExpressiveness);
+// Re-synthesize once the visitor lets go (a drag fires many 'input' events, one 'change').
+ui.expressiveness.addEventListener('change', guard(makeTakes));
 ui.phonesSource.addEventListener('change', guard(analyse));
 ui.seed.addEventListener('change', guard(makeTakes));
 ui.newTake.addEventListener(
@@ -538,6 +578,7 @@ view.stage.renderer.setAnimationLoop(() => {
 
 // ---------- start ----------
 async function start(): Promise<void> {
+  showExpressiveness();
   status = await client.status();
   performance.mark('laugh:status');
   applyStatus();

@@ -69,8 +69,12 @@ export class PipelineClient {
     seed: number,
     duration: number,
     progress?: Progress,
+    expressiveness = 1,
   ): Promise<TakeResult> {
-    return this.call({ type: 'synthesize', phones, features, model, seed, duration }, progress);
+    return this.call(
+      { type: 'synthesize', phones, features, model, seed, duration, expressiveness },
+      progress,
+    );
   }
 
   face(

@@ -45,6 +45,8 @@ export type WorkerRequest =
       model: ModelChoice;
       seed: number;
       duration: number;
+      /** synthesize()'s gain on the motion around the rest pose (default 1). */
+      expressiveness?: number;
     }
   | {
       type: 'face';

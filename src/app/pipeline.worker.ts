@@ -107,11 +107,20 @@ async function take(
   model: ModelChoice,
   seed: number,
   duration: number,
+  expressiveness = 1,
 ): Promise<TakeResult> {
   post({ type: 'progress', id, stage: `synthesizing (${model.toUpperCase()})`, fraction: 0.8 });
   const b = await bundle();
   if ('error' in b) throw new Error(b.error);
-  const motion = synthesize(b.bundle, { phones, features: features ?? undefined }, { model, seed });
+  const motion = synthesize(
+    b.bundle,
+    { phones, features: features ?? undefined },
+    {
+      model,
+      seed,
+      expressiveness,
+    },
+  );
   return { motion, face: face(phones, features, seed, duration) };
 }
 
@@ -136,7 +145,15 @@ self.onmessage = async (ev: MessageEvent<WorkerRequest>) => {
       result = await status();
     } else if (req.type === 'analyze') result = await analyze(req.id, req.audio, req.phones, req.name);
     else if (req.type === 'synthesize')
-      result = await take(req.id, req.phones, req.features, req.model, req.seed, req.duration);
+      result = await take(
+        req.id,
+        req.phones,
+        req.features,
+        req.model,
+        req.seed,
+        req.duration,
+        req.expressiveness,
+      );
     else if (req.type === 'face') result = face(req.phones, req.features, req.seed, req.duration);
     post({ type: 'result', id: req.id, result });
   } catch (e) {

@@ -1,9 +1,9 @@
 import * as THREE from 'three';
-import type { Motion } from '../core/types.ts';
+import type { AudioFeatures, Motion } from '../core/types.ts';
 import type { FaceTrack } from '../face/face-shapes.ts';
 import { buildCharacter, type Character, PALETTES } from '../render/character.ts';
 import { buildLaughClip } from '../render/clip.ts';
-import { type Rig, rigFromObject } from '../render/rig.ts';
+import { type Rig, type Role, rigFromObject } from '../render/rig.ts';
 import { Stage } from '../render/stage.ts';
 
 /** One or two laughing figures on the stage: our characters, or a user's avatar in the first slot. */
@@ -11,6 +11,10 @@ export interface Take {
   label: string;
   motion: Motion;
   face: FaceTrack | null;
+  /** The audio energy the shoulders shrug with (the take's analysis). */
+  features?: AudioFeatures | null;
+  /** Gain on the rule-driven shoulders and arms (1 = as the rules say). */
+  expressiveness?: number;
 }
 
 export interface Avatar {
@@ -69,7 +73,12 @@ export class SceneView {
       let clip: THREE.AnimationClip | null = null;
       const take = takes[i];
       if (take) {
-        clip = buildLaughClip(take.motion, take.face, rig, { name: take.label, fps: 60 });
+        clip = buildLaughClip(take.motion, take.face, rig, {
+          name: take.label,
+          fps: 60,
+          energy: take.features ?? null,
+          expressiveness: take.expressiveness ?? 1,
+        });
         mixer.clipAction(clip).play();
       }
       this.slots.push({ root, rig, mixer, clip, update: useAvatar ? this.avatar!.update : undefined });
@@ -107,7 +116,7 @@ export class SceneView {
 export async function loadAvatar(
   bytes: ArrayBuffer,
   name: string,
-  mapping?: Partial<Record<'torso' | 'head' | 'leftShoulder' | 'rightShoulder', string>>,
+  mapping?: Partial<Record<Role, string>>,
 ): Promise<Avatar> {
   const [{ GLTFLoader }, vrmLib] = await Promise.all([
     import('three/examples/jsm/loaders/GLTFLoader.js'),
@@ -136,14 +145,17 @@ export async function loadAvatar(
   wrapper.updateMatrixWorld(true);
   let rig: Rig;
   if (vrm) {
-    const node = (b: 'spine' | 'head' | 'leftShoulder' | 'rightShoulder') =>
-      vrm.humanoid.getNormalizedBoneNode(b);
-    const names: Partial<Record<'torso' | 'head' | 'leftShoulder' | 'rightShoulder', string>> = {};
+    const node = (b: import('@pixiv/three-vrm').VRMHumanBoneName) => vrm.humanoid.getNormalizedBoneNode(b);
+    const names: Partial<Record<Role, string>> = {};
     for (const [role, bone] of [
       ['torso', 'spine'],
       ['head', 'head'],
       ['leftShoulder', 'leftShoulder'],
       ['rightShoulder', 'rightShoulder'],
+      ['leftUpperArm', 'leftUpperArm'],
+      ['rightUpperArm', 'rightUpperArm'],
+      ['leftLowerArm', 'leftLowerArm'],
+      ['rightLowerArm', 'rightLowerArm'],
     ] as const) {
       const n = node(bone);
       if (n) names[role] = n.name;

@@ -2,10 +2,17 @@ import * as THREE from 'three';
 import type { Motion } from '../core/types.ts';
 import type { FaceTrack } from '../face/face-shapes.ts';
 import { inbetweenWeight, type Rig, type RigBone, type Role } from './rig.ts';
+import {
+  ARM_ROLES,
+  type EnergyEnvelope,
+  type ShoulderRuleOptions,
+  shoulderArmMotion,
+} from './shoulder-rules.ts';
 
 /**
  * Motion (6 angles, corpus convention) + face track -> an ordinary THREE.AnimationClip:
- * quaternion tracks for the torso, head and shoulder bones, number tracks for the face.
+ * quaternion tracks for the torso, head, shoulder and arm bones, number tracks for the face.
+ * Shoulders and arms come from the rules of shoulder-rules.ts (torso streams + audio energy).
  *
  * Rest-pose awareness: an angle delta D (Euler YXZ in the character frame: Y up, facing +Z) is
  * applied about the parent's rest axes, so a bone whose local frame is arbitrary still turns about
@@ -14,8 +21,17 @@ import { inbetweenWeight, type Rig, type RigBone, type Role } from './rig.ts';
  */
 export interface ClipOptions {
   name?: string;
-  /** Shoulder elevation (degrees) per degree of torso "breathing" (torso pitch minus its slow trend). */
+  /**
+   * Shoulder elevation (degrees) per degree of slow torso "breathing" (torso pitch minus its slow trend);
+   * the same as shoulderRules.breathingGain.
+   */
   shoulderGain?: number;
+  /** The audio energy (e.g. AudioFeatures) the shoulders shrug with; without it they follow the torso only. */
+  energy?: EnergyEnvelope | null;
+  /** Gain on the rule-driven shoulders and arms (the page's expressiveness); default 1. */
+  expressiveness?: number;
+  /** Overrides of SHOULDER_RULE_DEFAULTS. */
+  shoulderRules?: Partial<ShoulderRuleOptions>;
   /** Keyframe rate; the motion is resampled if it differs from motion.fps. Default: motion.fps. */
   fps?: number;
 }
@@ -72,8 +88,6 @@ export function buildLaughClip(
   const tracks: THREE.KeyframeTrack[] = [];
   const at = (stream: number, t: number): number =>
     n === 0 ? 0 : sampleStream(motion.streams[stream], motion.fps, t);
-  const breath = n > 0 ? breathing(motion.streams[3], motion.fps) : new Float64Array(0);
-  const gain = options.shoulderGain ?? 1.2;
   const q = new THREE.Quaternion();
 
   const addBone = (role: Role, angles: (t: number) => [number, number, number]): void => {
@@ -88,14 +102,21 @@ export function buildLaughClip(
   };
   addBone('torso', (t) => [at(3, t), at(4, t), at(5, t)]);
   addBone('head', (t) => [at(0, t), at(1, t), at(2, t)]);
-  // Shoulders rise with each inhalation lift and jolt with the pulses: elevation about the
-  // character's forward axis (+Z), lateral end up on both sides.
-  const elevation = (t: number): number => {
-    if (breath.length === 0) return 0;
-    return Math.max(-10, Math.min(10, -gain * sampleStream(breath, motion.fps, t)));
-  };
-  addBone('leftShoulder', (t) => [0, 0, elevation(t)]);
-  addBone('rightShoulder', (t) => [0, 0, -elevation(t)]);
+  if (n > 0) {
+    const rules = shoulderArmMotion(motion, options.energy ?? null, {
+      ...(options.shoulderGain !== undefined ? { breathingGain: options.shoulderGain } : {}),
+      ...options.shoulderRules,
+      gain: (options.shoulderRules?.gain ?? 1) * (options.expressiveness ?? 1),
+    });
+    for (const role of ARM_ROLES) {
+      const [p, y, r] = rules.tracks[role];
+      addBone(role, (t) => [
+        sampleStream(p, rules.fps, t),
+        sampleStream(y, rules.fps, t),
+        sampleStream(r, rules.fps, t),
+      ]);
+    }
+  }
 
   if (face) {
     for (const fb of rig.face) {

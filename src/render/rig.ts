@@ -6,7 +6,16 @@ import { FACE_SHAPES, type FaceShape } from '../face/face-shapes.ts';
  * and the meshes (or VRM expressions) that carry the face. Built from our character, any glTF
  * humanoid (VRM humanoid or Mixamo-style names, or an explicit mapping) or a VRM.
  */
-export const ROLES = ['torso', 'head', 'leftShoulder', 'rightShoulder'] as const;
+export const ROLES = [
+  'torso',
+  'head',
+  'leftShoulder',
+  'rightShoulder',
+  'leftUpperArm',
+  'rightUpperArm',
+  'leftLowerArm',
+  'rightLowerArm',
+] as const;
 export type Role = (typeof ROLES)[number];
 
 export interface RigBone {
@@ -50,6 +59,11 @@ export const DEFAULT_BONE_CANDIDATES: Record<Role, string[]> = {
   head: ['head'],
   leftShoulder: ['leftshoulder', 'shoulderl', 'lshoulder', 'claviclel', 'leftclavicle', 'lclavicle'],
   rightShoulder: ['rightshoulder', 'shoulderr', 'rshoulder', 'clavicler', 'rightclavicle', 'rclavicle'],
+  // Mixamo LeftArm/LeftForeArm, Rigify upper_arm.L/forearm.L, CC lupperarm/lforearm, RobotExpressive UpperArmL.
+  leftUpperArm: ['leftupperarm', 'upperarml', 'leftarm', 'lupperarm', 'leftuparm'],
+  rightUpperArm: ['rightupperarm', 'upperarmr', 'rightarm', 'rupperarm', 'rightuparm'],
+  leftLowerArm: ['leftlowerarm', 'lowerarml', 'leftforearm', 'forearml', 'lforearm', 'llowerarm'],
+  rightLowerArm: ['rightlowerarm', 'lowerarmr', 'rightforearm', 'forearmr', 'rforearm', 'rlowerarm'],
 };
 
 /** Lower case, separators dropped, common rig prefixes dropped: 'mixamorig:LeftShoulder' -> 'leftshoulder'. */

@@ -79,17 +79,22 @@ export class Stage {
     const gap = 0.85;
     objects.forEach((o, i) => {
       o.position.x = (i - (objects.length - 1) / 2) * gap;
-      // Turn the pair slightly towards each other.
-      o.rotation.y = objects.length > 1 ? (i === 0 ? 0.12 : -0.12) : 0;
+      // The same slight 3/4 turn for every figure, so two takes compare like for like; a turned body
+      // shows the torso's forward bend and the shoulders' hunch, which a frontal view flattens.
+      o.rotation.y = this.yaw;
       this.scene.add(o);
     });
     this.frame();
   }
 
+  /** The figures' turn from frontal (radians, + towards the viewer's right): a slight 3/4 view. */
+  yaw = 0.38;
+
   /**
-   * Upper-body framing that keeps every figure's width in view: from the top of the head down 1 m,
-   * or lower when a torso pivot sits low (a big-headed robot), to a quarter of the head-to-pivot
-   * span below the pivot, so the torso the laugh bends is always in the picture.
+   * Upper-body framing that keeps every figure's width in view: from just above the head down to the
+   * hips (0.95 m below the top), or lower when a torso pivot sits low (a big-headed robot), to a quarter
+   * of the head-to-pivot span below the pivot, so the torso the laugh bends is always in the picture.
+   * The figure fills about 90% of the canvas height.
    */
   frame(): void {
     const box = new THREE.Box3();
@@ -98,15 +103,17 @@ export class Stage {
       box.expandByObject(o, true);
     }
     if (box.isEmpty()) box.set(new THREE.Vector3(-0.4, 0.8, -0.2), new THREE.Vector3(0.4, 1.9, 0.2));
-    const top = box.max.y + 0.06;
-    let bottom = top - 1.0;
+    const top = box.max.y + 0.035;
+    let bottom = top - 0.95;
     for (const y of this.pivots) bottom = Math.min(bottom, y - 0.25 * (top - y));
     bottom = Math.max(box.min.y, bottom);
     const cy = (top + bottom) / 2;
-    const halfH = (top - bottom) / 2;
+    const halfH = (top - bottom) / 2 / 0.96;
     const halfW = Math.max(Math.abs(box.min.x), Math.abs(box.max.x)) * 0.92 + 0.04;
     const tanV = Math.tan((this.camera.fov * Math.PI) / 360);
-    const dist = Math.max(halfH / tanV, halfW / (tanV * this.camera.aspect)) + Math.max(0.3, box.max.z);
+    // Framed at the body's mid-depth: the chest and hands stand a little nearer than z = 0.
+    const nearer = Math.min(0.3, Math.max(0.08, box.max.z * 0.5));
+    const dist = Math.max(halfH / tanV, halfW / (tanV * this.camera.aspect)) + nearer;
     this.camera.position.set(0, cy + 0.1, dist);
     this.camera.lookAt(0, cy, 0);
   }

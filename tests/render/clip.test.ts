@@ -80,16 +80,22 @@ describe('our character', () => {
       const jaw = ch.face.morphTargetInfluences![ch.face.morphTargetDictionary!.jawOpen];
       expect(jaw).toBeCloseTo(face.values[0][Math.round(t * face.fps)], 1);
     }
-    // Shoulders move with the torso's breathing, in opposite roll on the two sides.
+    // Without audio the shoulders follow the torso (shoulder-rules.ts): both sides lift together
+    // (opposite roll signs), the right a little less and later than the left.
     const rolls: number[] = [];
-    for (let t = 0; t < 3; t += 0.05) {
+    let together = 0;
+    let apart = 0;
+    for (let t = 0; t < 3; t += 0.02) {
       mixer.setTime(t);
       const l = new THREE.Euler().setFromQuaternion(ch.bones.leftShoulder.quaternion, 'YXZ').z;
       const r = new THREE.Euler().setFromQuaternion(ch.bones.rightShoulder.quaternion, 'YXZ').z;
-      expect(l).toBeCloseTo(-r, 6);
+      together += -l * r;
+      apart += Math.abs(l + r);
       rolls.push(l);
     }
-    expect(Math.max(...rolls) - Math.min(...rolls)).toBeGreaterThan(2 * DEG);
+    expect(together).toBeGreaterThan(0);
+    expect(apart).toBeGreaterThan(0);
+    expect(Math.max(...rolls) - Math.min(...rolls)).toBeGreaterThan(1 * DEG);
   });
 });
 
