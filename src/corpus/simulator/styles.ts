@@ -44,7 +44,8 @@ export const STYLES: readonly SimulatorStyle[] = [
     description:
       'a second regime: wider pulse-rate range (s1 slower, s2 faster), head counter-rotating against ' +
       'the torso (negative head-torso velocity correlation), longer muscle delay, shake modes tuned ' +
-      'off the pulse rate, stronger lean, and s2 the strong shaker, s1 the stiff one, s3 between',
+      'off the pulse rate, every subject leaning with the torso (the stiff one too) rather than ' +
+      'tilting the head, and s2 the strong shaker, s1 the stiff one, s3 between',
     override: {
       structure: { minRateHz: 3.5, maxRateHz: 6.2 },
       motion: { muscleDelayS: 0.05, shakeHoldTimeS: 0.4 },
@@ -78,7 +79,7 @@ export const STYLES: readonly SimulatorStyle[] = [
             bodyFreqHz: 2,
             bodyDamping: 0.3,
             rockDeg: 1.5,
-            torsoLeanBackDeg: 15,
+            torsoLeanBackDeg: 14,
           },
         },
         {

@@ -2,7 +2,11 @@
  * The three simulated subjects and their laughing styles. Every number here is a plausible
  * choice near the figures of ../shared/laughter-facts.md (pitch, pulse rate, phone shares); the
  * motion figures have no published value (laughter-facts.md, "Motion"), so they are documented
- * choices, all written to corpus.json and overridable.
+ * choices, all written to corpus.json and overridable (styles.ts, --params). The motion styles:
+ * s1 a strong shaker (torso pitch ~3.5 deg peak to peak at the pulse rate in bouts), s2 a stiff
+ * one (~0.7 deg, little sway, the head tilts back instead), s3 (held out) a swayer whose shake
+ * lies between theirs (~1.9 deg) with the most 1.3-3.7 Hz body movement; s1 and s3 lean back
+ * 10-18 deg in intense laughs. Measured figures: `npm run corpus` prints them.
  */
 import type { Phone } from '../../core/phonemes.ts';
 
