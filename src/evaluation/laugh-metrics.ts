@@ -38,10 +38,12 @@ export class PooledSd {
   add(x: ArrayLike<number>): void {
     const n = x.length;
     if (n < 2) return;
+    // Around the first sample first: a constant episode then sums to exactly 0.
+    const x0 = x[0];
     let m = 0;
-    for (let i = 0; i < n; i++) m += x[i];
+    for (let i = 0; i < n; i++) m += x[i] - x0;
     m /= n;
-    for (let i = 0; i < n; i++) this.ss += (x[i] - m) * (x[i] - m);
+    for (let i = 0; i < n; i++) this.ss += (x[i] - x0 - m) * (x[i] - x0 - m);
     this.dof += n - 1;
   }
 

@@ -170,7 +170,7 @@ describe('evaluate (in-memory subject and fake models)', () => {
       expect(l.systems.ctplhmm!.sdRatio[c]).toBeCloseTo(1, 12);
       expect(l.systems.ctplhmm!.bandPowerRatio[c]).toBeCloseTo(1, 12);
     }
-    expect(l.systems.still!.sdRatio[0]).toBeCloseTo(0, 12);
+    expect(l.systems.still!.sdRatio[0]).toBe(0);
     expect(l.real.pulseSync.onsets).toBeGreaterThan(20);
     // The perfect model has the real pulse sync (same shifts for every system).
     expect(l.systems.ctplhmm!.pulseSync.excess).toBe(
