@@ -140,6 +140,70 @@ async function headPose(
   });
 }
 
+/**
+ * Screen positions (CSS px on the canvas) of each figure's head top and left shoulder joint (where
+ * the upper arm hangs), and that joint in the chest's frame (metres): the shoulder's own motion.
+ */
+async function bodyPoints(p: Page): Promise<{
+  t: number;
+  figures: { head: number[]; shoulder: number[]; shoulderInChest: number[]; yaw: number }[];
+}> {
+  return p.evaluate(() => {
+    type V = {
+      x: number;
+      y: number;
+      z: number;
+      clone(): V;
+      set(x: number, y: number, z: number): V;
+      project(c: unknown): V;
+    };
+    type B = {
+      position: V;
+      localToWorld(v: V): V;
+      worldToLocal(v: V): V;
+      getWorldPosition(v: V): V;
+      parent: B;
+    };
+    const d = (
+      globalThis as unknown as {
+        laughDemo: {
+          player: { appliedTime: number };
+          view: {
+            stage: { camera: unknown };
+            rigs(): { root: { rotation: { y: number } }; bones: Record<string, { bone: B } | undefined> }[];
+          };
+        };
+      }
+    ).laughDemo;
+    const canvas = document.getElementById('canvas') as HTMLCanvasElement;
+    const cam = d.view.stage.camera;
+    const screen = (v: V) => {
+      const q = v.clone().project(cam);
+      return [((q.x + 1) / 2) * canvas.clientWidth, ((1 - q.y) / 2) * canvas.clientHeight];
+    };
+    return {
+      t: d.player.appliedTime,
+      figures: d.view.rigs().map((rig) => {
+        const head = rig.bones.head!.bone;
+        const joint = (rig.bones.leftUpperArm ?? rig.bones.leftShoulder)!.bone;
+        const chest = rig.bones.leftShoulder!.bone.parent;
+        const top = head.localToWorld(head.position.clone().set(0, 0.15, 0));
+        const j = joint.getWorldPosition(joint.position.clone());
+        const inChest = chest.worldToLocal(j.clone());
+        // The stage turns the slot's root (our character, or an avatar's wrapper).
+        return {
+          head: screen(top),
+          shoulder: screen(j),
+          shoulderInChest: [inChest.x, inChest.y, inChest.z],
+          yaw: rig.root.rotation.y,
+        };
+      }),
+    };
+  });
+}
+
+const dist = (a: number[], b: number[]) => Math.hypot(...a.map((v, i) => v - b[i]));
+
 const demo = <T>(p: Page, fn: (d: Demo) => T | Promise<T>) =>
   p.evaluate(`(${fn.toString()})(globalThis.laughDemo)`) as Promise<T>;
 
@@ -201,6 +265,31 @@ describe('demo page', () => {
       expect(p.t).toBeCloseTo(t, 3);
       for (let a = 0; a < 3; a++) expect(Math.abs(p.head[a] - p.expectHead[a])).toBeLessThan(0.5);
     }
+  });
+
+  it('during playback the head and the shoulders move on screen, the shoulders also against the chest', async () => {
+    await demo(page, (d) => d.player.seek(0.6));
+    await page.click('#play');
+    const samples = [];
+    for (let i = 0; i < 8; i++) {
+      await page.waitForTimeout(180);
+      samples.push(await bodyPoints(page));
+    }
+    await demo(page, (d) => d.player.pause());
+    let head = 0;
+    let shoulder = 0;
+    let own = 0;
+    for (let i = 1; i < samples.length; i++) {
+      const [a, b] = [samples[i - 1].figures[0], samples[i].figures[0]];
+      head = Math.max(head, dist(a.head, b.head));
+      shoulder = Math.max(shoulder, dist(a.shoulder, b.shoulder));
+      own = Math.max(own, dist(a.shoulderInChest, b.shoulderInChest));
+    }
+    expect(samples[samples.length - 1].t - samples[0].t).toBeGreaterThan(0.5);
+    // A visible laugh: pixels on a ~450 px tall canvas, and the shoulder joint moving by itself (rules).
+    expect(head).toBeGreaterThan(1);
+    expect(shoulder).toBeGreaterThan(1);
+    expect(own).toBeGreaterThan(0.002);
   });
 
   it('rejects a malformed model bundle with a message that names the place, and keeps working', async () => {
@@ -270,6 +359,68 @@ describe('demo page', () => {
     await shot(page, '03a-ctplhmm');
   }, 90_000);
 
+  it('the expressiveness slider scales the synthesized motion and the shoulders; recorded stays as recorded', async () => {
+    await page.selectOption('#model', 'ctplhmm');
+    await page.waitForFunction(
+      () => (globalThis as unknown as { laughDemo: Demo }).laughDemo.takes[0]?.model === 'ctplhmm',
+    );
+    const sdOf = () =>
+      demo(page, (d) =>
+        d.takes[0].motion.streams.map((s) => {
+          const a = Array.from(s);
+          const m = a.reduce((x, y) => x + y, 0) / a.length;
+          return Math.sqrt(a.reduce((x, y) => x + (y - m) ** 2, 0) / a.length);
+        }),
+      );
+    const shoulderSpan = async () => {
+      const ys: number[] = [];
+      for (const t of [0.8, 1.2, 1.6, 2.0, 2.4, 2.8, 3.2]) {
+        await demo(page, new Function('d', `d.player.seek(${t})`) as (d: Demo) => void);
+        ys.push((await bodyPoints(page)).figures[0].shoulderInChest[1]);
+      }
+      return Math.max(...ys) - Math.min(...ys);
+    };
+    const set = async (v: number) => {
+      await page.fill('#expressiveness', String(v));
+      await page.dispatchEvent('#expressiveness', 'change');
+      await page.waitForFunction(
+        (vv) =>
+          (globalThis as unknown as { laughDemo: { takes: { expressiveness: number }[] } }).laughDemo.takes[0]
+            ?.expressiveness === vv,
+        v,
+        { timeout: 30_000 },
+      );
+    };
+    const one = await sdOf();
+    const span1 = await shoulderSpan();
+    await set(2);
+    expect(await page.textContent('#expressiveness-value')).toMatch(/2\.0/);
+    const two = await sdOf();
+    const span2 = await shoulderSpan();
+    await shot(page, '03b-expressiveness-2');
+    await set(0);
+    const zero = await sdOf();
+    const span0 = await shoulderSpan();
+    for (let s = 0; s < 6; s++) {
+      if (one[s] < 0.05) continue;
+      expect(two[s] / one[s]).toBeGreaterThan(1.6);
+      expect(two[s] / one[s]).toBeLessThan(2.4);
+      expect(zero[s]).toBeLessThan(1e-6);
+    }
+    expect(span2).toBeGreaterThan(1.5 * span1);
+    expect(span0).toBeLessThan(1e-5);
+    await set(1);
+    await page.selectOption('#model', 'recorded');
+    await page.waitForFunction(
+      () => (globalThis as unknown as { laughDemo: Demo }).laughDemo.takes[0]?.model === 'recorded',
+    );
+    expect(await page.textContent('#expressiveness-note')).toMatch(/shown as recorded/);
+    await page.selectOption('#model', 'ctplhmm');
+    await page.waitForFunction(
+      () => (globalThis as unknown as { laughDemo: Demo }).laughDemo.takes[0]?.model === 'ctplhmm',
+    );
+  }, 90_000);
+
   it('shows two figures side by side', async () => {
     await page.check('#compare');
     await page.waitForFunction(
@@ -279,6 +430,11 @@ describe('demo page', () => {
     await page.waitForTimeout(300);
     await shot(page, '03-side-by-side');
     expect(await page.$$eval('#take-labels span', (s) => s.length)).toBe(2);
+    // Both figures framed alike: the same turn, heads at the same height on screen.
+    const both = (await bodyPoints(page)).figures;
+    expect(both).toHaveLength(2);
+    expect(both[0].yaw).toBeCloseTo(both[1].yaw, 6);
+    expect(Math.abs(both[0].head[1] - both[1].head[1])).toBeLessThan(12);
     await page.uncheck('#compare');
     await page.waitForFunction(
       () => (globalThis as unknown as { laughDemo: Demo }).laughDemo.takes.length === 1,

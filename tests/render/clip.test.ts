@@ -213,6 +213,8 @@ describe('retargeting', () => {
     expect(rig.bones.head?.bone.name).toBe('Head');
     expect(rig.bones.torso?.bone.name).toBe('Abdomen');
     expect(rig.bones.leftShoulder?.bone.name).toBe('ShoulderL');
+    expect(rig.bones.rightUpperArm?.bone.name).toBe('UpperArmR');
+    expect(rig.bones.leftLowerArm?.bone.name).toBe('LowerArmL');
     const head = rig.bones.head!.bone;
     const before = worldQuat(head);
     const headPos = new THREE.Vector3().setFromMatrixPosition(head.matrixWorld);

@@ -99,6 +99,9 @@ describe('VRM avatars', () => {
     expect(avatar.update).toBeTypeOf('function');
     expect(avatar.rig.bones.head).toBeDefined();
     expect(avatar.rig.bones.torso).toBeDefined();
+    // Arms through the humanoid map (this VRM has no shoulder bones: the arms still get their swing).
+    expect(avatar.rig.bones.leftUpperArm?.bone.name).toBeTruthy();
+    expect(avatar.rig.bones.rightLowerArm?.bone.name).toBeTruthy();
     expect(avatar.rig.face.map((f) => f.shape)).toContain('jawOpen');
     const n = 250;
     const streams = Array.from({ length: 6 }, (_, s) =>
