@@ -28,6 +28,7 @@ const counterRotatingHead = {
   headBodyCoupling: -0.5,
   headNodDeg: -1,
   headNodLagS: 0.03,
+  headTiltBackDeg: 2,
 };
 
 export const STYLES: readonly SimulatorStyle[] = [

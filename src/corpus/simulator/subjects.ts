@@ -2,11 +2,12 @@
  * The three simulated subjects and their laughing styles. Every number here is a plausible
  * choice near the figures of ../shared/laughter-facts.md (pitch, pulse rate, phone shares); the
  * motion figures have no published value (laughter-facts.md, "Motion"), so they are documented
- * choices, all written to corpus.json and overridable (styles.ts, --params). The motion styles:
- * s1 a strong shaker (torso pitch ~3.5 deg peak to peak at the pulse rate in bouts), s2 a stiff
- * one (~0.7 deg, little sway, the head tilts back instead), s3 (held out) a swayer whose shake
- * lies between theirs (~1.9 deg) with the most 1.3-3.7 Hz body movement; s1 and s3 lean back
- * 10-18 deg in intense laughs. Measured figures: `npm run corpus` prints them.
+ * choices, all written to corpus.json and overridable (styles.ts, --params). The motion styles
+ * (torso pitch 3-6 Hz peak to peak per bout of 3+ syllables, median, seed 1):
+ * s1 a strong shaker (~3 deg, loud bouts 5-8), s2 a stiff one (~0.5 deg, little sway, the head
+ * tilts back instead), s3 (held out) a swayer whose shake lies between theirs (~1.8 deg) with the
+ * most 1.3-3.7 Hz body movement; s1 and s3 lean back 10-18 deg in intense laughs.
+ * `npm run corpus` prints the measured figures per subject.
  */
 import type { Phone } from '../../core/phonemes.ts';
 
@@ -123,10 +124,10 @@ const baseMotion: MotionStyle = {
   headDamping: 0.6,
   headLagS: 0.04,
   headShakeCoupling: 0.6,
-  headBodyCoupling: 0.3,
+  headBodyCoupling: 0.45,
   headNodDeg: 1.5,
   headNodLagS: 0.04,
-  headTiltBackDeg: 6,
+  headTiltBackDeg: 4,
   headJitterDeg: 2,
   saccadeDeg: 0.4,
   saccadeIntervalS: 0.18,
@@ -166,7 +167,7 @@ export const DEFAULT_SUBJECTS: readonly SubjectStyle[] = [
     // The strong shaker: a large, lightly damped pulse-locked shake, head carried along closely.
     motion: {
       ...baseMotion,
-      shakeDeg: 7.5,
+      shakeDeg: 9,
       shakeDamping: 0.25,
       bodyFreqHz: 2.6,
       rockDeg: 1,
@@ -261,7 +262,7 @@ export const DEFAULT_SUBJECTS: readonly SubjectStyle[] = [
       swayDeg: 1.6,
       headLagS: 0.06,
       headShakeCoupling: 0.5,
-      headBodyCoupling: 0.25,
+      headBodyCoupling: 0.35,
       saccadeDeg: 0.6,
     },
   },
