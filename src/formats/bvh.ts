@@ -70,37 +70,46 @@ interface Word {
   line: number;
 }
 
+/**
+ * A word reader over `words`, refilled by `more` (which appends and returns false at the end), so a
+ * file that is wrong early is rejected without tokenizing all of it.
+ */
 class Words {
   i = 0;
   constructor(
     readonly words: Word[],
     readonly file: string,
+    private readonly more: (into: Word[]) => boolean = () => false,
   ) {}
+  private at(k: number): Word | undefined {
+    while (k >= this.words.length && this.more(this.words)) {}
+    return this.words[k];
+  }
   peek(): Word | undefined {
-    return this.words[this.i];
+    return this.at(this.i);
   }
   where(): string {
-    const w = this.words[this.i] ?? this.words[this.words.length - 1];
+    const w = this.at(this.i) ?? this.words[this.words.length - 1];
     return w ? `line ${w.line}` : 'line 1';
   }
   found(): string {
-    const w = this.words[this.i];
+    const w = this.at(this.i);
     return w ? JSON.stringify(w.text.slice(0, PREVIEW_CHARS)) : 'end of file';
   }
   next(expected: string): Word {
-    const w = this.words[this.i];
+    const w = this.at(this.i);
     if (!w) throw new FormatError(this.file, this.where(), expected, 'end of file');
     this.i++;
     return w;
   }
   expect(text: string): Word {
-    const w = this.words[this.i];
+    const w = this.at(this.i);
     if (w?.text !== text) throw new FormatError(this.file, this.where(), `"${text}"`, this.found());
     this.i++;
     return w;
   }
   number(what: string): number {
-    const w = this.words[this.i];
+    const w = this.at(this.i);
     const v = w ? Number(w.text) : Number.NaN;
     if (!w || w.text === '' || !Number.isFinite(v)) {
       throw new FormatError(this.file, this.where(), `a number (${what})`, this.found());
@@ -124,25 +133,32 @@ export function parseBvh(input: Uint8Array | string, file: string): Bvh {
   const { text } = decodeText(input);
   if (text.trim() === '') throw new FormatError(file, 'line 1', '"HIERARCHY"', 'an empty file');
   const lines = text.split('\n');
-  // The hierarchy is tokenized word by word, except joint names, which run to the end of their line.
+  // The hierarchy is tokenized word by word, line by line as the reader asks, except joint names,
+  // which run to the end of their line.
   let motionLine = -1;
-  const words: Word[] = [];
-  for (let l = 0; l < lines.length; l++) {
-    const parts = lines[l].trim().split(/\s+/).filter(Boolean);
-    if (parts[0] === 'MOTION') {
-      motionLine = l;
-      break;
+  let next = 0;
+  const more = (into: Word[]): boolean => {
+    while (next < lines.length) {
+      const l = next++;
+      const parts = lines[l].trim().split(/\s+/).filter(Boolean);
+      if (parts[0] === 'MOTION') {
+        motionLine = l;
+        next = lines.length;
+        return false;
+      }
+      if ((parts[0] === 'ROOT' || parts[0] === 'JOINT') && parts.length > 1) {
+        const brace = parts[parts.length - 1] === '{' && parts.length > 2;
+        const name = (brace ? parts.slice(1, -1) : parts.slice(1)).join(' ');
+        into.push({ text: parts[0], line: l + 1 }, { text: name, line: l + 1 });
+        if (brace) into.push({ text: '{', line: l + 1 });
+        return true;
+      }
+      for (const p of parts) into.push({ text: p, line: l + 1 });
+      if (parts.length > 0) return true;
     }
-    if ((parts[0] === 'ROOT' || parts[0] === 'JOINT') && parts.length > 1) {
-      const brace = parts[parts.length - 1] === '{' && parts.length > 2;
-      const name = (brace ? parts.slice(1, -1) : parts.slice(1)).join(' ');
-      words.push({ text: parts[0], line: l + 1 }, { text: name, line: l + 1 });
-      if (brace) words.push({ text: '{', line: l + 1 });
-      continue;
-    }
-    for (const p of parts) words.push({ text: p, line: l + 1 });
-  }
-  const w = new Words(words, file);
+    return false;
+  };
+  const w = new Words([], file, more);
   w.expect('HIERARCHY');
   const joints: BvhJoint[] = [];
   let channelCount = 0;

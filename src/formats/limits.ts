@@ -34,6 +34,8 @@ export const MAX_TEXTGRID_TIERS = 1000;
  * 10 s at 125 fps is the ceiling), and the largest bundle file.
  */
 export const MAX_POSTURE_WINDOW = 1251;
+/** Bundle frame rate ceiling (trained bundles run at 125 fps). */
+export const MAX_BUNDLE_FPS = 1000;
 export const MAX_BUNDLE_BYTES = 256 * 1024 * 1024;
 
 /** Characters of a bad value shown in an error message. */

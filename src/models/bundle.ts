@@ -7,7 +7,7 @@
  */
 import { z } from 'zod';
 import { FormatError } from '../core/errors.ts';
-import { MAX_POSTURE_WINDOW } from '../formats/limits.ts';
+import { MAX_BUNDLE_FPS, MAX_POSTURE_WINDOW } from '../formats/limits.ts';
 import { issuePath, preview, typeName, valueAt } from '../formats/zod-issue.ts';
 import { GENERATOR_KEYS, PHONES } from '../core/phonemes.ts';
 import { ANGLE_CONVENTION, FPS, STREAMS } from '../core/streams.ts';
@@ -108,7 +108,8 @@ const normalizationSchema = z.object({
 const bundleSchema = z.object({
   format: z.literal(BUNDLE_FORMAT),
   version: z.literal(BUNDLE_VERSION),
-  fps: num,
+  // Bounded: synthesis allocates duration x fps frames.
+  fps: num.refine((v) => v > 0 && v <= MAX_BUNDLE_FPS, `a frame rate in (0, ${MAX_BUNDLE_FPS}]`),
   streams: z.array(z.string()),
   angleConvention: z.record(z.string(), z.string()),
   features: z.object({

@@ -9,7 +9,7 @@ import {
   MAX_TEXT_BYTES,
 } from '../../src/formats/limits.ts';
 import { readMotionCsv } from '../../src/formats/motion-csv.ts';
-import { type IntervalTier, writeTextGrid } from '../../src/formats/textgrid.ts';
+import { type IntervalTier, parseTextGrid, writeTextGrid } from '../../src/formats/textgrid.ts';
 import { audioWarnings, decodeWav, encodeWav } from '../../src/formats/wav.ts';
 import { preview } from '../../src/formats/zod-issue.ts';
 import { parseBundle } from '../../src/models/bundle.ts';
@@ -111,9 +111,12 @@ describe('input limits (each breach is a FormatError naming file, place and limi
     };
     const text = writeTextGrid({ xmin: 0, xmax: n / 20, tiers: [phones, intensity] }, { format: 'short' });
     expect(text.length).toBeGreaterThan(1_000_000);
-    const t0 = performance.now();
-    const r = readLaughTextGrid(text, 'big.TextGrid');
-    expect(performance.now() - t0).toBeLessThan(1000);
+    // The alignment alone, in CPU time (the machine is shared): quadratic, it took about a minute.
+    const tg = parseTextGrid(text, 'big.TextGrid');
+    const c0 = process.cpuUsage();
+    const r = readLaughTextGrid(tg, 'big.TextGrid');
+    const c = process.cpuUsage(c0);
+    expect((c.user + c.system) / 1000).toBeLessThan(1000);
     expect(r.phones.length).toBe(n);
   });
 
@@ -157,6 +160,10 @@ describe('input limits (each breach is a FormatError naming file, place and limi
         parseBundle(JSON.stringify({ ...shipped, postureWindow: 2 ** 31 - 1 }), 'b.json'),
       );
       expect(e.message).toContain('b.json: postureWindow: expected');
+    });
+    it('a frame rate of 125 MHz is refused (synthesis would allocate 125 M frames a second)', () => {
+      const e = formatError(() => parseBundle(JSON.stringify({ ...shipped, fps: 125e6 }), 'b.json'));
+      expect(e.message).toContain('b.json: fps: expected a frame rate in (0, 1000]');
     });
     for (const to of ['constructor', 'toString', '__proto__', 'hasOwnProperty']) {
       it(`fallback.to "${to}" is not a generator`, () => {
