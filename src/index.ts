@@ -1,7 +1,9 @@
 /**
  * laughmotion: the core library. No DOM, no three.js, no Node built-ins: it runs in Node,
  * in a worker and in the page. Node-only file and corpus IO is in `laughmotion/node`;
- * the three.js character and retargeting are in src/render.
+ * the three.js character, retargeting and playback are in `laughmotion/three`.
+ *
+ * @module laughmotion
  */
 export * from './core/streams.ts';
 export * from './core/phonemes.ts';

@@ -1,4 +1,9 @@
-/** laughmotion/node: Node-only IO (corpus folders, audio files, model files). */
+/**
+ * laughmotion/node: Node-only IO (corpus folders, audio files, the shipped model files) and the
+ * parallel analysis.
+ *
+ * @module laughmotion/node
+ */
 export { listEpisodes, readEpisode, readCorpus, type EpisodeRef } from './corpus/corpus-reader.ts';
 export { writeEpisode, writeCorpusMeta, writeFileAtomic } from './corpus/corpus-writer.ts';
 export { readAudioFile } from './analysis/node/read-audio-file.ts';

@@ -8,18 +8,11 @@ import { existsSync, readFileSync, realpathSync, writeFileSync } from 'node:fs';
 import { extname } from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { parseArgs } from 'node:util';
-import { analyseAudioParallel, closeSharedPitchPools } from '../analysis/node/parallel-analysis.ts';
-import { readAudioFile } from '../analysis/node/read-audio-file.ts';
-import { curvesJson } from '../app/exports.ts';
 import type { AudioFeatures, PhoneSegment } from '../core/types.ts';
-import { motionToBvh, writeBvh } from '../formats/bvh.ts';
-import { readLaughTextGrid } from '../formats/laugh-textgrid.ts';
-import { writeMotionCsv } from '../formats/motion-csv.ts';
-import { type Laugh, laughFromAudio } from '../laugh.ts';
+import type { Laugh } from '../laugh.ts';
 import { MODEL_TYPES, type ModelType } from '../models/bundle.ts';
-import { DEFAULT_MODEL_FILES, loadBundleFile, loadDefaultPhoneModel } from '../node-models.ts';
-import { main as analyzeMain } from './analyze.ts';
 
+// The pipeline is imported when a command runs, so --help and usage errors answer at once.
 /** A usage error: printed with the command's help, exit code 2. */
 class UsageError extends Error {}
 
@@ -74,7 +67,8 @@ function intOption(name: string, value: string | undefined, fallback: number): n
 }
 
 /** The take as plain JSON (the demo page's "JSON curves" export, format laughmotion-curves v1). */
-function curvesText(laugh: Laugh, label: string): string {
+async function curvesText(laugh: Laugh, label: string): Promise<string> {
+  const { curvesJson } = await import('../app/exports.ts');
   return curvesJson({
     label,
     model: laugh.model,
@@ -127,6 +121,19 @@ async function synth(argv: string[]): Promise<number> {
       throw new UsageError(`--expressiveness: expected a number in [0, 4], found "${values.expressiveness}"`);
   }
   const quiet = values.quiet ?? false;
+  const [
+    { readAudioFile },
+    { analyseAudioParallel, closeSharedPitchPools },
+    { readLaughTextGrid },
+    { DEFAULT_MODEL_FILES, loadBundleFile, loadDefaultPhoneModel },
+    { laughFromAudio },
+  ] = await Promise.all([
+    import('../analysis/node/read-audio-file.ts'),
+    import('../analysis/node/parallel-analysis.ts'),
+    import('../formats/laugh-textgrid.ts'),
+    import('../node-models.ts'),
+    import('../laugh.ts'),
+  ]);
 
   const t0 = performance.now();
   const audio = readAudioFile(input);
@@ -162,12 +169,13 @@ async function synth(argv: string[]): Promise<number> {
       ...(phoneModel ? { phoneModel } : {}),
       ...(expressiveness === undefined ? {} : { expressiveness }),
     });
-    const text =
-      kind === '.bvh'
-        ? writeBvh(motionToBvh(laugh.motion))
-        : kind === '.csv'
-          ? writeMotionCsv(laugh.motion)
-          : curvesText(laugh, `${model} seed ${seed}`);
+    let text: string;
+    if (kind === '.bvh') {
+      const { motionToBvh, writeBvh } = await import('../formats/bvh.ts');
+      text = writeBvh(motionToBvh(laugh.motion));
+    } else if (kind === '.csv')
+      text = (await import('../formats/motion-csv.ts')).writeMotionCsv(laugh.motion);
+    else text = await curvesText(laugh, `${model} seed ${seed}`);
     writeFileSync(out, text);
     const frames = laugh.motion.streams[0]?.length ?? 0;
     const nonSilent = laugh.phones.filter((p) => p.label !== 'sil').length;
@@ -186,7 +194,7 @@ async function analyze(argv: string[]): Promise<number> {
     console.log(ANALYZE_HELP);
     return 0;
   }
-  return analyzeMain(argv);
+  return (await import('./analyze.ts')).main(argv);
 }
 
 /**

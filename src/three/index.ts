@@ -7,6 +7,8 @@
  *     const target = attach(gltf);                       // or attach(buildCharacter().root)
  *     const laugh = await laughter.laugh('laugh.wav', { ctx });
  *     await laughter.play(ctx, laugh, target);           // then target.update(dt) every frame
+ *
+ * @module laughmotion/three
  */
 export {
   Laughter,

@@ -22,6 +22,7 @@ import { gzipSync } from 'node:zlib';
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import { freePort, launch } from '../e2e/harness.ts';
 import { installOffline } from './offline-install.ts';
+import { readmeBlock } from './readme.ts';
 
 const run = promisify(execFile);
 const REPO = path.resolve(import.meta.dirname, '../..');
@@ -46,15 +47,6 @@ const timed = async <T>(name: string, f: () => Promise<T> | T): Promise<T> => {
     timings[name] = Math.round(performance.now() - t) / 1000;
   }
 };
-
-/** The fenced block of README.md (language `lang`) that contains `marker`. */
-function readmeBlock(lang: string, marker: string): string {
-  const readme = readFileSync(path.join(REPO, 'README.md'), 'utf8');
-  const blocks = [...readme.matchAll(/```(\w+)\n([\s\S]*?)```/g)].filter((m) => m[1] === lang);
-  const found = blocks.find((m) => m[2].includes(marker));
-  if (!found) throw new Error(`README.md has no \`\`\`${lang} block containing ${marker}`);
-  return found[2];
-}
 
 beforeAll(async () => {
   // Stage the package from a fresh build (not the shared dist/, which the page build also writes).
@@ -310,12 +302,18 @@ describe('(c) a Vite page with laughmotion/three', () => {
     // The README's code, then what the test reads: a user's own idle clip on the same mixer, and
     // the pose and the audio clock on every frame.
     const probe = `
+import bundleUrl from 'laughmotion/models/default.json?url';
+import onnxUrl from 'laughmotion/models/phones.onnx?url';
+const assets = {
+  bundleFormat: (await (await fetch(bundleUrl)).json()).format,
+  onnxBytes: (await (await fetch(onnxUrl)).arrayBuffer()).byteLength,
+};
 const hips = character.root.getObjectByName('hips');
 const sway = new THREE.QuaternionKeyframeTrack('hips.quaternion', [0, 1, 2], [0, -0.05, 0, 0.9987, 0, 0.05, 0, 0.9987, 0, -0.05, 0, 0.9987]);
 target.mixer.clipAction(new THREE.AnimationClip('idle', 2, [sway])).play();
 const head = target.rig.bones.head.bone;
 const samples = [];
-globalThis.lm = { samples, head: Array.from(laugh.motion.streams[0]), fps: laugh.motion.fps, duration: laugh.duration };
+globalThis.lm = { samples, assets, head: Array.from(laugh.motion.streams[0]), fps: laugh.motion.fps, duration: laugh.duration };
 (function sample() {
   samples.push({ t: playback.time, playing: playback.isPlaying, head: head.quaternion.toArray(), hips: hips.quaternion.toArray() });
   if (playback.isPlaying || samples.length < 5) requestAnimationFrame(sample);
@@ -369,8 +367,14 @@ globalThis.lm = { samples, head: Array.from(laugh.motion.streams[0]), fps: laugh
         head: number[];
         fps: number;
         duration: number;
+        assets: { bundleFormat: string; onnxBytes: number };
       };
       expect(errors).toEqual([]);
+      // The model files as assets of the user's build (laughmotion/models/*?url).
+      expect(lm.assets).toEqual({
+        bundleFormat: 'laughmotion-bundle',
+        onnxBytes: readFileSync(path.join(REPO, 'models/phones.onnx')).length,
+      });
       const playing = lm.samples.filter((s) => s.playing && s.t > 0.3 && s.t < lm.duration - 0.3);
       expect(playing.length).toBeGreaterThan(30);
       // The audio clock ran through the laugh (frames are sparse on a loaded machine).
