@@ -53,6 +53,7 @@ export async function buildAndServe(): Promise<Served> {
     cwd: REPO,
     stdio: 'pipe',
   });
+  assertPageBuilt(outDir);
   const port = await freePort();
   const proc: ChildProcess = spawn(
     VITE,
@@ -96,6 +97,20 @@ export async function buildAndServe(): Promise<Served> {
       fs.rmSync(outDir, { recursive: true, force: true });
     },
   };
+}
+
+/**
+ * The demo's entry chunk must be in the build. A package.json `"sideEffects": false` that does not
+ * list the page modules lets the bundler drop `import '../src/app/main.ts'` (public/main.ts), and the
+ * page then loads with no script: say so instead of timing out in the browser.
+ */
+export function assertPageBuilt(outDir: string): void {
+  const html = fs.readFileSync(path.join(outDir, 'index.html'), 'utf8');
+  if (!/<script[^>]+src="[^"]*assets\/index-[^"]+\.js"/.test(html))
+    throw new Error(
+      'vite build produced a demo page without its script (assets/index-*.js): the app modules were ' +
+        'tree-shaken away. Check package.json "sideEffects": it must list ./public/*.ts, ./src/app/** and CSS.',
+    );
 }
 
 export async function launch(extraArgs: string[] = []): Promise<Browser> {
