@@ -525,6 +525,70 @@ describe('study API: hostile submissions get a 4xx naming the field and change n
   });
 });
 
+describe('study API: paths, quotas and error bodies', () => {
+  it('an encoded or doubled /api/ path is limited like /api/ and keeps Cache-Control: no-store', async () => {
+    const { app } = await start('pairwise', { limits: { requestsPerIp: { max: 4, windowMs: 60_000 } } });
+    const got: number[] = [];
+    for (const url of [
+      '/api/study',
+      '/%61pi/study',
+      '/%61%70%69/study',
+      '/api/study',
+      '/%61pi/study',
+      '/api/study',
+    ])
+      got.push((await req(app, 'GET', url)).status);
+    expect(got).toEqual([200, 200, 200, 200, 429, 429]);
+    const { app: app2 } = await start('pairwise');
+    const r = await req(app2, 'GET', '/%61pi/admin/export?format=json', undefined, ADMIN);
+    expect(r.status).toBe(200);
+    expect(r.headers['cache-control']).toBe('no-store');
+  });
+
+  it('rejected sign-ups and rejected submissions use no quota', async () => {
+    const { app } = await start('pairwise', {
+      limits: {
+        sessionsPerIp: { max: 2, windowMs: 60_000 },
+        responsesPerToken: { max: 2, windowMs: 60_000 },
+      },
+    });
+    for (let i = 0; i < 5; i++)
+      expect((await req(app, 'POST', '/api/sessions', { consent: false })).status).toBe(400);
+    const s = await session(app);
+    await session(app);
+    expect((await req(app, 'POST', '/api/sessions', { consent: true })).status).toBe(429);
+    const good = pairwiseAnswer(s.trials[0]);
+    for (let i = 0; i < 5; i++)
+      expect((await req(app, 'POST', '/api/session/responses', { ...good, plays: 0 }, s.token)).status).toBe(
+        400,
+      );
+    const codes: number[] = [];
+    for (let i = 0; i < 3; i++)
+      codes.push((await req(app, 'POST', '/api/session/responses', good, s.token)).status);
+    expect(codes).toEqual([201, 200, 429]);
+  });
+
+  it('error bodies name the real status', async () => {
+    const { app } = await start('pairwise');
+    const s = await session(app);
+    const big = await req(
+      app,
+      'POST',
+      '/api/session/responses',
+      undefined,
+      s.token,
+      JSON.stringify({ pad: 'x'.repeat(40_000) }),
+    );
+    expect([big.status, big.json.error]).toEqual([413, 'Payload Too Large']);
+    const conflict = await req(app, 'POST', '/api/session/finish', undefined, s.token);
+    expect([conflict.status, conflict.json.error]).toEqual([409, 'Conflict']);
+    const denied = await req(app, 'GET', '/stimuli/.hidden');
+    expect([denied.status, denied.json.error, denied.json.field]).toEqual([403, 'Forbidden', 'path']);
+    const bad = await req(app, 'POST', '/api/sessions', { consent: false });
+    expect([bad.status, bad.json.error]).toEqual([400, 'Bad Request']);
+  });
+});
+
 describe('study storage: persistence', () => {
   it('everything acknowledged survives a restart (file + journal)', async () => {
     const a = await start('pairwise');

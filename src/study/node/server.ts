@@ -11,6 +11,7 @@
  */
 import { createHash, randomBytes, timingSafeEqual } from 'node:crypto';
 import { existsSync } from 'node:fs';
+import { STATUS_CODES } from 'node:http';
 import path from 'node:path';
 import fastifyStatic from '@fastify/static';
 import Fastify, { type FastifyInstance, type FastifyReply, type FastifyRequest } from 'fastify';
@@ -67,6 +68,32 @@ export class ApiError extends Error {
 }
 
 export const hashToken = (t: string): string => createHash('sha256').update(t).digest('hex');
+
+/**
+ * The path a request is routed by: percent-decoded and with repeated slashes merged, as the router
+ * sees it, so "/%61pi/..." or "//api/..." cannot slip past what applies to "/api/" (rate limits,
+ * Cache-Control).
+ */
+export function normalizedPath(url: string): string {
+  const raw = url.split('?')[0];
+  let p = raw;
+  try {
+    p = decodeURIComponent(raw);
+  } catch {
+    // A malformed escape is not decoded; the router answers 400 or 404 for it.
+  }
+  return p.replace(/\/{2,}/g, '/');
+}
+
+function isApiRequest(req: FastifyRequest): boolean {
+  const route = req.routeOptions?.url;
+  return (
+    (typeof route === 'string' && route.startsWith('/api/')) || normalizedPath(req.url).startsWith('/api/')
+  );
+}
+
+/** The reason phrase of a status ("Forbidden", "Payload Too Large", ...) for error bodies. */
+const statusName = (code: number): string => STATUS_CODES[code] ?? 'Error';
 const TOKEN_RE = /^[A-Za-z0-9_-]{43}$/;
 
 function parseBody<T extends z.ZodType>(schema: T, body: unknown): z.infer<T> {
@@ -146,7 +173,7 @@ export async function buildStudyServer(o: StudyServerOptions): Promise<FastifyIn
       'Content-Security-Policy',
       "default-src 'self'; script-src 'self'; style-src 'self' 'unsafe-inline'; img-src 'self' data:; connect-src 'self'; media-src 'self' blob:; frame-ancestors 'none'",
     );
-    if (req.url.startsWith('/api/')) reply.header('Cache-Control', 'no-store');
+    if (isApiRequest(req)) reply.header('Cache-Control', 'no-store');
     return payload;
   });
 
@@ -154,12 +181,7 @@ export async function buildStudyServer(o: StudyServerOptions): Promise<FastifyIn
     if (err instanceof ApiError) {
       for (const [k, v] of Object.entries(err.headers)) reply.header(k, v);
       return reply.code(err.statusCode).send({
-        error:
-          err.statusCode === 429
-            ? 'Too Many Requests'
-            : err.statusCode === 401
-              ? 'Unauthorized'
-              : 'Bad Request',
+        error: statusName(err.statusCode),
         field: err.field,
         expected: err.expected,
         ...(err.found === undefined ? {} : { found: err.found }),
@@ -175,21 +197,25 @@ export async function buildStudyServer(o: StudyServerOptions): Promise<FastifyIn
           ? 'Content-Type: application/json'
           : err.code?.startsWith('FST_ERR_CTP')
             ? 'a JSON body'
-            : 'a valid request';
+            : code === 403 || code === 404
+              ? 'a path this study serves'
+              : 'a valid request';
+    // Body errors name the body; the rest (a denied or unknown file, a malformed URL) name the path.
+    const field = code === 500 ? '' : err.code?.startsWith('FST_ERR_CTP') ? 'body' : 'path';
     return reply.code(code).send({
-      error: code === 500 ? 'Internal Server Error' : 'Bad Request',
-      field: code === 500 ? '' : 'body',
+      error: statusName(code),
+      field,
       expected: code === 500 ? 'no server error' : expected,
       ...(code === 500 ? {} : { found: err.message }),
       message:
         code === 500
           ? 'internal error (nothing was saved)'
-          : `body: expected ${expected}, found ${err.message}`,
+          : `${field}: expected ${expected}, found ${err.message}`,
     });
   });
 
   app.addHook('onRequest', async (req) => {
-    if (!req.url.startsWith('/api/')) return;
+    if (!isApiRequest(req)) return;
     const wait = limiter.hit(`ip:${req.ip}`, limits.requestsPerIp, now());
     if (wait !== null)
       throw new ApiError(
@@ -245,7 +271,8 @@ export async function buildStudyServer(o: StudyServerOptions): Promise<FastifyIn
   }));
 
   app.post('/api/sessions', async (req, reply) => {
-    const wait = limiter.hit(`session-ip:${req.ip}`, limits.sessionsPerIp, now());
+    // Checked first, counted only once the session exists: a rejected sign-up uses no quota.
+    const wait = limiter.wait(`session-ip:${req.ip}`, limits.sessionsPerIp, now());
     if (wait !== null)
       throw new ApiError(
         429,
@@ -272,6 +299,7 @@ export async function buildStudyServer(o: StudyServerOptions): Promise<FastifyIn
       simulated: body.simulated ?? false,
     };
     o.store.addParticipant(row);
+    limiter.hit(`session-ip:${req.ip}`, limits.sessionsPerIp, now());
     const p = o.store.participantByTokenHash(row.tokenHash)!;
     return reply.code(201).send({ token, participant: id, design: m.design, trials: clientTrials(m, p) });
   });
@@ -290,7 +318,8 @@ export async function buildStudyServer(o: StudyServerOptions): Promise<FastifyIn
 
   app.post('/api/session/responses', async (req, reply: FastifyReply) => {
     const p = participantOf(req);
-    const wait = limiter.hit(`token:${p.id}`, limits.responsesPerToken, now());
+    // Counted only for submissions that are stored or acknowledged as repeats, not for rejected ones.
+    const wait = limiter.wait(`token:${p.id}`, limits.responsesPerToken, now());
     if (wait !== null)
       throw new ApiError(
         429,
@@ -356,7 +385,10 @@ export async function buildStudyServer(o: StudyServerOptions): Promise<FastifyIn
       const same =
         JSON.stringify(prev.stimuli) === JSON.stringify(b.stimuli) &&
         qids.every((q) => prev.answers[q] === b.answers[q]);
-      if (same) return reply.code(200).send({ saved: false, duplicate: true, trial: b.trial });
+      if (same) {
+        limiter.hit(`token:${p.id}`, limits.responsesPerToken, now());
+        return reply.code(200).send({ saved: false, duplicate: true, trial: b.trial });
+      }
       throw new ApiError(
         409,
         'trial',
@@ -377,6 +409,7 @@ export async function buildStudyServer(o: StudyServerOptions): Promise<FastifyIn
       },
       new Date(now()).toISOString(),
     );
+    limiter.hit(`token:${p.id}`, limits.responsesPerToken, now());
     return reply
       .code(201)
       .send({ saved: true, trial: b.trial, answered: o.store.answeredTrials(p.id).length });
