@@ -44,6 +44,8 @@ export interface ShoulderRuleOptions {
   /** Bounds (degrees). */
   maxShoulderDeg: number;
   maxArmDeg: number;
+  /** Bound on the backward (+ pitch) swing of the arms: hands resting on the belly must not sink into it. */
+  maxArmBackDeg: number;
   /** Fraction of the shoulder elevation the upper arm turns back (hands stay near the belly). */
   armCounter: number;
   /** Upper-arm spring: natural frequency (Hz) and damping ratio; swing = spring output minus its input. */
@@ -71,6 +73,7 @@ export const SHOULDER_RULE_DEFAULTS: Readonly<ShoulderRuleOptions> = Object.free
   rightDelay: 0.024,
   maxShoulderDeg: 8,
   maxArmDeg: 12,
+  maxArmBackDeg: 2.5,
   armCounter: 0.5,
   armSpringHz: 2.2,
   armDamping: 0.3,
@@ -291,13 +294,14 @@ export function shoulderArmMotion(
       swingRoll[i] = o.armSwingGain * (armRoll[i] - carried[i]);
       swingPitch[i] = o.armSwingGain * (armPitch[i] - bodyPitch[i]);
       up[2][i] = sign * clamp(-o.armCounter * elev[i] + swingRoll[i], o.maxArmDeg);
-      up[0][i] = clamp(swingPitch[i], o.maxArmDeg);
+      up[0][i] = Math.min(o.maxArmBackDeg, clamp(swingPitch[i], o.maxArmDeg));
     }
     const foreRoll = spring(swingRoll, fps, o.forearmSpringHz, o.forearmDamping);
     const forePitch = spring(swingPitch, fps, o.forearmSpringHz, o.forearmDamping);
     for (let i = 0; i < n; i++) {
       low[2][i] = sign * clamp(o.forearmSwingGain * (foreRoll[i] - swingRoll[i]), o.maxArmDeg);
-      low[0][i] = clamp(o.forearmSwingGain * (forePitch[i] - swingPitch[i]), o.maxArmDeg);
+      const fore = o.forearmSwingGain * (forePitch[i] - swingPitch[i]);
+      low[0][i] = Math.min(o.maxArmBackDeg, clamp(fore, o.maxArmDeg));
     }
   }
   return { fps, tracks, elevation };

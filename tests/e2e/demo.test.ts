@@ -289,7 +289,7 @@ describe('demo page', () => {
     // A visible laugh: pixels on a ~450 px tall canvas, and the shoulder joint moving by itself (rules).
     expect(head).toBeGreaterThan(1);
     expect(shoulder).toBeGreaterThan(1);
-    expect(own).toBeGreaterThan(0.002);
+    expect(own).toBeGreaterThan(0.0015);
   });
 
   it('rejects a malformed model bundle with a message that names the place, and keeps working', async () => {

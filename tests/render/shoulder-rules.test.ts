@@ -152,6 +152,9 @@ describe('shoulder and arm rules', () => {
       for (const s of r.tracks[role])
         for (const v of s) expect(Math.abs(v)).toBeLessThanOrEqual(bound + 1e-9);
     }
+    // Arms hanging in front of the belly swing backwards (+ pitch) only a little.
+    for (const role of ['leftUpperArm', 'rightLowerArm'] as const)
+      expect(Math.max(...r.tracks[role][0])).toBeLessThanOrEqual(SHOULDER_RULE_DEFAULTS.maxArmBackDeg + 1e-9);
   });
 
   it('reaches the bones through buildLaughClip, scaled by expressiveness', () => {
