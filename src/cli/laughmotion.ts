@@ -24,19 +24,21 @@ const TOP_HELP = `laughmotion: upper-body laughter animation from laughter audio
 usage: laughmotion <command> [options]    (laughmotion <command> --help for details)
 
 commands:
-  synth <audio> -o <out.bvh|out.json|out.csv>   synthesize head and torso motion (and the face, in .json)
+  synth <audio> -o <out.bvh|.glb|.json|.csv>    synthesize head and torso motion (and the face: .glb, .json)
   analyze <audio> [--out x.json|x.TextGrid]     Praat pitch and intensity, and the automatic transcription
   corpus | train | evaluate                     the study kit (from a clone of the repository)
 
 exit codes: 0 ok, 1 failure (the message names the file), 2 usage error`;
 
-const SYNTH_HELP = `usage: laughmotion synth <audio> -o <out.bvh|out.json|out.csv> [options]
+const SYNTH_HELP = `usage: laughmotion synth <audio> -o <out.bvh|out.glb|out.json|out.csv> [options]
 
 Analyses the audio (pitch, energy), transcribes its pseudo-phonemes with the shipped recognizer
 (unless --textgrid gives them), and synthesizes 6 head/torso angles at 125 fps.
 
-  -o, --out <file>       .bvh (skeleton + motion), .json (angles, face weights, phones, features;
-                         format laughmotion-curves v1) or .csv (time_s + 6 angles, degrees)
+  -o, --out <file>       .bvh (skeleton + motion), .glb (our character with the laugh as an
+                         animation, face included; needs three.js installed), .json (angles, face
+                         weights, phones, features; format laughmotion-curves v1) or .csv (time_s +
+                         6 angles, degrees)
   --model <m>            lhmm | tplhmm | ctplhmm (default ctplhmm)
   --seed <n>             integer seed (default 1); the same seed gives the same motion
   --textgrid <file>      phones from a Praat TextGrid (tiers "phones" and "intensity")
@@ -45,8 +47,7 @@ Analyses the audio (pitch, energy), transcribes its pseudo-phonemes with the shi
   -q, --quiet            no progress on stderr
   -h, --help             this help
 
-The audio: WAV (any PCM/float format); Ogg, MP3, FLAC... through sox or ffmpeg when installed.
-(.glb output is not offered: three's GLTFExporter needs browser APIs; the demo page exports GLB.)`;
+The audio: WAV (any PCM/float format); Ogg, MP3, FLAC... through sox or ffmpeg when installed.`;
 
 const ANALYZE_HELP = `usage: laughmotion analyze <audio> [--out <file.json | file.TextGrid>]
 
@@ -102,14 +103,10 @@ async function synth(argv: string[]): Promise<number> {
   if (positionals.length !== 1) throw new UsageError('synth: expected one audio file');
   const input = positionals[0];
   const out = values.out;
-  if (!out) throw new UsageError('synth: -o <out.bvh|out.json|out.csv> is required');
+  if (!out) throw new UsageError('synth: -o <out.bvh|out.glb|out.json|out.csv> is required');
   const kind = extname(out).toLowerCase();
-  if (kind === '.glb' || kind === '.gltf')
-    throw new UsageError(
-      `${out}: glTF output needs browser APIs (three's GLTFExporter); write .bvh or .json, or export GLB from the demo page`,
-    );
-  if (!['.bvh', '.json', '.csv'].includes(kind))
-    throw new UsageError(`${out}: expected a .bvh, .json or .csv file name`);
+  if (!['.bvh', '.json', '.csv', '.glb'].includes(kind))
+    throw new UsageError(`${out}: expected a .bvh, .glb, .json or .csv file name`);
   const model = (values.model ?? 'ctplhmm') as ModelType;
   if (!MODEL_TYPES.includes(model))
     throw new UsageError(`--model: expected one of ${MODEL_TYPES.join(', ')}, found "${values.model}"`);
@@ -121,6 +118,8 @@ async function synth(argv: string[]): Promise<number> {
       throw new UsageError(`--expressiveness: expected a number in [0, 4], found "${values.expressiveness}"`);
   }
   const quiet = values.quiet ?? false;
+  // Before the long work, so that a missing three.js is reported at once.
+  const glb = kind === '.glb' ? await glbWriter(out) : null;
   const [
     { readAudioFile },
     { analyseAudioParallel, closeSharedPitchPools },
@@ -169,8 +168,9 @@ async function synth(argv: string[]): Promise<number> {
       ...(phoneModel ? { phoneModel } : {}),
       ...(expressiveness === undefined ? {} : { expressiveness }),
     });
-    let text: string;
-    if (kind === '.bvh') {
+    let text: string | Uint8Array;
+    if (glb) text = await glb.laughToGlb(laugh);
+    else if (kind === '.bvh') {
       const { motionToBvh, writeBvh } = await import('../formats/bvh.ts');
       text = writeBvh(motionToBvh(laugh.motion));
     } else if (kind === '.csv')
@@ -186,6 +186,17 @@ async function synth(argv: string[]): Promise<number> {
     return 0;
   } finally {
     await phoneModel?.classifier.release();
+  }
+}
+
+/** The GLB writer; three.js is an optional peer dependency of the package. */
+async function glbWriter(out: string): Promise<typeof import('../three/export-glb.ts')> {
+  try {
+    return await import('../three/export-glb.ts');
+  } catch (e) {
+    if ((e as { code?: string }).code === 'ERR_MODULE_NOT_FOUND')
+      throw new Error(`${out}: .glb output needs three.js (npm install three): ${(e as Error).message}`);
+    throw e;
   }
 }
 

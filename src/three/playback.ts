@@ -57,7 +57,13 @@ export class LaughPlayback {
 
   /** Starts the sound and the motion together. */
   async play(): Promise<void> {
-    if (this.ctx instanceof AudioContext && this.ctx.state === 'suspended') await this.ctx.resume();
+    // A realtime context waits for a user gesture (an OfflineAudioContext's resume means something else).
+    if (
+      typeof AudioContext !== 'undefined' &&
+      this.ctx instanceof AudioContext &&
+      this.ctx.state === 'suspended'
+    )
+      await this.ctx.resume();
     this.stop();
     const dest = this.options.destination === undefined ? this.ctx.destination : this.options.destination;
     if (this.buffer && dest) {

@@ -167,6 +167,30 @@ describe('(a) plain Node ESM', () => {
     expect(bad.code).toBe(1);
     expect(bad.stderr).toContain('bad.TextGrid');
     expect(status('train').code).toBe(1);
+    // .glb needs the optional peer three.js, which this project does not have.
+    const glb = status('synth', 'laugh.wav', '-o', 'x.glb');
+    expect(glb.code).toBe(1);
+    expect(glb.stderr).toMatch(/x\.glb: \.glb output needs three\.js/);
+  });
+});
+
+describe('(a) with three.js installed', () => {
+  it('`laughmotion synth -o x.glb` writes our character with the laugh as a glTF animation', async () => {
+    copyFileSync(LAUGH, path.join(webProject, 'laugh.wav'));
+    await timed('npx synth glb', () =>
+      run('npx', ['--offline', 'laughmotion', 'synth', 'laugh.wav', '-o', 'laugh.glb', '-q'], {
+        cwd: webProject,
+      }),
+    );
+    const bytes = readFileSync(path.join(webProject, 'laugh.glb'));
+    expect(bytes.subarray(0, 4).toString('latin1')).toBe('glTF');
+    const json = JSON.parse(bytes.subarray(20, 20 + bytes.readUInt32LE(12)).toString('utf8')) as {
+      animations: { channels: { target: { path: string } }[] }[];
+      skins: unknown[];
+    };
+    expect(json.skins.length).toBeGreaterThan(0);
+    const paths = new Set(json.animations[0].channels.map((c) => c.target.path));
+    expect([...paths].sort()).toEqual(['rotation', 'weights']);
   });
 });
 
