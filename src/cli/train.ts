@@ -42,9 +42,15 @@ import {
   choicesNote,
 } from '../models/train-generators.ts';
 import { cutEpisode, type TrainingSegment } from '../models/training-data.ts';
+import { carriedLogLik, trainCarriedBundle } from '../models/train-carried.ts';
+import { N_STREAMS } from '../core/streams.ts';
 
 const USAGE = `usage: npm run train -- --corpus DIR --train-subjects s1,s2 --out models/NAME.json
                         [--seed N] [--quick] [--eval-subjects s3] [--workers N] [--ais-levels N] [--no-coupled]
+                        [--chain carried|restart]
+  --chain           carried (default): the generators of a stream share one chain, trained over whole
+                    episodes, the state carried across phones (src/models/switching-chains.ts);
+                    restart: the paper's independent per-phone training and synthesis
   --corpus          corpus folder (src/corpus/corpus-reader.ts layout)
   --train-subjects  comma-separated subject folders to train on
   --out             bundle path (JSON)
@@ -170,6 +176,7 @@ async function main() {
         workers: { type: 'string' },
         'ais-levels': { type: 'string' },
         'no-coupled': { type: 'boolean' },
+        chain: { type: 'string' },
         help: { type: 'boolean' },
       },
     }).values;
@@ -194,6 +201,8 @@ async function main() {
   const workers = intArg('workers', values.workers as string | undefined, 1, Math.min(4, cpus().length));
   const aisLevels = intArg('ais-levels', values['ais-levels'] as string | undefined, 0, AIS_LEVELS);
   const skipCoupled = values['no-coupled'] === true;
+  const chain = (values.chain as string | undefined) ?? 'carried';
+  if (chain !== 'carried' && chain !== 'restart') fail(`--chain must be carried or restart, got "${chain}"`);
   const t0 = performance.now();
 
   const corpus = await readCorpus(corpusDir);
@@ -222,6 +231,28 @@ async function main() {
     fb.stop();
     const trainFeats = feats.slice(0, trainEps.length);
     const evalFeats = feats.slice(trainEps.length);
+    if (chain === 'carried') {
+      const cb = bars.create(N_STREAMS * 2 + (skipCoupled ? 0 : 1), 'training (carried chains)');
+      const { bundle } = trainCarriedBundle(
+        trainEps,
+        trainFeats,
+        { seed, quick, skipCoupled, onProgress: (stage) => cb.increment(1, { stage, key: '' }) },
+        {
+          corpus: { ...meta, path: corpusDir },
+          trainingSubjects: trainSubjects,
+          gitCommit: gitCommit(),
+          extractor:
+            'src/analysis/features.ts extractFeatures: Praat To Pitch (ac) + To Intensity at 125 fps',
+          notes: [
+            'carried chains: per stream one loop chain shared by the 23 generators, trained over whole episodes with the generator switching at phone boundaries (src/models/switching-chains.ts); CTPLHMM coupling U shared by the generators (src/models/coupled/switching-coupling.ts)',
+            'logLik figures are whole-episode, summed over the 6 streams; the CTPLHMM likelihood is not estimated for carried chains',
+          ],
+        },
+      );
+      cb.stop();
+      finishCarried(bundle, evalSubjects, evalEps, evalFeats, out, t0);
+      return;
+    }
     const { norm, segments } = prepareSegments(trainEps, trainFeats);
     const heldSegments: TrainingSegment[] = evalEps.flatMap((ep, i) => cutEpisode(ep, evalFeats[i], norm));
     const by = groupSegments(segments);
@@ -364,6 +395,45 @@ async function main() {
     bars.stop();
     await pool.close();
   }
+}
+
+function finishCarried(
+  bundle: Bundle,
+  evalSubjects: string[],
+  evalEps: Episode[],
+  evalFeats: AudioFeatures[],
+  out: string,
+  t0: number,
+): void {
+  const rounded = validateBundle(JSON.parse(serializeBundle(bundle)), out);
+  const tr = rounded.provenance.finalLogLik.episodes!;
+  if (evalSubjects.length) {
+    const held = carriedLogLik(rounded, evalEps, evalFeats);
+    bundle.provenance.heldOut = {
+      subjects: evalSubjects,
+      frames: held.frames,
+      logLik: { lhmm: held.lhmm, tplhmm: held.tplhmm, ctplhmm: null },
+    };
+  }
+  bundle.provenance.notes.push(
+    `total time ${((performance.now() - t0) / 1000).toFixed(1)} s (features, training, evaluation)`,
+  );
+  const text = serializeBundle(bundle);
+  validateBundle(JSON.parse(text), out);
+  mkdirSync(path.dirname(out), { recursive: true });
+  writeFileSync(out, text);
+  const per = (ll: number, n: number) => (ll / n).toFixed(4);
+  console.log(
+    `training  LL/frame lhmm ${per(tr.lhmm, tr.frames)}  tplhmm ${per(tr.tplhmm, tr.frames)}  (${tr.frames} frames)`,
+  );
+  const h = bundle.provenance.heldOut;
+  if (h)
+    console.log(
+      `held-out  LL/frame lhmm ${per(h.logLik.lhmm!, h.frames)}  tplhmm ${per(h.logLik.tplhmm!, h.frames)}  (${h.frames} frames) [${h.subjects.join(',')}]`,
+    );
+  console.log(
+    `total ${((performance.now() - t0) / 1000).toFixed(1)} s; wrote ${out}: ${(text.length / 1024).toFixed(1)} KiB, gzip ${(gzipSync(text).length / 1024).toFixed(1)} KiB`,
+  );
 }
 
 main().catch((e) => {

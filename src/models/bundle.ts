@@ -16,7 +16,16 @@ import { POSTURE_WINDOW } from './posture.ts';
 import type { CtplhmmParams, LhmmParams, TplhmmParams } from './model-types.ts';
 
 export const BUNDLE_FORMAT = 'laughmotion-bundle';
-export const BUNDLE_VERSION = 1;
+export const BUNDLE_VERSION = 2;
+/** Versions this build reads: 1 (phones synthesized independently) and 2 (adds `chainState`). */
+export const READABLE_BUNDLE_VERSIONS = [1, 2] as const;
+/**
+ * How synthesis treats a phone boundary. 'restart' (the paper, section 3 "Animation Synthesis"): each
+ * segment is drawn on its own. 'carried': the generators of a stream share one chain's states
+ * (switching-chains.ts) and the state crosses the boundary; only the transitions change.
+ */
+export const CHAIN_STATES = ['restart', 'carried'] as const;
+export type ChainState = (typeof CHAIN_STATES)[number];
 export const MODEL_TYPES = ['lhmm', 'tplhmm', 'ctplhmm'] as const;
 export type ModelType = (typeof MODEL_TYPES)[number];
 
@@ -51,6 +60,8 @@ export interface Bundle {
   features: { names: string[]; normalization: FeatureNormalization; extractor: string };
   /** Posture / shake split (posture.ts): centred moving-average window in frames. */
   postureWindow: number;
+  /** Version 1 bundles read as 'restart'. */
+  chainState: ChainState;
   phones: string[];
   generators: Record<string, GeneratorEntry>;
   provenance: {
@@ -107,7 +118,8 @@ const normalizationSchema = z.object({
 });
 const bundleSchema = z.object({
   format: z.literal(BUNDLE_FORMAT),
-  version: z.literal(BUNDLE_VERSION),
+  version: z.union(READABLE_BUNDLE_VERSIONS.map((v) => z.literal(v))),
+  chainState: z.enum(CHAIN_STATES).optional(),
   // Bounded: synthesis allocates duration x fps frames.
   fps: num.refine((v) => v > 0 && v <= MAX_BUNDLE_FPS, `a frame rate in (0, ${MAX_BUNDLE_FPS}]`),
   streams: z.array(z.string()),
@@ -290,7 +302,9 @@ export function validateBundle(json: unknown, file = 'bundle'): Bundle {
     const found = valueAt(json, issue.path);
     throw new FormatError(file, where, expected, found === undefined ? 'nothing' : typeName(found));
   }
-  const b = parsed.data as Bundle;
+  const b = { ...parsed.data, chainState: parsed.data.chainState ?? 'restart' } as Bundle;
+  if (b.version === 1 && b.chainState !== 'restart')
+    throw new FormatError(file, 'chainState', "absent in a version 1 bundle (or 'restart')", b.chainState);
   checkStructure(file, b);
   return b;
 }
@@ -323,12 +337,17 @@ export function serializeBundle(b: Bundle): string {
   return JSON.stringify(roundBundle(b));
 }
 
-/** The fixed header fields of a version-1 bundle. */
+/** The fixed header fields of a bundle. */
 export function bundleHeader(
   postureWindow = POSTURE_WINDOW,
-): Pick<Bundle, 'format' | 'version' | 'fps' | 'streams' | 'angleConvention' | 'phones' | 'postureWindow'> {
+  chainState: ChainState = 'restart',
+): Pick<
+  Bundle,
+  'format' | 'version' | 'fps' | 'streams' | 'angleConvention' | 'phones' | 'postureWindow' | 'chainState'
+> {
   return {
     postureWindow,
+    chainState,
     format: BUNDLE_FORMAT,
     version: BUNDLE_VERSION,
     fps: FPS,

@@ -5,7 +5,14 @@
  */
 import type { GeneratorKey } from '../core/phonemes.ts';
 import type { AudioFeatures, Episode } from '../core/types.ts';
-import { type Bundle, bundleHeader, type GeneratorEntry, roundBundle, validateBundle } from './bundle.ts';
+import {
+  type Bundle,
+  bundleHeader,
+  type ChainState,
+  type GeneratorEntry,
+  roundBundle,
+  validateBundle,
+} from './bundle.ts';
 import { fitNormalization, type FeatureNormalization } from './context-features.ts';
 import { POSTURE_WINDOW } from './posture.ts';
 import { cutEpisode, type TrainingSegment } from './training-data.ts';
@@ -41,11 +48,12 @@ export function assembleBundle(
   prov: ProvenanceInput,
   trainingSeconds: number,
   postureWindow = POSTURE_WINDOW,
+  chainState: ChainState = 'restart',
 ): Bundle {
   const finalLogLik: Bundle['provenance']['finalLogLik'] = {};
   for (const [k, g] of Object.entries(generators)) finalLogLik[k] = g.logLik;
   const bundle: Bundle = {
-    ...bundleHeader(postureWindow),
+    ...bundleHeader(postureWindow, chainState),
     features: { names: norm.names, normalization: norm, extractor: prov.extractor ?? DEFAULT_EXTRACTOR },
     generators,
     provenance: {

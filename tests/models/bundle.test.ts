@@ -20,7 +20,8 @@ describe('model bundle', () => {
 
   it('holds all 23 generators with the three model types or a recorded fallback', () => {
     expect(bundle.format).toBe('laughmotion-bundle');
-    expect(bundle.version).toBe(1);
+    expect(bundle.version).toBe(2);
+    expect(bundle.chainState).toBe('restart');
     expect(Object.keys(bundle.generators).sort()).toEqual([...GENERATOR_KEYS].sort());
     const trained = Object.entries(bundle.generators).filter(([, g]) => !g.fallback);
     expect(trained.length).toBeGreaterThanOrEqual(4);
@@ -72,13 +73,24 @@ describe('model bundle', () => {
 
   it('rejects newer versions, other formats and non-JSON', () => {
     const json = JSON.parse(text);
-    json.version = 2;
+    json.version = 3;
     const e = errorOf(() => validateBundle(json, 'new.json'));
     expect(e.where).toBe('version');
     expect(e.message).toMatch(/newer/);
     expect(errorOf(() => validateBundle({ ...json, format: 'other' })).where).toBe('format');
     expect(errorOf(() => parseBundle('{"format": ', 'bad.json')).where).toBe('JSON');
     expect(errorOf(() => validateBundle([])).where).toBe('(root)');
+  });
+
+  it("reads version 1 bundles as 'restart' and rejects a chain state they cannot have", () => {
+    const v1 = JSON.parse(text);
+    v1.version = 1;
+    delete v1.chainState;
+    expect(validateBundle(v1).chainState).toBe('restart');
+    expect(errorOf(() => validateBundle({ ...v1, chainState: 'carried' }, 'v1.json')).where).toBe('chainState');
+    expect(errorOf(() => validateBundle({ ...JSON.parse(text), chainState: 'sideways' })).where).toBe(
+      'chainState',
+    );
   });
 });
 

@@ -1,0 +1,196 @@
+/**
+ * Training of a 'carried' bundle (bundle.ts chainState): the 23 generators of each stream share one loop
+ * chain and are trained together over whole episodes (switching-chains.ts), then coupled
+ * (coupled/switching-coupling.ts). Every generator entry stores the shared chain with its own transitions,
+ * so the bundle has the same per-generator layout as the paper's 'restart' bundles.
+ */
+import { GENERATOR_KEYS, type GeneratorKey } from '../core/phonemes.ts';
+import { N_STREAMS } from '../core/streams.ts';
+import type { AudioFeatures, Episode } from '../core/types.ts';
+import type { Bundle, GeneratorEntry } from './bundle.ts';
+import {
+  CONTEXT_DIM,
+  contextFeatures,
+  type FeatureNormalization,
+  fitNormalization,
+} from './context-features.ts';
+import { trainSwitchingCoupling } from './coupled/switching-coupling.ts';
+import { POSTURE_WINDOW, splitPosture } from './posture.ts';
+import {
+  chooseSwitchingLhmm,
+  lhmmOfGroup,
+  type SwitchingLhmm,
+  type SwitchingSequence,
+  type SwitchingTplhmm,
+  switchingLogLik,
+  trainSwitchingTplhmm,
+  tplhmmOfGroup,
+} from './switching-chains.ts';
+import { assembleBundle, type ProvenanceInput } from './train-bundle.ts';
+import { generatorRuns } from './training-data.ts';
+import type { TplhmmParams } from './model-types.ts';
+
+export interface CarriedOptions {
+  seed: number;
+  quick?: boolean;
+  skipCoupled?: boolean;
+  /** TPLHMM slope ridge (switching-chains.ts). */
+  lambdaSlope?: number;
+  onProgress?: (stage: string, done: number, total: number) => void;
+}
+
+/** An episode on the motion grid: each frame's generator, each stream's shake and posture, phi. */
+export interface CarriedEpisode {
+  T: number;
+  group: Int32Array;
+  shake: Float64Array[];
+  posture: Float64Array[];
+  phi: Float64Array;
+}
+
+const SIL = GENERATOR_KEYS.indexOf('sil');
+
+export function carriedEpisode(
+  ep: Episode,
+  f: AudioFeatures,
+  norm: FeatureNormalization,
+  postureWindow = POSTURE_WINDOW,
+): CarriedEpisode {
+  const T = ep.motion.streams[0]?.length ?? 0;
+  const group = new Int32Array(T).fill(SIL);
+  for (const r of generatorRuns(ep.phones, ep.motion.fps, T))
+    group.fill(GENERATOR_KEYS.indexOf(r.key), r.a, r.b);
+  const split = ep.motion.streams.slice(0, N_STREAMS).map((y) => splitPosture(y, postureWindow));
+  return {
+    T,
+    group,
+    shake: split.map((s) => s.shake),
+    posture: split.map((s) => s.posture),
+    phi: contextFeatures(f, norm, 0, T),
+  };
+}
+
+/** Mean posture per generator and stream (degrees); a generator without frames gets silence's. */
+function generatorPostures(eps: readonly CarriedEpisode[]): {
+  posture: number[][];
+  frames: number[];
+  segments: number[];
+} {
+  const G = GENERATOR_KEYS.length;
+  const sum = Array.from({ length: G }, () => new Float64Array(N_STREAMS));
+  const frames = new Array<number>(G).fill(0);
+  const segments = new Array<number>(G).fill(0);
+  for (const e of eps)
+    for (let t = 0; t < e.T; t++) {
+      const g = e.group[t];
+      if (t === 0 || e.group[t - 1] !== g) segments[g]++;
+      frames[g]++;
+      for (let c = 0; c < N_STREAMS; c++) sum[g][c] += e.posture[c][t];
+    }
+  const posture = sum.map((s, g) =>
+    Array.from(s, (v, c) => (frames[g] > 0 ? v / frames[g] : sum[SIL][c] / Math.max(frames[SIL], 1))),
+  );
+  return { posture, frames, segments };
+}
+
+export interface CarriedFit {
+  bundle: Bundle;
+  /** Whole-episode training log-likelihood per model (6 streams). */
+  logLik: { lhmm: number; tplhmm: number; frames: number };
+  streams: { lhmm: SwitchingLhmm; tplhmm: SwitchingTplhmm }[];
+}
+
+export function trainCarriedBundle(
+  episodes: readonly Episode[],
+  features: readonly AudioFeatures[],
+  options: CarriedOptions,
+  prov: ProvenanceInput,
+): CarriedFit {
+  const t0 = performance.now();
+  const norm = fitNormalization(features);
+  const eps = episodes.map((ep, i) => carriedEpisode(ep, features[i], norm));
+  const G = GENERATOR_KEYS.length;
+  const quick = options.quick ?? false;
+  const streams: CarriedFit['streams'] = [];
+  const notes: string[] = [];
+  const total = N_STREAMS * 2 + (options.skipCoupled ? 0 : 1);
+  let done = 0;
+  for (let c = 0; c < N_STREAMS; c++) {
+    const seqs: SwitchingSequence[] = eps.map((e) => ({ y: e.shake[c], group: e.group, phi: e.phi }));
+    const lhmm = chooseSwitchingLhmm(seqs, G, quick ? { maxIter: 8 } : {});
+    options.onProgress?.(`stream ${c} lhmm`, ++done, total);
+    const tplhmm = trainSwitchingTplhmm(lhmm, seqs, CONTEXT_DIM, {
+      lambdaSlope: options.lambdaSlope,
+      maxIter: quick ? 4 : 20,
+    });
+    options.onProgress?.(`stream ${c} tplhmm`, ++done, total);
+    streams.push({ lhmm, tplhmm });
+    notes.push(
+      `stream ${c}: template ${lhmm.template}, LL lhmm ${lhmm.logLik.toFixed(1)}, tplhmm ${tplhmm.logLik.toFixed(1)}`,
+    );
+  }
+  const chainsByGroup: TplhmmParams[][] = Array.from({ length: G }, (_, g) =>
+    streams.map((s) => tplhmmOfGroup(s.lhmm, s.tplhmm, g)),
+  );
+  let U: number[][][][] | null = null;
+  if (!options.skipCoupled) {
+    U = trainSwitchingCoupling(
+      chainsByGroup,
+      eps.map((e) => ({ obs: e.shake, group: e.group, phi: e.phi })),
+      { seed: options.seed, iterations: quick ? 2 : 8 },
+    ).U;
+    options.onProgress?.('coupling', ++done, total);
+  }
+  const { posture, frames, segments } = generatorPostures(eps);
+  const generators: Record<GeneratorKey, GeneratorEntry> = {};
+  for (const [g, key] of GENERATOR_KEYS.entries())
+    generators[key] = {
+      data: { segments: segments[g], frames: frames[g] },
+      fallback: null,
+      posture: posture[g],
+      lhmm: {
+        chains: streams.map((s) => lhmmOfGroup(s.lhmm, g)),
+        templates: streams.map((s) => s.lhmm.template),
+      },
+      tplhmm: { chains: chainsByGroup[g] },
+      ctplhmm: U ? { chains: chainsByGroup[g], U } : null,
+      logLik: null,
+    };
+  const nFrames = eps.reduce((a, e) => a + e.T, 0);
+  const logLik = {
+    lhmm: streams.reduce((a, s) => a + s.lhmm.logLik, 0),
+    tplhmm: streams.reduce((a, s) => a + s.tplhmm.logLik, 0),
+    frames: nFrames,
+  };
+  const seconds = (performance.now() - t0) / 1000;
+  const bundle = assembleBundle(
+    norm,
+    generators,
+    { seed: options.seed, quick },
+    { ...prov, notes: [...(prov.notes ?? []), ...notes] },
+    seconds,
+    POSTURE_WINDOW,
+    'carried',
+  );
+  bundle.provenance.finalLogLik = { episodes: { ...logLik, ctplhmm: null } };
+  return { bundle, logLik, streams };
+}
+
+/** Exact whole-episode log-likelihood of held-out episodes under a carried bundle's LHMM and TPLHMM. */
+export function carriedLogLik(
+  bundle: Bundle,
+  episodes: readonly Episode[],
+  features: readonly AudioFeatures[],
+): { lhmm: number; tplhmm: number; frames: number } {
+  const norm = bundle.features.normalization;
+  const eps = episodes.map((ep, i) => carriedEpisode(ep, features[i], norm, bundle.postureWindow));
+  const out = { lhmm: 0, tplhmm: 0, frames: eps.reduce((a, e) => a + e.T, 0) };
+  for (let c = 0; c < N_STREAMS; c++) {
+    const seqs = eps.map((e) => ({ y: e.shake[c], group: e.group, phi: e.phi }));
+    const lh = GENERATOR_KEYS.map((k) => bundle.generators[k].lhmm!.chains[c]);
+    const tp = GENERATOR_KEYS.map((k) => bundle.generators[k].tplhmm!.chains[c]);
+    out.lhmm += switchingLogLik(lh, null, seqs);
+    out.tplhmm += switchingLogLik(lh, tp, seqs);
+  }
+  return out;
+}
