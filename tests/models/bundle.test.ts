@@ -87,7 +87,9 @@ describe('model bundle', () => {
     v1.version = 1;
     delete v1.chainState;
     expect(validateBundle(v1).chainState).toBe('restart');
-    expect(errorOf(() => validateBundle({ ...v1, chainState: 'carried' }, 'v1.json')).where).toBe('chainState');
+    expect(errorOf(() => validateBundle({ ...v1, chainState: 'carried' }, 'v1.json')).where).toBe(
+      'chainState',
+    );
     expect(errorOf(() => validateBundle({ ...JSON.parse(text), chainState: 'sideways' })).where).toBe(
       'chainState',
     );
