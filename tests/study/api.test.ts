@@ -568,6 +568,23 @@ describe('study API: paths, quotas and error bodies', () => {
     expect(codes).toEqual([201, 200, 429]);
   });
 
+  it('only the simulator credential flags a session simulated', async () => {
+    const { app, store } = await start('pairwise');
+    const r = await req(app, 'POST', '/api/sessions', { consent: true, simulated: true });
+    expect([r.status, r.json.error, r.json.field]).toEqual([403, 'Forbidden', 'simulated']);
+    const wrong = await app.inject({
+      method: 'POST',
+      url: '/api/sessions',
+      payload: JSON.stringify({ consent: true, simulated: true }),
+      headers: { 'content-type': 'application/json', 'x-study-simulator': 'guess' },
+    });
+    expect(wrong.statusCode).toBe(403);
+    expect(store.counts().participants).toBe(0);
+    const ok = await injectCall(app)('POST', '/api/sessions', { consent: true, simulated: true });
+    expect(ok.status).toBe(201);
+    expect(store.participants()[0].simulated).toBe(true);
+  });
+
   it('error bodies name the real status', async () => {
     const { app } = await start('pairwise');
     const s = await session(app);

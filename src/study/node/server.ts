@@ -43,6 +43,12 @@ export interface StudyServerOptions {
   manifest: StudyManifest;
   store: StudyStore;
   adminToken: string;
+  /**
+   * The dry-run simulator's credential: a session may be flagged `simulated` only by a request that
+   * sends it as header `X-Study-Simulator`. Default: a random one per server (simulatorTokenOf gives it
+   * to the in-process simulator).
+   */
+  simulatorToken?: string;
   /** The built site (dist/): study.html and assets/. Null: API and stimuli only. */
   pageDir: string | null;
   limits?: RateLimits;
@@ -68,6 +74,11 @@ export class ApiError extends Error {
 }
 
 export const hashToken = (t: string): string => createHash('sha256').update(t).digest('hex');
+
+const simulatorTokens = new WeakMap<FastifyInstance, string>();
+/** The simulator credential of a server built here (for the in-process dry run). */
+export const simulatorTokenOf = (app: FastifyInstance): string | undefined => simulatorTokens.get(app);
+export const SIMULATOR_HEADER = 'x-study-simulator';
 
 /**
  * The path a request is routed by: percent-decoded and with repeated slashes merged, as the router
@@ -159,6 +170,12 @@ export async function buildStudyServer(o: StudyServerOptions): Promise<FastifyIn
   const limiter = new RateLimiter();
   const stimuli = stimulusIndex(m);
   const adminHash = Buffer.from(hashToken(o.adminToken), 'hex');
+  const simulatorToken = o.simulatorToken ?? randomBytes(32).toString('base64url');
+  const simulatorHash = Buffer.from(hashToken(simulatorToken), 'hex');
+  const fromSimulator = (req: FastifyRequest): boolean => {
+    const h = req.headers[SIMULATOR_HEADER];
+    return typeof h === 'string' && timingSafeEqual(Buffer.from(hashToken(h), 'hex'), simulatorHash);
+  };
   const app = Fastify({
     logger: o.logger ?? false,
     bodyLimit: o.bodyLimit ?? 16 * 1024,
@@ -284,6 +301,14 @@ export async function buildStudyServer(o: StudyServerOptions): Promise<FastifyIn
         },
       );
     const body = parseBody(createSessionBody, req.body);
+    // A participant flagged simulated is dropped by `analyze --real-only`: only the simulator may say so.
+    if (body.simulated && !fromSimulator(req))
+      throw new ApiError(
+        403,
+        'simulated',
+        `absent or false (only the dry-run simulator, with header ${SIMULATOR_HEADER}, creates simulated sessions)`,
+        'true',
+      );
     const id = o.store.nextParticipantId();
     const pattern = choosePattern(o.store.patternCounts(patternCount(m), now(), activeMs));
     const assignment = assign(m, id, pattern);
@@ -491,6 +516,7 @@ export async function buildStudyServer(o: StudyServerOptions): Promise<FastifyIn
         .send('The study page is not built: run `npm run build` (or npm run study:serve builds it).'),
     );
   }
+  simulatorTokens.set(app, simulatorToken);
   return app;
 }
 

@@ -7,6 +7,7 @@ import type { FastifyInstance } from 'fastify';
 import { Rng } from '../../core/prng.ts';
 import type { Assignment } from '../assignment.ts';
 import type { StudyManifest } from '../manifest.ts';
+import { SIMULATOR_HEADER, simulatorTokenOf } from './server.ts';
 import { SimulatedParticipant, simulatedDemographics } from '../simulated-participant.ts';
 
 type Call = (
@@ -16,7 +17,9 @@ type Call = (
   token?: string,
 ) => Promise<{ status: number; json: unknown }>;
 
+/** Calls an in-process server, with its simulator credential (so sessions may be flagged simulated). */
 export function injectCall(app: FastifyInstance): Call {
+  const simulator = simulatorTokenOf(app);
   return async (method, url, body, token) => {
     const r = await app.inject({
       method,
@@ -25,13 +28,15 @@ export function injectCall(app: FastifyInstance): Call {
       headers: {
         ...(body === undefined ? {} : { 'content-type': 'application/json' }),
         ...(token ? { authorization: `Bearer ${token}` } : {}),
+        ...(simulator ? { [SIMULATOR_HEADER]: simulator } : {}),
       },
     });
     return { status: r.statusCode, json: r.body ? JSON.parse(r.body) : null };
   };
 }
 
-export function httpCall(base: string): Call {
+/** Calls a running server; `simulatorToken` is the credential it was started with (StudyServerOptions). */
+export function httpCall(base: string, simulatorToken?: string): Call {
   return async (method, url, body, token) => {
     const r = await fetch(new URL(url, base), {
       method,
@@ -39,6 +44,7 @@ export function httpCall(base: string): Call {
       headers: {
         ...(body === undefined ? {} : { 'content-type': 'application/json' }),
         ...(token ? { authorization: `Bearer ${token}` } : {}),
+        ...(simulatorToken ? { [SIMULATOR_HEADER]: simulatorToken } : {}),
       },
     });
     const text = await r.text();
