@@ -343,6 +343,22 @@ globalThis.lm = { samples, assets, head: Array.from(laugh.motion.streams[0]), fp
   if (playback.isPlaying || samples.length < 5) requestAnimationFrame(sample);
   else globalThis.lm.done = true;
 })();
+// Then the microphone (Chromium's fake device plays the laugh file).
+import { MicrophoneLaugh } from 'laughmotion/three';
+globalThis.startMic = async () => {
+  const stream = await navigator.mediaDevices.getUserMedia({
+    audio: { echoCancellation: false, noiseSuppression: false, autoGainControl: false },
+  });
+  const mic = new MicrophoneLaugh(ctx, laughter, target, { onError: (e) => (globalThis.micError = e.message) });
+  await mic.start(stream);
+  const pitches = [];
+  globalThis.mic = { mic, pitches };
+  (function sample() {
+    const [x, y, z, w] = head.quaternion.toArray();
+    pitches.push((-Math.asin(Math.max(-1, Math.min(1, 2 * (y * z - w * x)))) * 180) / Math.PI);
+    if (mic.running) requestAnimationFrame(sample);
+  })();
+};
 `;
     writeFileSync(
       path.join(page, 'main.js'),
@@ -354,14 +370,18 @@ globalThis.lm = { samples, assets, head: Array.from(laugh.motion.streams[0]), fp
     expect(existsSync(path.join(page, 'dist/index.html'))).toBe(true);
   });
 
-  it('in Chromium, the character moves with the audio', async () => {
+  it('in Chromium, the character moves with the audio, then with the microphone', async () => {
     const port = await freePort();
     const server = spawn(
       path.join(webProject, 'node_modules/.bin/vite'),
       ['preview', '--port', String(port), '--strictPort', '--host', '127.0.0.1'],
       { cwd: page, stdio: 'ignore' },
     );
-    const browser = await launch();
+    const browser = await launch([
+      '--use-fake-device-for-media-stream',
+      '--use-fake-ui-for-media-stream',
+      `--use-file-for-fake-audio-capture=${path.join(page, 'public/laugh.wav')}`,
+    ]);
     try {
       const url = `http://127.0.0.1:${port}/`;
       for (let i = 0; i < 100; i++) {
@@ -418,6 +438,32 @@ globalThis.lm = { samples, assets, head: Array.from(laugh.motion.streams[0]), fp
       // The user's idle clip kept playing on the same mixer.
       const yaw = lm.samples.map((s) => s.hips[1]);
       expect(Math.max(...yaw) - Math.min(...yaw)).toBeGreaterThan(0.02);
+
+      // Live from the microphone: a few windows in, the head moves.
+      await timed('microphone', async () => {
+        await p.evaluate(() => (globalThis as unknown as { startMic: () => Promise<void> }).startMic());
+        await p.waitForFunction(
+          () => ((globalThis as { mic?: { mic: { windows: number } } }).mic?.mic.windows ?? 0) >= 4,
+          null,
+          { timeout: 30_000 },
+        );
+      });
+      const mic = (await p.evaluate(() => {
+        const g = globalThis as unknown as {
+          mic: { mic: { windows: number; latency: number; stop(): void }; pitches: number[] };
+          micError?: string;
+        };
+        g.mic.mic.stop();
+        return {
+          windows: g.mic.mic.windows,
+          latency: g.mic.mic.latency,
+          pitches: g.mic.pitches,
+          error: g.micError,
+        };
+      })) as { windows: number; latency: number; pitches: number[]; error?: string };
+      expect(mic.error).toBeUndefined();
+      expect(Math.max(...mic.pitches) - Math.min(...mic.pitches)).toBeGreaterThan(0.5);
+      console.log(`microphone: ${mic.windows} windows, ${mic.latency.toFixed(2)} s behind the sound`);
     } finally {
       await browser.close();
       server.kill('SIGTERM');
