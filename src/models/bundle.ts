@@ -48,6 +48,12 @@ export interface GeneratorEntry {
   lhmm: { chains: LhmmParams[]; templates: string[] } | null;
   tplhmm: { chains: TplhmmParams[] } | null;
   ctplhmm: CtplhmmParams | null;
+  /**
+   * Carried bundles: loop chains of the slow posture band (the stream's posture minus its episode mean,
+   * posture.ts), per stream, trained like the shake chains; synthesis adds their smoothed state means to the
+   * rest pose instead of the generators' mean postures. LHMM output uses `lhmm`, the others `tplhmm`.
+   */
+  sway?: { lhmm: { chains: LhmmParams[] }; tplhmm: { chains: TplhmmParams[] } } | null;
   logLik: ModelLogLik | null;
 }
 
@@ -101,6 +107,13 @@ const generatorSchema = z.object({
   lhmm: z.object({ chains: z.array(lhmmSchema), templates: z.array(z.string()) }).nullable(),
   tplhmm: z.object({ chains: z.array(tplhmmSchema) }).nullable(),
   ctplhmm: ctplhmmSchema.nullable(),
+  sway: z
+    .object({
+      lhmm: z.object({ chains: z.array(lhmmSchema) }),
+      tplhmm: z.object({ chains: z.array(tplhmmSchema) }),
+    })
+    .nullable()
+    .optional(),
   logLik: logLikSchema.nullable(),
 });
 const normalizationSchema = z.object({
@@ -242,6 +255,20 @@ function checkStructure(file: string, b: Bundle): void {
         String(g.lhmm.templates.length),
       );
     for (const [c, ch] of g.lhmm.chains.entries()) checkChain(file, `${at}.lhmm.chains[${c}]`, ch, 'lhmm');
+    if (g.sway) {
+      for (const kind of ['lhmm', 'tplhmm'] as const) {
+        const chains = g.sway[kind].chains;
+        if (chains.length !== STREAMS.length)
+          throw new FormatError(
+            file,
+            `${at}.sway.${kind}.chains`,
+            `${STREAMS.length} chains`,
+            String(chains.length),
+          );
+        for (const [c, ch] of chains.entries())
+          checkChain(file, `${at}.sway.${kind}.chains[${c}]`, ch, kind, dim);
+      }
+    }
     for (const [c, ch] of g.tplhmm.chains.entries())
       checkChain(file, `${at}.tplhmm.chains[${c}]`, ch, 'tplhmm', dim);
     if (g.ctplhmm) {

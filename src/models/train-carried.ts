@@ -15,6 +15,7 @@ import {
   fitNormalization,
 } from './context-features.ts';
 import { trainSwitchingCoupling } from './coupled/switching-coupling.ts';
+import { templateByName } from './emission-templates.ts';
 import { POSTURE_WINDOW, splitPosture } from './posture.ts';
 import {
   chooseSwitchingLhmm,
@@ -45,6 +46,8 @@ export interface CarriedEpisode {
   group: Int32Array;
   shake: Float64Array[];
   posture: Float64Array[];
+  /** posture minus its episode mean: what the sway chains model. */
+  sway: Float64Array[];
   phi: Float64Array;
 }
 
@@ -66,6 +69,12 @@ export function carriedEpisode(
     group,
     shake: split.map((s) => s.shake),
     posture: split.map((s) => s.posture),
+    sway: split.map((s) => {
+      let m = 0;
+      for (const v of s.posture) m += v;
+      m /= Math.max(T, 1);
+      return s.posture.map((v) => v - m);
+    }),
     phi: contextFeatures(f, norm, 0, T),
   };
 }
@@ -98,7 +107,13 @@ export interface CarriedFit {
   /** Whole-episode training log-likelihood per model (6 streams). */
   logLik: { lhmm: number; tplhmm: number; frames: number };
   streams: { lhmm: SwitchingLhmm; tplhmm: SwitchingTplhmm }[];
+  sway: { lhmm: SwitchingLhmm; tplhmm: SwitchingTplhmm }[];
 }
+
+/** Loop templates tried for the shake and the sway chains (emission-templates.ts). */
+export const SHAKE_TEMPLATES = ['sine8x5', 'sine8x7', 'sine12x7'] as const;
+export const SWAY_TEMPLATES = ['sine8x5', 'sine12x7'] as const;
+const templates = (names: readonly string[]) => names.map((n) => templateByName(n)!);
 
 export function trainCarriedBundle(
   episodes: readonly Episode[],
@@ -113,22 +128,26 @@ export function trainCarriedBundle(
   const quick = options.quick ?? false;
   const streams: CarriedFit['streams'] = [];
   const notes: string[] = [];
-  const total = N_STREAMS * 2 + (options.skipCoupled ? 0 : 1);
+  const total = N_STREAMS * 4 + (options.skipCoupled ? 0 : 1);
   let done = 0;
-  for (let c = 0; c < N_STREAMS; c++) {
-    const seqs: SwitchingSequence[] = eps.map((e) => ({ y: e.shake[c], group: e.group, phi: e.phi }));
-    const lhmm = chooseSwitchingLhmm(seqs, G, quick ? { maxIter: 8 } : {});
-    options.onProgress?.(`stream ${c} lhmm`, ++done, total);
+  const fit = (c: number, band: 'shake' | 'sway') => {
+    const seqs: SwitchingSequence[] = eps.map((e) => ({ y: e[band][c], group: e.group, phi: e.phi }));
+    const names = band === 'shake' ? SHAKE_TEMPLATES : SWAY_TEMPLATES;
+    const lhmm = chooseSwitchingLhmm(seqs, G, quick ? { maxIter: 8 } : {}, templates(names));
+    options.onProgress?.(`stream ${c} ${band} lhmm`, ++done, total);
     const tplhmm = trainSwitchingTplhmm(lhmm, seqs, CONTEXT_DIM, {
       lambdaSlope: options.lambdaSlope,
-      maxIter: quick ? 4 : 20,
+      maxIter: quick ? 4 : 12,
     });
-    options.onProgress?.(`stream ${c} tplhmm`, ++done, total);
-    streams.push({ lhmm, tplhmm });
+    options.onProgress?.(`stream ${c} ${band} tplhmm`, ++done, total);
     notes.push(
-      `stream ${c}: template ${lhmm.template}, LL lhmm ${lhmm.logLik.toFixed(1)}, tplhmm ${tplhmm.logLik.toFixed(1)}`,
+      `stream ${c} ${band}: template ${lhmm.template}, LL lhmm ${lhmm.logLik.toFixed(1)}, tplhmm ${tplhmm.logLik.toFixed(1)}`,
     );
-  }
+    return { lhmm, tplhmm };
+  };
+  for (let c = 0; c < N_STREAMS; c++) streams.push(fit(c, 'shake'));
+  const sway: CarriedFit['sway'] = [];
+  for (let c = 0; c < N_STREAMS; c++) sway.push(fit(c, 'sway'));
   const chainsByGroup: TplhmmParams[][] = Array.from({ length: G }, (_, g) =>
     streams.map((s) => tplhmmOfGroup(s.lhmm, s.tplhmm, g)),
   );
@@ -154,6 +173,10 @@ export function trainCarriedBundle(
       },
       tplhmm: { chains: chainsByGroup[g] },
       ctplhmm: U ? { chains: chainsByGroup[g], U } : null,
+      sway: {
+        lhmm: { chains: sway.map((s) => lhmmOfGroup(s.lhmm, g)) },
+        tplhmm: { chains: sway.map((s) => tplhmmOfGroup(s.lhmm, s.tplhmm, g)) },
+      },
       logLik: null,
     };
   const nFrames = eps.reduce((a, e) => a + e.T, 0);
@@ -173,7 +196,7 @@ export function trainCarriedBundle(
     'carried',
   );
   bundle.provenance.finalLogLik = { episodes: { ...logLik, ctplhmm: null } };
-  return { bundle, logLik, streams };
+  return { bundle, logLik, streams, sway };
 }
 
 /** Exact whole-episode log-likelihood of held-out episodes under a carried bundle's LHMM and TPLHMM. */

@@ -311,6 +311,13 @@ export function synthesizeDetailed(
   const stride = CONTEXT_DIM;
   const init = new Int32Array(N_STREAMS);
   const carried = bundle.chainState === 'carried';
+  const rest = resolveGenerator(bundle, 'sil').entry.posture ?? new Array<number>(N_STREAMS).fill(0);
+  // Carried bundles with sway chains draw the slow posture band too, state carried like the shake.
+  const sway =
+    carried && resolveGenerator(bundle, 'sil').entry.sway
+      ? { states: states.map(() => new Int32Array(T)), means: means.map(() => new Float64Array(T)) }
+      : null;
+  const swayKind = options.model === 'lhmm' ? 'lhmm' : 'tplhmm';
   const segments: SynthesisDetail['segments'] = [];
   for (let s = 0; s < plan.length; s++) {
     const seg = plan[s];
@@ -368,20 +375,34 @@ export function synthesizeDetailed(
         for (let t = seg.a; t < seg.b; t++) out[t] = ch.means[st[t]];
       }
     }
+    if (sway) {
+      const chains = compiledChains(entry.sway![swayKind], swayKind);
+      for (let c = 0; c < N_STREAMS; c++) {
+        const ch = chains[c];
+        const r = rng.fork(`sway:${c}`);
+        const st = sway.states[c];
+        if (first) sampleChain(ch, swayKind, phi, stride, len, r, null, st, seg.a);
+        else sampleChain(ch, swayKind, phi, stride, len + 1, r, st[seg.a - 1], st, seg.a - 1);
+        for (let t = seg.a; t < seg.b; t++) sway.means[c][t] = ch.means[st[t]];
+      }
+    }
     segments.push({ key: seg.key, model, start: seg.a, end: seg.b });
   }
   // Posture: each generator's mean posture, as steps at phone boundaries smoothed by the same moving
   // average that separated posture from shake in training (posture.ts), so it never jumps.
-  const posture = postureSteps.map((p) => postureLowPass(p, bundle.postureWindow));
+  const posture = sway
+    ? sway.means.map((m, c) => {
+        const out = smoothStateMeans(m);
+        for (let t = 0; t < T; t++) out[t] += rest[c];
+        return out;
+      })
+    : postureSteps.map((p) => postureLowPass(p, bundle.postureWindow));
   const streams = means.map((m, c) => {
     const out = output === 'means' ? new Float64Array(T) : smoothStateMeans(m);
     const pc = posture[c];
     if (output === 'means') for (let t = 0; t < T; t++) out[t] = pc[t] + m[t];
     else for (let t = 0; t < T; t++) out[t] = pc[t] + out[t];
-    if (gain !== 1) {
-      const rest = resolveGenerator(bundle, 'sil').entry.posture?.[c] ?? 0;
-      for (let t = 0; t < T; t++) out[t] = rest + gain * (out[t] - rest);
-    }
+    if (gain !== 1) for (let t = 0; t < T; t++) out[t] = rest[c] + gain * (out[t] - rest[c]);
     return out;
   });
   return { fps, streams, states, means, posture, segments };

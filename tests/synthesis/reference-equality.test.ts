@@ -18,7 +18,9 @@ import { U_LIMIT } from '../../src/models/coupled/structure.ts';
 import type { CtplhmmParams, LhmmParams, TplhmmParams } from '../../src/models/model-types.ts';
 import { postureLowPass } from '../../src/models/posture.ts';
 import { planSegments, type SynthesisDetail, synthesizeDetailed } from '../../src/synthesis/synthesize.ts';
+import { trainCarriedBundle } from '../../src/models/train-carried.ts';
 import { smallBundle } from '../models/bundle-fixture.ts';
+import { syntheticEpisode } from '../models/synthetic-episodes.ts';
 import { randomInput } from './inputs.ts';
 
 type Model = 'lhmm' | 'tplhmm' | 'ctplhmm';
@@ -192,29 +194,64 @@ function refSynthesize(
   const steps = Array.from({ length: N_STREAMS }, () => new Float64Array(T));
   const root = new Rng(seed);
   const D = bundle.features.names.length;
+  // Carried bundles: a segment's draw starts from the previous segment's last state (frame a - 1).
+  const carried = bundle.chainState === 'carried';
+  const sway =
+    carried && resolveGenerator(bundle, 'sil').entry.sway ? means.map(() => new Float64Array(T)) : null;
+  const swayStates = states.map(() => new Int32Array(T));
+  const rest = resolveGenerator(bundle, 'sil').entry.posture ?? [];
   plan.forEach((seg, s) => {
     const { entry } = resolveGenerator(bundle, seg.key);
-    const len = seg.b - seg.a;
+    const carry = carried && seg.a > 0;
+    const a0 = carry ? seg.a - 1 : seg.a;
+    const len = seg.b - a0;
     const rng = root.fork(`segment:${s}`);
     // phi per segment, as the first implementation did (the optimized one computes it once per input).
-    const phi = features ? contextFeatures(features, bundle.features.normalization, seg.a, seg.b) : null;
+    const phi =
+      features && model !== 'lhmm'
+        ? contextFeatures(features, bundle.features.normalization, a0, seg.b)
+        : null;
     for (let c = 0; c < N_STREAMS; c++) steps[c].fill(entry.posture?.[c] ?? 0, seg.a, seg.b);
     const kind: Model = model === 'ctplhmm' && !entry.ctplhmm ? 'tplhmm' : model;
     const chains =
       kind === 'lhmm' ? entry.lhmm!.chains : kind === 'tplhmm' ? entry.tplhmm!.chains : entry.ctplhmm!.chains;
-    const init =
-      seg.a > 0 ? chains.map((ch, c) => nearest(ch.means, means[c][seg.a - 1], means[c], seg.a)) : null;
+    const init = carry
+      ? chains.map((_, c) => states[c][seg.a - 1])
+      : seg.a > 0
+        ? chains.map((ch, c) => nearest(ch.means, means[c][seg.a - 1], means[c], seg.a))
+        : null;
     const paths =
       kind === 'ctplhmm'
         ? refCoupled(entry.ctplhmm!, phi, D, len, rng, init)
         : chains.map((ch, c) => refChain(ch, kind, phi, D, len, rng.fork(c), init ? init[c] : null));
     for (let c = 0; c < N_STREAMS; c++)
       for (let t = 0; t < len; t++) {
-        states[c][seg.a + t] = paths[c][t];
-        means[c][seg.a + t] = chains[c].means[paths[c][t]];
+        states[c][a0 + t] = paths[c][t];
+        means[c][a0 + t] = chains[c].means[paths[c][t]];
       }
+    if (sway) {
+      const sk = model === 'lhmm' ? 'lhmm' : 'tplhmm';
+      const sch = entry.sway![sk].chains;
+      for (let c = 0; c < N_STREAMS; c++) {
+        const path = refChain(
+          sch[c],
+          sk,
+          phi,
+          D,
+          len,
+          rng.fork(`sway:${c}`),
+          carry ? swayStates[c][seg.a - 1] : null,
+        );
+        for (let t = 0; t < len; t++) {
+          swayStates[c][a0 + t] = path[t];
+          sway[c][a0 + t] = sch[c].means[path[t]];
+        }
+      }
+    }
   });
-  const posture = steps.map((p) => postureLowPass(p, bundle.postureWindow));
+  const posture = sway
+    ? sway.map((m, c) => Float64Array.from(refLowPass(refSmooth(m)), (v) => v + (rest[c] ?? 0)))
+    : steps.map((p) => postureLowPass(p, bundle.postureWindow));
   const streams = means.map((m, c) => {
     const shake = output === 'means' ? m : refLowPass(refSmooth(m));
     return Float64Array.from(shake, (v, t) => posture[c][t] + v);
@@ -246,8 +283,22 @@ function toyBundle(): Bundle {
   return b;
 }
 
+/** A small carried bundle (chains shared by the generators, sway chains) trained on synthetic episodes. */
+function carriedToyBundle(): Bundle {
+  const eps = [syntheticEpisode(310, 10), syntheticEpisode(311, 10)];
+  return trainCarriedBundle(
+    eps.map((e) => e.episode),
+    eps.map((e) => e.features),
+    { seed: 3, quick: true },
+    { trainingSubjects: ['synthetic'] },
+  ).bundle;
+}
+
 const SHIPPED = 'models/default.json';
-const bundles: [string, () => Bundle][] = [['toy bundle (random strong coupling)', toyBundle]];
+const bundles: [string, () => Bundle][] = [
+  ['toy bundle (random strong coupling)', toyBundle],
+  ['carried toy bundle', carriedToyBundle],
+];
 if (existsSync(SHIPPED))
   bundles.unshift([SHIPPED, () => parseBundle(readFileSync(SHIPPED, 'utf8'), SHIPPED)]);
 
