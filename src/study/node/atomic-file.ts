@@ -1,4 +1,14 @@
-import { closeSync, fsyncSync, openSync, renameSync, rmSync, writeSync } from 'node:fs';
+import {
+  closeSync,
+  fstatSync,
+  fsyncSync,
+  ftruncateSync,
+  openSync,
+  readSync,
+  renameSync,
+  rmSync,
+  writeSync,
+} from 'node:fs';
 import path from 'node:path';
 
 let counter = 0;
@@ -38,12 +48,39 @@ export function writeFileAtomicSync(target: string, data: Uint8Array | string): 
   }
 }
 
-/** Appends one line and fsyncs it (the journal). */
+/**
+ * Appends one line and fsyncs it (the journal). Short writes are continued; if the line cannot be
+ * written whole (disk full...), the file is cut back to its previous length so no partial line stays,
+ * and the error is thrown. A file left ending mid-line by an earlier crash gets a line break first, so
+ * this line is never glued onto the torn one.
+ */
 export function appendLineSync(file: string, line: string): void {
-  const fd = openSync(file, 'a', 0o600);
+  const fd = openSync(file, 'a+', 0o600);
   try {
-    writeSync(fd, `${line}\n`);
-    fsyncSync(fd);
+    const start = fstatSync(fd).size;
+    let head = '';
+    if (start > 0) {
+      const last = Buffer.alloc(1);
+      readSync(fd, last, 0, 1, start - 1);
+      if (last[0] !== 0x0a) head = '\n';
+    }
+    const bytes = Buffer.from(`${head}${line}\n`);
+    try {
+      let off = 0;
+      while (off < bytes.length) {
+        const n = writeSync(fd, bytes, off, bytes.length - off);
+        if (n <= 0) throw new Error(`${file}: the journal write made no progress`);
+        off += n;
+      }
+      fsyncSync(fd);
+    } catch (e) {
+      try {
+        ftruncateSync(fd, start);
+      } catch {
+        // Cannot cut it back: the torn line is skipped when the journal is read.
+      }
+      throw e;
+    }
   } finally {
     closeSync(fd);
   }

@@ -4,6 +4,10 @@
  * loses or tears what was already acknowledged. Every change is also an event appended (fsynced) to
  * `<study>/journal.jsonl` before the file is replaced; on open, events newer than the file's last
  * sequence number are replayed, so a crash between the two writes loses nothing either.
+ * Under faults the answer stays truthful: a change whose journal line could not be written is undone
+ * and the error thrown (nothing kept); one whose journal line is written is kept even when the file
+ * cannot be replaced (logged; the file catches up later). A torn journal line, never acknowledged, is
+ * skipped on reading.
  * Stored: participant number, a SHA-256 hash of the token (not the token), the assignment, optional age
  * and gender, timestamps, and the answers. No IP address, user agent or free text.
  */
@@ -107,22 +111,33 @@ CREATE TABLE IF NOT EXISTS answers (
 `;
 
 let sqlPromise: ReturnType<typeof initSqlJs> | null = null;
+type SqlModule = Awaited<ReturnType<typeof initSqlJs>>;
 
 export class StudyStore {
   /** Opened for reading (analysis next to a running server): never writes the file or the journal. */
   private readOnly = false;
+  private persisted: Uint8Array | null = null;
   private constructor(
     private db: Database,
+    private readonly sql: SqlModule,
     readonly file: string,
     readonly journal: string | null,
     /** Journal events replayed on open (after a crash between the journal and the file). */
     readonly replayed: number,
+    /** Where storage failures are reported (they are also thrown when nothing was kept). */
+    private readonly log: (message: string) => void,
   ) {}
 
   /** Opens (or creates) the store; `journal: null` turns the journal off. */
   static async open(
     file: string,
-    options: { journal?: string | null; study?: string; manifestDigest?: string; readOnly?: boolean } = {},
+    options: {
+      journal?: string | null;
+      study?: string;
+      manifestDigest?: string;
+      readOnly?: boolean;
+      log?: (message: string) => void;
+    } = {},
   ): Promise<StudyStore> {
     sqlPromise ??= initSqlJs();
     const SQL = await sqlPromise;
@@ -130,7 +145,8 @@ export class StudyStore {
     db.exec(SCHEMA);
     const journal =
       options.journal === undefined ? `${file.replace(/\.sqlite$/, '')}.journal.jsonl` : options.journal;
-    const store = new StudyStore(db, file, journal, 0);
+    const log = options.log ?? ((m: string) => console.error(`study storage: ${m}`));
+    const store = new StudyStore(db, SQL, file, journal, 0, log);
     const meta = store.meta();
     if (options.study) {
       if (meta.study && meta.study !== options.study)
@@ -183,17 +199,43 @@ export class StudyStore {
     }
     for (const [i, line] of text.split('\n').entries()) {
       if (!line.trim()) continue;
-      let ev: StudyEvent;
-      try {
-        ev = JSON.parse(line) as StudyEvent;
-      } catch {
-        throw new Error(`${journal}: line ${i + 1}: expected a JSON event (the journal is damaged)`);
-      }
+      const ev = this.parseEvent(line, `${journal}: line ${i + 1}`);
+      if (!ev) continue;
       if (ev.seq <= last) continue;
       this.transaction(() => this.apply(ev));
       n++;
     }
     return n;
+  }
+
+  /**
+   * One journal line as an event. A line that does not parse is a write that failed part-way, which was
+   * never acknowledged (the append is fsynced before an answer is): it is skipped, and when an older
+   * writer glued the next event onto it, that event is read from the line's end.
+   */
+  private parseEvent(line: string, where: string): StudyEvent | null {
+    try {
+      return JSON.parse(line) as StudyEvent;
+    } catch {
+      // The glued event starts at one of the later "{": try them in order (damaged lines only).
+      for (
+        let k = line.indexOf('{', 1), tries = 0;
+        k > 0 && tries < 200;
+        k = line.indexOf('{', k + 1), tries++
+      ) {
+        let ev: StudyEvent;
+        try {
+          ev = JSON.parse(line.slice(k)) as StudyEvent;
+        } catch {
+          continue;
+        }
+        if (typeof ev?.seq !== 'number' || typeof ev.type !== 'string') continue;
+        this.log(`${where}: a torn partial event before event ${ev.seq} dropped (it was never acknowledged)`);
+        return ev;
+      }
+      this.log(`${where}: a torn partial event skipped (it was never acknowledged)`);
+      return null;
+    }
   }
 
   private transaction<T>(fn: () => T): T {
@@ -260,15 +302,45 @@ export class StudyStore {
     if (this.readOnly) throw new Error(`${this.file} is open read-only`);
     const full = { ...ev, seq: this.lastSeq + 1, at: ev.at ?? new Date().toISOString() } as StudyEvent;
     // The journal line is written inside the transaction: if it cannot be written, nothing changes.
-    this.transaction(() => {
-      this.apply(full);
-      if (this.journal) appendLineSync(this.journal, JSON.stringify(full));
-    });
-    this.persist();
+    try {
+      this.transaction(() => {
+        this.apply(full);
+        if (this.journal) appendLineSync(this.journal, JSON.stringify(full));
+      });
+    } catch (e) {
+      this.log(`event ${full.seq} (${full.type}) not saved: ${(e as Error).message}`);
+      throw e;
+    }
+    try {
+      this.persist();
+    } catch (e) {
+      if (this.journal) {
+        // The fsynced journal line holds the change: it is kept (and acknowledged), and the database
+        // file catches up at the next write or when the study is opened again.
+        this.log(
+          `${this.file}: not updated (${(e as Error).message}); event ${full.seq} is kept in ${this.journal} and replayed on the next open`,
+        );
+        return;
+      }
+      // Without a journal nothing durable holds the change: undo it, so the caller reports it unsaved.
+      this.reload();
+      this.log(`${this.file}: not updated (${(e as Error).message}); event ${full.seq} undone`);
+      throw e;
+    }
+  }
+
+  /** Back to the last state that was persisted. */
+  private reload(): void {
+    this.db.close();
+    this.db = this.persisted ? new this.sql.Database(this.persisted) : new this.sql.Database();
+    this.db.exec(SCHEMA);
   }
 
   persist(): void {
-    writeFileAtomicSync(this.file, this.db.export());
+    const bytes = this.db.export();
+    writeFileAtomicSync(this.file, bytes);
+    // Without a journal these bytes are what a failed write falls back to.
+    if (!this.journal) this.persisted = bytes;
   }
 
   private rows<T>(sql: string, params: SqlValue[] = []): T[] {

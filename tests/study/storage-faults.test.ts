@@ -1,0 +1,136 @@
+/**
+ * Study storage under faults: the database file or the journal cannot be written, the journal ends in
+ * (or holds) a torn line. Every acknowledged change survives; a thrown error means nothing was kept.
+ */
+import {
+  appendFileSync,
+  copyFileSync,
+  mkdirSync,
+  mkdtempSync,
+  readFileSync,
+  rmSync,
+  writeFileSync,
+} from 'node:fs';
+import os from 'node:os';
+import path from 'node:path';
+import { afterEach, describe, expect, it } from 'vitest';
+import type { Assignment } from '../../src/study/assignment.ts';
+import { StudyStore } from '../../src/study/node/storage.ts';
+
+const dirs: string[] = [];
+afterEach(() => {
+  for (const d of dirs.splice(0)) rmSync(d, { recursive: true, force: true });
+});
+
+function paths() {
+  const dir = mkdtempSync(path.join(os.tmpdir(), 'lm-faults-'));
+  dirs.push(dir);
+  return { db: path.join(dir, 'responses.sqlite'), journal: path.join(dir, 'responses.journal.jsonl') };
+}
+
+const row = (id: number) => ({
+  id,
+  tokenHash: `hash-${id}`,
+  pattern: 0,
+  assignment: { pattern: 0, trials: [] } as unknown as Assignment,
+  createdAt: new Date(1_700_000_000_000 + id).toISOString(),
+  age: null,
+  gender: null,
+  simulated: false,
+});
+
+async function openLogged(p: { db: string; journal: string | null }) {
+  const log: string[] = [];
+  const store = await StudyStore.open(p.db, { journal: p.journal, log: (m) => log.push(m) });
+  return { store, log };
+}
+
+/** Makes `file` unwritable by rename: a non-empty folder in its place. */
+function blockFile(file: string): void {
+  rmSync(file, { force: true });
+  mkdirSync(file);
+  writeFileSync(path.join(file, 'x'), 'x');
+}
+
+describe('study storage under faults', () => {
+  it('the database file cannot be replaced: the change is kept (journal), logged, and there after a restart', async () => {
+    const p = paths();
+    const { store, log } = await openLogged(p);
+    store.addParticipant(row(1));
+    copyFileSync(p.db, `${p.db}.good`);
+    blockFile(p.db);
+    expect(() => store.addParticipant(row(2))).not.toThrow();
+    expect(store.counts().participants).toBe(2);
+    expect(log.join('\n')).toMatch(/not updated .*event 2 is kept in .*journal/);
+    store.close();
+    rmSync(p.db, { recursive: true });
+    copyFileSync(`${p.db}.good`, p.db);
+    const again = await openLogged(p);
+    expect(again.store.replayed).toBe(1);
+    expect(again.store.participants().map((r) => r.id)).toEqual([1, 2]);
+    again.store.close();
+  });
+
+  it('the journal cannot be written: an error, nothing kept in memory or on disk', async () => {
+    const p = paths();
+    const { store, log } = await openLogged(p);
+    store.addParticipant(row(1));
+    const before = readFileSync(p.journal, 'utf8');
+    rmSync(p.journal);
+    mkdirSync(p.journal);
+    expect(() => store.addParticipant(row(2))).toThrow();
+    expect(store.counts().participants).toBe(1);
+    expect(log.join('\n')).toContain('event 2 (participant) not saved');
+    rmSync(p.journal, { recursive: true });
+    writeFileSync(p.journal, before);
+    store.addParticipant(row(3));
+    store.close();
+    const again = await openLogged(p);
+    expect(again.store.participants().map((r) => r.id)).toEqual([1, 3]);
+    again.store.close();
+  });
+
+  it('a journal ending in a partial line: the next event starts on its own line, and every event replays', async () => {
+    const p = paths();
+    const { store } = await openLogged(p);
+    store.addParticipant(row(1));
+    appendFileSync(p.journal, '{"seq":2,"at":"2026-01-01T00:00:00.000Z","type":"partici');
+    store.addParticipant(row(2));
+    store.addParticipant(row(3));
+    store.close();
+    rmSync(p.db); // replay everything from the journal
+    const again = await openLogged(p);
+    expect(again.store.participants().map((r) => r.id)).toEqual([1, 2, 3]);
+    expect(again.log.join('\n')).toContain('line 2: a torn partial event skipped');
+    again.store.close();
+  });
+
+  it('a torn line glued to the next event (older writers) still opens, with that event', async () => {
+    const p = paths();
+    const { store } = await openLogged(p);
+    for (const id of [1, 2, 3]) store.addParticipant(row(id));
+    store.close();
+    const lines = readFileSync(p.journal, 'utf8').trimEnd().split('\n');
+    writeFileSync(p.journal, `${lines[0]}\n${lines[1].slice(0, 30)}${lines[1]}\n${lines[2]}\n`);
+    rmSync(p.db);
+    const again = await openLogged(p);
+    expect(again.store.participants().map((r) => r.id)).toEqual([1, 2, 3]);
+    expect(again.log.join('\n')).toContain('a torn partial event before event 2 dropped');
+    again.store.close();
+  });
+
+  it('without a journal, a database write that fails undoes the change and throws', async () => {
+    const p = { ...paths(), journal: null };
+    const { store } = await openLogged(p);
+    store.addParticipant(row(1));
+    blockFile(p.db);
+    expect(() => store.addParticipant(row(2))).toThrow();
+    expect(store.counts().participants).toBe(1);
+    rmSync(p.db, { recursive: true });
+    store.persist();
+    store.close();
+    const again = await openLogged(p);
+    expect(again.store.participants().map((r) => r.id)).toEqual([1]);
+    again.store.close();
+  });
+});
