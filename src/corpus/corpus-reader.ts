@@ -9,6 +9,7 @@ import { FormatError } from '../core/errors.ts';
 import type { Episode } from '../core/types.ts';
 import { type BvhFacing, type BvhMapping, bvhToMotion, parseBvh } from '../formats/bvh.ts';
 import { readLaughTextGrid } from '../formats/laugh-textgrid.ts';
+import { MAX_TEXT_BYTES, MAX_WAV_BYTES } from '../formats/limits.ts';
 import { readMotionCsv } from '../formats/motion-csv.ts';
 import { decodeWav } from '../formats/wav.ts';
 
@@ -67,6 +68,12 @@ export function naturalCompare(a: string, b: string): number {
     return x < y ? -1 : 1;
   }
   return pa.length - pb.length || (a < b ? -1 : a > b ? 1 : 0);
+}
+
+async function checkFileSize(file: string, limit: number): Promise<void> {
+  const { size } = await stat(file);
+  if (size > limit)
+    throw new FormatError(file, 'byte 0', `a file of at most ${limit} bytes (input limit)`, `${size} bytes`);
 }
 
 async function isDirectory(p: string): Promise<boolean> {
@@ -154,6 +161,12 @@ export async function listEpisodes(
 
 /** Read and parse one episode's three files. */
 export async function readEpisode(ref: EpisodeRef, options: ReadEpisodeOptions = {}): Promise<Episode> {
+  // Sizes are checked before reading: a huge file must not be loaded only to be refused.
+  await Promise.all([
+    checkFileSize(ref.wavPath, MAX_WAV_BYTES),
+    checkFileSize(ref.textGridPath, MAX_TEXT_BYTES),
+    checkFileSize(ref.motionPath, MAX_TEXT_BYTES),
+  ]);
   const [wavBytes, tgBytes, motionBytes] = await Promise.all([
     readFile(ref.wavPath),
     readFile(ref.textGridPath),
