@@ -75,6 +75,8 @@ beforeAll(async () => {
   tarball = path.join(tmp, info.filename);
   mkdirSync(nodeProject);
   mkdirSync(webProject);
+  copyFileSync(LAUGH, path.join(nodeProject, 'laugh.wav'));
+  copyFileSync(LAUGH, path.join(webProject, 'laugh.wav'));
   await timed('install', () =>
     Promise.all([
       installOffline(nodeProject, tarball),
@@ -128,7 +130,6 @@ describe('the tarball', () => {
 
 describe('(a) plain Node ESM', () => {
   it("runs the README's library example and `npx laughmotion synth`, with the same BVH", async () => {
-    copyFileSync(LAUGH, path.join(nodeProject, 'laugh.wav'));
     writeFileSync(path.join(nodeProject, 'example.mjs'), readmeBlock('js', "from 'laughmotion/node'"));
     await timed('node example', () => run(process.execPath, ['example.mjs'], { cwd: nodeProject }));
     const bvh = readFileSync(path.join(nodeProject, 'laugh.bvh'), 'utf8');
@@ -176,7 +177,6 @@ describe('(a) plain Node ESM', () => {
 
 describe('(a) with three.js installed', () => {
   it('`laughmotion synth -o x.glb` writes our character with the laugh as a glTF animation', async () => {
-    copyFileSync(LAUGH, path.join(webProject, 'laugh.wav'));
     await timed('npx synth glb', () =>
       run('npx', ['--offline', 'laughmotion', 'synth', 'laugh.wav', '-o', 'laugh.glb', '-q'], {
         cwd: webProject,
