@@ -46,7 +46,9 @@ export function describeIssue(
   const where = issuePath(issue.code === 'unrecognized_keys' ? [...issue.path, issue.keys[0]] : issue.path);
   const expected = issue.message
     .replace(/^Invalid (input|option|value|string|element|key)?:? ?/, '')
-    .replace(/^expected /, '');
+    .replace(/^expected /, '')
+    // zod's own "received <type>" repeats what `found` says.
+    .replace(/, received [^,]*$/, '');
   const v = valueAt(input, issue.path);
   let found: string = v === undefined ? 'nothing' : typeName(v);
   if (issue.code === 'unrecognized_keys') {

@@ -13,7 +13,7 @@ export const ALLOC_LIMIT = 64 * 1024 * 1024;
 
 export interface Finding {
   index: number;
-  kind: 'crash' | 'slow' | 'alloc';
+  kind: 'crash' | 'slow' | 'alloc' | 'harness';
   detail: string;
   inputBytes: number;
   /** The start of the input, for a first look (rebuild the whole one with inputAt). */
@@ -28,6 +28,8 @@ export interface CampaignResult {
   crashes: number;
   slow: number;
   allocOutliers: number;
+  /** Inputs the mutators failed to build (not counted as inputs). */
+  harnessErrors: number;
   /** Longest CPU time of one input (ms), and longest wall time. */
   maxMs: number;
   maxWallMs: number;
@@ -72,6 +74,7 @@ export function runCampaign(
     crashes: 0,
     slow: 0,
     allocOutliers: 0,
+    harnessErrors: 0,
     maxMs: 0,
     maxWallMs: 0,
     maxAllocMb: 0,
@@ -86,7 +89,21 @@ export function runCampaign(
   for (let i = options.from ?? 0; i < options.n; i++) {
     if (options.skip?.has(i)) continue;
     options.onInput?.(i);
-    const input = inputAt(target, options.seed, i);
+    let input: FuzzInput;
+    try {
+      input = inputAt(target, options.seed, i);
+    } catch (e) {
+      // A fault of the harness's mutators, not of the reader under test: counted apart.
+      r.harnessErrors++;
+      note({
+        index: i,
+        kind: 'harness',
+        detail: String((e as Error)?.message).slice(0, 300),
+        inputBytes: -1,
+        head: '',
+      });
+      continue;
+    }
     const size = input.length;
     r.maxInputBytes = Math.max(r.maxInputBytes, size);
     const before = heldBytes();

@@ -205,6 +205,15 @@ export function capped(x: string | Uint8Array): string | Uint8Array {
 
 const DEEP = '"__FUZZ_DEEP__"';
 
+/** String(v), except for values String cannot convert (a "__proto__" edit can leave a null-prototype object). */
+function safeString(v: unknown): string {
+  try {
+    return String(v);
+  } catch {
+    return '[object]';
+  }
+}
+
 /** A random path into a JSON value (objects and arrays only). */
 function randomPath(root: unknown, rng: Rng): (string | number)[] {
   const path: (string | number)[] = [];
@@ -285,7 +294,7 @@ export function mutateJson(seed: string, rng: Rng): string | Uint8Array {
       case 7:
         if (typeof parent[last] === 'number')
           parent[last] = (parent[last] as number) * pick(rng, [-1, 1e6, 1e-6, 2 ** 31]);
-        else parent[last] = String(parent[last]);
+        else parent[last] = safeString(parent[last]);
         break;
       default:
         if (typeof parent[last] === 'string')

@@ -72,7 +72,15 @@ function runSlice(
 }
 
 function merge(into: CampaignResult, r: CampaignResult): void {
-  for (const k of ['inputs', 'formatErrors', 'accepted', 'crashes', 'slow', 'allocOutliers'] as const)
+  for (const k of [
+    'inputs',
+    'formatErrors',
+    'accepted',
+    'crashes',
+    'slow',
+    'allocOutliers',
+    'harnessErrors',
+  ] as const)
     into[k] += r[k];
   into.maxMs = Math.max(into.maxMs, r.maxMs);
   into.maxWallMs = Math.max(into.maxWallMs, r.maxWallMs);
@@ -125,6 +133,7 @@ async function emptyResult(name: string): Promise<CampaignResult> {
     crashes: 0,
     slow: 0,
     allocOutliers: 0,
+    harnessErrors: 0,
     maxMs: 0,
     maxWallMs: 0,
     maxAllocMb: 0,
@@ -140,7 +149,7 @@ for (const name of names) {
   const r = await campaign(name);
   bad += r.crashes + r.slow + r.allocOutliers;
   rows.push(
-    `| ${name} | ${r.inputs} | ${r.formatErrors} | ${r.accepted} | ${r.crashes} | ${r.slow} (${r.hangs} hung) | ${r.allocOutliers} | ${r.maxMs.toFixed(0)} | ${r.maxWallMs.toFixed(0)} | ${r.maxAllocMb.toFixed(1)} | ${(r.maxInputBytes / 1024).toFixed(0)} | ${((Date.now() - t0) / 1000).toFixed(0)} |`,
+    `| ${name} | ${r.inputs} | ${r.formatErrors} | ${r.accepted} | ${r.crashes} | ${r.slow} (${r.hangs} hung) | ${r.allocOutliers} | ${r.harnessErrors} | ${r.maxMs.toFixed(0)} | ${r.maxWallMs.toFixed(0)} | ${r.maxAllocMb.toFixed(1)} | ${(r.maxInputBytes / 1024).toFixed(0)} | ${((Date.now() - t0) / 1000).toFixed(0)} |`,
   );
   for (const f of r.findings)
     console.log(`${name} #${f.index} ${f.kind}: ${f.detail} (${f.inputBytes} bytes) ${f.head}`);
@@ -149,8 +158,8 @@ console.log(
   `\nseed ${JSON.stringify(seed)}; slow = over ${SLOW_MS} ms of CPU time; alloc = over ${ALLOC_LIMIT / 2 ** 20} MB held for an input of <= 1 MB`,
 );
 console.log(
-  '| target | inputs | FormatError | accepted | other exceptions | slow | alloc outliers | max CPU ms | max wall ms | max MB | max input KB | wall s |',
+  '| target | inputs | FormatError | accepted | other exceptions | slow | alloc outliers | harness errors | max CPU ms | max wall ms | max MB | max input KB | wall s |',
 );
-console.log('|---|---|---|---|---|---|---|---|---|---|---|---|');
+console.log('|---|---|---|---|---|---|---|---|---|---|---|---|---|');
 for (const row of rows) console.log(row);
 process.exitCode = bad > 0 ? 1 : 0;
