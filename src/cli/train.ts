@@ -232,7 +232,7 @@ async function main() {
     const trainFeats = feats.slice(0, trainEps.length);
     const evalFeats = feats.slice(trainEps.length);
     if (chain === 'carried') {
-      const cb = bars.create(N_STREAMS * 2 + (skipCoupled ? 0 : 1), 'training (carried chains)');
+      const cb = bars.create(N_STREAMS * 4 + (skipCoupled ? 0 : 1), 'training (carried chains)');
       const { bundle } = trainCarriedBundle(
         trainEps,
         trainFeats,

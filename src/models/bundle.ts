@@ -63,7 +63,8 @@ export interface Bundle {
   fps: number;
   streams: string[];
   angleConvention: Record<string, string>;
-  features: { names: string[]; normalization: FeatureNormalization; extractor: string };
+  /** lagFrames (carried bundles): the transitions into t read the context of t - lagFrames (delayContext). */
+  features: { names: string[]; normalization: FeatureNormalization; extractor: string; lagFrames?: number };
   /** Posture / shake split (posture.ts): centred moving-average window in frames. */
   postureWindow: number;
   /** Version 1 bundles read as 'restart'. */
@@ -141,6 +142,7 @@ const bundleSchema = z.object({
     names: z.array(z.string()),
     normalization: normalizationSchema,
     extractor: z.string(),
+    lagFrames: int.min(0).max(250).optional(),
   }),
   phones: z.array(z.string()),
   // Bounded: synthesis cost grows with the window.

@@ -178,3 +178,21 @@ export function neutralContext(T: number, D = CONTEXT_DIM): Float64Array {
   for (let t = 0; t < T; t++) out[t * D] = 1;
   return out;
 }
+
+/**
+ * phi delayed by `lag` frames: row t is the context of frame t - lag, the neutral vector before the
+ * recording starts. Carried bundles drive the transition into frame t with the audio `lag` frames earlier
+ * (bundle features.lagFrames, estimated from the training data as the delay from the energy to the torso's
+ * response, train-carried.ts): the body answers a laugh pulse after an electromechanical delay, and a
+ * transition that sees the pulse only when it arrives cannot time the jolt that follows it.
+ */
+export function delayContext(phi: Float64Array, lag: number, D = CONTEXT_DIM): Float64Array {
+  if (lag === 0) return phi;
+  const T = phi.length / D;
+  const out = new Float64Array(phi.length);
+  for (let t = 0; t < T; t++) {
+    if (t < lag) out[t * D] = 1;
+    else out.set(phi.subarray((t - lag) * D, (t - lag + 1) * D), t * D);
+  }
+  return out;
+}

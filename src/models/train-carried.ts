@@ -5,12 +5,14 @@
  * so the bundle has the same per-generator layout as the paper's 'restart' bundles.
  */
 import { GENERATOR_KEYS, type GeneratorKey } from '../core/phonemes.ts';
-import { N_STREAMS } from '../core/streams.ts';
+import { FPS, N_STREAMS, STREAMS } from '../core/streams.ts';
+import { LaggedCorrelation } from '../evaluation/cross-correlation.ts';
 import type { AudioFeatures, Episode } from '../core/types.ts';
 import type { Bundle, GeneratorEntry } from './bundle.ts';
 import {
   CONTEXT_DIM,
   contextFeatures,
+  delayContext,
   type FeatureNormalization,
   fitNormalization,
 } from './context-features.ts';
@@ -58,6 +60,7 @@ export function carriedEpisode(
   f: AudioFeatures,
   norm: FeatureNormalization,
   postureWindow = POSTURE_WINDOW,
+  lagFrames = 0,
 ): CarriedEpisode {
   const T = ep.motion.streams[0]?.length ?? 0;
   const group = new Int32Array(T).fill(SIL);
@@ -75,8 +78,29 @@ export function carriedEpisode(
       m /= Math.max(T, 1);
       return s.posture.map((v) => v - m);
     }),
-    phi: contextFeatures(f, norm, 0, T),
+    phi: delayContext(contextFeatures(f, norm, 0, T), lagFrames),
   };
+}
+
+const TORSO_PITCH = STREAMS.indexOf('torso_pitch');
+
+/**
+ * The delay (frames, 0 to 0.3 s) from the audio to the body's answer in the training data: the lag of the
+ * largest |r| between the energy feature and the torso-pitch shake velocity, pooled over episodes.
+ */
+export function responseLag(eps: readonly CarriedEpisode[], maxLag = Math.round(0.3 * FPS)): number {
+  const corr = new LaggedCorrelation(maxLag);
+  for (const e of eps) {
+    const energy = Float64Array.from({ length: e.T }, (_, t) => e.phi[t * CONTEXT_DIM + 2]);
+    const y = e.shake[TORSO_PITCH];
+    const v = Float64Array.from({ length: e.T }, (_, t) => (t > 0 && t < e.T - 1 ? y[t + 1] - y[t - 1] : 0));
+    corr.add(energy, v);
+  }
+  const r = corr.result();
+  let best = 0;
+  for (let lag = 1; lag <= maxLag; lag++)
+    if (Math.abs(r[maxLag + lag]) > Math.abs(r[maxLag + best])) best = lag;
+  return best;
 }
 
 /** Mean posture per generator and stream (degrees); a generator without frames gets silence's. */
@@ -123,11 +147,14 @@ export function trainCarriedBundle(
 ): CarriedFit {
   const t0 = performance.now();
   const norm = fitNormalization(features);
-  const eps = episodes.map((ep, i) => carriedEpisode(ep, features[i], norm));
+  const lagFrames = responseLag(episodes.map((ep, i) => carriedEpisode(ep, features[i], norm)));
+  const eps = episodes.map((ep, i) => carriedEpisode(ep, features[i], norm, POSTURE_WINDOW, lagFrames));
+  const notes: string[] = [
+    `context delay ${lagFrames} frames (${((1000 * lagFrames) / FPS).toFixed(0)} ms): the training energy -> torso-pitch velocity lag`,
+  ];
   const G = GENERATOR_KEYS.length;
   const quick = options.quick ?? false;
   const streams: CarriedFit['streams'] = [];
-  const notes: string[] = [];
   const total = N_STREAMS * 4 + (options.skipCoupled ? 0 : 1);
   let done = 0;
   const fit = (c: number, band: 'shake' | 'sway') => {
@@ -196,6 +223,7 @@ export function trainCarriedBundle(
     'carried',
   );
   bundle.provenance.finalLogLik = { episodes: { ...logLik, ctplhmm: null } };
+  bundle.features.lagFrames = lagFrames;
   return { bundle, logLik, streams, sway };
 }
 
@@ -206,7 +234,9 @@ export function carriedLogLik(
   features: readonly AudioFeatures[],
 ): { lhmm: number; tplhmm: number; frames: number } {
   const norm = bundle.features.normalization;
-  const eps = episodes.map((ep, i) => carriedEpisode(ep, features[i], norm, bundle.postureWindow));
+  const eps = episodes.map((ep, i) =>
+    carriedEpisode(ep, features[i], norm, bundle.postureWindow, bundle.features.lagFrames ?? 0),
+  );
   const out = { lhmm: 0, tplhmm: 0, frames: eps.reduce((a, e) => a + e.T, 0) };
   for (let c = 0; c < N_STREAMS; c++) {
     const seqs = eps.map((e) => ({ y: e.shake[c], group: e.group, phi: e.phi }));

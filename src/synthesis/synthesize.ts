@@ -17,7 +17,7 @@ import { Rng } from '../core/prng.ts';
 import { FPS, N_STREAMS } from '../core/streams.ts';
 import type { AudioFeatures, Motion, PhoneSegment } from '../core/types.ts';
 import { type Bundle, MODEL_TYPES, type ModelType, resolveGenerator } from '../models/bundle.ts';
-import { CONTEXT_DIM, contextFeatures } from '../models/context-features.ts';
+import { CONTEXT_DIM, contextFeatures, delayContext } from '../models/context-features.ts';
 import { type AncestralSampler, ancestralPathInto } from '../models/coupled/ancestral.ts';
 import { ancestralSampler } from '../models/coupled/ancestral.ts';
 import { compileCoupledModel } from '../models/coupled-tplhmm.ts';
@@ -306,7 +306,10 @@ export function synthesizeDetailed(
   // ignores it.
   const phi =
     input.features && options.model !== 'lhmm'
-      ? contextFeatures(input.features, bundle.features.normalization, 0, T)
+      ? delayContext(
+          contextFeatures(input.features, bundle.features.normalization, 0, T),
+          bundle.features.lagFrames ?? 0,
+        )
       : null;
   const stride = CONTEXT_DIM;
   const init = new Int32Array(N_STREAMS);

@@ -207,9 +207,11 @@ function refSynthesize(
     const len = seg.b - a0;
     const rng = root.fork(`segment:${s}`);
     // phi per segment, as the first implementation did (the optimized one computes it once per input).
+    // Carried bundles read the context lagFrames earlier (the neutral vector before frame 0).
+    const lag = bundle.features.lagFrames ?? 0;
     const phi =
       features && model !== 'lhmm'
-        ? contextFeatures(features, bundle.features.normalization, a0, seg.b)
+        ? contextFeatures(features, bundle.features.normalization, a0 - lag, seg.b - lag)
         : null;
     for (let c = 0; c < N_STREAMS; c++) steps[c].fill(entry.posture?.[c] ?? 0, seg.a, seg.b);
     const kind: Model = model === 'ctplhmm' && !entry.ctplhmm ? 'tplhmm' : model;
