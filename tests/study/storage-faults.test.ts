@@ -15,7 +15,11 @@ import os from 'node:os';
 import path from 'node:path';
 import { afterEach, describe, expect, it } from 'vitest';
 import type { Assignment } from '../../src/study/assignment.ts';
+import { buildStudyServer } from '../../src/study/node/server.ts';
+import { injectCall } from '../../src/study/node/simulate.ts';
 import { StudyStore } from '../../src/study/node/storage.ts';
+import { studyPaths } from '../../src/study/node/study-files.ts';
+import { makeStudyDir } from './fixture.ts';
 
 const dirs: string[] = [];
 afterEach(() => {
@@ -132,5 +136,46 @@ describe('study storage under faults', () => {
     const again = await openLogged(p);
     expect(again.store.participants().map((r) => r.id)).toEqual([1]);
     again.store.close();
+  });
+});
+
+describe('study API under storage faults: a 5xx only when nothing was kept', () => {
+  it('journal unwritable -> 500 and nothing stored; database file unwritable -> 201, kept after a restart', async () => {
+    const { dir, manifest } = makeStudyDir('pairwise', 3);
+    dirs.push(dir);
+    const files = studyPaths(dir);
+    const log: string[] = [];
+    const store = await StudyStore.open(files.db, { journal: files.journal, log: (m) => log.push(m) });
+    const app = await buildStudyServer({
+      studyDir: dir,
+      manifest,
+      store,
+      adminToken: 'admin',
+      pageDir: null,
+    });
+    const call = injectCall(app);
+    const first = await call('POST', '/api/sessions', { consent: true });
+    expect(first.status).toBe(201);
+    const journal = readFileSync(files.journal, 'utf8');
+    rmSync(files.journal);
+    mkdirSync(files.journal);
+    const refused = await call('POST', '/api/sessions', { consent: true });
+    expect(refused.status).toBe(500);
+    expect((refused.json as { message: string }).message).toContain('nothing was saved');
+    expect(store.counts().participants).toBe(1);
+    rmSync(files.journal, { recursive: true });
+    writeFileSync(files.journal, journal);
+    copyFileSync(files.db, `${files.db}.good`);
+    blockFile(files.db);
+    const kept = await call('POST', '/api/sessions', { consent: true });
+    expect(kept.status).toBe(201);
+    expect(log.some((m) => m.includes('not updated'))).toBe(true);
+    await app.close();
+    store.close();
+    rmSync(files.db, { recursive: true });
+    copyFileSync(`${files.db}.good`, files.db);
+    const again = await StudyStore.open(files.db, { journal: files.journal, log: () => {} });
+    expect(again.participants().map((p) => p.id)).toEqual([1, 2]);
+    again.close();
   });
 });
