@@ -282,8 +282,10 @@ describe('segment start state', () => {
       start: i * 0.1,
       end: (i + 1) * 0.1,
     }));
+    // The shipped chains, synthesized the paper's way (each segment restarts at the nearest state).
     const shipped = parseBundle(readFileSync('models/default.json', 'utf8'), 'models/default.json');
-    const d = synthesizeDetailed(shipped, { phones }, { model: 'lhmm', seed: 3, output: 'means' });
+    const restart: Bundle = { ...shipped, chainState: 'restart' };
+    const d = synthesizeDetailed(restart, { phones }, { model: 'lhmm', seed: 3, output: 'means' });
     for (let c = 0; c < 6; c++) {
       const m = d.means[c];
       const mu = m.reduce((a, b) => a + b, 0) / m.length;
