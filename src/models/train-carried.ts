@@ -157,7 +157,7 @@ export function trainCarriedBundle(
   const streams: CarriedFit['streams'] = [];
   const total = N_STREAMS * 4 + (options.skipCoupled ? 0 : 1);
   let done = 0;
-  const fit = (c: number, band: 'shake' | 'sway') => {
+  const fitBand = (c: number, band: 'shake' | 'sway') => {
     const seqs: SwitchingSequence[] = eps.map((e) => ({ y: e[band][c], group: e.group, phi: e.phi }));
     const names = band === 'shake' ? SHAKE_TEMPLATES : SWAY_TEMPLATES;
     const lhmm = chooseSwitchingLhmm(seqs, G, quick ? { maxIter: 8 } : {}, templates(names));
@@ -172,9 +172,9 @@ export function trainCarriedBundle(
     );
     return { lhmm, tplhmm };
   };
-  for (let c = 0; c < N_STREAMS; c++) streams.push(fit(c, 'shake'));
+  for (let c = 0; c < N_STREAMS; c++) streams.push(fitBand(c, 'shake'));
   const sway: CarriedFit['sway'] = [];
-  for (let c = 0; c < N_STREAMS; c++) sway.push(fit(c, 'sway'));
+  for (let c = 0; c < N_STREAMS; c++) sway.push(fitBand(c, 'sway'));
   const chainsByGroup: TplhmmParams[][] = Array.from({ length: G }, (_, g) =>
     streams.map((s) => tplhmmOfGroup(s.lhmm, s.tplhmm, g)),
   );
