@@ -24,14 +24,9 @@ import {
   type Topology,
 } from './forward-backward.ts';
 import { lhmmFromTemplate, lhmmLogEmissions, normaliseRows, streamRange } from './loop-hmm.ts';
-import type { LhmmParams, TplhmmParams } from './model-types.ts';
-import {
-  fitSoftmaxNewton,
-  type RidgePrior,
-  type SoftmaxData,
-  softmaxObjective,
-} from './softmax-regression.ts';
-import { pruneExamples } from './tp-loop-hmm.ts';
+import type { LhmmParams, LoopChain, TplhmmParams } from './model-types.ts';
+import type { RidgePrior, SoftmaxData } from './softmax-regression.ts';
+import { gemStateStep, softmaxRowsInto } from './tp-loop-hmm.ts';
 
 /** One training episode of one stream, on the motion grid. */
 export interface SwitchingSequence {
@@ -253,25 +248,7 @@ function tplhmmTransInto(
   seq: SwitchingSequence,
   out: Float64Array,
 ): void {
-  const { nnz, rowStart, nStates } = topo;
-  const { group, phi } = seq;
-  for (let t = 0; t < group.length; t++) {
-    const W = Wf[group[t]];
-    const po = t * D;
-    const to = t * nnz;
-    for (let i = 0; i < nStates; i++) {
-      let m = Number.NEGATIVE_INFINITY;
-      for (let e = rowStart[i]; e < rowStart[i + 1]; e++) {
-        let a = 0;
-        for (let d = 0; d < D; d++) a += W[e * D + d] * phi[po + d];
-        out[to + e] = a;
-        if (a > m) m = a;
-      }
-      let s = 0;
-      for (let e = rowStart[i]; e < rowStart[i + 1]; e++) s += out[to + e] = Math.exp(out[to + e] - m);
-      for (let e = rowStart[i]; e < rowStart[i + 1]; e++) out[to + e] /= s;
-    }
-  }
+  softmaxRowsInto(topo, (t) => Wf[seq.group[t]], D, seq.phi, seq.group.length, out);
 }
 
 /**
@@ -376,14 +353,8 @@ export function trainSwitchingTplhmm(
           weights: Float64Array.from(wts[g][i]),
         };
         const W0 = Wf[g].slice(rowStart[i] * D, rowStart[i + 1] * D);
-        const pruned = pruneExamples(data, pruneWeight);
-        const fit = fitSoftmaxNewton(pruned, priors[g][i], W0, { maxIter: newtonIter });
-        const better =
-          pruned !== data
-            ? softmaxObjective(data, priors[g][i], fit.W).value >=
-              softmaxObjective(data, priors[g][i], W0).value
-            : fit.value >= fit.startValue;
-        if (better) Wf[g].set(fit.W, rowStart[i] * D);
+        const W = gemStateStep(data, priors[g][i], W0, newtonIter, pruneWeight);
+        if (W) Wf[g].set(W, rowStart[i] * D);
       }
   }
   const W = Wf.map((w) =>
@@ -398,6 +369,11 @@ export function trainSwitchingTplhmm(
 
 /** Group g's TPLHMM as a plain chain (the shared emissions, its own W). */
 export function tplhmmOfGroup(lhmm: SwitchingLhmm, tp: SwitchingTplhmm, g: number): TplhmmParams {
+  return { ...sharedChain(lhmm), featureDim: tp.W[g][0][0].length, W: tp.W[g] };
+}
+
+/** A copy of the shared topology, emissions and start distribution. */
+function sharedChain(lhmm: SwitchingLhmm): LoopChain {
   const ch = lhmm.chain;
   return {
     nStates: ch.nStates,
@@ -405,23 +381,12 @@ export function tplhmmOfGroup(lhmm: SwitchingLhmm, tp: SwitchingTplhmm, g: numbe
     means: ch.means.slice(),
     sds: ch.sds.slice(),
     pi: ch.pi.slice(),
-    featureDim: tp.W[g][0][0].length,
-    W: tp.W[g],
   };
 }
 
 /** Group g's LHMM as a plain chain. */
 export function lhmmOfGroup(lhmm: SwitchingLhmm, g: number): LhmmParams {
-  const ch = lhmm.chain;
-  const topo = compileTopology(ch.succ);
-  return {
-    nStates: ch.nStates,
-    succ: ch.succ.map((r) => r.slice()),
-    means: ch.means.slice(),
-    sds: ch.sds.slice(),
-    pi: ch.pi.slice(),
-    A: rowsOf(topo, lhmm.rows[g]),
-  };
+  return { ...sharedChain(lhmm), A: rowsOf(compileTopology(lhmm.chain.succ), lhmm.rows[g]) };
 }
 
 /**

@@ -48,7 +48,25 @@ export function tplhmmTransitions(
   for (let i = 0; i < topo.nStates; i++)
     for (let k = 0; k < rowStart[i + 1] - rowStart[i]; k++)
       for (let d = 0; d < D; d++) Wf[(rowStart[i] + k) * D + d] = params.W[i][k][d];
+  softmaxRowsInto(topo, () => Wf, D, phi, T, out);
+  return out;
+}
+
+/**
+ * a_ij(t) = softmax over succ(i) of W_ij . phi_t (paper eq. 1) into out[t*nnz + e], with the flat weights
+ * weightsAt(t)[e*D + d] of frame t: one set for a TPLHMM, the active generator's for switching chains.
+ */
+export function softmaxRowsInto(
+  topo: Topology,
+  weightsAt: (t: number) => Float64Array,
+  D: number,
+  phi: ArrayLike<number>,
+  T: number,
+  out: Float64Array,
+): void {
+  const { nnz, rowStart } = topo;
   for (let t = 0; t < T; t++) {
+    const Wf = weightsAt(t);
     const po = t * D;
     const to = t * nnz;
     for (let i = 0; i < topo.nStates; i++) {
@@ -64,7 +82,6 @@ export function tplhmmTransitions(
       for (let e = rowStart[i]; e < rowStart[i + 1]; e++) out[to + e] /= s;
     }
   }
-  return out;
 }
 
 export interface ContextSequence {
@@ -244,17 +261,31 @@ export function trainTplhmm(
       };
       const W0 = new Float64Array(K * D);
       for (let k = 0; k < K; k++) for (let d = 0; d < D; d++) W0[k * D + d] = params.W[i][k][d];
-      const pruned = pruneExamples(data, pruneWeight);
-      const fit = fitSoftmaxNewton(pruned, priors[i], W0, { maxIter: newtonIter });
-      if (pruned !== data) {
-        // GEM needs the exact Q_i to go up: check on every example, keep the old W_i otherwise.
-        if (!(softmaxObjective(data, priors[i], fit.W).value >= softmaxObjective(data, priors[i], W0).value))
-          continue;
-      } else if (!(fit.value >= fit.startValue)) continue;
-      for (let k = 0; k < K; k++) for (let d = 0; d < D; d++) params.W[i][k][d] = fit.W[k * D + d];
+      const W = gemStateStep(data, priors[i], W0, newtonIter, pruneWeight);
+      if (W) for (let k = 0; k < K; k++) for (let d = 0; d < D; d++) params.W[i][k][d] = W[k * D + d];
     }
     iterations++;
   }
+}
+
+/**
+ * One GEM M-step of a source state's regression (algorithms.md 2.3): a few Newton steps on the examples with
+ * weight >= pruneWeight, accepted only if the EXACT Q_i over all examples did not decrease; null = keep W0.
+ */
+export function gemStateStep(
+  data: SoftmaxData,
+  prior: RidgePrior,
+  W0: Float64Array,
+  newtonIter: number,
+  pruneWeight: number,
+): Float64Array | null {
+  const pruned = pruneExamples(data, pruneWeight);
+  const fit = fitSoftmaxNewton(pruned, prior, W0, { maxIter: newtonIter });
+  if (pruned !== data)
+    return softmaxObjective(data, prior, fit.W).value >= softmaxObjective(data, prior, W0).value
+      ? fit.W
+      : null;
+  return fit.value >= fit.startValue ? fit.W : null;
 }
 
 /** The examples with weight >= minWeight (the same object when none is dropped). */
