@@ -49,9 +49,9 @@ export interface GeneratorEntry {
   tplhmm: { chains: TplhmmParams[] } | null;
   ctplhmm: CtplhmmParams | null;
   /**
-   * Carried bundles: loop chains of the slow posture band (the stream's posture minus its episode mean,
-   * posture.ts), per stream, trained like the shake chains; synthesis adds their smoothed state means to the
-   * rest pose instead of the generators' mean postures. LHMM output uses `lhmm`, the others `tplhmm`.
+   * Carried bundles: loop chains of the slow posture band (posture.ts; the stream's posture minus the
+   * episode's rest, its mean over silence frames), per stream, trained like the shake chains; synthesis adds
+   * their smoothed state means to the rest pose instead of the generators' mean postures. LHMM output uses `lhmm`, the others `tplhmm`.
    */
   sway?: { lhmm: { chains: LhmmParams[] }; tplhmm: { chains: TplhmmParams[] } } | null;
   logLik: ModelLogLik | null;

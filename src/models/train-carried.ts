@@ -48,7 +48,7 @@ export interface CarriedEpisode {
   group: Int32Array;
   shake: Float64Array[];
   posture: Float64Array[];
-  /** posture minus its episode mean: what the sway chains model. */
+  /** posture minus the episode's rest posture: what the sway chains model. */
   sway: Float64Array[];
   phi: Float64Array;
 }
@@ -73,9 +73,17 @@ export function carriedEpisode(
     shake: split.map((s) => s.shake),
     posture: split.map((s) => s.posture),
     sway: split.map((s) => {
+      // Relative to the episode's own rest (its mean posture over silence frames, else over all frames), so
+      // a laugh that leans back throughout keeps its lean while each episode's resting offset is removed.
       let m = 0;
-      for (const v of s.posture) m += v;
-      m /= Math.max(T, 1);
+      let n = 0;
+      for (let t = 0; t < T; t++)
+        if (group[t] === SIL) {
+          m += s.posture[t];
+          n++;
+        }
+      if (n === 0) for (let t = 0; t < T; t++) m += s.posture[t];
+      m /= Math.max(n || T, 1);
       return s.posture.map((v) => v - m);
     }),
     phi: delayContext(contextFeatures(f, norm, 0, T), lagFrames),
