@@ -116,13 +116,20 @@ export class Laughter {
   }
 }
 
-/** Motion + face -> AnimationClip for the target's rig (clip.userData.rest: its rest pose, for additive play). */
+/**
+ * Motion + face -> AnimationClip for the target's rig (clip.userData.rest: its rest pose, for additive play).
+ * With the laugh's audio features the shoulders shrug with its energy pulses (shoulder-rules.ts).
+ */
 export function laughClip(
-  laugh: Pick<Laugh, 'motion' | 'face'>,
+  laugh: Pick<Laugh, 'motion' | 'face'> & Partial<Pick<Laugh, 'features'>>,
   target: LaughTarget,
   options: ClipOptions = {},
 ): THREE.AnimationClip {
-  const clip = buildLaughClip(laugh.motion, laugh.face, target.rig, { fps: 60, ...options });
+  const clip = buildLaughClip(laugh.motion, laugh.face, target.rig, {
+    fps: 60,
+    energy: laugh.features ?? null,
+    ...options,
+  });
   const still = {
     fps: laugh.motion.fps,
     streams: laugh.motion.streams.map(() => new Float64Array(2)),

@@ -55,6 +55,28 @@ describe('laughmotion/three', () => {
     expect(playback.isPlaying).toBe(false);
   });
 
+  it("shrugs the shoulders with the laugh's energy pulses when the laugh carries its audio features", () => {
+    const character = buildCharacter();
+    const target = attach(character.root);
+    const laugh = testLaugh();
+    const n = laugh.motion.streams[0].length;
+    // 4.5 Hz energy pulses, 30 dB deep.
+    const energyDb = Float64Array.from(
+      { length: n },
+      (_, k) => 40 + 30 * Math.max(0, Math.sin((2 * Math.PI * 4.5 * k) / 125)),
+    );
+    const features = { fps: 125, pitchHz: new Float64Array(n), energyDb };
+    const shoulder = (clip: THREE.AnimationClip) =>
+      clip.tracks.filter((tr) => /shoulder/i.test(tr.name)).flatMap((tr) => Array.from(tr.values));
+    const without = shoulder(laughClip(laugh, target));
+    const withEnergy = shoulder(laughClip({ ...laugh, features }, target));
+    expect(withEnergy.length).toBeGreaterThan(0);
+    expect(withEnergy.length).toBe(without.length);
+    let diff = 0;
+    for (let i = 0; i < without.length; i++) diff = Math.max(diff, Math.abs(withEnergy[i] - without[i]));
+    expect(diff).toBeGreaterThan(1e-3);
+  });
+
   it('additive play adds the laugh to the pose of the user animation', async () => {
     const target = attach(buildCharacter().root);
     const head = target.rig.bones.head?.bone as THREE.Object3D;
