@@ -83,11 +83,13 @@ async function main(): Promise<void> {
     console.log(`replayed ${store.replayed} journal events the database file did not have yet`);
   const adminToken =
     v['admin-token'] ?? process.env.STUDY_ADMIN_TOKEN ?? randomBytes(24).toString('base64url');
+  const simulatorToken = randomBytes(32).toString('base64url');
   const app = await buildStudyServer({
     studyDir: dir,
     manifest: m,
     store,
     adminToken,
+    simulatorToken,
     pageDir: dist,
     limits,
     trustProxy: v['trust-proxy'],
@@ -100,7 +102,7 @@ async function main(): Promise<void> {
     store.close();
     throw new RangeError(`cannot listen on ${v.host}:${port}: ${(e as Error).message}`);
   }
-  const release = takeLock(dir, addr);
+  const release = takeLock(dir, addr, simulatorToken);
   const c = store.counts();
   console.log(
     `study "${m.name}" (${m.design}, ${m.samples.length} samples): ${c.participants} participants so far, ${c.finished} finished`,

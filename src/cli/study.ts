@@ -89,7 +89,13 @@ async function main(): Promise<void> {
       console.log(
         `posting ${count} simulated participants to ${url} (the running server's rate limits apply)`,
       );
-      const r = await simulateParticipants(m, httpCall(url), count, seed);
+      // The server started on this study wrote its simulator credential into the study's lock file.
+      const token = lock && lock.url === url ? lock.simulatorToken : undefined;
+      if (!token)
+        console.log(
+          'no simulator credential for that server (not started on this study): it will refuse simulated participants',
+        );
+      const r = await simulateParticipants(m, httpCall(url, token), count, seed);
       console.log(`done: ${r.finished} simulated participants finished, ${r.answers} answers`);
       return;
     }

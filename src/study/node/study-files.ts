@@ -24,23 +24,27 @@ function alive(pid: number): boolean {
   }
 }
 
-/** The live server holding the study, if any ({pid, url}); a stale lock (dead pid) is ignored. */
-export function serverLock(studyDir: string): { pid: number; url: string } | null {
+/**
+ * The live server holding the study, if any ({pid, url, simulatorToken}); a stale lock (dead pid) is
+ * ignored. The simulator credential lets `npm run study -- simulate` post simulated participants to it.
+ */
+export function serverLock(studyDir: string): { pid: number; url: string; simulatorToken?: string } | null {
   const p = studyPaths(studyDir).lock;
   if (!existsSync(p)) return null;
   try {
-    const l = JSON.parse(readFileSync(p, 'utf8')) as { pid: number; url: string };
+    const l = JSON.parse(readFileSync(p, 'utf8')) as { pid: number; url: string; simulatorToken?: string };
     return l.pid !== process.pid && alive(l.pid) ? l : null;
   } catch {
     return null;
   }
 }
 
-export function takeLock(studyDir: string, url: string): () => void {
+/** Claims the study for this process; the lock file (owner-only) also holds the simulator credential. */
+export function takeLock(studyDir: string, url: string, simulatorToken?: string): () => void {
   const held = serverLock(studyDir);
   if (held) throw new Error(`${studyDir} is already served by process ${held.pid} at ${held.url}`);
   const p = studyPaths(studyDir).lock;
-  writeFileSync(p, JSON.stringify({ pid: process.pid, url }));
+  writeFileSync(p, JSON.stringify({ pid: process.pid, url, simulatorToken }), { mode: 0o600 });
   return () => rmSync(p, { force: true });
 }
 
