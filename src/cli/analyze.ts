@@ -118,7 +118,7 @@ export async function main(argv: string[]): Promise<number> {
     return 2;
   }
   try {
-    const audio = readAudioFile(file);
+    const audio = readAudioFile(file, (w) => console.warn(`warning: ${w}`));
     const t0 = performance.now();
     // Frames in parallel on every core, as Praat does; the same result as analyseAudio bit for bit.
     const a = await analyseAudioParallel(audio, { source: file });

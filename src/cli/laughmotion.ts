@@ -135,7 +135,7 @@ async function synth(argv: string[]): Promise<number> {
   ]);
 
   const t0 = performance.now();
-  const audio = readAudioFile(input);
+  const audio = readAudioFile(input, (w) => console.warn(`laughmotion: warning: ${w}`));
   const seconds = (audio.channels[0]?.length ?? 0) / audio.sampleRate;
   let phones: PhoneSegment[] | undefined;
   if (values.textgrid) {

@@ -7,7 +7,7 @@
  */
 import { z } from 'zod';
 import { FormatError } from '../core/errors.ts';
-import { MAX_BUNDLE_FPS, MAX_POSTURE_WINDOW } from '../formats/limits.ts';
+import { MAX_BUNDLE_BYTES, MAX_BUNDLE_FPS, MAX_POSTURE_WINDOW } from '../formats/limits.ts';
 import { issuePath, preview, typeName, valueAt } from '../formats/zod-issue.ts';
 import { GENERATOR_KEYS, PHONES } from '../core/phonemes.ts';
 import { ANGLE_CONVENTION, FPS, STREAMS } from '../core/streams.ts';
@@ -340,6 +340,14 @@ export function validateBundle(json: unknown, file = 'bundle'): Bundle {
 
 /** Parses bundle text (JSON errors are FormatErrors too). */
 export function parseBundle(text: string, file = 'bundle'): Bundle {
+  // UTF-16 length: at least the byte count of ASCII JSON, so a larger text is refused before parsing.
+  if (text.length > MAX_BUNDLE_BYTES)
+    throw new FormatError(
+      file,
+      '(file)',
+      `at most ${MAX_BUNDLE_BYTES} bytes (the bundle size limit)`,
+      `${text.length} characters`,
+    );
   let json: unknown;
   try {
     json = JSON.parse(text);

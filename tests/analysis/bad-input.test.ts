@@ -130,10 +130,12 @@ describe('analyze CLI on files', () => {
   let dir = '';
   const errors: string[] = [];
   const logs: string[] = [];
+  const warnings: string[] = [];
   beforeAll(() => {
     dir = mkdtempSync(join(tmpdir(), 'laughmotion-analyze-'));
     vi.spyOn(console, 'error').mockImplementation((...a: unknown[]) => void errors.push(a.join(' ')));
     vi.spyOn(console, 'log').mockImplementation((...a: unknown[]) => void logs.push(a.join(' ')));
+    vi.spyOn(console, 'warn').mockImplementation((...a: unknown[]) => void warnings.push(a.join(' ')));
   });
   afterAll(() => vi.restoreAllMocks());
 
@@ -166,5 +168,15 @@ describe('analyze CLI on files', () => {
     expect(j.motionGrid.time[1]).toBeCloseTo(0.008, 12);
     expect(j.praat.pitch.time[0]).toBe(j.praat.pitch.t1);
     expect(await main([wavPath, '--out', join(dir, 'x.csv')])).toBe(2);
+  });
+
+  it('warns, without failing, about float samples far beyond full scale', async () => {
+    const loud = join(dir, 'loud.wav');
+    const x = harmonic(16000, 0.3, 220);
+    for (let i = 0; i < x.length; i++) x[i] *= 50;
+    writeFileSync(loud, encodeWav(mono(x, 16000), { bitDepth: '32f' }));
+    warnings.length = 0;
+    expect(await main([loud])).toBe(0);
+    expect(warnings.join('\n')).toMatch(/^warning: .*loud\.wav/);
   });
 });

@@ -26,13 +26,17 @@ function isRiffWave(bytes: Uint8Array): boolean {
   return bytes.length >= 12 && (tag(0) === 'RIFF' || tag(0) === 'RF64') && tag(8) === 'WAVE';
 }
 
-export function readAudioFile(path: string): AudioData {
+/**
+ * `onWarning` receives remarks on audio that decodes but looks wrong (float samples beyond [-1, 1],
+ * channels that cancel when mixed: wav.ts audioWarnings); the samples are kept as they are.
+ */
+export function readAudioFile(path: string, onWarning?: (message: string) => void): AudioData {
   if (!existsSync(path)) throw new FormatError(path, 'file', 'an existing audio file', 'no such file');
   if (!statSync(path).isFile())
     throw new FormatError(path, 'file', 'a regular file', 'a directory or device');
   const bytes = new Uint8Array(readFileSync(path));
   if (bytes.length === 0) throw new FormatError(path, 'byte 0', 'audio data', 'an empty file');
-  if (isRiffWave(bytes)) return decodeWav(bytes, path);
+  if (isRiffWave(bytes)) return decodeWav(bytes, path, { onWarning });
   const tools = ['sox', 'ffmpeg'].filter(hasTool);
   const head = Array.from(bytes.subarray(0, 8), (b) => b.toString(16).padStart(2, '0')).join(' ');
   if (tools.length === 0)
@@ -54,7 +58,7 @@ export function readAudioFile(path: string): AudioData {
       try {
         execFileSync(tool, args, { stdio: ['ignore', 'ignore', 'pipe'], timeout: 120_000 });
         if (existsSync(out) && statSync(out).size > 44)
-          return decodeWav(new Uint8Array(readFileSync(out)), path);
+          return decodeWav(new Uint8Array(readFileSync(out)), path, { onWarning });
         failures.push(`${tool}: no audio decoded`);
       } catch (e) {
         if (e instanceof FormatError) throw e;
