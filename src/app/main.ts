@@ -67,6 +67,11 @@ const ui = {
   scrub: $<HTMLInputElement>('scrub'),
   time: $<HTMLOutputElement>('time'),
   status: $<HTMLParagraphElement>('status'),
+  alert: $<HTMLDivElement>('alert'),
+  alertText: $<HTMLSpanElement>('alert-text'),
+  alertClose: $<HTMLButtonElement>('alert-close'),
+  uploadNote: $<HTMLParagraphElement>('upload-note'),
+  seedNote: $<HTMLParagraphElement>('seed-note'),
   busy: $<HTMLDivElement>('busy'),
   busyText: $<HTMLSpanElement>('busy-text'),
   progress: $<HTMLProgressElement>('progress'),
@@ -104,7 +109,47 @@ let dirty = true;
 function say(text: string, error = false): void {
   ui.status.textContent = text;
   ui.status.classList.toggle('error', error);
+  // An error stays over the stage until dismissed or superseded by the next result.
+  ui.alertText.textContent = error ? text : '';
+  ui.alert.hidden = !error;
   if (error) console.warn(text);
+}
+
+/** The seed field's value as the integer actually used; a wrong entry is corrected in the field. */
+function seedValue(): number {
+  const raw = ui.seed.value.trim();
+  const n = Number(raw);
+  const used = Number.isFinite(n) ? Math.min(4294967295, Math.max(0, Math.floor(n))) : 0;
+  if (raw !== String(used)) {
+    ui.seed.value = String(used);
+    ui.seedNote.textContent = `The seed is a whole number ≥ 0: "${raw}" was read as ${used}.`;
+    ui.seedNote.classList.add('warn');
+  } else if (ui.seedNote.classList.contains('warn')) {
+    ui.seedNote.textContent = '';
+    ui.seedNote.classList.remove('warn');
+  }
+  return used;
+}
+
+/** The sample menu names what is loaded: a sample, or an entry for the visitor's own sound. */
+function showSourceInMenu(label: string, sampleId?: string): void {
+  let own = ui.sample.querySelector<HTMLOptionElement>('option[data-own]');
+  if (sampleId !== undefined) {
+    own?.remove();
+    ui.sample.value = sampleId;
+    ui.loadSample.disabled = false;
+    return;
+  }
+  if (!own) {
+    own = document.createElement('option');
+    own.dataset.own = '';
+    own.value = '';
+    ui.sample.prepend(own);
+  }
+  own.textContent = label;
+  ui.sample.value = '';
+  // Nothing to (re)load from the menu until a sample is picked.
+  ui.loadSample.disabled = true;
 }
 
 async function busy<T>(label: string, job: () => Promise<T>): Promise<T> {
@@ -181,6 +226,8 @@ async function setSource(src: Source): Promise<void> {
   live.stop();
   setLiveButton(false);
   player.pause();
+  // A new sound starts at its beginning (makeTakes keeps the playhead only for a new take).
+  player.seek(0);
   source = src;
   applyStatus();
   await analyse();
@@ -240,7 +287,7 @@ function showExpressiveness(): void {
 
 async function makeTakes(): Promise<void> {
   if (!analysis || !source) return;
-  const seed = Math.max(0, Math.floor(Number(ui.seed.value) || 0)) >>> 0;
+  const seed = seedValue();
   const choices: Choice[] = [ui.model.value as Choice];
   if (ui.compare.checked && !ui.model2.selectedOptions[0]?.disabled) choices.push(ui.model2.value as Choice);
   const wasPlaying = player.isPlaying;
@@ -324,12 +371,30 @@ async function loadSample(info: SampleInfo): Promise<void> {
   const phones = readLaughTextGrid(new Uint8Array(tg), info.textGrid).phones;
   const recorded = csv ? readMotionCsv(new Uint8Array(csv), info.motionCsv!) : undefined;
   ui.phonesSource.value = 'given';
+  showSourceInMenu(info.title, info.id);
+  // The file box no longer holds what is loaded.
+  ui.upload.value = '';
+  ui.uploadNote.textContent = '';
+  ui.uploadNote.classList.remove('warn');
   await setSource({ name: info.title, buffer, audio: audioDataOf(buffer), givenPhones: phones, recorded });
 }
 
 async function loadFile(file: File): Promise<void> {
-  const buffer = await decode(await file.arrayBuffer(), file.name);
+  let buffer: AudioBuffer;
+  try {
+    buffer = await decode(await file.arrayBuffer(), file.name);
+  } catch (e) {
+    // The file box would otherwise show the bad file's name as if it were loaded.
+    ui.upload.value = '';
+    const kept = source ? `; kept ${source.name}` : '';
+    ui.uploadNote.textContent = `${file.name} was not loaded${kept}.`;
+    ui.uploadNote.classList.add('warn');
+    throw new Error(`${(e as Error).message}${kept}.`);
+  }
   ui.phonesSource.value = 'auto';
+  showSourceInMenu(`Your file: ${file.name}`);
+  ui.uploadNote.textContent = `Loaded: ${file.name}`;
+  ui.uploadNote.classList.remove('warn');
   await setSource({ name: file.name, buffer, audio: audioDataOf(buffer) });
 }
 
@@ -354,6 +419,7 @@ async function recordMic(seconds: number): Promise<void> {
   ui.micRecord.textContent = 'Record 5 s';
   const buffer = await decode(await new Blob(chunks).arrayBuffer(), 'microphone recording');
   ui.phonesSource.value = 'auto';
+  showSourceInMenu('Your recording');
   await setSource({ name: 'Your recording', buffer, audio: audioDataOf(buffer) });
 }
 
@@ -378,7 +444,7 @@ async function toggleLive(): Promise<void> {
   );
   await live.start({
     model,
-    seed: Number(ui.seed.value) >>> 0,
+    seed: seedValue(),
     expressiveness: expressiveness(),
     canSynthesize: !!status?.synthesis.ok && status.models.includes(model),
     canTranscribe: !!status?.transcription.ok,
@@ -415,7 +481,13 @@ ui.loadSample.addEventListener(
     if (info) await loadSample(info);
   }),
 );
-ui.sample.addEventListener('change', () => ui.loadSample.click());
+ui.sample.addEventListener('change', () => {
+  ui.loadSample.disabled = ui.sample.value === '';
+  if (ui.sample.value !== '') ui.loadSample.click();
+});
+ui.alertClose.addEventListener('click', () => {
+  ui.alert.hidden = true;
+});
 ui.upload.addEventListener(
   'change',
   guard(async () => {
@@ -440,7 +512,7 @@ ui.seed.addEventListener('change', guard(makeTakes));
 ui.newTake.addEventListener(
   'click',
   guard(async () => {
-    ui.seed.value = String(((Number(ui.seed.value) >>> 0) + 1) >>> 0);
+    ui.seed.value = String((seedValue() + 1) % 4294967296);
     await makeTakes();
   }),
 );

@@ -534,6 +534,8 @@ describe('demo page', () => {
       wavFile,
       encodeWav({ sampleRate: fs16, channels: [left, left.map((v) => v * 0.8)] }, { bitDepth: 16 }),
     );
+    // The playhead late in the sample: a new sound must open at its start, not carry this over.
+    await demo(page, (d) => d.player.seek(3.5));
     await page.setInputFiles('#upload', wavFile);
     await page.waitForFunction(
       () => {
@@ -543,6 +545,14 @@ describe('demo page', () => {
       null,
       { timeout: 60_000 },
     );
+    expect(await demo(page, (d) => d.player.time)).toBeLessThan(0.01);
+    expect(await page.textContent('#time')).toMatch(/^0\.00 \/ 2\.6\d s$/);
+    // The sample menu names the upload, not the sample that was loaded before it.
+    expect(await page.$eval('#sample', (s) => (s as HTMLSelectElement).selectedOptions[0]?.textContent)).toBe(
+      'Your file: upload-test.wav',
+    );
+    expect(await page.isDisabled('#load-sample')).toBe(true);
+    expect(await page.textContent('#upload-note')).toBe('Loaded: upload-test.wav');
     const a = await demo(page, (d) => ({
       frames: d.analysis.features.energyDb.length,
       fps: d.analysis.features.fps,
@@ -585,18 +595,81 @@ describe('demo page', () => {
     const junk = path.join(tmp, 'not-audio.wav');
     fs.writeFileSync(junk, 'this is not a wave file\n'.repeat(50));
     const before = await demo(page, (d) => d.takes.length);
+    expect(await page.isVisible('#alert')).toBe(false);
+    await page.evaluate(() => window.scrollTo(0, 0));
     await page.setInputFiles('#upload', junk);
     await page.waitForFunction(() =>
       /could not decode/.test(document.getElementById('status')?.textContent ?? ''),
     );
     expect(await page.textContent('#status')).toMatch(/not-audio\.wav/);
     expect(await demo(page, (d) => d.takes.length)).toBe(before);
+    // In sight without scrolling: the alert over the stage and the status at the top of the controls.
+    const viewport = page.viewportSize()!;
+    for (const sel of ['#alert', '#status']) {
+      const box = (await page.locator(sel).boundingBox())!;
+      expect(box.y).toBeGreaterThanOrEqual(0);
+      expect(box.y + box.height).toBeLessThan(viewport.height);
+    }
+    expect(await page.getAttribute('#alert', 'role')).toBe('alert');
+    expect(await page.textContent('#alert')).toMatch(
+      /not-audio\.wav.*could not decode.*kept upload-test\.wav/,
+    );
+    // The file box does not show the bad file as if it were loaded; the note says what is kept.
+    expect(await page.inputValue('#upload')).toBe('');
+    expect(await page.textContent('#upload-note')).toBe(
+      'not-audio.wav was not loaded; kept upload-test.wav.',
+    );
+    expect(await page.$eval('#sample', (s) => (s as HTMLSelectElement).selectedOptions[0]?.textContent)).toBe(
+      'Your file: upload-test.wav',
+    );
+    await shot(page, '04b-bad-upload');
+    await page.click('#alert-close');
+    expect(await page.isVisible('#alert')).toBe(false);
+  });
+
+  it('corrects a seed that is not a whole number >= 0, in the field, with a note', async () => {
+    const seedOf = () =>
+      page.evaluate(
+        () =>
+          (globalThis as unknown as { laughDemo: { takes: { seed: number }[] } }).laughDemo.takes[0]?.seed,
+      );
+    for (const [typed, used] of [
+      ['-5', 0],
+      ['1.5', 1],
+      ['7', 7],
+      ['-5', 0],
+    ] as const) {
+      await page.fill('#seed', '3');
+      await page.dispatchEvent('#seed', 'change');
+      await page.waitForFunction(
+        () =>
+          (globalThis as unknown as { laughDemo: { takes: { seed: number }[] } }).laughDemo.takes[0]?.seed ===
+          3,
+      );
+      await page.fill('#seed', typed);
+      await page.dispatchEvent('#seed', 'change');
+      await page.waitForFunction(
+        (u) =>
+          (globalThis as unknown as { laughDemo: { takes: { seed: number }[] } }).laughDemo.takes[0]?.seed ===
+          u,
+        used,
+      );
+      expect(await seedOf()).toBe(used);
+      expect(await page.inputValue('#seed')).toBe(String(used));
+      const note = (await page.textContent('#seed-note')) ?? '';
+      if (typed === String(used)) expect(note).toBe('');
+      else expect(note).toContain(`"${typed}" was read as ${used}`);
+      expect(await page.textContent('#status')).toMatch(new RegExp(`seed ${used}\\.$`));
+    }
+    await page.fill('#seed', '1');
+    await page.dispatchEvent('#seed', 'change');
   });
 
   it('retargets onto an avatar the test builds (Mixamo names, odd rest pose) and onto RobotExpressive', async () => {
     const glbFile = path.join(tmp, 'test-avatar.glb');
     fs.writeFileSync(glbFile, await testAvatarGlb());
-    await page.click('#load-sample');
+    // After an upload the menu shows the upload; picking the sample loads it again.
+    await page.selectOption('#sample', { index: 1 });
     await page.waitForFunction(
       () => (globalThis as unknown as { laughDemo: Demo }).laughDemo.analysis?.phonesSource === 'given',
     );
