@@ -304,6 +304,45 @@ function checkStructure(file: string, b: Bundle): void {
   }
 }
 
+/**
+ * A carried bundle's state crosses phone boundaries, so every trained generator must have the same chains
+ * per stream (topology; the emissions may be copies) in every model it has, and sway chains in all or none.
+ */
+function checkCarried(file: string, b: Bundle): void {
+  const trained = Object.entries(b.generators).filter(([, g]) => !g.fallback);
+  const withSway = trained.filter(([, g]) => g.sway).length;
+  if (withSway !== 0 && withSway !== trained.length) {
+    const [key] = trained.find(([, g]) => !g.sway)!;
+    throw new FormatError(
+      file,
+      `generators[${JSON.stringify(key)}].sway`,
+      'sway chains (the other generators have them)',
+    );
+  }
+  const chainsOf = (g: GeneratorEntry) => ({
+    lhmm: g.lhmm?.chains,
+    tplhmm: g.tplhmm?.chains,
+    ctplhmm: g.ctplhmm?.chains,
+    'sway.lhmm': g.sway?.lhmm.chains,
+    'sway.tplhmm': g.sway?.tplhmm.chains,
+  });
+  const [refKey, ref] = trained[0];
+  const refChains = chainsOf(ref);
+  for (const [key, g] of trained)
+    for (const [kind, chains] of Object.entries(chainsOf(g))) {
+      const base = kind.startsWith('sway') ? refChains[kind as keyof typeof refChains] : refChains.lhmm;
+      if (!chains || !base) continue;
+      for (let c = 0; c < chains.length; c++)
+        if (JSON.stringify(chains[c].succ) !== JSON.stringify(base[c].succ))
+          throw new FormatError(
+            file,
+            `generators[${JSON.stringify(key)}].${kind}.chains[${c}].succ`,
+            `the topology of generators[${JSON.stringify(refKey)}] (a carried bundle shares each stream's chain)`,
+            `${chains[c].nStates} states`,
+          );
+    }
+}
+
 /** Validates parsed JSON as a bundle; throws FormatError naming the path of the first problem. */
 export function validateBundle(json: unknown, file = 'bundle'): Bundle {
   if (json === null || typeof json !== 'object' || Array.isArray(json))
@@ -335,6 +374,7 @@ export function validateBundle(json: unknown, file = 'bundle'): Bundle {
   if (b.version === 1 && b.chainState !== 'restart')
     throw new FormatError(file, 'chainState', "absent in a version 1 bundle (or 'restart')", b.chainState);
   checkStructure(file, b);
+  if (b.chainState === 'carried') checkCarried(file, b);
   return b;
 }
 

@@ -3,7 +3,8 @@
  * (phoneme, intensity) generator: draw a state path from the transition probabilities (TPLHMM / CTPLHMM:
  * altered frame by frame by the audio context phi_t), then output the state means ('means', the paper) or a
  * continuous, low-passed curve through them ('smooth', smooth-curve.ts). The models generate the shake; the output adds
- * the generators' mean posture, smoothed across phone boundaries (posture.ts explains the split).
+ * the posture (posture.ts explains the split): the generators' mean posture smoothed across phone boundaries,
+ * or, in carried bundles with sway chains, the rest pose plus the sway chains' smoothed state means.
  * Phone boundaries: in a 'carried' bundle (bundle.ts chainState) the generators share each stream's states
  * and the state crosses the boundary, only the transitions change (switching-chains.ts); in a 'restart'
  * bundle (the paper) every segment is drawn on its own, and to avoid jumps it starts, in each stream, from

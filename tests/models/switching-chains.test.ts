@@ -1,6 +1,7 @@
 import { describe, expect, it } from 'vitest';
 import { Rng } from '../../src/core/prng.ts';
 import { N_STREAMS } from '../../src/core/streams.ts';
+import { serializeBundle, validateBundle } from '../../src/models/bundle.ts';
 import { trainSwitchingCoupling } from '../../src/models/coupled/switching-coupling.ts';
 import { U_LIMIT } from '../../src/models/coupled/structure.ts';
 import { sineTemplate } from '../../src/models/emission-templates.ts';
@@ -136,6 +137,25 @@ describe('carried synthesis', () => {
     { trainingSubjects: ['synthetic'] },
   );
   const { episode, features } = syntheticEpisode(322, 8);
+
+  it('refuses a carried bundle whose generators do not share the chains (or the sway chains)', () => {
+    const text = serializeBundle(bundle);
+    const other = JSON.parse(text);
+    const ch = other.generators['a:high'].tplhmm.chains[2];
+    ch.nStates = 4;
+    ch.succ = loopSuccessors(4);
+    ch.means = ch.means.slice(0, 4);
+    ch.sds = ch.sds.slice(0, 4);
+    ch.pi = [0.25, 0.25, 0.25, 0.25];
+    ch.W = ch.W.slice(0, 4).map((row: number[][], i: number) => row.slice(0, ch.succ[i].length));
+    expect(() => validateBundle(other, 'b.json')).toThrow(
+      /generators\["a:high"\]\.tplhmm\.chains\[2\]\.succ/,
+    );
+    const noSway = JSON.parse(text);
+    noSway.generators['e:high'].sway = null;
+    expect(() => validateBundle(noSway, 'b.json')).toThrow(/generators\["e:high"\]\.sway/);
+    expect(validateBundle(JSON.parse(text)).chainState).toBe('carried');
+  });
 
   it('never jumps at a phone boundary: every frame is a topology move of the previous state', () => {
     expect(bundle.chainState).toBe('carried');
