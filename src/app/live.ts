@@ -3,7 +3,7 @@ import type { AudioData, Motion } from '../core/types.ts';
 import type { FaceTrack } from '../face/face-shapes.ts';
 import type { AudioClockedPlayer } from '../render/audio-clocked-player.ts';
 import workletUrl from './capture.worklet.ts?worker&url';
-import { decimateTo } from './decimate.ts';
+import { decimateTo } from '../analysis/decimate.ts';
 import type { PipelineClient } from './pipeline-client.ts';
 import type { ModelChoice } from './pipeline-messages.ts';
 

@@ -3,6 +3,7 @@
  * sound are analysed, transcribed and synthesized; each new stretch is cross-faded into a rolling
  * clip that plays `latency` seconds behind the sound, on the AudioContext clock.
  */
+import { decimateTo } from '../analysis/decimate.ts';
 import type * as THREE from 'three';
 import type { Motion } from '../core/types.ts';
 import type { FaceTrack } from '../face/face-shapes.ts';
@@ -29,37 +30,6 @@ export interface MicrophoneOptions {
   /** Called after each window with the processing time (s) and the current lag. */
   onUpdate?: (info: { processing: number; latency: number; windows: number }) => void;
   onError?: (e: Error) => void;
-}
-
-/** Integer-factor decimation to about 16 kHz (windowed-sinc low-pass), as the demo's live mode. */
-function decimate(x: Float32Array, rate: number): { samples: Float32Array; rate: number } {
-  const q = Math.floor(rate / 16000);
-  if (q <= 1) return { samples: x.slice(), rate };
-  const taps = 31;
-  const fc = 0.45 / q;
-  const h = new Float64Array(taps);
-  let sum = 0;
-  for (let i = 0; i < taps; i++) {
-    const m = i - (taps - 1) / 2;
-    const sinc = m === 0 ? 2 * fc : Math.sin(2 * Math.PI * fc * m) / (Math.PI * m);
-    h[i] =
-      sinc *
-      (0.42 -
-        0.5 * Math.cos((2 * Math.PI * i) / (taps - 1)) +
-        0.08 * Math.cos((4 * Math.PI * i) / (taps - 1)));
-    sum += h[i];
-  }
-  const n = Math.floor(x.length / q);
-  const y = new Float32Array(n);
-  for (let k = 0; k < n; k++) {
-    let acc = 0;
-    for (let i = 0; i < taps; i++) {
-      const j = k * q + i - (taps - 1) / 2;
-      if (j >= 0 && j < x.length) acc += h[i] * x[j];
-    }
-    y[k] = acc / sum;
-  }
-  return { samples: y, rate: rate / q };
 }
 
 export class MicrophoneLaugh {
@@ -154,12 +124,13 @@ export class MicrophoneLaugh {
     if (end < rate * 0.3) return;
     const start = Math.max(0, end - Math.round(WINDOW * rate));
     const w0 = this.t0 + start / rate;
-    const small = decimate(this.samples.subarray(start, end), rate);
+    // As the demo's live mode: down to about 16 kHz, copied because capture goes on while it is analysed.
+    const small = decimateTo(this.samples.subarray(start, end), rate);
     this.busy = true;
     const t = performance.now();
     try {
       const laugh = await this.laughter.laughFromAudioData(
-        { sampleRate: small.rate, channels: [small.samples] },
+        { sampleRate: small.rate, channels: [small.samples.slice()] },
         {
           model: this.options.model ?? 'ctplhmm',
           seed: ((this.options.seed ?? 1) + this.chunk++) >>> 0,
