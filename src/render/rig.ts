@@ -1,21 +1,13 @@
 import * as THREE from 'three';
 import { FACE_SHAPES, type FaceShape } from '../face/face-shapes.ts';
+import { ARM_ROLES } from './shoulder-rules.ts';
 
 /**
  * Where the laugh goes on an avatar: the bones that carry each motion role, with their rest pose,
  * and the meshes (or VRM expressions) that carry the face. Built from our character, any glTF
  * humanoid (VRM humanoid or Mixamo-style names, or an explicit mapping) or a VRM.
  */
-export const ROLES = [
-  'torso',
-  'head',
-  'leftShoulder',
-  'rightShoulder',
-  'leftUpperArm',
-  'rightUpperArm',
-  'leftLowerArm',
-  'rightLowerArm',
-] as const;
+export const ROLES = ['torso', 'head', ...ARM_ROLES] as const;
 export type Role = (typeof ROLES)[number];
 
 export interface RigBone {
