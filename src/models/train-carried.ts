@@ -155,8 +155,9 @@ export function trainCarriedBundle(
 ): CarriedFit {
   const t0 = performance.now();
   const norm = fitNormalization(features);
-  const lagFrames = responseLag(episodes.map((ep, i) => carriedEpisode(ep, features[i], norm)));
-  const eps = episodes.map((ep, i) => carriedEpisode(ep, features[i], norm, POSTURE_WINDOW, lagFrames));
+  const undelayed = episodes.map((ep, i) => carriedEpisode(ep, features[i], norm));
+  const lagFrames = responseLag(undelayed);
+  const eps = undelayed.map((e) => ({ ...e, phi: delayContext(e.phi, lagFrames) }));
   const notes: string[] = [
     `context delay ${lagFrames} frames (${((1000 * lagFrames) / FPS).toFixed(0)} ms): the training energy -> torso-pitch velocity lag`,
   ];

@@ -330,7 +330,8 @@ export function synthesizeDetailed(
     const rng = root.fork(`segment:${s}`);
     // Start states: nearest to where the previous segment ended (no jump), else from pi.
     const first = seg.a === 0;
-    for (let c = 0; c < N_STREAMS; c++) postureSteps[c].fill(entry.posture?.[c] ?? 0, seg.a, seg.b);
+    if (!sway)
+      for (let c = 0; c < N_STREAMS; c++) postureSteps[c].fill(entry.posture?.[c] ?? 0, seg.a, seg.b);
     let model: ModelType = options.model;
     if (model === 'ctplhmm' && !entry.ctplhmm) model = 'tplhmm';
     if (model === 'ctplhmm') {
