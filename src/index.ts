@@ -42,6 +42,18 @@ export { StreamingAnalyser } from './analysis/streaming.ts';
 export { transcribe, transcribeDetailed, transcribeToTextGrid } from './transcription/transcribe.ts';
 export { loadPhoneModel, type PhoneModel } from './transcription/phone-model.ts';
 
+// The laughter voice (source-filter rendering of a phone score).
+export {
+  DEFAULT_VOICE,
+  renderVoice,
+  withVoice,
+  formantScaleOfTractLength,
+  type Voice,
+  type VoiceScore,
+  type ScorePhone,
+  type RenderedVoice,
+} from './voice/index.ts';
+
 // Models and synthesis.
 export {
   parseBundle,

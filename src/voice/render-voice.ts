@@ -1,0 +1,305 @@
+/**
+ * Source-filter rendering of a laugh's phone score with a Voice (Klatt-style cascade synthesizer):
+ * - voicing: a Rosenberg glottal flow pulse train (Rosenberg 1971) at the score's F0 with jitter
+ *   and shimmer; its time derivative stands for the lip radiation;
+ * - aspiration (the h of each syllable, noisy inhalations, breathiness): pre-emphasised noise through
+ *   the same vocal-tract cascade, so h takes the colour of its vowel;
+ * - vocal tract: a cascade of 5 two-pole resonators (Klatt 1980) at the phone's formants;
+ * - nareal friction (`ne`): noise through a separate bank of resonators;
+ * - clicks and plosive releases: short decaying noise bursts through a resonator;
+ * - the recording chain: gain, noise floor, optional band limit, soft clipping.
+ * Amplitudes follow the score's expiratory drive when it has one (the pulse pressure), else they
+ * are flat within each phone (smoothed by `levels.smoothingS`).
+ */
+import type { Phone } from '../core/phonemes.ts';
+import type { Rng } from '../core/prng.ts';
+import { FPS } from '../core/streams.ts';
+import { butterworth2, resonatorCoefs, rosenberg } from './filters.ts';
+import { type FormantSet, VOICED_PHONES, type Voice } from './voice.ts';
+
+/** One phone to render. */
+export interface ScorePhone {
+  label: Phone;
+  /** Seconds; the phones of a score are contiguous from 0 to its duration. */
+  start: number;
+  end: number;
+  /** Physical loudness in [0, 1] (0 for silence). */
+  loudness: number;
+  /** Inhaled fricatives and nareal sounds get a half-sine envelope instead of the drive's. */
+  airflow: 'exhale' | 'inhale' | 'none';
+  /** F0 at start, middle and end of a voiced phone (Hz; geometric glide between); 0 if unvoiced. */
+  f0: [number, number, number];
+}
+
+export interface VoiceScore {
+  duration: number;
+  phones: ScorePhone[];
+  /**
+   * Expiratory drive on a control grid (rate Hz, index i at i / rate, length >= duration * rate + 1):
+   * inside an exhaled phone the amplitude is min(1, exhale / loudness) times the phone's level.
+   */
+  drive?: { rate: number; exhale: ArrayLike<number> };
+  /** F0 contour (Hz, 0 = none) that replaces the phones' F0 triples where it is > 0. */
+  pitch?: { fps: number; hz: ArrayLike<number> };
+}
+
+export interface RenderedVoice {
+  sampleRate: number;
+  samples: Float32Array;
+  /** The F0 that was generated, at 125 fps (0 = unvoiced), for plots and checks. */
+  f0Frames: Float64Array;
+}
+
+/** Control rate used when the score brings no drive (Hz). */
+export const DEFAULT_CONTROL_RATE = 1000;
+
+const dbToLin = (db: number) => 10 ** (db / 20);
+
+interface Burst {
+  sample: number;
+  amp: number;
+  decayS: number;
+  freq: number;
+  bw: number;
+}
+
+function contourAt(p: NonNullable<VoiceScore['pitch']>, t: number): number {
+  const x = t * p.fps;
+  const k = Math.floor(x);
+  if (k < 0 || k + 1 >= p.hz.length) return k === p.hz.length - 1 ? p.hz[k] : 0;
+  const a = p.hz[k];
+  const b = p.hz[k + 1];
+  if (!(a > 0) || !(b > 0)) return a > 0 && x - k < 0.5 ? a : b > 0 && x - k >= 0.5 ? b : 0;
+  return a + (x - k) * (b - a);
+}
+
+/** Renders the score with the voice; `rng` drives jitter, shimmer and every noise source. */
+export function renderVoice(score: VoiceScore, voice: Voice, rng: Rng): RenderedVoice {
+  const fs = voice.recording.sampleRate;
+  const lv = voice.levels;
+  const cr = score.drive?.rate ?? DEFAULT_CONTROL_RATE;
+  const nCtl = score.drive?.exhale.length ?? Math.ceil(score.duration * cr) + 1;
+  const exhale = score.drive?.exhale;
+  const av = new Float64Array(nCtl);
+  const ah = new Float64Array(nCtl);
+  const an = new Float64Array(nCtl);
+  const f0 = new Float64Array(nCtl);
+  const fm = new Float64Array(nCtl * 6);
+  const gain = (loud: number) => dbToLin(lv.dynamicRangeDb * (Math.min(1, loud) - 1));
+  const bursts: Burst[] = [];
+  const formants = voice.tract.formants;
+  const scaleF = voice.tract.formantScale;
+  const nyquistSafe = 0.45 * fs;
+  const fHz = (f: number) => Math.min(f * scaleF, nyquistSafe);
+  let current: FormantSet = formants.a;
+  const phones = score.phones;
+  const formantsOf = (p: Phone): FormantSet => formants[p] ?? formants.a;
+
+  for (let pi = 0; pi < phones.length; pi++) {
+    const ph = phones[pi];
+    const i0 = Math.max(0, Math.ceil(ph.start * cr));
+    const i1 = Math.min(nCtl - 1, Math.floor(ph.end * cr));
+    const g = gain(ph.loudness);
+    const L = Math.max(ph.loudness, 1e-3);
+    const dur = ph.end - ph.start;
+    const voiced = VOICED_PHONES.has(ph.label);
+    if (voiced) current = formantsOf(ph.label);
+    else if (ph.label === 'fricative' && ph.airflow === 'exhale') {
+      const next = phones[pi + 1];
+      current = next && VOICED_PHONES.has(next.label) ? formantsOf(next.label) : formants.a;
+    } else if (ph.airflow === 'inhale') current = formants.inhale ?? formants.a;
+    const widen = ph.label === 'fricative' ? voice.tract.fricativeBandwidthScale : 1;
+    const burst =
+      ph.label === 'click' ? voice.bursts.click : ph.label === 'plosive' ? voice.bursts.plosive : null;
+    if (burst) {
+      bursts.push({
+        sample: Math.round((ph.start + burst.offsetS + burst.atShare * dur) * fs),
+        amp: g * dbToLin(ph.label === 'click' ? lv.clickDb : lv.plosiveDb),
+        decayS: burst.decayS,
+        freq: burst.freqHz,
+        bw: burst.bandwidthHz,
+      });
+    }
+    for (let i = i0; i <= i1; i++) {
+      const t = i / cr;
+      const exShape = exhale ? Math.min(1, exhale[i] / L) : 1;
+      const inShape = Math.sin((Math.PI * (t - ph.start)) / dur);
+      const o = i * 6;
+      fm[o] = fHz(current[0]);
+      fm[o + 1] = fHz(current[1]);
+      fm[o + 2] = fHz(current[2]);
+      fm[o + 3] = current[3] * widen;
+      fm[o + 4] = current[4] * widen;
+      fm[o + 5] = current[5] * widen;
+      if (voiced) {
+        av[i] = g * exShape * (ph.label === 'nasal' ? dbToLin(lv.nasalDb) : 1);
+        const u = (t - ph.start) / dur;
+        const [a, m, b] = ph.f0;
+        f0[i] = u < 0.5 ? a * (m / a) ** (2 * u) : m * (b / m) ** (2 * u - 1);
+        if (score.pitch) {
+          const c = contourAt(score.pitch, t);
+          if (c > 0) f0[i] = c;
+        }
+      } else if (ph.label === 'fricative') {
+        ah[i] =
+          ph.airflow === 'inhale'
+            ? g * dbToLin(lv.inhaleDb) * inShape
+            : g * dbToLin(lv.aspirationDb) * exShape;
+      } else if (ph.label === 'ne') {
+        an[i] = g * dbToLin(lv.narealDb) * (ph.airflow === 'inhale' ? inShape : exShape);
+      } else if (ph.label === 'plosive') {
+        const u = (t - ph.start) / dur;
+        if (u > 0.6) ah[i] = g * dbToLin(lv.aspirationDb) * (1 - u) * 2.5;
+      }
+      if (f0[i] === 0 && i > 0) f0[i] = f0[i - 1];
+    }
+  }
+  // The fill leaves the first control frames of an utterance at 0 Hz: carry the first F0 back.
+  let firstF0 = 0;
+  for (let i = 0; i < nCtl && firstF0 === 0; i++) firstF0 = f0[i];
+  for (let i = 0; i < nCtl && f0[i] === 0; i++) f0[i] = firstF0 || 200;
+  for (let i = 1; i < nCtl; i++)
+    if (fm[i * 6] === 0) for (let k = 0; k < 6; k++) fm[i * 6 + k] = fm[(i - 1) * 6 + k];
+  // A leading stretch before any phone set the tract gets the table's unscaled `a` (the
+  // simulated corpus' behaviour; nothing sounds there but the noise floor, which bypasses the tract).
+  if (fm[0] === 0) for (let i = 0; i < nCtl && fm[i * 6] === 0; i++) fm.set(formants.a, i * 6);
+
+  // One-pole smoothing of the controls (articulators and muscles are not instantaneous).
+  const ka = 1 - Math.exp(-1 / (lv.smoothingS * cr));
+  const kf = 1 - Math.exp(-1 / (voice.tract.smoothingS * cr));
+  for (let i = 1; i < nCtl; i++) {
+    av[i] = av[i - 1] + ka * (av[i] - av[i - 1]);
+    ah[i] = ah[i - 1] + ka * (ah[i] - ah[i - 1]);
+    an[i] = an[i - 1] + ka * (an[i] - an[i - 1]);
+    for (let k = 0; k < 6; k++)
+      fm[i * 6 + k] = fm[(i - 1) * 6 + k] + kf * (fm[i * 6 + k] - fm[(i - 1) * 6 + k]);
+  }
+
+  const rec = voice.recording;
+  const nS = Math.round(score.duration * fs);
+  const out = new Float32Array(nS);
+  const coefs = new Float64Array(15);
+  const state = new Float64Array(10);
+  const [f4, f5, b4, b5] = voice.tract.upperFormants;
+  resonatorCoefs(fHz(f4), b4, fs, coefs, 9);
+  resonatorCoefs(fHz(f5), b5, fs, coefs, 12);
+  const nareal = voice.frication.nareal;
+  const neC = new Float64Array(nareal.length * 3);
+  nareal.forEach((r, j) => {
+    resonatorCoefs(Math.min(r.freqHz, nyquistSafe), r.bandwidthHz, fs, neC, j * 3);
+  });
+  const neState = new Float64Array(nareal.length * 2);
+  const tp = voice.source.openQuotient * 0.7;
+  const tn = voice.source.openQuotient * 0.3;
+  const { jitter, shimmer, breathiness } = voice.source;
+  const preEmphasis = voice.frication.preEmphasis;
+  let phase = 0;
+  let periodScale = 1;
+  let ampScale = 1;
+  let gPrev = 0;
+  let nPrev = 0;
+  const u32 = 2.3283064365386963e-10;
+  // Per-sample noise from an inline xorshift32 seeded by the Rng (deterministic, cheaper than Rng calls).
+  let xs = rng.nextUint32() | 1;
+  const white01 = () => {
+    xs ^= xs << 13;
+    xs ^= xs >>> 17;
+    xs ^= xs << 5;
+    return (xs >>> 0) * u32;
+  };
+  const floor = dbToLin(rec.noiseFloorDb) * Math.sqrt(3);
+  let ctl = -1;
+  for (let s = 0; s < nS; s++) {
+    const x = (s / fs) * cr;
+    const k = Math.min(nCtl - 2, Math.floor(x));
+    const fr = x - k;
+    if (k !== ctl) {
+      ctl = k;
+      const o = k * 6;
+      resonatorCoefs(fm[o], fm[o + 3], fs, coefs, 0);
+      resonatorCoefs(fm[o + 1], fm[o + 4], fs, coefs, 3);
+      resonatorCoefs(fm[o + 2], fm[o + 5], fs, coefs, 6);
+    }
+    const a = av[k] + fr * (av[k + 1] - av[k]);
+    const h = ah[k] + fr * (ah[k + 1] - ah[k]);
+    const nz = an[k] + fr * (an[k + 1] - an[k]);
+    // Glottal source with jitter (period) and shimmer (amplitude), redrawn each period.
+    phase += (f0[k] / fs) * periodScale;
+    if (phase >= 1) {
+      phase -= 1;
+      periodScale = 1 / (1 + jitter * rng.normal());
+      ampScale = Math.max(0.2, 1 + shimmer * rng.normal());
+    }
+    const g = rosenberg(phase, tp, tn);
+    // The derivative's amplitude grows with F0; half of that growth is compensated (sqrt), so high
+    // voices stay louder, as in real laughs, without clipping.
+    const dg = (g - gPrev) * (fs / 2000) * Math.sqrt(200 / f0[k]);
+    gPrev = g;
+    const noise = white01() * 2 - 1;
+    const white = noise - preEmphasis * nPrev;
+    nPrev = noise;
+    let v = a * ampScale * dg + white * (h + a * breathiness * (g > 0 ? 1 : 0.3));
+    for (let r = 0; r < 5; r++) {
+      const c = r * 3;
+      const y = coefs[c] * v + coefs[c + 1] * state[r * 2] + coefs[c + 2] * state[r * 2 + 1];
+      state[r * 2 + 1] = state[r * 2];
+      state[r * 2] = y;
+      v = y;
+    }
+    let y = v;
+    if (nz > 1e-7) {
+      let sum = 0;
+      for (let j = 0; j < nareal.length; j++) {
+        const c = j * 3;
+        const yj = neC[c] * white + neC[c + 1] * neState[j * 2] + neC[c + 2] * neState[j * 2 + 1];
+        neState[j * 2 + 1] = neState[j * 2];
+        neState[j * 2] = yj;
+        sum = j === 0 ? nareal[j].gain * yj : sum + nareal[j].gain * yj;
+      }
+      y += nz * sum;
+    }
+    out[s] = y * rec.outputGain + floor * (white01() * 2 - 1);
+  }
+  for (const b of bursts) {
+    const bc = new Float64Array(3);
+    resonatorCoefs(fHz(b.freq), b.bw, fs, bc, 0);
+    let z1 = 0;
+    let z2 = 0;
+    const len = Math.round(b.decayS * 8 * fs);
+    for (let i = 0; i < len && b.sample + i < nS; i++) {
+      const e = Math.exp(-i / (b.decayS * fs));
+      const y = bc[0] * (white01() * 2 - 1) * e + bc[1] * z1 + bc[2] * z2;
+      z2 = z1;
+      z1 = y;
+      if (b.sample + i >= 0) out[b.sample + i] += y * b.amp * rec.outputGain * voice.bursts.gain;
+    }
+  }
+  if (rec.highPassHz > 0) butterworth2(out, fs, rec.highPassHz, 'high');
+  if (rec.lowPassHz > 0) butterworth2(out, fs, rec.lowPassHz, 'low');
+  const knee = rec.softClipKnee;
+  const room = rec.softClipRange;
+  for (let s = 0; s < nS; s++) {
+    const y = out[s];
+    const m = Math.abs(y);
+    if (m > knee) out[s] = Math.sign(y) * (knee + room * Math.tanh((m - knee) / room));
+  }
+
+  // The generated F0 at the motion frame rate: voiced where a voiced phone sounds.
+  const nF = Math.round(score.duration * FPS);
+  const f0Frames = new Float64Array(nF);
+  let pi = 0;
+  for (let f = 0; f < nF; f++) {
+    const t = f / FPS;
+    while (pi < phones.length - 1 && phones[pi].end <= t) pi++;
+    const ph = phones[pi];
+    if (!ph) break;
+    const i = Math.min(nCtl - 1, Math.round(t * cr));
+    if (
+      VOICED_PHONES.has(ph.label) &&
+      av[i] > 0.15 * gain(ph.loudness) * (ph.label === 'nasal' ? dbToLin(lv.nasalDb) : 1)
+    ) {
+      f0Frames[f] = f0[i];
+    }
+  }
+  return { sampleRate: fs, samples: out, f0Frames };
+}
