@@ -14,6 +14,14 @@
  *
  * Sparse generators are shrunk to the pooled chain: their rows get a Dirichlet prior centred on the rows of
  * the chain fitted with all generators tied (`priorStrength` pseudo-transitions per state).
+ *
+ * Each generator also has a gain s_g on the shared emissions: under generator g a state emits
+ * N(y; s_g mu_i, (s_g sigma_i)^2), i.e. y / s_g follows the shared chain. A high-intensity vowel shakes
+ * two to three times as much as a low one (measured on the simulated training subjects), and a shared
+ * chain without gains would give every phone the same amplitude. The M-step for u_g = 1/s_g maximises
+ * n_g log u - u^2 A_g / 2 + u B_g (A_g = sum gamma y^2/sigma^2, B_g = sum gamma mu y/sigma^2), a concave
+ * function whose root is u = (B + sqrt(B^2 + 4 A n)) / (2 A); sparse generators are shrunk to the pooled
+ * gain by `gainPrior` pseudo-frames of the pooled statistics.
  */
 import { type EmissionTemplate, DEFAULT_TEMPLATES } from './emission-templates.ts';
 import {
@@ -23,7 +31,8 @@ import {
   scaleEmissions,
   type Topology,
 } from './forward-backward.ts';
-import { lhmmFromTemplate, lhmmLogEmissions, normaliseRows, streamRange } from './loop-hmm.ts';
+import { gaussianLogEmissions } from './gaussian.ts';
+import { lhmmFromTemplate, normaliseRows, streamRange } from './loop-hmm.ts';
 import type { LhmmParams, LoopChain, TplhmmParams } from './model-types.ts';
 import type { RidgePrior, SoftmaxData } from './softmax-regression.ts';
 import { gemStateStep, softmaxRowsInto } from './tp-loop-hmm.ts';
@@ -47,6 +56,10 @@ export interface SwitchingOptions {
   minNext?: number;
   /** Dirichlet pseudo-transitions per state towards the pooled chain's rows. */
   priorStrength?: number;
+  /** Learn a per-generator emission gain (false: every gain stays 1, the shared chain alone). */
+  gains?: boolean;
+  /** Pseudo-frames of the pooled gain statistics added to every generator's. */
+  gainPrior?: number;
 }
 
 const DEFAULTS = {
@@ -56,6 +69,8 @@ const DEFAULTS = {
   maxBack: 0.05,
   minNext: 0.01,
   priorStrength: 20,
+  gains: true,
+  gainPrior: 250,
 } as const satisfies Required<SwitchingOptions>;
 
 /** A stream's shared chain and every generator's transition rows (edge order of the topology). */
@@ -64,6 +79,8 @@ export interface SwitchingLhmm {
   template: string;
   /** rows[g] = A^g per edge (nnz). */
   rows: Float64Array[];
+  /** gains[g] = s_g, generator g's scale on the shared emissions (1 = the chain as it is). */
+  gains: number[];
   logLik: number;
   history: number[];
 }
@@ -73,13 +90,85 @@ interface Prepared {
   scaled: ScaledEmissions[];
 }
 
-function prepare(chain: LhmmParams, seqs: readonly SwitchingSequence[]): Prepared {
+/** A chain's emissions scaled by a gain: N(y; s mu, (s sigma)^2). */
+function scaledEmissionParams(chain: LoopChain, s: number): { means: number[]; sds: number[] } {
+  return { means: chain.means.map((m) => m * s), sds: chain.sds.map((d) => d * s) };
+}
+
+/** Scaled emissions of every sequence, frame t from the chain of its group (emissions[group[t]]). */
+function groupEmissions(
+  emissions: readonly { means: ArrayLike<number>; sds: ArrayLike<number> }[],
+  seqs: readonly SwitchingSequence[],
+): ScaledEmissions[] {
+  const N = emissions[0].means.length;
+  return seqs.map((s) => {
+    const T = s.y.length;
+    const logB = new Float64Array(T * N);
+    for (let a = 0; a < T; ) {
+      let b = a + 1;
+      while (b < T && s.group[b] === s.group[a]) b++;
+      const e = emissions[s.group[a]];
+      logB.set(gaussianLogEmissions(Array.prototype.slice.call(s.y, a, b), e.means, e.sds), a * N);
+      a = b;
+    }
+    return scaleEmissions(logB, T, N);
+  });
+}
+
+function prepare(chain: LoopChain, seqs: readonly SwitchingSequence[], gains: readonly number[]): Prepared {
   const topo = compileTopology(chain.succ);
-  const logB = lhmmLogEmissions(
-    chain,
-    seqs.map((s) => s.y),
-  );
-  return { topo, scaled: logB.map((lb, r) => scaleEmissions(lb, seqs[r].y.length, topo.nStates)) };
+  return { topo, scaled: groupEmissions(gains.map((g) => scaledEmissionParams(chain, g)), seqs) };
+}
+
+/** Sufficient statistics of the gain M-step, per group: A = sum gamma y^2/sd^2, B = sum gamma mu y/sd^2, n. */
+interface GainStats {
+  A: Float64Array;
+  B: Float64Array;
+  n: Float64Array;
+}
+
+function addGainStats(
+  stats: GainStats,
+  chain: LoopChain,
+  seq: SwitchingSequence,
+  gamma: Float64Array,
+): void {
+  const N = chain.nStates;
+  const inv2 = chain.sds.map((d) => 1 / (d * d));
+  for (let t = 0; t < seq.y.length; t++) {
+    const g = seq.group[t];
+    const y = seq.y[t];
+    let a = 0;
+    let b = 0;
+    for (let i = 0; i < N; i++) {
+      const w = gamma[t * N + i] * inv2[i];
+      a += w;
+      b += w * chain.means[i];
+    }
+    stats.A[g] += a * y * y;
+    stats.B[g] += b * y;
+    stats.n[g] += 1;
+  }
+}
+
+/** The gains s_g = 1/u_g maximising the expected log-likelihood, shrunk to the pooled gain. */
+function gainStep(stats: GainStats, prior: number): number[] {
+  let A = 0;
+  let B = 0;
+  let n = 0;
+  for (let g = 0; g < stats.n.length; g++) {
+    A += stats.A[g];
+    B += stats.B[g];
+    n += stats.n[g];
+  }
+  return Array.from(stats.n, (ng, g) => {
+    const w = n > 0 ? prior / n : 0;
+    const a = stats.A[g] + w * A;
+    const b = stats.B[g] + w * B;
+    const m = ng + w * n;
+    if (!(a > 0) || !(m > 0)) return 1;
+    return (2 * a) / (b + Math.sqrt(b * b + 4 * a * m));
+  });
 }
 
 /** Per-frame rows from each frame's group (stride nnz; row t is the move t-1 -> t). */
@@ -96,15 +185,21 @@ function lhmmTrans(
 /** E-step over every sequence: LL, per-group edge counts, counts of the first state. */
 function eStepRows(
   p: Prepared,
+  chain: LoopChain,
   pi: ArrayLike<number>,
   rows: readonly Float64Array[],
   seqs: readonly SwitchingSequence[],
   nGroups: number,
-): { ll: number; counts: Float64Array[]; first: Float64Array } {
+): { ll: number; counts: Float64Array[]; first: Float64Array; gain: GainStats } {
   const { topo } = p;
   const nnz = topo.nnz;
   const counts = Array.from({ length: nGroups }, () => new Float64Array(nnz));
   const first = new Float64Array(topo.nStates);
+  const gain: GainStats = {
+    A: new Float64Array(nGroups),
+    B: new Float64Array(nGroups),
+    n: new Float64Array(nGroups),
+  };
   let ll = 0;
   for (let r = 0; r < seqs.length; r++) {
     const T = seqs[r].y.length;
@@ -116,6 +211,7 @@ function eStepRows(
     if (!Number.isFinite(fb.logLik)) continue;
     ll += fb.logLik;
     for (let j = 0; j < topo.nStates; j++) first[j] += fb.gamma[j];
+    addGainStats(gain, chain, seqs[r], fb.gamma);
     const g = seqs[r].group;
     for (let t = 1; t < T; t++) {
       const c = counts[g[t]];
@@ -123,7 +219,7 @@ function eStepRows(
       for (let e = 0; e < nnz; e++) c[e] += xiFrames[o + e];
     }
   }
-  return { ll, counts, first };
+  return { ll, counts, first, gain };
 }
 
 function normalisedPi(first: Float64Array, minProb: number): number[] {
@@ -147,55 +243,69 @@ export function trainSwitchingLhmm(
   const o = { ...DEFAULTS, ...options };
   const { lo, hi } = streamRange(seqs.map((s) => s.y));
   const chain = lhmmFromTemplate(template, lo, hi);
-  const p = prepare(chain, seqs);
-  const { topo } = p;
+  const topo = compileTopology(chain.succ);
   const nnz = topo.nnz;
   const flat = new Float64Array(nnz);
   for (let i = 0; i < topo.nStates; i++)
     for (let k = 0; k < chain.A[i].length; k++) flat[topo.rowStart[i] + k] = chain.A[i][k];
   let rows: Float64Array[] = Array.from({ length: nGroups }, () => flat.slice());
+  let gains = new Array<number>(nGroups).fill(1);
   let pi = chain.pi;
   const history: number[] = [];
-  // Phase 1: tied.
-  let prev = Number.NEGATIVE_INFINITY;
-  for (let it = 0; it < o.maxIter; it++) {
-    const { ll, counts, first } = eStepRows(p, pi, rows, seqs, nGroups);
-    history.push(ll);
-    if (it > 0 && ll - prev <= o.tol * Math.abs(ll)) break;
-    prev = ll;
+  const step = (rowsOf: (c: Float64Array[]) => Float64Array[]) => {
+    const est = eStepRows(prepare(chain, seqs, gains), chain, pi, rows, seqs, nGroups);
+    history.push(est.ll);
+    return {
+      ll: est.ll,
+      next: () => {
+        rows = rowsOf(est.counts);
+        pi = normalisedPi(est.first, o.minProb);
+        if (o.gains) gains = gainStep(est.gain, o.gainPrior);
+      },
+    };
+  };
+  // Phase 1: tied rows.
+  const tiedRows = (counts: Float64Array[]) => {
     const total = new Float64Array(nnz);
     for (const c of counts) for (let e = 0; e < nnz; e++) total[e] += c[e];
     const tied = normaliseRows(topo, total, o.minProb, o.maxBack, o.minNext);
-    rows = rows.map(() => tied.slice());
-    pi = normalisedPi(first, o.minProb);
+    return counts.map(() => tied.slice());
+  };
+  let prev = Number.NEGATIVE_INFINITY;
+  for (let it = 0; it < o.maxIter; it++) {
+    const { ll, next } = step(tiedRows);
+    if (it > 0 && ll - prev <= o.tol * Math.abs(ll)) break;
+    prev = ll;
+    next();
   }
   if (tiedOnly)
     return {
       chain: { ...chain, pi },
       template: template.name,
       rows,
+      gains,
       logLik: history[history.length - 1],
       history,
     };
   // Phase 2: per group, shrunk to the tied rows.
   const center = rows[0].slice();
-  prev = Number.NEGATIVE_INFINITY;
-  let ll = history[history.length - 1];
-  for (let it = 0; it < o.maxIter; it++) {
-    const est = eStepRows(p, pi, rows, seqs, nGroups);
-    ll = est.ll;
-    history.push(ll);
-    if (it > 0 && ll - prev <= o.tol * Math.abs(ll)) break;
-    prev = ll;
-    rows = est.counts.map((c) => {
+  const ownRows = (counts: Float64Array[]) =>
+    counts.map((c) => {
       const withPrior = new Float64Array(nnz);
       for (let e = 0; e < nnz; e++) withPrior[e] = c[e] + o.priorStrength * center[e];
       return normaliseRows(topo, withPrior, o.minProb, o.maxBack, o.minNext);
     });
-    pi = normalisedPi(est.first, o.minProb);
+  prev = Number.NEGATIVE_INFINITY;
+  let ll = history[history.length - 1];
+  for (let it = 0; it < o.maxIter; it++) {
+    const est = step(ownRows);
+    ll = est.ll;
+    if (it > 0 && ll - prev <= o.tol * Math.abs(ll)) break;
+    prev = ll;
+    est.next();
   }
   chain.pi = pi;
-  return { chain, template: template.name, rows, logLik: ll, history };
+  return { chain, template: template.name, rows, gains, logLik: ll, history };
 }
 
 /**
@@ -271,7 +381,7 @@ export function trainSwitchingTplhmm(
   const pruneWeight = options.pruneWeight ?? 1e-3;
   const minWeight = 1e-12;
   const D = featureDim;
-  const p = prepare(lhmm.chain, seqs);
+  const p = prepare(lhmm.chain, seqs, lhmm.gains);
   const { topo } = p;
   const { nnz, rowStart, nStates: N } = topo;
   const G = lhmm.rows.length;
@@ -367,39 +477,38 @@ export function trainSwitchingTplhmm(
   return { W, logLik: ll, history };
 }
 
-/** Group g's TPLHMM as a plain chain (the shared emissions, its own W). */
+/** Group g's TPLHMM as a plain chain (the shared emissions scaled by its gain, its own W). */
 export function tplhmmOfGroup(lhmm: SwitchingLhmm, tp: SwitchingTplhmm, g: number): TplhmmParams {
-  return { ...sharedChain(lhmm), featureDim: tp.W[g][0][0].length, W: tp.W[g] };
+  return { ...groupChain(lhmm, g), featureDim: tp.W[g][0][0].length, W: tp.W[g] };
 }
 
-/** A copy of the shared topology, emissions and start distribution. */
-function sharedChain(lhmm: SwitchingLhmm): LoopChain {
+/** A copy of the shared topology and start distribution, with the emissions scaled by group g's gain. */
+function groupChain(lhmm: SwitchingLhmm, g: number): LoopChain {
   const ch = lhmm.chain;
   return {
     nStates: ch.nStates,
     succ: ch.succ.map((r) => r.slice()),
-    means: ch.means.slice(),
-    sds: ch.sds.slice(),
+    ...scaledEmissionParams(ch, lhmm.gains[g]),
     pi: ch.pi.slice(),
   };
 }
 
 /** Group g's LHMM as a plain chain. */
 export function lhmmOfGroup(lhmm: SwitchingLhmm, g: number): LhmmParams {
-  return { ...sharedChain(lhmm), A: rowsOf(compileTopology(lhmm.chain.succ), lhmm.rows[g]) };
+  return { ...groupChain(lhmm, g), A: rowsOf(compileTopology(lhmm.chain.succ), lhmm.rows[g]) };
 }
 
 /**
- * Exact log-likelihood of sequences under per-group chains that share one topology and emissions: the
- * LHMM rows (tplhmm null) or the TPLHMM weights of each frame's group.
+ * Exact log-likelihood of sequences under per-group chains that share one topology: each frame's group
+ * gives its emissions and either its LHMM rows (tplhmm null) or its TPLHMM weights.
  */
 export function switchingLogLik(
   lhmm: readonly LhmmParams[],
   tplhmm: readonly TplhmmParams[] | null,
   seqs: readonly SwitchingSequence[],
 ): number {
-  const p = prepare(lhmm[0], seqs);
-  const { topo } = p;
+  const topo = compileTopology(lhmm[0].succ);
+  const p: Prepared = { topo, scaled: groupEmissions(lhmm, seqs) };
   const nnz = topo.nnz;
   const rows = lhmm.map((l) => Float64Array.from(l.A.flat()));
   const D = tplhmm ? tplhmm[0].featureDim : 0;

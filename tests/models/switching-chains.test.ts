@@ -67,6 +67,23 @@ describe('switching loop chains (state carried across generators)', () => {
       }
   });
 
+  it('learns each generator\'s gain on the shared emissions: a group whose motion is 3x larger gets a 3x gain', () => {
+    const scaled = seqs.map((s) => ({ ...s, y: Float64Array.from(s.y, (v, t) => (s.group[t] === 1 ? 3 * v : v)) }));
+    const fit = trainSwitchingLhmm(TEMPLATE, scaled, 2, { maxIter: 30, gainPrior: 0 });
+    expect(fit.gains[1] / fit.gains[0]).toBeGreaterThan(2.7);
+    expect(fit.gains[1] / fit.gains[0]).toBeLessThan(3.3);
+    for (let k = 1; k < fit.history.length; k++)
+      expect(fit.history[k]).toBeGreaterThanOrEqual(fit.history[k - 1] - 1e-9 * Math.abs(fit.history[k - 1]));
+    // The exported per-group chains carry the gain, and their likelihood is the trained one.
+    const chains = [0, 1].map((g) => lhmmOfGroup(fit, g));
+    expect(chains[1].means[2] / chains[0].means[2]).toBeCloseTo(fit.gains[1] / fit.gains[0], 12);
+    const fixed = trainSwitchingLhmm(TEMPLATE, scaled, 2, { maxIter: 30, gains: false });
+    expect(fixed.gains).toEqual([1, 1]);
+    expect(switchingLogLik(chains, null, scaled)).toBeGreaterThan(
+      switchingLogLik([0, 1].map((g) => lhmmOfGroup(fixed, g)), null, scaled),
+    );
+  });
+
   it('recovers which generator runs the loop fast and which holds it', () => {
     const fit = trainSwitchingLhmm(TEMPLATE, seqs, 2, { maxIter: 60, priorStrength: 1 });
     const topo = compileTopology(fit.chain.succ);

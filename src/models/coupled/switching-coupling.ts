@@ -4,8 +4,8 @@
  * with g(t) the generator active at t. The own-chain weights W^g are each generator's switching TPLHMM,
  * kept as they are; the coupling U is one table per stream pair, shared by all generators (how the head
  * follows the torso is a property of the body, not of the phone), learned by Monte Carlo EM over whole
- * episodes: blocked Gibbs with per-stream FFBS (gibbs-ffbs.ts, unchanged: it reads each frame's own-chain
- * factors eW, which here come from that frame's generator) and an M-step on U alone, a ridge-penalised
+ * episodes: blocked Gibbs with per-stream FFBS (gibbs-ffbs.ts, unchanged: it reads each frame's emissions
+ * and own-chain factors eW, which here come from that frame's generator) and an M-step on U alone, a ridge-penalised
  * multinomial logistic regression with the own-chain logits as offsets, by L-BFGS.
  */
 import { Rng } from '../../core/prng.ts';
@@ -47,7 +47,7 @@ export interface SwitchingCouplingOptions {
   onIteration?: (iteration: number, objective: number) => void;
 }
 
-/** Each frame's own-chain factors from the weights of that frame's generator. */
+/** Each frame's emissions and own-chain factors from the chain of that frame's generator. */
 export function switchingFrames(
   m: CoupledStructure,
   byGroup: readonly ChainStructure[][],
@@ -56,13 +56,18 @@ export function switchingFrames(
   const T = seq.group.length;
   const D = byGroup[0][0].D;
   const frames = m.chains.map((ch, c) => {
-    const { eB, logBMax } = emissionFrames(ch, seq.obs[c]);
+    const eB = new Float64Array(T * ch.N);
+    const logBMax = new Float64Array(T);
     const eW = new Float64Array(T * ch.nnz);
     for (let a = 0; a < T; ) {
       let b = a + 1;
       while (b < T && seq.group[b] === seq.group[a]) b++;
+      const own = byGroup[seq.group[a]][c];
+      const e = emissionFrames(own, Array.prototype.slice.call(seq.obs[c], a, b));
+      eB.set(e.eB, a * ch.N);
+      logBMax.set(e.logBMax, a);
       const rows = Array.from({ length: b - a }, (_, t) => seq.phi.subarray((a + t) * D, (a + t + 1) * D));
-      eW.set(ownFactors(byGroup[seq.group[a]][c], rows, b - a), a * ch.nnz);
+      eW.set(ownFactors(own, rows, b - a), a * ch.nnz);
       a = b;
     }
     return { T, eB, logBMax, eW };
@@ -82,8 +87,8 @@ interface ChainExamples {
 }
 
 /**
- * Learns the shared coupling U. chainsByGroup[g][c] are the generators' TPLHMM chains (same topology and
- * emissions in every group, switching-chains.ts). Returns U in CtplhmmParams layout.
+ * Learns the shared coupling U. chainsByGroup[g][c] are the generators' TPLHMM chains (same topology in every
+ * group, emissions scaled by each generator's gain, switching-chains.ts). Returns U in CtplhmmParams layout.
  */
 export function trainSwitchingCoupling(
   chainsByGroup: readonly TplhmmParams[][],
