@@ -625,6 +625,7 @@ describe('study storage: persistence', () => {
     const a = await start('pairwise');
     const s = await session(a.app);
     const old = path.join(a.dir, 'old.sqlite');
+    a.store.persist();
     copyFileSync(a.store.file, old);
     await req(a.app, 'POST', '/api/session/responses', pairwiseAnswer(s.trials[0]), s.token);
     await stop(a);

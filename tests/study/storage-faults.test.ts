@@ -61,11 +61,13 @@ describe('study storage under faults', () => {
     const p = paths();
     const { store, log } = await openLogged(p);
     store.addParticipant(row(1));
+    store.persist();
     copyFileSync(p.db, `${p.db}.good`);
     blockFile(p.db);
     expect(() => store.addParticipant(row(2))).not.toThrow();
     expect(store.counts().participants).toBe(2);
-    expect(log.join('\n')).toMatch(/not updated .*event 2 is kept in .*journal/);
+    await store.flush();
+    expect(log.join('\n')).toMatch(/not updated .*events up to 2 are kept in .*journal/);
     store.close();
     rmSync(p.db, { recursive: true });
     copyFileSync(`${p.db}.good`, p.db);
@@ -169,6 +171,7 @@ describe('study API under storage faults: a 5xx only when nothing was kept', () 
     blockFile(files.db);
     const kept = await call('POST', '/api/sessions', { consent: true });
     expect(kept.status).toBe(201);
+    await store.flush();
     expect(log.some((m) => m.includes('not updated'))).toBe(true);
     await app.close();
     store.close();

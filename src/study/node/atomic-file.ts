@@ -9,6 +9,7 @@ import {
   rmSync,
   writeSync,
 } from 'node:fs';
+import { open, rename, rm } from 'node:fs/promises';
 import path from 'node:path';
 
 let counter = 0;
@@ -46,6 +47,53 @@ export function writeFileAtomicSync(target: string, data: Uint8Array | string): 
   } catch {
     // Some file systems cannot fsync a folder; the rename is still atomic.
   }
+}
+
+/**
+ * writeFileAtomicSync without blocking the event loop: the same temp file + fsync + rename + folder
+ * fsync. `mayReplace` is asked just before the rename; when it says no (a newer file was written
+ * meanwhile), the temp file is removed and false returned.
+ */
+export async function writeFileAtomic(
+  target: string,
+  data: Uint8Array,
+  mayReplace: () => boolean = () => true,
+): Promise<boolean> {
+  const dir = path.dirname(target);
+  const tmp = path.join(dir, `.${path.basename(target)}.${process.pid}.${++counter}.tmp`);
+  try {
+    const fh = await open(tmp, 'w', 0o600);
+    try {
+      let off = 0;
+      while (off < data.length) {
+        const { bytesWritten } = await fh.write(data, off, data.length - off);
+        if (bytesWritten <= 0) throw new Error(`${tmp}: the write made no progress`);
+        off += bytesWritten;
+      }
+      await fh.sync();
+    } finally {
+      await fh.close();
+    }
+    if (!mayReplace()) {
+      await rm(tmp, { force: true });
+      return false;
+    }
+    await rename(tmp, target);
+  } catch (e) {
+    await rm(tmp, { force: true }).catch(() => {});
+    throw e;
+  }
+  try {
+    const dh = await open(dir, 'r');
+    try {
+      await dh.sync();
+    } finally {
+      await dh.close();
+    }
+  } catch {
+    // Some file systems cannot fsync a folder; the rename is still atomic.
+  }
+  return true;
 }
 
 /**

@@ -1,13 +1,16 @@
 /**
- * Study storage: SQLite in WASM (sql.js, no native build) held in memory and persisted to
- * `<study>/responses.sqlite` after every transaction by write-temp + fsync + rename, so a crash never
- * loses or tears what was already acknowledged. Every change is also an event appended (fsynced) to
- * `<study>/journal.jsonl` before the file is replaced; on open, events newer than the file's last
- * sequence number are replayed, so a crash between the two writes loses nothing either.
+ * Study storage: SQLite in WASM (sql.js, no native build) held in memory, with an append-only journal
+ * as the durable record. Every change is an event appended and fsynced to `<study>/journal.jsonl`
+ * before it is acknowledged: one line per change, so a write costs the same in a study of 10 or 10,000
+ * participants. The whole database is written to `<study>/responses.sqlite` (write-temp + fsync + rename,
+ * never torn) as a snapshot in the background, at most every `snapshotMs` while changes wait, and on
+ * close; on open, journal events newer than the snapshot's last sequence number are replayed, so a crash
+ * at any point loses nothing acknowledged. (node:sqlite needs Node 22; better-sqlite3 fetches its
+ * prebuilt binary from GitHub, which an npm-registry-only CI cannot reach.)
  * Under faults the answer stays truthful: a change whose journal line could not be written is undone
- * and the error thrown (nothing kept); one whose journal line is written is kept even when the file
- * cannot be replaced (logged; the file catches up later). A torn journal line, never acknowledged, is
- * skipped on reading.
+ * and the error thrown (nothing kept); a snapshot that cannot be written is logged and retried, the
+ * journal still holding its changes. A torn journal line, never acknowledged, is skipped on reading.
+ * Without a journal (`journal: null`) every change writes the whole file before it is acknowledged.
  * Stored: participant number, a SHA-256 hash of the token (not the token), the assignment, optional age
  * and gender, timestamps, and the answers. No IP address, user agent or free text.
  */
@@ -16,9 +19,12 @@ import initSqlJs, { type Database, type SqlValue } from 'sql.js';
 import type { Assignment } from '../assignment.ts';
 import type { ConditionId } from '../manifest.ts';
 import type { QuestionId } from '../questions.ts';
-import { appendLineSync, writeFileAtomicSync } from './atomic-file.ts';
+import { appendLineSync, writeFileAtomic, writeFileAtomicSync } from './atomic-file.ts';
 
 export const SCHEMA_VERSION = 1;
+
+/** Longest a journalled change waits before a background snapshot of the database file (ms). */
+export const DEFAULT_SNAPSHOT_MS = 5000;
 
 export type Gender = 'female' | 'male' | 'other' | 'undisclosed';
 
@@ -117,15 +123,26 @@ export class StudyStore {
   /** Opened for reading (analysis next to a running server): never writes the file or the journal. */
   private readOnly = false;
   private persisted: Uint8Array | null = null;
+  /** Sequence number of the last change (cached meta.last_seq). */
+  private seq = 0;
+  /** Journalled changes the database file does not hold yet. */
+  private unsnapshotted = 0;
+  private snapshotTimer: ReturnType<typeof setTimeout> | null = null;
+  private snapshotting: Promise<void> | null = null;
+  /** Bumped by every synchronous write of the file, so an older background snapshot never replaces it. */
+  private fileGeneration = 0;
+  private snapshotFailing = false;
+  private closed = false;
+  snapshotMs = DEFAULT_SNAPSHOT_MS;
   private constructor(
     private db: Database,
     private readonly sql: SqlModule,
     readonly file: string,
     readonly journal: string | null,
-    /** Journal events replayed on open (after a crash between the journal and the file). */
-    readonly replayed: number,
+    /** Journal events replayed on open (those the database file's snapshot did not hold yet). */
+    public replayed: number,
     /** Where storage failures are reported (they are also thrown when nothing was kept). */
-    private readonly log: (message: string) => void,
+    readonly log: (message: string) => void,
   ) {}
 
   /** Opens (or creates) the store; `journal: null` turns the journal off. */
@@ -137,6 +154,8 @@ export class StudyStore {
       manifestDigest?: string;
       readOnly?: boolean;
       log?: (message: string) => void;
+      /** Longest a journalled change waits for the background snapshot (ms). */
+      snapshotMs?: number;
     } = {},
   ): Promise<StudyStore> {
     sqlPromise ??= initSqlJs();
@@ -147,7 +166,9 @@ export class StudyStore {
       options.journal === undefined ? `${file.replace(/\.sqlite$/, '')}.journal.jsonl` : options.journal;
     const log = options.log ?? ((m: string) => console.error(`study storage: ${m}`));
     const store = new StudyStore(db, SQL, file, journal, 0, log);
+    if (options.snapshotMs !== undefined) store.snapshotMs = options.snapshotMs;
     const meta = store.meta();
+    store.seq = Number(meta.last_seq ?? 0);
     if (options.study) {
       if (meta.study && meta.study !== options.study)
         throw new Error(`${file} belongs to study "${meta.study}", not "${options.study}"`);
@@ -162,10 +183,20 @@ export class StudyStore {
       if (!meta.manifest && !options.readOnly) store.setMeta('manifest', options.manifestDigest);
     }
     if (!meta.schema) store.setMeta('schema', String(SCHEMA_VERSION));
-    const replayed = journal && existsSync(journal) ? store.replay(journal, options.readOnly ?? false) : 0;
+    store.replayed = journal && existsSync(journal) ? store.replay(journal, options.readOnly ?? false) : 0;
     if (options.readOnly) store.readOnly = true;
-    else store.persist();
-    return Object.assign(store, { replayed });
+    else
+      try {
+        store.persist();
+      } catch (e) {
+        if (!journal) throw e;
+        // The journal holds every change: the study opens, and the file is retried with the next change.
+        store.log(
+          `${file}: not written at open (${(e as Error).message}); the journal ${journal} holds every change`,
+        );
+        store.unsnapshotted = Math.max(1, store.replayed);
+      }
+    return store;
   }
 
   private meta(): Record<string, string> {
@@ -183,7 +214,12 @@ export class StudyStore {
   }
 
   get lastSeq(): number {
-    return Number(this.meta().last_seq ?? 0);
+    return this.seq;
+  }
+
+  /** Journalled changes not yet in the database file (written by the next snapshot). */
+  get pendingSnapshot(): number {
+    return this.unsnapshotted;
   }
 
   private replay(journal: string, readOnly: boolean): number {
@@ -239,6 +275,7 @@ export class StudyStore {
   }
 
   private transaction<T>(fn: () => T): T {
+    const seq = this.seq;
     this.db.exec('BEGIN');
     try {
       const r = fn();
@@ -246,6 +283,7 @@ export class StudyStore {
       return r;
     } catch (e) {
       this.db.exec('ROLLBACK');
+      this.seq = seq;
       throw e;
     }
   }
@@ -295,12 +333,17 @@ export class StudyStore {
       ]);
     }
     this.setMeta('last_seq', String(ev.seq));
+    this.seq = ev.seq;
   }
 
-  /** Apply in memory (rolled back on error), journal it, persist the file: only then is it acknowledged. */
+  /**
+   * Apply in memory (rolled back on error) and journal it (fsynced): only then is it acknowledged. The
+   * database file follows in the background; without a journal it is written here.
+   */
   private commit(ev: NewEvent): void {
     if (this.readOnly) throw new Error(`${this.file} is open read-only`);
-    const full = { ...ev, seq: this.lastSeq + 1, at: ev.at ?? new Date().toISOString() } as StudyEvent;
+    if (this.closed) throw new Error(`${this.file} is closed`);
+    const full = { ...ev, seq: this.seq + 1, at: ev.at ?? new Date().toISOString() } as StudyEvent;
     // The journal line is written inside the transaction: if it cannot be written, nothing changes.
     try {
       this.transaction(() => {
@@ -311,17 +354,14 @@ export class StudyStore {
       this.log(`event ${full.seq} (${full.type}) not saved: ${(e as Error).message}`);
       throw e;
     }
+    if (this.journal) {
+      this.unsnapshotted++;
+      this.scheduleSnapshot();
+      return;
+    }
     try {
       this.persist();
     } catch (e) {
-      if (this.journal) {
-        // The fsynced journal line holds the change: it is kept (and acknowledged), and the database
-        // file catches up at the next write or when the study is opened again.
-        this.log(
-          `${this.file}: not updated (${(e as Error).message}); event ${full.seq} is kept in ${this.journal} and replayed on the next open`,
-        );
-        return;
-      }
       // Without a journal nothing durable holds the change: undo it, so the caller reports it unsaved.
       this.reload();
       this.log(`${this.file}: not updated (${(e as Error).message}); event ${full.seq} undone`);
@@ -329,16 +369,66 @@ export class StudyStore {
     }
   }
 
+  private scheduleSnapshot(): void {
+    if (this.snapshotTimer || this.snapshotting || this.closed) return;
+    this.snapshotTimer = setTimeout(() => {
+      this.snapshotTimer = null;
+      this.snapshotting = this.snapshot().finally(() => {
+        this.snapshotting = null;
+        if (this.unsnapshotted > 0) this.scheduleSnapshot();
+      });
+    }, this.snapshotMs);
+    this.snapshotTimer.unref?.();
+  }
+
+  /**
+   * Writes the database file from memory without blocking requests on the disk (the copy out of the
+   * WASM heap is synchronous, the write, fsync and rename are not). A failure is logged and retried
+   * later: the journal holds every change meanwhile.
+   */
+  private async snapshot(): Promise<void> {
+    if (this.closed || this.unsnapshotted === 0) return;
+    const n = this.unsnapshotted;
+    const seq = this.seq;
+    const gen = this.fileGeneration;
+    const bytes = this.db.export();
+    try {
+      const written = await writeFileAtomic(this.file, bytes, () => gen === this.fileGeneration);
+      if (!written) return;
+      this.unsnapshotted -= n;
+      if (this.snapshotFailing) this.log(`${this.file}: written again (up to event ${seq})`);
+      this.snapshotFailing = false;
+    } catch (e) {
+      if (!this.snapshotFailing)
+        this.log(
+          `${this.file}: not updated (${(e as Error).message}); events up to ${seq} are kept in ${this.journal} and replayed on the next open; retrying every ${this.snapshotMs / 1000} s`,
+        );
+      this.snapshotFailing = true;
+    }
+  }
+
+  /** Writes the background snapshot now (waiting for one in flight first); failures are logged. */
+  async flush(): Promise<void> {
+    await this.snapshotting;
+    if (this.snapshotTimer) clearTimeout(this.snapshotTimer);
+    this.snapshotTimer = null;
+    await this.snapshot();
+  }
+
   /** Back to the last state that was persisted. */
   private reload(): void {
     this.db.close();
     this.db = this.persisted ? new this.sql.Database(this.persisted) : new this.sql.Database();
     this.db.exec(SCHEMA);
+    this.seq = Number(this.meta().last_seq ?? 0);
   }
 
+  /** Writes the database file now (synchronously); throws when it cannot. */
   persist(): void {
     const bytes = this.db.export();
+    this.fileGeneration++;
     writeFileAtomicSync(this.file, bytes);
+    this.unsnapshotted = 0;
     // Without a journal these bytes are what a failed write falls back to.
     if (!this.journal) this.persisted = bytes;
   }
@@ -487,7 +577,23 @@ export class StudyStore {
     }));
   }
 
+  /**
+   * Writes the last snapshot (when changes wait for one) and closes. A snapshot that cannot be written
+   * is logged: the journal holds those changes and the next open replays them.
+   */
   close(): void {
+    if (this.closed) return;
+    if (this.snapshotTimer) clearTimeout(this.snapshotTimer);
+    this.snapshotTimer = null;
+    if (!this.readOnly && this.unsnapshotted > 0)
+      try {
+        this.persist();
+      } catch (e) {
+        this.log(
+          `${this.file}: not updated at close (${(e as Error).message}); the journal ${this.journal} holds every change and is replayed on the next open`,
+        );
+      }
+    this.closed = true;
     this.db.close();
   }
 }
