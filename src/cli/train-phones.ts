@@ -1,5 +1,5 @@
 /**
- * `npm run train:phones -- --corpus data/corpus [--train-subjects s1,s2] [--test-subjects s3]
+ * `npm run train:phones -- --corpus data/corpus[,data/corpus-voices] [--train-subjects s1,s2] [--test-subjects s3]
  *                          [--out models/phones.onnx] [--seed 1] [--epochs 12] [--hidden 64,64]
  *                          [--stride 2] [--max-episodes N] [--augment 1] [--no-cache] [--quiet]`
  * --augment N adds N augmented copies of every training episode (augment-audio.ts: reverb, band
@@ -7,6 +7,8 @@
  * (and per augmented copy) in data/cache/features/<hash of src/analysis> unless --no-cache.
  * The held-out subjects are measured twice: clean, and each episode under one random condition
  * (seed 1001). --evaluate MODEL.onnx only measures an existing model that way (no training).
+ * Several corpus folders can be given (subjects must not repeat); the held-out subjects of each
+ * are scored apart (the first folder's as metrics.heldOut, the others' as metrics.heldOutVoices).
  * Trains the pseudo-phoneme transcriber on the training subjects, writes the ONNX classifier and
  * its JSON sidecar, then measures it on the held-out subjects through the shipped path
  * (onnxruntime-web + Viterbi + intensity) and stores those metrics in the sidecar.
@@ -37,7 +39,7 @@ import {
 } from '../transcription/train-phone-model.ts';
 import { transcribeDetailed } from '../transcription/transcribe.ts';
 
-const USAGE = `usage: npm run train:phones -- --corpus DIR [--train-subjects s1,s2] [--test-subjects s3]
+const USAGE = `usage: npm run train:phones -- --corpus DIR[,DIR...] [--train-subjects s1,s2] [--test-subjects s3]
         [--out models/phones.onnx] [--seed 1] [--epochs 12] [--hidden 64,64] [--stride 2] [--max-episodes N]
         [--augment 1] [--mel-cmn] [--pitch-absolute] [--no-cache] [--evaluate MODEL.onnx]`;
 
@@ -82,15 +84,34 @@ function cachedFeatures(cache: FeatureCache | null, ep: Episode) {
   return f;
 }
 
+/** Which corpus folder holds each subject (several corpora can be given, e.g. default + voice families). */
+type SubjectDirs = Map<string, string>;
+
+async function subjectDirs(dirs: string[]): Promise<SubjectDirs> {
+  const out: SubjectDirs = new Map();
+  for (const dir of dirs)
+    for (const r of await listEpisodes(dir)) {
+      const had = out.get(r.subject);
+      if (had && had !== dir) fail(`subject "${r.subject}" is in both ${had} and ${dir}`);
+      out.set(r.subject, dir);
+    }
+  return out;
+}
+
 async function readPrepared(
-  dir: string,
+  dirs: SubjectDirs,
   subjects: string[],
   max: number | undefined,
   log: (m: string) => void,
   opts: { cache: FeatureCache | null; augmentCopies: number; seed: number; featureOptions: FeatureOptions },
 ) {
-  const refs = await listEpisodes(dir, { subjects });
-  const chosen = max === undefined ? refs : refs.slice(0, max);
+  const refs = [];
+  // max applies per subject, so a quick run still sees every subject (and voice family).
+  for (const subject of subjects) {
+    const r = await listEpisodes(dirs.get(subject) as string, { subjects: [subject] });
+    refs.push(...(max === undefined ? r : r.slice(0, max)));
+  }
+  const chosen = refs;
   const out: PreparedEpisode[] = [];
   const audios = new Map<string, Awaited<ReturnType<typeof readEpisode>>['audio']>();
   const rng = new Rng(opts.seed).fork('audio-augmentation');
@@ -119,7 +140,7 @@ const TEST_AUGMENT_SEED = 1001;
 /** The shipped path (ORT + Viterbi + intensity) on the held-out subjects, clean or augmented. */
 async function evaluateHeldOut(
   model: PhoneModel,
-  corpus: string,
+  corpus: SubjectDirs,
   testSubjects: string[],
   maxEpisodes: number | undefined,
   cache: FeatureCache | null,
@@ -192,8 +213,8 @@ async function evaluateHeldOut(
   );
   return {
     note: augmented
-      ? 'measured on SIMULATED audio (held-out subject), each episode under one random channel/room condition (augment-audio.ts, seed 1001)'
-      : 'measured on SIMULATED audio (held-out subject of the simulated corpus)',
+      ? `measured on SIMULATED audio (held-out ${testSubjects.join(',')}), each episode under one random channel/room condition (augment-audio.ts, seed 1001)`
+      : `measured on SIMULATED audio (held-out ${testSubjects.join(',')})`,
     subjects: testSubjects,
     episodes: items.length,
     frameAccuracy: score.frameAccuracy,
@@ -273,28 +294,48 @@ async function main() {
   };
   const log = values.quiet ? () => {} : (m: string) => console.log(m);
 
-  const all = await listEpisodes(corpus);
-  const subjects = [...new Set(all.map((r) => r.subject))];
+  const corpora = corpus.split(',').filter(Boolean);
+  const dirs = await subjectDirs(corpora);
+  const subjects = [...dirs.keys()];
   const testSubjects = values['test-subjects']
     ? (values['test-subjects'] as string).split(',').filter(Boolean)
     : subjects.filter((s) => !trainSubjects.includes(s));
-  for (const s of trainSubjects)
-    if (!subjects.includes(s)) fail(`no subject "${s}" in ${corpus} (has ${subjects.join(', ')})`);
+  for (const s of [...trainSubjects, ...testSubjects])
+    if (!subjects.includes(s))
+      fail(`no subject "${s}" in ${corpora.join(', ')} (has ${subjects.join(', ')})`);
+  // Held-out subjects are scored per corpus: the first corpus' (e.g. s3 of the default voices) as
+  // `heldOut`, every other corpus' (e.g. a held-out voice family) under `heldOutVoices`.
+  const groups = corpora
+    .map((dir) => testSubjects.filter((s) => dirs.get(s) === dir))
+    .filter((g) => g.length > 0);
+  const evaluateGroups = async (model: PhoneModel) => {
+    const out: { subjects: string[]; clean: Record<string, unknown>; augmented: Record<string, unknown> }[] =
+      [];
+    for (const g of groups) {
+      const clean = await evaluateHeldOut(model, dirs, g, maxEpisodes, cache, false, log);
+      const augmented = await evaluateHeldOut(model, dirs, g, maxEpisodes, cache, true, log);
+      out.push({ subjects: g, clean, augmented });
+    }
+    return {
+      heldOut: out[0]?.clean ?? null,
+      heldOutAugmented: out[0]?.augmented ?? null,
+      ...(out.length > 1 ? { heldOutVoices: out.slice(1) } : {}),
+    };
+  };
 
   if (values.evaluate) {
     // Only measure an existing model (e.g. the shipped one) on the held-out subjects.
     const model = await loadPhoneModelFile(values.evaluate as string);
-    const clean = await evaluateHeldOut(model, corpus, testSubjects, maxEpisodes, cache, false, log);
-    const aug = await evaluateHeldOut(model, corpus, testSubjects, maxEpisodes, cache, true, log);
-    console.log(JSON.stringify({ model: values.evaluate, heldOut: clean, heldOutAugmented: aug }, null, 1));
+    const metrics = await evaluateGroups(model);
+    console.log(JSON.stringify({ model: values.evaluate, ...metrics }, null, 1));
     await model.classifier.release();
     return;
   }
   const t0 = performance.now();
   log(
-    `train:phones: training on ${trainSubjects.join(',')} of ${corpus} (seed ${seed}); held out: ${testSubjects.join(',') || 'none'}`,
+    `train:phones: training on ${trainSubjects.join(',')} of ${corpora.join(', ')} (seed ${seed}); held out: ${testSubjects.join(',') || 'none'}`,
   );
-  const train = await readPrepared(corpus, trainSubjects, maxEpisodes, log, {
+  const train = await readPrepared(dirs, trainSubjects, maxEpisodes, log, {
     cache,
     augmentCopies,
     seed,
@@ -340,21 +381,19 @@ async function main() {
     );
   }
 
-  let heldOut: Record<string, unknown> | null = null;
-  let heldOutAugmented: Record<string, unknown> | null = null;
-  if (testSubjects.length > 0) {
-    heldOut = await evaluateHeldOut(model, corpus, testSubjects, maxEpisodes, cache, false, log);
-    heldOutAugmented = await evaluateHeldOut(model, corpus, testSubjects, maxEpisodes, cache, true, log);
-  }
+  const heldOutMetrics = await evaluateGroups(model);
   const sidecar = {
     ...trained.sidecar,
     training: {
       ...(trained.sidecar.training as object),
-      corpus: await corpusIdentity(corpus),
+      corpus:
+        corpora.length === 1
+          ? await corpusIdentity(corpora[0])
+          : await Promise.all(corpora.map(corpusIdentity)),
       trainSubjects,
       seconds: trainSeconds,
     },
-    metrics: { validation: trained.validation, heldOut, heldOutAugmented },
+    metrics: { validation: trained.validation, ...heldOutMetrics },
   };
   await mkdir(path.dirname(out) || '.', { recursive: true });
   await writeFile(out, onnx);

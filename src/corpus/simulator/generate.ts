@@ -18,6 +18,7 @@ import {
 import { GENERATOR_NAME, GENERATOR_VERSION, type SimulatorParams } from './params.ts';
 import { buildDrive, type RespiratoryDrive } from './respiration.ts';
 import type { SubjectStyle } from './subjects.ts';
+import { drawMember, type FamilyMember, familySubject, type VoiceFamily } from './voice-families.ts';
 import { synthesizeVoice } from './voice-synth.ts';
 
 export interface SimulatedEpisode {
@@ -72,6 +73,37 @@ export function generateEpisode(params: SimulatorParams, subjectId: string, inde
     motion,
   };
   return { episode, f0: voice.f0Frames, plan, drive };
+}
+
+/**
+ * An episode of a voice family (voice-families.ts): the subject id is the family's, the laugh
+ * structure that of the default subjects in turn, the voice a member drawn for this episode.
+ * Its own random stream (`family:<id>`), so the default corpus is untouched.
+ */
+export function generateFamilyEpisode(
+  params: SimulatorParams,
+  family: VoiceFamily,
+  index: number,
+): SimulatedEpisode & { member: FamilyMember } {
+  const rng = new Rng(params.seed).fork(`family:${family.id}`).fork(`episode:${index}`);
+  const base = familySubject(params.subjects, index);
+  const member = drawMember(family, base.voice, rng.fork('member'));
+  const subject: SubjectStyle = { ...base, id: family.id, voice: member.style };
+  const duration = drawDuration(rng.fork('duration'), params.structure);
+  const plan = planEpisode(rng.fork('plan'), subject, params.structure, duration);
+  const drive = buildDrive(plan, params.respiration);
+  const voice = synthesizeVoice(plan, drive, member.style, rng.fork('voice'), params.synth, member.voice);
+  const motion = simulateMotion(plan, drive, subject.motion, rng.fork('motion'), params.motion);
+  const phones = transcribe(plan, subject.rhythm.highThreshold);
+  phones[phones.length - 1].end = voice.samples.length / voice.sampleRate;
+  const episode: Episode = {
+    subject: family.id,
+    id: episodeId(index),
+    audio: { sampleRate: voice.sampleRate, channels: [voice.samples] },
+    phones,
+    motion,
+  };
+  return { episode, f0: voice.f0Frames, plan, drive, member };
 }
 
 /**

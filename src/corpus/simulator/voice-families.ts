@@ -1,0 +1,241 @@
+/**
+ * Voice families for transcription training data: each family is a distribution over voices
+ * (vocal-tract length, the speaker's own vowel realisations, glottal source, breathiness, noise
+ * spectra, recording chain), and every episode draws its own member. The laugh structure (rhythm,
+ * arousal, phone sequence) comes from the default subjects in turn, the pitch and vowel mix from
+ * the member, so the phone labels stay the simulator's and only the voice changes.
+ *
+ * Ranges: laugh F0 ~282 (m) / 421 (f) Hz mean with peaks far higher (Bachorowski et al. 2001);
+ * vocal-tract length about 17-18 cm in adult men, 14-15 cm in women, 10-13 cm in children
+ * (Fitch & Giedd 1999); jitter and shimmer of a few percent (a few times that in hoarse voices).
+ */
+import { FormatError } from '../../core/errors.ts';
+import type { Phone } from '../../core/phonemes.ts';
+import type { Rng } from '../../core/prng.ts';
+import {
+  DEFAULT_VOICE,
+  type FormantSet,
+  formantScaleOfTractLength,
+  type Voice,
+  withVoice,
+} from '../../voice/voice.ts';
+import type { SubjectStyle, VoiceStyle } from './subjects.ts';
+
+type Range = [number, number];
+
+export interface VoiceFamily {
+  id: string;
+  description: string;
+  tractCm: Range;
+  f0MedianHz: Range;
+  /** Relative sd of each formant of each phone, drawn once per speaker (their own vowels). */
+  formantSpread: number;
+  bandwidthScale: Range;
+  openQuotient: Range;
+  breathiness: Range;
+  jitter: Range;
+  shimmer: Range;
+  /** dB added to the aspiration (h) and to the nareal level; the inhalation follows the first. */
+  aspirationDb: Range;
+  narealDb: Range;
+  preEmphasis: Range;
+  /** Multiplier range of the nareal and burst resonance frequencies. */
+  noiseSpectrumScale: Range;
+  sampleRates: number[];
+  /** Probability and range of a band limit of the recording chain (Hz). */
+  pHighPass: number;
+  highPassHz: Range;
+  pLowPass: number;
+  lowPassHz: Range;
+  noiseFloorDb: Range;
+  outputGain: Range;
+}
+
+const common = {
+  formantSpread: 0.08,
+  bandwidthScale: [0.8, 1.5] as Range,
+  jitter: [0.006, 0.025] as Range,
+  shimmer: [0.03, 0.1] as Range,
+  aspirationDb: [-8, 4] as Range,
+  narealDb: [-6, 4] as Range,
+  preEmphasis: [0.5, 0.97] as Range,
+  noiseSpectrumScale: [0.8, 1.25] as Range,
+  sampleRates: [16000, 22050, 44100, 48000],
+  pHighPass: 0.3,
+  highPassHz: [60, 250] as Range,
+  pLowPass: 0.3,
+  lowPassHz: [3500, 7500] as Range,
+  noiseFloorDb: [-75, -48] as Range,
+  outputGain: [0.06, 0.3] as Range,
+};
+
+/** The families; the last one (`hoarse`) is held out of training by default. */
+export const VOICE_FAMILIES: readonly VoiceFamily[] = [
+  {
+    id: 'men',
+    description: 'adult men: long tract, low pitch',
+    ...common,
+    tractCm: [16.5, 19.5],
+    f0MedianHz: [170, 330],
+    openQuotient: [0.45, 0.65],
+    breathiness: [0.02, 0.1],
+  },
+  {
+    id: 'women',
+    description: 'adult women: shorter tract, higher pitch, breathier',
+    ...common,
+    tractCm: [13.8, 16.5],
+    f0MedianHz: [300, 500],
+    openQuotient: [0.55, 0.75],
+    breathiness: [0.05, 0.18],
+  },
+  {
+    id: 'children',
+    description: 'children: short tract, high pitch',
+    ...common,
+    tractCm: [10.5, 13.8],
+    f0MedianHz: [380, 650],
+    openQuotient: [0.55, 0.75],
+    breathiness: [0.04, 0.15],
+  },
+  {
+    id: 'breathy',
+    description: 'breathy laughers of any build: wide-open glottis, strong aspiration, lax vowels',
+    ...common,
+    formantSpread: 0.12,
+    tractCm: [13.5, 19],
+    f0MedianHz: [200, 480],
+    openQuotient: [0.7, 0.9],
+    breathiness: [0.18, 0.4],
+    aspirationDb: [-2, 8],
+  },
+  {
+    id: 'hoarse',
+    description:
+      'hoarse voices through a narrow channel: rough source (high jitter/shimmer), own vowels, mostly 16 kHz band-limited recordings',
+    ...common,
+    formantSpread: 0.14,
+    bandwidthScale: [1.2, 2],
+    tractCm: [14.5, 18.5],
+    f0MedianHz: [220, 450],
+    openQuotient: [0.5, 0.7],
+    breathiness: [0.06, 0.2],
+    jitter: [0.025, 0.05],
+    shimmer: [0.1, 0.18],
+    sampleRates: [16000, 16000, 22050],
+    pHighPass: 0.6,
+    highPassHz: [150, 350],
+    pLowPass: 0.7,
+    lowPassHz: [3300, 5000],
+    noiseFloorDb: [-60, -45],
+  },
+];
+
+export const HELD_OUT_FAMILY = 'hoarse';
+
+export function familyById(id: string): VoiceFamily {
+  const f = VOICE_FAMILIES.find((x) => x.id === id);
+  if (!f)
+    throw new FormatError('--families', id, `a voice family (${VOICE_FAMILIES.map((x) => x.id).join(', ')})`);
+  return f;
+}
+
+export interface FamilyMember {
+  family: string;
+  /** What the planner reads (pitch, vowel mix) and the source the voice uses. */
+  style: VoiceStyle;
+  voice: Voice;
+  tractCm: number;
+}
+
+const VOWELS: Phone[] = ['a', 'e', 'ic', 'o'];
+
+/** One speaker of the family; `base` gives the F0 dynamics (semitone ranges) to keep. */
+export function drawMember(family: VoiceFamily, base: VoiceStyle, rng: Rng): FamilyMember {
+  const u = (r: Range) => rng.uniform(r[0], r[1]);
+  const tractCm = u(family.tractCm);
+  const formantScale = formantScaleOfTractLength(tractCm);
+  const bw = u(family.bandwidthScale);
+  const formants: Record<string, FormantSet> = {};
+  for (const [phone, f] of Object.entries(DEFAULT_VOICE.tract.formants)) {
+    const fr = [0, 1, 2]
+      .map((k) => f[k] * Math.exp(rng.normal(0, family.formantSpread)))
+      .sort((a, b) => a - b);
+    // Keep the formants apart (a real tract's resonances do not merge).
+    fr[1] = Math.max(fr[1], fr[0] + 200);
+    fr[2] = Math.max(fr[2], fr[1] + 300);
+    formants[phone] = [fr[0], fr[1], fr[2], f[3] * bw, f[4] * bw, f[5] * bw];
+  }
+  const weights: Partial<Record<Phone, number>> = {};
+  // A random vowel mix (Dirichlet(1.5) through gamma-ish draws), every vowel present.
+  let tot = 0;
+  for (const v of VOWELS) {
+    const w = -Math.log(Math.max(1e-9, rng.next())) - Math.log(Math.max(1e-9, rng.next())) + 0.15;
+    weights[v] = w;
+    tot += w;
+  }
+  for (const v of VOWELS) weights[v] = (weights[v] as number) / tot;
+  const style: VoiceStyle = {
+    ...base,
+    f0MedianHz: u(family.f0MedianHz),
+    jitter: u(family.jitter),
+    shimmer: u(family.shimmer),
+    formantScale,
+    vowelWeights: weights,
+    openQuotient: u(family.openQuotient),
+    breathiness: u(family.breathiness),
+  };
+  const spectrum = u(family.noiseSpectrumScale);
+  const asp = u(family.aspirationDb);
+  const sampleRate = family.sampleRates[rng.int(family.sampleRates.length)];
+  const d = DEFAULT_VOICE;
+  const spread = style.f0LoudnessSemitones / 2 + 2 * style.f0BoutSdSemitones;
+  const voice = withVoice(d, {
+    name: `${family.id} member`,
+    pitch: {
+      lowHz: style.f0MedianHz * 2 ** (-spread / 12),
+      medianHz: style.f0MedianHz,
+      highHz: style.f0MedianHz * 2 ** (spread / 12),
+    },
+    source: {
+      openQuotient: style.openQuotient,
+      jitter: style.jitter,
+      shimmer: style.shimmer,
+      breathiness: style.breathiness,
+    },
+    tract: { formantScale, formants, fricativeBandwidthScale: rng.uniform(1.4, 2.4) },
+    levels: {
+      aspirationDb: d.levels.aspirationDb + asp,
+      inhaleDb: d.levels.inhaleDb + asp,
+      narealDb: d.levels.narealDb + u(family.narealDb),
+      clickDb: d.levels.clickDb + rng.uniform(-4, 3),
+      plosiveDb: d.levels.plosiveDb + rng.uniform(-4, 3),
+      nasalDb: d.levels.nasalDb + rng.uniform(-3, 3),
+    },
+    frication: {
+      preEmphasis: u(family.preEmphasis),
+      nareal: d.frication.nareal.map((r) => ({
+        freqHz: r.freqHz * spectrum,
+        bandwidthHz: r.bandwidthHz * rng.uniform(0.7, 1.4),
+        gain: r.gain * rng.uniform(0.6, 1.6),
+      })),
+    },
+    bursts: {
+      click: { ...d.bursts.click, freqHz: d.bursts.click.freqHz * spectrum },
+      plosive: { ...d.bursts.plosive, freqHz: d.bursts.plosive.freqHz * rng.uniform(0.7, 1.4) },
+    },
+    recording: {
+      sampleRate,
+      outputGain: u(family.outputGain),
+      noiseFloorDb: u(family.noiseFloorDb),
+      highPassHz: rng.next() < family.pHighPass ? u(family.highPassHz) : 0,
+      lowPassHz: rng.next() < family.pLowPass ? Math.min(u(family.lowPassHz), 0.45 * sampleRate) : 0,
+    },
+  });
+  return { family: family.id, style, voice, tractCm };
+}
+
+/** The subject whose laugh structure a family episode borrows: the default subjects in turn. */
+export function familySubject(subjects: readonly SubjectStyle[], index: number): SubjectStyle {
+  return subjects[index % subjects.length];
+}
