@@ -1,11 +1,12 @@
 /**
- * `npm run study -- <command> ...`: the pairwise / Likert perceptual-study kit (paper section 4.2).
+ * `npm run study -- <command> ...`: the perceptual-study kit (paper section 4.2; designs in src/study/designs).
  * See src/study/README.md.
  */
 import { writeFileSync } from 'node:fs';
 import path from 'node:path';
 import { parseArgs } from 'node:util';
 import { FormatError } from '../core/errors.ts';
+import { designIds, findDesign } from '../study/designs/index.ts';
 import { writeAnalysis, storeAnalysis } from '../study/node/analyze.ts';
 import { loadManifest, prepareStudy } from '../study/node/prepare.ts';
 import { buildStudyServer, exportCsv } from '../study/node/server.ts';
@@ -13,7 +14,7 @@ import { injectCall, simulateParticipants, httpCall } from '../study/node/simula
 import { openStudyStore, serverLock, studyPaths } from '../study/node/study-files.ts';
 
 const USAGE = `usage: npm run study -- <command> [options]
-  prepare  --bundle models/default.json --corpus data/corpus --test-subject s3 --design pairwise|likert
+  prepare  --bundle models/default.json --corpus data/corpus --test-subject s3 --design ${designIds().join('|')}
            --out study/<name> [--seed N] [--episodes ep1,ep2,...] [--force]
   simulate --study study/<name> [--participants 120] [--seed N] [--url http://host:port]
   analyze  --study study/<name> [--out reports] [--real-only] [--include-unfinished]
@@ -53,7 +54,8 @@ function int(name: string, s: string, min: number): number {
 
 async function main(): Promise<void> {
   if (command === 'prepare') {
-    if (v.design !== 'pairwise' && v.design !== 'likert') fail('--design: expected pairwise or likert');
+    if (!v.design || !findDesign(v.design))
+      fail(`--design: expected one of ${designIds().join(', ')}${v.design ? `, found "${v.design}"` : ''}`);
     if (!v.out) fail('--out study/<name> is required');
     const m = await prepareStudy({
       bundle: v.bundle!,

@@ -1,12 +1,15 @@
 /**
- * The four questions of the paper's perceptual studies (section 4.2), asked in both designs: study 1
- * (pairwise, "select the best animation") and study 2 (5-point Likert, one clip at a time).
+ * The four questions of the paper's perceptual studies (section 4.2), asked by the pairwise design
+ * (study 1, "select the best animation") and the Likert design (study 2, one clip at a time). Other
+ * designs declare their own questions (designs/*.ts).
  */
 export const QUESTION_IDS = ['naturalness', 'synchronisation', 'intensity', 'interCorrelation'] as const;
-export type QuestionId = (typeof QUESTION_IDS)[number];
+export type PaperQuestionId = (typeof QUESTION_IDS)[number];
+/** A question id of any design (letters only). */
+export type QuestionId = string;
 
 export interface Question {
-  id: QuestionId;
+  id: PaperQuestionId;
   /** Short label for tables and figures. */
   short: string;
   /** Pairwise wording ("which animation ..."). */

@@ -66,13 +66,13 @@ describe('study figures', () => {
       value: null,
     }));
     const real = await vegaLiteToSvg(
-      studyFigureSpec(analyzeStudy(m, rows, { total: 3, finished: 3, simulated: 0 }), 'note'),
+      studyFigureSpec(analyzeStudy(m, rows, { total: 3, finished: 3, simulated: 0 }), m),
     );
     expect(real).toContain('3 participants');
     expect(real).not.toContain('SIMULATED');
     expect(real).toContain('paper (interval only)');
     const sim = await vegaLiteToSvg(
-      studyFigureSpec(analyzeStudy(m, rows, { total: 3, finished: 3, simulated: 2 }), 'note'),
+      studyFigureSpec(analyzeStudy(m, rows, { total: 3, finished: 3, simulated: 2 }), m),
     );
     expect(sim).toContain('SIMULATED participants (2 of 3');
     const lk = makeManifest('likert', 2);
@@ -93,7 +93,7 @@ describe('study figures', () => {
       },
     ]);
     const svg = await vegaLiteToSvg(
-      studyFigureSpec(analyzeStudy(lk, lrows, { total: 6, finished: 6, simulated: 6 }), 'note'),
+      studyFigureSpec(analyzeStudy(lk, lrows, { total: 6, finished: 6, simulated: 6 }), lk),
     );
     expect(svg).toContain('SIMULATED participants');
     expect(svg).toContain('mean rating');

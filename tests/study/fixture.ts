@@ -2,16 +2,13 @@
 import { mkdirSync, mkdtempSync, writeFileSync } from 'node:fs';
 import os from 'node:os';
 import path from 'node:path';
-import {
-  DEFAULT_LIKERT,
-  type Design,
-  type StudyManifest,
-  validateManifest,
-} from '../../src/study/manifest.ts';
-import { QUESTIONS } from '../../src/study/questions.ts';
+import { getDesign } from '../../src/study/designs/index.ts';
+import { type Design, type StudyManifest, validateManifest } from '../../src/study/manifest.ts';
 
+/** A manifest of the design's conditions, questions and scale, with `samples` placeholder samples. */
 export function makeManifest(design: Design, samples = 5, name = `t${design}`): StudyManifest {
-  const conds = design === 'pairwise' ? (['ctplhmm', 'tplhmm'] as const) : (['ctplhmm', 'human'] as const);
+  const d = getDesign(design);
+  const conds = d.conditions.map((c) => c.id);
   return validateManifest({
     format: 'laughmotion-study',
     version: 1,
@@ -29,8 +26,8 @@ export function makeManifest(design: Design, samples = 5, name = `t${design}`): 
       bundleTrainingSubjects: ['s1', 's2'],
     },
     conditions: conds.map((id) => ({ id, label: id.toUpperCase() })),
-    questions: QUESTIONS.map((q) => ({ id: q.id, short: q.short, text: q.pairwise })),
-    likert: design === 'likert' ? DEFAULT_LIKERT : null,
+    questions: d.questions.map((q) => ({ ...q })),
+    likert: d.scale ? { ...d.scale, labels: [...d.scale.labels] } : null,
     samples: Array.from({ length: samples }, (_, i) => ({
       id: `sample${i + 1}`,
       episode: { subject: 's3', id: `ep${i + 1}` },

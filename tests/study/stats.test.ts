@@ -5,6 +5,8 @@ import { binomialTestTwoSided } from '../../src/evaluation/stats/binomial.ts';
 import { meanConfidenceInterval, studentTQuantile } from '../../src/evaluation/stats/t-quantile.ts';
 import { welchT } from '../../src/evaluation/stats/welch-t.ts';
 import { analyzeStudy, type AnswerRow } from '../../src/study/analysis.ts';
+import type { LikertQuestionResult } from '../../src/study/designs/likert.ts';
+import type { PairwiseQuestionResult } from '../../src/study/designs/pairwise.ts';
 import { makeManifest } from './fixture.ts';
 
 /** scipy 1.17.1 values (tests/study/fixtures/make_reference.py). */
@@ -62,18 +64,18 @@ describe('study analysis against the algorithms.md reference values', () => {
         value: null,
       });
     const a = analyzeStudy(m, rows, { total: 12, finished: 12, simulated: 0 });
-    const nat = a.pairwise!.find((q) => q.question === 'naturalness')!;
+    const nat = (a.results as PairwiseQuestionResult[]).find((q) => q.question === 'naturalness')!;
     expect([nat.k, nat.n]).toEqual([45, 60]);
     expect(Math.abs(nat.ci95[0] - 0.6276792992295218)).toBeLessThan(1e-14);
     expect(Math.abs(nat.ci95[1] - 0.8422347746994333)).toBeLessThan(1e-14);
     expect(
       rel(nat.pValue, ref.binomtest.find((c: { k: number; n: number }) => c.k === 45 && c.n === 60).pValue),
     ).toBeLessThan(1e-9);
-    const int = a.pairwise!.find((q) => q.question === 'intensity')!;
+    const int = (a.results as PairwiseQuestionResult[]).find((q) => q.question === 'intensity')!;
     expect(Math.abs(int.ci95[0] - 0.39677814746114526)).toBeLessThan(1e-14);
     expect(Math.abs(int.ci95[1] - 0.892208732593699)).toBeLessThan(1e-14);
     expect(int.pValue).toBeCloseTo(0.34375, 12);
-    const none = a.pairwise!.find((q) => q.question === 'synchronisation')!;
+    const none = (a.results as PairwiseQuestionResult[]).find((q) => q.question === 'synchronisation')!;
     expect(none.n).toBe(0);
   });
 
@@ -112,11 +114,11 @@ describe('study analysis against the algorithms.md reference values', () => {
       })),
     ];
     const a = analyzeStudy(m, rows, { total: 30, finished: 30, simulated: 0 });
-    const nat = a.likert!.find((q) => q.question === 'naturalness')!;
+    const nat = (a.results as LikertQuestionResult[]).find((q) => q.question === 'naturalness')!;
     expect(rel(nat.welch!.t, -2.455356398286006)).toBeLessThan(1e-12);
     expect(rel(nat.welch!.df, 24.988529290231416)).toBeLessThan(1e-12);
     expect(rel(nat.welch!.pValue, 0.021378001462866992)).toBeLessThan(1e-11);
-    const int = a.likert!.find((q) => q.question === 'intensity')!;
+    const int = (a.results as LikertQuestionResult[]).find((q) => q.question === 'intensity')!;
     const w = welchT(ref.welchLikert.x, ref.welchLikert.y);
     expect(rel(int.welch!.t, ref.welchLikert.t)).toBeLessThan(1e-12);
     expect(rel(int.welch!.pValue, ref.welchLikert.p)).toBeLessThan(1e-10);

@@ -10,8 +10,7 @@ import {
   type StudyAnalysis,
 } from '../analysis.ts';
 import { studyFigureSpec } from '../figure.ts';
-import type { ConditionId, StudyManifest } from '../manifest.ts';
-import type { QuestionId } from '../questions.ts';
+import type { StudyManifest } from '../manifest.ts';
 import type { StudyStore } from './storage.ts';
 
 export interface AnalyzeOutput {
@@ -39,8 +38,8 @@ export function storeAnalysis(
   const rows: AnswerRow[] = all.map((r) => ({
     participant: r.participant,
     sampleId: r.sampleId,
-    question: r.question as QuestionId,
-    condition: r.condition as ConditionId,
+    question: r.question,
+    condition: r.condition,
     value: r.value,
   }));
   return analyzeStudy(
@@ -62,15 +61,15 @@ export async function writeAnalysis(
   outDir: string,
 ): Promise<AnalyzeOutput> {
   mkdirSync(outDir, { recursive: true });
-  const text = analysisText(a, m.dataNote);
+  const text = analysisText(a, m);
   const base = path.join(outDir, `study-${m.name}`);
-  const svg = await vegaLiteToSvg(studyFigureSpec(a, m.dataNote));
+  const svg = await vegaLiteToSvg(studyFigureSpec(a, m));
   writeFileSync(`${base}.svg`, svg);
   writeFileSync(`${base}.png`, svgToPng(svg, { width: 1100 }));
   writeFileSync(`${base}.txt`, `${text}\n`);
   writeFileSync(
     `${base}.json`,
-    `${JSON.stringify({ manifest: { name: m.name, design: m.design, dataNote: m.dataNote, samples: m.samples }, analysis: a }, null, 2)}\n`,
+    `${JSON.stringify({ manifest: { name: m.name, design: m.design, conditions: m.conditions, dataNote: m.dataNote, samples: m.samples }, analysis: a }, null, 2)}\n`,
   );
   return { analysis: a, text, files: [`${base}.txt`, `${base}.json`, `${base}.svg`, `${base}.png`] };
 }

@@ -1,7 +1,8 @@
 /**
- * `study prepare`: picks held-out episodes of the test subject, synthesizes the two conditions of each
- * (pairwise: TPLHMM vs CTPLHMM; Likert: CTPLHMM vs the recorded motion), one seeded face track and the
- * episode's own audio per sample (the same in both conditions: the study judges motion, not
+ * `study prepare`: picks held-out episodes of the test subject and makes one stimulus per condition of
+ * the design for each (its stimulus source: a model's synthesis, the recorded motion, either made for
+ * another episode and cut to length when the condition is mismatched), one seeded face track and the
+ * episode's own audio per sample (the same in every condition: the study judges motion, not
  * appearance), and writes study/<name>/stimuli/* and manifest.json. Any corpus in the documented
  * formats works (src/corpus); the manifest says whether it is the simulated one.
  */
@@ -11,18 +12,16 @@ import path from 'node:path';
 import { extractFeatures } from '../../analysis/features.ts';
 import { FormatError } from '../../core/errors.ts';
 import { hashString, Rng } from '../../core/prng.ts';
-import type { AudioData, Episode } from '../../core/types.ts';
+import type { AudioData, AudioFeatures, Episode } from '../../core/types.ts';
 import { listEpisodes, readEpisode } from '../../corpus/corpus-reader.ts';
 import { synthesizeFace } from '../../face/synthesize-face.ts';
 import { writeMotionCsv } from '../../formats/motion-csv.ts';
 import { encodeWav, inspectWav } from '../../formats/wav.ts';
 import { parseBundle } from '../../models/bundle.ts';
 import { FeatureCache } from '../../models/node/feature-cache.ts';
-import { synthesize } from '../../synthesis/synthesize.ts';
+import { getDesign } from '../designs/index.ts';
 import { chooseByDuration, PAPER_DURATIONS_S } from '../episode-choice.ts';
 import {
-  type ConditionId,
-  DEFAULT_LIKERT,
   type Design,
   MANIFEST_FORMAT,
   MANIFEST_VERSION,
@@ -30,7 +29,7 @@ import {
   type StudyManifest,
   validateManifest,
 } from '../manifest.ts';
-import { QUESTIONS } from '../questions.ts';
+import { chooseDonor, fitMotionLength, stimulusSource } from '../stimulus-sources.ts';
 import { writeFileAtomicSync } from './atomic-file.ts';
 
 export interface PrepareOptions {
@@ -49,12 +48,6 @@ export interface PrepareOptions {
   featureCache?: FeatureCache | null;
   log?: (line: string) => void;
 }
-
-const LABEL: Record<ConditionId, string> = {
-  tplhmm: 'TPLHMM',
-  ctplhmm: 'CTPLHMM',
-  human: 'Human (recorded)',
-};
 
 function mono(a: AudioData): AudioData {
   if (a.channels.length === 1) return a;
@@ -100,7 +93,8 @@ export async function prepareStudy(o: PrepareOptions): Promise<StudyManifest> {
     throw new RangeError(
       `${o.bundle} was trained on ${trained.join(', ')}: subject ${o.testSubject} is not held out`,
     );
-  const conditions: ConditionId[] = o.design === 'pairwise' ? ['ctplhmm', 'tplhmm'] : ['ctplhmm', 'human'];
+  const design = getDesign(o.design);
+  const conditions = design.conditions;
 
   const refs = await listEpisodes(o.corpus, { subjects: [o.testSubject] });
   const cands: { id: string; durationS: number; ref: (typeof refs)[number] }[] = [];
@@ -136,10 +130,21 @@ export async function prepareStudy(o: PrepareOptions): Promise<StudyManifest> {
   const idRng = new Rng(`${seed}:${name}:stimulus-ids`);
   const opaque = () => `x${idRng.nextUint32().toString(16).padStart(8, '0')}`;
   const samples: StudyManifest['samples'] = [];
+  const episodes = new Map<string, { ep: Episode; features: AudioFeatures }>();
+  const episode = async (ref: (typeof refs)[number]) => {
+    let e = episodes.get(ref.id);
+    if (!e) {
+      const ep: Episode = await readEpisode(ref, { onWarning: (w) => log(`warning: ${w}`) });
+      const features = cache?.get(ep) ?? extractFeatures(ep.audio);
+      cache?.set(ep, features);
+      e = { ep, features };
+      episodes.set(ref.id, e);
+    }
+    return e;
+  };
+  const sampleIds = new Set(picks.map((p) => p.id));
   for (const [i, pick] of picks.entries()) {
-    const ep: Episode = await readEpisode(pick.ref, { onWarning: (w) => log(`warning: ${w}`) });
-    const features = cache?.get(ep) ?? extractFeatures(ep.audio);
-    cache?.set(ep, features);
+    const { ep, features } = await episode(pick.ref);
     const sid = `sample${i + 1}`;
     const durationS = ep.audio.channels[0].length / ep.audio.sampleRate;
     const faceSeed = hashString(`${seed}:${name}:${sid}:face`);
@@ -153,20 +158,42 @@ export async function prepareStudy(o: PrepareOptions): Promise<StudyManifest> {
     const faceFile = `stimuli/${sid}.face.json`;
     writeFileAtomicSync(path.join(outDir, audio), encodeWav(mono(ep.audio), { bitDepth: 16 }));
     writeFileAtomicSync(path.join(outDir, faceFile), faceJson(face));
-    const stimuli = conditions.map((c) => {
-      const motion =
-        c === 'human'
-          ? ep.motion
-          : synthesize(
-              bundle,
-              { phones: ep.phones, features },
-              { model: c, seed: hashString(`${seed}:${name}:${sid}:${c}`) },
-            );
+    const stimuli: StudyManifest['samples'][number]['stimuli'] = [];
+    for (const c of conditions) {
+      const donor = c.source.mismatched ? chooseDonor(pick, cands, sampleIds) : pick;
+      if (!donor)
+        throw new RangeError(
+          `condition ${c.id} needs another episode of ${o.testSubject} to take its motion from; ${o.corpus} has only ${pick.id}`,
+        );
+      const from = await episode(donor.ref);
+      const made = stimulusSource(c.source.kind).make({
+        bundle,
+        episode: from.ep,
+        features: from.features,
+        seed: hashString(`${seed}:${name}:${sid}:${c.id}`),
+        spec: c.source,
+      });
+      const motion = c.source.mismatched
+        ? fitMotionLength(made.motion, Math.round(durationS * made.motion.fps))
+        : made.motion;
       const id = opaque();
       const file = `stimuli/${id}.motion.csv`;
       writeFileAtomicSync(path.join(outDir, file), writeMotionCsv(motion, { digits: 3 }));
-      return { id, condition: c, motion: file };
-    });
+      const own = made.audio ? `stimuli/${id}.wav` : undefined;
+      if (made.audio && own)
+        writeFileAtomicSync(path.join(outDir, own), encodeWav(mono(made.audio), { bitDepth: 16 }));
+      stimuli.push({
+        id,
+        condition: c.id,
+        motion: file,
+        ...(own ? { audio: own } : {}),
+        ...(donor !== pick ? { from: { subject: from.ep.subject, id: from.ep.id } } : {}),
+      });
+      if (donor !== pick)
+        log(
+          `${sid} ${c.id}: motion made for ${from.ep.id} (${donor.durationS.toFixed(2)} s), fitted to ${durationS.toFixed(2)} s`,
+        );
+    }
     samples.push({
       id: sid,
       episode: { subject: ep.subject, id: ep.id },
@@ -196,13 +223,9 @@ export async function prepareStudy(o: PrepareOptions): Promise<StudyManifest> {
         bundleSha256,
         bundleTrainingSubjects: trained,
       },
-      conditions: conditions.map((id) => ({ id, label: LABEL[id] })),
-      questions: QUESTIONS.map((q) => ({
-        id: q.id,
-        short: q.short,
-        text: o.design === 'pairwise' ? q.pairwise : q.likert,
-      })),
-      likert: o.design === 'likert' ? DEFAULT_LIKERT : null,
+      conditions: conditions.map((c) => ({ id: c.id, label: c.label })),
+      questions: design.questions.map((q) => ({ id: q.id, short: q.short, text: q.text })),
+      likert: design.scale ? { points: design.scale.points, labels: [...design.scale.labels] } : null,
       samples,
     },
     path.join(o.out, 'manifest.json'),

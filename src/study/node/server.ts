@@ -6,7 +6,8 @@
  *   POST /api/session/responses     (Bearer) {trial, stimuli, answers, plays, elapsedMs} -> 201, or 200 if identical repeat
  *   POST /api/session/finish        (Bearer) -> {completionCode}
  *   GET  /api/admin/export?format=csv|json   (Bearer admin token) one row per answer
- *   GET  /api/admin/summary         (Bearer admin) counts and per-clip balance
+ *   GET  /api/admin/summary         (Bearer admin) progress: participants, answers per condition and sample
+ *   GET  /admin.html                the admin page (it asks for the admin token and calls the two above)
  * Every rejected request gets a 4xx JSON body {error, field, expected, found?, message} and changes nothing.
  */
 import { createHash, randomBytes, timingSafeEqual } from 'node:crypto';
@@ -17,9 +18,15 @@ import fastifyStatic from '@fastify/static';
 import Fastify, { type FastifyInstance, type FastifyReply, type FastifyRequest } from 'fastify';
 import type { z } from 'zod';
 import { assign, choosePattern, patternCount } from '../assignment.ts';
-import { type StudyManifest, stimulusIndex } from '../manifest.ts';
+import { designOf, type StudyManifest, stimulusIndex } from '../manifest.ts';
 import { describeIssue } from '../../formats/zod-issue.ts';
-import { createSessionBody, responseBody } from './api-schemas.ts';
+import {
+  type AdminSummary,
+  type ClientTrial,
+  createSessionBody,
+  responseBody,
+  type StudyInfo,
+} from '../api-schemas.ts';
 import { type Limit, RateLimiter } from './rate-limit.ts';
 import type { ExportRow, ParticipantRow, StudyStore } from './storage.ts';
 
@@ -147,23 +154,72 @@ export function exportCsv(rows: readonly ExportRow[]): string {
 }
 
 /** What the page needs for one trial (urls under /stimuli/; ids opaque). */
-function clientTrials(m: StudyManifest, p: ParticipantRow) {
+function clientTrials(m: StudyManifest, p: ParticipantRow): ClientTrial[] {
   const byId = new Map(m.samples.map((s) => [s.id, s]));
   return p.assignment.trials.map((t) => {
     const s = byId.get(t.sampleId)!;
+    const shown = t.stimuli.map((id) => s.stimuli.find((x) => x.id === id)!);
     return {
       index: t.index,
       sampleId: s.id,
       durationS: s.durationS,
-      audio: `/${s.audio}`,
+      // One sound per trial: a stimulus with its own sound (a source that makes sound) plays it.
+      audio: `/${shown[0].audio ?? s.audio}`,
       face: `/${s.face}`,
-      stimuli: t.stimuli.map((id) => ({ id, motion: `/${s.stimuli.find((x) => x.id === id)!.motion}` })),
+      stimuli: shown.map((x) => ({ id: x.id, motion: `/${x.motion}` })),
     };
   });
 }
 
+/** Progress for the admin page: participants, answers per condition and per sample. */
+function adminSummary(m: StudyManifest, store: StudyStore): AdminSummary {
+  const people = store.participants();
+  const finished = new Set(people.filter((p) => p.finishedAt).map((p) => p.id));
+  const rows = store.exportRows();
+  const first = m.questions[0].id;
+  const perCondition = new Map(m.conditions.map((c) => [c.id, { answers: 0, finishedAnswers: 0 }]));
+  const trials = new Map(m.samples.map((s) => [s.id, 0]));
+  const shown = new Map(m.samples.map((s) => [s.id, Object.fromEntries(s.stimuli.map((x) => [x.id, 0]))]));
+  const perClip: Record<string, number> = {};
+  let last: string | null = null;
+  for (const r of rows) {
+    const c = perCondition.get(r.condition);
+    if (c) {
+      c.answers++;
+      if (finished.has(r.participant)) c.finishedAnswers++;
+    }
+    if (r.question !== first) continue;
+    trials.set(r.sampleId, (trials.get(r.sampleId) ?? 0) + 1);
+    if (last === null || r.answeredAt > last) last = r.answeredAt;
+    if (!finished.has(r.participant)) continue;
+    const counts = shown.get(r.sampleId);
+    for (const id of r.shown.split(' ')) if (counts && id in counts) counts[id]++;
+    perClip[r.stimulusId] = (perClip[r.stimulusId] ?? 0) + 1;
+  }
+  const c = store.counts();
+  return {
+    study: m.name,
+    design: m.design,
+    participants: c.participants,
+    finished: c.finished,
+    simulated: people.filter((p) => p.simulated).length,
+    responses: c.responses,
+    answers: c.answers,
+    conditions: m.conditions.map((x) => ({ id: x.id, label: x.label, ...perCondition.get(x.id)! })),
+    samples: m.samples.map((s) => ({
+      id: s.id,
+      episode: `${s.episode.subject}/${s.episode.id}`,
+      trials: trials.get(s.id) ?? 0,
+      shown: shown.get(s.id) ?? {},
+    })),
+    ...(m.likert ? { ratingsPerClip: perClip } : {}),
+    lastAnswerAt: last,
+  };
+}
+
 export async function buildStudyServer(o: StudyServerOptions): Promise<FastifyInstance> {
   const m = o.manifest;
+  const design = designOf(m);
   const limits = o.limits ?? DEFAULT_LIMITS;
   const now = o.now ?? Date.now;
   const activeMs = o.activeMs ?? 2 * 3600_000;
@@ -278,14 +334,21 @@ export async function buildStudyServer(o: StudyServerOptions): Promise<FastifyIn
       );
   };
 
-  app.get('/api/study', async () => ({
-    name: m.name,
-    design: m.design,
-    trials: m.samples.length,
-    questions: m.questions.map((q) => ({ id: q.id, short: q.short, text: q.text })),
-    likert: m.likert,
-    simulatedCorpus: m.simulatedCorpus,
-  }));
+  app.get(
+    '/api/study',
+    async (): Promise<StudyInfo> => ({
+      name: m.name,
+      design: m.design,
+      renderer: design.renderer,
+      intro: design.intro,
+      watchTarget: design.watchTarget,
+      stimuliPerTrial: design.stimuliPerTrial,
+      trials: m.samples.length,
+      questions: m.questions.map((q) => ({ id: q.id, short: q.short, text: q.text })),
+      likert: m.likert,
+      simulatedCorpus: m.simulatedCorpus,
+    }),
+  );
 
   app.post('/api/sessions', async (req, reply) => {
     // Checked first, counted only once the session exists: a rejected sign-up uses no quota.
@@ -382,34 +445,24 @@ export async function buildStudyServer(o: StudyServerOptions): Promise<FastifyIn
           'an unknown question',
         );
     const sample = m.samples.find((s) => s.id === t.sampleId)!;
+    const shown = {
+      sampleId: t.sampleId,
+      stimuli: t.stimuli.map((id) => ({ id, condition: stimuli.get(id)!.condition })),
+    };
     const answers = qids.map((q) => {
       const v = b.answers[q];
       if (v === undefined) throw new ApiError(400, `answers.${q}`, 'an answer to every question', 'nothing');
-      if (m.design === 'pairwise') {
-        if (typeof v !== 'string' || !t.stimuli.includes(v))
-          throw new ApiError(
-            400,
-            `answers.${q}`,
-            `the id of one of the two animations shown: ${t.stimuli.join(' or ')}`,
-            JSON.stringify(v),
-          );
-        return { question: q, stimulusId: v, condition: stimuli.get(v)!.condition, value: null };
-      }
-      if (typeof v !== 'number')
-        throw new ApiError(400, `answers.${q}`, 'an integer rating 1..5', JSON.stringify(v));
-      const id = t.stimuli[0];
-      return {
-        question: q,
-        stimulusId: id,
-        condition: sample.stimuli.find((s) => s.id === id)!.condition,
-        value: v,
-      };
+      const r = design.answerSchema(t.stimuli, m).safeParse(v);
+      if (!r.success)
+        throw new ApiError(400, `answers.${q}`, describeIssue(r.error, v).expected, JSON.stringify(v));
+      return { question: q, ...design.storeAnswer(r.data, shown) };
     });
     const prev = o.store.response(p.id, b.trial);
     if (prev) {
+      // Compared as stored (the store gives back a value, or the stimulus id for a choice).
       const same =
         JSON.stringify(prev.stimuli) === JSON.stringify(b.stimuli) &&
-        qids.every((q) => prev.answers[q] === b.answers[q]);
+        answers.every((a) => prev.answers[a.question] === (a.value ?? a.stimulusId));
       if (same) {
         limiter.hit(`token:${p.id}`, limits.responsesPerToken, now());
         return reply.code(200).send({ saved: false, duplicate: true, trial: b.trial });
@@ -478,20 +531,9 @@ export async function buildStudyServer(o: StudyServerOptions): Promise<FastifyIn
     };
   });
 
-  app.get('/api/admin/summary', async (req) => {
+  app.get('/api/admin/summary', async (req): Promise<AdminSummary> => {
     requireAdmin(req);
-    // Likert balance: how often each clip has been rated (first question), finished participants only.
-    const finished = new Set(
-      o.store
-        .participants()
-        .filter((p) => p.finishedAt)
-        .map((p) => p.id),
-    );
-    const perClip: Record<string, number> = {};
-    for (const r of o.store.exportRows())
-      if (r.question === m.questions[0].id && finished.has(r.participant))
-        perClip[r.stimulusId] = (perClip[r.stimulusId] ?? 0) + 1;
-    return { ...o.store.counts(), ...(m.design === 'likert' ? { ratingsPerClip: perClip } : {}) };
+    return adminSummary(m, o.store);
   });
 
   await app.register(fastifyStatic, {
@@ -507,7 +549,7 @@ export async function buildStudyServer(o: StudyServerOptions): Promise<FastifyIn
       root: path.resolve(o.pageDir),
       index: 'study.html',
       dotfiles: 'deny',
-      allowedPath: (p) => p === '/' || p === '/study.html' || p.startsWith('/assets/'),
+      allowedPath: (p) => p === '/' || p === '/study.html' || p === '/admin.html' || p.startsWith('/assets/'),
     });
   } else {
     app.get('/', async (_req, reply) =>
