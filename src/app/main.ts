@@ -3,6 +3,7 @@ import type { FaceTrack } from '../face/face-shapes.ts';
 import { readLaughTextGrid } from '../formats/laugh-textgrid.ts';
 import { readMotionCsv } from '../formats/motion-csv.ts';
 import { AudioClockedPlayer } from '../render/audio-clocked-player.ts';
+import { describeAvatar, detectedFacingLabel, facingChoice, parseAvatarMap } from './avatar-panel.ts';
 import { bvhText, curvesJson, download, gltfBinary, recordWebm, textGridText } from './exports.ts';
 import { LiveSession } from './live.ts';
 import { PipelineClient } from './pipeline-client.ts';
@@ -81,6 +82,8 @@ const ui = {
   avatar: $<HTMLInputElement>('avatar'),
   avatarMap: $<HTMLInputElement>('avatar-map'),
   avatarReset: $<HTMLButtonElement>('avatar-reset'),
+  avatarFacing: $<HTMLSelectElement>('avatar-facing'),
+  avatarNote: $<HTMLParagraphElement>('avatar-note'),
   exports: {
     bvh: $<HTMLButtonElement>('export-bvh'),
     gltf: $<HTMLButtonElement>('export-gltf'),
@@ -580,23 +583,36 @@ ui.avatar.addEventListener(
   guard(async () => {
     const f = ui.avatar.files?.[0];
     if (!f) return;
-    const mapping = Object.fromEntries(
-      ui.avatarMap.value
-        .split(',')
-        .map((kv) => kv.split('=').map((s) => s.trim()))
-        .filter((kv) => kv.length === 2 && kv[0] && kv[1]),
-    );
+    const { unknown, ...options } = parseAvatarMap(ui.avatarMap.value);
     const avatar = await busy('loading avatar', async () =>
-      loadAvatar(await f.arrayBuffer(), f.name, mapping),
+      loadAvatar(await f.arrayBuffer(), f.name, options),
     );
     view.setAvatar(avatar);
+    ui.avatarFacing.disabled = false;
+    ui.avatarFacing.options[0].textContent = detectedFacingLabel(avatar);
+    ui.avatarFacing.value = 'auto';
     showTakes();
-    const roles = Object.keys(avatar.rig.bones).join(', ');
-    say(`${f.name}: driving ${roles}; ${avatar.rig.face.length} face channels.`);
+    showAvatar(f.name, unknown);
   }),
 );
+/** The status and the note under the avatar controls: how it stands, what the laugh drives. */
+function showAvatar(name: string, unknown: string[] = []): void {
+  const a = view.currentAvatar;
+  if (!a) return;
+  const d = describeAvatar(a);
+  const ignored = unknown.length ? `; not a bone role or face shape, ignored: ${unknown.join(', ')}` : '';
+  ui.avatarNote.textContent = `${d.pose}. ${d.face}${ignored}.`;
+  say(`${name}: ${d.pose}; ${d.bones}; ${d.face}.`);
+}
+ui.avatarFacing.addEventListener('change', () => {
+  view.setAvatarYaw(facingChoice(ui.avatarFacing.value));
+  showTakes();
+  showAvatar(view.avatarName ?? 'avatar');
+});
 ui.avatarReset.addEventListener('click', () => {
   view.setAvatar(null);
+  ui.avatarFacing.disabled = true;
+  ui.avatarNote.textContent = '';
   showTakes();
   say('Back to our character.');
 });

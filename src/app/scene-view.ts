@@ -3,7 +3,8 @@ import type { AudioFeatures, Motion } from '../core/types.ts';
 import type { FaceTrack } from '../face/face-shapes.ts';
 import { buildCharacter, type Character, PALETTES } from '../render/character.ts';
 import { buildLaughClip } from '../render/clip.ts';
-import { type Rig, type Role, rigFromObject } from '../render/rig.ts';
+import { type FaceReport, faceReport, StandingAvatar } from '../render/avatar.ts';
+import { type Rig, type RigOptions, rigFromObject } from '../render/rig.ts';
 import { Stage } from '../render/stage.ts';
 
 /** One or two laughing figures on the stage: our characters, or a user's avatar in the first slot. */
@@ -20,6 +21,10 @@ export interface Take {
 export interface Avatar {
   root: THREE.Object3D;
   rig: Rig;
+  /** How it stands: detected facing, the turn, arms relaxed (src/render/avatar.ts). */
+  standing: StandingAvatar;
+  /** Which of its expressions the laugh drives. */
+  face: FaceReport;
   /** Called every frame (e.g. VRM expression/spring updates). */
   update?: (dt: number) => void;
   name: string;
@@ -49,6 +54,18 @@ export class SceneView {
   setAvatar(avatar: Avatar | null): void {
     this.avatar = avatar;
     this.setTakes(this.lastTakes);
+  }
+
+  /** Turns the avatar (radians about +Y from as loaded, or 'auto' = the detected facing). */
+  setAvatarYaw(yaw: number | 'auto'): void {
+    if (!this.avatar) return;
+    for (const s of this.slots) s.mixer.stopAllAction();
+    this.avatar.rig = this.avatar.standing.setYaw(yaw);
+    this.setTakes(this.lastTakes);
+  }
+
+  get currentAvatar(): Avatar | null {
+    return this.avatar;
   }
 
   get avatarName(): string | null {
@@ -112,11 +129,14 @@ export class SceneView {
   }
 }
 
-/** Loads a glTF/GLB (or VRM) avatar, scales it to our character's height and finds its rig. */
+/**
+ * Loads a glTF/GLB (or VRM) avatar and stands it on our stage (src/render/avatar.ts, shared with
+ * laughmotion/three): turned to face the camera, arms relaxed, 1.75 m tall, its rig and face found.
+ */
 export async function loadAvatar(
   bytes: ArrayBuffer,
   name: string,
-  mapping?: Partial<Record<Role, string>>,
+  options: RigOptions = {},
 ): Promise<Avatar> {
   const [{ GLTFLoader }, vrmLib] = await Promise.all([
     import('three/examples/jsm/loaders/GLTFLoader.js'),
@@ -126,54 +146,24 @@ export async function loadAvatar(
   loader.register((parser) => new vrmLib.VRMLoaderPlugin(parser));
   const gltf = await loader.parseAsync(bytes, '');
   const vrm = gltf.userData.vrm as import('@pixiv/three-vrm').VRM | undefined;
-  const root = vrm ? vrm.scene : gltf.scene;
+  const model = vrm ? vrm.scene : gltf.scene;
   if (vrm) vrmLib.VRMUtils.rotateVRM0(vrm);
-  root.traverse((o) => {
+  model.traverse((o) => {
     o.castShadow = true;
     (o as THREE.Mesh).frustumCulled = false;
   });
-  // Scale to about 1.75 m and stand on the floor.
-  const wrapper = new THREE.Group();
-  wrapper.name = `avatar-${name}`;
-  wrapper.add(root);
-  wrapper.updateMatrixWorld(true);
-  const box = new THREE.Box3().setFromObject(root);
-  const h = Math.max(1e-6, box.max.y - box.min.y);
-  const s = 1.75 / h;
-  root.scale.multiplyScalar(s);
-  root.position.y -= box.min.y * s;
-  wrapper.updateMatrixWorld(true);
-  let rig: Rig;
-  if (vrm) {
-    const node = (b: import('@pixiv/three-vrm').VRMHumanBoneName) => vrm.humanoid.getNormalizedBoneNode(b);
-    const names: Partial<Record<Role, string>> = {};
-    for (const [role, bone] of [
-      ['torso', 'spine'],
-      ['head', 'head'],
-      ['leftShoulder', 'leftShoulder'],
-      ['rightShoulder', 'rightShoulder'],
-      ['leftUpperArm', 'leftUpperArm'],
-      ['rightUpperArm', 'rightUpperArm'],
-      ['leftLowerArm', 'leftLowerArm'],
-      ['rightLowerArm', 'rightLowerArm'],
-    ] as const) {
-      const n = node(bone);
-      if (n) names[role] = n.name;
-    }
-    rig = rigFromObject(wrapper, { mapping: { ...names, ...mapping } });
-    const em = vrm.expressionManager;
-    if (em) {
-      const add = (shape: import('../face/face-shapes.ts').FaceShape, expr: string, gain: number) => {
-        const track = em.getExpressionTrackName(expr);
-        if (track) rig.face.push({ track, shape, gain });
-      };
-      add('jawOpen', 'aa', 0.8);
-      add('mouthSmileLeft', 'happy', 1);
-      add('eyeBlinkLeft', 'blinkLeft', 1);
-      add('eyeBlinkRight', 'blinkRight', 1);
-    }
-  } else rig = rigFromObject(wrapper, { mapping });
+  const standing = new StandingAvatar(model, { ...options, vrm: vrm ?? null });
+  standing.root.name = `avatar-${name}`;
+  const rig = standing.rig;
   if (!rig.bones.head && !rig.bones.torso)
     throw new Error(`${name}: no head or spine bone found (give a mapping, e.g. head=Bone_12)`);
-  return { root: wrapper, rig, name, update: vrm ? (dt) => vrm.update(dt) : undefined };
+  const vrmExpressions = vrm?.expressionManager?.expressions.map((e) => e.expressionName) ?? [];
+  return {
+    root: standing.root,
+    rig,
+    name,
+    standing,
+    face: faceReport(standing.root, rig, vrmExpressions),
+    update: vrm ? (dt) => vrm.update(dt) : undefined,
+  };
 }

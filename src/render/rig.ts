@@ -79,7 +79,8 @@ export interface RigOptions {
 
 const sanitize = (name: string): string => THREE.PropertyBinding.sanitizeNodeName(name);
 
-function nodeIdOf(root: THREE.Object3D, node: THREE.Object3D): string {
+/** The node's id in track names under `root`: its name when unique there and track-safe, else its uuid. */
+export function nodeIdOf(root: THREE.Object3D, node: THREE.Object3D): string {
   if (!node.name || sanitize(node.name) !== node.name) return node.uuid;
   let count = 0;
   root.traverse((o) => {

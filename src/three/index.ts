@@ -21,7 +21,9 @@ export {
 export {
   attach,
   loadAvatar,
+  type AttachOptions,
   type AttachSource,
+  type TargetFacing,
   type GltfLike,
   type LaughTarget,
   type VrmLike,
@@ -50,6 +52,13 @@ export {
   type RigOptions,
   type Role,
 } from '../render/rig.ts';
+export {
+  avatarRig,
+  faceReport,
+  StandingAvatar,
+  type FaceReport,
+  type StandOptions,
+} from '../render/avatar.ts';
 export { breathing, buildLaughClip, type ClipOptions } from '../render/clip.ts';
 export { AudioClockedPlayer, type PlayerOptions } from '../render/audio-clocked-player.ts';
 export type { Laugh, LaughOptions } from '../laugh.ts';

@@ -4,18 +4,11 @@
  * their own clips.
  */
 import * as THREE from 'three';
-import type { FaceShape } from '../face/face-shapes.ts';
-import { type Rig, type RigOptions, type Role, rigFromObject } from '../render/rig.ts';
+import { avatarRig, type VrmLike } from '../render/avatar.ts';
+import { bodyFrame, type FacingCue, faceHeadForward, facingYaw, relaxArms } from '../render/avatar-pose.ts';
+import type { Rig, RigOptions } from '../render/rig.ts';
 
-/** What laughmotion uses of a VRM (@pixiv/three-vrm's VRM satisfies it; no import needed). */
-export interface VrmLike {
-  scene: THREE.Object3D;
-  humanoid: {
-    getNormalizedBoneNode(name: 'spine' | 'head' | 'leftShoulder' | 'rightShoulder'): THREE.Object3D | null;
-  };
-  expressionManager?: { getExpressionTrackName(name: string): string | null } | null;
-  update(delta: number): void;
-}
+export type { VrmLike } from '../render/avatar.ts';
 
 /** A loaded glTF ({ scene, userData }), e.g. from GLTFLoader.loadAsync. */
 export interface GltfLike {
@@ -25,6 +18,22 @@ export interface GltfLike {
 
 export type AttachSource = THREE.Object3D | GltfLike | VrmLike;
 
+export interface AttachOptions extends RigOptions {
+  /**
+   * Put the avatar in a relaxed rest pose first (arms down from a T/A-pose, a backwards-resting head
+   * turned to face forward; src/render/avatar-pose.ts) and report its facing. Default false: the
+   * object is used as it stands.
+   */
+  relax?: boolean;
+}
+
+export interface TargetFacing {
+  yaw: number;
+  cue: FacingCue;
+  /** Degrees the head was turned to face where the body faces. */
+  headTurn: number;
+}
+
 export interface LaughTarget {
   /** The object the clips bind to (the mixer's root). */
   root: THREE.Object3D;
@@ -32,6 +41,8 @@ export interface LaughTarget {
   mixer: THREE.AnimationMixer;
   /** The VRM behind it, if any. */
   vrm: VrmLike | null;
+  /** With `relax`: the turn about +Y (radians) that would face it to +Z, and what it was read from. */
+  facing: TargetFacing | null;
   /** Advances the mixer (and the VRM's expressions and springs): call once per frame. */
   update(delta: number): void;
 }
@@ -40,45 +51,27 @@ const isVrm = (s: AttachSource): s is VrmLike =>
   typeof (s as VrmLike).humanoid?.getNormalizedBoneNode === 'function' && (s as VrmLike).scene !== undefined;
 const isObject3D = (s: AttachSource): s is THREE.Object3D => (s as THREE.Object3D).isObject3D === true;
 
-/** VRM expressions standing in for our ARKit face shapes, with their gains. */
-const VRM_FACE: [FaceShape, string, number][] = [
-  ['jawOpen', 'aa', 0.8],
-  ['mouthSmileLeft', 'happy', 1],
-  ['eyeBlinkLeft', 'blinkLeft', 1],
-  ['eyeBlinkRight', 'blinkRight', 1],
-];
-
 /**
  * Finds the torso, head and shoulder bones and the face (ARKit-named morph targets, or VRM
  * expressions) of `source`, which must be in its rest pose. A glTF whose userData holds a VRM
  * (GLTFLoader with three-vrm's VRMLoaderPlugin) is treated as that VRM.
  */
-export function attach(source: AttachSource, options: RigOptions = {}): LaughTarget {
+export function attach(source: AttachSource, options: AttachOptions = {}): LaughTarget {
   let vrm: VrmLike | null = null;
   if (isVrm(source)) vrm = source;
   else if (!isObject3D(source) && source.userData?.vrm && isVrm(source.userData.vrm as AttachSource))
     vrm = source.userData.vrm as VrmLike;
   const root = vrm ? vrm.scene : isObject3D(source) ? source : source.scene;
-  let rig: Rig;
-  if (vrm) {
-    const names: Partial<Record<Role, string>> = {};
-    for (const [role, bone] of [
-      ['torso', 'spine'],
-      ['head', 'head'],
-      ['leftShoulder', 'leftShoulder'],
-      ['rightShoulder', 'rightShoulder'],
-    ] as const) {
-      const node = vrm.humanoid.getNormalizedBoneNode(bone);
-      if (node) names[role] = node.name;
-    }
-    rig = rigFromObject(root, { ...options, mapping: { ...names, ...options.mapping } });
-    const em = vrm.expressionManager;
-    if (em)
-      for (const [shape, expression, gain] of VRM_FACE) {
-        const track = em.getExpressionTrackName(expression);
-        if (track) rig.face.push({ track, shape, gain });
-      }
-  } else rig = rigFromObject(root, options);
+  let facing: TargetFacing | null = null;
+  if (options.relax) {
+    // Lower T/A-pose arms and turn a backwards-resting head before the rest pose is recorded.
+    const found = avatarRig(root, { ...options, vrm });
+    const frame = bodyFrame(root, found);
+    const headTurn = faceHeadForward(found, frame);
+    relaxArms(found, frame);
+    facing = { yaw: facingYaw(frame), cue: frame.cue, headTurn };
+  }
+  const rig = avatarRig(root, { ...options, vrm });
   if (!rig.bones.head && !rig.bones.torso)
     throw new Error(
       `${root.name || 'object'}: no head or spine bone found (give a mapping, e.g. { mapping: { head: 'Bone_12' } })`,
@@ -90,6 +83,7 @@ export function attach(source: AttachSource, options: RigOptions = {}): LaughTar
     rig,
     mixer,
     vrm,
+    facing,
     update(delta: number): void {
       mixer.update(delta);
       v?.update(delta);
@@ -103,7 +97,7 @@ export function attach(source: AttachSource, options: RigOptions = {}): LaughTar
  */
 export async function loadAvatar(
   url: string | URL,
-  options: RigOptions & { loader?: { loadAsync(url: string): Promise<GltfLike> } } = {},
+  options: AttachOptions & { loader?: { loadAsync(url: string): Promise<GltfLike> } } = {},
 ): Promise<LaughTarget> {
   let loader = options.loader;
   if (!loader) {

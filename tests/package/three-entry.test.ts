@@ -120,6 +120,8 @@ describe('laughmotion/three', () => {
 
   it('attaches to a VRM: humanoid bones and expressions, and updates it every frame', () => {
     const character = buildCharacter();
+    // A VRM's meshes seldom carry the ARKit name (when they do, the ARKit morph is used, not both).
+    delete character.face.morphTargetDictionary!.jawOpen;
     let updated = 0;
     const vrm: VrmLike = {
       scene: character.root,
