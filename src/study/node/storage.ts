@@ -15,7 +15,7 @@
  * and gender, timestamps, and the answers. No IP address, user agent or free text.
  */
 import { existsSync, readFileSync, truncateSync } from 'node:fs';
-import initSqlJs, { type Database, type SqlValue } from 'sql.js';
+import initSqlJs, { type Database, type SqlValue, type Statement } from 'sql.js';
 import type { Assignment } from '../assignment.ts';
 import type { ConditionId } from '../manifest.ts';
 import type { QuestionId } from '../questions.ts';
@@ -131,6 +131,7 @@ export class StudyStore {
   private snapshotting: Promise<void> | null = null;
   /** Bumped by every synchronous write of the file, so an older background snapshot never replaces it. */
   private fileGeneration = 0;
+  private readonly stmts = new Map<string, Statement>();
   private snapshotFailing = false;
   private closed = false;
   snapshotMs = DEFAULT_SNAPSHOT_MS;
@@ -207,7 +208,7 @@ export class StudyStore {
   }
 
   private setMeta(key: string, value: string): void {
-    this.db.run(
+    this.run(
       'INSERT INTO meta(key, value) VALUES (?, ?) ON CONFLICT(key) DO UPDATE SET value = excluded.value',
       [key, value],
     );
@@ -291,7 +292,7 @@ export class StudyStore {
   private apply(ev: StudyEvent): void {
     if (ev.type === 'participant') {
       const r = ev.row;
-      this.db.run(
+      this.run(
         'INSERT INTO participants(id, token_hash, pattern, assignment, created_at, age, gender, simulated) VALUES (?,?,?,?,?,?,?,?)',
         [
           r.id,
@@ -306,7 +307,7 @@ export class StudyStore {
       );
     } else if (ev.type === 'response') {
       const x = ev.response;
-      this.db.run(
+      this.run(
         'INSERT INTO responses(participant_id, trial, sample_id, stimuli, plays, elapsed_ms, server_elapsed_ms, duration_ms, created_at) VALUES (?,?,?,?,?,?,?,?,?)',
         [
           x.participant,
@@ -321,12 +322,12 @@ export class StudyStore {
         ],
       );
       for (const a of x.answers)
-        this.db.run(
+        this.run(
           'INSERT INTO answers(participant_id, trial, question, stimulus_id, condition, value) VALUES (?,?,?,?,?,?)',
           [x.participant, x.trial, a.question, a.stimulusId, a.condition, a.value],
         );
     } else {
-      this.db.run('UPDATE participants SET finished_at = ?, completion_code = ? WHERE id = ?', [
+      this.run('UPDATE participants SET finished_at = ?, completion_code = ? WHERE id = ?', [
         ev.at,
         ev.completionCode,
         ev.participant,
@@ -392,6 +393,7 @@ export class StudyStore {
     const seq = this.seq;
     const gen = this.fileGeneration;
     const bytes = this.db.export();
+    this.exported();
     try {
       const written = await writeFileAtomic(this.file, bytes, () => gen === this.fileGeneration);
       if (!written) return;
@@ -418,6 +420,7 @@ export class StudyStore {
   /** Back to the last state that was persisted. */
   private reload(): void {
     this.db.close();
+    this.exported();
     this.db = this.persisted ? new this.sql.Database(this.persisted) : new this.sql.Database();
     this.db.exec(SCHEMA);
     this.seq = Number(this.meta().last_seq ?? 0);
@@ -426,6 +429,7 @@ export class StudyStore {
   /** Writes the database file now (synchronously); throws when it cannot. */
   persist(): void {
     const bytes = this.db.export();
+    this.exported();
     this.fileGeneration++;
     writeFileAtomicSync(this.file, bytes);
     this.unsnapshotted = 0;
@@ -433,15 +437,41 @@ export class StudyStore {
     if (!this.journal) this.persisted = bytes;
   }
 
+  /**
+   * The prepared statement of `sql`, compiled once (compiling costs more than running one). sql.js
+   * frees every statement when the database is exported or closed: `exported()` forgets them.
+   */
+  private stmt(sql: string): Statement {
+    let st = this.stmts.get(sql);
+    if (!st) {
+      st = this.db.prepare(sql);
+      this.stmts.set(sql, st);
+    }
+    return st;
+  }
+
+  private exported(): void {
+    this.stmts.clear();
+  }
+
+  private run(sql: string, params: SqlValue[]): void {
+    const st = this.stmt(sql);
+    try {
+      st.run(params);
+    } finally {
+      st.reset();
+    }
+  }
+
   private rows<T>(sql: string, params: SqlValue[] = []): T[] {
-    const st = this.db.prepare(sql);
+    const st = this.stmt(sql);
     try {
       st.bind(params);
       const out: T[] = [];
       while (st.step()) out.push(st.getAsObject() as T);
       return out;
     } finally {
-      st.free();
+      st.reset();
     }
   }
 
@@ -595,5 +625,6 @@ export class StudyStore {
       }
     this.closed = true;
     this.db.close();
+    this.exported();
   }
 }
