@@ -3,6 +3,7 @@ import type { FaceTrack } from '../face/face-shapes.ts';
 import { readLaughTextGrid } from '../formats/laugh-textgrid.ts';
 import { readMotionCsv } from '../formats/motion-csv.ts';
 import { AudioClockedPlayer } from '../render/audio-clocked-player.ts';
+import { checkLaughter, describeLaughterCheck, type LaughterCheck } from '../analysis/laughter-check.ts';
 import { describeAvatar, detectedFacingLabel, facingChoice, parseAvatarMap } from './avatar-panel.ts';
 import { bvhText, curvesJson, download, gltfBinary, recordWebm, textGridText } from './exports.ts';
 import { LiveSession } from './live.ts';
@@ -68,6 +69,7 @@ const ui = {
   scrub: $<HTMLInputElement>('scrub'),
   time: $<HTMLOutputElement>('time'),
   status: $<HTMLParagraphElement>('status'),
+  laughCheck: $<HTMLParagraphElement>('laugh-check'),
   alert: $<HTMLDivElement>('alert'),
   alertText: $<HTMLSpanElement>('alert-text'),
   alertClose: $<HTMLButtonElement>('alert-close'),
@@ -102,6 +104,8 @@ const live = new LiveSession(ctx, client);
 let status: PipelineStatus | null = null;
 let source: Source | null = null;
 let analysis: AnalysisResult | null = null;
+/** How much of the loaded sound looks like laughter (src/analysis/laughter-check.ts). */
+let laughCheck: LaughterCheck | null = null;
 let takes: DemoTake[] = [];
 let samples: SampleInfo[] = [];
 let firstFrameMarked = false;
@@ -115,6 +119,7 @@ function say(text: string, error = false): void {
   // An error stays over the stage until dismissed or superseded by the next result.
   ui.alertText.textContent = error ? text : '';
   ui.alert.hidden = !error;
+  ui.alert.classList.remove('warn');
   if (error) console.warn(text);
 }
 
@@ -153,6 +158,20 @@ function showSourceInMenu(label: string, sampleId?: string): void {
   ui.sample.value = '';
   // Nothing to (re)load from the menu until a sample is picked.
   ui.loadSample.disabled = true;
+}
+
+/** The laughter check under the status; a sound that is not (mostly) laughter is also said over the stage. */
+function showLaughCheck(): void {
+  const c = laughCheck;
+  const text = c ? describeLaughterCheck(c) : '';
+  const doubtful = !!c && c.verdict !== 'laughter';
+  ui.laughCheck.textContent = text;
+  ui.laughCheck.classList.toggle('warn', doubtful);
+  if (doubtful && ui.alert.hidden) {
+    ui.alertText.textContent = text;
+    ui.alert.hidden = false;
+    ui.alert.classList.add('warn');
+  }
 }
 
 async function busy<T>(label: string, job: () => Promise<T>): Promise<T> {
@@ -245,6 +264,8 @@ async function analyse(): Promise<void> {
   performance.mark('laugh:analysis-start');
   analysis = await busy('analysing', () => client.analyze(src.audio, src.name, phones, progress));
   performance.mark('laugh:analysis-end');
+  laughCheck = checkLaughter(analysis.features);
+  showLaughCheck();
   await makeTakes();
 }
 
@@ -311,6 +332,7 @@ async function makeTakes(): Promise<void> {
   say(
     `${source.name}: ${analysis.phones.length} phones (${phonesNote}); ${takes.map((t) => t.label).join(' vs ')}, seed ${seed}.`,
   );
+  showLaughCheck();
   player.seek(Math.min(at, player.duration));
   if (wasPlaying) await player.play();
 }
