@@ -203,7 +203,8 @@ function rotateWorld(bone: THREE.Object3D, r: THREE.Quaternion): void {
 /**
  * A head whose face looks more than 100 degrees away from the body's forward in the rest pose (a
  * rig whose head bone rests turned round; its clips turn it back) is turned about `up` to face
- * forward. Returns the turn in degrees (0 when nothing was done).
+ * forward (by exactly half a turn when it is within 20 degrees of one). Returns the turn in degrees
+ * (0 when nothing was done).
  */
 export function faceHeadForward(rig: Rig, frame: BodyFrame): number {
   const head = rig.bones.head?.bone;
@@ -211,7 +212,9 @@ export function faceHeadForward(rig: Rig, frame: BodyFrame): number {
   const cos = THREE.MathUtils.clamp(frame.face.dot(frame.forward), -1, 1);
   if (Math.acos(cos) < (100 * Math.PI) / 180) return 0;
   const sign = Math.sign(frame.face.clone().cross(frame.forward).dot(frame.up)) || 1;
-  const angle = sign * Math.acos(cos);
+  // The face's own centre is seldom exactly on the head's axis: a turn near half a turn is half a turn.
+  const raw = Math.acos(cos);
+  const angle = sign * (raw > (160 * Math.PI) / 180 ? Math.PI : raw);
   rotateWorld(head, new THREE.Quaternion().setFromAxisAngle(frame.up, angle));
   frame.face = frame.forward.clone();
   return (angle * 180) / Math.PI;

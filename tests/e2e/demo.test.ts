@@ -665,6 +665,61 @@ describe('demo page', () => {
     await page.dispatchEvent('#seed', 'change');
   });
 
+  it('flags pink noise before animating it: the laughter check says it is noise, over the stage', async () => {
+    const rate = 16000;
+    const x = new Float32Array(12 * rate);
+    // Pink noise (Paul Kellett's filter) on a seeded LCG.
+    let seed = 7;
+    let [b0, b1, b2, b3, b4, b5, b6] = [0, 0, 0, 0, 0, 0, 0];
+    for (let i = 0; i < x.length; i++) {
+      seed = (seed * 1664525 + 1013904223) >>> 0;
+      const w = seed / 2 ** 31 - 1;
+      b0 = 0.99886 * b0 + w * 0.0555179;
+      b1 = 0.99332 * b1 + w * 0.0750759;
+      b2 = 0.969 * b2 + w * 0.153852;
+      b3 = 0.8665 * b3 + w * 0.3104856;
+      b4 = 0.55 * b4 + w * 0.5329522;
+      b5 = -0.7616 * b5 - w * 0.016898;
+      x[i] = 0.05 * (b0 + b1 + b2 + b3 + b4 + b5 + b6 + w * 0.5362);
+      b6 = w * 0.115926;
+    }
+    const file = path.join(tmp, 'pink-noise.wav');
+    fs.writeFileSync(file, encodeWav({ sampleRate: rate, channels: [x] }, { bitDepth: 16 }));
+    await page.evaluate(() => window.scrollTo(0, 0));
+    await page.setInputFiles('#upload', file);
+    await page.waitForFunction(
+      () => /does not look like laughter/.test(document.getElementById('laugh-check')?.textContent ?? ''),
+      null,
+      { timeout: 60_000 },
+    );
+    expect(await page.textContent('#laugh-check')).toMatch(/\(0% of it does; it looks like noise\)/);
+    // Said over the stage as a warning (not an error), in sight, and it stays once the takes are made.
+    await page.waitForFunction(
+      () => (globalThis as unknown as { laughDemo: Demo }).laughDemo.analysis?.duration > 11.9,
+      null,
+      { timeout: 60_000 },
+    );
+    await page.waitForFunction(
+      () => /pink-noise\.wav: \d+ phones/.test(document.getElementById('status')?.textContent ?? ''),
+      null,
+      { timeout: 60_000 },
+    );
+    expect(await page.isVisible('#alert')).toBe(true);
+    expect(await page.getAttribute('#alert', 'class')).toMatch(/warn/);
+    expect(await page.textContent('#alert')).toMatch(/not look like laughter.*noise/);
+    const box = (await page.locator('#alert').boundingBox())!;
+    expect(box.y + box.height).toBeLessThan(page.viewportSize()!.height);
+    await shot(page, '04c-noise-flagged');
+    // A laugh again: the check passes and the warning goes.
+    await page.selectOption('#sample', { index: 1 });
+    await page.waitForFunction(
+      () => /looks like laughter\.$/.test(document.getElementById('laugh-check')?.textContent ?? ''),
+      null,
+      { timeout: 60_000 },
+    );
+    expect(await page.isVisible('#alert')).toBe(false);
+  }, 120_000);
+
   it('retargets onto an avatar the test builds (Mixamo names, odd rest pose) and onto RobotExpressive', async () => {
     const glbFile = path.join(tmp, 'test-avatar.glb');
     fs.writeFileSync(glbFile, await testAvatarGlb());
@@ -711,6 +766,118 @@ describe('demo page', () => {
     }
     await page.click('#avatar-reset');
   });
+
+  it('turns RobotExpressive to face the camera, arms down, framed, and lets the visitor turn it', async () => {
+    const robot = path.resolve(REPO, '../shared/avatars/RobotExpressive.glb');
+    await page.fill('#avatar-map', 'jawOpen=Surprised');
+    await page.setInputFiles('#avatar', robot);
+    await page.waitForFunction(
+      () => (document.getElementById('status')?.textContent ?? '').startsWith('RobotExpressive.glb'),
+      null,
+      { timeout: 30_000 },
+    );
+    /** Where the face looks (from the head to its expression mesh) against the way to the camera. */
+    const pose = () =>
+      page.evaluate(() => {
+        type V = {
+          x: number;
+          y: number;
+          z: number;
+          clone(): V;
+          sub(v: V): V;
+          normalize(): V;
+          dot(v: V): number;
+          project(c: unknown): V;
+        };
+        type O = {
+          isMesh?: boolean;
+          morphTargetDictionary?: Record<string, number>;
+          geometry: { computeBoundingBox(): void; boundingBox: { getCenter(v: V): V } };
+          localToWorld(v: V): V;
+          getWorldPosition(v: V): V;
+          position: V;
+        };
+        const d = (
+          globalThis as unknown as {
+            laughDemo: {
+              view: {
+                stage: { camera: { position: V } };
+                rigs(): {
+                  root: { traverse(f: (o: O) => void): void };
+                  bones: Record<string, { bone: O } | undefined>;
+                }[];
+              };
+            };
+          }
+        ).laughDemo;
+        const rig = d.view.rigs()[0];
+        const cam = d.view.stage.camera;
+        const at = (o: O) => o.getWorldPosition(o.position.clone());
+        const head = at(rig.bones.head!.bone);
+        const faces: V[] = [];
+        rig.root.traverse((o) => {
+          if (!o.isMesh || !o.morphTargetDictionary) return;
+          o.geometry.computeBoundingBox();
+          faces.push(o.localToWorld(o.geometry.boundingBox.getCenter(o.position.clone())));
+        });
+        // The face: the expression mesh lying farthest out from the head's centre (eyes and brows).
+        const out = (f: V) => Math.hypot(f.x - head.x, f.z - head.z);
+        const face = faces.reduce((p, f) => (out(f) > out(p) ? f : p));
+        const look = face.clone().sub(head);
+        look.y = 0;
+        const toCam = cam.position.clone().sub(head);
+        toCam.y = 0;
+        const canvas = document.getElementById('canvas') as HTMLCanvasElement;
+        const screen = (v: V) => {
+          const q = v.clone().project(cam);
+          return [((q.x + 1) / 2) * canvas.clientWidth, ((1 - q.y) / 2) * canvas.clientHeight];
+        };
+        const arm = (side: string) => {
+          const u = at(rig.bones[`${side}UpperArm`]!.bone);
+          const l = at(rig.bones[`${side}LowerArm`]!.bone);
+          const seg = l.clone().sub(u);
+          return -seg.y / Math.hypot(seg.x, seg.y, seg.z);
+        };
+        return {
+          facing: look.normalize().dot(toCam.normalize()),
+          armsDown: [arm('left'), arm('right')],
+          head: screen(head),
+          shoulders: [screen(at(rig.bones.leftUpperArm!.bone)), screen(at(rig.bones.rightUpperArm!.bone))],
+          size: [canvas.clientWidth, canvas.clientHeight],
+        };
+      });
+    await demo(page, (d) => d.player.seek(0));
+    const front = await pose();
+    await shot(page, '06b-avatar-robot-facing');
+    // Its face looks at the camera (the stage's slight 3/4 turn aside), not away from it.
+    expect(front.facing).toBeGreaterThan(0.7);
+    // Arms hang (the upper arms point mostly down), not held out level.
+    for (const a of front.armsDown) expect(a).toBeGreaterThan(0.8);
+    // Head and both shoulders in the picture.
+    for (const [x, y] of [front.head, ...front.shoulders]) {
+      expect(x).toBeGreaterThan(0);
+      expect(x).toBeLessThan(front.size[0]);
+      expect(y).toBeGreaterThan(0);
+      expect(y).toBeLessThan(front.size[1]);
+    }
+    const status = (await page.textContent('#status')) ?? '';
+    expect(status).toMatch(/turned 0° to face the camera \(read from its left and right bones\)/);
+    expect(status).toMatch(/head turned 180° to face forward, arms lowered to rest/);
+    const note = (await page.textContent('#avatar-note')) ?? '';
+    expect(note).toMatch(/face: jawOpen <- Surprised \(not used: Angry, Sad\)/);
+    expect(await page.textContent('#avatar-facing option[value="auto"]')).toMatch(/turned 0°/);
+    // The face morph plays: the jaw track drives Surprised on its head meshes.
+    expect(await demo(page, (d) => d.view.rigs()[0].face.length)).toBe(3);
+    // Turned round by hand: the face looks away; back to the detected facing.
+    await page.selectOption('#avatar-facing', '180');
+    expect((await pose()).facing).toBeLessThan(-0.7);
+    expect(await page.textContent('#status')).toMatch(/turned 180° by hand/);
+    await page.selectOption('#avatar-facing', 'auto');
+    expect((await pose()).facing).toBeGreaterThan(0.7);
+    await page.fill('#avatar-map', '');
+    await page.click('#avatar-reset');
+    expect(await page.isDisabled('#avatar-facing')).toBe(true);
+  }, 60_000);
 
   it('fits 1920x1080 and a 390x844 phone', async () => {
     for (const [w, h] of [
