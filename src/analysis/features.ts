@@ -2,13 +2,14 @@ import { FormatError } from '../core/errors.ts';
 import { FPS } from '../core/streams.ts';
 import type { AudioData, AudioFeatures } from '../core/types.ts';
 import {
+  DEFAULT_INTENSITY_PARAMS,
   IntensityWindow,
   type IntensityParams,
   type IntensityTrack,
   praatIntensity,
 } from './praat-intensity.ts';
 import { LAUGH_PITCH_CEILING, LAUGH_PITCH_FLOOR } from './laugh-pitch-range.ts';
-import { type PitchParams, type PitchTrack, praatPitch } from './praat-pitch.ts';
+import { type PitchParams, type PitchTrack, praatPitch, resolvePitchParams } from './praat-pitch.ts';
 
 /**
  * The feature interface every consumer uses (training, synthesis, the page, the worker):
@@ -106,6 +107,32 @@ export interface AudioAnalysis {
   pitch: PitchTrack;
   intensity: IntensityTrack;
   features: AudioFeatures;
+  /**
+   * The validated signal, channels averaged (mixToMono64): what later steps (the transcription)
+   * read instead of checking and mixing the audio again.
+   */
+  mono: Float64Array;
+  /** The Praat settings the tracks were made with, every default filled in. */
+  settings: AnalysisSettings;
+}
+
+export interface AnalysisSettings {
+  pitch: PitchParams;
+  intensity: IntensityParams;
+}
+
+/** The settings analyseAudio uses for these options (pitch range from laugh-pitch-range.ts). */
+export function analysisSettings(options: FeatureOptions = {}): AnalysisSettings {
+  const dt = 1 / (options.fps ?? FPS);
+  return {
+    pitch: resolvePitchParams({
+      ...options.pitch,
+      timeStep: dt,
+      pitchFloor: options.pitchFloor ?? LAUGH_PITCH_FLOOR,
+      pitchCeiling: options.pitchCeiling ?? LAUGH_PITCH_CEILING,
+    }),
+    intensity: { ...DEFAULT_INTENSITY_PARAMS, ...options.intensity, timeStep: dt },
+  };
 }
 
 export function analyseAudio(audio: AudioData, options: FeatureOptions = {}): AudioAnalysis {
@@ -115,21 +142,24 @@ export function analyseAudio(audio: AudioData, options: FeatureOptions = {}): Au
   if (!(fps > 0)) throw new RangeError(`fps must be > 0, got ${fps}`);
   const fs = audio.sampleRate;
   const x = mixToMono64(audio);
-  const dt = 1 / fps;
-  const pitch = praatPitch(x, fs, {
-    ...options.pitch,
-    timeStep: dt,
-    pitchFloor: options.pitchFloor ?? LAUGH_PITCH_FLOOR,
-    pitchCeiling: options.pitchCeiling ?? LAUGH_PITCH_CEILING,
-  });
-  const intensity = praatIntensity(x, fs, { ...options.intensity, timeStep: dt });
+  const settings = analysisSettings(options);
+  const pitch = praatPitch(x, fs, settings.pitch);
+  const intensity = praatIntensity(x, fs, settings.intensity);
   const nMotion = Math.max(0, Math.round((x.length / fs) * fps));
   const pitchHz = pitchToGrid(pitch, nMotion, fps);
   const energyDb =
     intensity.nFrames > 0
       ? dbToGrid(intensity, nMotion, fps)
       : shortSoundDb(x, fs, nMotion, fps, options.intensity ?? {});
-  return { sampleRate: fs, duration: x.length / fs, pitch, intensity, features: { fps, pitchHz, energyDb } };
+  return {
+    sampleRate: fs,
+    duration: x.length / fs,
+    pitch,
+    intensity,
+    features: { fps, pitchHz, energyDb },
+    mono: x,
+    settings,
+  };
 }
 
 export function extractFeatures(audio: AudioData, options: FeatureOptions = {}): AudioFeatures {

@@ -2,45 +2,93 @@
  * npm run analyze -- <audio file> [--out <file.json | file.TextGrid>]
  *
  * Praat pitch and intensity of any audio file (WAV in-process; Ogg/MP3/... through sox or ffmpeg),
- * prints a summary (duration, voiced share, median pitch) and writes the tracks as JSON: the motion
- * grid (t = k / 125 s, the features every model uses) and Praat's own frame grids.
- *
- * Transcription hook: when src/transcription/cli-hook.ts exists and exports
- * `transcribeForCli: CliTranscriber`, its summary lines are printed too and `--out x.TextGrid`
- * writes its TextGrid. Without it, TextGrid output is an error that says so.
+ * prints a summary (duration, voiced share, median pitch), transcribes it with the shipped phone
+ * model (models/phones.onnx, reusing the analysis' signal and features), and writes the tracks and
+ * the phones with their confidence as JSON (the motion grid, t = k / 125 s, Praat's own frame grids,
+ * the settings really used) or the phones as a TextGrid.
  */
-import { existsSync, writeFileSync } from 'node:fs';
-import { dirname, join } from 'node:path';
+import { writeFileSync } from 'node:fs';
 import { fileURLToPath } from 'node:url';
 import type { AudioAnalysis } from '../analysis/features.ts';
 import { analyseAudioParallel } from '../analysis/node/parallel-analysis.ts';
 import { readAudioFile } from '../analysis/node/read-audio-file.ts';
 import { FormatError } from '../core/errors.ts';
+import { PHONES } from '../core/phonemes.ts';
 import type { AudioData } from '../core/types.ts';
+import { writeLaughTextGrid } from '../formats/laugh-textgrid.ts';
+import { laughStatistics } from '../transcription/laugh-statistics.ts';
+import { DEFAULT_MODEL_PATH, loadPhoneModelFile } from '../transcription/load-model-file.ts';
+import {
+  lowConfidenceStretches,
+  type TranscriptionDetail,
+  transcribeDetailed,
+} from '../transcription/transcribe.ts';
 
-/** What the transcription part plugs in (src/transcription/cli-hook.ts, export `transcribeForCli`). */
-export interface CliTranscription {
-  /** Extra summary lines, e.g. phone counts by intensity. */
-  summary: string[];
-  /** The transcription as a Praat TextGrid (text). */
-  textGrid(): string;
-}
-export type CliTranscriber = (
+/** The automatic transcription of an analysed recording with the shipped model. */
+export async function transcribeAnalysis(
   audio: AudioData,
   analysis: AudioAnalysis,
   file: string,
-) => Promise<CliTranscription>;
+  modelPath = DEFAULT_MODEL_PATH,
+): Promise<TranscriptionDetail> {
+  const model = await loadPhoneModelFile(modelPath);
+  try {
+    return await transcribeDetailed(audio, model, { analysis, name: file });
+  } finally {
+    await model.classifier.release();
+  }
+}
 
-// .ts from the sources (tsx), .js from dist/ (the npm package).
-const HOOK = join(
-  dirname(fileURLToPath(import.meta.url)),
-  `../transcription/cli-hook${import.meta.url.endsWith('.ts') ? '.ts' : '.js'}`,
-);
+/** Summary lines of a transcription: phone counts by intensity, syllable rate, confidence. */
+export function transcriptionSummary(d: TranscriptionDetail): string[] {
+  const segs = d.segments;
+  const counts = new Map<string, { low: number; high: number }>();
+  for (const s of segs) {
+    const c = counts.get(s.label) ?? { low: 0, high: 0 };
+    if (s.intensity === 'high') c.high++;
+    else c.low++;
+    counts.set(s.label, c);
+  }
+  const stats = laughStatistics([segs]);
+  const phones = PHONES.filter((p) => counts.has(p) && p !== 'sil')
+    .map((p) => {
+      const c = counts.get(p) as { low: number; high: number };
+      return `${p} ${c.low + c.high} (${c.low} low, ${c.high} high)`;
+    })
+    .join(', ');
+  const nonSil = segs.filter((s) => s.label !== 'sil').length;
+  const low = lowConfidenceStretches(d.frameConfidence);
+  const lowSeconds = low.reduce((a, s) => a + s.end - s.start, 0);
+  const meanConf = d.frameConfidence.reduce((a, v) => a + v, 0) / Math.max(1, d.frameConfidence.length);
+  return [
+    `phones        ${nonSil} non-silent + ${counts.get('sil')?.low ?? 0} silences (automatic, models/phones.onnx)`,
+    `  by phone    ${phones || 'none'}`,
+    `  syllables   ${Number.isFinite(stats.syllableRateHz) ? `${stats.syllableRateHz.toFixed(2)} Hz (median vowel-onset interval in bouts)` : 'too few for a rate'}`,
+    `  confidence  mean ${meanConf.toFixed(2)}; ${low.length} low-confidence stretch(es) (< 0.5), ${lowSeconds.toFixed(2)} s`,
+  ];
+}
 
-async function loadTranscriber(): Promise<CliTranscriber | null> {
-  if (!existsSync(HOOK)) return null;
-  const mod = (await import(HOOK)) as { transcribeForCli?: CliTranscriber };
-  return mod.transcribeForCli ?? null;
+/** The transcription part of the JSON: each phone with its confidence and class posteriors. */
+export function transcriptionJson(d: TranscriptionDetail): object {
+  const r4 = (x: number) => Math.round(x * 1e4) / 1e4;
+  return {
+    model: 'models/phones.onnx',
+    phones: d.segments.map((s, i) => {
+      const sc = d.scores[i];
+      return {
+        ...s,
+        confidence: r4(sc.confidence),
+        minConfidence: r4(sc.minConfidence),
+        posterior: Object.fromEntries(Object.entries(sc.posterior).map(([k, v]) => [k, r4(v as number)])),
+      };
+    }),
+    lowConfidence: lowConfidenceStretches(d.frameConfidence).map((x) => ({
+      start: r4(x.start),
+      end: r4(x.end),
+      meanConfidence: r4(x.meanConfidence),
+    })),
+    lowConfidenceRule: 'frames whose chosen label has posterior < 0.5, at least 3 frames in a row',
+  };
 }
 
 /** Summary figures of an analysis. */
@@ -61,7 +109,7 @@ export function summarise(a: AudioAnalysis): {
 }
 
 /** The JSON written by --out x.json. Unvoiced pitch is 0. */
-export function analysisJson(file: string, a: AudioAnalysis): object {
+export function analysisJson(file: string, a: AudioAnalysis, transcription?: TranscriptionDetail): object {
   const { features: f, pitch: p, intensity: it } = a;
   const times = (n: number, t1: number, dt: number) => Array.from({ length: n }, (_, k) => t1 + k * dt);
   return {
@@ -92,9 +140,12 @@ export function analysisJson(file: string, a: AudioAnalysis): object {
         time: times(it.nFrames, it.t1, it.dt),
         db: Array.from(it.db),
       },
-      settings:
-        'To Pitch (ac): floor 75, ceiling 600, 15 candidates, defaults; To Intensity: min pitch 100, subtract mean',
+      settings: {
+        pitch: { method: 'To Pitch (ac)', ...a.settings.pitch },
+        intensity: { method: 'To Intensity', ...a.settings.intensity },
+      },
     },
+    ...(transcription ? { transcription: transcriptionJson(transcription) } : {}),
   };
 }
 
@@ -132,19 +183,25 @@ export async function main(argv: string[]): Promise<number> {
     console.log(
       `  median pitch  ${s.medianPitchHz === null ? 'none (no voiced frame)' : `${s.medianPitchHz.toFixed(1)} Hz`}`,
     );
-    const transcriber = await loadTranscriber();
-    const transcription = transcriber ? await transcriber(audio, a, file) : null;
-    for (const line of transcription?.summary ?? []) console.log(`  ${line}`);
+    let transcription: TranscriptionDetail | null = null;
+    try {
+      transcription = await transcribeAnalysis(audio, a, file);
+    } catch (e) {
+      if (!(e instanceof FormatError)) throw e;
+      // A missing or broken phone model: the analysis is still worth writing.
+      console.warn(`warning: no transcription: ${e.message}`);
+    }
+    for (const line of transcription ? transcriptionSummary(transcription) : []) console.log(`  ${line}`);
     if (out !== undefined) {
       if (/\.textgrid$/i.test(out)) {
         if (transcription === null) {
           console.error(
-            `${out}: TextGrid output needs the transcription (src/transcription/cli-hook.ts), which is not available`,
+            `${out}: TextGrid output needs the phone model (${DEFAULT_MODEL_PATH}), which did not load`,
           );
           return 1;
         }
-        writeFileSync(out, transcription.textGrid());
-      } else writeFileSync(out, `${JSON.stringify(analysisJson(file, a))}\n`);
+        writeFileSync(out, writeLaughTextGrid(transcription.segments, { xmax: a.duration }));
+      } else writeFileSync(out, `${JSON.stringify(analysisJson(file, a, transcription ?? undefined))}\n`);
       console.log(`  wrote ${out}`);
     }
     return 0;

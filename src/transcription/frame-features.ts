@@ -84,6 +84,16 @@ export function medianVoicedF0(pitchHz: ArrayLike<number>, n: number): number {
 }
 
 /**
+ * A signal the analysis has already validated and mixed to mono, with its pitch and energy at
+ * 125 fps: an AudioAnalysis (src/analysis/features.ts analyseAudio) is one.
+ */
+export interface AnalysedSignal {
+  sampleRate: number;
+  mono: Float32Array | Float64Array;
+  features: AudioFeatures;
+}
+
+/**
  * Base features of a recording. `acoustic` may be passed when the caller already ran
  * extractFeatures on the same audio at 125 fps (it is the expensive part).
  */
@@ -92,13 +102,19 @@ export function baseFeatures(
   acoustic?: AudioFeatures,
   options: FeatureOptions = {},
 ): BaseFeatures {
-  const x = mixToMono(audio);
-  const feats = acoustic ?? extractFeatures(audio, { fps: FEATURE_FPS });
+  const features = acoustic ?? extractFeatures(audio, { fps: FEATURE_FPS });
+  return baseFeaturesOfSignal({ sampleRate: audio.sampleRate, mono: mixToMono(audio), features }, options);
+}
+
+/** Base features of an analysed signal (no second check or mix of the audio). */
+export function baseFeaturesOfSignal(signal: AnalysedSignal, options: FeatureOptions = {}): BaseFeatures {
+  const x = signal.mono;
+  const feats = signal.features;
   if (feats.fps !== FEATURE_FPS)
     throw new RangeError(`features must be at ${FEATURE_FPS} fps, got ${feats.fps}`);
   // Floor far below any reference (>= 35 dB) minus FLOOR_REL_DB, so that only the relative floor
   // acts and a quieter copy of a recording gives the same relative levels.
-  const mel = logMelSpectrogram(x, audio.sampleRate, {
+  const mel = logMelSpectrogram(x, signal.sampleRate, {
     fps: FEATURE_FPS,
     nMel: N_MEL,
     floorDb: MEL_FLOOR_DB,

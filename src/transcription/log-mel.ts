@@ -75,7 +75,7 @@ export function melFilterbank(
  * grid of extractFeatures. Bands above Nyquist (low sample rates) sit at the 0 dB floor.
  */
 export function logMelSpectrogram(
-  x: Float32Array,
+  x: Float32Array | Float64Array,
   sampleRate: number,
   options: Partial<LogMelOptions> = {},
 ): { nFrames: number; nMel: number; data: Float32Array } {

@@ -7,16 +7,31 @@
  * Segment times: frame k sits at k / 125 s; a segment of frames [a, b) spans
  * [(a - 0.5) / 125, (b - 0.5) / 125), the first starting at 0 and the last ending at the audio's end.
  */
+import { validateAudio } from '../analysis/features.ts';
 import { FormatError } from '../core/errors.ts';
+import type { Phone } from '../core/phonemes.ts';
 import type { AudioData, AudioFeatures, PhoneSegment } from '../core/types.ts';
 import { writeLaughTextGrid } from '../formats/laugh-textgrid.ts';
 import type { TextGridFormat } from '../formats/textgrid.ts';
 import { type DecodeOptions, decodeSegments, type FrameSegment } from './duration-viterbi.ts';
-import { type BaseFeatures, baseFeatures, FEATURE_FPS, INPUT_DIM, stackAll } from './frame-features.ts';
+import {
+  type AnalysedSignal,
+  type BaseFeatures,
+  baseFeatures,
+  baseFeaturesOfSignal,
+  FEATURE_FPS,
+  INPUT_DIM,
+  stackAll,
+} from './frame-features.ts';
 import { intensityContextOf, predictIntensity, segmentIntensityFeatures } from './intensity.ts';
 import type { PhoneModel, PhoneModelSidecar } from './phone-model.ts';
 
 export interface TranscribeOptions {
+  /**
+   * The analysis of this audio (analyseAudio at 125 fps, or any validated mono signal with its
+   * features): its signal and features are used as they are, the audio is not checked or mixed again.
+   */
+  analysis?: AnalysedSignal;
   /** Pitch and energy at 125 fps already computed for this audio (extractFeatures), to reuse. */
   acoustic?: AudioFeatures;
   /** Overrides of the decoder weights stored in the model. */
@@ -31,8 +46,22 @@ export interface TranscribeOptions {
   intensityGainDb?: number;
 }
 
+/** How sure the classifier was of one phone (means over the segment's frames). */
+export interface PhoneScore {
+  /** Mean posterior of the phone's own label, in [0, 1]. */
+  confidence: number;
+  /** Lowest frame posterior of its label inside the segment. */
+  minConfidence: number;
+  /** Mean posterior of every class (classifier label order), summing to 1. */
+  posterior: Partial<Record<Phone, number>>;
+}
+
 export interface TranscriptionDetail {
   segments: PhoneSegment[];
+  /** One score per segment, in the same order. */
+  scores: PhoneScore[];
+  /** Per frame (125 fps): the posterior of the label the decoder chose there. */
+  frameConfidence: Float32Array;
   /** Frame segments before the conversion to seconds (classifier label indices). */
   frameSegments: FrameSegment[];
   /** nFrames x nClasses class probabilities. */
@@ -40,39 +69,6 @@ export interface TranscriptionDetail {
   nFrames: number;
   features: BaseFeatures;
   duration: number;
-}
-
-/** The sample rates the analysis accepts (as src/formats/wav.ts; not imported to keep wavefile out). */
-const MIN_SAMPLE_RATE = 8000;
-const MAX_SAMPLE_RATE = 192000;
-
-/** Checks the audio is usable; throws FormatError otherwise. */
-export function checkAudio(audio: AudioData, name = 'audio'): void {
-  if (!audio || !Array.isArray(audio.channels) || audio.channels.length === 0) {
-    throw new FormatError(name, 'channels', 'at least one channel of samples');
-  }
-  if (
-    !Number.isFinite(audio.sampleRate) ||
-    audio.sampleRate < MIN_SAMPLE_RATE ||
-    audio.sampleRate > MAX_SAMPLE_RATE
-  ) {
-    throw new FormatError(
-      name,
-      'sampleRate',
-      `a sample rate from ${MIN_SAMPLE_RATE} to ${MAX_SAMPLE_RATE} Hz`,
-      String(audio.sampleRate),
-    );
-  }
-  const n = audio.channels[0].length;
-  audio.channels.forEach((ch, c) => {
-    if (!(ch instanceof Float32Array)) throw new FormatError(name, `channel ${c}`, 'a Float32Array');
-    if (ch.length !== n)
-      throw new FormatError(name, `channel ${c}`, `${n} samples like channel 0`, `${ch.length}`);
-    for (let i = 0; i < ch.length; i++) {
-      if (!Number.isFinite(ch[i]))
-        throw new FormatError(name, `channel ${c}, sample ${i}`, 'a finite sample value', String(ch[i]));
-    }
-  });
 }
 
 /**
@@ -123,12 +119,19 @@ export async function transcribeDetailed(
   model: PhoneModel,
   options: TranscribeOptions = {},
 ): Promise<TranscriptionDetail> {
-  checkAudio(audio, options.name);
   const s = model.sidecar;
   if (s.inputDim !== INPUT_DIM)
     throw new FormatError('phones.json', '$.inputDim', `${INPUT_DIM}`, `${s.inputDim}`);
-  const duration = audio.channels[0].length / audio.sampleRate;
-  const features = baseFeatures(audio, options.acoustic, s.featureOptions);
+  let features: BaseFeatures;
+  let duration: number;
+  if (options.analysis) {
+    features = baseFeaturesOfSignal(options.analysis, s.featureOptions);
+    duration = options.analysis.mono.length / options.analysis.sampleRate;
+  } else {
+    validateAudio(audio, options.name);
+    features = baseFeatures(audio, options.acoustic, s.featureOptions);
+    duration = audio.channels[0].length / audio.sampleRate;
+  }
   const T = features.nFrames;
   const K = s.labels.length;
   let posteriors: Float32Array = new Float32Array(0);
@@ -152,7 +155,71 @@ export async function transcribeDetailed(
         : predictIntensity(s.intensity, segmentIntensityFeatures(ctx, fs.start, fs.end), fs.label);
     return { label: t.label, intensity, start: t.start, end: t.end };
   });
-  return { segments, frameSegments, posteriors, nFrames: T, features, duration };
+  const { scores, frameConfidence } = phoneScores(posteriors, T, frameSegments, s.labels);
+  return { segments, scores, frameConfidence, frameSegments, posteriors, nFrames: T, features, duration };
+}
+
+/** Per-segment and per-frame confidence of a decoded transcription (posteriors T x labels). */
+export function phoneScores(
+  posteriors: Float32Array,
+  T: number,
+  frameSegments: readonly FrameSegment[],
+  labels: readonly Phone[],
+): { scores: PhoneScore[]; frameConfidence: Float32Array } {
+  const K = labels.length;
+  const frameConfidence = new Float32Array(T);
+  const scores = frameSegments.map((seg) => {
+    const mean = new Float64Array(K);
+    let min = 1;
+    const a = Math.max(0, seg.start);
+    const b = Math.min(T, seg.end);
+    for (let t = a; t < b; t++) {
+      for (let j = 0; j < K; j++) mean[j] += posteriors[t * K + j];
+      const c = posteriors[t * K + seg.label];
+      frameConfidence[t] = c;
+      if (c < min) min = c;
+    }
+    const n = Math.max(1, b - a);
+    const posterior: Partial<Record<Phone, number>> = {};
+    labels.forEach((l, j) => {
+      posterior[l] = mean[j] / n;
+    });
+    return { confidence: b > a ? mean[seg.label] / n : 0, minConfidence: b > a ? min : 0, posterior };
+  });
+  return { scores, frameConfidence };
+}
+
+/**
+ * Stretches (seconds) where the chosen label's frame posterior stays under `threshold` for at
+ * least `minFrames` frames: the places worth a listen and a correction.
+ */
+export function lowConfidenceStretches(
+  frameConfidence: Float32Array,
+  threshold = 0.5,
+  minFrames = 3,
+): { start: number; end: number; meanConfidence: number }[] {
+  const out: { start: number; end: number; meanConfidence: number }[] = [];
+  let a = -1;
+  let sum = 0;
+  for (let t = 0; t <= frameConfidence.length; t++) {
+    const low = t < frameConfidence.length && frameConfidence[t] < threshold;
+    if (low) {
+      if (a < 0) {
+        a = t;
+        sum = 0;
+      }
+      sum += frameConfidence[t];
+    } else if (a >= 0) {
+      if (t - a >= minFrames)
+        out.push({
+          start: Math.max(0, (a - 0.5) / FEATURE_FPS),
+          end: (t - 0.5) / FEATURE_FPS,
+          meanConfidence: sum / (t - a),
+        });
+      a = -1;
+    }
+  }
+  return out;
 }
 
 /** Phone segments (seconds, gapless from 0 to the audio's end, adjacent repeats merged). */
@@ -171,8 +238,8 @@ export async function transcribeToTextGrid(
   options: TranscribeOptions & { format?: TextGridFormat } = {},
 ): Promise<string> {
   const segments = await transcribe(audio, model, options);
-  return writeLaughTextGrid(segments, {
-    format: options.format,
-    xmax: audio.channels[0].length / audio.sampleRate,
-  });
+  const xmax = options.analysis
+    ? options.analysis.mono.length / options.analysis.sampleRate
+    : audio.channels[0].length / audio.sampleRate;
+  return writeLaughTextGrid(segments, { format: options.format, xmax });
 }

@@ -158,6 +158,8 @@ export function renderVoice(score: VoiceScore, voice: Voice, rng: Rng): Rendered
   let firstF0 = 0;
   for (let i = 0; i < nCtl && firstF0 === 0; i++) firstF0 = f0[i];
   for (let i = 0; i < nCtl && f0[i] === 0; i++) f0[i] = firstF0 || 200;
+  // Frames no phone covers (a score with gaps) keep the last F0: the source never sees 0 Hz.
+  for (let i = 1; i < nCtl; i++) if (f0[i] === 0) f0[i] = f0[i - 1];
   for (let i = 1; i < nCtl; i++)
     if (fm[i * 6] === 0) for (let k = 0; k < 6; k++) fm[i * 6 + k] = fm[(i - 1) * 6 + k];
   // A leading stretch before any phone set the tract gets the table's unscaled `a` (the

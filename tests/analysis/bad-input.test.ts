@@ -11,6 +11,7 @@ import { FormatError } from '../../src/core/errors.ts';
 import type { AudioData } from '../../src/core/types.ts';
 import { encodeWav } from '../../src/formats/wav.ts';
 import { harmonic, median, noise, voiced } from './signals.ts';
+import { LAUGH_PITCH_CEILING, LAUGH_PITCH_FLOOR } from '../../src/analysis/laugh-pitch-range.ts';
 
 const mono = (x: Float64Array, fs: number): AudioData => ({
   sampleRate: fs,
@@ -167,6 +168,17 @@ describe('analyze CLI on files', () => {
     expect(j.motionGrid.time.length).toBe(j.motionGrid.pitchHz.length);
     expect(j.motionGrid.time[1]).toBeCloseTo(0.008, 12);
     expect(j.praat.pitch.time[0]).toBe(j.praat.pitch.t1);
+    // The settings really used (the laugh range), and the phones with their confidence.
+    expect(j.praat.settings.pitch.pitchFloor).toBe(LAUGH_PITCH_FLOOR);
+    expect(j.praat.settings.pitch.pitchCeiling).toBe(LAUGH_PITCH_CEILING);
+    expect(j.praat.settings.intensity.minPitch).toBe(100);
+    expect(j.transcription.phones.length).toBeGreaterThan(0);
+    for (const p of j.transcription.phones) {
+      expect(p.confidence).toBeGreaterThanOrEqual(0);
+      expect(p.confidence).toBeLessThanOrEqual(1);
+      expect(Object.keys(p.posterior).length).toBe(12);
+    }
+    expect(logs.join('\n')).toMatch(/confidence\s+mean/);
     expect(await main([wavPath, '--out', join(dir, 'x.csv')])).toBe(2);
   });
 

@@ -150,7 +150,7 @@ describe('shipped transcription model', () => {
     ).rejects.toThrow(/x\.wav: channel 0, sample 1/);
     await expect(transcribe(mono(new Float32Array(10), Number.NaN), model)).rejects.toThrow(/sampleRate/);
     await expect(transcribe(mono(new Float32Array(4000), 4000), model, { name: 'low.wav' })).rejects.toThrow(
-      /low\.wav: sampleRate: expected a sample rate from 8000 to 192000 Hz, found 4000/,
+      /low\.wav: sampleRate: expected a sampling rate from 8000 to 192000 Hz, found 4000/,
     );
     const json = readFileSync('models/phones.json', 'utf8');
     await expect(loadPhoneModel(new Uint8Array([1, 2, 3, 4]), json)).rejects.toThrow(FormatError);

@@ -58,6 +58,12 @@ describe('renderVoice', () => {
     expect(a.f0Frames[Math.round(0.1 * 125)]).toBe(0);
   });
 
+  it('renders a score with gaps between phones to finite samples', () => {
+    const gappy = { ...SCORE, phones: SCORE.phones.filter((_, i) => i !== 3) };
+    const r = renderVoice(gappy, DEFAULT_VOICE, new Rng(1));
+    expect(r.samples.every(Number.isFinite)).toBe(true);
+  });
+
   it('takes a pitch contour over the phones own F0', () => {
     const hz = new Float64Array(Math.round(1.2 * 125) + 1).fill(330);
     const r = renderVoice({ ...SCORE, pitch: { fps: 125, hz } }, DEFAULT_VOICE, new Rng(1));

@@ -12,6 +12,7 @@ import { FPS } from '../../core/streams.ts';
 import type { AudioData } from '../../core/types.ts';
 import {
   type AudioAnalysis,
+  analysisSettings,
   analyseAudio,
   dbToGrid,
   type FeatureOptions,
@@ -160,5 +161,7 @@ export async function analyseAudioParallel(
     pitch,
     intensity: it,
     features: { fps, pitchHz: pitchToGrid(pitch, nMotion, fps), energyDb: dbToGrid(it, nMotion, fps) },
+    mono: x,
+    settings: analysisSettings(featureOptions),
   };
 }
