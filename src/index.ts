@@ -74,6 +74,30 @@ export {
 export { synthesizeFace, type FaceOptions } from './face/synthesize-face.ts';
 export type { FaceShape, FaceTrack } from './face/face-shapes.ts';
 export { laughFromAudio, type Laugh, type LaughOptions } from './laugh.ts';
+
+// Laugh on command: the planner, the laughter voice and the whole planned laugh.
+export { laugh, type PlannedLaugh, type PlannedLaughOptions } from './planned-laugh.ts';
+export {
+  parsePlannerModel,
+  validatePlannerModel,
+  serializePlannerModel,
+  PLANNER_FORMAT,
+  type PlannerModel,
+} from './planner/planner-model.ts';
+export {
+  trainPlanner,
+  type PlannerTrainingEpisode,
+  type TrainPlannerOptions,
+} from './planner/train-planner.ts';
+export { planLaugh, type LaughPlan, type PlanOptions, type PlannedPhone } from './planner/plan-laugh.ts';
+export type { IntensityInput, IntensityPoint } from './planner/intensity-curve.ts';
+export { parseSchedule, validateSchedule, planSchedule, type ScheduledLaugh } from './planner/schedule.ts';
+export {
+  renderLaughAudio,
+  type RenderLaughOptions,
+  type RenderedLaugh,
+} from './planner/render-laugh-audio.ts';
+export { LAUGH_VOICES, resolveLaughVoice, type LaughVoiceEntry } from './planner/laugh-voices.ts';
 export type { LhmmParams, TplhmmParams, CtplhmmParams } from './models/model-types.ts';
 
 // Objective evaluation (paper section 4.1 and beyond).

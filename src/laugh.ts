@@ -31,7 +31,8 @@ export interface Laugh {
   motion: Motion;
   face: FaceTrack;
   phones: PhoneSegment[];
-  phonesSource: 'given' | 'transcribed';
+  /** 'planned': drawn by the laugh planner (planned-laugh.ts), not taken from a recording. */
+  phonesSource: 'given' | 'transcribed' | 'planned';
   features: AudioFeatures;
   /** Seconds of audio. */
   duration: number;

@@ -5,6 +5,7 @@
 import { readFile } from 'node:fs/promises';
 import { fileURLToPath } from 'node:url';
 import { type Bundle, parseBundle } from './models/bundle.ts';
+import { type PlannerModel, parsePlannerModel } from './planner/planner-model.ts';
 import type { OrtModule } from './transcription/classifier.ts';
 import { loadPhoneModelFile } from './transcription/load-model-file.ts';
 import type { PhoneModel } from './transcription/phone-model.ts';
@@ -14,6 +15,7 @@ export const DEFAULT_MODEL_FILES = {
   bundle: fileURLToPath(new URL('../models/default.json', import.meta.url)),
   phones: fileURLToPath(new URL('../models/phones.onnx', import.meta.url)),
   phonesSidecar: fileURLToPath(new URL('../models/phones.json', import.meta.url)),
+  planner: fileURLToPath(new URL('../models/planner.json', import.meta.url)),
 } as const;
 
 /** Reads and validates a bundle file (default: the shipped models/default.json). */
@@ -32,4 +34,9 @@ export function loadDefaultBundle(): Promise<Bundle> {
  */
 export function loadDefaultPhoneModel(options: { ort?: OrtModule } = {}): Promise<PhoneModel> {
   return loadPhoneModelFile(DEFAULT_MODEL_FILES.phones, options);
+}
+
+/** Reads and validates a laugh planner (default: the shipped models/planner.json). */
+export async function loadPlannerFile(file: string = DEFAULT_MODEL_FILES.planner): Promise<PlannerModel> {
+  return parsePlannerModel(await readFile(file, 'utf8'), file);
 }

@@ -26,6 +26,7 @@ usage: laughmotion <command> [options]    (laughmotion <command> --help for deta
 commands:
   synth <audio> -o <out.bvh|.glb|.json|.csv>    synthesize head and torso motion (and the face: .glb, .json)
   analyze <audio> [--out x.json|x.TextGrid]     Praat pitch and intensity, and the automatic transcription
+  laugh --duration 2.5 --intensity 0.8 -o x.wav  laugh on command: planned sound, phones and motion
   corpus | train | evaluate                     the study kit (from a clone of the repository)
 
 exit codes: 0 ok, 1 failure (the message names the file), 2 usage error`;
@@ -53,6 +54,26 @@ const ANALYZE_HELP = `usage: laughmotion analyze <audio> [--out <file.json | fil
 
 Praat-exact pitch and intensity at 125 fps and the automatic pseudo-phoneme transcription;
 prints a summary; --out writes the tracks (JSON) or the transcription (TextGrid).`;
+
+const LAUGH_HELP = `usage: laughmotion laugh (--duration <s> --intensity <0..1> | --schedule <file.json>) -o <out.wav> [options]
+
+Plans a laugh with the shipped laugh planner (pseudo-phonemes, pitch and energy), renders its sound
+with the laughter voice and synthesizes the head and torso motion from the same plan.
+
+  --duration <s>         length of the laugh in seconds (0.3 .. 3600)
+  --intensity <u>        0 (like the quietest trained bouts) .. 1 (the loudest)
+  --schedule <file>      JSON [{ "at": 0.4, "duration": 2.5, "intensity": 0.8 }, ...] instead of the two above
+  -o, --out <file.wav>   the sound (16-bit PCM WAV)
+  --motion <file>        the motion: .bvh, .csv or .json (as synth writes them)
+  --textgrid <file>      the planned phones as a Praat TextGrid
+  --voice <id>           default | low | high (default default)
+  --sample-rate <Hz>     audio rate (default 44100)
+  --model <m>            lhmm | tplhmm | ctplhmm (default ctplhmm)
+  --seed <n>             integer seed (default 1); plan, sound and motion all follow it
+  --bundle <file>        a motion model bundle (default: the shipped models/default.json)
+  --planner <file>       a laugh planner (default: the shipped models/planner.json)
+  -q, --quiet            no progress on stderr
+  -h, --help             this help`;
 
 const STUDY_KIT = ['corpus', 'train', 'evaluate'] as const;
 
@@ -189,6 +210,115 @@ async function synth(argv: string[]): Promise<number> {
   }
 }
 
+function numberOption(name: string, value: string | undefined, lo: number, hi: number): number | undefined {
+  if (value === undefined) return undefined;
+  const n = Number(value);
+  if (!(n >= lo && n <= hi))
+    throw new UsageError(`--${name}: expected a number from ${lo} to ${hi}, found "${value}"`);
+  return n;
+}
+
+async function laughCommand(argv: string[]): Promise<number> {
+  const { values, positionals } = parseArgs({
+    args: argv,
+    allowPositionals: true,
+    options: {
+      duration: { type: 'string' },
+      intensity: { type: 'string' },
+      schedule: { type: 'string' },
+      out: { type: 'string', short: 'o' },
+      motion: { type: 'string' },
+      textgrid: { type: 'string' },
+      voice: { type: 'string' },
+      'sample-rate': { type: 'string' },
+      model: { type: 'string' },
+      seed: { type: 'string' },
+      bundle: { type: 'string' },
+      planner: { type: 'string' },
+      quiet: { type: 'boolean', short: 'q' },
+      help: { type: 'boolean', short: 'h' },
+    },
+  });
+  if (values.help) {
+    console.log(LAUGH_HELP);
+    return 0;
+  }
+  if (positionals.length) throw new UsageError(`laugh: unexpected argument "${positionals[0]}"`);
+  const out = values.out;
+  if (!out || extname(out).toLowerCase() !== '.wav') throw new UsageError('laugh: -o <out.wav> is required');
+  const motionKind = values.motion ? extname(values.motion).toLowerCase() : null;
+  if (motionKind && !['.bvh', '.csv', '.json'].includes(motionKind))
+    throw new UsageError(`${values.motion}: expected a .bvh, .csv or .json file name`);
+  const duration = numberOption('duration', values.duration, 0.3, 3600);
+  const intensity = numberOption('intensity', values.intensity, 0, 1);
+  if (values.schedule && (duration !== undefined || intensity !== undefined))
+    throw new UsageError('laugh: give --schedule or --duration/--intensity, not both');
+  if (!values.schedule && (duration === undefined || intensity === undefined))
+    throw new UsageError('laugh: --duration and --intensity (or --schedule) are required');
+  const model = (values.model ?? 'ctplhmm') as ModelType;
+  if (!MODEL_TYPES.includes(model))
+    throw new UsageError(`--model: expected one of ${MODEL_TYPES.join(', ')}, found "${values.model}"`);
+  const { LAUGH_VOICES } = await import('../planner/laugh-voices.ts');
+  if (values.voice && !LAUGH_VOICES.some((v) => v.id === values.voice))
+    throw new UsageError(
+      `--voice: expected one of ${LAUGH_VOICES.map((v) => v.id).join(', ')}, found "${values.voice}"`,
+    );
+  const sampleRate = numberOption('sample-rate', values['sample-rate'], 8000, 192000);
+  const seed = intOption('seed', values.seed, 1);
+  const quiet = values.quiet ?? false;
+  const [
+    { DEFAULT_MODEL_FILES, loadBundleFile, loadPlannerFile },
+    { laugh },
+    { parseSchedule },
+    { encodeWav },
+  ] = await Promise.all([
+    import('../node-models.ts'),
+    import('../planned-laugh.ts'),
+    import('../planner/schedule.ts'),
+    import('../formats/wav.ts'),
+  ]);
+  const t0 = performance.now();
+  const bundleFile = values.bundle ?? DEFAULT_MODEL_FILES.bundle;
+  const plannerFile = values.planner ?? DEFAULT_MODEL_FILES.planner;
+  for (const f of [bundleFile, plannerFile, values.schedule])
+    if (f !== undefined && !existsSync(f)) throw new Error(`${f}: no such file`);
+  const schedule = values.schedule
+    ? parseSchedule(readFileSync(values.schedule, 'utf8'), values.schedule)
+    : undefined;
+  const [bundle, planner] = await Promise.all([loadBundleFile(bundleFile), loadPlannerFile(plannerFile)]);
+  const result = laugh(bundle, {
+    planner,
+    seed,
+    model,
+    ...(schedule ? { schedule } : { duration, intensity }),
+    ...(values.voice ? { voice: values.voice } : {}),
+    ...(sampleRate === undefined ? {} : { sampleRate: Math.round(sampleRate) }),
+  });
+  writeFileSync(out, encodeWav(result.audio, { bitDepth: 16 }));
+  if (values.motion) {
+    let text: string;
+    if (motionKind === '.bvh') {
+      const { motionToBvh, writeBvh } = await import('../formats/bvh.ts');
+      text = writeBvh(motionToBvh(result.motion));
+    } else if (motionKind === '.csv')
+      text = (await import('../formats/motion-csv.ts')).writeMotionCsv(result.motion);
+    else text = await curvesText(result, `planned laugh, ${model} seed ${seed}`);
+    writeFileSync(values.motion, text);
+  }
+  if (values.textgrid) {
+    const { writeLaughTextGrid } = await import('../formats/laugh-textgrid.ts');
+    writeFileSync(values.textgrid, writeLaughTextGrid(result.phones, { xmax: result.duration }));
+  }
+  const sounding = result.phones.filter((p) => p.label !== 'sil').length;
+  progress(
+    quiet,
+    `wrote ${[out, values.motion, values.textgrid].filter(Boolean).join(', ')}: ${result.duration.toFixed(2)} s, ` +
+      `${sounding} phones, ${result.motion.streams[0]?.length ?? 0} motion frames (${model.toUpperCase()}, seed ${seed}), ` +
+      `${((performance.now() - t0) / 1000).toFixed(1)} s`,
+  );
+  return 0;
+}
+
 /** The GLB writer; three.js is an optional peer dependency of the package. */
 async function glbWriter(out: string): Promise<typeof import('../three/export-glb.ts')> {
   try {
@@ -243,13 +373,14 @@ export async function main(argv: string[]): Promise<number | null> {
     }
     if (command === 'synth') return await synth(rest);
     if (command === 'analyze') return await analyze(rest);
+    if (command === 'laugh') return await laughCommand(rest);
     if ((STUDY_KIT as readonly string[]).includes(command))
       return await studyKit(command as (typeof STUDY_KIT)[number], rest);
     throw new UsageError(`unknown command "${command}"`);
   } catch (e) {
     if (e instanceof UsageError || (e as { code?: string }).code?.startsWith('ERR_PARSE_ARGS')) {
       console.error(`laughmotion: ${(e as Error).message}`);
-      console.error(command === 'synth' ? SYNTH_HELP : TOP_HELP);
+      console.error(command === 'synth' ? SYNTH_HELP : command === 'laugh' ? LAUGH_HELP : TOP_HELP);
       return 2;
     }
     console.error(`laughmotion: error: ${(e as Error).message}`);
