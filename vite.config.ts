@@ -24,12 +24,13 @@ export default defineConfig(({ command }) => ({
     outDir: '../dist',
     emptyOutDir: true,
     target: 'es2022',
-    // Three pages: the demo, the character viewer and the perceptual study.
+    // Four pages: the demo, the character viewer, the perceptual study and its admin page.
     rolldownOptions: {
       input: {
         index: resolve(import.meta.dirname, 'public/index.html'),
         character: resolve(import.meta.dirname, 'public/character.html'),
         study: resolve(import.meta.dirname, 'public/study.html'),
+        admin: resolve(import.meta.dirname, 'public/admin.html'),
       },
     },
   },

@@ -50,7 +50,14 @@ function newestSource(): number {
     if (st.isDirectory()) for (const f of readdirSync(p)) walk(path.join(p, f));
     else t = Math.max(t, st.mtimeMs);
   };
-  for (const p of ['public/study.html', 'public/study.ts', 'src/app/study']) walk(p);
+  for (const p of [
+    'public/study.html',
+    'public/study.ts',
+    'public/admin.html',
+    'public/admin.ts',
+    'src/app/study',
+  ])
+    walk(p);
   return t;
 }
 
@@ -109,6 +116,7 @@ async function main(): Promise<void> {
   );
   console.log(m.dataNote);
   console.log(`participants: ${addr}/`);
+  console.log(`admin page:   ${addr}/admin.html`);
   console.log(`admin token:  ${adminToken}`);
   console.log(
     `export:       curl -H "Authorization: Bearer ${adminToken}" "${addr}/api/admin/export?format=csv" -o answers.csv`,

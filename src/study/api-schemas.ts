@@ -109,7 +109,7 @@ export const adminSummary = z.object({
   conditions: z.array(
     z.object({ id: z.string(), label: z.string(), answers: z.int(), finishedAnswers: z.int() }),
   ),
-  /** Per sample: trials answered, and per stimulus how often it was shown to finished participants. */
+  /** Per sample: trials answered, and per condition how often it was shown to finished participants. */
   samples: z.array(
     z.object({
       id: z.string(),

@@ -15,7 +15,9 @@ import { canvasThumb, collectErrors, freePort, launch, REPO, SCREENSHOTS, thumbD
 /**
  * One participant completes a short pairwise study in Debian's chromium: the production build of
  * public/study.html served by the study server, stimuli prepared from the hand-made corpus fixture
- * (real formats: WAV at 16/8 kHz, TextGrid, motion CSV and BVH). Screenshots: reports/screenshots/study-*.png.
+ * (real formats: WAV at 16/8 kHz, TextGrid, motion CSV and BVH). The A/B badges stand above their
+ * figures (measured against the figures' pixels); the admin page shows the progress and downloads the
+ * answers; a MOS study's page asks its one rating question. Screenshots: reports/screenshots/study-*.png.
  */
 const tmp = fs.mkdtempSync(path.join(os.tmpdir(), 'laughmotion-study-e2e-'));
 const studyDir = path.join(tmp, 'e2e-pairwise');
@@ -24,6 +26,8 @@ let manifest: StudyManifest;
 let store: StudyStore;
 let app: FastifyInstance;
 let url: string;
+const mosDir = path.join(tmp, 'e2e-mos');
+let mos: { manifest: StudyManifest; store: StudyStore; app: FastifyInstance; url: string };
 let browser: Browser;
 
 type StudyState = {
@@ -57,6 +61,29 @@ beforeAll(async () => {
   app = await buildStudyServer({ studyDir, manifest, store, adminToken: 'e2e-admin', pageDir: dist });
   const port = await freePort();
   url = await app.listen({ port, host: '127.0.0.1' });
+  const mosManifest = await prepareStudy({
+    bundle: path.join(REPO, 'models/default.json'),
+    corpus: path.join(REPO, 'tests/fixtures/handmade-corpus'),
+    testSubject: 's01',
+    design: 'mos',
+    out: mosDir,
+    seed: 3,
+    featureCache: null,
+  });
+  const mosStore = await openStudyStore(mosDir, mosManifest);
+  const mosApp = await buildStudyServer({
+    studyDir: mosDir,
+    manifest: mosManifest,
+    store: mosStore,
+    adminToken: 'e2e-admin',
+    pageDir: dist,
+  });
+  mos = {
+    manifest: mosManifest,
+    store: mosStore,
+    app: mosApp,
+    url: await mosApp.listen({ port: await freePort(), host: '127.0.0.1' }),
+  };
   browser = await launch();
 }, 180_000);
 
@@ -64,8 +91,58 @@ afterAll(async () => {
   await browser?.close();
   await app?.close();
   store?.close();
+  await mos?.app.close();
+  mos?.store.close();
   fs.rmSync(tmp, { recursive: true, force: true });
 });
+
+/**
+ * The badges' centres and the figures' centres on the canvas (CSS px from its left): a figure is the
+ * columns holding its teal shirt (green well above red; the backdrop is warm beige), split into the
+ * two largest runs of such columns; its centre is the middle of its run.
+ */
+async function badgesAndFigures(
+  page: Page,
+): Promise<{ badges: { text: string; x: number }[]; figures: number[] }> {
+  const m = await page.evaluate(() => {
+    const canvas = document.getElementById('canvas') as HTMLCanvasElement;
+    const rect = canvas.getBoundingClientRect();
+    const badges = [...document.querySelectorAll<HTMLElement>('#side-labels span')].map((b) => {
+      const r = b.getBoundingClientRect();
+      return { text: b.textContent ?? '', x: r.left + r.width / 2 - rect.left };
+    });
+    const w = Math.round(rect.width);
+    const h = Math.round(rect.height);
+    const c = document.createElement('canvas');
+    c.width = w;
+    c.height = h;
+    const g = c.getContext('2d')!;
+    g.drawImage(canvas, 0, 0, w, h);
+    const d = g.getImageData(0, 0, w, h).data;
+    const cols = new Array<number>(w).fill(0);
+    for (let y = 0; y < h; y++)
+      for (let x = 0; x < w; x++) {
+        const i = 4 * (y * w + x);
+        if (d[i + 1] - d[i] > 40 && d[i + 2] - d[i] > 30) cols[x]++;
+      }
+    return { badges, cols };
+  });
+  const runs: { a: number; b: number; mass: number }[] = [];
+  m.cols.forEach((n, x) => {
+    if (n < 2) return;
+    const last = runs[runs.length - 1];
+    if (last && x - last.b <= 3) {
+      last.b = x;
+      last.mass += n;
+    } else runs.push({ a: x, b: x, mass: n });
+  });
+  const figures = runs
+    .sort((u, v) => v.mass - u.mass)
+    .slice(0, 2)
+    .map((r) => (r.a + r.b) / 2)
+    .sort((u, v) => u - v);
+  return { badges: m.badges, figures };
+}
 
 async function shot(page: Page, name: string, fullPage = true): Promise<void> {
   fs.mkdirSync(SCREENSHOTS, { recursive: true });
@@ -134,6 +211,15 @@ describe('study page (pairwise), end to end', () => {
         },
       );
       if (i === 0) {
+        // Each badge stands centred above its figure (the figures stand turned a little, so the
+        // middle of a canvas half is not the middle of its figure).
+        const { badges, figures } = await badgesAndFigures(page);
+        console.log(
+          `badges ${badges.map((b) => `${b.text} x=${b.x.toFixed(0)}`).join(', ')}; figure centres ${figures.map((x) => x.toFixed(0)).join(', ')} (CSS px)`,
+        );
+        expect(badges.map((b) => b.text)).toEqual(['A', 'B']);
+        expect(figures).toHaveLength(2);
+        for (const k of [0, 1]) expect(Math.abs(badges[k].x - figures[k])).toBeLessThan(12);
         // Replay once: allowed as often as wanted.
         await page.click('#play');
         await page.waitForFunction(
@@ -193,6 +279,91 @@ describe('study page (pairwise), end to end', () => {
     // Keyboard answers on trial 1: all B (right).
     for (const r of rows.filter((x) => x.trial === 1))
       expect(r.stimulusId).toBe(p.assignment.trials[1].stimuli[1]);
+    await page.close();
+  });
+
+  it('admin page: refuses a wrong token, shows the progress, downloads CSV and JSON', async () => {
+    const page = await browser.newPage({ viewport: { width: 1280, height: 900 }, acceptDownloads: true });
+    const errors = collectErrors(page);
+    await page.goto(`${url}/admin.html`);
+    await page.fill('#token', 'not-the-token');
+    await page.click('#token-go');
+    await page.waitForSelector('#token-error:not([hidden])');
+    expect(await page.textContent('#token-error')).toMatch(/not the admin token/);
+    expect(await page.isHidden('#progress-view')).toBe(true);
+    await page.fill('#token', 'e2e-admin');
+    await page.click('#token-go');
+    await page.waitForSelector('#progress-view:not([hidden])');
+    const totals = await page.$$eval('#totals div', (ds) =>
+      Object.fromEntries(
+        ds.map((d) => [d.querySelector('dt')!.textContent, d.querySelector('dd')!.textContent]),
+      ),
+    );
+    const c = store.counts();
+    expect(totals).toMatchObject({
+      participants: String(c.participants),
+      finished: String(c.finished),
+      answers: String(c.answers),
+    });
+    expect(c.finished).toBeGreaterThanOrEqual(1);
+    // One row per condition; the answers of all conditions add up to every answer.
+    const condRows = await page.$$eval('#conditions tbody tr', (rs) =>
+      rs.map((r) => [...r.querySelectorAll('td')].map((td) => td.textContent)),
+    );
+    expect(condRows.map((r) => r[0])).toEqual(manifest.conditions.map((x) => x.label));
+    expect(condRows.reduce((n, r) => n + Number(r[1]), 0)).toBe(c.answers);
+    expect(await page.$$eval('#samples tbody tr', (rs) => rs.length)).toBe(manifest.samples.length);
+    await shot(page, 'admin');
+    const [csv] = await Promise.all([page.waitForEvent('download'), page.click('#download-csv')]);
+    expect(csv.suggestedFilename()).toBe(`${manifest.name}-answers.csv`);
+    const csvText = fs.readFileSync(await csv.path(), 'utf8');
+    expect(csvText.trim().split('\n')).toHaveLength(c.answers + 1);
+    const [json] = await Promise.all([page.waitForEvent('download'), page.click('#download-json')]);
+    const body = JSON.parse(fs.readFileSync(await json.path(), 'utf8'));
+    expect(body.answers).toHaveLength(c.answers);
+    expect(errors.filter((e) => !/401/.test(e))).toEqual([]);
+    await page.close();
+  });
+
+  it('a MOS study: one clip, no badges, one naturalness question on the 1-5 ACR scale', async () => {
+    const page = await browser.newPage({ viewport: { width: 1280, height: 900 } });
+    const errors = collectErrors(page);
+    await page.goto(mos.url);
+    await page.check('#consent');
+    await page.click('#consent-next');
+    await page.click('#about-next');
+    await page.waitForFunction(
+      () => (globalThis as unknown as { laughStudy: StudyState }).laughStudy.trialReady === 0,
+      null,
+      { timeout: 30_000 },
+    );
+    expect(await page.isHidden('#side-labels')).toBe(true);
+    expect(await page.$$eval('#questions fieldset', (f) => f.length)).toBe(1);
+    const labels = await page.$$eval('#questions .option span:not(.num)', (ss) =>
+      ss.map((x) => x.textContent),
+    );
+    expect(labels).toEqual(mos.manifest.likert!.labels);
+    expect(await page.textContent('#watch-note')).toMatch(/the clip/);
+    await page.click('#play');
+    await page.waitForFunction(
+      () => (globalThis as unknown as { laughStudy: StudyState }).laughStudy.watched,
+      null,
+      {
+        timeout: 20_000,
+      },
+    );
+    await page.check('#q-naturalness-3');
+    await shot(page, 'mos-trial');
+    await page.click('#next');
+    await page.waitForFunction(
+      () => (globalThis as unknown as { laughStudy: StudyState }).laughStudy.trialReady === 1,
+      null,
+      { timeout: 30_000 },
+    );
+    const rows = mos.store.exportRows();
+    expect(rows).toHaveLength(1);
+    expect(rows[0]).toMatchObject({ question: 'naturalness', value: 4 });
+    expect(errors).toEqual([]);
     await page.close();
   });
 

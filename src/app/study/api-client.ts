@@ -1,30 +1,16 @@
-/** The study page's calls to the study server (src/study/node/server.ts). */
-export interface StudyInfo {
-  name: string;
-  design: 'pairwise' | 'likert';
-  trials: number;
-  questions: { id: string; short: string; text: string }[];
-  likert: { points: number; labels: string[] } | null;
-  simulatedCorpus: boolean;
-}
+/** The study page's calls to the study server (src/study/node/server.ts); the shapes are the shared schemas. */
+import type {
+  ApiErrorBody,
+  CreateSessionBody,
+  Finished,
+  ResponseBody,
+  ResponseSaved,
+  SessionCreated,
+  SessionState,
+  StudyInfo,
+} from '../../study/api-schemas.ts';
 
-export interface ClientTrial {
-  index: number;
-  sampleId: string;
-  durationS: number;
-  audio: string;
-  face: string;
-  stimuli: { id: string; motion: string }[];
-}
-
-export interface SessionState {
-  participant: number;
-  design: 'pairwise' | 'likert';
-  trials: ClientTrial[];
-  answered: number[];
-  finished: boolean;
-  completionCode: string | null;
-}
+export type { ClientTrial, StudyInfo } from '../../study/api-schemas.ts';
 
 export class ApiError extends Error {
   constructor(
@@ -35,7 +21,7 @@ export class ApiError extends Error {
   }
 }
 
-async function call<T>(method: string, url: string, body?: unknown, token?: string): Promise<T> {
+export async function call<T>(method: string, url: string, body?: unknown, token?: string): Promise<T> {
   const headers: Record<string, string> = {};
   if (body !== undefined) headers['content-type'] = 'application/json';
   if (token) headers.authorization = `Bearer ${token}`;
@@ -53,7 +39,7 @@ async function call<T>(method: string, url: string, body?: unknown, token?: stri
     json = null;
   }
   if (!r.ok) {
-    const e = json as { message?: string } | null;
+    const e = json as Partial<ApiErrorBody> | null;
     const wait = r.headers.get('retry-after');
     const msg =
       r.status === 429
@@ -66,18 +52,9 @@ async function call<T>(method: string, url: string, body?: unknown, token?: stri
 
 export const api = {
   study: () => call<StudyInfo>('GET', '/api/study'),
-  createSession: (body: { consent: true; age?: number | null; gender?: string | null }) =>
-    call<{ token: string; participant: number; trials: ClientTrial[] }>('POST', '/api/sessions', body),
+  createSession: (body: CreateSessionBody) => call<SessionCreated>('POST', '/api/sessions', body),
   session: (token: string) => call<SessionState>('GET', '/api/session', undefined, token),
-  respond: (
-    token: string,
-    body: {
-      trial: number;
-      stimuli: string[];
-      answers: Record<string, string | number>;
-      plays: number;
-      elapsedMs: number;
-    },
-  ) => call<{ saved: boolean }>('POST', '/api/session/responses', body, token),
-  finish: (token: string) => call<{ completionCode: string }>('POST', '/api/session/finish', {}, token),
+  respond: (token: string, body: ResponseBody) =>
+    call<ResponseSaved>('POST', '/api/session/responses', body, token),
+  finish: (token: string) => call<Finished>('POST', '/api/session/finish', {}, token),
 };

@@ -1,13 +1,17 @@
 /**
  * The perceptual-study page (paper section 4.2): consent, optional age and gender, then one trial per
- * sample: the pair (pairwise) or the clip (Likert) on our character, played on the audio clock; the
- * questions unlock once the clip has been watched to the end; replay as often as wanted. Progress is
+ * sample: its stimuli (a pair side by side, or one clip) on our character, played on the audio clock;
+ * the design's questions (drawn by its renderer, designs/) unlock once the clip has been watched to
+ * the end; replay as often as wanted. Progress is
  * kept on the server (the token in localStorage lets a reload resume). Everything is served by the
  * study server; nothing is downloaded from elsewhere.
  */
 import { AudioClockedPlayer } from '../../render/audio-clocked-player.ts';
 import { QualityGovernor, qualityLevels } from '../../render/quality-governor.ts';
+import type { Gender } from '../../study/api-schemas.ts';
 import { ApiError, api, type ClientTrial, type StudyInfo } from './api-client.ts';
+import { getRenderer } from './designs/index.ts';
+import type { QuestionRenderer } from './designs/renderer.ts';
 import { loadTrial } from './stimuli.ts';
 import { StudyScene } from './study-scene.ts';
 import './study.css';
@@ -17,6 +21,7 @@ const screens = ['consent', 'about', 'trial', 'thanks'] as const;
 type Screen = (typeof screens)[number];
 
 let info: StudyInfo;
+let renderer: QuestionRenderer;
 let token: string | null = null;
 let trials: ClientTrial[] = [];
 let current = 0;
@@ -82,62 +87,29 @@ function setPlay(playing: boolean): void {
 }
 
 // ---------- questions ----------
-function buildQuestions(t: ClientTrial): void {
-  const form = $<HTMLFormElement>('questions');
-  form.replaceChildren();
-  form.classList.toggle('likert-design', info.design === 'likert');
-  info.questions.forEach((q, qi) => {
-    const fs = document.createElement('fieldset');
-    fs.className = 'question';
-    const lg = document.createElement('legend');
-    lg.textContent = `${qi + 1}. ${q.text}`;
-    fs.append(lg);
-    const opts = document.createElement('div');
-    opts.className = info.design === 'pairwise' ? 'choices' : 'likert';
-    const options: { value: string; label: string; num?: string }[] =
-      info.design === 'pairwise'
-        ? t.stimuli.map((s, i) => ({ value: s.id, label: i === 0 ? 'A (left)' : 'B (right)' }))
-        : (info.likert?.labels ?? []).map((l, i) => ({ value: String(i + 1), label: l, num: String(i + 1) }));
-    for (const [oi, o] of options.entries()) {
-      const id = `q-${q.id}-${oi}`;
-      const wrap = document.createElement('label');
-      wrap.className = 'option';
-      wrap.htmlFor = id;
-      const input = document.createElement('input');
-      input.type = 'radio';
-      input.name = q.id;
-      input.value = o.value;
-      input.id = id;
-      input.addEventListener('change', updateGate);
-      const span = document.createElement('span');
-      span.textContent = o.label;
-      if (o.num) {
-        const num = document.createElement('span');
-        num.className = 'num';
-        num.textContent = o.num;
-        wrap.append(input, num, span);
-      } else wrap.append(input, span);
-      opts.append(wrap);
-    }
-    fs.append(opts);
-    form.append(fs);
-  });
-}
+const form = () => $<HTMLFormElement>('questions');
+const answers = () => renderer.read(form(), info);
 
-function answers(): Record<string, string | number> | null {
-  const out: Record<string, string | number> = {};
-  for (const q of info.questions) {
-    const c = document.querySelector<HTMLInputElement>(`input[name="${q.id}"]:checked`);
-    if (!c) return null;
-    out[q.id] = info.design === 'pairwise' ? c.value : Number(c.value);
-  }
-  return out;
+/** One badge per figure (e.g. A, B), centred above the figure it names. */
+function placeBadges(t: ClientTrial | undefined): void {
+  const box = $('side-labels');
+  const labels = t ? renderer.figureLabels(t) : [];
+  box.hidden = labels.length === 0;
+  if (box.hidden || !scene) return;
+  const xs = scene.figureCentresPx($('canvas').clientWidth);
+  if (box.children.length !== labels.length)
+    box.replaceChildren(...labels.map(() => document.createElement('span')));
+  labels.forEach((l, i) => {
+    const span = box.children[i] as HTMLElement;
+    span.textContent = l;
+    span.style.left = `${xs[i] ?? 0}px`;
+  });
 }
 
 function updateGate(): void {
   for (const i of document.querySelectorAll<HTMLInputElement>('#questions input')) i.disabled = !watched;
   $('questions').classList.toggle('locked', !watched);
-  const what = info.design === 'pairwise' ? 'both animations' : 'the clip';
+  const what = info.watchTarget;
   $('watch-note').textContent = watched
     ? `You can play it again as often as you like.${answers() ? '' : ' Answer every question to continue.'}`
     : `Press Play and watch ${what} to the end; then the questions open.`;
@@ -153,11 +125,11 @@ async function startTrial(i: number): Promise<void> {
   const t = trials[i];
   $('trial-title').textContent = `Clip ${i + 1} of ${trials.length}`;
   $('next').textContent = i === trials.length - 1 ? 'Finish' : 'Next';
-  $('side-labels').hidden = t.stimuli.length < 2;
+  placeBadges(undefined);
   watched = false;
   plays = 0;
   setPlay(false);
-  buildQuestions(t);
+  renderer.build(form(), info, t, updateGate);
   updateGate();
   const { ctx, player } = audio();
   player.pause();
@@ -169,6 +141,7 @@ async function startTrial(i: number): Promise<void> {
     player.setMixers(scene!.mixers);
     const dur = Math.max(loaded.audio.duration, ...loaded.motions.map((m) => m.streams[0].length / m.fps));
     player.setAudio(loaded.audio, dur);
+    placeBadges(t);
     dirty = true;
   } finally {
     $('loading').hidden = true;
@@ -226,11 +199,11 @@ async function finish(): Promise<void> {
 // ---------- start ----------
 async function begin(): Promise<void> {
   info = await api.study();
+  renderer = getRenderer(info.renderer);
   $('n-clips').textContent = String(info.trials);
-  $('design-text').textContent =
-    info.design === 'pairwise'
-      ? 'Each clip shows the same character twice, side by side, laughing to the same sound with two different body animations. You choose which of the two (A or B) is better on each question.'
-      : 'Each clip shows the character laughing. You rate four statements about its head and torso movements from 1 (strongly disagree) to 5 (strongly agree).';
+  $('n-questions').textContent =
+    info.questions.length === 1 ? 'one question' : `${info.questions.length} questions`;
+  $('design-text').textContent = info.intro;
   $('simulated-note').hidden = !info.simulatedCorpus;
   scene = new StudyScene($<HTMLCanvasElement>('canvas'));
   startRenderLoop();
@@ -280,7 +253,7 @@ $('about-form').addEventListener(
     const bad = age !== null && (!Number.isInteger(age) || age < 12 || age > 110);
     $('age-error').hidden = !bad;
     if (bad) return;
-    const gender = $<HTMLSelectElement>('gender').value || null;
+    const gender = ($<HTMLSelectElement>('gender').value || null) as Gender | null;
     const s = await api.createSession({ consent: true, age, gender });
     token = s.token;
     trials = s.trials;
@@ -303,6 +276,7 @@ function startRenderLoop(): void {
   const resize = () => {
     const r = canvas.parentElement!.getBoundingClientRect();
     scene!.stage.resize(Math.max(1, Math.round(r.width)), Math.max(1, Math.round(r.height)));
+    if (state.screen === 'trial' && state.trialReady === current) placeBadges(trials[current]);
     dirty = true;
   };
   new ResizeObserver(resize).observe(canvas.parentElement!);

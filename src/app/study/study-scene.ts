@@ -7,9 +7,9 @@ import { type Rig, rigFromObject } from '../../render/rig.ts';
 import { Stage } from '../../render/stage.ts';
 
 /**
- * The study's stage: one or two figures of the SAME character (one palette: the study judges motion,
- * not appearance, so the two sides must look identical), one clip and mixer per figure. Adapted from
- * src/app/scene-view.ts, which gives its two figures different palettes.
+ * The study's stage: one figure per stimulus shown, all of the SAME character (one palette: the study
+ * judges motion, not appearance, so the sides must look identical), one clip and mixer per figure.
+ * Adapted from src/app/scene-view.ts, which gives its two figures different palettes.
  */
 export interface StudyTake {
   motion: Motion;
@@ -18,22 +18,27 @@ export interface StudyTake {
 
 export class StudyScene {
   readonly stage: Stage;
-  readonly characters: Character[];
-  private rigs: Rig[];
+  readonly characters: Character[] = [];
+  private rigs: Rig[] = [];
+  private shown = 0;
   mixers: THREE.AnimationMixer[] = [];
 
   constructor(canvas: HTMLCanvasElement) {
     this.stage = new Stage(canvas, { preserveDrawingBuffer: true });
-    this.characters = [buildCharacter(PALETTES.teal), buildCharacter(PALETTES.teal)];
-    this.rigs = this.characters.map((c) => rigFromObject(c.root));
   }
 
   setTakes(takes: StudyTake[]): void {
     for (const m of this.mixers) m.stopAllAction();
     this.mixers = [];
+    while (this.characters.length < takes.length) {
+      const c = buildCharacter(PALETTES.teal);
+      this.characters.push(c);
+      this.rigs.push(rigFromObject(c.root));
+    }
+    this.shown = takes.length;
     const roots: THREE.Object3D[] = [];
     const pivots: (number | undefined)[] = [];
-    takes.slice(0, 2).forEach((take, i) => {
+    takes.forEach((take, i) => {
       const rig = this.rigs[i];
       // Back to the rest pose before a new clip binds (bindings capture the original state).
       for (const rb of Object.values(rig.bones)) rb?.bone.quaternion.copy(rb.rest);
@@ -46,6 +51,23 @@ export class StudyScene {
       pivots.push(rig.bones.torso?.bone.getWorldPosition(new THREE.Vector3()).y);
     });
     this.stage.setCharacters(roots, pivots);
+  }
+
+  /**
+   * Each figure's horizontal centre on the canvas, in CSS pixels from its left edge: the centre of the
+   * figure's bounding box as it stands, through the camera (the stage turns the figures a little,
+   * so the middle of a canvas half is not the middle of its figure).
+   */
+  figureCentresPx(cssWidth: number): number[] {
+    const box = new THREE.Box3();
+    const c = new THREE.Vector3();
+    this.stage.camera.updateMatrixWorld();
+    return this.characters.slice(0, this.shown).map((ch) => {
+      ch.root.updateMatrixWorld(true);
+      box.setFromObject(ch.root, true).getCenter(c);
+      c.project(this.stage.camera);
+      return ((c.x + 1) / 2) * cssWidth;
+    });
   }
 
   render(): void {

@@ -1,0 +1,1 @@
+import '../src/app/study/admin.ts';
