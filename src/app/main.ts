@@ -4,6 +4,7 @@ import { readLaughTextGrid } from '../formats/laugh-textgrid.ts';
 import { readMotionCsv } from '../formats/motion-csv.ts';
 import { AudioClockedPlayer } from '../render/audio-clocked-player.ts';
 import { checkLaughter, describeLaughterCheck, type LaughterCheck } from '../analysis/laughter-check.ts';
+import { Greeting } from './greeting.ts';
 import { describeAvatar, detectedFacingLabel, facingChoice, parseAvatarMap } from './avatar-panel.ts';
 import { bvhText, curvesJson, download, gltfBinary, recordWebm, textGridText } from './exports.ts';
 import { LiveSession } from './live.ts';
@@ -70,6 +71,7 @@ const ui = {
   time: $<HTMLOutputElement>('time'),
   status: $<HTMLParagraphElement>('status'),
   laughCheck: $<HTMLParagraphElement>('laugh-check'),
+  greetSound: $<HTMLButtonElement>('greet-sound'),
   alert: $<HTMLDivElement>('alert'),
   alertText: $<HTMLSpanElement>('alert-text'),
   alertClose: $<HTMLButtonElement>('alert-close'),
@@ -101,6 +103,7 @@ const player = new AudioClockedPlayer(ctx);
 const plots = new Plots(ui.plots);
 const client = new PipelineClient();
 const live = new LiveSession(ctx, client);
+const greeting = new Greeting(player, ui.greetSound, () => ui.loop.checked);
 let status: PipelineStatus | null = null;
 let source: Source | null = null;
 let analysis: AnalysisResult | null = null;
@@ -245,6 +248,8 @@ function applyStatus(): void {
 
 // ---------- the pipeline ----------
 async function setSource(src: Source): Promise<void> {
+  greeting.end();
+  setPlayButton(false);
   live.stop();
   setLiveButton(false);
   player.pause();
@@ -277,7 +282,8 @@ function zeroMotion(duration: number): Motion {
 async function makeTake(model: Choice, seed: number): Promise<DemoTake> {
   const a = analysis!;
   const features: AudioFeatures = a.features;
-  if (model === 'recorded' && source?.recorded) {
+  // Before the models are loaded a sample greets with its recorded motion.
+  if ((model === 'recorded' || !status) && source?.recorded) {
     const face = await client.face(a.phones, features, seed, a.duration);
     const motion = source!.recorded!;
     return { label: 'Recorded', model, seed, motion, face, hasMotion: true, expressiveness: 1 };
@@ -315,6 +321,7 @@ async function makeTakes(): Promise<void> {
   const choices: Choice[] = [ui.model.value as Choice];
   if (ui.compare.checked && !ui.model2.selectedOptions[0]?.disabled) choices.push(ui.model2.value as Choice);
   const wasPlaying = player.isPlaying;
+  const wasMuted = player.muted;
   const at = player.time;
   try {
     takes = await busy('synthesizing', async () => {
@@ -334,7 +341,9 @@ async function makeTakes(): Promise<void> {
   );
   showLaughCheck();
   player.seek(Math.min(at, player.duration));
-  if (wasPlaying) await player.play();
+  if (wasPlaying) await player.play({ muted: wasMuted });
+  if (takes.some((t) => t.model !== 'recorded') && !performance.getEntriesByName('laugh:model-take').length)
+    performance.mark('laugh:model-take');
 }
 
 function showTakes(): void {
@@ -371,6 +380,7 @@ function showTakes(): void {
     takes: takes.filter((t) => t.hasMotion).map((t) => ({ label: t.label, motion: t.motion })),
     features: analysis?.features ?? null,
     phones: analysis?.phones ?? [],
+    lowConfidence: analysis?.lowConfidence ?? [],
   };
   setTimeout(() => {
     const t1 = performance.now();
@@ -491,7 +501,7 @@ player.onTime = updateTime;
 player.onEnded = () => setPlayButton(false);
 function setPlayButton(on: boolean): void {
   ui.play.setAttribute('aria-pressed', String(on));
-  ui.play.textContent = on ? '❚❚ Pause' : '▶ Play';
+  ui.play.textContent = on ? '❚❚ Pause' : greeting.active ? '▶ Play with sound' : '▶ Play';
 }
 plots.onSeek = (t) => player.seek(t);
 
@@ -544,7 +554,11 @@ ui.newTake.addEventListener(
 ui.play.addEventListener(
   'click',
   guard(async () => {
-    if (player.isPlaying) {
+    // During the muted greeting Play means: hear it.
+    if (greeting.active) {
+      await greeting.withSound();
+      setPlayButton(player.isPlaying);
+    } else if (player.isPlaying) {
       player.pause();
       setPlayButton(false);
     } else {
@@ -666,7 +680,8 @@ view.stage.renderer.setAnimationLoop(() => {
   const dt = (now - lastFrame) / 1000;
   lastFrame = now;
   const t = live.running ? live.tick(player) : player.tick();
-  if (ui.play.getAttribute('aria-pressed') !== String(player.isPlaying)) setPlayButton(player.isPlaying);
+  const playing = player.isPlaying && !greeting.active;
+  if (ui.play.getAttribute('aria-pressed') !== String(playing)) setPlayButton(playing);
   // A paused, unchanged picture is not redrawn: software GL frames are expensive (see the bench).
   if (!dirty && !live.running && t === lastShown) return;
   dirty = false;
@@ -689,9 +704,6 @@ view.stage.renderer.setAnimationLoop(() => {
 // ---------- start ----------
 async function start(): Promise<void> {
   showExpressiveness();
-  status = await client.status();
-  performance.mark('laugh:status');
-  applyStatus();
   try {
     const idx = (await (await fetch('samples/index.json')).json()) as { samples: SampleInfo[] };
     samples = idx.samples;
@@ -707,7 +719,15 @@ async function start(): Promise<void> {
       return o;
     }),
   );
-  if (samples[0]) await loadSample(samples[0]);
+  // Greet first: the sample's recorded motion needs no model, so it plays while the models load.
+  if (samples[0]) {
+    await loadSample(samples[0]);
+    await greeting.start();
+  }
+  status = await busy('loading the models', () => client.status());
+  performance.mark('laugh:status');
+  applyStatus();
+  if (source) await makeTakes();
 }
 
 /** For tests and benchmarks: read-only handles on the page's state. */
@@ -729,6 +749,7 @@ Object.assign(globalThis, {
     get live() {
       return live;
     },
+    greeting,
     renderTimes,
     /** The render quality the governor chose (pixel ratio, shadows). */
     get quality() {

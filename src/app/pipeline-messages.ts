@@ -25,6 +25,9 @@ export interface AnalysisResult {
   /** 'none': no phones could be had (no transcription model): the face follows the energy only. */
   phonesSource: 'given' | 'transcribed' | 'none';
   duration: number;
+  /** Transcribed phones only: each phone's mean posterior, and the stretches under 0.5. */
+  phoneConfidence?: number[];
+  lowConfidence?: { start: number; end: number; meanConfidence: number }[];
 }
 
 export interface TakeResult {

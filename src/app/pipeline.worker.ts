@@ -95,9 +95,16 @@ async function analyze(
   post({ type: 'progress', id, stage: 'transcribing phones', fraction: 0.5 });
   const model = await phoneModel();
   if ('error' in model) throw new Error(model.error);
-  const { transcribe } = await import('../transcription/transcribe.ts');
-  const phones = await transcribe(audio, model, { acoustic: features, name });
-  return { features, phones, phonesSource: 'transcribed', duration };
+  const { lowConfidenceStretches, transcribeDetailed } = await import('../transcription/transcribe.ts');
+  const d = await transcribeDetailed(audio, model, { acoustic: features, name });
+  return {
+    features,
+    phones: d.segments,
+    phonesSource: 'transcribed',
+    duration,
+    phoneConfidence: d.scores.map((s) => s.confidence),
+    lowConfidence: lowConfidenceStretches(d.frameConfidence),
+  };
 }
 
 async function take(

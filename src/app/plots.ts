@@ -30,12 +30,15 @@ export interface PlotData {
   takes: { label: string; motion: Motion }[];
   features: AudioFeatures | null;
   phones: PhoneSegment[];
+  /** Stretches (s) where the transcription was unsure: hatched over the phone timeline. */
+  lowConfidence?: { start: number; end: number }[];
 }
 
 export class Plots {
   private plots: uPlot[] = [];
   private heads: HTMLDivElement[] = [];
   private phones: PhoneSegment[] = [];
+  private lowConfidence: { start: number; end: number }[] = [];
   private container: HTMLElement;
   onSeek?: (t: number) => void;
 
@@ -53,6 +56,7 @@ export class Plots {
     this.heads = [];
     this.container.replaceChildren();
     this.phones = data.phones;
+    this.lowConfidence = data.lowConfidence ?? [];
     const dur = Math.max(0.1, data.duration);
     const xScale = { time: false, range: (): [number, number] => [0, dur] };
     const xAxis = {
@@ -154,7 +158,9 @@ export class Plots {
 
     // 3. Phone timeline: blocks drawn in a draw hook on the shared time axis.
     this.add(
-      'Pseudo-phonemes (tall = high intensity)',
+      this.lowConfidence.length > 0
+        ? 'Pseudo-phonemes (tall = high intensity; hatched = low confidence, worth a listen)'
+        : 'Pseudo-phonemes (tall = high intensity)',
       {
         height: 86,
         scales: { x: xScale, y: { range: [0, 1] } },
@@ -211,6 +217,27 @@ export class Plots {
         ctx.fillStyle = '#2b2420';
         ctx.fillText(label, (x0 + x1) / 2, top + h - hh / 2);
       }
+    }
+    // Low-confidence stretches: diagonal hatching and a bar along the top.
+    ctx.strokeStyle = 'rgba(43,36,32,0.55)';
+    ctx.fillStyle = 'rgba(43,36,32,0.7)';
+    ctx.lineWidth = Math.max(1, devicePixelRatio);
+    const step = 6 * devicePixelRatio;
+    for (const s of this.lowConfidence) {
+      const x0 = u.valToPos(s.start, 'x', true);
+      const x1 = u.valToPos(s.end, 'x', true);
+      ctx.fillRect(x0, top, Math.max(1, x1 - x0), 3 * devicePixelRatio);
+      ctx.save();
+      ctx.beginPath();
+      ctx.rect(x0, top, x1 - x0, h);
+      ctx.clip();
+      ctx.beginPath();
+      for (let x = x0 - h; x < x1; x += step) {
+        ctx.moveTo(x, top + h);
+        ctx.lineTo(x + h, top);
+      }
+      ctx.stroke();
+      ctx.restore();
     }
     ctx.restore();
   }

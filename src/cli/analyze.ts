@@ -87,7 +87,7 @@ export function transcriptionJson(d: TranscriptionDetail): object {
       end: r4(x.end),
       meanConfidence: r4(x.meanConfidence),
     })),
-    lowConfidenceRule: 'frames whose chosen label has posterior < 0.5, at least 3 frames in a row',
+    lowConfidenceRule: 'frames whose chosen label has posterior < 0.5, at least 5 frames (40 ms) in a row',
   };
 }
 

@@ -196,7 +196,7 @@ export function phoneScores(
 export function lowConfidenceStretches(
   frameConfidence: Float32Array,
   threshold = 0.5,
-  minFrames = 3,
+  minFrames = 5,
 ): { start: number; end: number; meanConfidence: number }[] {
   const out: { start: number; end: number; meanConfidence: number }[] = [];
   let a = -1;
