@@ -73,14 +73,19 @@ export interface MosQuestionResult {
   perSample: { sampleId: string; condition: string; n: number; mean: number }[];
 }
 
-/** Holm's step-down adjustment: p(i) sorted ascending -> max over j <= i of (m - j) p(j), capped at 1. */
+/**
+ * Holm's step-down adjustment over the m tests that have a p-value (NaN: not testable, left NaN):
+ * p sorted ascending, adjusted p(j) = max over k <= j of (m - k) p(k), capped at 1.
+ */
 export function holmAdjust(p: readonly number[]): number[] {
-  const order = p.map((x, i) => ({ x, i })).sort((u, v) => u.x - v.x);
+  const order = p
+    .map((x, i) => ({ x, i }))
+    .filter((e) => Number.isFinite(e.x))
+    .sort((u, v) => u.x - v.x);
   const out = new Array<number>(p.length).fill(Number.NaN);
   let running = 0;
-  for (const [j, { x, i }] of order.entries()) {
-    if (!Number.isFinite(x)) continue;
-    running = Math.max(running, Math.min(1, (p.length - j) * x));
+  for (const [k, { x, i }] of order.entries()) {
+    running = Math.max(running, Math.min(1, (order.length - k) * x));
     out[i] = running;
   }
   return out;
@@ -230,6 +235,7 @@ export const mos: StudyDesign<MosQuestionResult[]> = {
         {
           width: 560,
           height: Math.max(16, 16 * notes.length),
+          view: { stroke: null },
           data: { values: notes },
           mark: { type: 'text', align: 'left', fontSize: 11 },
           encoding: {
