@@ -231,8 +231,12 @@ export class StudyStore {
     // A crash mid-append leaves a torn last line (never acknowledged): cut it off, so the next append
     // starts on a clean line.
     if (text.length > 0 && !text.endsWith('\n')) {
+      const torn = text.length - text.lastIndexOf('\n') - 1;
       text = text.slice(0, text.lastIndexOf('\n') + 1);
       if (!readOnly) truncateSync(journal, Buffer.byteLength(text));
+      this.log(
+        `${journal}: a torn last line (${torn} characters, a write cut off by a crash, never acknowledged) ${readOnly ? 'skipped' : 'cut off'}`,
+      );
     }
     for (const [i, line] of text.split('\n').entries()) {
       if (!line.trim()) continue;

@@ -59,17 +59,22 @@ export function manifestDigest(m: StudyManifest): string {
   return createHash('sha256').update(JSON.stringify(key)).digest('hex');
 }
 
-/** Opens the study's database (and journal), refusing one that belongs to another study or manifest. */
+/**
+ * Opens the study's database (and journal), refusing one that belongs to another study or manifest.
+ * $STUDY_SNAPSHOT_MS sets how long a journalled change waits for the database file's snapshot.
+ */
 export function openStudyStore(
   studyDir: string,
   m: StudyManifest,
-  options: { readOnly?: boolean } = {},
+  options: { readOnly?: boolean; snapshotMs?: number } = {},
 ): Promise<StudyStore> {
   const files = studyPaths(studyDir);
+  const fromEnv = Number(process.env.STUDY_SNAPSHOT_MS);
   return StudyStore.open(files.db, {
     journal: files.journal,
     study: m.name,
     manifestDigest: manifestDigest(m),
     readOnly: options.readOnly,
+    snapshotMs: options.snapshotMs ?? (fromEnv > 0 ? fromEnv : undefined),
   });
 }

@@ -46,7 +46,7 @@ export interface LoadOptions {
   /** Give up on a request that gets no reply for this long (ms). */
   downForMs?: number;
   /** Called after every reply (fault runs kill or break the server at chosen points). */
-  onReply?: (done: number) => void | Promise<void>;
+  onReply?: (done: number, status: number) => void | Promise<void>;
 }
 
 const sleep = (ms: number) => new Promise((r) => setTimeout(r, ms));
@@ -78,7 +78,8 @@ export async function runLoad(o: LoadOptions): Promise<LoadResult> {
     retry = true,
   ): Promise<{ status: number; json: Record<string, unknown> } | null> => {
     const t0 = performance.now();
-    for (let attempt = 0; ; attempt++) {
+    let reply: { status: number; json: Record<string, unknown> } | null = null;
+    for (let attempt = 0; !reply; attempt++) {
       const s0 = performance.now();
       try {
         const res = await fetch(new URL(url, o.baseUrl()), {
@@ -93,19 +94,23 @@ export async function runLoad(o: LoadOptions): Promise<LoadResult> {
         r.requests++;
         const end = performance.now();
         r.latencies.push({ ms: end - s0, participant, at: (end - started) / 1000 });
-        await o.onReply?.(r.requests);
-        return { status: res.status, json: text ? (JSON.parse(text) as Record<string, unknown>) : {} };
-      } catch {
-        if (!retry || performance.now() - t0 > downFor) return null;
+        reply = { status: res.status, json: text ? (JSON.parse(text) as Record<string, unknown>) : {} };
+      } catch (e) {
+        // A refused connection never reached the server: sending it again is always safe.
+        const refused = (e as { cause?: { code?: string } }).cause?.code === 'ECONNREFUSED';
+        if ((!retry && !refused) || performance.now() - t0 > downFor) return null;
         if (attempt === 0) r.resent++;
         await sleep(50);
       }
     }
+    // Outside the try: a failure of the hook is the harness's, not a lost connection.
+    await o.onReply?.(r.requests, reply.status);
+    return reply;
   };
 
   const one = async (i: number) => {
     const rng = new Rng(`${o.seed ?? 'load'}:${i}`);
-    // A sign-up without a reply is not repeated: it may have created a participant nobody holds.
+    // A sign-up cut off mid-request is not repeated: it may have created a participant nobody holds.
     const s = await call(i, '/api/sessions', { consent: true, age: 20 + rng.int(50) }, undefined, false);
     if (s === null) {
       r.sessionsUnknown++;
