@@ -8,6 +8,7 @@ import { Greeting } from './greeting.ts';
 import { describeAvatar, detectedFacingLabel, facingChoice, parseAvatarMap } from './avatar-panel.ts';
 import { bvhText, curvesJson, download, gltfBinary, recordWebm, textGridText } from './exports.ts';
 import { LiveSession } from './live.ts';
+import { mountMakeLaughPanel } from './make-laugh-panel.ts';
 import { PipelineClient } from './pipeline-client.ts';
 import type { AnalysisResult, ModelChoice, PipelineStatus } from './pipeline-messages.ts';
 import { Plots } from './plots.ts';
@@ -33,6 +34,8 @@ interface Source {
   audio: AudioData;
   givenPhones?: PhoneSegment[];
   recorded?: Motion;
+  /** A planned laugh's own phones and pitch/energy (make-laugh-panel.ts): used instead of analysing its sound. */
+  planned?: { phones: PhoneSegment[]; features: AudioFeatures };
 }
 
 export interface DemoTake {
@@ -264,6 +267,19 @@ async function analyse(): Promise<void> {
   if (!source) return;
   const src = source;
   const useGiven = ui.phonesSource.value === 'given' && !!src.givenPhones;
+  if (useGiven && src.planned) {
+    const duration = src.buffer.duration;
+    analysis = {
+      features: src.planned.features,
+      phones: src.planned.phones,
+      phonesSource: 'planned',
+      duration,
+    };
+    laughCheck = null;
+    showLaughCheck();
+    await makeTakes();
+    return;
+  }
   // Without a transcription model, an upload still gets its pitch and energy (the face follows them).
   const phones = useGiven ? src.givenPhones : status?.transcription.ok ? undefined : [];
   performance.mark('laugh:analysis-start');
@@ -335,7 +351,11 @@ async function makeTakes(): Promise<void> {
   }
   showTakes();
   const phonesNote =
-    analysis.phonesSource === 'given' ? 'phones from the TextGrid' : 'phones transcribed automatically';
+    analysis.phonesSource === 'given'
+      ? 'phones from the TextGrid'
+      : analysis.phonesSource === 'planned'
+        ? 'phones, pitch and energy planned'
+        : 'phones transcribed automatically';
   say(
     `${source.name}: ${analysis.phones.length} phones (${phonesNote}); ${takes.map((t) => t.label).join(' vs ')}, seed ${seed}.`,
   );
@@ -730,6 +750,22 @@ async function start(): Promise<void> {
   if (source) await makeTakes();
 }
 
+const makeLaugh = mountMakeLaughPanel($('make-laugh'), {
+  async play(laugh) {
+    const samples = laugh.audio.channels[0];
+    const buffer = ctx.createBuffer(1, samples.length, laugh.audio.sampleRate);
+    buffer.copyToChannel(samples as Float32Array<ArrayBuffer>, 0);
+    ui.seed.value = String(laugh.seed);
+    ui.phonesSource.value = 'given';
+    showSourceInMenu(laugh.name);
+    const planned = { phones: laugh.phones, features: laugh.features };
+    await setSource({ name: laugh.name, buffer, audio: laugh.audio, givenPhones: laugh.phones, planned });
+    await player.play();
+    setPlayButton(player.isPlaying);
+  },
+  fail: (message) => say(message, true),
+});
+
 /** For tests and benchmarks: read-only handles on the page's state. */
 const ready = start().catch((e) => say((e as Error).message, true));
 Object.assign(globalThis, {
@@ -750,6 +786,7 @@ Object.assign(globalThis, {
       return live;
     },
     greeting,
+    makeLaugh,
     renderTimes,
     /** The render quality the governor chose (pixel ratio, shadows). */
     get quality() {

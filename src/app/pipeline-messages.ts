@@ -23,7 +23,8 @@ export interface AnalysisResult {
   features: AudioFeatures;
   phones: PhoneSegment[];
   /** 'none': no phones could be had (no transcription model): the face follows the energy only. */
-  phonesSource: 'given' | 'transcribed' | 'none';
+  /** 'planned': a planned laugh's own phones and contours (no analysis ran). */
+  phonesSource: 'given' | 'transcribed' | 'none' | 'planned';
   duration: number;
   /** Transcribed phones only: each phone's mean posterior, and the stretches under 0.5. */
   phoneConfidence?: number[];
