@@ -1,5 +1,6 @@
 import type { AudioData, AudioFeatures, Motion, PhoneSegment } from '../core/types.ts';
 import type { FaceTrack } from '../face/face-shapes.ts';
+import { synthesizeFace } from '../face/synthesize-face.ts';
 import { readLaughTextGrid } from '../formats/laugh-textgrid.ts';
 import { readMotionCsv } from '../formats/motion-csv.ts';
 import { AudioClockedPlayer } from '../render/audio-clocked-player.ts';
@@ -115,6 +116,12 @@ let laughCheck: LaughterCheck | null = null;
 let takes: DemoTake[] = [];
 let samples: SampleInfo[] = [];
 let firstFrameMarked = false;
+/**
+ * The first render compiles every shader and blocks the main thread (seconds on software GL); it
+ * waits until the greeting's files are requested (or 3 s), so their fetches run during it.
+ */
+let mayRender = false;
+const loopStart = performance.now();
 let busyCount = 0;
 /** Set when the picture may have changed without the playhead moving (new take, avatar, resize). */
 let dirty = true;
@@ -283,7 +290,10 @@ async function analyse(): Promise<void> {
   // Without a transcription model, an upload still gets its pitch and energy (the face follows them).
   const phones = useGiven ? src.givenPhones : status?.transcription.ok ? undefined : [];
   performance.mark('laugh:analysis-start');
-  analysis = await busy('analysing', () => client.analyze(src.audio, src.name, phones, progress));
+  const pending = busy('analysing', () => client.analyze(src.audio, src.name, phones, progress));
+  // The worker is busy now: the first render's shader compilation (seconds on software GL) overlaps it.
+  mayRender = true;
+  analysis = await pending;
   performance.mark('laugh:analysis-end');
   laughCheck = checkLaughter(analysis.features);
   showLaughCheck();
@@ -302,7 +312,7 @@ async function makeTake(model: Choice, seed: number): Promise<DemoTake> {
   if ((model === 'recorded' || !status) && source?.recorded) {
     const face = await client.face(a.phones, features, seed, a.duration);
     const motion = source!.recorded!;
-    return { label: 'Recorded', model, seed, motion, face, hasMotion: true, expressiveness: 1 };
+    return { label: 'Recorded', model: 'recorded', seed, motion, face, hasMotion: true, expressiveness: 1 };
   }
   if (!status?.synthesis.ok || a.phones.length === 0 || model === 'recorded') {
     const face = await client.face(a.phones, features, seed, a.duration);
@@ -416,12 +426,15 @@ function showTakes(): void {
 }
 
 // ---------- inputs ----------
-async function loadSample(info: SampleInfo): Promise<void> {
-  const [wav, tg, csv] = await Promise.all([
+async function loadSample(info: SampleInfo, greet = false): Promise<void> {
+  const files = Promise.all([
     fetch(info.wav).then((r) => r.arrayBuffer()),
     fetch(info.textGrid).then((r) => r.arrayBuffer()),
     info.motionCsv ? fetch(info.motionCsv).then((r) => r.arrayBuffer()) : Promise.resolve(null),
   ]);
+  // The first render (shader compilation) can run while the greeting's files are on their way.
+  if (greet) mayRender = true;
+  const [wav, tg, csv] = await files;
   const buffer = await decode(wav, info.wav);
   const phones = readLaughTextGrid(new Uint8Array(tg), info.textGrid).phones;
   const recorded = csv ? readMotionCsv(new Uint8Array(csv), info.motionCsv!) : undefined;
@@ -431,7 +444,28 @@ async function loadSample(info: SampleInfo): Promise<void> {
   ui.upload.value = '';
   ui.uploadNote.textContent = '';
   ui.uploadNote.classList.remove('warn');
-  await setSource({ name: info.title, buffer, audio: audioDataOf(buffer), givenPhones: phones, recorded });
+  const src = { name: info.title, buffer, audio: audioDataOf(buffer), givenPhones: phones, recorded };
+  if (greet && recorded) {
+    // The greeting needs neither the worker nor a model: the recorded motion, a face from the phones.
+    source = src;
+    const face = synthesizeFace(phones, { seed: 1, duration: buffer.duration });
+    takes = [
+      {
+        label: 'Recorded',
+        model: 'recorded',
+        seed: 1,
+        motion: recorded,
+        face,
+        hasMotion: true,
+        expressiveness: 1,
+      },
+    ];
+    showTakes();
+    await greeting.start();
+    await analyse();
+    return;
+  }
+  await setSource(src);
 }
 
 async function loadFile(file: File): Promise<void> {
@@ -697,6 +731,7 @@ const quality = new QualityGovernor(qualityLevels(globalThis.devicePixelRatio ||
 const renderTimes: number[] = [];
 view.stage.renderer.setAnimationLoop(() => {
   const now = performance.now();
+  if (!mayRender && now - loopStart < 3000) return;
   const dt = (now - lastFrame) / 1000;
   lastFrame = now;
   const t = live.running ? live.tick(player) : player.tick();
@@ -709,6 +744,7 @@ view.stage.renderer.setAnimationLoop(() => {
   const r0 = performance.now();
   view.frame(dt);
   renderTimes.push(performance.now() - r0);
+  if (renderTimes.length === 1) performance.measure('laugh:first-render', { start: r0 });
   const q = quality.frame(now);
   if (q) {
     view.stage.setQuality(q);
@@ -740,10 +776,7 @@ async function start(): Promise<void> {
     }),
   );
   // Greet first: the sample's recorded motion needs no model, so it plays while the models load.
-  if (samples[0]) {
-    await loadSample(samples[0]);
-    await greeting.start();
-  }
+  if (samples[0]) await loadSample(samples[0], true);
   status = await busy('loading the models', () => client.status());
   performance.mark('laugh:status');
   applyStatus();

@@ -3,7 +3,9 @@ import type * as THREE from 'three';
 /**
  * Plays an AudioBuffer and drives AnimationMixers from the AudioContext clock (the Tone.js Draw
  * pattern: visuals read the audio clock on each animation frame), so sound and motion cannot drift.
- * Without audio (e.g. a motion-only take) the same clock runs silently.
+ * Without audio (e.g. a motion-only take) the same clock runs silently. A muted play (a greeting
+ * before the visitor has clicked) runs on the wall clock while the browser keeps the AudioContext
+ * suspended, since a suspended context's clock stands still.
  */
 export interface PlayerOptions {
   loop?: boolean;
@@ -23,6 +25,9 @@ export class AudioClockedPlayer {
   private origin = 0;
   private pausedAt = 0;
   private playing = false;
+  private mutedPlay = false;
+  /** The clock is performance.now(): a muted play while the context is suspended. */
+  private wall = false;
   duration = 0;
   /** The playhead the mixers were last set to (the pose on screen). */
   appliedTime = 0;
@@ -48,6 +53,15 @@ export class AudioClockedPlayer {
     return this.playing;
   }
 
+  /** Playing without sound (play({ muted: true })). */
+  get muted(): boolean {
+    return this.playing && this.mutedPlay;
+  }
+
+  private now(): number {
+    return this.wall ? performance.now() / 1000 : this.ctx.currentTime;
+  }
+
   setMixers(mixers: THREE.AnimationMixer[]): void {
     this.mixers = mixers;
     this.apply(this.time);
@@ -66,17 +80,23 @@ export class AudioClockedPlayer {
   /** Playhead in seconds, read from the audio clock while playing. */
   get time(): number {
     if (!this.playing) return this.pausedAt;
-    const t = this.ctx.currentTime - this.origin;
+    const t = this.now() - this.origin;
     if (this.loop && this.duration > 0) return t % this.duration;
     return Math.min(t, this.duration);
   }
 
-  async play(): Promise<void> {
+  /** Plays from the playhead; `muted` plays the motion without sound and without waiting for the context. */
+  async play(options: { muted?: boolean } = {}): Promise<void> {
     if (this.playing || this.duration <= 0) return;
-    if (this.ctx.state === 'suspended') await this.ctx.resume();
+    const muted = options.muted ?? false;
+    if (!muted && this.ctx.state === 'suspended') await this.ctx.resume();
+    if (this.playing) return;
+    this.mutedPlay = muted;
+    this.wall = muted && this.ctx.state !== 'running';
+    this.gain.gain.value = muted ? 0 : 1;
     const from = this.pausedAt >= this.duration ? 0 : this.pausedAt;
     this.startSource(from);
-    this.origin = this.ctx.currentTime - from;
+    this.origin = this.now() - from;
     this.playing = true;
   }
 
@@ -93,7 +113,7 @@ export class AudioClockedPlayer {
     if (this.playing) {
       this.stopSource();
       this.startSource(to);
-      this.origin = this.ctx.currentTime - to;
+      this.origin = this.now() - to;
     } else {
       this.pausedAt = to;
       this.apply(to);
@@ -130,7 +150,7 @@ export class AudioClockedPlayer {
   }
 
   private startSource(from: number): void {
-    if (!this.buffer) return;
+    if (!this.buffer || this.wall) return;
     const src = this.ctx.createBufferSource();
     src.buffer = this.buffer;
     src.connect(this.gain);

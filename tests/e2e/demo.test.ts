@@ -53,6 +53,7 @@ type Demo = {
     appliedTime: number;
     duration: number;
     isPlaying: boolean;
+    loop: boolean;
   };
   view: {
     rigs(): {
@@ -231,6 +232,49 @@ describe('demo page', () => {
       os.filter((o) => (o as HTMLOptionElement).disabled).map((o) => (o as HTMLOptionElement).value),
     );
     for (const m of ['lhmm', 'tplhmm', 'ctplhmm']) expect(disabled.includes(m)).toBe(!st.models.includes(m));
+  });
+
+  it('greets with a laugh: the sample plays muted before any click, with a prompt for sound', async () => {
+    const g = await page.evaluate(() => {
+      const d = (
+        globalThis as unknown as {
+          laughDemo: { player: { muted: boolean; isPlaying: boolean }; greeting: { active: boolean } };
+        }
+      ).laughDemo;
+      const mark = (n: string) => performance.getEntriesByName(n)[0]?.startTime ?? Number.NaN;
+      return {
+        muted: d.player.muted,
+        playing: d.player.isPlaying,
+        active: d.greeting.active,
+        firstFrame: mark('laugh:first-animated-frame'),
+        status: mark('laugh:status'),
+        modelTake: mark('laugh:model-take'),
+      };
+    });
+    expect(g).toMatchObject({ muted: true, playing: true, active: true });
+    // The first animated frame comes before the models are loaded and their take is made.
+    expect(g.firstFrame).toBeLessThan(g.status);
+    expect(g.firstFrame).toBeLessThan(g.modelTake);
+    console.log(
+      `load -> first animated frame ${g.firstFrame.toFixed(0)} ms; models loaded ${g.status.toFixed(0)} ms; model take ${g.modelTake.toFixed(0)} ms (aim 1.5 s)`,
+    );
+    expect(await page.isVisible('#greet-sound')).toBe(true);
+    expect(await page.textContent('#play')).toMatch(/Play with sound/);
+    // It moves without a click.
+    const a = await canvasThumb(page);
+    await page.waitForTimeout(400);
+    expect(thumbDiff(a, await canvasThumb(page)).changed).toBeGreaterThan(0.002);
+    await shot(page, '01b-greeting');
+    await page.click('#greet-sound');
+    await page.waitForFunction(() => {
+      const d = (globalThis as unknown as { laughDemo: { player: { muted: boolean; isPlaying: boolean } } })
+        .laughDemo;
+      return d.player.isPlaying && !d.player.muted;
+    });
+    expect(await page.isVisible('#greet-sound')).toBe(false);
+    expect(await page.textContent('#play')).toMatch(/Pause/);
+    await demo(page, (d) => d.player.pause());
+    expect(await demo(page, (d) => d.player.loop)).toBe(false);
   });
 
   it('plays: the canvas changes and the head bone follows the curve at the playhead', async () => {

@@ -101,4 +101,35 @@ describe('AudioClockedPlayer', () => {
     ctx.currentTime = 12;
     expect(player.tick()).toBeCloseTo(2, 9);
   });
+
+  it('plays muted on the wall clock while the context is suspended (a greeting before any click)', async () => {
+    const ctx = new FakeContext();
+    ctx.state = 'suspended';
+    // A suspended context's clock stands still; resume() is not called for a muted play.
+    let resumed = 0;
+    ctx.resume = async () => {
+      resumed++;
+    };
+    const player = new AudioClockedPlayer(ctx as unknown as AudioContext);
+    const { obj, mixer } = rig(4);
+    player.setMixers([mixer]);
+    player.setAudio({ duration: 4 } as AudioBuffer);
+    await player.play({ muted: true });
+    expect(resumed).toBe(0);
+    expect(player.muted).toBe(true);
+    expect(ctx.started).toEqual([]);
+    const t0 = player.tick();
+    await new Promise((r) => setTimeout(r, 120));
+    const t1 = player.tick();
+    expect(t1 - t0).toBeGreaterThan(0.08);
+    expect(obj.position.x).toBeCloseTo(t1, 6);
+    player.pause();
+    expect(player.muted).toBe(false);
+    // With sound: the context is resumed and the sound starts where the muted play stopped.
+    ctx.state = 'running';
+    await player.play();
+    expect(resumed).toBe(0);
+    expect(ctx.started).toHaveLength(1);
+    expect(ctx.started[0].offset).toBeCloseTo(t1, 1);
+  });
 });

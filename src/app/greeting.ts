@@ -1,0 +1,45 @@
+import type { AudioClockedPlayer } from '../render/audio-clocked-player.ts';
+
+/**
+ * The page greets the visitor with a laugh: the first sample plays muted and looped as soon as it
+ * is analysed (its recorded motion needs no model), while the models load, with a prompt to hear it.
+ * Browsers keep sound off until a click, so the motion runs on the wall clock until then
+ * (AudioClockedPlayer's muted play). Any playback choice of the visitor ends the greeting.
+ */
+export class Greeting {
+  active = false;
+
+  constructor(
+    private readonly player: AudioClockedPlayer,
+    private readonly prompt: HTMLButtonElement,
+    /** The page's Loop setting, restored when the greeting ends. */
+    private readonly loop: () => boolean,
+  ) {
+    prompt.addEventListener('click', () => {
+      void this.withSound();
+    });
+  }
+
+  async start(): Promise<void> {
+    this.active = true;
+    this.prompt.hidden = false;
+    this.player.setLoop(true);
+    await this.player.play({ muted: true });
+  }
+
+  /** The visitor asked for sound: the laugh again from its start, heard. */
+  async withSound(): Promise<void> {
+    this.end();
+    this.player.pause();
+    this.player.seek(0);
+    await this.player.play();
+  }
+
+  /** Back to the page's own playback state (the player keeps playing only if asked to). */
+  end(): void {
+    if (!this.active) return;
+    this.active = false;
+    this.prompt.hidden = true;
+    this.player.setLoop(this.loop());
+  }
+}
