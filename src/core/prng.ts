@@ -25,6 +25,28 @@ export function hashString(text: string): number {
   return h >>> 0;
 }
 
+/**
+ * The index Rng.categorical draws for the uniform u in [0, 1) from weights[from .. from + n): the total
+ * times u, minus the weights in order until it falls below 0 (rounding can leave it >= 0 at the end: then
+ * the last positive weight). Exported for samplers that draw u before they know the weights' exact values.
+ */
+export function categoricalIndex(
+  u: number,
+  weights: ArrayLike<number>,
+  n = weights.length,
+  from = 0,
+): number {
+  let total = 0;
+  for (let i = 0; i < n; i++) total += weights[from + i];
+  let r = u * total;
+  for (let i = 0; i < n; i++) {
+    r -= weights[from + i];
+    if (r < 0) return i;
+  }
+  for (let i = n - 1; i >= 0; i--) if (weights[from + i] > 0) return i;
+  return n - 1;
+}
+
 export class Rng {
   private a: number;
   private b: number;
@@ -93,15 +115,7 @@ export class Rng {
 
   /** Index drawn with probability proportional to weights[i] (weights >= 0, not all zero). */
   categorical(weights: ArrayLike<number>, n = weights.length): number {
-    let total = 0;
-    for (let i = 0; i < n; i++) total += weights[i];
-    let r = this.next() * total;
-    for (let i = 0; i < n; i++) {
-      r -= weights[i];
-      if (r < 0) return i;
-    }
-    for (let i = n - 1; i >= 0; i--) if (weights[i] > 0) return i;
-    return n - 1;
+    return categoricalIndex(this.next(), weights, n);
   }
 
   /** Log-normal with the given median and log-sd. */

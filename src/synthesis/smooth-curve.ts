@@ -17,13 +17,31 @@ export const SMOOTH_HALF = 2;
  */
 export function centredMean(x: ArrayLike<number>, half: number, out: Float64Array): Float64Array {
   const n = x.length;
-  for (let t = 0; t < n; t++) {
+  const edge = (t: number) => {
     const a = Math.max(0, t - half);
     const b = Math.min(n - 1, t + half);
     let sum = 0;
     for (let j = a; j <= b; j++) sum += x[j];
     out[t] = sum / (b - a + 1);
+  };
+  if (half !== SMOOTH_HALF || n < 2 * half + 1) {
+    for (let t = 0; t < n; t++) edge(t);
+    return out;
   }
+  // The full 5-frame windows written out: the same additions in the same order.
+  edge(0);
+  edge(1);
+  for (let t = 2; t < n - 2; t++) {
+    let sum = 0;
+    sum += x[t - 2];
+    sum += x[t - 1];
+    sum += x[t];
+    sum += x[t + 1];
+    sum += x[t + 2];
+    out[t] = sum / 5;
+  }
+  edge(n - 2);
+  edge(n - 1);
   return out;
 }
 

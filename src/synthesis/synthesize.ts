@@ -18,11 +18,12 @@ import { Rng } from '../core/prng.ts';
 import { FPS, N_STREAMS } from '../core/streams.ts';
 import type { AudioFeatures, Motion, PhoneSegment } from '../core/types.ts';
 import { type Bundle, MODEL_TYPES, type ModelType, resolveGenerator } from '../models/bundle.ts';
-import { CONTEXT_DIM, contextFeatures, delayContext } from '../models/context-features.ts';
+import { CONTEXT_DIM, contextFeatures } from '../models/context-features.ts';
 import { type AncestralSampler, ancestralPathInto } from '../models/coupled/ancestral.ts';
 import { ancestralSampler } from '../models/coupled/ancestral.ts';
 import { compileCoupledModel } from '../models/coupled-tplhmm.ts';
-import type { CtplhmmParams, LhmmParams, TplhmmParams } from '../models/model-types.ts';
+import { sampleChainInto, samplerChains } from '../models/chain-sampler.ts';
+import type { CtplhmmParams } from '../models/model-types.ts';
 import { postureLowPass } from '../models/posture.ts';
 import { smoothStateMeans } from './smooth-curve.ts';
 
@@ -57,85 +58,9 @@ export interface SynthesisDetail extends Motion {
   segments: { key: string; model: string; start: number; end: number }[];
 }
 
-/** A generator's chains compiled once per model object (WeakMap caches below): flat typed arrays. */
-interface FlatChain {
-  N: number;
-  off: Int32Array;
-  tgt: Int32Array;
-  /** LHMM: A per edge; TPLHMM: W per edge, D weights each. */
-  w: Float64Array;
-  D: number;
-  /**
-   * Constant rows: LHMM A, TPLHMM without features exp(W_e[0] - row max); their sums in successor order.
-   * The same numbers, in the same order, as the per-frame computation, so precomputing them keeps the bits.
-   */
-  constW: Float64Array;
-  constSum: Float64Array;
-  pi: Float64Array;
-  means: Float64Array;
-  maxDeg: number;
-}
-
-function flatChain(chain: LhmmParams | TplhmmParams, kind: 'lhmm' | 'tplhmm'): FlatChain {
-  const N = chain.nStates;
-  const off = new Int32Array(N + 1);
-  for (let i = 0; i < N; i++) off[i + 1] = off[i] + chain.succ[i].length;
-  const tgt = Int32Array.from(chain.succ.flat());
-  const D = kind === 'lhmm' ? 1 : (chain as TplhmmParams).featureDim;
-  const w = new Float64Array(off[N] * D);
-  const constW = new Float64Array(off[N]);
-  const constSum = new Float64Array(N);
-  for (let i = 0; i < N; i++)
-    for (let k = 0; k < chain.succ[i].length; k++) {
-      const e = off[i] + k;
-      if (kind === 'lhmm') w[e] = constW[e] = (chain as LhmmParams).A[i][k];
-      else for (let d = 0; d < D; d++) w[e * D + d] = (chain as TplhmmParams).W[i][k][d];
-    }
-  let maxDeg = 0;
-  for (let i = 0; i < N; i++) {
-    const e0 = off[i];
-    const e1 = off[i + 1];
-    maxDeg = Math.max(maxDeg, e1 - e0);
-    if (kind === 'tplhmm') {
-      let mx = Number.NEGATIVE_INFINITY;
-      for (let e = e0; e < e1; e++) if (w[e * D] > mx) mx = w[e * D];
-      for (let e = e0; e < e1; e++) {
-        const x = w[e * D] - mx;
-        constW[e] = x === 0 ? 1 : Math.exp(x);
-      }
-    }
-    for (let e = e0; e < e1; e++) constSum[i] += constW[e];
-  }
-  return {
-    N,
-    off,
-    tgt,
-    w,
-    D,
-    constW,
-    constSum,
-    maxDeg,
-    pi: Float64Array.from(chain.pi),
-    means: Float64Array.from(chain.means),
-  };
-}
-
 interface CompiledCoupled {
   sampler: AncestralSampler;
   means: Float64Array[];
-}
-
-const chainsCache = new WeakMap<object, FlatChain[]>();
-function compiledChains(
-  model: { chains: (LhmmParams | TplhmmParams)[] },
-  kind: 'lhmm' | 'tplhmm',
-): FlatChain[] {
-  let f = chainsCache.get(model);
-  if (!f) {
-    f = model.chains.map((ch) => flatChain(ch, kind));
-    chainsCache.set(model, f);
-  }
-  return f;
 }
 
 const coupledCache = new WeakMap<object, CompiledCoupled>();
@@ -175,82 +100,6 @@ function lastDirection(x: Float64Array, end: number): number {
   const v = x[end - 1];
   for (let t = end - 2; t >= 0; t--) if (x[t] !== v) return Math.sign(v - x[t]);
   return 0;
-}
-
-let scratchP = new Float64Array(8);
-
-/**
- * One stream's path for frames [a, a + T) of `out`: LHMM (constant rows) or TPLHMM (the row of the current
- * state from phi_t, paper eq. 1; phi row-major with `stride` values per frame of the whole input, null =
- * bias only). The first state is `init` or drawn from pi; then one rng.next() per frame.
- */
-function sampleChain(
-  f: FlatChain,
-  kind: 'lhmm' | 'tplhmm',
-  phi: Float64Array | null,
-  stride: number,
-  T: number,
-  rng: Rng,
-  init: number | null,
-  out: Int32Array,
-  a: number,
-): void {
-  if (T === 0) return;
-  const { off, tgt, w, D, constW, constSum } = f;
-  out[a] = init ?? rng.categorical(f.pi);
-  if (kind === 'lhmm' || !phi) {
-    for (let t = 1; t < T; t++) {
-      const i = out[a + t - 1];
-      const e0 = off[i];
-      const K = off[i + 1] - e0;
-      let r = rng.next() * constSum[i];
-      let k = 0;
-      for (; k < K - 1; k++) {
-        r -= constW[e0 + k];
-        if (r < 0) break;
-      }
-      out[a + t] = tgt[e0 + k];
-    }
-    return;
-  }
-  if (scratchP.length < f.maxDeg) scratchP = new Float64Array(f.maxDeg);
-  const p = scratchP;
-  for (let t = 1; t < T; t++) {
-    const i = out[a + t - 1];
-    const e0 = off[i];
-    const K = off[i + 1] - e0;
-    let mx = Number.NEGATIVE_INFINITY;
-    const po = (a + t) * stride;
-    for (let k = 0; k < K; k++) {
-      const wo = (e0 + k) * D;
-      let v = w[wo];
-      // Unrolled for the project's 6 features: the same additions in the same order.
-      if (D === 6) {
-        v += w[wo + 1] * phi[po + 1];
-        v += w[wo + 2] * phi[po + 2];
-        v += w[wo + 3] * phi[po + 3];
-        v += w[wo + 4] * phi[po + 4];
-        v += w[wo + 5] * phi[po + 5];
-      } else for (let d = 1; d < D; d++) v += w[wo + d] * phi[po + d];
-      p[k] = v;
-      if (v > mx) mx = v;
-    }
-    // exp(0) is exactly 1: the largest logit needs no Math.exp (same bits, fewer calls).
-    let z = 0;
-    for (let k = 0; k < K; k++) {
-      const x = p[k] - mx;
-      const e = x === 0 ? 1 : Math.exp(x);
-      p[k] = e;
-      z += e;
-    }
-    let r = rng.next() * z;
-    let k = 0;
-    for (; k < K - 1; k++) {
-      r -= p[k];
-      if (r < 0) break;
-    }
-    out[a + t] = tgt[e0 + k];
-  }
 }
 
 /** Phone list -> contiguous generator segments on the frame grid (gaps become silence). */
@@ -300,17 +149,14 @@ export function synthesizeDetailed(
   const T = plan.length > 0 ? plan[plan.length - 1].b : 0;
   const states = Array.from({ length: N_STREAMS }, () => new Int32Array(T));
   const means = Array.from({ length: N_STREAMS }, () => new Float64Array(T));
-  const postureSteps = Array.from({ length: N_STREAMS }, () => new Float64Array(T));
   const root = new Rng(options.seed);
-  // phi for the whole input at once (row-major, CONTEXT_DIM per frame): the same values frame by frame
-  // as per segment (context-features.ts reads its deltas from the recording, not the segment). LHMM
-  // ignores it.
+  // phi for the whole input at once (row-major, CONTEXT_DIM per frame), read lagFrames earlier (the
+  // neutral context before the recording; delayContext): the same values frame by frame as per segment
+  // (context-features.ts reads its deltas from the recording, not the segment). LHMM ignores it.
+  const lag = bundle.features.lagFrames ?? 0;
   const phi =
     input.features && options.model !== 'lhmm'
-      ? delayContext(
-          contextFeatures(input.features, bundle.features.normalization, 0, T),
-          bundle.features.lagFrames ?? 0,
-        )
+      ? contextFeatures(input.features, bundle.features.normalization, -lag, T - lag)
       : null;
   const stride = CONTEXT_DIM;
   const init = new Int32Array(N_STREAMS);
@@ -321,6 +167,8 @@ export function synthesizeDetailed(
     carried && resolveGenerator(bundle, 'sil').entry.sway
       ? { states: states.map(() => new Int32Array(T)), means: means.map(() => new Float64Array(T)) }
       : null;
+  // Without sway chains the posture is each generator's mean posture, as steps (smoothed below).
+  const postureSteps = sway ? [] : Array.from({ length: N_STREAMS }, () => new Float64Array(T));
   const swayKind = options.model === 'lhmm' ? 'lhmm' : 'tplhmm';
   const segments: SynthesisDetail['segments'] = [];
   for (let s = 0; s < plan.length; s++) {
@@ -353,27 +201,16 @@ export function synthesizeDetailed(
         for (let t = seg.a; t < seg.b; t++) out[t] = mu[st[t]];
       }
     } else {
-      const kind = model as 'lhmm' | 'tplhmm';
-      const chains = compiledChains(kind === 'lhmm' ? entry.lhmm! : entry.tplhmm!, kind);
+      const chains = samplerChains(model === 'lhmm' ? entry.lhmm!.chains : entry.tplhmm!.chains);
       for (let c = 0; c < N_STREAMS; c++) {
         const ch = chains[c];
         if (carried && !first)
-          sampleChain(
-            ch,
-            kind,
-            phi,
-            stride,
-            len + 1,
-            rng.fork(c),
-            states[c][seg.a - 1],
-            states[c],
-            seg.a - 1,
-          );
+          sampleChainInto(ch, phi, stride, len + 1, rng.fork(c), states[c][seg.a - 1], states[c], seg.a - 1);
         else {
           const start = first
             ? null
             : nearestState(ch.means, means[c][seg.a - 1], lastDirection(means[c], seg.a));
-          sampleChain(ch, kind, phi, stride, len, rng.fork(c), start, states[c], seg.a);
+          sampleChainInto(ch, phi, stride, len, rng.fork(c), start, states[c], seg.a);
         }
         const st = states[c];
         const out = means[c];
@@ -381,13 +218,13 @@ export function synthesizeDetailed(
       }
     }
     if (sway) {
-      const chains = compiledChains(entry.sway![swayKind], swayKind);
+      const chains = samplerChains(entry.sway![swayKind].chains);
       for (let c = 0; c < N_STREAMS; c++) {
         const ch = chains[c];
         const r = rng.fork(`sway:${c}`);
         const st = sway.states[c];
-        if (first) sampleChain(ch, swayKind, phi, stride, len, r, null, st, seg.a);
-        else sampleChain(ch, swayKind, phi, stride, len + 1, r, st[seg.a - 1], st, seg.a - 1);
+        if (first) sampleChainInto(ch, phi, stride, len, r, null, st, seg.a);
+        else sampleChainInto(ch, phi, stride, len + 1, r, st[seg.a - 1], st, seg.a - 1);
         for (let t = seg.a; t < seg.b; t++) sway.means[c][t] = ch.means[st[t]];
       }
     }

@@ -9,6 +9,7 @@
  * included) is the plain formula's, so a seed gives bit for bit the path of the straightforward sampler.
  */
 import type { Rng } from '../../core/prng.ts';
+import { softmaxDraw, softmaxDraw3 } from '../softmax-draw.ts';
 import type { CoupledStructure } from './structure.ts';
 
 /** Per-chain tables for the sampler, built once per CoupledStructure. */
@@ -97,22 +98,18 @@ export function ancestralPathInto(
   let curAt = C;
   const st = scratchPrev;
   for (let c = 0; c < C; c++) {
-    const ch = s.chains[c];
-    let j = 0;
-    if (init) j = init[c];
-    else {
-      const pi = ch.pi;
-      let r = rng.next();
-      for (; j < ch.N - 1; j++) {
-        r -= pi[j];
-        if (r < 0) break;
-      }
-    }
+    const j = init ? init[c] : rng.categorical(s.chains[c].pi);
     st[c] = j;
     out[c][outOffset] = j;
   }
   for (let t = 1; t < T; t++) {
     const po = phi ? (phiFrame + t) * stride : -1;
+    const six = phi !== null && stride >= 6;
+    const f1 = six ? phi[po + 1] : 0;
+    const f2 = six ? phi[po + 2] : 0;
+    const f3 = six ? phi[po + 3] : 0;
+    const f4 = six ? phi[po + 4] : 0;
+    const f5 = six ? phi[po + 5] : 0;
     for (let c = 0; c < C; c++) {
       const ch = s.chains[c];
       const N = ch.N;
@@ -123,54 +120,70 @@ export function ancestralPathInto(
       const par = ch.par;
       const uOff = ch.uOff;
       const nPar = par.length;
-      for (let q = 0; q < nPar; q++) base[q] = uOff[q] + st[prevAt + par[q]] * N;
-      const b0 = base[0];
-      const b1 = base[1];
-      const b2 = base[2];
-      const b3 = base[3];
-      const b4 = base[4];
       const i = st[prevAt + c];
       const e0 = ch.off[i];
       const deg = ch.off[i + 1] - e0;
-      let mx = Number.NEGATIVE_INFINITY;
-      for (let k = 0; k < deg; k++) {
-        const e = e0 + k;
-        const wo = e * D;
-        let v = W[wo];
-        // Unrolled for the project's shape (6 features, 6 streams): the same additions in the same order.
+      let k: number;
+      if (nPar === 5 && D === 6 && deg === 3) {
+        // The shipped shape (6 streams, 6 features, a loop row stay/next/back) in locals: the same
+        // additions in the same order as the general loop below.
+        const b0 = uOff[0] + st[prevAt + par[0]] * N;
+        const b1 = uOff[1] + st[prevAt + par[1]] * N;
+        const b2 = uOff[2] + st[prevAt + par[2]] * N;
+        const b3 = uOff[3] + st[prevAt + par[3]] * N;
+        const b4 = uOff[4] + st[prevAt + par[4]] * N;
+        const wo = e0 * 6;
+        let v0 = W[wo];
+        let v1 = W[wo + 6];
+        let v2 = W[wo + 12];
         if (po >= 0) {
-          if (D === 6) {
-            v += W[wo + 1] * phi![po + 1];
-            v += W[wo + 2] * phi![po + 2];
-            v += W[wo + 3] * phi![po + 3];
-            v += W[wo + 4] * phi![po + 4];
-            v += W[wo + 5] * phi![po + 5];
-          } else for (let f = 1; f < D; f++) v += W[wo + f] * phi![po + f];
+          v0 += W[wo + 1] * f1;
+          v0 += W[wo + 2] * f2;
+          v0 += W[wo + 3] * f3;
+          v0 += W[wo + 4] * f4;
+          v0 += W[wo + 5] * f5;
+          v1 += W[wo + 7] * f1;
+          v1 += W[wo + 8] * f2;
+          v1 += W[wo + 9] * f3;
+          v1 += W[wo + 10] * f4;
+          v1 += W[wo + 11] * f5;
+          v2 += W[wo + 13] * f1;
+          v2 += W[wo + 14] * f2;
+          v2 += W[wo + 15] * f3;
+          v2 += W[wo + 16] * f4;
+          v2 += W[wo + 17] * f5;
         }
-        const j = tgt[e];
-        if (nPar === 5) {
-          v += Ucat[b0 + j];
-          v += Ucat[b1 + j];
-          v += Ucat[b2 + j];
-          v += Ucat[b3 + j];
-          v += Ucat[b4 + j];
-        } else for (let q = 0; q < nPar; q++) v += Ucat[base[q] + j];
-        logit[k] = v;
-        if (v > mx) mx = v;
-      }
-      // exp(0) is exactly 1: the largest logit needs no Math.exp (the same bits, a third fewer calls).
-      let z = 0;
-      for (let k = 0; k < deg; k++) {
-        const x = logit[k] - mx;
-        const w = x === 0 ? 1 : Math.exp(x);
-        logit[k] = w;
-        z += w;
-      }
-      let r = rng.next() * z;
-      let k = 0;
-      for (; k < deg - 1; k++) {
-        r -= logit[k];
-        if (r < 0) break;
+        const j0 = tgt[e0];
+        const j1 = tgt[e0 + 1];
+        const j2 = tgt[e0 + 2];
+        v0 += Ucat[b0 + j0];
+        v0 += Ucat[b1 + j0];
+        v0 += Ucat[b2 + j0];
+        v0 += Ucat[b3 + j0];
+        v0 += Ucat[b4 + j0];
+        v1 += Ucat[b0 + j1];
+        v1 += Ucat[b1 + j1];
+        v1 += Ucat[b2 + j1];
+        v1 += Ucat[b3 + j1];
+        v1 += Ucat[b4 + j1];
+        v2 += Ucat[b0 + j2];
+        v2 += Ucat[b1 + j2];
+        v2 += Ucat[b2 + j2];
+        v2 += Ucat[b3 + j2];
+        v2 += Ucat[b4 + j2];
+        k = softmaxDraw3(v0, v1, v2, rng.next());
+      } else {
+        for (let q = 0; q < nPar; q++) base[q] = uOff[q] + st[prevAt + par[q]] * N;
+        for (let kk = 0; kk < deg; kk++) {
+          const e = e0 + kk;
+          const wo = e * D;
+          let v = W[wo];
+          if (po >= 0) for (let f = 1; f < D; f++) v += W[wo + f] * phi![po + f];
+          const j = tgt[e];
+          for (let q = 0; q < nPar; q++) v += Ucat[base[q] + j];
+          logit[kk] = v;
+        }
+        k = softmaxDraw(logit, deg, rng.next());
       }
       const j = tgt[e0 + k];
       st[curAt + c] = j;

@@ -1,0 +1,172 @@
+/**
+ * One loop chain compiled for sampling (synthesis): the topology from compileTopology plus flat weights,
+ * built once per chain object (WeakMap), and the sampler of a state path from the model itself
+ * (paper section 3 "Animation Synthesis": LHMM constant rows, TPLHMM rows softmax_k(W[i][k] . phi_t),
+ * eq. 1). Every draw is rng.categorical's (categoricalIndex, softmax-draw.ts), one rng.next() per frame.
+ */
+import { categoricalIndex, type Rng } from '../core/prng.ts';
+import { compileTopology } from './forward-backward.ts';
+import type { LhmmParams, TplhmmParams } from './model-types.ts';
+import { softmaxDraw, softmaxDraw2, softmaxDraw3 } from './softmax-draw.ts';
+
+export interface SamplerChain {
+  N: number;
+  /** The topology's CSR edges (forward-backward.ts Topology). */
+  rowStart: Int32Array;
+  target: Int32Array;
+  /** TPLHMM: W per edge, D weights each (null for an LHMM). */
+  W: Float64Array | null;
+  D: number;
+  /**
+   * The rows without audio context: LHMM A, TPLHMM exp(W_e[0] - row max) (phi = [1, 0, ...]); the same
+   * numbers, in the same order, as the per-frame computation, so precomputing them keeps the bits.
+   */
+  constW: Float64Array;
+  pi: Float64Array;
+  means: Float64Array;
+  maxDeg: number;
+}
+
+const cache = new WeakMap<object, SamplerChain>();
+
+function base(chain: LhmmParams | TplhmmParams, W: Float64Array | null, D: number, constW: Float64Array) {
+  const topo = compileTopology(chain.succ);
+  let maxDeg = 0;
+  for (let i = 0; i < topo.nStates; i++) maxDeg = Math.max(maxDeg, topo.rowStart[i + 1] - topo.rowStart[i]);
+  return {
+    N: topo.nStates,
+    rowStart: topo.rowStart,
+    target: topo.target,
+    W,
+    D,
+    constW,
+    maxDeg,
+    pi: Float64Array.from(chain.pi),
+    means: Float64Array.from(chain.means),
+  };
+}
+
+/** An LHMM chain's sampler tables (cached per chain object). */
+export function constantChain(chain: LhmmParams): SamplerChain {
+  let f = cache.get(chain);
+  if (!f) {
+    f = base(chain, null, 1, Float64Array.from(chain.A.flat()));
+    cache.set(chain, f);
+  }
+  return f;
+}
+
+/** A TPLHMM chain's sampler tables (cached per chain object). */
+export function featureChain(chain: TplhmmParams): SamplerChain {
+  let f = cache.get(chain);
+  if (f) return f;
+  const D = chain.featureDim;
+  const W = Float64Array.from(chain.W.flat(2));
+  const constW = new Float64Array(W.length / D);
+  let e = 0;
+  for (const row of chain.W) {
+    let mx = Number.NEGATIVE_INFINITY;
+    for (const w of row) if (w[0] > mx) mx = w[0];
+    for (const w of row) {
+      const x = w[0] - mx;
+      constW[e++] = x === 0 ? 1 : Math.exp(x);
+    }
+  }
+  f = base(chain, W, D, constW);
+  cache.set(chain, f);
+  return f;
+}
+
+const listCache = new WeakMap<object, SamplerChain[]>();
+
+/** The sampler tables of a model's chains (one per stream), cached per chains array. */
+export function samplerChains(chains: readonly LhmmParams[] | readonly TplhmmParams[]): SamplerChain[] {
+  let f = listCache.get(chains);
+  if (!f) {
+    f = chains.map((ch: LhmmParams | TplhmmParams) =>
+      'A' in ch ? constantChain(ch) : featureChain(ch as TplhmmParams),
+    );
+    listCache.set(chains, f);
+  }
+  return f;
+}
+
+let scratch = new Float64Array(8);
+
+/**
+ * One chain's path for frames [a, a + T) of `out`: constant rows (LHMM, or a TPLHMM without context) or
+ * the row of the current state from phi_t (phi row-major with `stride` values per frame of the whole
+ * input, frame a + t at (a + t) * stride). The first state is `init` or drawn from pi; then one
+ * rng.next() per frame.
+ */
+export function sampleChainInto(
+  f: SamplerChain,
+  phi: Float64Array | null,
+  stride: number,
+  T: number,
+  rng: Rng,
+  init: number | null,
+  out: Int32Array,
+  a: number,
+): void {
+  if (T === 0) return;
+  const { rowStart, target, W, D, constW } = f;
+  out[a] = init ?? rng.categorical(f.pi);
+  if (!W || !phi) {
+    for (let t = 1; t < T; t++) {
+      const i = out[a + t - 1];
+      const e0 = rowStart[i];
+      out[a + t] = target[e0 + categoricalIndex(rng.next(), constW, rowStart[i + 1] - e0, e0)];
+    }
+    return;
+  }
+  if (scratch.length < f.maxDeg) scratch = new Float64Array(f.maxDeg);
+  const p = scratch;
+  for (let t = 1; t < T; t++) {
+    const i = out[a + t - 1];
+    const e0 = rowStart[i];
+    const K = rowStart[i + 1] - e0;
+    const po = (a + t) * stride;
+    if (D === 6 && K >= 2 && K <= 3) {
+      // The loop topology's rows (stay, next[, back]) with the project's 6 features, in locals: the
+      // same additions in the same order as the general loop below.
+      const f1 = phi[po + 1];
+      const f2 = phi[po + 2];
+      const f3 = phi[po + 3];
+      const f4 = phi[po + 4];
+      const f5 = phi[po + 5];
+      const wo = e0 * 6;
+      let v0 = W[wo];
+      v0 += W[wo + 1] * f1;
+      v0 += W[wo + 2] * f2;
+      v0 += W[wo + 3] * f3;
+      v0 += W[wo + 4] * f4;
+      v0 += W[wo + 5] * f5;
+      let v1 = W[wo + 6];
+      v1 += W[wo + 7] * f1;
+      v1 += W[wo + 8] * f2;
+      v1 += W[wo + 9] * f3;
+      v1 += W[wo + 10] * f4;
+      v1 += W[wo + 11] * f5;
+      if (K === 2) {
+        out[a + t] = target[e0 + softmaxDraw2(v0, v1, rng.next())];
+        continue;
+      }
+      let v2 = W[wo + 12];
+      v2 += W[wo + 13] * f1;
+      v2 += W[wo + 14] * f2;
+      v2 += W[wo + 15] * f3;
+      v2 += W[wo + 16] * f4;
+      v2 += W[wo + 17] * f5;
+      out[a + t] = target[e0 + softmaxDraw3(v0, v1, v2, rng.next())];
+      continue;
+    }
+    for (let k = 0; k < K; k++) {
+      const wo = (e0 + k) * D;
+      let v = W[wo];
+      for (let d = 1; d < D; d++) v += W[wo + d] * phi[po + d];
+      p[k] = v;
+    }
+    out[a + t] = target[e0 + softmaxDraw(p, K, rng.next())];
+  }
+}
