@@ -16,6 +16,8 @@ import { prepareStudy } from '../../src/study/node/prepare.ts';
 import { buildStudyServer } from '../../src/study/node/server.ts';
 import { injectCall, simulateParticipants } from '../../src/study/node/simulate.ts';
 import { openStudyStore } from '../../src/study/node/study-files.ts';
+import { registerStimulusSource } from '../../src/study/stimulus-sources.ts';
+import { decodeWav } from '../../src/formats/wav.ts';
 
 const REPO = path.resolve(import.meta.dirname, '../..');
 const tmp = mkdtempSync(path.join(os.tmpdir(), 'laughmotion-design-plugin-'));
@@ -145,5 +147,70 @@ describe('a study design registered from a test file alone', () => {
     expect(out.text).toMatch(/human: \d+\/\d+ said real/);
     for (const f of out.files) expect(existsSync(f)).toBe(true);
     expect(readFileSync(out.files[2], 'utf8')).toContain('share');
+  });
+
+  it('a stimulus source that makes its own sound: the manifest keeps it and the trial plays it', async () => {
+    // A stand-in for a generated laugh: a 220 Hz tone as long as the episode, and a still body.
+    registerStimulusSource({
+      kind: 'test-tone',
+      make: ({ episode }) => {
+        const n = episode.audio.channels[0].length;
+        const sr = episode.audio.sampleRate;
+        const tone = Float32Array.from({ length: n }, (_, i) => 0.3 * Math.sin((2 * Math.PI * 220 * i) / sr));
+        const frames = episode.motion.streams[0].length;
+        return {
+          motion: {
+            fps: episode.motion.fps,
+            streams: episode.motion.streams.map(() => new Float64Array(frames)),
+          },
+          audio: { sampleRate: sr, channels: [tone] },
+        };
+      },
+    });
+    const toneDesign = registerDesign({
+      ...realOrNot,
+      id: 'real-or-tone',
+      conditions: [
+        { id: 'human', label: 'Recorded', source: { kind: 'recorded' } },
+        { id: 'tone', label: 'Tone', source: { kind: 'test-tone' } },
+      ],
+    });
+    const dir = path.join(tmp, 'tone1');
+    const m = await prepareStudy({
+      bundle: path.join(REPO, 'models/default.json'),
+      corpus: path.join(REPO, 'tests/fixtures/handmade-corpus'),
+      testSubject: 's01',
+      design: toneDesign.id,
+      out: dir,
+      featureCache: null,
+    });
+    for (const s of m.samples) {
+      const [human, tone] = s.stimuli;
+      expect(human.audio).toBeUndefined();
+      expect(tone.audio).toMatch(/^stimuli\/x[0-9a-f]{8}\.wav$/);
+      const wav = decodeWav(new Uint8Array(readFileSync(path.join(dir, tone.audio!))), tone.audio!);
+      expect(wav.channels[0].length).toBeGreaterThan(0);
+    }
+    const store = await openStudyStore(dir, m);
+    const app = await buildStudyServer({
+      studyDir: dir,
+      manifest: m,
+      store,
+      adminToken: 'admin',
+      pageDir: null,
+    });
+    const call = injectCall(app);
+    const sess = (await call('POST', '/api/sessions', { consent: true })).json as {
+      trials: { sampleId: string; audio: string; stimuli: { id: string }[] }[];
+    };
+    for (const t of sess.trials) {
+      const s = m.samples.find((x) => x.id === t.sampleId)!;
+      const st = s.stimuli.find((x) => x.id === t.stimuli[0].id)!;
+      expect(t.audio).toBe(`/${st.audio ?? s.audio}`);
+      expect((await app.inject({ url: t.audio })).statusCode).toBe(200);
+    }
+    await app.close();
+    store.close();
+    unregisterDesign(toneDesign.id);
   });
 });
