@@ -14,6 +14,8 @@ export class Greeting {
     private readonly prompt: HTMLButtonElement,
     /** The page's Loop setting, restored when the greeting ends. */
     private readonly loop: () => boolean,
+    /** Called when the greeting starts or ends (e.g. to relabel the Play button). */
+    private readonly onChange: () => void = () => {},
   ) {
     prompt.addEventListener('click', () => {
       void this.withSound();
@@ -25,6 +27,7 @@ export class Greeting {
     this.prompt.hidden = false;
     this.player.setLoop(true);
     await this.player.play({ muted: true });
+    this.onChange();
   }
 
   /** The visitor asked for sound: the laugh again from its start, heard. */
@@ -41,5 +44,6 @@ export class Greeting {
     this.active = false;
     this.prompt.hidden = true;
     this.player.setLoop(this.loop());
+    this.onChange();
   }
 }

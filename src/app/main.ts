@@ -12,6 +12,7 @@ import { LiveSession } from './live.ts';
 import { mountMakeLaughPanel } from './make-laugh-panel.ts';
 import { PipelineClient } from './pipeline-client.ts';
 import type { AnalysisResult, ModelChoice, PipelineStatus } from './pipeline-messages.ts';
+import { mountPhoneEditor } from './phone-editor.ts';
 import { Plots } from './plots.ts';
 import { loadAvatar, SceneView } from './scene-view.ts';
 import { QualityGovernor, qualityLevels } from '../render/quality-governor.ts';
@@ -105,9 +106,24 @@ const ctx = new AudioContext();
 const view = new SceneView(ui.canvas);
 const player = new AudioClockedPlayer(ctx);
 const plots = new Plots(ui.plots);
+const phoneEditor = mountPhoneEditor($('phone-editor'), plots, {
+  phones: () => analysis?.phones ?? null,
+  setPhones: (p) => {
+    if (analysis) analysis.phones = p;
+  },
+  resynthesize: () => makeTakes(),
+  exportTextGrid: () => $('export-textgrid').click(),
+  player,
+  onPlayState: (playing) => setPlayButton(playing),
+});
 const client = new PipelineClient();
 const live = new LiveSession(ctx, client);
-const greeting = new Greeting(player, ui.greetSound, () => ui.loop.checked);
+const greeting = new Greeting(
+  player,
+  ui.greetSound,
+  () => ui.loop.checked,
+  () => setPlayButton(player.isPlaying && !greeting.active),
+);
 let status: PipelineStatus | null = null;
 let source: Source | null = null;
 let analysis: AnalysisResult | null = null;
@@ -819,6 +835,7 @@ Object.assign(globalThis, {
       return live;
     },
     greeting,
+    phoneEditor,
     makeLaugh,
     renderTimes,
     /** The render quality the governor chose (pixel ratio, shadows). */

@@ -4,6 +4,7 @@
  * synthesized, frame time at 1280x720 while playing, and the initial JavaScript size gzipped.
  */
 import fs from 'node:fs';
+import os from 'node:os';
 import path from 'node:path';
 import zlib from 'node:zlib';
 import { serializeBundle } from '../../src/models/bundle.ts';
@@ -51,15 +52,28 @@ const bench: Bench = async ({ quick }) => {
       }).observe({ type: 'longtask', buffered: true });
     });
     const { page } = await openDemo(context, served.url);
-    const firstFrame = await page.evaluate(
-      () => performance.getEntriesByName('laugh:first-animated-frame')[0]?.startTime ?? Number.NaN,
-    );
+    const marks = (await page.evaluate(`(() => {
+      const at = (n) => performance.getEntriesByName(n)[0]?.startTime ?? NaN;
+      const first = performance.getEntriesByName('laugh:first-render')[0];
+      return { frame: at('laugh:first-animated-frame'), status: at('laugh:status'), take: at('laugh:model-take'),
+        render: first ? first.duration : NaN };
+    })()`)) as { frame: number; status: number; take: number; render: number };
+    const load = os.loadavg()[0];
     figures.push({
       id: 'browser.first-animated-frame.ms',
-      label: 'Page load to first animated frame (sample analysed, take built)',
-      value: firstFrame,
+      label: 'Page load to first animated frame (the muted greeting: a sample with its recorded motion)',
+      value: marks.frame,
       unit: 'ms',
       better: 'lower',
+      note: `aim 1.5 s on localhost; first render (shader compilation) ${marks.render.toFixed(0)} ms; machine load average ${load.toFixed(1)}`,
+    });
+    figures.push({
+      id: 'browser.first-model-take.ms',
+      label: 'Page load to the first take from the models (bundle loaded, CTPLHMM synthesized)',
+      value: marks.take,
+      unit: 'ms',
+      better: 'lower',
+      note: `models loaded at ${marks.status.toFixed(0)} ms; the greeting plays meanwhile`,
     });
 
     // New CTPLHMM takes: with the bundled models, or (none in this build) a small bundle trained here.
