@@ -39,8 +39,12 @@ export class Plots {
   private heads: HTMLDivElement[] = [];
   private phones: PhoneSegment[] = [];
   private lowConfidence: { start: number; end: number }[] = [];
+  private phonePlot: uPlot | null = null;
+  private phoneSelection: { start: number; end: number } | null = null;
   private container: HTMLElement;
   onSeek?: (t: number) => void;
+  /** Called with the phone plot each time it is built (the phone editor attaches to it). */
+  onPhonePlot?: (u: uPlot) => void;
 
   constructor(container: HTMLElement) {
     this.container = container;
@@ -54,6 +58,7 @@ export class Plots {
     for (const p of this.plots) p.destroy();
     this.plots = [];
     this.heads = [];
+    this.phonePlot = null;
     this.container.replaceChildren();
     this.phones = data.phones;
     this.lowConfidence = data.lowConfidence ?? [];
@@ -171,6 +176,20 @@ export class Plots {
       },
       [Float64Array.of(0, dur), Float64Array.of(0, 0)] as uPlot.AlignedData,
     );
+    this.phonePlot = this.plots[this.plots.length - 1];
+    this.onPhonePlot?.(this.phonePlot);
+  }
+
+  /** Redraws the phone plot with other phones (an edit), the rest unchanged. */
+  updatePhones(phones: PhoneSegment[]): void {
+    this.phones = phones;
+    this.phonePlot?.redraw(false, false);
+  }
+
+  /** Outlines one stretch of the phone plot (the editor's selection), or none. */
+  setPhoneSelection(sel: { start: number; end: number } | null): void {
+    this.phoneSelection = sel;
+    this.phonePlot?.redraw(false, false);
   }
 
   private add(title: string, opts: Omit<uPlot.Options, 'width' | 'title'>, data: uPlot.AlignedData): void {
@@ -239,6 +258,18 @@ export class Plots {
       ctx.stroke();
       ctx.restore();
     }
+    if (this.phoneSelection) {
+      const x0 = u.valToPos(this.phoneSelection.start, 'x', true);
+      const x1 = u.valToPos(this.phoneSelection.end, 'x', true);
+      ctx.strokeStyle = '#1b7f79';
+      ctx.lineWidth = 2 * devicePixelRatio;
+      ctx.strokeRect(
+        x0 + devicePixelRatio,
+        top + devicePixelRatio,
+        Math.max(2, x1 - x0 - 2 * devicePixelRatio),
+        h - 2 * devicePixelRatio,
+      );
+    }
     ctx.restore();
   }
 
@@ -246,6 +277,7 @@ export class Plots {
   message(text: string): void {
     for (const p of this.plots) p.destroy();
     this.plots = [];
+    this.phonePlot = null;
     this.heads = [];
     const note = document.createElement('p');
     note.className = 'note plots-note';
