@@ -1,9 +1,10 @@
 /**
  * `npm run report:planner -- [--model models/planner.json] [--corpus data/corpus]
- *     [--real ../shared/real-laughs/avlc-sequences.json] [--seeds 200] [--levels 0.2,0.5,0.8]
+ *     [--real ../shared/real-laughs/avlc-sequences.json] [--seeds 200] [--levels 0.2,0.5,0.8,mixed]
  *     [--roundtrip 20] [--phones models/phones.onnx] [--out reports/planner/report.json]`
  *
- * The laugh planner's checks: for each intensity level, `seeds` plans (durations drawn from the
+ * The laugh planner's checks: for each intensity level (default: the model's level centres, and
+ * intensities drawn uniformly per laugh, `mixed`), `seeds` plans (durations drawn from the
  * corpus's episode durations) against the corpus and the five real AVLaughterCycle laughs: phone shares
  * (by merged-run count, laugh-statistics.ts), vowel-onset rate inside bouts, bout and inner-silence
  * durations (bouts.ts, the model's pause threshold; two-sample KS); the trends with intensity (pulse
@@ -20,14 +21,19 @@ import { PHONES } from '../core/phonemes.ts';
 import { Rng } from '../core/prng.ts';
 import type { PhoneSegment } from '../core/types.ts';
 import { ksTwoSample } from '../evaluation/stats/ks-test.ts';
-import { boutStructure } from '../planner/bouts.ts';
+import { boutStructure, mergeRuns } from '../planner/bouts.ts';
 import { readPlannerCorpus } from '../planner/node/planner-corpus.ts';
 import { type LaughPlan, planLaugh } from '../planner/plan-laugh.ts';
 import { type PlannerModel, parsePlannerModel } from '../planner/planner-model.ts';
 import { renderLaughAudio } from '../planner/render-laugh-audio.ts';
 import { parseAvlcSequences } from '../transcription/avlc.ts';
 import { frameAccuracy, frameLabels } from '../transcription/evaluate-transcription.ts';
-import { type LaughStats, laughStatistics } from '../transcription/laugh-statistics.ts';
+import {
+  type LaughStats,
+  laughStatistics,
+  MAX_SYLLABLE_INTERVAL,
+  NUCLEI,
+} from '../transcription/laugh-statistics.ts';
 
 const median = (v: readonly number[]) => {
   if (!v.length) return Number.NaN;
@@ -138,6 +144,55 @@ async function roundTrip(
   };
 }
 
+/**
+ * The corpus's bouts by intensity level, ranked as the trainer ranks them (train-planner.ts): a bout's
+ * mean non-silent energy, ranked within its speaker, binned into the model's levels; with the
+ * vowel-onset intervals inside each bout.
+ */
+function levelBouts(episodes: Awaited<ReturnType<typeof readPlannerCorpus>>, model: PlannerModel) {
+  const bouts: { subject: string; dur: number; energy: number; intervals: number[] }[] = [];
+  for (const e of episodes) {
+    const fps = e.features.fps;
+    const runs = mergeRuns(e.phones);
+    for (const b of boutStructure(e.phones, model.pauseThresholdS).bouts) {
+      let sum = 0;
+      let n = 0;
+      const onsets: number[] = [];
+      for (const p of runs) {
+        if (p.start < b.start - 1e-9 || p.end > b.end + 1e-9 || p.label === 'sil') continue;
+        if (NUCLEI.has(p.label)) onsets.push(p.start);
+        for (let k = Math.round(p.start * fps); k < Math.round(p.end * fps); k++) {
+          sum += e.features.energyDb[k];
+          n++;
+        }
+      }
+      const intervals = onsets
+        .slice(1)
+        .map((t, i) => t - onsets[i])
+        .filter((d) => d < MAX_SYLLABLE_INTERVAL);
+      bouts.push({
+        subject: e.subject,
+        dur: b.end - b.start,
+        energy: n ? sum / n : Number.NEGATIVE_INFINITY,
+        intervals,
+      });
+    }
+  }
+  const out = Array.from({ length: model.levels }, () => ({
+    bouts: [] as number[],
+    intervals: [] as number[],
+  }));
+  for (const s of new Set(bouts.map((b) => b.subject))) {
+    const mine = bouts.filter((b) => b.subject === s).sort((a, b) => a.energy - b.energy);
+    mine.forEach((b, r) => {
+      const k = Math.min(model.levels - 1, Math.floor(((r + 0.5) / mine.length) * model.levels));
+      out[k].bouts.push(b.dur);
+      out[k].intervals.push(...b.intervals);
+    });
+  }
+  return out;
+}
+
 const f2 = (x: number, d = 2) => (Number.isFinite(x) ? x.toFixed(d) : 'n/a');
 
 async function main(): Promise<void> {
@@ -147,7 +202,7 @@ async function main(): Promise<void> {
       corpus: { type: 'string', default: 'data/corpus' },
       real: { type: 'string', default: '../shared/real-laughs/avlc-sequences.json' },
       seeds: { type: 'string', default: '200' },
-      levels: { type: 'string', default: '0.2,0.5,0.8' },
+      levels: { type: 'string' },
       roundtrip: { type: 'string', default: '20' },
       phones: { type: 'string', default: 'models/phones.onnx' },
       out: { type: 'string' },
@@ -155,7 +210,14 @@ async function main(): Promise<void> {
   });
   const model = parsePlannerModel(readFileSync(values.model, 'utf8'), values.model);
   const seeds = Number(values.seeds);
-  const levels = values.levels.split(',').map(Number);
+  // Default: the model's level centres, then intensities drawn uniformly per laugh (the corpus's mix:
+  // its bouts are ranked, so their levels are uniform by construction).
+  const levels: (number | 'mixed')[] = values.levels
+    ? values.levels.split(',').map((x) => (x === 'mixed' ? 'mixed' : Number(x)))
+    : [
+        ...Array.from({ length: model.levels }, (_, k) => Number(((k + 0.5) / model.levels).toFixed(4))),
+        'mixed',
+      ];
   const nRound = Number(values.roundtrip);
   const corpusEps = await readPlannerCorpus(values.corpus);
   const corpus = setStats(
@@ -167,6 +229,7 @@ async function main(): Promise<void> {
     model.pauseThresholdS,
   );
   const durations = corpusEps.map((e) => e.features.pitchHz.length / e.features.fps);
+  const corpusLevels = levelBouts(corpusEps, model);
   console.log(
     `planner ${values.model} (trained on ${model.training.source}: ${model.training.episodes} episodes, SIMULATED); ` +
       `pause threshold ${model.pauseThresholdS.toFixed(3)} s; ${seeds} seeds per level; durations drawn from the corpus's episodes`,
@@ -181,8 +244,13 @@ async function main(): Promise<void> {
   const trend: { level: number; rate: number; f0: number; db: number }[] = [];
   for (const u of levels) {
     const dRng = new Rng('durations').fork(String(u));
+    const uRng = new Rng('intensities');
     const plans = Array.from({ length: seeds }, (_, s) =>
-      planLaugh(model, { duration: durations[dRng.int(durations.length)], intensity: u, seed: s + 1 }),
+      planLaugh(model, {
+        duration: durations[dRng.int(durations.length)],
+        intensity: u === 'mixed' ? uRng.next() : u,
+        seed: s + 1,
+      }),
     );
     const gen = setStats(
       plans.map((p) => p.phones),
@@ -191,13 +259,14 @@ async function main(): Promise<void> {
     const vsCorpus = compare(gen, corpus);
     const vsReal = compare(gen, real);
     const contours = contourStats(plans);
-    trend.push({
-      level: u,
-      rate: gen.stats.syllableRateHz,
-      f0: contours.medianF0Hz,
-      db: contours.medianEnergyDb,
-    });
-    console.log(`\nintensity ${u}:`);
+    if (u !== 'mixed')
+      trend.push({
+        level: u,
+        rate: gen.stats.syllableRateHz,
+        f0: contours.medianF0Hz,
+        db: contours.medianEnergyDb,
+      });
+    console.log(`\nintensity ${u === 'mixed' ? 'uniform in [0, 1] per laugh' : u}:`);
     for (const [name, c] of [
       ['corpus (simulated)', vsCorpus],
       ['real AVLC', vsReal],
@@ -218,6 +287,23 @@ async function main(): Promise<void> {
         .join(', ')}`,
     );
     const entry: Record<string, unknown> = { vsCorpus, vsReal, contours };
+    if (u !== 'mixed') {
+      const k = Math.min(model.levels - 1, Math.floor(u * model.levels));
+      const ref = corpusLevels[k];
+      const genIntervals = gen.stats.syllableIntervals;
+      const c = {
+        level: k,
+        boutKs: ksTwoSample(gen.bouts, ref.bouts),
+        rateGenHz: 1 / median(genIntervals),
+        rateRefHz: 1 / median(ref.intervals),
+      };
+      entry.vsCorpusLevel = c;
+      console.log(
+        `  vs the corpus's level-${k} bouts (simulated, ranked as in training): bouts KS D=${f2(c.boutKs.d, 3)} p=${f2(c.boutKs.p, 3)} ` +
+          `(median ${f2(median(gen.bouts), 3)} vs ${f2(median(ref.bouts), 3)} s, n=${c.boutKs.n1}/${c.boutKs.n2}); ` +
+          `vowel-onset rate ${f2(c.rateGenHz)} vs ${f2(c.rateRefHz)} Hz (${f2(100 * (c.rateGenHz / c.rateRefHz - 1), 1)}%)`,
+      );
+    }
     if (nRound > 0) {
       const sub = plans.slice(0, nRound);
       const rt = await roundTrip(model, sub, values.phones || null, 3);

@@ -4,8 +4,8 @@
  * energy at the model's fps on the motion grid t_k = k / fps, in the form extractFeatures() gives
  * (pitchHz 0 when unvoiced, energyDb in Praat's dB), so synthesize() and renderLaughAudio() take them.
  *
- * Sampling: the semi-Markov chain walks from a start state, each phone's duration drawn from its
- * state's log-normal; the parameters at intensity u are interpolated linearly between the two nearest
+ * Sampling: the semi-Markov chain walks from a start state (its transitions also depend on how many
+ * phones into its bout it is), each phone's duration drawn from its state's log-normal; the parameters at intensity u are interpolated linearly between the two nearest
  * levels (level k sits at u = (k + 0.5) / levels). The silences before and after the laugh are drawn
  * first (their own trained log-normals, at most a quarter of the laugh each); the chain runs until the
  * rest is filled, is cut at the last phone boundary before it where no syllable is split,
@@ -118,6 +118,14 @@ export function planLaugh(model: PlannerModel, options: PlanOptions): LaughPlan 
   ];
   let t = initialSil;
   let state = draw((k) => model.start[k], mixAt(t));
+  // Phones of the current bout before the current phone (a pause resets it).
+  let pos = 0;
+  const edges = model.boutPositionEdges;
+  const bucketOf = (p: number) => {
+    let b = 0;
+    while (b < edges.length && p >= edges[b]) b++;
+    return b;
+  };
   while (t < body) {
     const m = mixAt(t);
     const st = model.states[state];
@@ -125,7 +133,10 @@ export function planLaugh(model: PlannerModel, options: PlanOptions): LaughPlan 
     raw.push({ state, start: t, end: t + d });
     t += d;
     const from = state;
-    state = draw((k) => model.transitions[k][from], mixAt(t));
+    const pause = st.pause;
+    const bucket = pause ? 0 : bucketOf(pos);
+    state = draw((k) => model.transitions[k][bucket][from], mixAt(t));
+    pos = pause ? 0 : pos + 1;
   }
   // The cut: the last boundary before the final silence that splits no syllable (not between an h and
   // its vowel).

@@ -57,8 +57,16 @@ export interface PlannerModel {
   states: PlannerState[];
   /** start[level][state]: the first phone after the initial silence. */
   start: number[][];
-  /** transitions[level][from][to]: the next phone (rows sum to 1; a row may be all 0 for an unseen state). */
-  transitions: number[][][];
+  /**
+   * Buckets of a phone's position in its bout (the number of bout phones before it): bucket b holds
+   * positions from edges[b - 1] (0 for b = 0) up to edges[b] - 1; a pause is in bucket 0.
+   */
+  boutPositionEdges: number[];
+  /**
+   * transitions[level][bucket][from][to]: the next phone (rows sum to 1; a row may be all 0 for an
+   * unseen state).
+   */
+  transitions: number[][][][];
   /** Log-durations (s) of the silences that begin and end an episode (outside the chain). */
   initialSilence: { logMean: number; logSd: number };
   finalSilence: { logMean: number; logSd: number };
@@ -96,7 +104,8 @@ const schema = z.strictObject({
   pauseThresholdS: num.positive(),
   states: z.array(stateSchema).min(1).max(256),
   start: z.array(z.array(prob)),
-  transitions: z.array(z.array(z.array(prob))),
+  boutPositionEdges: z.array(z.number().int().min(1)).max(64),
+  transitions: z.array(z.array(z.array(z.array(prob)))),
   initialSilence: z.strictObject({ logMean: num, logSd: num.positive() }),
   finalSilence: z.strictObject({ logMean: num, logSd: num.positive() }),
   pitch: z.strictObject({ ...effects, refHz: num.positive(), unit: z.literal('semitones') }),
@@ -142,19 +151,29 @@ export function validatePlannerModel(value: unknown, file = 'planner.json'): Pla
         String(sum),
       );
   };
+  const B = m.boutPositionEdges.length + 1;
+  m.boutPositionEdges.forEach((e, i) => {
+    if (i > 0 && e <= m.boutPositionEdges[i - 1])
+      fail(`boutPositionEdges[${i}]`, `an edge above ${m.boutPositionEdges[i - 1]}`, String(e));
+  });
   for (let k = 0; k < K; k++) {
     checkRow(m.start[k], `start[${k}]`, false);
-    if (m.transitions[k].length !== S) fail(`transitions[${k}]`, `${S} rows`, `${m.transitions[k].length}`);
-    m.transitions[k].forEach((row, i) => {
-      checkRow(row, `transitions[${k}][${i}]`, true);
+    if (m.transitions[k].length !== B)
+      fail(`transitions[${k}]`, `${B} matrices (one per bout-position bucket)`, `${m.transitions[k].length}`);
+    m.transitions[k].forEach((mat, b) => {
+      if (mat.length !== S) fail(`transitions[${k}][${b}]`, `${S} rows`, `${mat.length}`);
+      mat.forEach((row, i) => {
+        checkRow(row, `transitions[${k}][${b}][${i}]`, true);
+      });
     });
   }
   // Every state the chain can reach must be able to leave, or generation would stall.
   for (let k = 0; k < K; k++)
     for (let i = 0; i < S; i++) {
-      const reachable = m.start[k][i] > 0 || m.transitions[k].some((row) => row[i] > 0);
-      if (reachable && m.transitions[k][i].every((p) => p === 0))
-        fail(`transitions[${k}][${i}]`, 'a row with a successor (the state is reachable)', 'all 0');
+      const reachable = m.start[k][i] > 0 || m.transitions[k].some((mat) => mat.some((row) => row[i] > 0));
+      for (let b = 0; b < B; b++)
+        if (reachable && m.transitions[k][b][i].every((p) => p === 0))
+          fail(`transitions[${k}][${b}][${i}]`, 'a row with a successor (the state is reachable)', 'all 0');
     }
   if (!m.states.some((s) => s.pause)) fail('states', 'at least one pause state', 'none');
   const normalise = (row: number[]) => {
@@ -163,7 +182,7 @@ export function validatePlannerModel(value: unknown, file = 'planner.json'): Pla
   };
   for (let k = 0; k < K; k++) {
     normalise(m.start[k]);
-    for (const row of m.transitions[k]) normalise(row);
+    for (const mat of m.transitions[k]) for (const row of mat) normalise(row);
   }
   return m;
 }

@@ -7,7 +7,8 @@
  * 2. pauses cut episodes into bouts (bouts.ts); a bout's level is its mean non-silent energy ranked
  *    within its speaker (so gain and voice differences between speakers do not decide the level), and
  *    every phone takes its bout's level (a pause: the bout it leads into); ranks are binned into levels;
- * 3. counts per level give the start and transition probabilities, means per level the log-duration,
+ * 3. counts per level give the start and transition probabilities (transitions also per bucket of the
+ *    phone count into the bout, shrunk to the level's, then to the pooled row), means per level the log-duration,
  *    high-label, pitch (semitones from the speaker's median F0) and energy (dB from the speaker's median
  *    non-silent energy) of each state; every per-level estimate is shrunk towards the state's pooled one
  *    with a fixed pseudo-count (a Dirichlet / normal prior centred on the pooled estimate), so rare
@@ -40,6 +41,8 @@ export interface TrainPlannerOptions {
   priorCount?: number;
   /** Largest number of duration classes per label (default 3). */
   maxDurationClasses?: number;
+  /** Bucket edges of the phone count into a bout that transitions depend on (default 1,2,3,4,6,9,13). */
+  boutPositionEdges?: number[];
   /** Smallest number of phones in a duration class (default 30). */
   minClassCount?: number;
   /** Described in the model's training block. */
@@ -257,7 +260,14 @@ export function trainPlanner(
 
   // 3. Chain counts.
   const startC = Array.from({ length: K }, () => new Float64Array(S));
-  const transC = Array.from({ length: K }, () => Array.from({ length: S }, () => new Float64Array(S)));
+  // Transitions also depend on how far into its bout the chain is (its phone count, bucketed), so bout
+  // lengths are not bound to the geometric law of a first-order chain.
+  const edges = options.boutPositionEdges ?? [1, 2, 3, 4, 6, 9, 13];
+  const B = edges.length + 1;
+  const bucketOf = (pos: number) => edges.filter((e) => pos >= e).length;
+  const transC = Array.from({ length: K }, () =>
+    Array.from({ length: B }, () => Array.from({ length: S }, () => new Float64Array(S))),
+  );
   const initialSil: number[] = [];
   const finalSil: number[] = [];
   for (const list of phons) {
@@ -267,7 +277,13 @@ export function trainPlanner(
     if (list.length > 1 && last.edge) finalSil.push(Math.log(last.seg.end - last.seg.start));
     if (!core.length) continue;
     startC[core[0].level][core[0].state]++;
-    for (let i = 0; i + 1 < core.length; i++) transC[core[i].level][core[i].state][core[i + 1].state]++;
+    let pos = 0;
+    for (let i = 0; i < core.length; i++) {
+      const pause = isPause(stateDefs[core[i].state].label, stateDefs[core[i].state].cls);
+      if (i + 1 < core.length)
+        transC[core[i].level][pause ? 0 : bucketOf(pos)][core[i].state][core[i + 1].state]++;
+      pos = pause ? 0 : pos + 1;
+    }
   }
   const pooledRow = (rows: Float64Array[]) => {
     const p = new Float64Array(S);
@@ -282,8 +298,15 @@ export function trainPlanner(
   };
   const startPooled = pooledRow(startC);
   const start = startC.map((r) => smoothRow(r, startPooled));
-  const transPooled = [...Array(S).keys()].map((i) => pooledRow(transC.map((m) => m[i])));
-  const transitions = transC.map((m) => m.map((row, i) => smoothRow(row, transPooled[i])));
+  const transPooled = [...Array(S).keys()].map((i) => pooledRow(transC.flatMap((m) => m.map((r) => r[i]))));
+  const transitions = transC.map((byPos) => {
+    const levelRows = [...Array(S).keys()].map((i) => {
+      const sum = new Float64Array(S);
+      for (const m of byPos) for (let j = 0; j < S; j++) sum[j] += m[i][j];
+      return smoothRow(sum, transPooled[i]);
+    });
+    return byPos.map((m) => m.map((row, i) => smoothRow(row, levelRows[i])));
+  });
 
   // Per-state, per-level estimates.
   const all = phons.flat().filter((p) => !p.edge);
@@ -421,6 +444,7 @@ export function trainPlanner(
     pauseThresholdS,
     states,
     start,
+    boutPositionEdges: edges,
     transitions,
     initialSilence: logNormalOf(initialSil),
     finalSilence: logNormalOf(finalSil),

@@ -199,9 +199,9 @@ describe('planner model file', () => {
     expect(bad((m) => delete m.states)).toThrow(/p\.json: states/);
     expect(
       bad((m) => {
-        (m.transitions as number[][][])[1][0][0] += 0.5;
+        (m.transitions as number[][][][])[1][0][0][0] += 0.5;
       }),
-    ).toThrow(/transitions\[1\]\[0\]: expected probabilities summing to 1/);
+    ).toThrow(/transitions\[1\]\[0\]\[0\]: expected probabilities summing to 1/);
     expect(
       bad((m) => {
         (m.states as { pHigh: number[] }[])[2].pHigh.pop();
