@@ -55,7 +55,7 @@ function headOf(x: FuzzInput): string {
   return JSON.stringify(s);
 }
 
-export function runCampaign(
+export async function runCampaign(
   target: FuzzTarget,
   options: {
     n: number;
@@ -65,7 +65,8 @@ export function runCampaign(
     onInput?: (index: number) => void;
     keepFindings?: number;
   },
-): CampaignResult {
+): Promise<CampaignResult> {
+  await target.prepare?.();
   const r: CampaignResult = {
     target: target.name,
     inputs: 0,
@@ -111,7 +112,8 @@ export function runCampaign(
     const c0 = process.cpuUsage();
     try {
       // Held until memory is measured, so what the reader returns counts.
-      held[0] = target.run(input);
+      const out = target.run(input);
+      held[0] = out instanceof Promise ? await out : out;
       r.accepted++;
     } catch (e) {
       if (e instanceof FormatError) r.formatErrors++;
@@ -159,5 +161,6 @@ export function runCampaign(
     }
     held[0] = null;
   }
+  await target.dispose?.();
   return r;
 }

@@ -14,6 +14,7 @@ const SLICE: Record<(typeof TARGET_NAMES)[number], number> = {
   manifest: 100,
   phones: 60,
   bundle: 15,
+  'study-api': 150,
 };
 
 const targets = makeTargets();
@@ -24,8 +25,8 @@ function summary(r: CampaignResult): string {
 
 describe('fuzz slice', () => {
   for (const name of TARGET_NAMES) {
-    it(`${name}: ${SLICE[name]} damaged inputs, only FormatErrors, none slow or ballooning`, () => {
-      const r = runCampaign(targets[name], { n: SLICE[name], seed: 'ci' });
+    it(`${name}: ${SLICE[name]} damaged inputs, only FormatErrors, none slow or ballooning`, async () => {
+      const r = await runCampaign(targets[name], { n: SLICE[name], seed: 'ci' });
       expect(r.crashes + r.slow + r.allocOutliers, summary(r)).toBe(0);
       expect(r.formatErrors).toBeGreaterThan(SLICE[name] / 3); // the damage does break inputs
     });

@@ -1,5 +1,5 @@
 /**
- * The fuzz campaign: `npm run fuzz -- --target bvh|csv|textgrid|wav|bundle|manifest|phones|all
+ * The fuzz campaign: `npm run fuzz -- --target bvh|csv|textgrid|wav|bundle|manifest|phones|study-api|all
  * [--n 100000] [--seed S]`. Inputs run in a worker thread with a 1 MB stack (as the main thread has)
  * in slices; an input still running after --hang-s seconds, or one that exhausts the worker's heap, is
  * counted and skipped, and the slice restarts. Prints, per target, the exceptions other than

@@ -15,6 +15,7 @@ import { synthesize } from '../../src/synthesis/synthesize.ts';
 import { parseSidecar } from '../../src/transcription/phone-model.ts';
 import { makeManifest } from '../study/fixture.ts';
 import { capped, mutateBytes, mutateJson, mutateText } from './mutators.ts';
+import { studyApiTarget } from './study-api-target.ts';
 
 export type FuzzInput = string | Uint8Array;
 
@@ -24,8 +25,12 @@ export interface FuzzTarget {
   fullN: number;
   /** Builds the damaged input number `i` from the seeds. */
   input(rng: Rng): FuzzInput;
-  /** The reader chain; the returned value is kept alive while memory is measured. */
+  /** The reader chain; the returned value (awaited) is kept alive while memory is measured. */
   run(input: FuzzInput): unknown;
+  /** Set-up before the first input (not measured), e.g. a server to send requests to. */
+  prepare?(): Promise<void>;
+  /** Tear-down after the last input. */
+  dispose?(): Promise<void>;
 }
 
 const text = (p: string) => readFileSync(p, 'utf8');
@@ -191,7 +196,17 @@ export function makeTargets(): Record<string, FuzzTarget> {
         return synthesize(b, { phones: PHONES_1S }, { model: models[runs++ % 3], seed: 1 });
       },
     },
+    'study-api': studyApiTarget(),
   };
 }
 
-export const TARGET_NAMES = ['bvh', 'csv', 'textgrid', 'wav', 'bundle', 'manifest', 'phones'] as const;
+export const TARGET_NAMES = [
+  'bvh',
+  'csv',
+  'textgrid',
+  'wav',
+  'bundle',
+  'manifest',
+  'phones',
+  'study-api',
+] as const;

@@ -13,7 +13,7 @@ const { target, from, to, seed, skip, progress } = workerData as {
 };
 const cell = new Int32Array(progress);
 const t = makeTargets()[target];
-const result = runCampaign(t, {
+const result = await runCampaign(t, {
   n: to,
   from,
   seed,

@@ -603,6 +603,12 @@ describe('study API: paths, quotas and error bodies', () => {
     expect([denied.status, denied.json.error, denied.json.field]).toEqual([403, 'Forbidden', 'path']);
     const bad = await req(app, 'POST', '/api/sessions', { consent: false });
     expect([bad.status, bad.json.error]).toEqual([400, 'Bad Request']);
+    // Unknown routes and undecodable paths get the same error body as every other rejection.
+    const unknown = await req(app, 'GET', '/api/nothing-here');
+    expect([unknown.status, unknown.json.error, unknown.json.field]).toEqual([404, 'Not Found', 'path']);
+    const escape = await req(app, 'GET', '/api/%zz');
+    expect([escape.status, escape.json.error, escape.json.field]).toEqual([400, 'Bad Request', 'path']);
+    expect(typeof escape.json.expected).toBe('string');
   });
 });
 

@@ -191,6 +191,24 @@ export async function buildStudyServer(o: StudyServerOptions): Promise<FastifyIn
     logger: o.logger ?? false,
     bodyLimit: o.bodyLimit ?? 16 * 1024,
     trustProxy: o.trustProxy ?? false,
+    // A URL the router cannot decode (a bad %-escape) is refused before any route or hook: with the
+    // API's error body too, and the path shown bounded.
+    frameworkErrors: (err: Error & { code?: string }, req: FastifyRequest, reply: FastifyReply) => {
+      const p = req.url.length > 80 ? `${req.url.slice(0, 80)}...` : req.url;
+      const bad = err.code === 'FST_ERR_BAD_URL';
+      const field = bad ? 'path' : 'request';
+      const expected = bad ? 'a path with valid %-escapes' : 'a well-formed request';
+      reply
+        .code(400)
+        .header('Cache-Control', 'no-store')
+        .send({
+          error: statusName(400),
+          field,
+          expected,
+          found: p,
+          message: `${field}: expected ${expected}, found ${p}`,
+        });
+    },
   });
 
   app.addHook('onSend', async (req, reply, payload) => {
@@ -240,6 +258,17 @@ export async function buildStudyServer(o: StudyServerOptions): Promise<FastifyIn
           ? 'internal error (nothing was saved)'
           : `${field}: expected ${expected}, found ${err.message}`,
     });
+  });
+
+  // An unknown route gets the API's error body like every other rejection (the path shown bounded).
+  app.setNotFoundHandler(async (req) => {
+    const p = normalizedPath(req.url);
+    throw new ApiError(
+      404,
+      'path',
+      'a path this study serves',
+      `${req.method} ${p.length > 80 ? `${p.slice(0, 80)}...` : p}`,
+    );
   });
 
   app.addHook('onRequest', async (req) => {
