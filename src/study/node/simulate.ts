@@ -5,6 +5,7 @@
  */
 import type { FastifyInstance } from 'fastify';
 import { Rng } from '../../core/prng.ts';
+import type { SessionCreated } from '../api-schemas.ts';
 import type { Assignment } from '../assignment.ts';
 import type { StudyManifest } from '../manifest.ts';
 import { SIMULATOR_HEADER, simulatorTokenOf } from './server.ts';
@@ -52,11 +53,6 @@ export function httpCall(base: string, simulatorToken?: string): Call {
   };
 }
 
-interface SessionReply {
-  token: string;
-  participant: number;
-  trials: { index: number; sampleId: string; stimuli: { id: string }[] }[];
-}
 
 export async function simulateParticipants(
   m: StudyManifest,
@@ -76,7 +72,7 @@ export async function simulateParticipants(
       throw new Error(
         `simulated participant ${i + 1}: session refused (${s.status} ${JSON.stringify(s.json)})`,
       );
-    const sess = s.json as SessionReply;
+    const sess = s.json as SessionCreated;
     const a: Assignment = {
       participant: sess.participant,
       pattern: 0,
