@@ -39,9 +39,9 @@ export type ResponseBody = z.infer<typeof responseBody>;
 
 export const finishBody = z.strictObject({}).optional();
 
-// ---- replies (what the page reads) ----
+// ---- replies (what the page reads; strict, so a test catches a reply that drifts from them) ----
 
-export const studyInfo = z.object({
+export const studyInfo = z.strictObject({
   name: z.string(),
   design: z.string(),
   /** The page renderer for the questions (src/app/study/designs/<renderer>.ts). */
@@ -50,24 +50,24 @@ export const studyInfo = z.object({
   watchTarget: z.string(),
   stimuliPerTrial: z.int(),
   trials: z.int(),
-  questions: z.array(z.object({ id: z.string(), short: z.string(), text: z.string() })),
-  likert: z.object({ points: z.int(), labels: z.array(z.string()) }).nullable(),
+  questions: z.array(z.strictObject({ id: z.string(), short: z.string(), text: z.string() })),
+  likert: z.strictObject({ points: z.int(), labels: z.array(z.string()) }).nullable(),
   simulatedCorpus: z.boolean(),
 });
 export type StudyInfo = z.infer<typeof studyInfo>;
 
-export const clientTrial = z.object({
+export const clientTrial = z.strictObject({
   index: z.int(),
   sampleId: z.string(),
   durationS: z.number(),
   /** The trial's sound (the first stimulus's own, or the sample's). */
   audio: z.string(),
   face: z.string(),
-  stimuli: z.array(z.object({ id: z.string(), motion: z.string() })),
+  stimuli: z.array(z.strictObject({ id: z.string(), motion: z.string() })),
 });
 export type ClientTrial = z.infer<typeof clientTrial>;
 
-export const sessionCreated = z.object({
+export const sessionCreated = z.strictObject({
   token: z.string(),
   participant: z.int(),
   design: z.string(),
@@ -75,7 +75,7 @@ export const sessionCreated = z.object({
 });
 export type SessionCreated = z.infer<typeof sessionCreated>;
 
-export const sessionState = z.object({
+export const sessionState = z.strictObject({
   participant: z.int(),
   design: z.string(),
   trials: z.array(clientTrial),
@@ -85,7 +85,7 @@ export const sessionState = z.object({
 });
 export type SessionState = z.infer<typeof sessionState>;
 
-export const responseSaved = z.object({
+export const responseSaved = z.strictObject({
   saved: z.boolean(),
   trial: z.int(),
   duplicate: z.boolean().optional(),
@@ -93,11 +93,11 @@ export const responseSaved = z.object({
 });
 export type ResponseSaved = z.infer<typeof responseSaved>;
 
-export const finished = z.object({ completionCode: z.string(), finished: z.boolean() });
+export const finished = z.strictObject({ completionCode: z.string(), finished: z.boolean() });
 export type Finished = z.infer<typeof finished>;
 
 /** GET /api/admin/summary: progress of the study. */
-export const adminSummary = z.object({
+export const adminSummary = z.strictObject({
   study: z.string(),
   design: z.string(),
   participants: z.int(),
@@ -107,11 +107,11 @@ export const adminSummary = z.object({
   answers: z.int(),
   /** Per condition: answers about it (a rating design: ratings of it; a choice design: choices of it). */
   conditions: z.array(
-    z.object({ id: z.string(), label: z.string(), answers: z.int(), finishedAnswers: z.int() }),
+    z.strictObject({ id: z.string(), label: z.string(), answers: z.int(), finishedAnswers: z.int() }),
   ),
   /** Per sample: trials answered, and per condition how often it was shown to finished participants. */
   samples: z.array(
-    z.object({
+    z.strictObject({
       id: z.string(),
       episode: z.string(),
       trials: z.int(),
@@ -125,7 +125,7 @@ export const adminSummary = z.object({
 export type AdminSummary = z.infer<typeof adminSummary>;
 
 /** The error body of every refused request. */
-export const apiErrorBody = z.object({
+export const apiErrorBody = z.strictObject({
   error: z.string(),
   field: z.string(),
   expected: z.string(),
