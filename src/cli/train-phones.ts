@@ -20,7 +20,6 @@ import { PHONES } from '../core/phonemes.ts';
 import { extractFeatures } from '../analysis/features.ts';
 import { Rng } from '../core/prng.ts';
 import type { Episode } from '../core/types.ts';
-import { listEpisodes, readEpisode } from '../corpus/corpus-reader.ts';
 import { audioChecksum, FeatureCache } from '../models/node/feature-cache.ts';
 import { augmentAudio, DEFAULT_AUGMENT } from '../transcription/augment-audio.ts';
 import { FEATURE_FPS, type FeatureOptions } from '../transcription/frame-features.ts';
@@ -33,15 +32,19 @@ import { loadPhoneModel, type PhoneModel, serializeSidecar } from '../transcript
 import {
   intensityAccuracyOnReference,
   intensitySamples,
+  type PhoneTrainOptions,
   type PreparedEpisode,
   prepareEpisode,
   trainPhoneModel,
 } from '../transcription/train-phone-model.ts';
+import { listTranscribed, readTranscribed } from '../transcription/node/transcribed-folder.ts';
 import { transcribeDetailed } from '../transcription/transcribe.ts';
 
 const USAGE = `usage: npm run train:phones -- --corpus DIR[,DIR...] [--train-subjects s1,s2] [--test-subjects s3]
         [--out models/phones.onnx] [--seed 1] [--epochs 12] [--hidden 64,64] [--stride 2] [--max-episodes N]
-        [--augment 1] [--mel-cmn] [--pitch-absolute] [--no-cache] [--evaluate MODEL.onnx]`;
+        [--augment 1] [--mel-cmn] [--pitch-absolute] [--no-cache] [--evaluate MODEL.onnx]
+        [--init MODEL.onnx] [--learning-rate 0.002]
+  --init      fine-tune MODEL.onnx (its hidden sizes, normalisation and feature options) on the training subjects`;
 
 function fail(msg: string): never {
   console.error(`train:phones: ${msg}\n${USAGE}`);
@@ -90,7 +93,7 @@ type SubjectDirs = Map<string, string>;
 async function subjectDirs(dirs: string[]): Promise<SubjectDirs> {
   const out: SubjectDirs = new Map();
   for (const dir of dirs)
-    for (const r of await listEpisodes(dir)) {
+    for (const r of await listTranscribed(dir)) {
       const had = out.get(r.subject);
       if (had && had !== dir) fail(`subject "${r.subject}" is in both ${had} and ${dir}`);
       out.set(r.subject, dir);
@@ -108,16 +111,17 @@ async function readPrepared(
   const refs = [];
   // max applies per subject, so a quick run still sees every subject (and voice family).
   for (const subject of subjects) {
-    const r = await listEpisodes(dirs.get(subject) as string, { subjects: [subject] });
+    const r = await listTranscribed(dirs.get(subject) as string, [subject]);
     refs.push(...(max === undefined ? r : r.slice(0, max)));
   }
   const chosen = refs;
   const out: PreparedEpisode[] = [];
-  const audios = new Map<string, Awaited<ReturnType<typeof readEpisode>>['audio']>();
+  const audios = new Map<string, Episode['audio']>();
   const rng = new Rng(opts.seed).fork('audio-augmentation');
   let n = 0;
   for (const ref of chosen) {
-    const ep = await readEpisode(ref);
+    // Phone training reads no motion (a folder of recordings and TextGrids is enough).
+    const ep: Episode = { ...(await readTranscribed(ref)), motion: { fps: FEATURE_FPS, streams: [] } };
     const group = `${ep.subject}/${ep.id}`;
     out.push(prepareEpisode(ep, cachedFeatures(opts.cache, ep), group, opts.featureOptions));
     audios.set(group, ep.audio);
@@ -253,6 +257,8 @@ async function main() {
         'mel-cmn': { type: 'boolean' },
         'pitch-absolute': { type: 'boolean' },
         evaluate: { type: 'string' },
+        init: { type: 'string' },
+        'learning-rate': { type: 'string' },
         'no-cache': { type: 'boolean' },
         quiet: { type: 'boolean' },
         help: { type: 'boolean' },
@@ -331,6 +337,24 @@ async function main() {
     await model.classifier.release();
     return;
   }
+  let init: PhoneTrainOptions['init'];
+  let initHidden: number[] | undefined;
+  if (values.init) {
+    const file = values.init as string;
+    const base = await loadPhoneModelFile(file);
+    await base.classifier.release();
+    const { mlpFromOnnx } = await import('../transcription/onnx-export.ts');
+    init = {
+      mlp: mlpFromOnnx(new Uint8Array(await readFile(file)), file),
+      featureMean: base.sidecar.featureMean,
+      featureSd: base.sidecar.featureSd,
+    };
+    initHidden = base.sidecar.hidden;
+    Object.assign(featureOptions, base.sidecar.featureOptions ?? {});
+  }
+  const learningRate =
+    values['learning-rate'] === undefined ? undefined : Number(values['learning-rate'] as string);
+  if (learningRate !== undefined && !(learningRate > 0)) fail('--learning-rate must be a number > 0');
   const t0 = performance.now();
   log(
     `train:phones: training on ${trainSubjects.join(',')} of ${corpora.join(', ')} (seed ${seed}); held out: ${testSubjects.join(',') || 'none'}`,
@@ -345,7 +369,9 @@ async function main() {
   const trained = trainPhoneModel(train.prepared, {
     seed,
     epochs,
-    hidden,
+    hidden: initHidden ?? hidden,
+    init,
+    ...(learningRate === undefined ? {} : { learningRate }),
     frameStride: stride,
     featureOptions,
     audioAugmentation:
@@ -391,6 +417,7 @@ async function main() {
           ? await corpusIdentity(corpora[0])
           : await Promise.all(corpora.map(corpusIdentity)),
       trainSubjects,
+      fineTunedFrom: values.init ?? null,
       seconds: trainSeconds,
     },
     metrics: { validation: trained.validation, ...heldOutMetrics },

@@ -7,7 +7,7 @@
  * validation set is given, the epoch with the best validation (weighted) accuracy is kept.
  */
 import type { Rng } from '../core/prng.ts';
-import { dense, initMlp, type Mlp, mlpForward, softmaxRows } from './mlp.ts';
+import { dense, initMlp, type Mlp, mlpForward, mlpSizes, softmaxRows } from './mlp.ts';
 
 export interface TrainSet {
   /** n x dim inputs, already normalised. */
@@ -28,6 +28,8 @@ export interface TrainOptions {
   /** Per-class loss weights (length nClasses). Default: inverse square root of frequency. */
   classWeights?: Float64Array;
   validation?: TrainSet;
+  /** Start from these weights (fine-tuning) instead of a fresh He initialisation; not modified. */
+  init?: Mlp;
   onEpoch?: (info: { epoch: number; loss: number; validationAccuracy?: number }) => void;
 }
 
@@ -88,7 +90,15 @@ function cloneMlp(m: Mlp): Mlp {
 export function trainMlp(set: TrainSet, options: TrainOptions, rng: Rng): { mlp: Mlp; finalLoss: number } {
   const o = { ...DEFAULT_TRAIN, ...options };
   const sizes = [set.dim, ...o.hidden, o.nClasses];
-  const mlp = initMlp(sizes, rng.fork('init'));
+  const mlp = o.init
+    ? {
+        layers: o.init.layers.map((l) => ({ nIn: l.nIn, nOut: l.nOut, w: l.w.slice(), b: l.b.slice() })),
+      }
+    : initMlp(sizes, rng.fork('init'));
+  if (o.init && mlpSizes(mlp).join() !== sizes.join())
+    throw new RangeError(
+      `the initial network is ${mlpSizes(mlp).join('-')}, the data need ${sizes.join('-')}`,
+    );
   const L = mlp.layers.length;
   const cw = o.classWeights ?? inverseSqrtFrequencyWeights(set.y, o.nClasses);
   const B = o.batchSize;

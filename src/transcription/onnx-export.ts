@@ -5,6 +5,7 @@
  * Node-only (training time): onnx-proto is a dev dependency; inference needs only the bytes.
  */
 import onnxProto from 'onnx-proto';
+import { FormatError } from '../core/errors.ts';
 import type { Mlp } from './mlp.ts';
 import { ONNX_INPUT, ONNX_OUTPUT } from './onnx-names.ts';
 
@@ -93,4 +94,36 @@ export function mlpToOnnx(mlp: Mlp, docString = 'laughmotion pseudo-phoneme fram
     graph,
   });
   return onnx.ModelProto.encode(model).finish();
+}
+
+/** The Mlp back from an ONNX model written by mlpToOnnx (its W<l>, b<l> initializers), to fine-tune it. */
+export function mlpFromOnnx(bytes: Uint8Array, file = 'phones.onnx'): Mlp {
+  let model: InstanceType<typeof onnx.ModelProto>;
+  try {
+    model = onnx.ModelProto.decode(bytes);
+  } catch (e) {
+    throw new FormatError(file, 'model bytes', 'an ONNX model', (e as Error).message);
+  }
+  const inits = new Map((model.graph?.initializer ?? []).map((t) => [t.name ?? '', t]));
+  const floats = (name: string): { dims: number[]; v: Float32Array } => {
+    const t = inits.get(name);
+    if (!t?.rawData)
+      throw new FormatError(file, `initializer ${name}`, 'a float tensor written by mlpToOnnx');
+    const raw = t.rawData;
+    const view = new DataView(raw.buffer, raw.byteOffset, raw.byteLength);
+    const v = new Float32Array(raw.byteLength / 4);
+    for (let i = 0; i < v.length; i++) v[i] = view.getFloat32(i * 4, true);
+    return { dims: (t.dims ?? []).map(Number), v };
+  };
+  const layers: Mlp['layers'] = [];
+  for (let l = 0; inits.has(`W${l}`); l++) {
+    const w = floats(`W${l}`);
+    const b = floats(`b${l}`);
+    const [nIn, nOut] = w.dims;
+    if (b.v.length !== nOut || w.v.length !== nIn * nOut)
+      throw new FormatError(file, `initializer W${l}`, `a ${nIn} x ${nOut} matrix with ${nOut} biases`);
+    layers.push({ nIn, nOut, w: w.v, b: b.v });
+  }
+  if (layers.length === 0) throw new FormatError(file, 'initializers', 'the W0, b0, ... of a frame MLP');
+  return { layers };
 }

@@ -60,6 +60,11 @@ export interface PhoneTrainOptions {
   featureOptions: FeatureOptions;
   /** Free-form description of the audio augmentation of the episodes given (stored in the sidecar). */
   audioAugmentation?: unknown;
+  /**
+   * Fine-tuning: start from this network and keep its input normalisation (e.g. the shipped model,
+   * read with mlpFromOnnx and its sidecar), instead of a fresh one; `hidden` must match it.
+   */
+  init?: { mlp: Mlp; featureMean: ArrayLike<number>; featureSd: ArrayLike<number> };
   onProgress?: (message: string) => void;
 }
 
@@ -272,6 +277,11 @@ export function trainPhoneModel(
   for (let i = 0; i < tr.n; i++)
     for (let j = 0; j < INPUT_DIM; j++) sd[j] += (tr.x[i * INPUT_DIM + j] - mean[j]) ** 2 / tr.n;
   for (let j = 0; j < INPUT_DIM; j++) sd[j] = Math.sqrt(sd[j]) > 1e-6 ? Math.sqrt(sd[j]) : 1;
+  if (o.init) {
+    // The network was trained on inputs normalised its way: keep that.
+    mean.set(Array.from(o.init.featureMean));
+    sd.set(Array.from(o.init.featureSd));
+  }
   normaliseSet(tr.x, tr.n, mean, sd);
   const vs = buildSet(val, o.frameStride * 2, 1);
   normaliseSet(vs.x, vs.n, mean, sd);
@@ -286,6 +296,7 @@ export function trainPhoneModel(
       epochs: o.epochs,
       learningRate: o.learningRate,
       nClasses: LABELS.length,
+      init: o.init?.mlp,
       validation: vs.n > 0 ? { x: vs.x, y: vs.y, n: vs.n, dim: INPUT_DIM } : undefined,
       onEpoch: ({ epoch, loss, validationAccuracy }) =>
         log(
@@ -368,6 +379,7 @@ export function trainPhoneModel(
       tiltAugmentDb: o.tiltAugmentDb,
       audioAugmentation: o.audioAugmentation ?? null,
       intensityFeatures: o.intensityFeatures,
+      fineTunedFrom: o.init ? 'a given network (see the CLI record)' : null,
     },
   };
   return { mlp, sidecar, validation: bestScore as TranscriptionScore, seconds };

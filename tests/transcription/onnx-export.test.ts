@@ -2,9 +2,23 @@ import { describe, expect, it } from 'vitest';
 import { Rng } from '../../src/core/prng.ts';
 import { createOnnxClassifier } from '../../src/transcription/classifier.ts';
 import { initMlp, mlpForward } from '../../src/transcription/mlp.ts';
-import { mlpToOnnx } from '../../src/transcription/onnx-export.ts';
+import { mlpFromOnnx, mlpToOnnx } from '../../src/transcription/onnx-export.ts';
 
 describe('ONNX export of the frame MLP', () => {
+  it('reads back the weights it wrote (fine-tuning starts from the shipped network)', () => {
+    const mlp = initMlp([13, 9, 5], new Rng(3));
+    const back = mlpFromOnnx(mlpToOnnx(mlp));
+    expect(back.layers.map((l) => [l.nIn, l.nOut])).toEqual([
+      [13, 9],
+      [9, 5],
+    ]);
+    back.layers.forEach((l, i) => {
+      expect(Array.from(l.w)).toEqual(Array.from(mlp.layers[i].w));
+      expect(Array.from(l.b)).toEqual(Array.from(mlp.layers[i].b));
+    });
+    expect(() => mlpFromOnnx(new Uint8Array([1, 2, 3]), 'x.onnx')).toThrow(/x\.onnx/);
+  });
+
   it('onnxruntime-web gives the TS forward pass to ~1e-6 on random weights and inputs', async () => {
     const rng = new Rng(7);
     const mlp = initMlp([13, 9, 7, 5], rng);
