@@ -18,4 +18,5 @@ export {
   loadBundleFile,
   loadDefaultBundle,
   loadDefaultPhoneModel,
+  loadPlannerFile,
 } from './node-models.ts';

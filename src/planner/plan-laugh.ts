@@ -8,7 +8,8 @@
  * phones into its bout it is), each phone's duration drawn from its state's log-normal; the parameters at intensity u are interpolated linearly between the two nearest
  * levels (level k sits at u = (k + 0.5) / levels). The silences before and after the laugh are drawn
  * first (their own trained log-normals, at most a quarter of the laugh each); the chain runs until the
- * rest is filled, is cut at the last phone boundary before it where no syllable is split,
+ * rest is filled and is cut where its last bout ends (of up to CHAIN_WALKS walks, the one whose last
+ * bout ends nearest the final silence; failing that at the last boundary that splits no syllable),
  * and the remainder becomes silence. Contours: each phone's mean is its
  * state's level mean plus a bout offset, the bout's declination and a phone offset (all trained), with
  * the state's within-phone shape; the middle `voicedShare` of a voiced state's frames carry pitch.
@@ -54,6 +55,8 @@ export const MIN_PLAN_DURATION_S = 0.3;
 /** Shortest phone the chain draws: one frame at 125 fps. */
 const MIN_PHONE_S = 0.008;
 const LOWEST_F0 = 80;
+/** Walks of the chain tried for a bout end near the end of the laugh. */
+const CHAIN_WALKS = 8;
 const HIGHEST_F0 = 950;
 
 interface LevelMix {
@@ -106,45 +109,65 @@ export function planLaugh(model: PlannerModel, options: PlanOptions): LaughPlan 
   const body = D - finalSil;
   const pauseState = model.states.findIndex((s) => s.pause);
   const row = new Float64Array(S);
-  const draw = (probs: (k: number) => readonly number[], m: LevelMix): number => {
-    const a = probs(m.k0);
-    const b = probs(m.k1);
-    for (let j = 0; j < S; j++) row[j] = a[j] + m.w * (b[j] - a[j]);
-    if (row.every((x) => x <= 0)) return pauseState;
-    return chainRng.categorical(row);
-  };
-  const raw: { state: number; start: number; end: number }[] = [
-    { state: pauseState, start: 0, end: initialSil },
-  ];
-  let t = initialSil;
-  let state = draw((k) => model.start[k], mixAt(t));
-  // Phones of the current bout before the current phone (a pause resets it).
-  let pos = 0;
   const edges = model.boutPositionEdges;
   const bucketOf = (p: number) => {
     let b = 0;
     while (b < edges.length && p >= edges[b]) b++;
     return b;
   };
-  while (t < body) {
-    const m = mixAt(t);
-    const st = model.states[state];
-    const d = Math.max(MIN_PHONE_S, Math.exp(chainRng.normal(lerp(st.logDurMean, m), lerp(st.logDurSd, m))));
-    raw.push({ state, start: t, end: t + d });
-    t += d;
-    const from = state;
-    const pause = st.pause;
-    const bucket = pause ? 0 : bucketOf(pos);
-    state = draw((k) => model.transitions[k][bucket][from], mixAt(t));
-    pos = pause ? 0 : pos + 1;
-  }
-  // The cut: the last boundary before the final silence that splits no syllable (not between an h and
-  // its vowel).
-  const label = (i: number) => model.states[raw[i].state].label;
+  type Raw = { state: number; start: number; end: number };
+  /** One walk of the chain from the onset silence until the body is filled. */
+  const walk = (walkRng: Rng): Raw[] => {
+    const draw = (probs: (k: number) => readonly number[], m: LevelMix): number => {
+      const a = probs(m.k0);
+      const b = probs(m.k1);
+      for (let j = 0; j < S; j++) row[j] = a[j] + m.w * (b[j] - a[j]);
+      if (row.every((x) => x <= 0)) return pauseState;
+      return walkRng.categorical(row);
+    };
+    const raw: Raw[] = [{ state: pauseState, start: 0, end: initialSil }];
+    let t = initialSil;
+    let state = draw((k) => model.start[k], mixAt(t));
+    // Phones of the current bout before the current phone (a pause resets it).
+    let pos = 0;
+    while (t < body) {
+      const m = mixAt(t);
+      const st = model.states[state];
+      const d = Math.max(MIN_PHONE_S, Math.exp(walkRng.normal(lerp(st.logDurMean, m), lerp(st.logDurSd, m))));
+      raw.push({ state, start: t, end: t + d });
+      t += d;
+      const from = state;
+      const bucket = st.pause ? 0 : bucketOf(pos);
+      state = draw((k) => model.transitions[k][bucket][from], mixAt(t));
+      pos = st.pause ? 0 : pos + 1;
+    }
+    return raw;
+  };
+  // The cut: preferably where a bout ends (the next phone is a pause) before the final silence, so the
+  // last bout is not truncated; among a few walks the one whose last bout ends nearest the body's end.
+  // Without any bout end, the last boundary that splits no syllable (not between an h and its vowel).
+  let raw: Raw[] = [];
   let cut = -1;
-  for (let i = raw.length - 1; i >= 0 && cut < 0; i--)
-    if (raw[i].end <= body && !(i + 1 < raw.length && NUCLEI.has(label(i + 1)) && !NUCLEI.has(label(i))))
-      cut = i;
+  let bestGap = Number.POSITIVE_INFINITY;
+  for (let w = 0; w < CHAIN_WALKS && bestGap > 0; w++) {
+    const r = walk(chainRng.fork(w));
+    for (let i = r.length - 2; i >= 1; i--) {
+      if (r[i].end > body || model.states[r[i].state].pause || !model.states[r[i + 1].state].pause) continue;
+      if (body - r[i].end < bestGap) {
+        bestGap = body - r[i].end;
+        raw = r;
+        cut = i;
+      }
+      break;
+    }
+    if (w === 0 && cut < 0) raw = r;
+  }
+  if (cut < 0) {
+    const label = (i: number) => model.states[raw[i].state].label;
+    for (let i = raw.length - 1; i >= 0 && cut < 0; i--)
+      if (raw[i].end <= body && !(i + 1 < raw.length && NUCLEI.has(label(i + 1)) && !NUCLEI.has(label(i))))
+        cut = i;
+  }
   const kept = raw.slice(0, cut + 1);
   const last = kept[kept.length - 1];
   const silStates = model.states.map((s, i) => ({ s, i })).filter(({ s }) => s.label === 'sil');
