@@ -263,15 +263,15 @@ export function forwardBackwardScaled(
  * Backward sampling of a state path from a forward filter (FFBS: Carter & Kohn 1994; algorithms.md 3.2a):
  * s_{T-1} ~ alpha_{T-1}, then s_t ~ alpha_t(i) A_{t+1}(i, s_{t+1}) over the predecessors of s_{t+1}.
  */
-export function sampleBackward(
+export function sampleBackward<O extends Int32Array | Int16Array = Int32Array>(
   topo: Topology,
   alpha: ArrayLike<number>,
   T: number,
   trans: ArrayLike<number>,
   stride: number,
   rng: Rng,
-  out: Int32Array = new Int32Array(T),
-): Int32Array {
+  out: O = new Int32Array(T) as O,
+): O {
   const N = topo.nStates;
   const { predStart, predEdge, source } = topo;
   if (T === 0) return out;

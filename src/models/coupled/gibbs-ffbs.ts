@@ -7,6 +7,7 @@
  * The draw of s^c_{1:T} from that conditional is exact, so the sampler is valid for any coupling strength.
  */
 import type { Rng } from '../../core/prng.ts';
+import { sampleBackward } from '../forward-backward.ts';
 import type { CoupledStructure, SequenceFrames } from './structure.ts';
 
 export interface FfbsWorkspace {
@@ -19,7 +20,6 @@ export interface FfbsWorkspace {
   tk: Int32Array;
   num: Float64Array;
   den: Float64Array;
-  w: Float64Array;
   beta: Float64Array;
 }
 
@@ -42,7 +42,6 @@ export function makeWorkspace(m: CoupledStructure, T: number): FfbsWorkspace {
     tk: new Int32Array(maxDeg),
     num: new Float64Array(maxN),
     den: new Float64Array(maxN),
-    w: new Float64Array(Math.max(maxN, maxDeg)),
     beta: new Float64Array(2 * maxN),
   };
 }
@@ -235,18 +234,6 @@ function forwardFilter(m: CoupledStructure, seq: SequenceFrames, c: number, ws: 
   }
 }
 
-function draw(rng: Rng, w: Float64Array, n: number): number {
-  let total = 0;
-  for (let k = 0; k < n; k++) total += w[k];
-  let r = rng.next() * total;
-  for (let k = 0; k < n; k++) {
-    r -= w[k];
-    if (r < 0) return k;
-  }
-  for (let k = n - 1; k >= 0; k--) if (w[k] > 0) return k;
-  return n - 1;
-}
-
 /**
  * Redraw chain c's whole path from its exact full conditional. If `gamma` is given, the smoothed
  * conditional occupancies gamma^c_t(j) (Rao-Blackwellised marginals, 3.2 (a)) are added into it (T x N).
@@ -263,25 +250,9 @@ export function ffbsChain(
 ): void {
   conditionalChain(m, seq, states, c, ws, coupled);
   forwardFilter(m, seq, c, ws);
-  const { T } = seq;
-  const ch = m.chains[c];
-  const { N, nnz, src, predOff, predEdge } = ch;
-  const { alpha, A, w } = ws;
   if (gamma) smooth(m, seq, c, ws, gamma);
-  const s = states[c];
-  for (let j = 0; j < N; j++) w[j] = alpha[(T - 1) * N + j];
-  s[T - 1] = draw(rng, w, N);
-  for (let t = T - 2; t >= 0; t--) {
-    const j = s[t + 1];
-    const q0 = predOff[j];
-    const n = predOff[j + 1] - q0;
-    const rowA = (t + 1) * nnz;
-    for (let q = 0; q < n; q++) {
-      const e = predEdge[q0 + q];
-      w[q] = alpha[t * N + src[e]] * A[rowA + e];
-    }
-    s[t] = src[predEdge[q0 + draw(rng, w, n)]];
-  }
+  // Backward sampling (FFBS) is the shared core's, on this chain's conditional transitions ws.A.
+  sampleBackward(m.chains[c].topo, ws.alpha, seq.T, ws.A, m.chains[c].nnz, rng, states[c]);
 }
 
 /** Backward pass with the filter's scales; adds gamma_t(j) = alpha_t(j) beta_t(j) into `gamma`. */

@@ -5,7 +5,7 @@
  * prod_c Z^c_t, particles are resampled on it first (systematic resampling at every frame), then each
  * s^c_t is drawn proportional to P * b. log p(y) ~= sum_t log mean_m w^m_t (unbiased for p(y)).
  */
-import type { Rng } from '../../core/prng.ts';
+import { categoricalIndex, type Rng } from '../../core/prng.ts';
 import type { CoupledStructure, SequenceFrames } from './structure.ts';
 
 export function particleLogLikelihood(m: CoupledStructure, seq: SequenceFrames, M: number, rng: Rng): number {
@@ -36,7 +36,7 @@ export function particleLogLikelihood(m: CoupledStructure, seq: SequenceFrames, 
       z += pj[j];
     }
     ll += Math.log(z) + logBMax[0];
-    for (let p = 0; p < M; p++) cur[p * C + c] = drawIndex(rng, pj, ch.N);
+    for (let p = 0; p < M; p++) cur[p * C + c] = rng.categorical(pj, ch.N);
   }
   for (let t = 1; t < T; t++) {
     let mxLog = Number.NEGATIVE_INFINITY;
@@ -93,14 +93,7 @@ export function particleLogLikelihood(m: CoupledStructure, seq: SequenceFrames, 
         const e0 = ch.off[i];
         const deg = ch.off[i + 1] - e0;
         const o = (q * C + c) * maxDeg;
-        let tot = 0;
-        for (let k = 0; k < deg; k++) tot += prop[o + k];
-        let r = rng.next() * tot;
-        let k = 0;
-        for (; k < deg - 1; k++) {
-          r -= prop[o + k];
-          if (r < 0) break;
-        }
+        const k = categoricalIndex(rng.next(), prop, deg, o);
         nxt[p * C + c] = ch.tgt[e0 + k];
       }
     }
@@ -109,15 +102,4 @@ export function particleLogLikelihood(m: CoupledStructure, seq: SequenceFrames, 
     nxt = tmp;
   }
   return ll;
-}
-
-function drawIndex(rng: Rng, w: Float64Array, n: number): number {
-  let tot = 0;
-  for (let k = 0; k < n; k++) tot += w[k];
-  let r = rng.next() * tot;
-  for (let k = 0; k < n - 1; k++) {
-    r -= w[k];
-    if (r < 0) return k;
-  }
-  return n - 1;
 }

@@ -7,6 +7,7 @@
  * exp(U) per table), so the inner loops are multiply-adds (algorithms.md 3.4: "precompute normalisers").
  */
 import { FormatError } from '../../core/errors.ts';
+import { compileTopology, type Topology } from '../forward-backward.ts';
 import type { CtplhmmParams, TplhmmParams } from '../model-types.ts';
 
 const LOG_SQRT_2PI = 0.5 * Math.log(2 * Math.PI);
@@ -16,8 +17,12 @@ const LOG_SQRT_2PI = 0.5 * Math.log(2 * Math.PI);
  */
 export const U_LIMIT = 12;
 
-/** One chain as flat edge lists: edge e goes src[e] -> tgt[e]; the edges of state i are off[i]..off[i+1]. */
+/**
+ * One chain as flat edge lists: edge e goes src[e] -> tgt[e]; the edges of state i are off[i]..off[i+1].
+ * The arrays are those of `topo` (compileTopology), under the coupled code's short names.
+ */
 export interface ChainStructure {
+  topo: Topology;
   N: number;
   D: number;
   nnz: number;
@@ -75,20 +80,11 @@ export function compileChain(p: TplhmmParams, path = ''): ChainStructure {
     if (!Array.isArray(arr) || arr.length !== N)
       throw bad(file, where(`${path}.${name}`), `array of ${N}`, Array.isArray(arr) ? arr.length : arr);
   }
-  const off = new Int32Array(N + 1);
+  let maxDeg = 0;
   for (let i = 0; i < N; i++) {
     const row = p.succ[i];
     if (!Array.isArray(row) || row.length < 1)
       throw bad(file, where(`${path}.succ[${i}]`), 'non-empty successor list', row);
-    off[i + 1] = off[i] + row.length;
-  }
-  const nnz = off[N];
-  const src = new Int32Array(nnz);
-  const tgt = new Int32Array(nnz);
-  const W = new Float64Array(nnz * D);
-  let maxDeg = 0;
-  for (let i = 0; i < N; i++) {
-    const row = p.succ[i];
     maxDeg = Math.max(maxDeg, row.length);
     const seen = new Set<number>();
     for (let k = 0; k < row.length; k++) {
@@ -96,10 +92,12 @@ export function compileChain(p: TplhmmParams, path = ''): ChainStructure {
       if (!Number.isInteger(j) || j < 0 || j >= N || seen.has(j))
         throw bad(file, where(`${path}.succ[${i}][${k}]`), `distinct state index in [0, ${N})`, j);
       seen.add(j);
-      src[off[i] + k] = i;
-      tgt[off[i] + k] = j;
     }
   }
+  // The one chain compiler (forward-backward.ts), once the successor lists are known to be valid.
+  const topo = compileTopology(p.succ);
+  const { nnz, rowStart: off, source: src, target: tgt, predStart: predOff, predEdge } = topo;
+  const W = new Float64Array(nnz * D);
   for (let i = 0; i < N; i++) {
     const row = p.succ[i];
     const wi = p.W[i];
@@ -117,12 +115,6 @@ export function compileChain(p: TplhmmParams, path = ''): ChainStructure {
       }
     }
   }
-  const predOff = new Int32Array(N + 1);
-  for (let e = 0; e < nnz; e++) predOff[tgt[e] + 1]++;
-  for (let j = 0; j < N; j++) predOff[j + 1] += predOff[j];
-  const fill = predOff.slice(0, N);
-  const predEdge = new Int32Array(nnz);
-  for (let e = 0; e < nnz; e++) predEdge[fill[tgt[e]]++] = e;
   const pi = new Float64Array(N);
   const means = new Float64Array(N);
   const sds = new Float64Array(N);
@@ -139,7 +131,7 @@ export function compileChain(p: TplhmmParams, path = ''): ChainStructure {
   }
   if (!(piSum > 0)) throw bad(file, where(`${path}.pi`), 'start distribution with positive sum', piSum);
   for (let j = 0; j < N; j++) pi[j] /= piSum;
-  return { N, D, nnz, off, src, tgt, predOff, predEdge, W, pi, means, sds, maxDeg };
+  return { N, D, nnz, off, src, tgt, predOff, predEdge, W, pi, means, sds, maxDeg, topo };
 }
 
 export function compileCoupled(params: CtplhmmParams): CoupledStructure {
