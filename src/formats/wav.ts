@@ -73,8 +73,18 @@ function fourcc(b: Uint8Array, at: number): string {
 }
 
 /** Walk the RIFF chunks and validate the format; throws FormatError naming the byte offset or chunk. */
-export function inspectWav(bytes: Uint8Array, file: string): WavInfo {
-  const len = bytes.length;
+export function inspectWav(bytes: Uint8Array, file: string, fileLength?: number): WavInfo {
+  // `bytes` may be only the head of the file (fileLength long): the chunks up to "data" must be in it.
+  const len = fileLength ?? bytes.length;
+  const inHead = (end: number, pos: number) => {
+    if (end > bytes.length)
+      throw new FormatError(
+        file,
+        `byte ${pos}`,
+        `the "fmt " and "data" chunk headers within the first ${bytes.length} bytes`,
+        'more chunks before them',
+      );
+  };
   if (len === 0) throw new FormatError(file, 'byte 0', 'a RIFF/WAVE file', 'an empty file');
   if (len < 12) throw new FormatError(file, 'byte 0', 'a 12-byte RIFF/WAVE header', `${len} bytes`);
   if (len > MAX_WAV_BYTES)
@@ -103,6 +113,7 @@ export function inspectWav(bytes: Uint8Array, file: string): WavInfo {
   let data: { at: number; offset: number; length: number } | null = null;
   let pos = 12;
   while (pos + 8 <= len) {
+    inHead(pos + 8, pos);
     const id = fourcc(bytes, pos);
     const size = dv.getUint32(pos + 4, true);
     const body = pos + 8;
@@ -116,6 +127,7 @@ export function inspectWav(bytes: Uint8Array, file: string): WavInfo {
           `${len - body} bytes left`,
         );
       }
+      inHead(body + Math.min(size, 40), pos);
       let tag = dv.getUint16(body, true);
       if (tag === 0xfffe) {
         if (size < 40) {
@@ -235,7 +247,7 @@ function canonical(bytes: Uint8Array, info: WavInfo): Uint8Array {
 export type WavEngine = 'native' | 'wavefile';
 
 /** Integer or float sample reader at a byte offset (little-endian). */
-function sampleReader(dv: DataView, info: WavInfo): (at: number) => number {
+export function sampleReader(dv: DataView, info: WavInfo): (at: number) => number {
   const bits = info.bitsPerSample;
   if (info.format === 3)
     return bits === 32 ? (at) => dv.getFloat32(at, true) : (at) => dv.getFloat64(at, true);
@@ -324,47 +336,79 @@ const SILENCE_POWER = 1e-8;
  * channel inverted: the mix is near silence, so no frame is voiced).
  */
 export function audioWarnings(audio: AudioData, file: string): string[] {
-  const out: string[] = [];
-  const { channels } = audio;
-  const n = channels[0]?.length ?? 0;
-  channels.forEach((ch, c) => {
-    let over = 0;
-    let peak = 0;
-    let first = -1;
-    for (let i = 0; i < ch.length; i++) {
-      const a = Math.abs(ch[i]);
-      if (a > 1) {
-        if (first < 0) first = i;
-        over++;
-        if (a > peak) peak = a;
-      }
-    }
-    if (over > 0)
-      out.push(
-        `${file}: channel ${c + 1}: ${over} sample(s) outside [-1, 1] (peak ${peak.toPrecision(4)}, first at ${(first / audio.sampleRate).toFixed(3)} s); read as they are, not clipped`,
-      );
-  });
-  if (channels.length > 1 && n > 0) {
-    let chPower = 0;
-    let mixPower = 0;
-    const inv = 1 / channels.length;
-    for (let i = 0; i < n; i++) {
-      let m = 0;
-      for (const ch of channels) {
-        m += ch[i];
-        chPower += ch[i] * ch[i];
-      }
-      m *= inv;
-      mixPower += m * m;
-    }
-    chPower /= n * channels.length;
-    mixPower /= n;
-    if (chPower > SILENCE_POWER && mixPower < CANCEL_RATIO * chPower)
-      out.push(
-        `${file}: the ${channels.length} channels cancel when mixed to mono (mix ${(10 * Math.log10(mixPower / chPower || 1e-30)).toFixed(1)} dB below the channels); is one channel inverted?`,
-      );
+  const scan = new AudioWarningScan(audio.channels.length, audio.sampleRate, file);
+  scan.add(audio.channels);
+  return scan.messages();
+}
+
+/** audioWarnings over a sound read in blocks (consecutive, every channel each time); same messages. */
+export class AudioWarningScan {
+  private readonly over: number[];
+  private readonly peak: number[];
+  private readonly first: number[];
+  private n = 0;
+  private chPower = 0;
+  private mixPower = 0;
+
+  constructor(
+    readonly channels: number,
+    readonly sampleRate: number,
+    readonly file: string,
+  ) {
+    this.over = new Array<number>(channels).fill(0);
+    this.peak = new Array<number>(channels).fill(0);
+    this.first = new Array<number>(channels).fill(-1);
   }
-  return out;
+
+  add(block: readonly ArrayLike<number>[]): void {
+    const len = block[0]?.length ?? 0;
+    block.forEach((ch, c) => {
+      for (let i = 0; i < len; i++) {
+        const a = Math.abs(ch[i]);
+        if (a > 1) {
+          if (this.first[c] < 0) this.first[c] = this.n + i;
+          this.over[c]++;
+          if (a > this.peak[c]) this.peak[c] = a;
+        }
+      }
+    });
+    if (block.length > 1) {
+      let chPower = this.chPower;
+      let mixPower = this.mixPower;
+      const inv = 1 / block.length;
+      for (let i = 0; i < len; i++) {
+        let m = 0;
+        for (const ch of block) {
+          m += ch[i];
+          chPower += ch[i] * ch[i];
+        }
+        m *= inv;
+        mixPower += m * m;
+      }
+      this.chPower = chPower;
+      this.mixPower = mixPower;
+    }
+    this.n += len;
+  }
+
+  messages(): string[] {
+    const out: string[] = [];
+    const { file, n } = this;
+    for (let c = 0; c < this.channels; c++)
+      if (this.over[c] > 0)
+        out.push(
+          `${file}: channel ${c + 1}: ${this.over[c]} sample(s) outside [-1, 1] (peak ${this.peak[c].toPrecision(4)}, first at ${(this.first[c] / this.sampleRate).toFixed(3)} s); read as they are, not clipped`,
+        );
+    if (this.channels > 1 && n > 0) {
+      const chPower = this.chPower / (n * this.channels);
+      const mixPower = this.mixPower / n;
+      if (chPower > SILENCE_POWER && mixPower < CANCEL_RATIO * chPower)
+        out.push(
+          `${file}: the ${this.channels} channels cancel when mixed to mono (mix ${(10 * Math.log10(mixPower / chPower || 1e-30)).toFixed(1)} dB below the channels); is one channel inverted?`,
+        );
+    }
+    return out;
+  }
 }
 
 export type WavBitDepth = 8 | 16 | 24 | 32 | '32f' | '64f';
