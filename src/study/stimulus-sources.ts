@@ -74,9 +74,9 @@ export function fitMotionLength(m: Motion, frames: number): Motion {
 
 /**
  * The donor for a mismatched stimulus of `target`: an episode long enough to cut (the shortest such, so
- * the cut removes least) before one that must hold its last frame (the longest such); within each, one
- * not in `avoid` (the study's own samples, whose motion a participant may also see matched) first.
- * Ties go to the lower id.
+ * the cut removes least; one not in `avoid`, the study's own samples whose motion a participant may
+ * also see matched, first) before one that must hold its last frame (the longest such, so the held,
+ * frozen tail is shortest, whether or not it is a sample). Ties go to the lower id.
  */
 export function chooseDonor<T extends { id: string; durationS: number }>(
   target: T,
@@ -85,7 +85,7 @@ export function chooseDonor<T extends { id: string; durationS: number }>(
 ): T | null {
   const rank = (e: T): [number, number, number] => {
     const short = e.durationS < target.durationS ? 1 : 0;
-    return [short, avoid.has(e.id) ? 1 : 0, short ? -e.durationS : e.durationS];
+    return short ? [1, -e.durationS, avoid.has(e.id) ? 1 : 0] : [0, avoid.has(e.id) ? 1 : 0, e.durationS];
   };
   const others = episodes.filter((e) => e.id !== target.id);
   others.sort((a, b) => {

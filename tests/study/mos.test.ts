@@ -88,6 +88,8 @@ describe('MOS design: stimuli', () => {
     expect(chooseDonor(eps[0], eps)?.id).toBe('c');
     expect(chooseDonor(eps[0], eps, new Set(['c']))?.id).toBe('b');
     expect(chooseDonor(eps[3], eps)?.id).toBe('b');
+    // Nothing long enough: the longest other, even a sample, so the held tail is shortest.
+    expect(chooseDonor(eps[3], eps, new Set(['b']))?.id).toBe('b');
     expect(chooseDonor(eps[0], [eps[0]])).toBeNull();
     const mo = { fps: 10, streams: [Float64Array.from([1, 2, 3])] };
     expect(Array.from(fitMotionLength(mo, 5).streams[0])).toEqual([1, 2, 3, 3, 3]);

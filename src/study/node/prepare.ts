@@ -191,7 +191,7 @@ export async function prepareStudy(o: PrepareOptions): Promise<StudyManifest> {
       });
       if (donor !== pick)
         log(
-          `${sid} ${c.id}: motion made for ${from.ep.id} (${donor.durationS.toFixed(2)} s), fitted to ${durationS.toFixed(2)} s`,
+          `${sid} ${c.id}: motion made for ${from.ep.id} (${donor.durationS.toFixed(2)} s), fitted to ${durationS.toFixed(2)} s${donor.durationS < durationS ? ` (its last frame held ${(durationS - donor.durationS).toFixed(2)} s)` : ''}`,
         );
     }
     samples.push({
