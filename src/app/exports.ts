@@ -2,7 +2,7 @@ import type * as THREE from 'three';
 import { STREAMS } from '../core/streams.ts';
 import type { AudioFeatures, Motion, PhoneSegment } from '../core/types.ts';
 import type { FaceTrack } from '../face/face-shapes.ts';
-import { motionToBvh, writeBvh } from '../formats/bvh.ts';
+import { type BvhArmTracks, motionToBvh, writeBvh } from '../formats/bvh.ts';
 import { writeLaughTextGrid } from '../formats/laugh-textgrid.ts';
 import type { AudioClockedPlayer } from '../render/audio-clocked-player.ts';
 import { withWebmDuration } from './webm-duration.ts';
@@ -20,8 +20,15 @@ export function download(data: BlobPart, filename: string, type: string): void {
   setTimeout(() => URL.revokeObjectURL(url), 10_000);
 }
 
-export function bvhText(motion: Motion): string {
-  return writeBvh(motionToBvh(motion));
+/** BVH of a take: torso and head, and the shoulders and arms when their tracks are given. */
+export function bvhText(motion: Motion, arms?: BvhArmTracks): string {
+  return writeBvh(motionToBvh(motion, { arms }));
+}
+
+/** Download names: 'laugh-ctplhmm-seed1.bvh', 'laugh-recorded.bvh' (the take, not the sound's title). */
+export function takeFileName(take: { model: string; seed: number } | undefined, ext: string): string {
+  if (!take) return `laugh.${ext}`;
+  return take.model === 'recorded' ? `laugh-recorded.${ext}` : `laugh-${take.model}-seed${take.seed}.${ext}`;
 }
 
 export function textGridText(phones: PhoneSegment[], duration: number): string {
@@ -67,14 +74,13 @@ export function curvesJson(take: {
   });
 }
 
-export async function gltfBinary(root: THREE.Object3D, clip: THREE.AnimationClip): Promise<ArrayBuffer> {
-  const { GLTFExporter } = await import('three/examples/jsm/exporters/GLTFExporter.js');
-  const out = await new GLTFExporter().parseAsync(root, {
-    binary: true,
-    animations: [clip],
-    onlyVisible: true,
-  });
-  return out as ArrayBuffer;
+/** The figure and its clip as GLB (laughmotion/three's exporter: skinned meshes as glTF root nodes). */
+export async function gltfBinary(
+  root: THREE.Object3D,
+  clip: THREE.AnimationClip,
+): Promise<Uint8Array<ArrayBuffer>> {
+  const { objectToGlb } = await import('../three/export-glb.ts');
+  return objectToGlb(root, [clip]);
 }
 
 /**

@@ -7,7 +7,16 @@ import { AudioClockedPlayer } from '../render/audio-clocked-player.ts';
 import { checkLaughter, describeLaughterCheck, type LaughterCheck } from '../analysis/laughter-check.ts';
 import { Greeting } from './greeting.ts';
 import { describeAvatar, detectedFacingLabel, facingChoice, parseAvatarMap } from './avatar-panel.ts';
-import { bvhText, curvesJson, download, gltfBinary, recordWebm, textGridText } from './exports.ts';
+import { shoulderArmMotion } from '../render/shoulder-rules.ts';
+import {
+  bvhText,
+  curvesJson,
+  download,
+  gltfBinary,
+  recordWebm,
+  takeFileName,
+  textGridText,
+} from './exports.ts';
 import { LiveSession } from './live.ts';
 import { mountMakeLaughPanel } from './make-laugh-panel.ts';
 import { PipelineClient } from './pipeline-client.ts';
@@ -639,20 +648,22 @@ ui.play.addEventListener(
 );
 ui.loop.addEventListener('change', () => player.setLoop(ui.loop.checked));
 ui.scrub.addEventListener('input', () => player.seek(Number(ui.scrub.value)));
-const base = () => (source?.name ?? 'laugh').replace(/[^\w.-]+/g, '_').replace(/_+$/, '');
 ui.exports.bvh.addEventListener('click', () => {
   const t = takes[0];
-  if (t) download(bvhText(t.motion), `${base()}-${t.model}.bvh`, 'text/plain');
+  if (!t) return;
+  // The shoulders and arms as the figure plays them (the rules, with the take's gain).
+  const arms = shoulderArmMotion(t.motion, analysis?.features ?? null, { gain: t.expressiveness });
+  download(bvhText(t.motion, arms), takeFileName(t, 'bvh'), 'text/plain');
 });
 ui.exports.textgrid.addEventListener('click', () => {
   if (analysis)
-    download(textGridText(analysis.phones, analysis.duration), `${base()}.TextGrid`, 'text/plain');
+    download(textGridText(analysis.phones, analysis.duration), 'laugh-phones.TextGrid', 'text/plain');
 });
 ui.exports.json.addEventListener('click', () => {
   const t = takes[0];
   if (!t || !analysis) return;
   const json = curvesJson({ ...t, phones: analysis.phones, features: analysis.features });
-  download(json, `${base()}-${t.model}.json`, 'application/json');
+  download(json, takeFileName(t, 'json'), 'application/json');
 });
 ui.exports.gltf.addEventListener(
   'click',
@@ -660,7 +671,7 @@ ui.exports.gltf.addEventListener(
     const { root, clip } = view.primary();
     if (!clip) return;
     const glb = await busy('exporting glTF', () => gltfBinary(root, clip));
-    download(glb, `${base()}-${takes[0].model}.glb`, 'model/gltf-binary');
+    download(glb, takeFileName(takes[0], 'glb'), 'model/gltf-binary');
   }),
 );
 ui.exports.webm.addEventListener(
@@ -669,7 +680,7 @@ ui.exports.webm.addEventListener(
     setPlayButton(true);
     const blob = await busy('recording video (plays once)', () => recordWebm(ui.canvas, player));
     setPlayButton(false);
-    download(blob, `${base()}-${takes[0]?.model ?? 'take'}.webm`, 'video/webm');
+    download(blob, takeFileName(takes[0], 'webm'), 'video/webm');
   }),
 );
 ui.bundle.addEventListener(
@@ -835,8 +846,8 @@ Object.assign(globalThis, {
       return live;
     },
     greeting,
-    phoneEditor,
     makeLaugh,
+    phoneEditor,
     renderTimes,
     /** The render quality the governor chose (pixel ratio, shadows). */
     get quality() {

@@ -550,12 +550,32 @@ export function bvhToMotion(bvh: Bvh, options: BvhToMotionOptions = {}): Motion 
 export interface MotionToBvhOptions {
   /** Rotation channel order of the joints (default 'YXZ', the corpus order, so angles are written as is). */
   order?: EulerOrder;
+  /** The shoulders and arms too (BVH_ARM_JOINTS), with these angles. */
+  arms?: BvhArmTracks;
+}
+
+/** Shoulder and arm joints of the upper body, each as pitch, yaw, roll (degrees, Euler YXZ about the parent's axes). */
+export const BVH_ARM_JOINTS = [
+  ['leftShoulder', 'LeftShoulder', 'Spine', [5, 35, 0]],
+  ['leftUpperArm', 'LeftArm', 'LeftShoulder', [15, -3, 0]],
+  ['leftLowerArm', 'LeftForeArm', 'LeftArm', [5, -25, 3]],
+  ['rightShoulder', 'RightShoulder', 'Spine', [-5, 35, 0]],
+  ['rightUpperArm', 'RightArm', 'RightShoulder', [-15, -3, 0]],
+  ['rightLowerArm', 'RightForeArm', 'RightArm', [-5, -25, 3]],
+] as const;
+export type BvhArmRole = (typeof BVH_ARM_JOINTS)[number][0];
+
+/** Arm angle tracks (e.g. the page's shoulder rules) at `fps`: per role [pitch, yaw, roll] in degrees. */
+export interface BvhArmTracks {
+  fps: number;
+  tracks: Partial<Record<BvhArmRole, readonly [ArrayLike<number>, ArrayLike<number>, ArrayLike<number>]>>;
 }
 
 /**
- * A small rig carrying a motion: Hips > Spine > Neck > Head (centimetres, Y up, facing +Z). Spine holds
- * the torso rotation, Head the head rotation; Hips and Neck stay at rest. bvhToMotion reads it back
- * (mapping 'laughmotion').
+ * A small rig carrying a motion: Hips > Spine > Neck > Head (centimetres, Y up, facing +Z), and with
+ * `options.arms` Spine > Left/RightShoulder > Arm > ForeArm (our character's proportions). Spine holds
+ * the torso rotation, Head the head rotation, the arm joints their tracks; Hips and Neck stay at rest
+ * (the motion has no pelvis or neck of its own). bvhToMotion reads it back (mapping 'laughmotion').
  */
 export function motionToBvh(motion: Motion, options: MotionToBvhOptions = {}): Bvh {
   const order = options.order ?? 'YXZ';
@@ -573,9 +593,32 @@ export function motionToBvh(motion: Motion, options: MotionToBvhOptions = {}): B
     { name: 'Neck', parent: 1, offset: [0, 45, 0], channels: rot, channelStart: 9, endSite: null },
     { name: 'Head', parent: 2, offset: [0, 10, 0], channels: rot, channelStart: 12, endSite: [0, 18, 0] },
   ];
-  const channelCount = 15;
+  const arms = options.arms;
+  const armRows: [number, readonly [ArrayLike<number>, ArrayLike<number>, ArrayLike<number>]][] = [];
+  if (arms)
+    for (const [role, name, parent, offset] of BVH_ARM_JOINTS) {
+      const last = role.endsWith('LowerArm');
+      joints.push({
+        name,
+        parent: joints.findIndex((j) => j.name === parent),
+        offset: [...offset],
+        channels: rot,
+        channelStart: 15 + 3 * armRows.length,
+        // The hand: from the elbow to the wrist resting on the belly.
+        endSite: last ? [role.startsWith('left') ? -12 : 12, -10, 13] : null,
+      });
+      armRows.push([15 + 3 * armRows.length, arms.tracks[role] ?? [[], [], []]]);
+    }
+  const channelCount = 15 + 3 * armRows.length;
   const n = motion.streams[0]?.length ?? 0;
   const data = new Float64Array(n * channelCount);
+  /** An arm track at motion frame f (linear between its frames, held at its ends, 0 if empty). */
+  const armAt = (a: ArrayLike<number>, f: number): number => {
+    if (a.length === 0 || !arms) return 0;
+    const x = Math.min(Math.max((f / motion.fps) * arms.fps, 0), a.length - 1);
+    const k = Math.floor(x);
+    return k + 1 < a.length ? a[k] + (a[k + 1] - a[k]) * (x - k) : a[k];
+  };
   const s = motion.streams;
   const anglesIn = (x: number, y: number, z: number): number[] => {
     if (order === 'YXZ') return [y, x, z];
@@ -587,6 +630,8 @@ export function motionToBvh(motion: Motion, options: MotionToBvhOptions = {}): B
     data[row + 1] = 95; // Hips position = its offset
     data.set(anglesIn(s[3][f], s[4][f], s[5][f]), row + 6);
     data.set(anglesIn(s[0][f], s[1][f], s[2][f]), row + 12);
+    for (const [start, [p, y, r]] of armRows)
+      data.set(anglesIn(armAt(p, f), armAt(y, f), armAt(r, f)), row + start);
   }
   return { joints, frameTime: 1 / motion.fps, frameCount: n, channelCount, data };
 }

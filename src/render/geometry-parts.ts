@@ -75,7 +75,8 @@ export function mergeParts(parts: Part[], morphNames: readonly string[]): THREE.
       let sum = 0;
       for (let k = 0; k < Math.min(4, w.length); k++) sum += w[k][1];
       for (let k = 0; k < Math.min(4, w.length); k++) {
-        skI[(vo + i) * 4 + k] = w[k][0];
+        // A slot without weight names joint 0, so no joint is listed where it has no influence (glTF).
+        skI[(vo + i) * 4 + k] = w[k][1] > 0 ? w[k][0] : 0;
         skW[(vo + i) * 4 + k] = w[k][1] / sum;
       }
     }

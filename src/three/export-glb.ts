@@ -38,20 +38,36 @@ export async function laughToGlb(
   laugh: Pick<Laugh, 'motion' | 'face'>,
   options: { root?: THREE.Object3D; name?: string } = {},
 ): Promise<Uint8Array> {
-  const g = globalThis as { FileReader?: unknown };
-  g.FileReader ??= BlobReader;
   const root = options.root ?? buildCharacter().root;
   const target = attach(root);
   const clip = laughClip(laugh, target, { name: options.name ?? 'laugh' });
+  return objectToGlb(root, [clip]);
+}
+
+/**
+ * GLB bytes of `root` with `clips`. Its children are exported at the top of the scene, without
+ * root's own placement, so skinned meshes that are root's children are glTF root nodes (the
+ * validator warns about skinned meshes under transformed parents); they are put back after.
+ */
+export async function objectToGlb(
+  root: THREE.Object3D,
+  clips: THREE.AnimationClip[],
+): Promise<Uint8Array<ArrayBuffer>> {
+  const g = globalThis as { FileReader?: unknown };
+  g.FileReader ??= BlobReader;
   const { GLTFExporter } = await import('three/examples/jsm/exporters/GLTFExporter.js');
   const scene = new THREE.Scene();
-  const parent = root.parent;
-  scene.add(root);
+  const children = [...root.children];
+  for (const c of children) scene.add(c);
   try {
-    const out = await new GLTFExporter().parseAsync(scene, { binary: true, animations: [clip] });
+    const out = await new GLTFExporter().parseAsync(scene, {
+      binary: true,
+      animations: clips,
+      onlyVisible: true,
+    });
     return new Uint8Array(out as ArrayBuffer);
   } finally {
-    if (parent) parent.add(root);
-    else scene.remove(root);
+    for (const c of children) root.add(c);
+    root.updateMatrixWorld(true);
   }
 }

@@ -3,6 +3,8 @@ import path from 'node:path';
 import type { Browser, Page } from 'playwright-core';
 import type * as THREE from 'three';
 import { GLTFLoader } from 'three/examples/jsm/loaders/GLTFLoader.js';
+// @ts-expect-error: gltf-validator ships no type declarations.
+import gltfValidator from 'gltf-validator';
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import { bvhToMotion, parseBvh } from '../../src/formats/bvh.ts';
 import { readLaughTextGrid } from '../../src/formats/laugh-textgrid.ts';
@@ -492,18 +494,35 @@ describe('demo page', () => {
       phones: d.analysis.phones,
       hasMotion: d.takes[0].hasMotion,
     }));
+    const saved: string[] = [];
     const save = async (button: string): Promise<Buffer> => {
       const [dl] = await Promise.all([
         page.waitForEvent('download', { timeout: 60_000 }),
         page.click(button),
       ]);
+      saved.push(dl.suggestedFilename());
       const file = path.join(tmp, dl.suggestedFilename());
       await dl.saveAs(file);
       return fs.readFileSync(file);
     };
-    // BVH -> our reader -> the same curves.
+    // BVH -> our reader -> the same curves; the shoulders and arms are in it and move.
     const bvh = await save('#export-bvh');
-    const back = bvhToMotion(parseBvh(bvh, 'export.bvh'));
+    const seed = await demo(page, (d) => (d.takes[0] as unknown as { seed: number }).seed);
+    expect(saved.at(-1)).toBe(`laugh-ctplhmm-seed${seed}.bvh`);
+    const parsedBvh = parseBvh(bvh, 'export.bvh');
+    for (const j of ['LeftShoulder', 'LeftArm', 'LeftForeArm', 'RightShoulder', 'RightArm', 'RightForeArm'])
+      expect(parsedBvh.joints.map((x) => x.name)).toContain(j);
+    const shoulder = parsedBvh.joints.find((x) => x.name === 'LeftShoulder')!;
+    const range = (c: number) => {
+      const v = Array.from(
+        { length: parsedBvh.frameCount },
+        (_, f) => parsedBvh.data[f * parsedBvh.channelCount + shoulder.channelStart + c],
+      );
+      return Math.max(...v) - Math.min(...v);
+    };
+    // The shrug (a roll about the forward axis for the shoulder joint) moves by degrees.
+    expect(Math.max(range(0), range(1), range(2))).toBeGreaterThan(0.5);
+    const back = bvhToMotion(parsedBvh);
     expect(back.streams[0].length).toBe(take.streams[0].length);
     for (let s = 0; s < 6; s++)
       for (const k of [0, 100, take.streams[0].length - 1])
@@ -520,6 +539,11 @@ describe('demo page', () => {
     expect(Object.keys(json.face.weights)).toContain('jawOpen');
     // glTF: three's loader reads a skinned character with the laugh clip (bones + morph targets).
     const glb = await save('#export-gltf');
+    expect(saved.at(-1)).toBe(`laugh-ctplhmm-seed${seed}.glb`);
+    // The Khronos validator: no errors, no warnings (no joint listed with zero weight).
+    const report = await gltfValidator.validateBytes(new Uint8Array(glb));
+    expect(report.issues.numErrors).toBe(0);
+    expect(report.issues.numWarnings).toBe(0);
     const gltf = await new GLTFLoader().parseAsync(
       glb.buffer.slice(glb.byteOffset, glb.byteOffset + glb.byteLength) as ArrayBuffer,
       '',

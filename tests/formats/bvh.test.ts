@@ -152,6 +152,54 @@ describe('motionToBvh -> writeBvh -> parseBvh -> bvhToMotion round trip', () => 
   });
 });
 
+describe('motionToBvh with the shoulders and arms', () => {
+  it('writes the upper-body chain; the six angles read back unchanged and each arm joint holds its track', () => {
+    const n = 50;
+    const motion: Motion = {
+      fps: 125,
+      streams: Array.from({ length: 6 }, (_, s) => Float64Array.from({ length: n }, (_, k) => s + 0.1 * k)),
+    };
+    // Arm tracks at half the rate: the writer resamples them to the motion's frames.
+    const track = (base: number) =>
+      [0, 1, 2].map((c) => Float64Array.from({ length: 25 }, (_, k) => base + c + 0.2 * k)) as [
+        Float64Array,
+        Float64Array,
+        Float64Array,
+      ];
+    const arms = {
+      fps: 62.5,
+      tracks: { leftShoulder: track(10), rightUpperArm: track(20), leftLowerArm: track(30) },
+    };
+    const bvh = parseBvh(writeBvh(motionToBvh(motion, { arms })), 'arms.bvh');
+    expect(bvh.joints.map((j) => j.name)).toEqual([
+      'Hips',
+      'Spine',
+      'Neck',
+      'Head',
+      'LeftShoulder',
+      'LeftArm',
+      'LeftForeArm',
+      'RightShoulder',
+      'RightArm',
+      'RightForeArm',
+    ]);
+    expect(bvh.joints.map((j) => j.parent)).toEqual([-1, 0, 1, 2, 1, 4, 5, 1, 7, 8]);
+    const back = bvhToMotion(bvh);
+    for (let s = 0; s < 6; s++)
+      for (const k of [0, 20, 49]) expect(back.streams[s][k]).toBeCloseTo(motion.streams[s][k], 5);
+    // YXZ channels: Y (yaw), X (pitch), Z (roll). Frame 10 of the motion = frame 5 of the tracks.
+    const at = (joint: string, f: number) => {
+      const j = bvh.joints.find((x) => x.name === joint)!;
+      return [0, 1, 2].map((c) => bvh.data[f * bvh.channelCount + j.channelStart + c]);
+    };
+    expect(at('LeftShoulder', 10)).toEqual([11 + 1, 10 + 1, 12 + 1].map((v) => expect.closeTo(v, 6)));
+    expect(at('RightArm', 10)[1]).toBeCloseTo(21, 6);
+    expect(at('LeftForeArm', 10)[2]).toBeCloseTo(33, 6);
+    // A joint without a track stays at rest.
+    expect(at('RightShoulder', 10)).toEqual([0, 0, 0]);
+  });
+});
+
 describe('BVH errors name file and line', () => {
   const lines = mixamoText.split('\n');
   const edit = (i: number, text: string) => lines.map((l, k) => (k === i ? text : l)).join('\n');
