@@ -7,8 +7,6 @@ import type { TopLevelSpec } from 'vega-lite';
 import type { StudyAnalysis } from './analysis.ts';
 import { designOf, type StudyManifest } from './manifest.ts';
 
-export { PAPER_PAIRWISE_CI } from './designs/pairwise.ts';
-
 export const SIMULATED_CAVEAT =
   'Simulated answers follow values assumed by the design by construction: this checks the pipeline, not the models.';
 

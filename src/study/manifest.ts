@@ -8,7 +8,6 @@ import { z } from 'zod';
 import { FormatError } from '../core/errors.ts';
 import { MAX_CONDITIONS } from './api-schemas.ts';
 import { designIds, findDesign, getDesign, type StudyDesign } from './designs/index.ts';
-import { LIKERT_LABELS } from './questions.ts';
 import { MAX_TEXT_BYTES } from '../formats/limits.ts';
 import { describeIssue, preview, typeName } from '../formats/zod-issue.ts';
 
@@ -171,8 +170,6 @@ export function parseManifest(text: string, file = 'manifest.json'): StudyManife
   }
   return validateManifest(json, file);
 }
-
-export const DEFAULT_LIKERT = { points: 5 as const, labels: [...LIKERT_LABELS] };
 
 /** Stimulus id -> (sample, stimulus) lookup. */
 export function stimulusIndex(
