@@ -5,7 +5,7 @@
  * classifier, Viterbi), as real-time factors (audio seconds per wall second).
  */
 import { readFileSync } from 'node:fs';
-import { extractFeatures } from '../../src/analysis/features.ts';
+import { analyseAudio, extractFeatures } from '../../src/analysis/features.ts';
 import { decodeWav } from '../../src/formats/wav.ts';
 import { decodeSegments } from '../../src/transcription/duration-viterbi.ts';
 import { baseFeatures, stackAll } from '../../src/transcription/frame-features.ts';
@@ -27,6 +27,9 @@ const bench: Bench = async ({ quick }) => {
   const model = await loadPhoneModelFile('models/phones.onnx');
   await transcribe({ sampleRate: fs, channels: [x.subarray(0, fs)] }, model); // warm up ORT
   const whole = await timeIt(() => transcribe(audio, model), quick ? 1 : 2);
+  // What the page's worker and npm run analyze do: the analysis is there, the transcription reuses it.
+  const analysis = analyseAudio(audio, { fps: 125 });
+  const after = await timeIt(() => transcribe(audio, model, { analysis }), quick ? 1 : 2);
   const acoustic = await timeIt(() => extractFeatures(audio, { fps: 125 }));
   const front = await timeIt(() => stackAll(baseFeatures(audio, acoustic.result)));
   const T = front.result.length / model.sidecar.inputDim;
@@ -49,6 +52,14 @@ const bench: Bench = async ({ quick }) => {
       id: 'transcription.seconds',
       label: `transcribe() of ${seconds} s`,
       value: whole.seconds,
+      unit: 's',
+      better: 'lower',
+      note,
+    },
+    {
+      id: 'transcription.after_analysis.seconds',
+      label: `transcribe() of ${seconds} s, the analysis given (aim <= 0.2 s for 60 s)`,
+      value: after.seconds,
       unit: 's',
       better: 'lower',
       note,
