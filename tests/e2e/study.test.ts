@@ -386,6 +386,13 @@ describe('study page (pairwise), end to end', () => {
         timeout: 30_000,
       },
     );
+    // The badges follow their figures on a narrow screen too.
+    const { badges, figures } = await badgesAndFigures(page);
+    console.log(
+      `phone: badges ${badges.map((b) => b.x.toFixed(0)).join(', ')}; figure centres ${figures.map((x) => x.toFixed(0)).join(', ')} (CSS px)`,
+    );
+    expect(figures).toHaveLength(2);
+    for (const k of [0, 1]) expect(Math.abs(badges[k].x - figures[k])).toBeLessThan(8);
     await shot(page, 'phone');
     const overflow = await page.evaluate(() => document.documentElement.scrollWidth - window.innerWidth);
     expect(overflow).toBeLessThanOrEqual(0);
