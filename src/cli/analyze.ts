@@ -10,6 +10,7 @@
 import { writeFileSync } from 'node:fs';
 import { fileURLToPath } from 'node:url';
 import type { AudioAnalysis } from '../analysis/features.ts';
+import { analyseWavFile, wavBlockInfo } from '../analysis/node/analyse-wav-file.ts';
 import { analyseAudioParallel } from '../analysis/node/parallel-analysis.ts';
 import { readAudioFile } from '../analysis/node/read-audio-file.ts';
 import { FormatError } from '../core/errors.ts';
@@ -23,6 +24,9 @@ import {
   type TranscriptionDetail,
   transcribeDetailed,
 } from '../transcription/transcribe.ts';
+
+/** WAV files at least this long (s) are analysed in blocks from disk (bounded memory, one thread). */
+export const STREAM_SECONDS = 60;
 
 /** The automatic transcription of an analysed recording with the shipped model. */
 export async function transcribeAnalysis(
@@ -169,13 +173,24 @@ export async function main(argv: string[]): Promise<number> {
     return 2;
   }
   try {
-    const audio = readAudioFile(file, (w) => console.warn(`warning: ${w}`));
+    const warn = (w: string) => console.warn(`warning: ${w}`);
     const t0 = performance.now();
-    // Frames in parallel on every core, as Praat does; the same result as analyseAudio bit for bit.
-    const a = await analyseAudioParallel(audio, { source: file });
+    const wav = wavBlockInfo(file);
+    let audio: AudioData;
+    let a: AudioAnalysis;
+    if (wav && wav.frames / wav.sampleRate >= STREAM_SECONDS) {
+      // A long WAV is read and analysed in blocks, never decoded whole (the same result); the
+      // transcription reads the analysis' mono signal, so no channels are kept (hence none here).
+      a = analyseWavFile(file, wav, { source: file, keepMono: true, onWarning: warn }).analysis;
+      audio = { sampleRate: wav.sampleRate, channels: [] };
+    } else {
+      audio = readAudioFile(file, warn);
+      // Frames in parallel on every core, as Praat does; the same result as analyseAudio bit for bit.
+      a = await analyseAudioParallel(audio, { source: file });
+    }
     const seconds = (performance.now() - t0) / 1000;
     const s = summarise(a);
-    console.log(`${file}: ${audio.sampleRate} Hz, ${audio.channels.length} channel(s)`);
+    console.log(`${file}: ${a.sampleRate} Hz, ${wav?.channels ?? audio.channels.length} channel(s)`);
     console.log(`  duration      ${s.duration.toFixed(3)} s (analysed in ${seconds.toFixed(2)} s)`);
     console.log(
       `  voiced share  ${(100 * s.voicedShare).toFixed(1)} % of ${a.features.pitchHz.length} frames at ${a.features.fps} fps`,

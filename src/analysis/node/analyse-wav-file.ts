@@ -6,7 +6,7 @@
  * (tests/analysis/block-analysis.test.ts). With `keepMono`, the mixed signal is kept for later steps (the
  * transcription reads it), 8 bytes per sample.
  */
-import { closeSync, fstatSync, openSync, readSync } from 'node:fs';
+import { closeSync, existsSync, fstatSync, openSync, readSync, statSync } from 'node:fs';
 import { FormatError } from '../../core/errors.ts';
 import { AudioWarningScan, inspectWav, sampleReader, type WavInfo } from '../../formats/wav.ts';
 import { BlockAnalysis, GlobalPeakScan } from '../block-analysis.ts';
@@ -24,9 +24,11 @@ export interface WavFileAnalysis<M extends Float64Array | null> {
 
 /**
  * The WAV's format when it can be analysed in blocks: a RIFF file whose format and data chunk headers
- * lie in its first megabyte; null otherwise (the caller decodes it whole). Other damage is a FormatError.
+ * lie in its first megabyte; null otherwise (the caller reads it whole). Other damage is a FormatError.
  */
 export function wavBlockInfo(path: string): WavInfo | null {
+  // A missing or special file is left to the whole-file reader, which names the problem.
+  if (!existsSync(path) || !statSync(path).isFile()) return null;
   const fd = openSync(path, 'r');
   try {
     const size = fstatSync(fd).size;
