@@ -17,6 +17,7 @@ import {
   takeFileName,
   textGridText,
 } from './exports.ts';
+import { offlineVideoSupported, renderWebmOffline } from './video-export.ts';
 import { LiveSession } from './live.ts';
 import { mountMakeLaughPanel } from './make-laugh-panel.ts';
 import { PipelineClient } from './pipeline-client.ts';
@@ -86,6 +87,7 @@ const ui = {
   status: $<HTMLParagraphElement>('status'),
   laughCheck: $<HTMLParagraphElement>('laugh-check'),
   greetSound: $<HTMLButtonElement>('greet-sound'),
+  qualityNote: $<HTMLParagraphElement>('quality-note'),
   alert: $<HTMLDivElement>('alert'),
   alertText: $<HTMLSpanElement>('alert-text'),
   alertClose: $<HTMLButtonElement>('alert-close'),
@@ -146,6 +148,8 @@ let firstFrameMarked = false;
  * waits until the greeting's files are requested (or 3 s), so their fetches run during it.
  */
 let mayRender = false;
+/** The video export draws the frames itself. */
+let exporting = false;
 const loopStart = performance.now();
 let busyCount = 0;
 /** Set when the picture may have changed without the playhead moving (new take, avatar, resize). */
@@ -677,12 +681,50 @@ ui.exports.gltf.addEventListener(
 ui.exports.webm.addEventListener(
   'click',
   guard(async () => {
+    if (offlineVideoSupported()) {
+      await exportOfflineVideo();
+      return;
+    }
+    // No WebCodecs: recorded while it plays, at the screen's frame rate.
     setPlayButton(true);
     const blob = await busy('recording video (plays once)', () => recordWebm(ui.canvas, player));
     setPlayButton(false);
     download(blob, takeFileName(takes[0], 'webm'), 'video/webm');
   }),
 );
+/** Renders the take frame by frame at 30 fps at full quality, with its sound, and downloads it. */
+async function exportOfflineVideo(): Promise<void> {
+  greeting.end();
+  player.pause();
+  setPlayButton(false);
+  const at = player.time;
+  exporting = true;
+  view.stage.setQuality({ pixelRatio: 1, shadows: true });
+  try {
+    const out = await busy('rendering video', () =>
+      renderWebmOffline({
+        duration: player.duration,
+        canvas: ui.canvas,
+        audio: source?.buffer ?? null,
+        render: (t, dt) => {
+          player.seek(t);
+          view.frame(dt);
+        },
+        onProgress: (f) => progress(`rendering video ${Math.round(f * 100)}%`, f),
+      }),
+    );
+    download(out.blob, takeFileName(takes[0], 'webm'), 'video/webm');
+    say(
+      `Video: ${out.frames} frames at ${out.fps} fps, ${out.width}×${out.height} (${out.codec}, Opus sound), rendered frame by frame at full quality.`,
+    );
+  } finally {
+    exporting = false;
+    view.stage.setQuality(quality.current);
+    player.seek(at);
+    dirty = true;
+  }
+}
+
 ui.bundle.addEventListener(
   'change',
   guard(async () => {
@@ -758,7 +800,7 @@ const quality = new QualityGovernor(qualityLevels(globalThis.devicePixelRatio ||
 const renderTimes: number[] = [];
 view.stage.renderer.setAnimationLoop(() => {
   const now = performance.now();
-  if (!mayRender && now - loopStart < 3000) return;
+  if (exporting || (!mayRender && now - loopStart < 3000)) return;
   const dt = (now - lastFrame) / 1000;
   lastFrame = now;
   const t = live.running ? live.tick(player) : player.tick();
@@ -776,6 +818,7 @@ view.stage.renderer.setAnimationLoop(() => {
   if (q) {
     view.stage.setQuality(q);
     dirty = true;
+    showQuality();
   }
   if (renderTimes.length > 240) renderTimes.shift();
   if (!firstFrameMarked && takes.length > 0) {
@@ -783,6 +826,15 @@ view.stage.renderer.setAnimationLoop(() => {
     performance.mark('laugh:first-animated-frame');
   }
 });
+
+/** Says when the governor draws below full quality (software GL), and that exports are not affected. */
+function showQuality(): void {
+  const q = quality.current;
+  const reduced = quality.level > 0;
+  ui.qualityNote.hidden = !reduced;
+  if (reduced)
+    ui.qualityNote.textContent = `Reduced quality to keep up on this machine (pixel ratio ${q.pixelRatio}, shadows ${q.shadows ? 'on' : 'off'}); videos are drawn at full quality.`;
+}
 
 // ---------- start ----------
 async function start(): Promise<void> {

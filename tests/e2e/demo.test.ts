@@ -205,6 +205,45 @@ async function bodyPoints(p: Page): Promise<{
   });
 }
 
+/** Counts a WebM's SimpleBlocks per track (track 1 = video, the rest audio) by walking its EBML. */
+function webmBlocks(buf: Buffer): { video: number; audio: number } {
+  const vint = (p: number) => {
+    const b = buf[p];
+    let len = 1;
+    let mask = 0x80;
+    while (len <= 8 && !(b & mask)) {
+      len++;
+      mask >>= 1;
+    }
+    let v = b & (mask - 1);
+    for (let i = 1; i < len; i++) v = v * 256 + buf[p + i];
+    return { v, len, unknown: v === 2 ** (7 * len) - 1 };
+  };
+  const idLen = (b: number) => (b & 0x80 ? 1 : b & 0x40 ? 2 : b & 0x20 ? 3 : 4);
+  // Segment, Cluster, BlockGroup hold the blocks.
+  const masters = new Set([0x18538067, 0x1f43b675, 0xa0]);
+  const counts = { video: 0, audio: 0 };
+  const walk = (start: number, end: number) => {
+    let p = start;
+    while (p < end) {
+      const il = idLen(buf[p]);
+      let id = 0;
+      for (let i = 0; i < il; i++) id = id * 256 + buf[p + i];
+      const size = vint(p + il);
+      const body = p + il + size.len;
+      const stop = size.unknown ? end : Math.min(end, body + size.v);
+      if (masters.has(id)) walk(body, stop);
+      else if (id === 0xa3 || id === 0xa1) {
+        if (vint(body).v === 1) counts.video++;
+        else counts.audio++;
+      }
+      p = stop;
+    }
+  };
+  walk(0, buf.length);
+  return counts;
+}
+
 const dist = (a: number[], b: number[]) => Math.hypot(...a.map((v, i) => v - b[i]));
 
 const demo = <T>(p: Page, fn: (d: Demo) => T | Promise<T>) =>
@@ -336,6 +375,12 @@ describe('demo page', () => {
     expect(head).toBeGreaterThan(1);
     expect(shoulder).toBeGreaterThan(1);
     expect(own).toBeGreaterThan(0.0015);
+    // The quality governor's choice is said when it draws below full quality.
+    const level = await page.evaluate(
+      () => (globalThis as unknown as { laughDemo: { quality: { level: number } } }).laughDemo.quality.level,
+    );
+    expect(await page.isVisible('#quality-note')).toBe(level > 0);
+    if (level > 0) expect(await page.textContent('#quality-note')).toMatch(/Reduced quality.*pixel ratio/);
   });
 
   it('rejects a malformed model bundle with a message that names the place, and keeps working', async () => {
@@ -487,7 +532,7 @@ describe('demo page', () => {
     );
   });
 
-  it('exports BVH, glTF, JSON, TextGrid and WebM files our readers accept', async () => {
+  it('exports BVH, glTF, JSON and TextGrid files our readers accept', async () => {
     const take = await demo(page, (d) => ({
       fps: d.takes[0].motion.fps,
       streams: d.takes[0].motion.streams.map((s) => Array.from(s)),
@@ -558,28 +603,6 @@ describe('demo page', () => {
       if ((o as THREE.SkinnedMesh).isSkinnedMesh) skinned++;
     });
     expect(skinned).toBeGreaterThanOrEqual(2);
-    // WebM: an EBML file with a video and an audio track, longer than the take.
-    const webm = await save('#export-webm');
-    expect(webm.readUInt32BE(0)).toBe(0x1a45dfa3);
-    expect(webm.includes(Buffer.from('V_VP8')) || webm.includes(Buffer.from('V_VP9'))).toBe(true);
-    expect(webm.includes(Buffer.from('A_OPUS'))).toBe(true);
-    expect(webm.length).toBeGreaterThan(50_000);
-    // The page wrote a Duration into the WebM: a <video> element sees the take's length and a frame.
-    const dur = await demo(page, (d) => d.player.duration);
-    const meta = await page.evaluate(async (b64) => {
-      const bytes = Uint8Array.from(atob(b64), (c) => c.charCodeAt(0));
-      const v = document.createElement('video');
-      v.muted = true;
-      v.src = URL.createObjectURL(new Blob([bytes], { type: 'video/webm' }));
-      await new Promise((r, j) => {
-        v.onloadedmetadata = r;
-        v.onerror = () => j(new Error('video error'));
-      });
-      return { duration: v.duration, w: v.videoWidth, h: v.videoHeight };
-    }, webm.toString('base64'));
-    expect(meta.duration).toBeGreaterThan(dur - 0.5);
-    expect(meta.duration).toBeLessThan(dur + 1);
-    expect(meta.w).toBeGreaterThan(100);
   }, 90_000);
 
   it('analyses and animates an uploaded WAV', async () => {
@@ -658,6 +681,58 @@ describe('demo page', () => {
     await page.uncheck('#loop');
     await demo(page, (d) => d.player.pause());
   });
+
+  it('renders the WebM offline: 30 frames per second of audio whatever the screen does, with the sound', async () => {
+    const seed = await demo(page, (d) => (d.takes[0] as unknown as { seed: number }).seed);
+    const saved: string[] = [];
+    const save = async (button: string): Promise<Buffer> => {
+      const [dl] = await Promise.all([
+        page.waitForEvent('download', { timeout: 120_000 }),
+        page.click(button),
+      ]);
+      saved.push(dl.suggestedFilename());
+      const file = path.join(tmp, dl.suggestedFilename());
+      await dl.saveAs(file);
+      return fs.readFileSync(file);
+    };
+    // WebM: an EBML file with a video and an audio track, longer than the take, rendered offline
+    // at 30 frames per second of audio whatever the screen's frame rate.
+    // A small window keeps the software-GL rendering short; the frame count does not depend on it.
+    await page.setViewportSize({ width: 640, height: 480 });
+    const webm = await save('#export-webm');
+    await page.setViewportSize({ width: 1280, height: 720 });
+    expect(saved.at(-1)).toBe(`laugh-ctplhmm-seed${seed}.webm`);
+    const blocks = webmBlocks(webm);
+    const takeDuration = await demo(page, (d) => d.player.duration);
+    console.log(
+      `WebM: ${blocks.video} video frames for ${takeDuration.toFixed(2)} s (${(blocks.video / takeDuration).toFixed(1)} fps), ${blocks.audio} audio blocks`,
+    );
+    expect(blocks.video).toBeGreaterThanOrEqual(Math.floor(30 * takeDuration) - 1);
+    expect(blocks.audio).toBeGreaterThan(takeDuration * 40);
+    expect(await page.textContent('#status')).toMatch(
+      /frames at 30 fps.*rendered frame by frame at full quality/,
+    );
+    expect(webm.readUInt32BE(0)).toBe(0x1a45dfa3);
+    expect(webm.includes(Buffer.from('V_VP8')) || webm.includes(Buffer.from('V_VP9'))).toBe(true);
+    expect(webm.includes(Buffer.from('A_OPUS'))).toBe(true);
+    expect(webm.length).toBeGreaterThan(50_000);
+    // The page wrote a Duration into the WebM: a <video> element sees the take's length and a frame.
+    const dur = await demo(page, (d) => d.player.duration);
+    const meta = await page.evaluate(async (b64) => {
+      const bytes = Uint8Array.from(atob(b64), (c) => c.charCodeAt(0));
+      const v = document.createElement('video');
+      v.muted = true;
+      v.src = URL.createObjectURL(new Blob([bytes], { type: 'video/webm' }));
+      await new Promise((r, j) => {
+        v.onloadedmetadata = r;
+        v.onerror = () => j(new Error('video error'));
+      });
+      return { duration: v.duration, w: v.videoWidth, h: v.videoHeight };
+    }, webm.toString('base64'));
+    expect(meta.duration).toBeGreaterThan(dur - 0.5);
+    expect(meta.duration).toBeLessThan(dur + 1);
+    expect(meta.w).toBeGreaterThan(100);
+  }, 150_000);
 
   it('says clearly when an upload is not audio, and keeps the previous take', async () => {
     const junk = path.join(tmp, 'not-audio.wav');
