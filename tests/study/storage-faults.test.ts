@@ -182,3 +182,52 @@ describe('study API under storage faults: a 5xx only when nothing was kept', () 
     again.close();
   });
 });
+
+describe('group commit: replies wait for the fsync, a failed fsync undoes and answers 500', () => {
+  it('concurrent sign-ups share fsyncs; the one whose fsync fails is a 500 and is not stored', async () => {
+    const { dir, manifest } = makeStudyDir('pairwise', 3);
+    dirs.push(dir);
+    const files = studyPaths(dir);
+    const log: string[] = [];
+    let syncs = 0;
+    let failNext = false;
+    const store = await StudyStore.open(files.db, {
+      journal: files.journal,
+      log: (m) => log.push(m),
+      fsync: async () => {
+        syncs++;
+        await new Promise((r) => setTimeout(r, 5));
+        if (failNext) {
+          failNext = false;
+          throw new Error('EIO: i/o error, fsync');
+        }
+      },
+    });
+    const app = await buildStudyServer({
+      studyDir: dir,
+      manifest,
+      store,
+      adminToken: 'admin',
+      pageDir: null,
+    });
+    const call = injectCall(app);
+    const ok = await Promise.all(
+      Array.from({ length: 8 }, () => call('POST', '/api/sessions', { consent: true })),
+    );
+    expect(ok.map((r) => r.status)).toEqual(new Array(8).fill(201));
+    expect(syncs).toBeLessThan(8);
+    failNext = true;
+    const failed = await call('POST', '/api/sessions', { consent: true });
+    expect(failed.status).toBe(500);
+    expect((failed.json as { message: string }).message).toContain('nothing was saved');
+    expect(log.join('\n')).toMatch(/fsync failed .*events 9\.\.9 undone/);
+    expect(store.counts().participants).toBe(8);
+    const after = await call('POST', '/api/sessions', { consent: true });
+    expect([after.status, (after.json as { participant: number }).participant]).toEqual([201, 9]);
+    await app.close();
+    store.close();
+    const again = await StudyStore.open(files.db, { journal: files.journal, log: () => {} });
+    expect(again.participants().map((p) => p.id)).toEqual([1, 2, 3, 4, 5, 6, 7, 8, 9]);
+    again.close();
+  });
+});

@@ -97,12 +97,13 @@ export async function writeFileAtomic(
 }
 
 /**
- * Appends one line and fsyncs it (the journal). Short writes are continued; if the line cannot be
- * written whole (disk full...), the file is cut back to its previous length so no partial line stays,
- * and the error is thrown. A file left ending mid-line by an earlier crash gets a line break first, so
- * this line is never glued onto the torn one.
+ * Appends one line and (unless `sync: false`: the caller fsyncs later, syncFile) fsyncs it. Short
+ * writes are continued; if the line cannot be written whole (disk full...), the file is cut back to its
+ * previous length so no partial line stays, and the error is thrown. A file left ending mid-line by an
+ * earlier crash gets a line break first, so this line is never glued onto the torn one. Returns the
+ * file's length after the line.
  */
-export function appendLineSync(file: string, line: string): void {
+export function appendLineSync(file: string, line: string, options: { sync?: boolean } = {}): number {
   const fd = openSync(file, 'a+', 0o600);
   try {
     const start = fstatSync(fd).size;
@@ -120,7 +121,7 @@ export function appendLineSync(file: string, line: string): void {
         if (n <= 0) throw new Error(`${file}: the journal write made no progress`);
         off += n;
       }
-      fsyncSync(fd);
+      if (options.sync !== false) fsyncSync(fd);
     } catch (e) {
       try {
         ftruncateSync(fd, start);
@@ -129,6 +130,26 @@ export function appendLineSync(file: string, line: string): void {
       }
       throw e;
     }
+    return start + bytes.length;
+  } finally {
+    closeSync(fd);
+  }
+}
+
+/** fsync of a file's data written through any descriptor (Linux flushes the file, not the descriptor). */
+export async function syncFile(file: string): Promise<void> {
+  const fh = await open(file, 'r');
+  try {
+    await fh.sync();
+  } finally {
+    await fh.close();
+  }
+}
+
+export function syncFileSync(file: string): void {
+  const fd = openSync(file, 'r');
+  try {
+    fsyncSync(fd);
   } finally {
     closeSync(fd);
   }

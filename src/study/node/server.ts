@@ -211,6 +211,14 @@ export async function buildStudyServer(o: StudyServerOptions): Promise<FastifyIn
     },
   });
 
+  // A reply leaves only once every change it may have seen is on disk: the journal lines of the
+  // requests of the moment share one fsync (group commit). If it fails, those changes are undone
+  // and the reply becomes a 500 (nothing was saved).
+  app.addHook('onSend', async (_req, _reply, payload) => {
+    await o.store.durable();
+    return payload;
+  });
+
   app.addHook('onSend', async (req, reply, payload) => {
     reply.header('X-Content-Type-Options', 'nosniff');
     reply.header('Referrer-Policy', 'no-referrer');

@@ -1,25 +1,32 @@
 /**
  * Study storage: SQLite in WASM (sql.js, no native build) held in memory, with an append-only journal
- * as the durable record. Every change is an event appended and fsynced to `<study>/journal.jsonl`
- * before it is acknowledged: one line per change, so a write costs the same in a study of 10 or 10,000
- * participants. The whole database is written to `<study>/responses.sqlite` (write-temp + fsync + rename,
+ * as the durable record. Every change is an event appended to `<study>/journal.jsonl` and fsynced
+ * before it is acknowledged (`durable()`; the changes of concurrent requests share one fsync): one
+ * line per change, so a write costs the same in a study of 10 or 10,000 participants. The whole database is written to `<study>/responses.sqlite` (write-temp + fsync + rename,
  * never torn) as a snapshot in the background, at most every `snapshotMs` while changes wait, and on
  * close; on open, journal events newer than the snapshot's last sequence number are replayed, so a crash
  * at any point loses nothing acknowledged. (node:sqlite needs Node 22; better-sqlite3 fetches its
  * prebuilt binary from GitHub, which an npm-registry-only CI cannot reach.)
  * Under faults the answer stays truthful: a change whose journal line could not be written is undone
- * and the error thrown (nothing kept); a snapshot that cannot be written is logged and retried, the
+ * and the error thrown (nothing kept); a failed fsync undoes every change since the last durable one
+ * (journal cut back, state reloaded) and durable() rejects; a snapshot that cannot be written is logged and retried, the
  * journal still holding its changes. A torn journal line, never acknowledged, is skipped on reading.
  * Without a journal (`journal: null`) every change writes the whole file before it is acknowledged.
  * Stored: participant number, a SHA-256 hash of the token (not the token), the assignment, optional age
  * and gender, timestamps, and the answers. No IP address, user agent or free text.
  */
-import { existsSync, readFileSync, truncateSync } from 'node:fs';
+import { existsSync, readFileSync, statSync, truncateSync } from 'node:fs';
 import initSqlJs, { type Database, type SqlValue, type Statement } from 'sql.js';
 import type { Assignment } from '../assignment.ts';
 import type { ConditionId } from '../manifest.ts';
 import type { QuestionId } from '../questions.ts';
-import { appendLineSync, writeFileAtomic, writeFileAtomicSync } from './atomic-file.ts';
+import {
+  appendLineSync,
+  syncFile,
+  syncFileSync,
+  writeFileAtomic,
+  writeFileAtomicSync,
+} from './atomic-file.ts';
 
 export const SCHEMA_VERSION = 1;
 
@@ -133,6 +140,15 @@ export class StudyStore {
   private fileGeneration = 0;
   private readonly stmts = new Map<string, Statement>();
   private snapshotFailing = false;
+  // Group commit: journal lines are written at once and fsynced together by durable(). `written` and
+  // `synced` count lines; `syncedSize`/`syncedSeq` are the journal's length and last event when the
+  // last fsync began.
+  private written = 0;
+  private synced = 0;
+  private syncedSize = 0;
+  private syncedSeq = 0;
+  private syncing: Promise<void> | null = null;
+  private fsync: (file: string) => Promise<void> = syncFile;
   private closed = false;
   snapshotMs = DEFAULT_SNAPSHOT_MS;
   private constructor(
@@ -157,6 +173,8 @@ export class StudyStore {
       log?: (message: string) => void;
       /** Longest a journalled change waits for the background snapshot (ms). */
       snapshotMs?: number;
+      /** The journal's fsync (tests inject failures); default atomic-file.ts syncFile. */
+      fsync?: (file: string) => Promise<void>;
     } = {},
   ): Promise<StudyStore> {
     sqlPromise ??= initSqlJs();
@@ -168,6 +186,7 @@ export class StudyStore {
     const log = options.log ?? ((m: string) => console.error(`study storage: ${m}`));
     const store = new StudyStore(db, SQL, file, journal, 0, log);
     if (options.snapshotMs !== undefined) store.snapshotMs = options.snapshotMs;
+    if (options.fsync) store.fsync = options.fsync;
     const meta = store.meta();
     store.seq = Number(meta.last_seq ?? 0);
     if (options.study) {
@@ -185,6 +204,8 @@ export class StudyStore {
     }
     if (!meta.schema) store.setMeta('schema', String(SCHEMA_VERSION));
     store.replayed = journal && existsSync(journal) ? store.replay(journal, options.readOnly ?? false) : 0;
+    store.syncedSeq = store.seq;
+    store.syncedSize = journal && existsSync(journal) ? statSync(journal).size : 0;
     if (options.readOnly) store.readOnly = true;
     else
       try {
@@ -353,13 +374,14 @@ export class StudyStore {
     try {
       this.transaction(() => {
         this.apply(full);
-        if (this.journal) appendLineSync(this.journal, JSON.stringify(full));
+        if (this.journal) appendLineSync(this.journal, JSON.stringify(full), { sync: false });
       });
     } catch (e) {
       this.log(`event ${full.seq} (${full.type}) not saved: ${(e as Error).message}`);
       throw e;
     }
     if (this.journal) {
+      this.written++;
       this.unsnapshotted++;
       this.scheduleSnapshot();
       return;
@@ -372,6 +394,65 @@ export class StudyStore {
       this.log(`${this.file}: not updated (${(e as Error).message}); event ${full.seq} undone`);
       throw e;
     }
+  }
+
+  /**
+   * Resolves once every change made so far is on disk (its journal line fsynced); a change is
+   * acknowledged only then. Changes made by concurrent requests share one fsync (group commit). If the
+   * fsync fails, every change since the last durable one is undone (journal cut back, state reloaded
+   * from the database file and the journal) and this rejects: the caller reports it unsaved.
+   */
+  durable(): Promise<void> {
+    if (!this.journal || this.synced >= this.written) return Promise.resolve();
+    return this.syncUpTo(this.written);
+  }
+
+  private async syncUpTo(target: number): Promise<void> {
+    while (this.synced < target) {
+      this.syncing ??= this.syncOnce().finally(() => {
+        this.syncing = null;
+      });
+      await this.syncing;
+    }
+  }
+
+  private async syncOnce(): Promise<void> {
+    const journal = this.journal as string;
+    const upTo = this.written;
+    const seq = this.seq;
+    const size = existsSync(journal) ? statSync(journal).size : 0;
+    try {
+      await this.fsync(journal);
+    } catch (e) {
+      this.undoUnsynced(e as Error);
+      throw e;
+    }
+    this.synced = Math.max(this.synced, upTo);
+    this.syncedSeq = seq;
+    this.syncedSize = size;
+  }
+
+  /** After a failed fsync: back to the last durable state, on disk and in memory. */
+  private undoUnsynced(e: Error): void {
+    const journal = this.journal as string;
+    this.log(
+      `${journal}: fsync failed (${e.message}); events ${this.syncedSeq + 1}..${this.seq} undone (never acknowledged)`,
+    );
+    try {
+      truncateSync(journal, this.syncedSize);
+    } catch {
+      // Left as it is: the next open replays those lines.
+    }
+    this.db.close();
+    this.exported();
+    this.db = existsSync(this.file)
+      ? new this.sql.Database(readFileSync(this.file))
+      : new this.sql.Database();
+    this.db.exec(SCHEMA);
+    this.seq = Number(this.meta().last_seq ?? 0);
+    this.replay(journal, false);
+    this.written = this.synced;
+    this.unsnapshotted = Math.max(1, this.unsnapshotted);
   }
 
   private scheduleSnapshot(): void {
@@ -392,7 +473,8 @@ export class StudyStore {
    * later: the journal holds every change meanwhile.
    */
   private async snapshot(): Promise<void> {
-    if (this.closed || this.unsnapshotted === 0) return;
+    // Only a durable state is written to the file (an fsync failure may still undo the rest).
+    if (this.closed || this.unsnapshotted === 0 || this.synced < this.written) return;
     const n = this.unsnapshotted;
     const seq = this.seq;
     const gen = this.fileGeneration;
@@ -413,8 +495,9 @@ export class StudyStore {
     }
   }
 
-  /** Writes the background snapshot now (waiting for one in flight first); failures are logged. */
+  /** Makes every change durable and writes the snapshot now (after one in flight); failures are logged. */
   async flush(): Promise<void> {
+    await this.durable();
     await this.snapshotting;
     if (this.snapshotTimer) clearTimeout(this.snapshotTimer);
     this.snapshotTimer = null;
@@ -619,6 +702,13 @@ export class StudyStore {
     if (this.closed) return;
     if (this.snapshotTimer) clearTimeout(this.snapshotTimer);
     this.snapshotTimer = null;
+    if (this.journal && this.synced < this.written)
+      try {
+        syncFileSync(this.journal);
+        this.synced = this.written;
+      } catch (e) {
+        this.log(`${this.journal}: fsync at close failed (${(e as Error).message})`);
+      }
     if (!this.readOnly && this.unsnapshotted > 0)
       try {
         this.persist();
