@@ -152,6 +152,9 @@ export function studyApiTarget(): FuzzTarget {
     // before the server sees the request), starting with "/".
     q.url = q.url.replace(/[\x00-\x20\x7f]/g, '');
     if (!q.url.startsWith('/')) q.url = `/${q.url}`;
+    // inject parses the path as a WHATWG URL, which reads a leading "//" or "/\" as a host (a request
+    // line does not): such a path gets a first segment, so doubled slashes are still sent.
+    if (/^\/[/\\]/.test(q.url)) q.url = `/x${q.url}`;
     return JSON.stringify(q);
   };
 
