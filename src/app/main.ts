@@ -898,6 +898,7 @@ Object.assign(globalThis, {
       return live;
     },
     greeting,
+    plots,
     makeLaugh,
     phoneEditor,
     renderTimes,

@@ -23,6 +23,24 @@ export const PHONE_COLORS: Record<Phone, string> = {
   a: '#c0392b',
 };
 const STREAM_COLORS = ['#1b7f79', '#2a6fba', '#7a4fb0', '#e07a1f', '#c8414b', '#8a6d1e'];
+
+/** The phone classes' names (../shared/laughter-facts.md, after Urbain et al. 2013) for the legend and hover. */
+export const PHONE_NAMES: Record<Phone, string> = {
+  sil: 'silence',
+  ne: 'nareal fricative (through the nose)',
+  click: 'click',
+  nasal: 'nasal sound, hum',
+  plosive: 'plosive',
+  fricative: 'h-like fricative',
+  ic: 'vowel [ɪ]',
+  e: 'vowel [e]',
+  o: 'vowel [o]',
+  grunt: 'grunt',
+  cackle: 'cackle',
+  a: 'vowel [a]',
+};
+/** The narrowest view the zoom allows (s). */
+const MIN_VIEW = 0.25;
 const AXIS_SIZE = 52;
 
 export interface PlotData {
@@ -42,6 +60,10 @@ export class Plots {
   private phonePlot: uPlot | null = null;
   private phoneSelection: { start: number; end: number } | null = null;
   private container: HTMLElement;
+  private duration = 0.1;
+  /** The shown time range, shared by every plot; null = the whole take. */
+  private view: [number, number] | null = null;
+  private lastTime = Number.NaN;
   onSeek?: (t: number) => void;
   /** Called with the phone plot each time it is built (the phone editor attaches to it). */
   onPhonePlot?: (u: uPlot) => void;
@@ -63,7 +85,10 @@ export class Plots {
     this.phones = data.phones;
     this.lowConfidence = data.lowConfidence ?? [];
     const dur = Math.max(0.1, data.duration);
-    const xScale = { time: false, range: (): [number, number] => [0, dur] };
+    this.duration = dur;
+    this.view = null;
+    this.container.append(this.toolbar());
+    const xScale = { time: false, range: (): [number, number] => this.range() };
     const xAxis = {
       stroke: '#5b524b',
       grid: { stroke: '#eee5dc' },
@@ -84,7 +109,11 @@ export class Plots {
     const fpsPlot = 50;
     const n = Math.max(2, Math.round(dur * fpsPlot));
     const t = Float64Array.from({ length: n }, (_, k) => k / fpsPlot);
-    const series: uPlot.Series[] = [{}];
+    const timeSeries: uPlot.Series = {
+      label: 'time',
+      value: (_u, v) => (v == null ? '–' : `${v.toFixed(2)} s`),
+    };
+    const series: uPlot.Series[] = [timeSeries];
     const cols: (Float64Array | (number | null)[])[] = [t];
     data.takes.forEach((take, ti) => {
       STREAMS.forEach((name, s) => {
@@ -94,7 +123,7 @@ export class Plots {
           v[k] = src[Math.min(src.length - 1, Math.round((k / fpsPlot) * take.motion.fps))] ?? 0;
         cols.push(v);
         series.push({
-          label: `${data.takes.length > 1 ? `${take.label} ` : ''}${name.replace('_', ' ')}`,
+          label: `${data.takes.length > 1 ? `${take.label} ${ti === 0 ? '(solid)' : '(dashed)'}: ` : ''}${name.replace('_', ' ')}`,
           stroke: STREAM_COLORS[s],
           width: ti === 0 ? 1.6 : 1.2,
           dash: ti === 0 ? undefined : [5, 4],
@@ -110,7 +139,12 @@ export class Plots {
           scales: { x: xScale },
           axes: [xAxis, yAxis('degrees')],
           series,
-          legend: { show: true, live: false },
+          // Values at the pointer; the marker is dashed like the second take's lines.
+          legend: {
+            show: true,
+            live: true,
+            markers: { dash: (u: uPlot, i: number) => (u.series[i].dash ? 'dashed' : 'solid') },
+          },
         },
         cols as uPlot.AlignedData,
       );
@@ -137,7 +171,7 @@ export class Plots {
           scales: { x: xScale, hz: { auto: true }, db: { auto: true } },
           axes: [xAxis, yAxis('pitch Hz', 3, 'hz'), yAxis('energy dB', 1, 'db')],
           series: [
-            {},
+            timeSeries,
             {
               label: 'pitch',
               scale: 'hz',
@@ -155,7 +189,7 @@ export class Plots {
               value: (_u, v) => (v == null ? '–' : `${v.toFixed(0)} dB`),
             },
           ],
-          legend: { show: true, live: false },
+          legend: { show: true, live: true },
         },
         [ft, pitch, energy] as uPlot.AlignedData,
       );
@@ -177,7 +211,98 @@ export class Plots {
       [Float64Array.of(0, dur), Float64Array.of(0, 0)] as uPlot.AlignedData,
     );
     this.phonePlot = this.plots[this.plots.length - 1];
+    this.attachPhoneHover(this.phonePlot);
+    this.container.append(this.phoneLegend());
     this.onPhonePlot?.(this.phonePlot);
+  }
+
+  /** The shown range: the zoomed view, or the whole take. */
+  private range(): [number, number] {
+    return this.view ?? [0, this.duration];
+  }
+
+  /** Shows [t0, t1] (clamped to the take, at least MIN_VIEW wide) on every plot. */
+  setView(t0: number, t1: number): void {
+    const d = this.duration;
+    const w = Math.min(d, Math.max(MIN_VIEW, t1 - t0));
+    const a = Math.min(Math.max(0, t0), d - w);
+    this.view = w >= d ? null : [a, a + w];
+    const [min, max] = this.range();
+    for (const u of this.plots) u.setScale('x', { min, max });
+    this.container.classList.toggle('zoomed', this.view !== null);
+  }
+
+  /** Zooms by `factor` (< 1 = in) about time `at` (default the view's centre). */
+  zoom(factor: number, at?: number): void {
+    const [a, b] = this.range();
+    const c = at ?? (a + b) / 2;
+    this.setView(c - (c - a) * factor, c + (b - c) * factor);
+  }
+
+  get shown(): [number, number] {
+    return this.range();
+  }
+
+  private toolbar(): HTMLElement {
+    const bar = document.createElement('div');
+    bar.className = 'plot-tools';
+    const button = (text: string, label: string, fn: () => void) => {
+      const b = document.createElement('button');
+      b.type = 'button';
+      b.textContent = text;
+      b.setAttribute('aria-label', label);
+      b.addEventListener('click', fn);
+      return b;
+    };
+    const hint = document.createElement('span');
+    hint.className = 'note';
+    hint.textContent = 'Wheel over a plot to zoom, drag to pan; the view follows the playhead.';
+    bar.append(
+      button('+', 'Zoom in', () => this.zoom(0.5)),
+      button('−', 'Zoom out', () => this.zoom(2)),
+      button('Whole take', 'Show the whole take', () => this.setView(0, this.duration)),
+      hint,
+    );
+    return bar;
+  }
+
+  /** The colours of the phones in this take, with their names. */
+  private phoneLegend(): HTMLElement {
+    const legend = document.createElement('ul');
+    legend.className = 'phone-legend';
+    legend.setAttribute('aria-label', 'Phone colours');
+    const present = new Set(this.phones.map((p) => p.label));
+    for (const [phone, name] of Object.entries(PHONE_NAMES) as [Phone, string][]) {
+      if (!present.has(phone)) continue;
+      const li = document.createElement('li');
+      const sw = document.createElement('span');
+      sw.className = 'swatch';
+      sw.style.background = PHONE_COLORS[phone];
+      li.append(sw, `${phone === 'fricative' ? 'h' : phone}: ${name}`);
+      legend.append(li);
+    }
+    return legend;
+  }
+
+  /** Hovering the phone timeline names the phone under the pointer, its intensity and its time. */
+  private attachPhoneHover(u: uPlot): void {
+    const tip = document.createElement('div');
+    tip.className = 'phone-tip';
+    tip.hidden = true;
+    u.over.append(tip);
+    u.over.addEventListener('pointermove', (e) => {
+      const x = e.clientX - u.over.getBoundingClientRect().left;
+      const t = u.posToVal(x, 'x');
+      const p = this.phones.find((q) => t >= q.start && t < q.end);
+      tip.hidden = !p;
+      if (!p) return;
+      const intensity = p.label === 'sil' ? '' : `, ${p.intensity} intensity`;
+      tip.textContent = `${PHONE_NAMES[p.label]}${intensity} · ${p.start.toFixed(2)}–${p.end.toFixed(2)} s`;
+      tip.style.left = `${Math.min(Math.max(0, x - 60), u.over.clientWidth - 200)}px`;
+    });
+    u.over.addEventListener('pointerleave', () => {
+      tip.hidden = true;
+    });
   }
 
   /** Redraws the phone plot with other phones (an edit), the rest unchanged. */
@@ -207,7 +332,43 @@ export class Plots {
     const head = document.createElement('div');
     head.className = 'playhead';
     u.over.append(head);
+    // Wheel: zoom about the pointer (shift or a sideways wheel pans); a drag pans, a click seeks.
+    u.over.addEventListener(
+      'wheel',
+      (e) => {
+        e.preventDefault();
+        const x = e.clientX - u.over.getBoundingClientRect().left;
+        const [a, b] = this.range();
+        const dx = e.shiftKey ? e.deltaY : e.deltaX;
+        if (Math.abs(dx) > Math.abs(e.deltaY) || e.shiftKey) {
+          const dt = (dx / Math.max(1, u.over.clientWidth)) * (b - a);
+          this.setView(a + dt, b + dt);
+        } else this.zoom(e.deltaY > 0 ? 1.25 : 0.8, u.posToVal(x, 'x'));
+      },
+      { passive: false },
+    );
+    let drag: { x: number; view: [number, number]; moved: boolean } | null = null;
+    u.over.addEventListener('pointerdown', (e) => {
+      // The phone plot's pointer belongs to the phone editor (boundaries are dragged there).
+      if (u === this.phonePlot || e.button !== 0) return;
+      drag = { x: e.clientX, view: this.range(), moved: false };
+    });
+    u.over.addEventListener('pointermove', (e) => {
+      if (!drag || !(e.buttons & 1)) return;
+      const dx = e.clientX - drag.x;
+      if (Math.abs(dx) > 4) drag.moved = true;
+      if (!drag.moved) return;
+      const [a, b] = drag.view;
+      const dt = (-dx / Math.max(1, u.over.clientWidth)) * (b - a);
+      this.setView(a + dt, b + dt);
+    });
+    u.over.addEventListener('pointerup', () => {
+      setTimeout(() => {
+        drag = null;
+      }, 0);
+    });
     u.over.addEventListener('click', (e) => {
+      if (drag?.moved) return;
       const x = e.clientX - u.over.getBoundingClientRect().left;
       this.onSeek?.(u.posToVal(x, 'x'));
     });
@@ -286,6 +447,15 @@ export class Plots {
   }
 
   setTime(t: number): void {
+    // Zoomed in, the view turns the page when the moving playhead leaves it (a still playhead
+    // outside the view stays there, so the visitor can pan away from it).
+    const moved = t !== this.lastTime;
+    this.lastTime = t;
+    if (this.view && moved) {
+      const [a, b] = this.view;
+      const w = b - a;
+      if (t > b || t < a) this.setView(t - 0.1 * w, t + 0.9 * w);
+    }
     this.plots.forEach((u, i) => {
       const x = u.valToPos(t, 'x');
       this.heads[i].style.transform = `translateX(${Math.round(x)}px)`;

@@ -31,7 +31,7 @@ export {
 export { LaughPlayback, type LaughPlaybackOptions } from './playback.ts';
 export { MicrophoneLaugh, type MicrophoneOptions } from './microphone.ts';
 export { audioBufferToAudioData, decodeAudioUrl } from './audio.ts';
-export { laughToGlb } from './export-glb.ts';
+export { laughToGlb, objectToGlb } from './export-glb.ts';
 export {
   defaultModelUrls,
   loadBundle,

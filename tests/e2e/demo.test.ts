@@ -17,6 +17,7 @@ import {
   launch,
   openDemo,
   REPO,
+  SCREENSHOTS,
   type Served,
   shot,
   thumbDiff,
@@ -531,6 +532,101 @@ describe('demo page', () => {
       () => (globalThis as unknown as { laughDemo: Demo }).laughDemo.takes.length === 1,
     );
   });
+
+  it('plots: zoom with the wheel and the buttons, follow the playhead, values on hover, phones named, takes told apart', async () => {
+    type P = {
+      laughDemo: {
+        plots: { shown: [number, number] };
+        player: { play(): Promise<void>; pause(): void; seek(t: number): void; time: number };
+      };
+    };
+    const shown = () => page.evaluate(() => (globalThis as unknown as P).laughDemo.plots.shown);
+    // Still, so the view moves only by the visitor's hand until the playback part.
+    await page.evaluate(() => (globalThis as unknown as P).laughDemo.player.pause());
+    await page.check('#compare');
+    await page.waitForFunction(
+      () => (globalThis as unknown as { laughDemo: Demo }).laughDemo.takes.length === 2,
+    );
+    await page.waitForTimeout(300);
+    // Side by side: the legend names each take and draws the second one's marker dashed.
+    const legend = await page.$$eval('.plot:first-of-type .u-legend .u-series', (rows) =>
+      rows.map((r) => ({
+        label: r.querySelector('.u-label')?.textContent ?? '',
+        dash: (r.querySelector('.u-marker') as HTMLElement | null)?.style.borderStyle ?? '',
+      })),
+    );
+    const labelled = legend.filter((l) => l.label);
+    expect(labelled.some((l) => /\(solid\): head pitch/.test(l.label) && l.dash === 'solid')).toBe(true);
+    expect(labelled.some((l) => /\(dashed\): head pitch/.test(l.label) && l.dash === 'dashed')).toBe(true);
+    // Hover: the legend shows the values under the pointer.
+    const over = page.locator('.plot').first().locator('.u-over');
+    const box = (await over.boundingBox())!;
+    await page.mouse.move(box.x + box.width * 0.4, box.y + box.height / 2);
+    const values = await page.$$eval('.plot:first-of-type .u-legend .u-value', (v) =>
+      v.map((e) => e.textContent),
+    );
+    expect(values.some((v) => /-?\d+\.\d°/.test(v ?? ''))).toBe(true);
+    // Zoom in about the pointer with the wheel, then with the button; the whole take again.
+    const full = await shown();
+    await page.mouse.wheel(0, -200);
+    const zoomed = await shown();
+    expect(zoomed[1] - zoomed[0]).toBeLessThan(0.9 * (full[1] - full[0]));
+    await page.click('.plot-tools button[aria-label="Zoom in"]');
+    const closer = await shown();
+    expect(closer[1] - closer[0]).toBeCloseTo((zoomed[1] - zoomed[0]) / 2, 3);
+    // A drag pans.
+    await page.mouse.move(box.x + box.width * 0.6, box.y + box.height / 2);
+    await page.mouse.down();
+    await page.mouse.move(box.x + box.width * 0.3, box.y + box.height / 2, { steps: 5 });
+    await page.mouse.up();
+    const panned = await shown();
+    expect(panned[0]).toBeGreaterThan(closer[0]);
+    // Playing past the view's end turns the page: the playhead stays in sight.
+    await page.evaluate(() => {
+      const d = (globalThis as unknown as P).laughDemo;
+      d.player.seek(0);
+    });
+    await page.evaluate(() => (globalThis as unknown as P).laughDemo.player.play());
+    await page.waitForFunction(
+      () => {
+        const d = (globalThis as unknown as P).laughDemo;
+        const [a, b] = d.plots.shown;
+        return d.player.time > b - a + 0.3;
+      },
+      null,
+      { timeout: 30_000 },
+    );
+    await page.waitForTimeout(100);
+    const follow = await page.evaluate(() => {
+      const d = (globalThis as unknown as P).laughDemo;
+      return { t: d.player.time, view: d.plots.shown };
+    });
+    await page.evaluate(() => (globalThis as unknown as P).laughDemo.player.pause());
+    expect(follow.view[0]).toBeGreaterThan(0);
+    expect(follow.t).toBeGreaterThanOrEqual(follow.view[0] - 0.1);
+    expect(follow.t).toBeLessThanOrEqual(follow.view[1] + 0.1);
+    // The phones: a legend with full names, and the phone under the pointer named.
+    const names = await page.$$eval('.phone-legend li', (li) => li.map((e) => e.textContent));
+    expect(names).toContain('h: h-like fricative');
+    expect(names).toContain('sil: silence');
+    await shot(page, '10-plots-zoomed');
+    await page.locator('section.plots').screenshot({ path: path.join(SCREENSHOTS, '10b-plots-zoomed-legend.png') });
+    await page.click('.plot-tools button[aria-label="Show the whole take"]');
+    expect(await shown()).toEqual(full);
+    const phoneOver = page.locator('.plot').last().locator('.u-over');
+    const pb = (await phoneOver.boundingBox())!;
+    for (const f of [0.3, 0.4, 0.5, 0.6]) {
+      await phoneOver.hover({ position: { x: pb.width * f, y: pb.height * 0.8 } });
+      if (await page.isVisible('.phone-tip')) break;
+    }
+    expect(await page.textContent('.phone-tip')).toMatch(
+      /(silence|fricative|vowel|nasal|click|plosive|grunt|cackle).* s$/,
+    );
+    await page.uncheck('#compare');
+    await page.waitForFunction(
+      () => (globalThis as unknown as { laughDemo: Demo }).laughDemo.takes.length === 1,
+    );
+  }, 60_000);
 
   it('exports BVH, glTF, JSON and TextGrid files our readers accept', async () => {
     const take = await demo(page, (d) => ({
