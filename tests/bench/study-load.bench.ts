@@ -1,12 +1,14 @@
 /**
  * The study server under load as it runs in the field: `study:serve` in its own process, participants
  * over HTTP at concurrency 50 (sign-up, 5 pairwise trials, finish: 7 writes each), on a fresh study of
- * 200 and of 2,000 participants. Figures: requests/s, p99 latency over the whole run and over its last
- * tenth (the cost of a write once the study is big), and the check that every acknowledged answer is
- * stored once. Done when throughput holds within 15 % from 200 to 2,000 and p99 <= 300 ms.
+ * 200 and of 2,000 participants. Figures: requests/s and p99 latency over the whole run (its start
+ * includes the server's warm-up) and over its last tenth, when the study holds nearly 200 or 2,000
+ * participants: the ratio of those two throughputs shows whether a write costs more in a bigger study.
+ * Every acknowledged answer is checked stored once. Done when that ratio is >= 0.85 and p99 <= 300 ms.
  * `--quick`: 50 and 500 participants.
  */
 import { rmSync } from 'node:fs';
+import os from 'node:os';
 import { makeStudyDir } from '../study/fixture.ts';
 import { type LoadResult, quantile, runLoad } from '../study/load/driver.ts';
 import { freePort, startServer, stopServer } from '../study/load/server-process.ts';
@@ -59,9 +61,9 @@ const bench: Bench = async ({ quick }) => {
         `load run of ${n}: ${JSON.stringify({ ...check, refused: r.refused.slice(0, 3), unexpected: r.unexpected.slice(0, 3) })}\n${stderr.slice(0, 2000)}`,
       );
     const throughput = r.requests / r.seconds;
-    rps.push(throughput);
+    rps.push(last.rps);
     const id = `study.load.${quick ? 'quick.' : ''}${n}`;
-    const note = `${r.requests} requests in ${r.seconds.toFixed(1)} s; ${check.ackedAnswers} answers acknowledged, all stored once; p50 ${quantile(all, 0.5).toFixed(1)} ms; last tenth of the run: ${last.rps.toFixed(0)} req/s, p99 ${last.p99.toFixed(0)} ms`;
+    const note = `${r.requests} requests in ${r.seconds.toFixed(1)} s; ${check.ackedAnswers} answers acknowledged, all stored once; p50 ${quantile(all, 0.5).toFixed(1)} ms; load average during the run ${os.loadavg()[0].toFixed(1)} on ${os.cpus().length} cores`;
     figures.push(
       {
         id: `${id}.rps`,
@@ -79,6 +81,13 @@ const bench: Bench = async ({ quick }) => {
         better: 'lower',
       },
       {
+        id: `${id}.last-tenth.rps`,
+        label: `${n} participants: throughput over the last tenth of the run (the study near ${n})`,
+        value: last.rps,
+        unit: 'req/s',
+        better: 'higher',
+      },
+      {
         id: `${id}.last-tenth.p99`,
         label: `${n} participants: p99 latency over the last tenth of the run`,
         value: last.p99,
@@ -89,7 +98,7 @@ const bench: Bench = async ({ quick }) => {
   }
   figures.push({
     id: `study.load.${quick ? 'quick.' : ''}throughput-ratio`,
-    label: `throughput at ${sizes[1]} / at ${sizes[0]} participants (done when >= 0.85)`,
+    label: `throughput with ${sizes[1]} / with ${sizes[0]} participants in the study (last tenths; done when >= 0.85)`,
     value: rps[1] / rps[0],
     unit: 'x',
     better: 'higher',
