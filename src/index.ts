@@ -66,6 +66,15 @@ export {
   type ModelType,
 } from './models/bundle.ts';
 export {
+  registerModelKind,
+  unregisterModelKind,
+  modelKinds,
+  modelKindIds,
+  type ModelKind,
+  type KindSampler,
+  type CheckContext,
+} from './models/kinds/index.ts';
+export {
   synthesize,
   synthesizeDetailed,
   type SynthesisInput,

@@ -23,6 +23,7 @@ import { mountMakeLaughPanel } from './make-laugh-panel.ts';
 import { PipelineClient } from './pipeline-client.ts';
 import type { AnalysisResult, ModelChoice, PipelineStatus } from './pipeline-messages.ts';
 import { mountPhoneEditor } from './phone-editor.ts';
+import { modelKinds } from '../models/kinds/index.ts';
 import { Plots } from './plots.ts';
 import { loadAvatar, SceneView } from './scene-view.ts';
 import { QualityGovernor, qualityLevels } from '../render/quality-governor.ts';
@@ -112,6 +113,14 @@ const ui = {
     webm: $<HTMLButtonElement>('export-webm'),
   },
 };
+
+// The model menus list the registered model kinds (models/kinds/): the most elaborate first, then
+// the recorded motion; the side-by-side menu starts with the recorded motion.
+const recordedOption = ui.model.options[0];
+for (const k of [...modelKinds()].reverse()) ui.model.add(new Option(k.description, k.id), recordedOption);
+ui.model.value = ui.model.options[0].value;
+for (const k of modelKinds()) ui.model2.add(new Option(k.label, k.id));
+ui.model2.value = 'recorded';
 
 const ctx = new AudioContext();
 const view = new SceneView(ui.canvas);

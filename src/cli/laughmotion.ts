@@ -10,9 +10,16 @@ import { fileURLToPath } from 'node:url';
 import { parseArgs } from 'node:util';
 import type { AudioFeatures, PhoneSegment } from '../core/types.ts';
 import type { Laugh } from '../laugh.ts';
-import { MODEL_TYPES, type ModelType } from '../models/bundle.ts';
+import type { ModelType } from '../models/bundle.ts';
 
 // The pipeline is imported when a command runs, so --help and usage errors answer at once.
+/** --model must name a registered model kind (src/models/kinds/). */
+async function checkModel(model: string): Promise<void> {
+  const { modelKindIds } = await import('../models/kinds/index.ts');
+  if (!modelKindIds().includes(model))
+    throw new UsageError(`--model: expected one of ${modelKindIds().join(', ')}, found "${model}"`);
+}
+
 /** A usage error: printed with the command's help, exit code 2. */
 class UsageError extends Error {}
 
@@ -129,8 +136,7 @@ async function synth(argv: string[]): Promise<number> {
   if (!['.bvh', '.json', '.csv', '.glb'].includes(kind))
     throw new UsageError(`${out}: expected a .bvh, .glb, .json or .csv file name`);
   const model = (values.model ?? 'ctplhmm') as ModelType;
-  if (!MODEL_TYPES.includes(model))
-    throw new UsageError(`--model: expected one of ${MODEL_TYPES.join(', ')}, found "${values.model}"`);
+  await checkModel(model);
   const seed = intOption('seed', values.seed, 1);
   let expressiveness: number | undefined;
   if (values.expressiveness !== undefined) {
@@ -256,8 +262,7 @@ async function laughCommand(argv: string[]): Promise<number> {
   if (!values.schedule && (duration === undefined || intensity === undefined))
     throw new UsageError('laugh: --duration and --intensity (or --schedule) are required');
   const model = (values.model ?? 'ctplhmm') as ModelType;
-  if (!MODEL_TYPES.includes(model))
-    throw new UsageError(`--model: expected one of ${MODEL_TYPES.join(', ')}, found "${values.model}"`);
+  await checkModel(model);
   const { LAUGH_VOICES } = await import('../planner/laugh-voices.ts');
   if (values.voice && !LAUGH_VOICES.some((v) => v.id === values.voice))
     throw new UsageError(

@@ -8,6 +8,7 @@
  * Prints per source and stream the largest frame-to-frame step (overall and at phone boundaries), the
  * longest flat stretch and the drift (mean of the last second minus the first), the things to look for.
  */
+import { modelKindIds } from '../models/kinds/index.ts';
 import { parseArgs } from 'node:util';
 import { readFileSync } from 'node:fs';
 import { extractFeatures } from '../analysis/features.ts';
@@ -92,7 +93,7 @@ const phones: PhoneSegment[] = ep.phones;
 const sources: { name: string; streams: Float64Array[] }[] = [
   { name: simulated ? 'corpus (SIMULATED) held-out' : 'corpus held-out', streams: ep.motion.streams },
 ];
-for (const model of ['lhmm', 'tplhmm', 'ctplhmm'] as const)
+for (const model of modelKindIds())
   sources.push({ name: model, streams: synthesize(bundle, { phones, features }, { model, seed }).streams });
 
 const a0 = bestWindow(ep, seconds);

@@ -3,6 +3,7 @@
  * and the demo page call `evaluate` with episodes, their audio features and a `ModelAccess`
  * (synthesis + the LHMMs for decoding), and get back one plain-JSON result.
  */
+import { modelKindIds } from '../models/kinds/index.ts';
 import type { GeneratorKey } from '../core/phonemes.ts';
 import { Rng } from '../core/prng.ts';
 import { N_STREAMS, STREAMS } from '../core/streams.ts';
@@ -63,8 +64,10 @@ import {
   type WindowOptions,
 } from './table1.ts';
 
-export type ModelName = 'lhmm' | 'tplhmm' | 'ctplhmm';
-export const MODELS: readonly ModelName[] = ['lhmm', 'tplhmm', 'ctplhmm'];
+/** A registered model kind's id (models/kinds/). */
+export type ModelName = string;
+/** The model kinds registered when this module loads (the built-in ones), in registry order. */
+export const MODELS: readonly ModelName[] = modelKindIds();
 export type OutputMode = 'means' | 'smooth';
 export type SystemName = ModelName | BaselineName;
 
@@ -438,12 +441,13 @@ export function evaluate(
           perStream,
         };
       }
-      const pairs: [SystemName, SystemName][] = [
-        ['tplhmm', 'lhmm'],
-        ['ctplhmm', 'lhmm'],
-        ['ctplhmm', 'tplhmm'],
-        ['oscillator', 'ctplhmm'],
-      ];
+      // Every later kind against every earlier one (registry order: the paper's LHMM, TPLHMM,
+      // CTPLHMM), then the oscillator against the last kind.
+      const kinds = modelKindIds();
+      const pairs: [SystemName, SystemName][] = kinds.flatMap((a, j) =>
+        kinds.slice(0, j).map((b): [SystemName, SystemName] => [a, b]),
+      );
+      pairs.push(['oscillator', kinds[kinds.length - 1]]);
       for (const [a, b] of pairs) {
         const ea = errors.get(
           `${rule}|${BASELINES.includes(a as BaselineName) ? opts.outputs[0] : output}|${a}`,
@@ -579,7 +583,7 @@ export function evaluate(
       const v = value(b);
       if (v !== undefined) baselines[b] = v;
     }
-    const worstModel = Math.max(...Object.values(models).filter(Number.isFinite));
+    const worstModel = Math.max(...(Object.values(models) as number[]).filter(Number.isFinite));
     const beaten = MUST_LOSE.filter((b) => !((baselines[b] ?? Number.POSITIVE_INFINITY) > worstModel));
     discrimination.push({
       metric,

@@ -6,6 +6,7 @@
  * the still and the oscillator baselines on each of these (|log ratio| for ratios, |r - r_real| for
  * correlations, |excess - excess_real| for the sync).
  */
+import { modelKindIds } from '../models/kinds/index.ts';
 import { STREAMS } from '../core/streams.ts';
 import type { BaselineName } from './baselines.ts';
 import type { CorrelationPeak } from './cross-correlation.ts';
@@ -133,7 +134,7 @@ export function laughVerdict(
   models: readonly ModelName[],
   criteria: VerdictCriteria = DEFAULT_CRITERIA,
 ): LaughVerdict {
-  const all = (['lhmm', 'tplhmm', 'ctplhmm'] as const).filter((m) => systems[m]);
+  const all = modelKindIds().filter((m) => systems[m]);
   const HP = STREAMS.indexOf('head_pitch');
   const TP = STREAMS.indexOf('torso_pitch');
   const defs: {

@@ -4,19 +4,20 @@
  * with motionOnly), the laugh-motion figures against the done-when targets, and for a few test episodes the real and the three synthesized torso pitch curves over the phone
  * timeline. Every panel carries the data label (e.g. "measured on the simulated corpus").
  */
+import { modelKindIds, modelKinds } from '../models/kinds/index.ts';
 import type { TopLevelSpec } from 'vega-lite';
 import type { EvaluationResult } from './evaluate.ts';
 import { FEATURES } from './table1.ts';
 
-const SYSTEM_LABEL: Record<string, string> = {
-  lhmm: 'LHMM',
-  tplhmm: 'TPLHMM',
-  ctplhmm: 'CTPLHMM',
-  still: 'still pose',
-  oscillator: 'oscillator',
-  otherEpisode: 'other episode',
-};
-const SYSTEM_ORDER = ['LHMM', 'TPLHMM', 'CTPLHMM', 'still pose', 'oscillator', 'other episode'];
+const BASELINE_LABELS: [string, string][] = [
+  ['still', 'still pose'],
+  ['oscillator', 'oscillator'],
+  ['otherEpisode', 'other episode'],
+];
+/** Figure labels: the model kinds' (registry order), then the baselines'. */
+const systemLabels = (): Map<string, string> =>
+  new Map([...modelKinds().map((k): [string, string] => [k.id, k.label]), ...BASELINE_LABELS]);
+const systemLabel = (s: string): string => systemLabels().get(s) ?? s;
 
 /** One colour and dash per curve (real motion and the three models), shared by every curve plot. */
 const CURVES = ['real', 'LHMM', 'TPLHMM', 'CTPLHMM'];
@@ -64,7 +65,7 @@ function table1Panel(r: EvaluationResult, t: EvaluationResult['table1'][number],
     for (const f of FEATURES) {
       const c = tab[f];
       bars.push({
-        system: SYSTEM_LABEL[sys],
+        system: systemLabel(sys),
         feature: f,
         source:
           sys === 'otherEpisode'
@@ -83,7 +84,7 @@ function table1Panel(r: EvaluationResult, t: EvaluationResult['table1'][number],
     for (const f of FEATURES) {
       const [m, s] = (tab as Record<string, readonly number[]>)[f];
       bars.push({
-        system: SYSTEM_LABEL[sys],
+        system: systemLabel(sys),
         feature: f,
         source: 'paper (Table 1)',
         slot: 'paper',
@@ -123,7 +124,7 @@ function table1Panel(r: EvaluationResult, t: EvaluationResult['table1'][number],
             x: {
               field: 'system',
               type: 'nominal',
-              sort: SYSTEM_ORDER,
+              sort: [...systemLabels().values()],
               title: null,
               axis: { labelAngle: -30 },
             },
@@ -140,7 +141,7 @@ function table1Panel(r: EvaluationResult, t: EvaluationResult['table1'][number],
         {
           mark: { type: 'rule', color: 'black' },
           encoding: {
-            x: { field: 'system', type: 'nominal', sort: SYSTEM_ORDER },
+            x: { field: 'system', type: 'nominal', sort: [...systemLabels().values()] },
             xOffset: { field: 'slot', type: 'nominal', sort: ['ours', 'paper'] },
             y: { field: 'lo', type: 'quantitative' },
             y2: { field: 'hi' },
@@ -173,7 +174,7 @@ function laughPanel(r: EvaluationResult, output: string, label: string): Record<
         [`${l.band[0]}-${l.band[1]} Hz power ratio`, s.bandPowerRatio[c]],
       ] as const) {
         ratios.push({
-          system: SYSTEM_LABEL[sys],
+          system: systemLabel(sys),
           panel: `${metric}, ${st}`,
           value: Math.max(RATIO_FLOOR, Number.isFinite(val) ? val : RATIO_FLOOR),
           shown: Number.isFinite(val) ? val.toFixed(2) : '-',
@@ -191,12 +192,12 @@ function laughPanel(r: EvaluationResult, output: string, label: string): Record<
       ],
     ];
     for (const [panel, value, real] of metrics)
-      scores.push({ system: SYSTEM_LABEL[sys], panel, value: Number.isFinite(value) ? value : 0, real });
+      scores.push({ system: systemLabel(sys), panel, value: Number.isFinite(value) ? value : 0, real });
   }
   const sysAxis = {
     field: 'system',
     type: 'nominal',
-    sort: SYSTEM_ORDER,
+    sort: [...systemLabels().values()],
     title: null,
     axis: { labelAngle: -30 },
   };
@@ -258,7 +259,7 @@ function laughPanel(r: EvaluationResult, output: string, label: string): Record<
     },
     resolve: { scale: { y: 'independent' } },
   };
-  const chosen = v.models.map((m) => SYSTEM_LABEL[m]).join(', ');
+  const chosen = v.models.map((m) => systemLabel(m)).join(', ');
   return [
     {
       title: {
@@ -285,7 +286,7 @@ export function evaluationFigureSpec(r: EvaluationResult, opts: FigureOptions): 
     for (const p of downsample(fig.real[stream], fig.fps, max)) values.push({ ...p, curve: 'real' });
     for (const [m, s] of Object.entries(fig.synth)) {
       if (!s) continue;
-      for (const p of downsample(s[stream], fig.fps, max)) values.push({ ...p, curve: SYSTEM_LABEL[m] });
+      for (const p of downsample(s[stream], fig.fps, max)) values.push({ ...p, curve: systemLabel(m) });
     }
     const phones = fig.phones.map((p) => ({
       start: p.start,
@@ -365,9 +366,9 @@ export function evaluationFigureSpec(r: EvaluationResult, opts: FigureOptions): 
           for (const [i, v] of curve.entries()) values.push({ lag: (i - maxLag) / fps, r: v, curve: name });
         };
         push(panel.get(beyond.real as never), 'real');
-        for (const m of ['lhmm', 'tplhmm', 'ctplhmm']) {
-          const sys = beyond.systems[m as 'lhmm'];
-          if (sys) push(panel.get(sys as never), SYSTEM_LABEL[m]);
+        for (const m of modelKindIds()) {
+          const sys = beyond.systems[m];
+          if (sys) push(panel.get(sys as never), systemLabel(m));
         }
         return {
           width: 370,

@@ -2,24 +2,25 @@
  * The console report of an evaluation: Table 1 in the paper's layout, dependency, beyond-the-paper
  * metrics, the laugh-motion figures and the done-when verdict.
  */
+import { modelKindIds, modelKinds } from '../models/kinds/index.ts';
 import type { EvaluationResult, SystemName } from './evaluate.ts';
 import { POLARITIES, type PulseSyncResult, scoredPolarity } from './laugh-metrics.ts';
 import type { LaughVerdict } from './laugh-verdict.ts';
 
-const ORDER: SystemName[] = ['lhmm', 'tplhmm', 'ctplhmm', 'still', 'oscillator', 'otherEpisode'];
+/** The model kinds in registry order, then the baselines. */
+const order = (): SystemName[] => [...modelKindIds(), 'still', 'oscillator', 'otherEpisode'];
 const sgn = (v: number) => (v >= 0 ? '+' : '');
 const peakText = (p: { r: number; lagSeconds: number }) =>
   `${sgn(p.r)}${f2(p.r)} @ ${sgn(p.lagSeconds)}${p.lagSeconds.toFixed(3)}`;
 import { FEATURES } from './table1.ts';
 
-const NAMES: Record<SystemName, string> = {
-  lhmm: 'LHMM',
-  tplhmm: 'TPLHMM',
-  ctplhmm: 'CTPLHMM',
+const BASELINE_NAMES: Record<string, string> = {
   still: 'still pose',
   oscillator: 'oscillator',
   otherEpisode: 'other ep.',
 };
+/** A system's name in the tables: the model kind's label or the baseline's name. */
+const name = (s: SystemName): string => modelKinds().find((k) => k.id === s)?.label ?? BASELINE_NAMES[s] ?? s;
 
 const f2 = (v: number) => (Number.isFinite(v) ? v.toFixed(2) : '  - ');
 const f3 = (v: number) => (Number.isFinite(v) ? v.toFixed(3) : '  -  ');
@@ -58,13 +59,13 @@ export function formatReport(r: EvaluationResult, label: string): string {
       const ptxt = paper
         ? FEATURES.map((f) => `${paper[f][0].toFixed(2)} (${paper[f][1].toFixed(3)})`).join(' ')
         : '';
-      out.push(`${pad(NAMES[sys], 12)}${cells}| ${ptxt}`);
+      out.push(`${pad(name(sys), 12)}${cells}| ${ptxt}`);
     }
     const cmp = t.comparisons
       .filter((c) => c.a !== 'oscillator')
       .map(
         (c) =>
-          `${NAMES[c.a]}-${NAMES[c.b]} ${c.feature} ${c.paired.meanDifference >= 0 ? '+' : ''}${f3(c.paired.meanDifference)} (paired p ${fp(c.paired.pValue)})`,
+          `${name(c.a)}-${name(c.b)} ${c.feature} ${c.paired.meanDifference >= 0 ? '+' : ''}${f3(c.paired.meanDifference)} (paired p ${fp(c.paired.pValue)})`,
       );
     out.push(`  differences per episode: ${cmp.join('; ')}`);
   }
@@ -85,7 +86,7 @@ export function formatReport(r: EvaluationResult, label: string): string {
     for (const [m, s] of Object.entries(dep.synthetic)) {
       if (!s) continue;
       out.push(
-        `  synthesized by ${pad(NAMES[m as SystemName], 8)}: chi-square p < 0.001 ${s.dependentChi2}/${s.pairs}, perm p < 0.01 ` +
+        `  synthesized by ${pad(name(m as SystemName), 8)}: chi-square p < 0.001 ${s.dependentChi2}/${s.pairs}, perm p < 0.01 ` +
           `${s.dependentPerm01}/${s.permutationsTested}, segment-shuffle p < 0.01 ${s.dependentSegmentShuffle01}/${s.segmentShuffleTested}, NMI ${f3(s.nmiMin)}-${f3(s.nmiMax)} (median ${f3(s.nmiMedian)}, null ${f3(s.nullNmiMedian)})`,
       );
     }
@@ -101,7 +102,7 @@ export function formatReport(r: EvaluationResult, label: string): string {
       NonNullable<(typeof b.systems)[SystemName]>,
     ][]) {
       out.push(
-        `${pad(NAMES[sys], 12)}${pad(f2(s.lsdMean), 10)}${pad(f3(s.w1VelocityRelMean), 11)}${pad(f3(s.w1AccelerationRelMean), 11)}` +
+        `${pad(name(sys), 12)}${pad(f2(s.lsdMean), 10)}${pad(f3(s.w1VelocityRelMean), 11)}${pad(f3(s.w1AccelerationRelMean), 11)}` +
           `${pad(f3(s.energyTorso.rmsToReal), 14)}${pad(f3(s.headTorsoRmsMean), 12)}| r ${f2(s.energyTorso.peakR)} at ${s.energyTorso.peakLagSeconds.toFixed(3)} s   ` +
           `r ${f2(s.headTorso[0].peakR)} at ${s.headTorso[0].peakLagSeconds.toFixed(3)} s`,
       );
@@ -122,7 +123,7 @@ export function formatReport(r: EvaluationResult, label: string): string {
   );
   out.push(`  LHMM state-mean gap (median, deg)    ${dg.lhmmStateGap.map(f2).join('  ')}`);
   for (const [m, v] of Object.entries(dg.stateChangesPerSecond)) {
-    if (v) out.push(`  ${pad(`${NAMES[m as SystemName]} state changes/s`, 37)}${v.map(f2).join('  ')}`);
+    if (v) out.push(`  ${pad(`${name(m as SystemName)} state changes/s`, 37)}${v.map(f2).join('  ')}`);
   }
   out.push('');
   out.push('Can each metric tell the baselines from the models?');
@@ -140,7 +141,7 @@ export function formatReport(r: EvaluationResult, label: string): string {
 function laughLines(r: EvaluationResult, label: string): string[] {
   const out: string[] = [];
   for (const l of r.laugh) {
-    const present = ORDER.filter((s) => l.systems[s]);
+    const present = order().filter((s) => l.systems[s]);
     const row = (name: string, v: readonly number[], fmt = f2) =>
       `  ${pad(name, 14)}${v.map((x) => pad(fmt(x), 12)).join('')}`;
     out.push('');
@@ -150,10 +151,10 @@ function laughLines(r: EvaluationResult, label: string): string[] {
     out.push(`  ${pad('', 14)}${l.streams.map((s) => pad(s, 12)).join('')}`);
     out.push('  sd, each episode around its own mean: system / real');
     out.push(row('real (deg)', l.real.sd));
-    for (const s of present) out.push(row(NAMES[s], l.systems[s]!.sdRatio));
+    for (const s of present) out.push(row(name(s), l.systems[s]!.sdRatio));
     out.push(`  ${l.band[0]}-${l.band[1]} Hz Welch band power (laugh-pulse band): system / real`);
     out.push(row('real (deg^2)', l.real.bandPower, f3));
-    for (const s of present) out.push(row(NAMES[s], l.systems[s]!.bandPowerRatio));
+    for (const s of present) out.push(row(name(s), l.systems[s]!.bandPowerRatio));
     out.push(
       `  peak lagged correlation within +-${l.peakLagSeconds} s, r @ lag (s): energy>0 = torso follows energy; head~torso >0 = head follows torso`,
     );
@@ -167,7 +168,7 @@ function laughLines(r: EvaluationResult, label: string): string[] {
     ) =>
       `  ${pad(name, 14)}${pad(peakText(e), 24)}${pad(peakText(h[0]), 22)}${pad(peakText(h[1]), 18)}${peakText(h[2])}`;
     out.push(corrRow('real', l.real.energyTorso, l.real.headTorso));
-    for (const s of present) out.push(corrRow(NAMES[s], l.systems[s]!.energyTorso, l.systems[s]!.headTorso));
+    for (const s of present) out.push(corrRow(name(s), l.systems[s]!.energyTorso, l.systems[s]!.headTorso));
     const ps = l.real.pulseSync;
     const scored = scoredPolarity(ps);
     out.push(
@@ -181,7 +182,7 @@ function laughLines(r: EvaluationResult, label: string): string[] {
     const syncRow = (name: string, p: PulseSyncResult) =>
       `  ${pad(name, 14)}${POLARITIES.map((k) => pad(`${f3(p[k].hitRate)} ${f3(p[k].chanceRate)} ${sgn(p[k].excess)}${f3(p[k].excess)}`, 27)).join('')}`;
     out.push(syncRow('real', ps));
-    for (const s of present) out.push(syncRow(NAMES[s], l.systems[s]!.pulseSync));
+    for (const s of present) out.push(syncRow(name(s), l.systems[s]!.pulseSync));
   }
   return out;
 }
@@ -189,8 +190,8 @@ function laughLines(r: EvaluationResult, label: string): string[] {
 /** The done-when block: metric | real | models | still | oscillator | pass. */
 function verdictLines(v: LaughVerdict, label: string): string[] {
   const out: string[] = [];
-  const cols: SystemName[] = ['lhmm', 'tplhmm', 'ctplhmm', 'still', 'oscillator'];
-  const chosen = v.models.map((m) => NAMES[m]).join(', ');
+  const cols: SystemName[] = [...modelKindIds(), 'still', 'oscillator'];
+  const chosen = v.models.map((m) => name(m)).join(', ');
   out.push('');
   out.push(`Done-when verdict (output "${v.output}"; targets for ${chosen}) - ${label}`);
   const c = v.criteria;
@@ -199,7 +200,7 @@ function verdictLines(v: LaughVerdict, label: string): string[] {
       `pulse-sync excess within ${Math.round(c.syncRelativeTolerance * 100)}% of real; and every model closer to real ` +
       'than both still and oscillator (|log ratio|, |r - r_real|, |excess - excess_real|). * = not closer than both baselines',
   );
-  out.push(`  ${pad('metric', 32)}${pad('real', 14)}${cols.map((s) => pad(NAMES[s], 11)).join('')}pass`);
+  out.push(`  ${pad('metric', 32)}${pad('real', 14)}${cols.map((s) => pad(name(s), 11)).join('')}pass`);
   for (const row of v.rows) {
     const real =
       row.kind === 'ratio'
@@ -211,11 +212,11 @@ function verdictLines(v: LaughVerdict, label: string): string[] {
       const mark = s in row.beats && row.beats[s as 'lhmm'] === false ? '*' : '';
       return pad(`${row.kind === 'ratio' ? f2(x) : `${sgn(x)}${f3(x)}`}${mark}`, 11);
     });
-    const missed = v.models.filter((m) => row.meets[m] === false).map((m) => NAMES[m]);
+    const missed = v.models.filter((m) => row.meets[m] === false).map((m) => name(m));
     const lost = (Object.keys(row.beats) as SystemName[]).filter((m) => row.beats[m as 'lhmm'] === false);
     const why = [
       missed.length ? `target: ${missed.join(', ')}` : '',
-      lost.length ? `baselines: ${lost.map((m) => NAMES[m]).join(', ')}` : '',
+      lost.length ? `baselines: ${lost.map((m) => name(m)).join(', ')}` : '',
     ]
       .filter(Boolean)
       .join('; ');
@@ -227,7 +228,7 @@ function verdictLines(v: LaughVerdict, label: string): string[] {
     const met = v.rows.filter((r) => r.meets[m.model] === true).length;
     const beat = v.rows.filter((r) => r.beats[m.model] === true).length;
     out.push(
-      `  ${pad(NAMES[m.model], 9)} ${m.chosen ? `targets met ${met}/${n}, ` : ''}closer to real than both baselines ${beat}/${n}`,
+      `  ${pad(name(m.model), 9)} ${m.chosen ? `targets met ${met}/${n}, ` : ''}closer to real than both baselines ${beat}/${n}`,
     );
   }
   out.push(`  verdict: ${v.pass ? 'PASS' : 'FAIL'}`);

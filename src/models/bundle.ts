@@ -13,7 +13,9 @@ import { GENERATOR_KEYS, PHONES } from '../core/phonemes.ts';
 import { ANGLE_CONVENTION, FPS, STREAMS } from '../core/streams.ts';
 import type { FeatureNormalization } from './context-features.ts';
 import { POSTURE_WINDOW } from './posture.ts';
-import type { CtplhmmParams, LhmmParams, TplhmmParams } from './model-types.ts';
+import { int, lhmmChainSchema, num, checkStreamChains, tplhmmChainSchema } from './kinds/chain-schemas.ts';
+import { BUILTIN_MODEL_KINDS, kindParams, modelKinds } from './kinds/index.ts';
+import type { CtplhmmParams, LhmmParams, LoopChain, TplhmmParams } from './model-types.ts';
 
 export const BUNDLE_FORMAT = 'laughmotion-bundle';
 export const BUNDLE_VERSION = 2;
@@ -26,7 +28,8 @@ export const READABLE_BUNDLE_VERSIONS = [1, 2] as const;
  */
 export const CHAIN_STATES = ['restart', 'carried'] as const;
 export type ChainState = (typeof CHAIN_STATES)[number];
-export const MODEL_TYPES = ['lhmm', 'tplhmm', 'ctplhmm'] as const;
+/** The built-in model kinds (models/kinds/); modelKinds() also lists kinds registered later. */
+export const MODEL_TYPES = BUILTIN_MODEL_KINDS;
 export type ModelType = (typeof MODEL_TYPES)[number];
 
 export interface ModelLogLik {
@@ -55,6 +58,8 @@ export interface GeneratorEntry {
    */
   sway?: { lhmm: { chains: LhmmParams[] }; tplhmm: { chains: TplhmmParams[] } } | null;
   logLik: ModelLogLik | null;
+  /** Models of kinds registered beyond the built-in ones (models/kinds/), under the kind's id. */
+  [kind: string]: unknown;
 }
 
 export interface Bundle {
@@ -85,38 +90,25 @@ export interface Bundle {
   };
 }
 
-const num = z.number().refine(Number.isFinite, 'expected finite number');
-const int = z.number().int();
-const chainBase = {
-  nStates: int.min(1),
-  succ: z.array(z.array(int.min(0))),
-  means: z.array(num),
-  sds: z.array(num.refine((v) => v > 0, 'expected positive number')),
-  pi: z.array(num.refine((v) => v >= 0, 'expected non-negative number')),
-};
-const lhmmSchema = z.object({
-  ...chainBase,
-  A: z.array(z.array(num.refine((v) => v >= 0, 'expected probability'))),
-});
-const tplhmmSchema = z.object({ ...chainBase, featureDim: int.min(1), W: z.array(z.array(z.array(num))) });
-const ctplhmmSchema = z.object({ chains: z.array(tplhmmSchema), U: z.array(z.array(z.array(z.array(num)))) });
 const logLikSchema = z.object({ lhmm: num, tplhmm: num, ctplhmm: num.nullable(), frames: int.min(0) });
-const generatorSchema = z.object({
-  data: z.object({ segments: int.min(0), frames: int.min(0) }),
-  fallback: z.object({ to: z.string(), reason: z.string() }).nullable(),
-  posture: z.array(num).nullable(),
-  lhmm: z.object({ chains: z.array(lhmmSchema), templates: z.array(z.string()) }).nullable(),
-  tplhmm: z.object({ chains: z.array(tplhmmSchema) }).nullable(),
-  ctplhmm: ctplhmmSchema.nullable(),
-  sway: z
-    .object({
-      lhmm: z.object({ chains: z.array(lhmmSchema) }),
-      tplhmm: z.object({ chains: z.array(tplhmmSchema) }),
-    })
-    .nullable()
-    .optional(),
-  logLik: logLikSchema.nullable(),
-});
+const swayKinds = { lhmm: lhmmChainSchema, tplhmm: tplhmmChainSchema } as const;
+/** A generator entry: its data, fallback, posture, sway chains, and one field per registered model kind. */
+function generatorSchema() {
+  return z.object({
+    data: z.object({ segments: int.min(0), frames: int.min(0) }),
+    fallback: z.object({ to: z.string(), reason: z.string() }).nullable(),
+    posture: z.array(num).nullable(),
+    ...Object.fromEntries(modelKinds().map((k) => [k.id, k.schema])),
+    sway: z
+      .object({
+        lhmm: z.object({ chains: z.array(swayKinds.lhmm) }),
+        tplhmm: z.object({ chains: z.array(swayKinds.tplhmm) }),
+      })
+      .nullable()
+      .optional(),
+    logLik: logLikSchema.nullable(),
+  });
+}
 const normalizationSchema = z.object({
   names: z.array(z.string()),
   log2f0Mean: num,
@@ -130,103 +122,55 @@ const normalizationSchema = z.object({
   voicedSd: num,
   clip: num,
 });
-const bundleSchema = z.object({
-  format: z.literal(BUNDLE_FORMAT),
-  version: z.union(READABLE_BUNDLE_VERSIONS.map((v) => z.literal(v))),
-  chainState: z.enum(CHAIN_STATES).optional(),
-  // Bounded: synthesis allocates duration x fps frames.
-  fps: num.refine((v) => v > 0 && v <= MAX_BUNDLE_FPS, `a frame rate in (0, ${MAX_BUNDLE_FPS}]`),
-  streams: z.array(z.string()),
-  angleConvention: z.record(z.string(), z.string()),
-  features: z.object({
-    names: z.array(z.string()),
-    normalization: normalizationSchema,
-    extractor: z.string(),
-    lagFrames: int.min(0).max(250).optional(),
-  }),
-  phones: z.array(z.string()),
-  // Bounded: synthesis cost grows with the window.
-  postureWindow: int.min(1).max(MAX_POSTURE_WINDOW),
-  generators: z.record(z.string(), generatorSchema),
-  provenance: z.object({
-    corpus: z.object({ name: z.string().nullable(), seed: num.nullable(), path: z.string().nullable() }),
-    trainingSubjects: z.array(z.string()),
-    seed: num,
-    quick: z.boolean(),
-    gitCommit: z.string().nullable(),
-    date: z.string(),
-    trainingSeconds: num,
-    finalLogLik: z.record(z.string(), logLikSchema.nullable()),
-    heldOut: z
-      .object({
-        subjects: z.array(z.string()),
-        frames: int.min(0),
-        logLik: z.object({ lhmm: num.nullable(), tplhmm: num.nullable(), ctplhmm: num.nullable() }),
-      })
-      .nullable()
-      .optional(),
-    notes: z.array(z.string()),
-  }),
-});
+const bundleSchema = () =>
+  z.object({
+    format: z.literal(BUNDLE_FORMAT),
+    version: z.union(READABLE_BUNDLE_VERSIONS.map((v) => z.literal(v))),
+    chainState: z.enum(CHAIN_STATES).optional(),
+    // Bounded: synthesis allocates duration x fps frames.
+    fps: num.refine((v) => v > 0 && v <= MAX_BUNDLE_FPS, `a frame rate in (0, ${MAX_BUNDLE_FPS}]`),
+    streams: z.array(z.string()),
+    angleConvention: z.record(z.string(), z.string()),
+    features: z.object({
+      names: z.array(z.string()),
+      normalization: normalizationSchema,
+      extractor: z.string(),
+      lagFrames: int.min(0).max(250).optional(),
+    }),
+    phones: z.array(z.string()),
+    // Bounded: synthesis cost grows with the window.
+    postureWindow: int.min(1).max(MAX_POSTURE_WINDOW),
+    generators: z.record(z.string(), generatorSchema()),
+    provenance: z.object({
+      corpus: z.object({ name: z.string().nullable(), seed: num.nullable(), path: z.string().nullable() }),
+      trainingSubjects: z.array(z.string()),
+      seed: num,
+      quick: z.boolean(),
+      gitCommit: z.string().nullable(),
+      date: z.string(),
+      trainingSeconds: num,
+      finalLogLik: z.record(z.string(), logLikSchema.nullable()),
+      heldOut: z
+        .object({
+          subjects: z.array(z.string()),
+          frames: int.min(0),
+          logLik: z.object({ lhmm: num.nullable(), tplhmm: num.nullable(), ctplhmm: num.nullable() }),
+        })
+        .nullable()
+        .optional(),
+      notes: z.array(z.string()),
+    }),
+  });
 
 /** Map-like objects of the bundle: their keys are data, always quoted in paths. */
 const RECORDS = new Set(['generators', 'finalLogLik', 'angleConvention']);
 /** JSON path text: generators["a:high"].tplhmm.chains[2].W[3][1] */
 export const formatPath = (path: readonly PropertyKey[]): string => issuePath(path, RECORDS);
 
-/** Shape checks the schema cannot express: array lengths agree with nStates / succ / featureDim, rows are distributions. */
-function checkChain(
-  file: string,
-  at: string,
-  ch: LhmmParams | TplhmmParams,
-  kind: 'lhmm' | 'tplhmm',
-  dim?: number,
-): void {
-  const N = ch.nStates;
-  const fail = (where: string, expected: string, found?: string) => {
-    throw new FormatError(file, `${at}.${where}`, expected, found);
-  };
-  for (const key of ['succ', 'means', 'sds', 'pi'] as const)
-    if (ch[key].length !== N) fail(key, `${N} entries (nStates)`, String(ch[key].length));
-  let piSum = 0;
-  for (const p of ch.pi) piSum += p;
-  if (Math.abs(piSum - 1) > 1e-3) fail('pi', 'a distribution (sum 1)', `sum ${piSum}`);
-  for (let i = 0; i < N; i++) {
-    const row = ch.succ[i];
-    if (row.length === 0) fail(`succ[${i}]`, 'at least one successor');
-    const seen = new Set<number>();
-    for (let k = 0; k < row.length; k++) {
-      if (row[k] >= N) fail(`succ[${i}][${k}]`, `a state index < ${N}`, String(row[k]));
-      if (seen.has(row[k])) fail(`succ[${i}][${k}]`, 'distinct successors', `repeated ${row[k]}`);
-      seen.add(row[k]);
-    }
-  }
-  if (kind === 'lhmm') {
-    const A = (ch as LhmmParams).A;
-    if (A.length !== N) fail('A', `${N} rows`, String(A.length));
-    for (let i = 0; i < N; i++) {
-      if (A[i].length !== ch.succ[i].length)
-        fail(`A[${i}]`, `${ch.succ[i].length} entries (succ[${i}])`, String(A[i].length));
-      const s = A[i].reduce((a, b) => a + b, 0);
-      if (Math.abs(s - 1) > 1e-3) fail(`A[${i}]`, 'a distribution (sum 1)', `sum ${s}`);
-    }
-  } else {
-    const tp = ch as TplhmmParams;
-    if (dim !== undefined && tp.featureDim !== dim)
-      fail('featureDim', `${dim} (features.names)`, String(tp.featureDim));
-    if (tp.W.length !== N) fail('W', `${N} rows`, String(tp.W.length));
-    for (let i = 0; i < N; i++) {
-      if (tp.W[i].length !== ch.succ[i].length)
-        fail(`W[${i}]`, `${ch.succ[i].length} entries (succ[${i}])`, String(tp.W[i].length));
-      for (let k = 0; k < tp.W[i].length; k++)
-        if (tp.W[i][k].length !== tp.featureDim)
-          fail(`W[${i}][${k}]`, `${tp.featureDim} weights`, String(tp.W[i][k].length));
-    }
-  }
-}
-
 function checkStructure(file: string, b: Bundle): void {
   const dim = b.features.names.length;
+  const streams = STREAMS.length;
+  const kinds = modelKinds();
   for (const key of GENERATOR_KEYS)
     if (!(key in b.generators))
       throw new FormatError(file, `generators[${JSON.stringify(key)}]`, 'a generator entry');
@@ -239,67 +183,22 @@ function checkStructure(file: string, b: Bundle): void {
         throw new FormatError(file, `${at}.fallback.to`, 'a trained generator', preview(g.fallback.to));
       continue;
     }
-    if (!g.lhmm || !g.tplhmm || !g.posture)
-      throw new FormatError(file, `${at}`, 'posture, lhmm and tplhmm models (or a fallback)');
-    if (g.posture.length !== STREAMS.length)
-      throw new FormatError(file, `${at}.posture`, `${STREAMS.length} values`, String(g.posture.length));
-    for (const [name, n] of [
-      ['lhmm', g.lhmm.chains.length],
-      ['tplhmm', g.tplhmm.chains.length],
-    ] as const)
-      if (n !== STREAMS.length)
-        throw new FormatError(file, `${at}.${name}.chains`, `${STREAMS.length} chains`, String(n));
-    if (g.lhmm.templates.length !== STREAMS.length)
+    const required = kinds.filter((k) => k.required);
+    if (!g.posture || required.some((k) => kindParams(k, g) === null))
       throw new FormatError(
         file,
-        `${at}.lhmm.templates`,
-        `${STREAMS.length} names`,
-        String(g.lhmm.templates.length),
+        `${at}`,
+        `posture, ${required.map((k) => k.id).join(' and ')} models (or a fallback)`,
       );
-    for (const [c, ch] of g.lhmm.chains.entries()) checkChain(file, `${at}.lhmm.chains[${c}]`, ch, 'lhmm');
-    if (g.sway) {
-      for (const kind of ['lhmm', 'tplhmm'] as const) {
-        const chains = g.sway[kind].chains;
-        if (chains.length !== STREAMS.length)
-          throw new FormatError(
-            file,
-            `${at}.sway.${kind}.chains`,
-            `${STREAMS.length} chains`,
-            String(chains.length),
-          );
-        for (const [c, ch] of chains.entries())
-          checkChain(file, `${at}.sway.${kind}.chains[${c}]`, ch, kind, dim);
-      }
-    }
-    for (const [c, ch] of g.tplhmm.chains.entries())
-      checkChain(file, `${at}.tplhmm.chains[${c}]`, ch, 'tplhmm', dim);
-    if (g.ctplhmm) {
-      const ct = g.ctplhmm;
-      const C = ct.chains.length;
-      if (C !== STREAMS.length)
-        throw new FormatError(file, `${at}.ctplhmm.chains`, `${STREAMS.length} chains`, String(C));
-      for (const [c, ch] of ct.chains.entries())
-        checkChain(file, `${at}.ctplhmm.chains[${c}]`, ch, 'tplhmm', dim);
-      if (ct.U.length !== C)
-        throw new FormatError(file, `${at}.ctplhmm.U`, `${C} entries`, String(ct.U.length));
-      for (let c = 0; c < C; c++) {
-        if (ct.U[c].length !== C)
-          throw new FormatError(file, `${at}.ctplhmm.U[${c}]`, `${C} entries`, String(ct.U[c].length));
-        for (let d = 0; d < C; d++) {
-          const u = ct.U[c][d];
-          const rows = c === d ? 0 : ct.chains[d].nStates;
-          if (u.length !== rows)
-            throw new FormatError(file, `${at}.ctplhmm.U[${c}][${d}]`, `${rows} rows`, String(u.length));
-          for (let a = 0; a < u.length; a++)
-            if (u[a].length !== ct.chains[c].nStates)
-              throw new FormatError(
-                file,
-                `${at}.ctplhmm.U[${c}][${d}][${a}]`,
-                `${ct.chains[c].nStates} entries`,
-                String(u[a].length),
-              );
-        }
-      }
+    if (g.posture.length !== streams)
+      throw new FormatError(file, `${at}.posture`, `${streams} values`, String(g.posture.length));
+    if (g.sway)
+      for (const kind of ['lhmm', 'tplhmm'] as const)
+        checkStreamChains(file, `${at}.sway.${kind}`, g.sway[kind].chains, kind, streams, dim);
+    for (const k of kinds) {
+      const params = kindParams(k, g);
+      if (params !== null && k.check)
+        k.check(params, { file, at: `${at}.${k.id}`, featureDim: dim, streams });
     }
   }
 }
@@ -319,10 +218,13 @@ function checkCarried(file: string, b: Bundle): void {
       'sway chains (the other generators have them)',
     );
   }
-  const chainsOf = (g: GeneratorEntry) => ({
-    lhmm: g.lhmm?.chains,
-    tplhmm: g.tplhmm?.chains,
-    ctplhmm: g.ctplhmm?.chains,
+  const chainsOf = (g: GeneratorEntry): Record<string, readonly LoopChain[] | undefined> => ({
+    ...Object.fromEntries(
+      modelKinds().map((k) => {
+        const params = kindParams(k, g);
+        return [k.id, params !== null && k.chains ? k.chains(params) : undefined];
+      }),
+    ),
     'sway.lhmm': g.sway?.lhmm.chains,
     'sway.tplhmm': g.sway?.tplhmm.chains,
   });
@@ -330,7 +232,7 @@ function checkCarried(file: string, b: Bundle): void {
   const refChains = chainsOf(ref);
   for (const [key, g] of trained)
     for (const [kind, chains] of Object.entries(chainsOf(g))) {
-      const base = kind.startsWith('sway') ? refChains[kind as keyof typeof refChains] : refChains.lhmm;
+      const base = kind.startsWith('sway') ? refChains[kind] : refChains[modelKinds()[0].id];
       if (!chains || !base) continue;
       for (let c = 0; c < chains.length; c++)
         if (JSON.stringify(chains[c].succ) !== JSON.stringify(base[c].succ))
@@ -359,7 +261,7 @@ export function validateBundle(json: unknown, file = 'bundle'): Bundle {
       `version <= ${BUNDLE_VERSION} (this build reads bundle version ${BUNDLE_VERSION}; the file is newer)`,
       String(obj.version),
     );
-  const parsed = bundleSchema.safeParse(json);
+  const parsed = bundleSchema().safeParse(json);
   if (!parsed.success) {
     const issue = parsed.error.issues[0];
     const where = formatPath(issue.path);

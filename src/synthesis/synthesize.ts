@@ -17,13 +17,10 @@ import { generatorKey } from '../core/phonemes.ts';
 import { Rng } from '../core/prng.ts';
 import { FPS, N_STREAMS } from '../core/streams.ts';
 import type { AudioFeatures, Motion, PhoneSegment } from '../core/types.ts';
-import { type Bundle, MODEL_TYPES, type ModelType, resolveGenerator } from '../models/bundle.ts';
+import { type Bundle, type ModelType, resolveGenerator } from '../models/bundle.ts';
 import { CONTEXT_DIM, contextFeatures } from '../models/context-features.ts';
-import { type AncestralSampler, ancestralPathInto } from '../models/coupled/ancestral.ts';
-import { ancestralSampler } from '../models/coupled/ancestral.ts';
-import { compileCoupledModel } from '../models/coupled-tplhmm.ts';
 import { sampleChainInto, samplerChains } from '../models/chain-sampler.ts';
-import type { CtplhmmParams } from '../models/model-types.ts';
+import { compiledSampler, kindParams, modelKind } from '../models/kinds/index.ts';
 import { postureLowPass } from '../models/posture.ts';
 import { smoothStateMeans } from './smooth-curve.ts';
 
@@ -34,7 +31,8 @@ export interface SynthesisInput {
 }
 
 export interface SynthesisOptions {
-  model: ModelType;
+  /** A registered model kind's id (models/kinds/): 'lhmm' | 'tplhmm' | 'ctplhmm' or one added later. */
+  model: ModelType | (string & {});
   seed: number;
   output?: 'means' | 'smooth';
   /**
@@ -56,24 +54,6 @@ export interface SynthesisDetail extends Motion {
   posture: Float64Array[];
   /** Frame bounds and generator of each synthesized segment (including silence gap fillers). */
   segments: { key: string; model: string; start: number; end: number }[];
-}
-
-interface CompiledCoupled {
-  sampler: AncestralSampler;
-  means: Float64Array[];
-}
-
-const coupledCache = new WeakMap<object, CompiledCoupled>();
-function compiledCoupled(p: CtplhmmParams): CompiledCoupled {
-  let m = coupledCache.get(p);
-  if (!m) {
-    m = {
-      sampler: ancestralSampler(compileCoupledModel(p).structure),
-      means: p.chains.map((ch) => Float64Array.from(ch.means)),
-    };
-    coupledCache.set(p, m);
-  }
-  return m;
 }
 
 /**
@@ -129,8 +109,7 @@ export function synthesizeDetailed(
 ): SynthesisDetail {
   const fps = bundle.fps ?? FPS;
   const output = options.output ?? 'smooth';
-  if (!(MODEL_TYPES as readonly string[]).includes(options.model))
-    throw new FormatError('options', 'model', MODEL_TYPES.join(' | '), String(options.model));
+  const kind = modelKind(options.model);
   if (output !== 'means' && output !== 'smooth')
     throw new FormatError('options', 'output', "'means' | 'smooth'", String(output));
   if (!Number.isFinite(options.seed))
@@ -155,7 +134,7 @@ export function synthesizeDetailed(
   // (context-features.ts reads its deltas from the recording, not the segment). LHMM ignores it.
   const lag = bundle.features.lagFrames ?? 0;
   const phi =
-    input.features && options.model !== 'lhmm'
+    input.features && kind.usesContext
       ? contextFeatures(input.features, bundle.features.normalization, -lag, T - lag)
       : null;
   const stride = CONTEXT_DIM;
@@ -169,7 +148,7 @@ export function synthesizeDetailed(
       : null;
   // Without sway chains the posture is each generator's mean posture, as steps (smoothed below).
   const postureSteps = sway ? [] : Array.from({ length: N_STREAMS }, () => new Float64Array(T));
-  const swayKind = options.model === 'lhmm' ? 'lhmm' : 'tplhmm';
+  const swayKind = kind.sway;
   const segments: SynthesisDetail['segments'] = [];
   for (let s = 0; s < plan.length; s++) {
     const seg = plan[s];
@@ -180,42 +159,31 @@ export function synthesizeDetailed(
     const first = seg.a === 0;
     if (!sway)
       for (let c = 0; c < N_STREAMS; c++) postureSteps[c].fill(entry.posture?.[c] ?? 0, seg.a, seg.b);
-    let model: ModelType = options.model;
-    if (model === 'ctplhmm' && !entry.ctplhmm) model = 'tplhmm';
-    if (model === 'ctplhmm') {
-      const ct = compiledCoupled(entry.ctplhmm!);
-      if (carried && !first) {
-        // The state at a - 1 is kept; this generator's transitions draw frames a .. b-1.
-        for (let c = 0; c < N_STREAMS; c++) init[c] = states[c][seg.a - 1];
-        ancestralPathInto(ct.sampler, phi, seg.a - 1, stride, len + 1, rng, init, states, seg.a - 1);
-      } else {
-        if (!first)
-          for (let c = 0; c < N_STREAMS; c++)
-            init[c] = nearestState(ct.means[c], means[c][seg.a - 1], lastDirection(means[c], seg.a));
-        ancestralPathInto(ct.sampler, phi, seg.a, stride, len, rng, first ? null : init, states, seg.a);
-      }
-      for (let c = 0; c < N_STREAMS; c++) {
-        const st = states[c];
-        const mu = ct.means[c];
-        const out = means[c];
-        for (let t = seg.a; t < seg.b; t++) out[t] = mu[st[t]];
-      }
+    // This generator's model of the kind, or of the kind it falls back to (CTPLHMM -> TPLHMM).
+    let used = kind;
+    let params = kindParams(used, entry);
+    while (params === null && used.fallback) {
+      used = modelKind(used.fallback);
+      params = kindParams(used, entry);
+    }
+    if (params === null)
+      throw new FormatError('bundle', `generators[${JSON.stringify(seg.key)}].${used.id}`, 'a model');
+    const sampler = compiledSampler(used, params as object);
+    if (carried && !first) {
+      // The state at a - 1 is kept; this generator's transitions draw frames a .. b-1.
+      for (let c = 0; c < N_STREAMS; c++) init[c] = states[c][seg.a - 1];
+      sampler.sample(phi, stride, seg.a - 1, len + 1, rng, init, states);
     } else {
-      const chains = samplerChains(model === 'lhmm' ? entry.lhmm!.chains : entry.tplhmm!.chains);
-      for (let c = 0; c < N_STREAMS; c++) {
-        const ch = chains[c];
-        if (carried && !first)
-          sampleChainInto(ch, phi, stride, len + 1, rng.fork(c), states[c][seg.a - 1], states[c], seg.a - 1);
-        else {
-          const start = first
-            ? null
-            : nearestState(ch.means, means[c][seg.a - 1], lastDirection(means[c], seg.a));
-          sampleChainInto(ch, phi, stride, len, rng.fork(c), start, states[c], seg.a);
-        }
-        const st = states[c];
-        const out = means[c];
-        for (let t = seg.a; t < seg.b; t++) out[t] = ch.means[st[t]];
-      }
+      if (!first)
+        for (let c = 0; c < N_STREAMS; c++)
+          init[c] = nearestState(sampler.means[c], means[c][seg.a - 1], lastDirection(means[c], seg.a));
+      sampler.sample(phi, stride, seg.a, len, rng, first ? null : init, states);
+    }
+    for (let c = 0; c < N_STREAMS; c++) {
+      const st = states[c];
+      const mu = sampler.means[c];
+      const out = means[c];
+      for (let t = seg.a; t < seg.b; t++) out[t] = mu[st[t]];
     }
     if (sway) {
       const chains = samplerChains(entry.sway![swayKind].chains);
@@ -228,7 +196,7 @@ export function synthesizeDetailed(
         for (let t = seg.a; t < seg.b; t++) sway.means[c][t] = ch.means[st[t]];
       }
     }
-    segments.push({ key: seg.key, model, start: seg.a, end: seg.b });
+    segments.push({ key: seg.key, model: used.id, start: seg.a, end: seg.b });
   }
   // Posture: each generator's mean posture, as steps at phone boundaries smoothed by the same moving
   // average that separated posture from shake in training (posture.ts), so it never jumps.

@@ -75,7 +75,7 @@ function fakeAccess(episodes: Episode[], perfect: ModelName | null): ModelAccess
       if (model === perfect) return ep.motion;
       // Models differ by frequency offset; the seed changes the phase and noise.
       const rng = new Rng(seed).fork(`${model}:${ep.id}`);
-      const f = { lhmm: 3, tplhmm: 4.2, ctplhmm: 4.4 }[model];
+      const f = ({ lhmm: 3, tplhmm: 4.2, ctplhmm: 4.4 } as Record<string, number>)[model];
       const m: Motion = {
         fps: FPS,
         streams: Array.from({ length: N_STREAMS }, (_, c) => {
