@@ -126,6 +126,15 @@ export class LiveSession {
     this.stream = null;
   }
 
+  /** Level of the last 150 ms of microphone, dB re full scale (-Infinity before any sound). */
+  level(): number {
+    const n = Math.min(this.sampleCount, Math.round(0.15 * this.ctx.sampleRate));
+    if (n === 0) return Number.NEGATIVE_INFINITY;
+    let ss = 0;
+    for (let i = this.sampleCount - n; i < this.sampleCount; i++) ss += this.samples[i] * this.samples[i];
+    return 10 * Math.log10(ss / n + 1e-12);
+  }
+
   /** Seconds of microphone captured so far. */
   get captured(): number {
     return this.sampleCount / this.ctx.sampleRate;

@@ -71,6 +71,7 @@ const ui = {
   upload: $<HTMLInputElement>('upload'),
   micRecord: $<HTMLButtonElement>('mic-record'),
   micLive: $<HTMLButtonElement>('mic-live'),
+  micLevel: $<HTMLMeterElement>('mic-level'),
   model: $<HTMLSelectElement>('model'),
   model2: $<HTMLSelectElement>('model2'),
   compare: $<HTMLInputElement>('compare'),
@@ -553,6 +554,7 @@ async function recordMic(seconds: number): Promise<void> {
 function setLiveButton(on: boolean): void {
   ui.micLive.setAttribute('aria-pressed', String(on));
   ui.micLive.textContent = on ? '■ Stop live' : 'Live';
+  ui.micLevel.hidden = !on;
 }
 
 async function toggleLive(): Promise<void> {
@@ -778,6 +780,8 @@ ui.avatarFacing.addEventListener('change', () => {
   showAvatar(view.avatarName ?? 'avatar');
 });
 ui.avatarReset.addEventListener('click', () => {
+  // The file box no longer holds what is shown (and the same file can be chosen again).
+  ui.avatar.value = '';
   view.setAvatar(null);
   ui.avatarFacing.disabled = true;
   ui.avatarNote.textContent = '';
@@ -813,6 +817,7 @@ view.stage.renderer.setAnimationLoop(() => {
   const dt = (now - lastFrame) / 1000;
   lastFrame = now;
   const t = live.running ? live.tick(player) : player.tick();
+  if (live.running) ui.micLevel.value = Math.max(-60, live.level());
   const playing = player.isPlaying && !greeting.active;
   if (ui.play.getAttribute('aria-pressed') !== String(playing)) setPlayButton(playing);
   // A paused, unchanged picture is not redrawn: software GL frames are expensive (see the bench).

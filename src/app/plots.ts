@@ -298,7 +298,7 @@ export class Plots {
       if (!p) return;
       const intensity = p.label === 'sil' ? '' : `, ${p.intensity} intensity`;
       tip.textContent = `${PHONE_NAMES[p.label]}${intensity} · ${p.start.toFixed(2)}–${p.end.toFixed(2)} s`;
-      tip.style.left = `${Math.min(Math.max(0, x - 60), u.over.clientWidth - 200)}px`;
+      tip.style.left = `${Math.max(0, Math.min(x - 60, u.over.clientWidth - 200))}px`;
     });
     u.over.addEventListener('pointerleave', () => {
       tip.hidden = true;

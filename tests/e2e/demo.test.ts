@@ -610,7 +610,9 @@ describe('demo page', () => {
     expect(names).toContain('h: h-like fricative');
     expect(names).toContain('sil: silence');
     await shot(page, '10-plots-zoomed');
-    await page.locator('section.plots').screenshot({ path: path.join(SCREENSHOTS, '10b-plots-zoomed-legend.png') });
+    await page
+      .locator('section.plots')
+      .screenshot({ path: path.join(SCREENSHOTS, '10b-plots-zoomed-legend.png') });
     await page.click('.plot-tools button[aria-label="Show the whole take"]');
     expect(await shown()).toEqual(full);
     const phoneOver = page.locator('.plot').last().locator('.u-over');
@@ -1186,11 +1188,19 @@ describe('microphone (Chromium fake capture)', () => {
       },
     );
     const jaws: number[] = [];
+    const levels: number[] = [];
     for (let i = 0; i < 12; i++) {
       jaws.push(await jawOpen(page));
+      levels.push(
+        await page.evaluate(() => (document.getElementById('mic-level') as HTMLMeterElement).value),
+      );
       await page.waitForTimeout(120);
     }
     await shot(page, '09-live-mic');
+    // The level meter shows the microphone (the loudest of the readings: the laugh has pauses).
+    expect(await page.isVisible('#mic-level')).toBe(true);
+    console.log(`live: mic level readings ${levels.map((l) => l.toFixed(0)).join(' ')} dBFS`);
+    expect(Math.max(...levels)).toBeGreaterThan(-55);
     // The jaw opens and closes with the laugh coming through the fake microphone.
     expect(Math.max(...jaws) - Math.min(...jaws)).toBeGreaterThan(0.05);
     expect(await page.textContent('#status')).toMatch(/Live/);
