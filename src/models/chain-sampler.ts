@@ -113,17 +113,19 @@ export function sampleChainInto(
   const { rowStart, target, W, D, constW } = f;
   out[a] = init ?? rng.categorical(f.pi);
   if (!W || !phi) {
+    let i = out[a];
     for (let t = 1; t < T; t++) {
-      const i = out[a + t - 1];
       const e0 = rowStart[i];
-      out[a + t] = target[e0 + categoricalIndex(rng.next(), constW, rowStart[i + 1] - e0, e0)];
+      i = target[e0 + categoricalIndex(rng.next(), constW, rowStart[i + 1] - e0, e0)];
+      out[a + t] = i;
     }
     return;
   }
   if (scratch.length < f.maxDeg) scratch = new Float64Array(f.maxDeg);
   const p = scratch;
+  // The current state lives in a local: the next row's loads depend on it, not on a store to `out`.
+  let i = out[a];
   for (let t = 1; t < T; t++) {
-    const i = out[a + t - 1];
     const e0 = rowStart[i];
     const K = rowStart[i + 1] - e0;
     const po = (a + t) * stride;
@@ -149,7 +151,8 @@ export function sampleChainInto(
       v1 += W[wo + 10] * f4;
       v1 += W[wo + 11] * f5;
       if (K === 2) {
-        out[a + t] = target[e0 + softmaxDraw2(v0, v1, rng.next())];
+        i = target[e0 + softmaxDraw2(v0, v1, rng.next())];
+        out[a + t] = i;
         continue;
       }
       let v2 = W[wo + 12];
@@ -158,7 +161,8 @@ export function sampleChainInto(
       v2 += W[wo + 15] * f3;
       v2 += W[wo + 16] * f4;
       v2 += W[wo + 17] * f5;
-      out[a + t] = target[e0 + softmaxDraw3(v0, v1, v2, rng.next())];
+      i = target[e0 + softmaxDraw3(v0, v1, v2, rng.next())];
+      out[a + t] = i;
       continue;
     }
     for (let k = 0; k < K; k++) {
@@ -167,6 +171,7 @@ export function sampleChainInto(
       for (let d = 1; d < D; d++) v += W[wo + d] * phi[po + d];
       p[k] = v;
     }
-    out[a + t] = target[e0 + softmaxDraw(p, K, rng.next())];
+    i = target[e0 + softmaxDraw(p, K, rng.next())];
+    out[a + t] = i;
   }
 }
