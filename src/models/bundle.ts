@@ -1,6 +1,7 @@
 /**
- * The model bundle: one versioned JSON file holding everything synthesis needs (23 generators x LHMM,
- * TPLHMM, CTPLHMM), validated on load by a zod schema plus structural checks, with errors that name the
+ * The model bundle: one versioned JSON file holding everything synthesis needs (23 generators, each with
+ * one model per registered model kind under the kind's id, models/kinds/), validated on load by a zod
+ * schema built from the registry plus the kinds' structural checks, with errors that name the
  * path inside the file, e.g. `generators["a:high"].tplhmm.chains[2].W[3][1]: expected number`.
  * Stored floats are rounded to 6 significant digits (roundBundle); rounding is idempotent, so a loaded
  * bundle saves back to the same text and synthesizes identically.
@@ -33,7 +34,7 @@ export const MODEL_TYPES = BUILTIN_MODEL_KINDS;
 export type ModelType = (typeof MODEL_TYPES)[number];
 
 export interface ModelLogLik {
-  /** Training log-likelihood summed over the 6 streams and all segments (ctplhmm: particle-filter estimate). */
+  /** Training log-likelihood summed over the 6 streams and all segments (ctplhmm: annealed importance sampling). */
   lhmm: number;
   tplhmm: number;
   ctplhmm: number | null;

@@ -85,8 +85,11 @@ export function registerModelKind<P>(kind: ModelKind<P>): ModelKind<P> {
   return kind;
 }
 
-/** Removes a kind registered by a test (the built-in kinds stay). */
+const BUILTIN = new Set(registry.keys());
+
+/** Removes a kind registered later (a test's); the built-in kinds stay. */
 export function unregisterModelKind(id: string): void {
+  if (BUILTIN.has(id)) throw new Error(`model kind '${id}' is built in`);
   registry.delete(id);
 }
 
