@@ -150,6 +150,7 @@ export function studyApiTarget(): FuzzTarget {
     else q.body = asText(mutateText(q.body ?? '{"consent":true}', rng));
     // What a request line can carry: no control characters or spaces (an HTTP parser refuses them
     // before the server sees the request), starting with "/".
+    // biome-ignore lint/suspicious/noControlCharactersInRegex: these are the characters a request line refuses
     q.url = q.url.replace(/[\x00-\x20\x7f]/g, '');
     if (!q.url.startsWith('/')) q.url = `/${q.url}`;
     // inject parses the path as a WHATWG URL, which reads a leading "//" or "/\" as a host (a request

@@ -606,9 +606,13 @@ describe('study API: paths, quotas and error bodies', () => {
     // Unknown routes and undecodable paths get the same error body as every other rejection.
     const unknown = await req(app, 'GET', '/api/nothing-here');
     expect([unknown.status, unknown.json.error, unknown.json.field]).toEqual([404, 'Not Found', 'path']);
-    const escape = await req(app, 'GET', '/api/%zz');
-    expect([escape.status, escape.json.error, escape.json.field]).toEqual([400, 'Bad Request', 'path']);
-    expect(typeof escape.json.expected).toBe('string');
+    const badEscape = await req(app, 'GET', '/api/%zz');
+    expect([badEscape.status, badEscape.json.error, badEscape.json.field]).toEqual([
+      400,
+      'Bad Request',
+      'path',
+    ]);
+    expect(typeof badEscape.json.expected).toBe('string');
   });
 });
 
