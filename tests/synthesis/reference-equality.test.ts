@@ -229,7 +229,8 @@ function refSynthesize(
     for (let c = 0; c < N_STREAMS; c++)
       for (let t = 0; t < len; t++) {
         states[c][a0 + t] = paths[c][t];
-        means[c][a0 + t] = chains[c].means[paths[c][t]];
+        // Frame a - 1 (carried) keeps the previous generator's mean: that generator emitted it.
+        if (a0 + t >= seg.a) means[c][a0 + t] = chains[c].means[paths[c][t]];
       }
     if (sway) {
       const sk = model === 'lhmm' ? 'lhmm' : 'tplhmm';
@@ -246,7 +247,7 @@ function refSynthesize(
         );
         for (let t = 0; t < len; t++) {
           swayStates[c][a0 + t] = path[t];
-          sway[c][a0 + t] = sch[c].means[path[t]];
+          if (a0 + t >= seg.a) sway[c][a0 + t] = sch[c].means[path[t]];
         }
       }
     }
