@@ -1,7 +1,8 @@
 /**
  * The "Make it laugh" panel in the built page (headless Chromium): pressing Laugh plays a planned laugh,
  * its sound is not silent at the player's output and the character moves with the motion synthesized
- * from the plan; the same seed gives the bit-identical sound Node renders from the shipped planner.
+ * from the plan; the same seed gives the laugh Node plans and renders from the shipped planner (equal up
+ * to the engines' rounding of Math functions).
  */
 import fs from 'node:fs';
 import path from 'node:path';
@@ -10,7 +11,6 @@ import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import { planLaugh } from '../../src/planner/plan-laugh.ts';
 import { parsePlannerModel } from '../../src/planner/planner-model.ts';
 import { renderLaughAudio } from '../../src/planner/render-laugh-audio.ts';
-import { bitsDigest } from '../synthesis/bits-digest.ts';
 import {
   buildAndServe,
   CHROMIUM,
@@ -56,99 +56,147 @@ describe.skipIf(!fs.existsSync(CHROMIUM) || !fs.existsSync(PLANNER))('Make it la
       e.dispatchEvent(new Event('input'));
     });
     await page.fill('#ml-seed', '7');
-    // Tap the player's output before the laugh starts.
-    await page.evaluate(() => {
-      const d = (globalThis as unknown as { laughDemo: { player: { ctx: AudioContext; output: AudioNode } } })
-        .laughDemo;
-      const an = d.player.ctx.createAnalyser();
-      an.fftSize = 2048;
-      d.player.output.connect(an);
-      (globalThis as unknown as { tap: AnalyserNode }).tap = an;
+    // The player's output level is measured on the audio thread (an AudioWorklet tap), the first
+    // figure's head and torso in the page while the planned laugh plays: reading them one evaluate at
+    // a time would lag behind on a loaded machine.
+    await page.evaluate(async () => {
+      type Q = { x: number; y: number; z: number; w: number };
+      const g = globalThis as unknown as {
+        level: { max: number; loud: number };
+        rec: { t: number; q: number[] }[];
+        laughDemo: {
+          analysis: { phonesSource: string } | null;
+          player: { ctx: AudioContext; output: AudioNode; appliedTime: number; isPlaying: boolean };
+          view: { rigs(): { bones: Record<string, { bone: { quaternion: Q } }> }[] };
+        };
+      };
+      const d = g.laughDemo;
+      const code = `registerProcessor('tap', class extends AudioWorkletProcessor {
+        constructor() { super(); this.max = 0; this.loud = 0; this.n = 0; }
+        process(inputs) {
+          const x = inputs[0] && inputs[0][0];
+          if (x) {
+            let s = 0;
+            for (let i = 0; i < x.length; i++) s += x[i] * x[i];
+            const rms = Math.sqrt(s / x.length);
+            if (rms > this.max) this.max = rms;
+            if (rms > 1e-3) this.loud++;
+          }
+          if (++this.n % 32 === 0) this.port.postMessage({ max: this.max, loud: this.loud });
+          return true;
+        }
+      });`;
+      await d.player.ctx.audioWorklet.addModule(
+        URL.createObjectURL(new Blob([code], { type: 'text/javascript' })),
+      );
+      const tap = new AudioWorkletNode(d.player.ctx, 'tap');
+      g.level = { max: 0, loud: 0 };
+      tap.port.onmessage = (e) => {
+        g.level = e.data;
+      };
+      d.player.output.connect(tap);
+      g.rec = [];
+      const sample = () => {
+        if (d.analysis?.phonesSource === 'planned' && d.player.isPlaying) {
+          const bones = d.view.rigs()[0].bones;
+          const h = bones.head.bone.quaternion;
+          const t = bones.torso.bone.quaternion;
+          g.rec.push({ t: d.player.appliedTime, q: [h.x, h.y, h.z, t.x, t.y, t.z] });
+        }
+        requestAnimationFrame(sample);
+      };
+      requestAnimationFrame(sample);
     });
     const before = await canvasThumb(page);
     await page.click('#ml-laugh');
+    const planned = () =>
+      (
+        globalThis as unknown as {
+          laughDemo: {
+            analysis: { phonesSource: string } | null;
+            player: { isPlaying: boolean; time: number };
+          };
+        }
+      ).laughDemo;
     await page.waitForFunction(
-      () => {
-        const d = (
-          globalThis as unknown as {
-            laughDemo: {
-              analysis: { phonesSource: string } | null;
-              player: { isPlaying: boolean; time: number };
-            };
-          }
-        ).laughDemo;
-        return d.analysis?.phonesSource === 'planned' && d.player.isPlaying && d.player.time > 0.3;
-      },
+      `(${planned.toString()})().analysis?.phonesSource === 'planned' && (${planned.toString()})().player.time > 1`,
       null,
       { timeout: 60_000 },
     );
-    // The output's level and the first figure's head and torso while the laugh plays.
-    const frames: { rms: number; t: number; head: number[] }[] = [];
-    for (let i = 0; i < 10; i++) {
-      await page.waitForTimeout(120);
-      frames.push(
-        await page.evaluate(() => {
-          const g = globalThis as unknown as {
-            tap: AnalyserNode;
-            laughDemo: {
-              player: { appliedTime: number };
-              view: {
-                rigs(): {
-                  bones: Record<
-                    string,
-                    { bone: { quaternion: { x: number; y: number; z: number; w: number } } }
-                  >;
-                }[];
-              };
-            };
-          };
-          const buf = new Float32Array(g.tap.fftSize);
-          g.tap.getFloatTimeDomainData(buf);
-          const rms = Math.sqrt(buf.reduce((a, v) => a + v * v, 0) / buf.length);
-          const rig = g.laughDemo.view.rigs()[0];
-          const q = (n: string) => rig.bones[n].bone.quaternion;
-          return {
-            rms,
-            t: g.laughDemo.player.appliedTime,
-            head: [q('head').x, q('head').y, q('torso').x, q('torso').z],
-          };
-        }),
-      );
-    }
     const during = await canvasThumb(page);
     await shot(page, 'make-laugh-playing');
-    expect(Math.max(...frames.map((f) => f.rms))).toBeGreaterThan(1e-3);
+    await page.waitForFunction(
+      `(${planned.toString()})().player.time > 2.3 || !(${planned.toString()})().player.isPlaying`,
+      null,
+      { timeout: 60_000 },
+    );
+    await page.waitForTimeout(300);
+    const { level, rec } = await page.evaluate(() => {
+      const g = globalThis as unknown as {
+        level: { max: number; loud: number };
+        rec: { t: number; q: number[] }[];
+      };
+      return { level: g.level, rec: g.rec };
+    });
+    // Sound: 128-sample blocks above -60 dBFS rms, for a tenth of a second at least.
+    expect(level.max).toBeGreaterThan(1e-2);
+    expect(level.loud).toBeGreaterThan(35);
+    expect(rec.length).toBeGreaterThan(2);
     let moved = 0;
-    for (let i = 1; i < frames.length; i++)
-      moved = Math.max(moved, ...frames[i].head.map((v, k) => Math.abs(v - frames[i - 1].head[k])));
+    for (const a of rec)
+      for (const b of rec) moved = Math.max(moved, ...a.q.map((v, k) => Math.abs(v - b.q[k])));
     expect(moved).toBeGreaterThan(1e-3);
     expect(thumbDiff(before, during).changed).toBeGreaterThan(0.002);
-    expect(frames[frames.length - 1].t).toBeGreaterThan(frames[0].t);
     const take = await page.evaluate(() => {
+      type Seg = { label: string; intensity: string | null; start: number; end: number };
       const d = (
         globalThis as unknown as {
           laughDemo: {
             takes: { model: string; seed: number; motion: { streams: Float64Array[] } }[];
-            makeLaugh: { last: { audio: { channels: Float32Array[] }; phones: unknown[] } };
+            makeLaugh: {
+              last: {
+                audio: { channels: Float32Array[] };
+                phones: Seg[];
+                features: { pitchHz: Float64Array; energyDb: Float64Array };
+              };
+            };
           };
         }
       ).laughDemo;
+      const last = d.makeLaugh.last;
       return {
         model: d.takes[0].model,
         seed: d.takes[0].seed,
         frames: d.takes[0].motion.streams[0].length,
-        samples: Array.from(d.makeLaugh.last.audio.channels[0]),
-        phones: d.makeLaugh.last.phones.length,
+        samples: Array.from(last.audio.channels[0]),
+        phones: last.phones,
+        pitchHz: Array.from(last.features.pitchHz),
+        energyDb: Array.from(last.features.energyDb),
       };
     });
     expect(take).toMatchObject({ model: 'ctplhmm', seed: 7, frames: Math.round(2.5 * 125) });
     expect(await page.textContent('#status')).toContain('planned');
-    // Deterministic for a seed in Node and in the browser alike: the same samples.
+    // The same laugh for a seed in Node and in the browser: the same phones and intensity labels, and
+    // times, contours and samples equal up to the last bits of Math.exp/log/cos, which Chromium and
+    // Node round differently for about one argument in ten.
     const planner = parsePlannerModel(fs.readFileSync(PLANNER, 'utf8'), PLANNER);
     const plan = planLaugh(planner, { duration: 2.5, intensity: 0.8, seed: 7, pitchHz: 255 });
     const node = renderLaughAudio(plan, { voice: 'default', seed: 7 }).audio.channels[0];
-    expect(take.phones).toBe(plan.phones.length);
-    expect(bitsDigest([Float64Array.from(take.samples)])).toBe(bitsDigest([Float64Array.from(node)]));
+    expect(take.phones.map((p) => `${p.label}:${p.intensity}`)).toEqual(
+      plan.phones.map((p) => `${p.label}:${p.intensity}`),
+    );
+    take.phones.forEach((p, i) => {
+      expect(Math.abs(p.start - plan.phones[i].start)).toBeLessThan(1e-9);
+      expect(Math.abs(p.end - plan.phones[i].end)).toBeLessThan(1e-9);
+    });
+    for (let k = 0; k < plan.features.pitchHz.length; k++) {
+      expect(Math.abs(take.pitchHz[k] - plan.features.pitchHz[k])).toBeLessThan(1e-6);
+      expect(Math.abs(take.energyDb[k] - plan.features.energyDb[k])).toBeLessThan(1e-6);
+    }
+    expect(take.samples.length).toBe(node.length);
+    let maxDiff = 0;
+    for (let i = 0; i < node.length; i++) maxDiff = Math.max(maxDiff, Math.abs(take.samples[i] - node[i]));
+    expect(maxDiff).toBeLessThan(1e-5);
     expect(errors).toEqual([]);
   });
 });
