@@ -306,7 +306,7 @@ async function main(): Promise<void> {
     }
     if (nRound > 0) {
       const sub = plans.slice(0, nRound);
-      const rt = await roundTrip(model, sub, values.phones || null, 3);
+      const rt = await roundTrip(model, sub, values.phones || null, 2);
       const raw = await roundTrip(model, sub, null, 0);
       entry.roundTrip = rt;
       entry.roundTripUncalibrated = raw;

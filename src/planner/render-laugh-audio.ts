@@ -6,8 +6,9 @@
  * level differences between sound classes and its spectra make the measured energy differ from the
  * plan by some dB, so the rendering is then calibrated against the plan: Praat's intensity of the
  * output (the same measure extractFeatures uses) is compared with the planned energy frame by frame
- * and the difference applied as a smooth gain, a few times (the 64 ms analysis window spreads each
- * correction, so one pass does not settle it).
+ * and the difference applied as a smooth gain, twice (the 64 ms analysis window spreads each correction,
+ * so one pass does not settle it: median error 0.08 dB after one pass, 0.05 after two, 0.03 after three,
+ * each pass about 4 ms of CPU for 5 s at 44.1 kHz).
  */
 import { dbToGrid } from '../analysis/features.ts';
 import { praatIntensity } from '../analysis/praat-intensity.ts';
@@ -25,7 +26,7 @@ export interface RenderLaughOptions {
   voice?: string | Voice;
   /** Default: the plan's seed. */
   seed?: number;
-  /** Calibration passes against the planned energy (default 3; 0 = the voice's own levels). */
+  /** Calibration passes against the planned energy (default 2; 0 = the voice's own levels). */
   calibrationPasses?: number;
 }
 
@@ -108,7 +109,7 @@ export function renderLaughAudio(plan: LaughPlan, options: RenderLaughOptions = 
   const rendered = renderVoice(planToScore(plan), voice, rng);
   const fs = rendered.sampleRate;
   const x = rendered.samples;
-  const passes = options.calibrationPasses ?? 3;
+  const passes = options.calibrationPasses ?? 2;
   const target = plan.features.energyDb;
   const fps = plan.features.fps;
   const n = target.length;
