@@ -148,6 +148,18 @@ const greeting = new Greeting(
 let status: PipelineStatus | null = null;
 let source: Source | null = null;
 let analysis: AnalysisResult | null = null;
+/** The sound the page greeted with (played before the models were loaded). */
+let greetedSource: Source | null = null;
+let statusPromise: Promise<void> | null = null;
+/** Loads the models once (the worker's status), with the busy indicator. */
+function loadStatus(): Promise<void> {
+  statusPromise ??= busy('loading the models', () => client.status()).then((s) => {
+    if (!status) status = s;
+    performance.mark('laugh:status');
+    applyStatus();
+  });
+  return statusPromise;
+}
 /** How much of the loaded sound looks like laughter (src/analysis/laughter-check.ts). */
 let laughCheck: LaughterCheck | null = null;
 let takes: DemoTake[] = [];
@@ -382,6 +394,8 @@ function showExpressiveness(): void {
 
 async function makeTakes(): Promise<void> {
   if (!analysis || !source) return;
+  // Only the greeting plays before the models are loaded; anything the visitor chose waits for them.
+  if (!status && source !== greetedSource) await loadStatus();
   const seed = seedValue();
   const choices: Choice[] = [ui.model.value as Choice];
   if (ui.compare.checked && !ui.model2.selectedOptions[0]?.disabled) choices.push(ui.model2.value as Choice);
@@ -487,6 +501,7 @@ async function loadSample(info: SampleInfo, greet = false): Promise<void> {
   if (greet && recorded) {
     // The greeting needs neither the worker nor a model: the recorded motion, a face from the phones.
     source = src;
+    greetedSource = src;
     const face = synthesizeFace(phones, { seed: 1, duration: buffer.duration });
     takes = [
       {
@@ -870,10 +885,9 @@ async function start(): Promise<void> {
   );
   // Greet first: the sample's recorded motion needs no model, so it plays while the models load.
   if (samples[0]) await loadSample(samples[0], true);
-  status = await busy('loading the models', () => client.status());
-  performance.mark('laugh:status');
-  applyStatus();
-  if (source) await makeTakes();
+  await loadStatus();
+  // The models' take replaces the greeting's, unless the visitor has chosen another sound meanwhile.
+  if (source && source === greetedSource) await makeTakes();
 }
 
 const makeLaugh = mountMakeLaughPanel($('make-laugh'), {
