@@ -103,6 +103,7 @@ describe('the tarball', () => {
         'models/default.json',
         'models/phones.json',
         'models/phones.onnx',
+        'models/planner.json',
         'package.json',
       ].sort(),
     );
