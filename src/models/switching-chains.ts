@@ -117,7 +117,13 @@ function groupEmissions(
 
 function prepare(chain: LoopChain, seqs: readonly SwitchingSequence[], gains: readonly number[]): Prepared {
   const topo = compileTopology(chain.succ);
-  return { topo, scaled: groupEmissions(gains.map((g) => scaledEmissionParams(chain, g)), seqs) };
+  return {
+    topo,
+    scaled: groupEmissions(
+      gains.map((g) => scaledEmissionParams(chain, g)),
+      seqs,
+    ),
+  };
 }
 
 /** Sufficient statistics of the gain M-step, per group: A = sum gamma y^2/sd^2, B = sum gamma mu y/sd^2, n. */
@@ -127,12 +133,7 @@ interface GainStats {
   n: Float64Array;
 }
 
-function addGainStats(
-  stats: GainStats,
-  chain: LoopChain,
-  seq: SwitchingSequence,
-  gamma: Float64Array,
-): void {
+function addGainStats(stats: GainStats, chain: LoopChain, seq: SwitchingSequence, gamma: Float64Array): void {
   const N = chain.nStates;
   const inv2 = chain.sds.map((d) => 1 / (d * d));
   for (let t = 0; t < seq.y.length; t++) {

@@ -67,8 +67,11 @@ describe('switching loop chains (state carried across generators)', () => {
       }
   });
 
-  it('learns each generator\'s gain on the shared emissions: a group whose motion is 3x larger gets a 3x gain', () => {
-    const scaled = seqs.map((s) => ({ ...s, y: Float64Array.from(s.y, (v, t) => (s.group[t] === 1 ? 3 * v : v)) }));
+  it("learns each generator's gain on the shared emissions: a group whose motion is 3x larger gets a 3x gain", () => {
+    const scaled = seqs.map((s) => ({
+      ...s,
+      y: Float64Array.from(s.y, (v, t) => (s.group[t] === 1 ? 3 * v : v)),
+    }));
     const fit = trainSwitchingLhmm(TEMPLATE, scaled, 2, { maxIter: 30, gainPrior: 0 });
     expect(fit.gains[1] / fit.gains[0]).toBeGreaterThan(2.7);
     expect(fit.gains[1] / fit.gains[0]).toBeLessThan(3.3);
@@ -80,7 +83,11 @@ describe('switching loop chains (state carried across generators)', () => {
     const fixed = trainSwitchingLhmm(TEMPLATE, scaled, 2, { maxIter: 30, gains: false });
     expect(fixed.gains).toEqual([1, 1]);
     expect(switchingLogLik(chains, null, scaled)).toBeGreaterThan(
-      switchingLogLik([0, 1].map((g) => lhmmOfGroup(fixed, g)), null, scaled),
+      switchingLogLik(
+        [0, 1].map((g) => lhmmOfGroup(fixed, g)),
+        null,
+        scaled,
+      ),
     );
   });
 

@@ -53,7 +53,6 @@ export function httpCall(base: string, simulatorToken?: string): Call {
   };
 }
 
-
 export async function simulateParticipants(
   m: StudyManifest,
   call: Call,
