@@ -27,6 +27,18 @@ const NEEDS_ROOT: readonly FaultKind[] = ['disk-full', 'read-only', 'immutable-d
 
 const sh = (cmd: string, ...args: string[]) => execFileSync(cmd, args, { stdio: 'pipe' });
 
+/** Unmounts `dir` until it is no mount point (a bind mount can be stacked twice under shared propagation). */
+function unmountAll(dir: string): void {
+  for (let i = 0; i < 8; i++) {
+    try {
+      sh('mountpoint', '-q', dir);
+    } catch {
+      return;
+    }
+    sh('umount', '-l', dir);
+  }
+}
+
 let support: Record<FaultKind, true | string> | null = null;
 /** Per kind: true, or why it cannot run on this machine. */
 export function faultSupport(): Record<FaultKind, true | string> {
@@ -158,7 +170,7 @@ export async function faultRun(
             faultOn = true;
           } else if (faultOn && refusals >= 12) {
             faultOn = false;
-            sh('umount', '-l', dir);
+            unmountAll(dir);
             mounted.pop();
           }
           break;
@@ -181,7 +193,7 @@ export async function faultRun(
     if (kind === 'immutable-db') sh('chattr', '-i', files.db);
     if (kind === 'disk-full') sh('mount', '-o', 'remount,size=64m', dir);
     if (kind === 'read-only' && faultOn) {
-      sh('umount', '-l', dir);
+      unmountAll(dir);
       mounted.pop();
     }
     if (server) {
@@ -212,7 +224,7 @@ export async function faultRun(
     }
     for (const m of mounted.reverse())
       try {
-        sh('umount', '-l', m);
+        unmountAll(m);
       } catch {
         // already unmounted
       }
