@@ -235,6 +235,10 @@ function showLaughCheck(): void {
     ui.alertText.textContent = text;
     ui.alert.hidden = false;
     ui.alert.classList.add('warn');
+  } else if (!doubtful && ui.alert.classList.contains('warn')) {
+    // The warning was about the previous sound; an error (no 'warn') stays until superseded.
+    ui.alert.hidden = true;
+    ui.alert.classList.remove('warn');
   }
 }
 
