@@ -20,6 +20,7 @@ import {
   withVoice,
 } from '../../voice/voice.ts';
 import type { SubjectStyle, VoiceStyle } from './subjects.ts';
+import { styleSource } from './voice-synth.ts';
 
 type Range = [number, number];
 
@@ -189,20 +190,9 @@ export function drawMember(family: VoiceFamily, base: VoiceStyle, rng: Rng): Fam
   const asp = u(family.aspirationDb);
   const sampleRate = family.sampleRates[rng.int(family.sampleRates.length)];
   const d = DEFAULT_VOICE;
-  const spread = style.f0LoudnessSemitones / 2 + 2 * style.f0BoutSdSemitones;
   const voice = withVoice(d, {
     name: `${family.id} member`,
-    pitch: {
-      lowHz: style.f0MedianHz * 2 ** (-spread / 12),
-      medianHz: style.f0MedianHz,
-      highHz: style.f0MedianHz * 2 ** (spread / 12),
-    },
-    source: {
-      openQuotient: style.openQuotient,
-      jitter: style.jitter,
-      shimmer: style.shimmer,
-      breathiness: style.breathiness,
-    },
+    ...styleSource(style),
     tract: { formantScale, formants, fricativeBandwidthScale: rng.uniform(1.4, 2.4) },
     levels: {
       aspirationDb: d.levels.aspirationDb + asp,

@@ -60,16 +60,11 @@ export const DEFAULT_SYNTH: SynthParams = {
   upperFormants: [3400, 4200, 250, 300],
 };
 
-/** The simulator's voice: its synthesis settings and a subject's source, as a library Voice. */
-export function simulatorVoice(
-  style: VoiceStyle,
-  params: SynthParams = DEFAULT_SYNTH,
-  name = 'simulated',
-): Voice {
+/** A subject style's pitch range and glottal source, as the parts of a library Voice. */
+export function styleSource(style: VoiceStyle): Pick<Voice, 'pitch' | 'source'> {
   // The planned F0 spans about +-(loudness rise / 2 + 2 bout sd) semitones around the median.
   const spread = style.f0LoudnessSemitones / 2 + 2 * style.f0BoutSdSemitones;
-  return withVoice(DEFAULT_VOICE, {
-    name,
+  return {
     pitch: {
       lowHz: style.f0MedianHz * 2 ** (-spread / 12),
       medianHz: style.f0MedianHz,
@@ -81,6 +76,18 @@ export function simulatorVoice(
       shimmer: style.shimmer,
       breathiness: style.breathiness,
     },
+  };
+}
+
+/** The simulator's voice: its synthesis settings and a subject's source, as a library Voice. */
+export function simulatorVoice(
+  style: VoiceStyle,
+  params: SynthParams = DEFAULT_SYNTH,
+  name = 'simulated',
+): Voice {
+  return withVoice(DEFAULT_VOICE, {
+    name,
+    ...styleSource(style),
     tract: {
       formantScale: style.formantScale,
       formants: params.formants,
