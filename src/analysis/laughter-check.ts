@@ -1,4 +1,5 @@
 import type { AudioFeatures } from '../core/types.ts';
+import { centredMovingAverage } from './moving-average.ts';
 
 /**
  * Does this sound look like laughter? A small detector on the features every consumer already has
@@ -85,18 +86,10 @@ function percentile(a: Float64Array, p: number): number {
   return s[Math.min(s.length - 1, Math.max(0, Math.round(p * (s.length - 1))))];
 }
 
-/** Level minus its centred moving average over `half` frames each side (prefix sums). */
+/** Level minus its centred moving average over `half` frames each side. */
 function highPass(x: Float64Array, half: number): Float64Array {
-  const n = x.length;
-  const prefix = new Float64Array(n + 1);
-  for (let i = 0; i < n; i++) prefix[i + 1] = prefix[i] + x[i];
-  const out = new Float64Array(n);
-  for (let i = 0; i < n; i++) {
-    const a = Math.max(0, i - half);
-    const b = Math.min(n, i + half + 1);
-    out[i] = x[i] - (prefix[b] - prefix[a]) / (b - a);
-  }
-  return out;
+  const trend = centredMovingAverage(x, half);
+  return Float64Array.from(x, (v, i) => v - trend[i]);
 }
 
 /** Peak normalized autocorrelation of x[a..b) over lags [l0, l1]. */

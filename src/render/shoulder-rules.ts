@@ -1,4 +1,5 @@
 import type { Motion } from '../core/types.ts';
+import { centredMovingAverage } from '../analysis/moving-average.ts';
 
 /**
  * Shoulders and arms by rule (after Ding et al. 2017, who drive the shoulders from the torso and the
@@ -149,19 +150,6 @@ export function bandPass(x: Float64Array, fps: number, lo: number, hi: number): 
   return biquadZeroPhase(biquadZeroPhase(x, fps, lo, 'high'), fps, hi, 'low');
 }
 
-function movingAverage(x: Float64Array, half: number): Float64Array {
-  const n = x.length;
-  const prefix = new Float64Array(n + 1);
-  for (let i = 0; i < n; i++) prefix[i + 1] = prefix[i] + x[i];
-  const out = new Float64Array(n);
-  for (let i = 0; i < n; i++) {
-    const a = Math.max(0, i - half);
-    const b = Math.min(n, i + half + 1);
-    out[i] = (prefix[b] - prefix[a]) / (b - a);
-  }
-  return out;
-}
-
 /** Trailing moving average (the last `len` frames): "was it loud a moment ago". */
 function trailingAverage(x: Float64Array, len: number): Float64Array {
   const out = new Float64Array(x.length);
@@ -241,7 +229,7 @@ export function shoulderArmMotion(
   const [lo, hi] = o.pulseBand;
   const torsoPitch = motion.streams[3];
   const torsoShake = bandPass(torsoPitch, fps, lo, hi);
-  const trend = movingAverage(torsoPitch, Math.max(1, Math.round(0.3 * fps)));
+  const trend = centredMovingAverage(torsoPitch, Math.max(1, Math.round(0.3 * fps)));
   const pulse = new Float64Array(n);
   const inhale = new Float64Array(n);
   if (energy && energy.energyDb.length > 0) {
@@ -249,11 +237,11 @@ export function shoulderArmMotion(
     const band = bandPass(level, fps, lo, hi);
     for (let i = 0; i < n; i++) pulse[i] = Math.max(0, band[i]);
     // Inhaling: quiet now (0.1 s) while the last 1.2 s were loud.
-    const now = movingAverage(level, Math.max(1, Math.round(0.05 * fps)));
+    const now = centredMovingAverage(level, Math.max(1, Math.round(0.05 * fps)));
     const before = trailingAverage(level, Math.max(1, Math.round(1.2 * fps)));
     const raw = new Float64Array(n);
     for (let i = 0; i < n; i++) raw[i] = Math.max(0, before[i] - now[i]) * 2;
-    const smooth = movingAverage(raw, Math.max(1, Math.round(0.12 * fps)));
+    const smooth = centredMovingAverage(raw, Math.max(1, Math.round(0.12 * fps)));
     for (let i = 0; i < n; i++) inhale[i] = Math.min(1, smooth[i]);
   }
   const hunch = new Float64Array(n);
