@@ -6,27 +6,9 @@ import { generateEpisode } from '../../src/corpus/simulator/generate.ts';
 import { defaultParams, mergeParams } from '../../src/corpus/simulator/params.ts';
 import { Rng } from '../../src/core/prng.ts';
 import type { AudioData } from '../../src/core/types.ts';
+import { pinkNoise } from './signals.ts';
 
 const REAL = '../shared/real-laughs';
-
-/** Pink noise (Paul Kellett's refined filter on seeded white noise). */
-function pinkNoise(seconds: number, sampleRate: number, seed: number): AudioData {
-  const r = new Rng(seed);
-  const x = new Float32Array(Math.round(seconds * sampleRate));
-  let [b0, b1, b2, b3, b4, b5, b6] = [0, 0, 0, 0, 0, 0, 0];
-  for (let i = 0; i < x.length; i++) {
-    const w = r.next() * 2 - 1;
-    b0 = 0.99886 * b0 + w * 0.0555179;
-    b1 = 0.99332 * b1 + w * 0.0750759;
-    b2 = 0.969 * b2 + w * 0.153852;
-    b3 = 0.8665 * b3 + w * 0.3104856;
-    b4 = 0.55 * b4 + w * 0.5329522;
-    b5 = -0.7616 * b5 - w * 0.016898;
-    x[i] = 0.05 * (b0 + b1 + b2 + b3 + b4 + b5 + b6 + w * 0.5362);
-    b6 = w * 0.115926;
-  }
-  return { sampleRate, channels: [x] };
-}
 
 const tone = (seconds: number, sampleRate: number, am = 0): AudioData => ({
   sampleRate,

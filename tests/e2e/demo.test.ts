@@ -10,6 +10,7 @@ import { bvhToMotion, parseBvh } from '../../src/formats/bvh.ts';
 import { readLaughTextGrid } from '../../src/formats/laugh-textgrid.ts';
 import { encodeWav } from '../../src/formats/wav.ts';
 import { serializeBundle } from '../../src/models/bundle.ts';
+import { pinkNoise } from '../analysis/signals.ts';
 import { smallBundle } from '../models/bundle-fixture.ts';
 import {
   buildAndServe,
@@ -908,22 +909,7 @@ describe('demo page', () => {
 
   it('flags pink noise before animating it: the laughter check says it is noise, over the stage', async () => {
     const rate = 16000;
-    const x = new Float32Array(12 * rate);
-    // Pink noise (Paul Kellett's filter) on a seeded LCG.
-    let seed = 7;
-    let [b0, b1, b2, b3, b4, b5, b6] = [0, 0, 0, 0, 0, 0, 0];
-    for (let i = 0; i < x.length; i++) {
-      seed = (seed * 1664525 + 1013904223) >>> 0;
-      const w = seed / 2 ** 31 - 1;
-      b0 = 0.99886 * b0 + w * 0.0555179;
-      b1 = 0.99332 * b1 + w * 0.0750759;
-      b2 = 0.969 * b2 + w * 0.153852;
-      b3 = 0.8665 * b3 + w * 0.3104856;
-      b4 = 0.55 * b4 + w * 0.5329522;
-      b5 = -0.7616 * b5 - w * 0.016898;
-      x[i] = 0.05 * (b0 + b1 + b2 + b3 + b4 + b5 + b6 + w * 0.5362);
-      b6 = w * 0.115926;
-    }
+    const [x] = pinkNoise(12, rate, 7).channels;
     const file = path.join(tmp, 'pink-noise.wav');
     fs.writeFileSync(file, encodeWav({ sampleRate: rate, channels: [x] }, { bitDepth: 16 }));
     await page.evaluate(() => window.scrollTo(0, 0));
