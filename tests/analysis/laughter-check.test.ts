@@ -4,7 +4,6 @@ import { checkLaughter, describeLaughterCheck } from '../../src/analysis/laughte
 import { readAudioFile } from '../../src/analysis/node/read-audio-file.ts';
 import { generateEpisode } from '../../src/corpus/simulator/generate.ts';
 import { defaultParams, mergeParams } from '../../src/corpus/simulator/params.ts';
-import { Rng } from '../../src/core/prng.ts';
 import type { AudioData } from '../../src/core/types.ts';
 import { pinkNoise } from './signals.ts';
 
