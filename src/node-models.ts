@@ -4,11 +4,12 @@
  */
 import { readFile } from 'node:fs/promises';
 import { fileURLToPath } from 'node:url';
-import { type Bundle, parseBundle } from './models/bundle.ts';
+import { warnIfStale } from './analysis/analysis-record.ts';
+import { type Bundle, type BundleLoadOptions, parseBundle } from './models/bundle.ts';
 import { type PlannerModel, parsePlannerModel } from './planner/planner-model.ts';
 import type { OrtModule } from './transcription/classifier.ts';
 import { loadPhoneModelFile } from './transcription/load-model-file.ts';
-import type { PhoneModel } from './transcription/phone-model.ts';
+import type { PhoneModel, PhoneModelLoadOptions } from './transcription/phone-model.ts';
 
 /** Absolute paths of the shipped model files. */
 export const DEFAULT_MODEL_FILES = {
@@ -18,9 +19,15 @@ export const DEFAULT_MODEL_FILES = {
   planner: fileURLToPath(new URL('../models/planner.json', import.meta.url)),
 } as const;
 
-/** Reads and validates a bundle file (default: the shipped models/default.json). */
-export async function loadBundleFile(file: string = DEFAULT_MODEL_FILES.bundle): Promise<Bundle> {
-  return parseBundle(await readFile(file, 'utf8'), file);
+/**
+ * Reads and validates a bundle file (default: the shipped models/default.json). Analysis settings that
+ * differ from this code's are printed as a warning unless `onWarning` is given.
+ */
+export async function loadBundleFile(
+  file: string = DEFAULT_MODEL_FILES.bundle,
+  options: BundleLoadOptions = {},
+): Promise<Bundle> {
+  return parseBundle(await readFile(file, 'utf8'), file, { onWarning: options.onWarning ?? warnIfStale });
 }
 
 /** The shipped model bundle (23 generators x LHMM, TPLHMM, CTPLHMM). */
@@ -32,7 +39,9 @@ export function loadDefaultBundle(): Promise<Bundle> {
  * The shipped pseudo-phoneme recognizer (models/phones.onnx + phones.json). Release it with
  * `model.classifier.release()` when done.
  */
-export function loadDefaultPhoneModel(options: { ort?: OrtModule } = {}): Promise<PhoneModel> {
+export function loadDefaultPhoneModel(
+  options: { ort?: OrtModule } & PhoneModelLoadOptions = {},
+): Promise<PhoneModel> {
   return loadPhoneModelFile(DEFAULT_MODEL_FILES.phones, options);
 }
 

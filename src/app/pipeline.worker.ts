@@ -4,11 +4,18 @@
  * transcription (src/transcription, onnxruntime-web loaded on first use), motion synthesis with
  * the bundled models (src/synthesis) and the face track (src/face).
  */
+import {
+  type AnalysisCheck,
+  type AnalysisRecord,
+  checkAnalysisRecord,
+  warnIfStale,
+} from '../analysis/analysis-record.ts';
 import { extractFeatures } from '../analysis/features.ts';
 import type { AudioData, AudioFeatures, PhoneSegment } from '../core/types.ts';
 import { synthesizeFace } from '../face/synthesize-face.ts';
 import { type Bundle, MODEL_TYPES, parseBundle } from '../models/bundle.ts';
 import { synthesize } from '../synthesis/synthesize.ts';
+import { phoneAnalysisRecord } from '../transcription/frame-features.ts';
 import type { PhoneModel } from '../transcription/phone-model.ts';
 import { bundleUrls, phoneModelUrls, urlOf } from './optional-parts.ts';
 import type {
@@ -35,9 +42,16 @@ function bundle(): Promise<BundleState> {
   return bundlePromise;
 }
 
+/** What the page says about a model's analysis settings (analysis-record.ts): nothing when they match. */
+function analysisNote(message: string, check: AnalysisCheck): string {
+  return check.status === 'differs' ? `warning: ${message}` : 'analysis settings not recorded, not checked';
+}
+
 function loadBundleText(text: string, name: string): BundleState {
   try {
-    return { bundle: parseBundle(text, name), info: `${name} (${(text.length / 1024).toFixed(0)} kB)` };
+    const notes: string[] = [];
+    const bundle = parseBundle(text, name, { onWarning: (m, c) => notes.push(analysisNote(m, c)) });
+    return { bundle, info: [`${name} (${(text.length / 1024).toFixed(0)} kB)`, ...notes].join('; ') };
   } catch (e) {
     return { error: `${name} rejected: ${(e as Error).message}` };
   }
@@ -59,7 +73,11 @@ function phoneModel() {
       fetch(side).then((r) => r.text()),
     ]);
     try {
-      return await loadPhoneModel(new Uint8Array(bytes), sidecar, { ort: await loadOrt() });
+      return await loadPhoneModel(new Uint8Array(bytes), sidecar, {
+        ort: await loadOrt(),
+        sidecarName: 'models/phones.json',
+        onWarning: warnIfStale,
+      });
     } catch (e) {
       return { error: `phone model failed to load: ${(e as Error).message}` };
     }
@@ -67,10 +85,29 @@ function phoneModel() {
   return phoneModelPromise;
 }
 
+/** The phone model's analysis settings against this code's, read from its sidecar before the model loads. */
+let phoneNotePromise: Promise<string | null> | null = null;
+function phoneModelNote(): Promise<string | null> {
+  phoneNotePromise ??= (async () => {
+    const side = urlOf(phoneModelUrls, 'phones.json');
+    if (!side) return null;
+    try {
+      const json = (await (await fetch(side)).json()) as { analysis?: AnalysisRecord };
+      const name = 'models/phones.json';
+      const c = checkAnalysisRecord(json.analysis, phoneAnalysisRecord(), name, 'analysis', 'retrain it');
+      return c.message === null ? null : `${name}: ${analysisNote(c.message, c)}`;
+    } catch {
+      return null; // A broken sidecar is reported when the model loads.
+    }
+  })();
+  return phoneNotePromise;
+}
+
 async function status(): Promise<PipelineStatus> {
   const b = await bundle();
   const hasPhones =
     urlOf(phoneModelUrls, 'phones.onnx') !== null && urlOf(phoneModelUrls, 'phones.json') !== null;
+  const phoneNote = hasPhones ? await phoneModelNote() : null;
   return {
     analysis: { ok: true },
     synthesis: 'error' in b ? { ok: false, note: b.error } : { ok: true },
@@ -78,7 +115,7 @@ async function status(): Promise<PipelineStatus> {
       ? { ok: true }
       : { ok: false, note: 'automatic transcription needs models/phones.onnx, not in this build yet' },
     models: 'error' in b ? [] : [...MODEL_TYPES],
-    bundleInfo: 'info' in b ? b.info : undefined,
+    bundleInfo: 'info' in b ? [b.info, ...(phoneNote ? [phoneNote] : [])].join('; ') : undefined,
   };
 }
 

@@ -9,6 +9,7 @@
  */
 import { writeFileSync } from 'node:fs';
 import { fileURLToPath } from 'node:url';
+import { type AnalysisCheck, analysisRecordOf, checkAnalysisRecord } from '../analysis/analysis-record.ts';
 import type { AudioAnalysis } from '../analysis/features.ts';
 import { analyseWavFile, wavBlockInfo } from '../analysis/node/analyse-wav-file.ts';
 import { analyseAudioParallel } from '../analysis/node/parallel-analysis.ts';
@@ -17,8 +18,9 @@ import { FormatError } from '../core/errors.ts';
 import { PHONES } from '../core/phonemes.ts';
 import type { AudioData } from '../core/types.ts';
 import { writeLaughTextGrid } from '../formats/laugh-textgrid.ts';
+import { phoneAnalysisRecord } from '../transcription/frame-features.ts';
 import { laughStatistics } from '../transcription/laugh-statistics.ts';
-import { DEFAULT_MODEL_PATH, loadPhoneModelFile } from '../transcription/load-model-file.ts';
+import { DEFAULT_MODEL_PATH, loadPhoneModelFile, sidecarPathOf } from '../transcription/load-model-file.ts';
 import {
   lowConfidenceStretches,
   type TranscriptionDetail,
@@ -28,16 +30,33 @@ import {
 /** WAV files at least this long (s) are analysed in blocks from disk (bounded memory, one thread). */
 export const STREAM_SECONDS = 60;
 
-/** The automatic transcription of an analysed recording with the shipped model. */
+/** A transcription and how the model's recorded analysis settings compare with the analysis'. */
+export interface AnalysisTranscription {
+  detail: TranscriptionDetail;
+  modelCheck: AnalysisCheck;
+}
+
+/**
+ * The automatic transcription of an analysed recording with the shipped model. The model's recorded
+ * settings are checked against the settings this analysis really used (a difference is printed).
+ */
 export async function transcribeAnalysis(
   audio: AudioData,
   analysis: AudioAnalysis,
   file: string,
   modelPath = DEFAULT_MODEL_PATH,
-): Promise<TranscriptionDetail> {
-  const model = await loadPhoneModelFile(modelPath);
+): Promise<AnalysisTranscription> {
+  const model = await loadPhoneModelFile(modelPath, { onWarning: () => {} });
+  const modelCheck = checkAnalysisRecord(
+    model.sidecar.analysis,
+    { ...phoneAnalysisRecord(), ...analysisRecordOf(analysis.settings, analysis.features.fps) },
+    sidecarPathOf(modelPath),
+    'analysis',
+    'retrain it (npm run train:phones)',
+  );
+  if (modelCheck.status === 'differs') console.warn(`warning: ${modelCheck.message}`);
   try {
-    return await transcribeDetailed(audio, model, { analysis, name: file });
+    return { detail: await transcribeDetailed(audio, model, { analysis, name: file }), modelCheck };
   } finally {
     await model.classifier.release();
   }
@@ -73,10 +92,13 @@ export function transcriptionSummary(d: TranscriptionDetail): string[] {
 }
 
 /** The transcription part of the JSON: each phone with its confidence and class posteriors. */
-export function transcriptionJson(d: TranscriptionDetail): object {
+export function transcriptionJson(d: TranscriptionDetail, modelCheck?: AnalysisCheck): object {
   const r4 = (x: number) => Math.round(x * 1e4) / 1e4;
   return {
     model: 'models/phones.onnx',
+    ...(modelCheck
+      ? { modelAnalysisSettings: { status: modelCheck.status, message: modelCheck.message } }
+      : {}),
     phones: d.segments.map((s, i) => {
       const sc = d.scores[i];
       return {
@@ -112,8 +134,11 @@ export function summarise(a: AudioAnalysis): {
   };
 }
 
-/** The JSON written by --out x.json. Unvoiced pitch is 0. */
-export function analysisJson(file: string, a: AudioAnalysis, transcription?: TranscriptionDetail): object {
+/**
+ * The JSON written by --out x.json. Unvoiced pitch is 0. `analysis` records the settings the analysis
+ * really used, in the form models record theirs (analysis-record.ts).
+ */
+export function analysisJson(file: string, a: AudioAnalysis, transcription?: AnalysisTranscription): object {
   const { features: f, pitch: p, intensity: it } = a;
   const times = (n: number, t1: number, dt: number) => Array.from({ length: n }, (_, k) => t1 + k * dt);
   return {
@@ -122,6 +147,7 @@ export function analysisJson(file: string, a: AudioAnalysis, transcription?: Tra
     duration: a.duration,
     unvoiced: 0,
     summary: summarise(a),
+    analysis: analysisRecordOf(a.settings, a.features.fps),
     motionGrid: {
       fps: f.fps,
       time: times(f.pitchHz.length, 0, 1 / f.fps),
@@ -149,7 +175,9 @@ export function analysisJson(file: string, a: AudioAnalysis, transcription?: Tra
         intensity: { method: 'To Intensity', ...a.settings.intensity },
       },
     },
-    ...(transcription ? { transcription: transcriptionJson(transcription) } : {}),
+    ...(transcription
+      ? { transcription: transcriptionJson(transcription.detail, transcription.modelCheck) }
+      : {}),
   };
 }
 
@@ -198,7 +226,7 @@ export async function main(argv: string[]): Promise<number> {
     console.log(
       `  median pitch  ${s.medianPitchHz === null ? 'none (no voiced frame)' : `${s.medianPitchHz.toFixed(1)} Hz`}`,
     );
-    let transcription: TranscriptionDetail | null = null;
+    let transcription: AnalysisTranscription | null = null;
     try {
       transcription = await transcribeAnalysis(audio, a, file);
     } catch (e) {
@@ -206,7 +234,8 @@ export async function main(argv: string[]): Promise<number> {
       // A missing or broken phone model: the analysis is still worth writing.
       console.warn(`warning: no transcription: ${e.message}`);
     }
-    for (const line of transcription ? transcriptionSummary(transcription) : []) console.log(`  ${line}`);
+    for (const line of transcription ? transcriptionSummary(transcription.detail) : [])
+      console.log(`  ${line}`);
     if (out !== undefined) {
       if (/\.textgrid$/i.test(out)) {
         if (transcription === null) {
@@ -215,7 +244,7 @@ export async function main(argv: string[]): Promise<number> {
           );
           return 1;
         }
-        writeFileSync(out, writeLaughTextGrid(transcription.segments, { xmax: a.duration }));
+        writeFileSync(out, writeLaughTextGrid(transcription.detail.segments, { xmax: a.duration }));
       } else writeFileSync(out, `${JSON.stringify(analysisJson(file, a, transcription ?? undefined))}\n`);
       console.log(`  wrote ${out}`);
     }

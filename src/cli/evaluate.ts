@@ -162,7 +162,10 @@ async function main(): Promise<void> {
   const bundleText = await readFile(bundlePath, 'utf8').catch(() => {
     throw new FormatError(bundlePath, 'file', 'a readable bundle JSON file', 'no such file');
   });
-  const bundle = parseBundle(bundleText, bundlePath);
+  // A missing record is said too: figures from a bundle of unknown analysis settings are worth a note.
+  const bundle = parseBundle(bundleText, bundlePath, {
+    onWarning: (m, c) => process.stderr.write(`${c.status === 'differs' ? 'warning' : 'note'}: ${m}\n`),
+  });
   if (corpus.episodes.length === 0)
     throw new FormatError(corpusDir, `subject ${subject}`, 'at least one episode', 'none');
   const totalEpisodes = corpus.episodes.length;

@@ -15,6 +15,7 @@ import { extractFeatures } from '../analysis/features.ts';
 import { listEpisodes, readEpisode } from '../corpus/corpus-reader.ts';
 import { STREAMS } from '../core/streams.ts';
 import type { AudioFeatures, Episode, PhoneSegment } from '../core/types.ts';
+import { warnIfStale } from '../analysis/analysis-record.ts';
 import { parseBundle } from '../models/bundle.ts';
 import { FeatureCache } from '../models/node/feature-cache.ts';
 import { PHONE_COLOUR_SCALE } from '../report/phone-colours.ts';
@@ -38,7 +39,7 @@ const { values: args } = parseArgs({
 const seconds = Number(args.seconds);
 const shown: string[] = args.streams ? args.streams.split(',') : [...STREAMS];
 const seed = Number(args.seed);
-const bundle = parseBundle(readFileSync(args.bundle!, 'utf8'), args.bundle!);
+const bundle = parseBundle(readFileSync(args.bundle!, 'utf8'), args.bundle!, { onWarning: warnIfStale });
 const fps = bundle.fps;
 const simulated = (() => {
   try {

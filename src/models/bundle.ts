@@ -7,6 +7,13 @@
  * bundle saves back to the same text and synthesizes identically.
  */
 import { z } from 'zod';
+import {
+  type AnalysisCheck,
+  type AnalysisRecord,
+  analysisRecordSchema,
+  checkAnalysisRecord,
+  currentAnalysisRecord,
+} from '../analysis/analysis-record.ts';
 import { FormatError } from '../core/errors.ts';
 import { MAX_BUNDLE_BYTES, MAX_BUNDLE_FPS, MAX_POSTURE_WINDOW } from '../formats/limits.ts';
 import { issuePath, preview, typeName, valueAt } from '../formats/zod-issue.ts';
@@ -73,6 +80,8 @@ export interface Bundle {
   features: { names: string[]; normalization: FeatureNormalization; extractor: string; lagFrames?: number };
   /** Posture / shake split (posture.ts): centred moving-average window in frames. */
   postureWindow: number;
+  /** The analysis settings the features were made with (analysis-record.ts); absent in older bundles. */
+  analysis?: AnalysisRecord;
   /** Version 1 bundles read as 'restart'. */
   chainState: ChainState;
   phones: string[];
@@ -141,6 +150,7 @@ const bundleSchema = () =>
     phones: z.array(z.string()),
     // Bounded: synthesis cost grows with the window.
     postureWindow: int.min(1).max(MAX_POSTURE_WINDOW),
+    analysis: analysisRecordSchema.optional(),
     generators: z.record(z.string(), generatorSchema()),
     provenance: z.object({
       corpus: z.object({ name: z.string().nullable(), seed: num.nullable(), path: z.string().nullable() }),
@@ -246,8 +256,31 @@ function checkCarried(file: string, b: Bundle): void {
     }
 }
 
-/** Validates parsed JSON as a bundle; throws FormatError naming the path of the first problem. */
-export function validateBundle(json: unknown, file = 'bundle'): Bundle {
+/** How a bundle's recorded analysis settings compare with this code's. */
+export function checkBundleAnalysis(b: Pick<Bundle, 'analysis'>, file = 'bundle'): AnalysisCheck {
+  return checkAnalysisRecord(
+    b.analysis,
+    currentAnalysisRecord(),
+    file,
+    'analysis',
+    'retrain it (npm run train)',
+  );
+}
+
+export interface BundleLoadOptions {
+  /**
+   * Told when the bundle's analysis settings differ from this code's in a way it still runs with, or
+   * when the bundle records none (then they are not checked). A difference that makes results wrong
+   * (another frame rate or feature version) is a FormatError instead.
+   */
+  onWarning?: (message: string, check: AnalysisCheck) => void;
+}
+
+/**
+ * Validates parsed JSON as a bundle; throws FormatError naming the path of the first problem, or the
+ * analysis setting whose difference from this code's makes results wrong.
+ */
+export function validateBundle(json: unknown, file = 'bundle', options: BundleLoadOptions = {}): Bundle {
   if (json === null || typeof json !== 'object' || Array.isArray(json))
     throw new FormatError(file, '(root)', 'a JSON object', typeName(json));
   const obj = json as Record<string, unknown>;
@@ -278,11 +311,21 @@ export function validateBundle(json: unknown, file = 'bundle'): Bundle {
     throw new FormatError(file, 'chainState', "absent in a version 1 bundle (or 'restart')", b.chainState);
   checkStructure(file, b);
   if (b.chainState === 'carried') checkCarried(file, b);
+  const analysis = checkBundleAnalysis(b, file);
+  const refused = analysis.differences.find((d) => d.refused);
+  if (refused)
+    throw new FormatError(
+      file,
+      `analysis.${refused.field}`,
+      `${JSON.stringify(refused.current)} (this code's; the models would read features of another kind: retrain with npm run train)`,
+      JSON.stringify(refused.recorded),
+    );
+  if (analysis.message !== null) options.onWarning?.(analysis.message, analysis);
   return b;
 }
 
 /** Parses bundle text (JSON errors are FormatErrors too). */
-export function parseBundle(text: string, file = 'bundle'): Bundle {
+export function parseBundle(text: string, file = 'bundle', options: BundleLoadOptions = {}): Bundle {
   // UTF-16 length: at least the byte count of ASCII JSON, so a larger text is refused before parsing.
   if (text.length > MAX_BUNDLE_BYTES)
     throw new FormatError(
@@ -297,7 +340,7 @@ export function parseBundle(text: string, file = 'bundle'): Bundle {
   } catch (e) {
     throw new FormatError(file, 'JSON', 'valid JSON', (e as Error).message);
   }
-  return validateBundle(json, file);
+  return validateBundle(json, file, options);
 }
 
 /** 6 significant digits; idempotent (round(round(x)) === round(x)). */
@@ -317,17 +360,26 @@ export function serializeBundle(b: Bundle): string {
   return JSON.stringify(roundBundle(b));
 }
 
-/** The fixed header fields of a bundle. */
+/** The fixed header fields of a bundle, with the analysis settings of this code (training uses them). */
 export function bundleHeader(
   postureWindow = POSTURE_WINDOW,
   chainState: ChainState = 'restart',
 ): Pick<
   Bundle,
-  'format' | 'version' | 'fps' | 'streams' | 'angleConvention' | 'phones' | 'postureWindow' | 'chainState'
+  | 'format'
+  | 'version'
+  | 'fps'
+  | 'streams'
+  | 'angleConvention'
+  | 'phones'
+  | 'postureWindow'
+  | 'chainState'
+  | 'analysis'
 > {
   return {
     postureWindow,
     chainState,
+    analysis: currentAnalysisRecord(),
     format: BUNDLE_FORMAT,
     version: BUNDLE_VERSION,
     fps: FPS,

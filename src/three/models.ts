@@ -3,6 +3,7 @@
  * Parcel and esbuild emit a package's files, so they are served by the app itself (no network
  * beyond its own origin). Pass other URLs to use other models.
  */
+import { warnIfStale } from '../analysis/analysis-record.ts';
 import { type Bundle, parseBundle } from '../models/bundle.ts';
 import type { OrtModule } from '../transcription/classifier.ts';
 import { loadPhoneModel, type PhoneModel } from '../transcription/phone-model.ts';
@@ -22,9 +23,12 @@ async function fetchOk(url: string | URL): Promise<Response> {
   return r;
 }
 
-/** Fetches and validates a model bundle (default: the shipped models/default.json). */
+/**
+ * Fetches and validates a model bundle (default: the shipped models/default.json); analysis settings
+ * that differ from this code's are a console warning.
+ */
 export async function loadBundle(url: string | URL = defaultModelUrls().bundle): Promise<Bundle> {
-  return parseBundle(await (await fetchOk(url)).text(), String(url));
+  return parseBundle(await (await fetchOk(url)).text(), String(url), { onWarning: warnIfStale });
 }
 
 /**
@@ -60,5 +64,6 @@ export async function loadPhoneModelFromUrl(options: PhoneModelUrls = {}): Promi
     ort,
     onnxName: String(onnx),
     sidecarName: String(sidecar),
+    onWarning: warnIfStale,
   });
 }

@@ -15,9 +15,10 @@
  * floor is low enough that a real laugh recorded 20 dB quieter, references from about 55 dB,
  * keeps the same relative levels).
  */
+import { type AnalysisRecord, currentAnalysisRecord } from '../analysis/analysis-record.ts';
 import { extractFeatures, mixToMono } from '../analysis/features.ts';
 import type { AudioData, AudioFeatures } from '../core/types.ts';
-import { logMelSpectrogram } from './log-mel.ts';
+import { DEFAULT_LOG_MEL, logMelSpectrogram } from './log-mel.ts';
 
 export const FEATURE_FPS = 125;
 export const N_MEL = 20;
@@ -27,6 +28,30 @@ export const STATIC_DIM = N_MEL + 3;
 export const BASE_DIM = STATIC_DIM + N_MEL + 1;
 export const CONTEXT_OFFSETS: readonly number[] = [-10, -5, -2, 2, 5, 10];
 export const INPUT_DIM = BASE_DIM + CONTEXT_OFFSETS.length * STATIC_DIM;
+
+/**
+ * Version of what the frame features compute beyond the recorded numbers (reference level, deltas,
+ * stacking): raise it when such a change makes trained phone models stale.
+ */
+export const FRAME_FEATURE_VERSION = 1;
+
+/**
+ * The analysis a phone model's input is made with (analysis-record.ts): the pitch and energy
+ * analysis plus the frame features. Stored in the sidecar, checked when a model loads.
+ */
+export function phoneAnalysisRecord(): AnalysisRecord {
+  return {
+    ...currentAnalysisRecord(),
+    frames: {
+      version: FRAME_FEATURE_VERSION,
+      nMel: N_MEL,
+      melWindowSeconds: DEFAULT_LOG_MEL.windowSeconds,
+      melFMin: DEFAULT_LOG_MEL.fMin,
+      melFMax: DEFAULT_LOG_MEL.fMax,
+      contextOffsets: CONTEXT_OFFSETS.join(' '),
+    },
+  };
+}
 
 const MIN_REFERENCE_DB = 35;
 const FLOOR_REL_DB = -60;

@@ -6,7 +6,8 @@ import { readFile } from 'node:fs/promises';
 import { fileURLToPath } from 'node:url';
 import { FormatError } from '../core/errors.ts';
 import type { OrtModule } from './classifier.ts';
-import { loadPhoneModel, type PhoneModel } from './phone-model.ts';
+import { warnIfStale } from '../analysis/analysis-record.ts';
+import { loadPhoneModel, type PhoneModel, type PhoneModelLoadOptions } from './phone-model.ts';
 
 /** The sidecar of `x.onnx` is `x.json`. */
 export const sidecarPathOf = (onnxPath: string): string => onnxPath.replace(/\.onnx$/i, '') + '.json';
@@ -16,7 +17,7 @@ export const DEFAULT_MODEL_PATH = fileURLToPath(new URL('../../models/phones.onn
 
 export async function loadPhoneModelFile(
   onnxPath = DEFAULT_MODEL_PATH,
-  options: { ort?: OrtModule } = {},
+  options: { ort?: OrtModule } & PhoneModelLoadOptions = {},
 ): Promise<PhoneModel> {
   const jsonPath = sidecarPathOf(onnxPath);
   let bytes: Uint8Array;
@@ -36,5 +37,10 @@ export async function loadPhoneModelFile(
       (e as Error).message,
     );
   }
-  return loadPhoneModel(bytes, json, { ort: options.ort, onnxName: onnxPath, sidecarName: jsonPath });
+  return loadPhoneModel(bytes, json, {
+    ort: options.ort,
+    onnxName: onnxPath,
+    sidecarName: jsonPath,
+    onWarning: options.onWarning ?? warnIfStale,
+  });
 }

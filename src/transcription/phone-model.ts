@@ -6,11 +6,17 @@
  * probabilities are stored as null.
  */
 import { z } from 'zod';
+import {
+  type AnalysisCheck,
+  type AnalysisRecord,
+  analysisRecordSchema,
+  checkAnalysisRecord,
+} from '../analysis/analysis-record.ts';
 import { FormatError } from '../core/errors.ts';
 import { isPhone, PHONES, type Phone } from '../core/phonemes.ts';
 import { createOnnxClassifier, type FrameClassifier, type OrtModule } from './classifier.ts';
 import type { DecodeOptions, SegmentModel } from './duration-viterbi.ts';
-import { FEATURE_FPS, type FeatureOptions, INPUT_DIM } from './frame-features.ts';
+import { FEATURE_FPS, type FeatureOptions, INPUT_DIM, phoneAnalysisRecord } from './frame-features.ts';
 import { INTENSITY_FEATURES, type IntensityModel } from './intensity.ts';
 
 export const SIDECAR_FORMAT = 'laughmotion-phones';
@@ -31,6 +37,8 @@ export interface PhoneModelSidecar {
   intensity: IntensityModel;
   /** Per-recording feature options (absent in models made before they existed: all off). */
   featureOptions?: FeatureOptions;
+  /** The analysis its features were made with (phoneAnalysisRecord); absent in older models. */
+  analysis?: AnalysisRecord;
   /** Free-form record of how it was trained and what it scored (not read back by the code). */
   training?: unknown;
   metrics?: unknown;
@@ -82,6 +90,7 @@ const sidecarSchema = z.object({
     })
     .strict()
     .optional(),
+  analysis: analysisRecordSchema.optional(),
   training: z.unknown().optional(),
   metrics: z.unknown().optional(),
 });
@@ -107,8 +116,35 @@ export function serializeSidecar(s: PhoneModelSidecar): string {
   )}\n`;
 }
 
-/** Parses and checks a sidecar; problems are FormatErrors naming the JSON path. */
-export function parseSidecar(input: string | unknown, file: string): PhoneModelSidecar {
+/** How a sidecar's recorded analysis settings compare with this code's. */
+export function checkSidecarAnalysis(s: Pick<PhoneModelSidecar, 'analysis'>, file: string): AnalysisCheck {
+  return checkAnalysisRecord(
+    s.analysis,
+    phoneAnalysisRecord(),
+    file,
+    'analysis',
+    'retrain it (npm run train:phones)',
+  );
+}
+
+export interface PhoneModelLoadOptions {
+  /**
+   * Told when the model's analysis settings differ from this code's in a way it still runs with, or
+   * when it records none (then they are not checked). A difference that makes its input mean
+   * something else (frame rate, feature versions) is a FormatError instead.
+   */
+  onWarning?: (message: string, check: AnalysisCheck) => void;
+}
+
+/**
+ * Parses and checks a sidecar; problems are FormatErrors naming the JSON path, or the analysis
+ * setting whose difference from this code's makes the model's results wrong.
+ */
+export function parseSidecar(
+  input: string | unknown,
+  file: string,
+  options: PhoneModelLoadOptions = {},
+): PhoneModelSidecar {
   let json: unknown = input;
   if (typeof input === 'string') {
     try {
@@ -163,6 +199,16 @@ export function parseSidecar(input: string | unknown, file: string): PhoneModelS
     }
   }
   if (!d.labels.includes('sil')) throw new FormatError(file, '$.labels', 'a "sil" label');
+  const analysis = checkSidecarAnalysis(d, file);
+  const refused = analysis.differences.find((x) => x.refused);
+  if (refused)
+    throw new FormatError(
+      file,
+      `$.analysis.${refused.field}`,
+      `${JSON.stringify(refused.current)} (this code's; the model would read features of another kind: retrain with npm run train:phones)`,
+      JSON.stringify(refused.recorded),
+    );
+  if (analysis.message !== null) options.onWarning?.(analysis.message, analysis);
   return {
     ...d,
     format: SIDECAR_FORMAT,
@@ -180,9 +226,9 @@ export function parseSidecar(input: string | unknown, file: string): PhoneModelS
 export async function loadPhoneModel(
   onnxBytes: Uint8Array,
   sidecar: string | unknown,
-  options: { ort?: OrtModule; sidecarName?: string; onnxName?: string } = {},
+  options: { ort?: OrtModule; sidecarName?: string; onnxName?: string } & PhoneModelLoadOptions = {},
 ): Promise<PhoneModel> {
-  const s = parseSidecar(sidecar, options.sidecarName ?? 'phones.json');
+  const s = parseSidecar(sidecar, options.sidecarName ?? 'phones.json', options);
   let classifier: FrameClassifier;
   try {
     classifier = await createOnnxClassifier(onnxBytes, s.inputDim, s.labels.length, { ort: options.ort });

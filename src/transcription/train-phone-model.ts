@@ -18,6 +18,7 @@ import {
   type FeatureOptions,
   INPUT_DIM,
   N_MEL,
+  phoneAnalysisRecord,
   STATIC_DIM,
   stackFrame,
 } from './frame-features.ts';
@@ -366,6 +367,7 @@ export function trainPhoneModel(
     decode: bestDecode,
     intensity,
     featureOptions: o.featureOptions,
+    analysis: phoneAnalysisRecord(),
     training: {
       seed: o.seed,
       episodes: prepared.length,
