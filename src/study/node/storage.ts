@@ -12,6 +12,7 @@
  * (journal cut back, state reloaded) and durable() rejects; a snapshot that cannot be written is logged and retried, the
  * journal still holding its changes. A torn journal line, never acknowledged, is skipped on reading.
  * Without a journal (`journal: null`) every change writes the whole file before it is acknowledged.
+ * The reads a request makes come from an in-memory index (participant-index.ts), not from queries.
  * Stored: participant number, a SHA-256 hash of the token (not the token), the assignment, optional age
  * and gender, timestamps, and the answers. No IP address, user agent or free text.
  */
@@ -27,6 +28,7 @@ import {
   writeFileAtomic,
   writeFileAtomicSync,
 } from './atomic-file.ts';
+import { type IndexedResponse, ParticipantIndex, participantFromRow } from './participant-index.ts';
 
 export const SCHEMA_VERSION = 1;
 
@@ -123,6 +125,19 @@ CREATE TABLE IF NOT EXISTS answers (
   condition TEXT NOT NULL, value INTEGER, PRIMARY KEY (participant_id, trial, question));
 `;
 
+/**
+ * The in-memory database keeps its rollback journal in memory too (not as a file in the WASM file
+ * system, created, written and deleted by every transaction): the durable record is the study's own
+ * journal, and a crash loses the in-memory database whatever its journal mode.
+ */
+const PRAGMAS = 'PRAGMA journal_mode = MEMORY; PRAGMA synchronous = OFF; PRAGMA temp_store = MEMORY;';
+
+function prepareDb(db: Database): Database {
+  db.exec(PRAGMAS);
+  db.exec(SCHEMA);
+  return db;
+}
+
 let sqlPromise: ReturnType<typeof initSqlJs> | null = null;
 type SqlModule = Awaited<ReturnType<typeof initSqlJs>>;
 
@@ -139,6 +154,8 @@ export class StudyStore {
   /** Bumped by every synchronous write of the file, so an older background snapshot never replaces it. */
   private fileGeneration = 0;
   private readonly stmts = new Map<string, Statement>();
+  /** The per-request reads, in memory; built on first use, dropped whenever the database is reloaded. */
+  private index: ParticipantIndex | null = null;
   private snapshotFailing = false;
   // Group commit: journal lines are written at once and fsynced together by durable(). `written` and
   // `synced` count lines; `syncedSize`/`syncedSeq` are the journal's length and last event when the
@@ -179,8 +196,7 @@ export class StudyStore {
   ): Promise<StudyStore> {
     sqlPromise ??= initSqlJs();
     const SQL = await sqlPromise;
-    const db = existsSync(file) ? new SQL.Database(readFileSync(file)) : new SQL.Database();
-    db.exec(SCHEMA);
+    const db = prepareDb(existsSync(file) ? new SQL.Database(readFileSync(file)) : new SQL.Database());
     const journal =
       options.journal === undefined ? `${file.replace(/\.sqlite$/, '')}.journal.jsonl` : options.journal;
     const log = options.log ?? ((m: string) => console.error(`study storage: ${m}`));
@@ -380,6 +396,7 @@ export class StudyStore {
       this.log(`event ${full.seq} (${full.type}) not saved: ${(e as Error).message}`);
       throw e;
     }
+    this.indexEvent(full);
     if (this.journal) {
       this.written++;
       this.unsnapshotted++;
@@ -444,11 +461,11 @@ export class StudyStore {
       // Left as it is: the next open replays those lines.
     }
     this.db.close();
-    this.exported();
-    this.db = existsSync(this.file)
-      ? new this.sql.Database(readFileSync(this.file))
-      : new this.sql.Database();
-    this.db.exec(SCHEMA);
+    this.forgetStatements();
+    this.db = prepareDb(
+      existsSync(this.file) ? new this.sql.Database(readFileSync(this.file)) : new this.sql.Database(),
+    );
+    this.index = null;
     this.seq = Number(this.meta().last_seq ?? 0);
     this.replay(journal, false);
     this.written = this.synced;
@@ -479,7 +496,6 @@ export class StudyStore {
     const seq = this.seq;
     const gen = this.fileGeneration;
     const bytes = this.db.export();
-    this.exported();
     try {
       const written = await writeFileAtomic(this.file, bytes, () => gen === this.fileGeneration);
       if (!written) return;
@@ -507,16 +523,15 @@ export class StudyStore {
   /** Back to the last state that was persisted. */
   private reload(): void {
     this.db.close();
-    this.exported();
-    this.db = this.persisted ? new this.sql.Database(this.persisted) : new this.sql.Database();
-    this.db.exec(SCHEMA);
+    this.forgetStatements();
+    this.db = prepareDb(this.persisted ? new this.sql.Database(this.persisted) : new this.sql.Database());
+    this.index = null;
     this.seq = Number(this.meta().last_seq ?? 0);
   }
 
   /** Writes the database file now (synchronously); throws when it cannot. */
   persist(): void {
     const bytes = this.db.export();
-    this.exported();
     this.fileGeneration++;
     writeFileAtomicSync(this.file, bytes);
     this.unsnapshotted = 0;
@@ -526,7 +541,8 @@ export class StudyStore {
 
   /**
    * The prepared statement of `sql`, compiled once (compiling costs more than running one). sql.js
-   * frees every statement when the database is exported or closed: `exported()` forgets them.
+   * (1.17, pinned) exports through SQLite's backup API, which leaves the connection and its statements
+   * as they are; closing frees them: `forgetStatements()` drops them then.
    */
   private stmt(sql: string): Statement {
     let st = this.stmts.get(sql);
@@ -537,7 +553,7 @@ export class StudyStore {
     return st;
   }
 
-  private exported(): void {
+  private forgetStatements(): void {
     this.stmts.clear();
   }
 
@@ -562,38 +578,74 @@ export class StudyStore {
     }
   }
 
+  /** The in-memory index of the participants (built from the database on first use). */
+  private get idx(): ParticipantIndex {
+    if (!this.index) {
+      const index = new ParticipantIndex();
+      for (const r of this.rows<Record<string, SqlValue>>('SELECT * FROM participants ORDER BY id'))
+        index.addParticipant(participantFromRow(r));
+      const saved = new Map<string, IndexedResponse & { participant: number; trial: number }>();
+      for (const r of this.rows<{
+        participant_id: number;
+        trial: number;
+        stimuli: string;
+        created_at: string;
+      }>('SELECT participant_id, trial, stimuli, created_at FROM responses'))
+        saved.set(`${r.participant_id}:${r.trial}`, {
+          participant: r.participant_id,
+          trial: r.trial,
+          stimuli: JSON.parse(r.stimuli) as string[],
+          answers: {},
+          at: r.created_at,
+        });
+      for (const a of this.rows<{
+        participant_id: number;
+        trial: number;
+        question: string;
+        stimulus_id: string;
+        value: number | null;
+      }>('SELECT participant_id, trial, question, stimulus_id, value FROM answers')) {
+        const x = saved.get(`${a.participant_id}:${a.trial}`);
+        if (x) x.answers[a.question] = a.value ?? a.stimulus_id;
+      }
+      for (const { participant, trial, ...x } of saved.values()) index.addResponse(participant, trial, x);
+      this.index = index;
+    }
+    return this.index;
+  }
+
+  /** A committed change into the index (when it is built; else it is read from the database later). */
+  private indexEvent(ev: StudyEvent): void {
+    const index = this.index;
+    if (!index) return;
+    if (ev.type === 'participant')
+      index.addParticipant({ ...ev.row, finishedAt: null, completionCode: null });
+    else if (ev.type === 'response') {
+      const answers: Record<string, string | number> = {};
+      for (const a of ev.response.answers) answers[a.question] = a.value ?? a.stimulusId;
+      index.addResponse(ev.response.participant, ev.response.trial, {
+        stimuli: [...ev.response.stimuli],
+        answers,
+        at: ev.at,
+      });
+    } else index.finish(ev.participant, ev.at, ev.completionCode);
+  }
+
   nextParticipantId(): number {
-    const r = this.rows<{ m: number | null }>('SELECT MAX(id) AS m FROM participants');
-    return (r[0]?.m ?? 0) + 1;
+    return this.idx.nextId;
   }
 
   addParticipant(row: Omit<ParticipantRow, 'finishedAt' | 'completionCode'>): void {
     this.commit({ type: 'participant', row, at: row.createdAt });
   }
 
-  private toParticipant(r: Record<string, SqlValue>): ParticipantRow {
-    return {
-      id: Number(r.id),
-      tokenHash: String(r.token_hash),
-      pattern: Number(r.pattern),
-      assignment: JSON.parse(String(r.assignment)) as Assignment,
-      createdAt: String(r.created_at),
-      finishedAt: r.finished_at === null ? null : String(r.finished_at),
-      completionCode: r.completion_code === null ? null : String(r.completion_code),
-      age: r.age === null ? null : Number(r.age),
-      gender: r.gender === null ? null : (String(r.gender) as Gender),
-      simulated: Number(r.simulated) === 1,
-    };
-  }
-
   participantByTokenHash(hash: string): ParticipantRow | null {
-    const r = this.rows<Record<string, SqlValue>>('SELECT * FROM participants WHERE token_hash = ?', [hash]);
-    return r[0] ? this.toParticipant(r[0]) : null;
+    return this.idx.byTokenHash(hash);
   }
 
   participants(): ParticipantRow[] {
     return this.rows<Record<string, SqlValue>>('SELECT * FROM participants ORDER BY id').map((r) =>
-      this.toParticipant(r),
+      participantFromRow(r),
     );
   }
 
@@ -602,14 +654,7 @@ export class StudyStore {
    * than `activeMs` ago (still watching). Abandoned sessions stop counting, so their pattern is refilled.
    */
   patternCounts(patterns: number, nowMs: number, activeMs: number): number[] {
-    const counts = new Array<number>(patterns).fill(0);
-    const since = new Date(nowMs - activeMs).toISOString();
-    for (const r of this.rows<{ pattern: number; c: number }>(
-      'SELECT pattern, COUNT(*) AS c FROM participants WHERE (finished_at IS NOT NULL OR created_at >= ?) GROUP BY pattern',
-      [since],
-    ))
-      if (r.pattern < patterns) counts[r.pattern] = r.c;
-    return counts;
+    return this.idx.patternCounts(patterns, new Date(nowMs - activeMs).toISOString());
   }
 
   /** The saved response of a trial (stimuli + answers), for idempotency checks. */
@@ -617,34 +662,17 @@ export class StudyStore {
     participant: number,
     trial: number,
   ): { stimuli: string[]; answers: Record<string, string | number> } | null {
-    const r = this.rows<{ stimuli: string }>(
-      'SELECT stimuli FROM responses WHERE participant_id = ? AND trial = ?',
-      [participant, trial],
-    );
-    if (!r[0]) return null;
-    const answers: Record<string, string | number> = {};
-    for (const a of this.rows<{ question: string; stimulus_id: string; value: number | null }>(
-      'SELECT question, stimulus_id, value FROM answers WHERE participant_id = ? AND trial = ?',
-      [participant, trial],
-    ))
-      answers[a.question] = a.value ?? a.stimulus_id;
-    return { stimuli: JSON.parse(r[0].stimuli) as string[], answers };
+    const r = this.idx.response(participant, trial);
+    return r ? { stimuli: [...r.stimuli], answers: { ...r.answers } } : null;
   }
 
   /** Time (ISO) of the participant's last accepted event: session start or latest answer. */
   lastActivity(participant: number): string {
-    const r = this.rows<{ t: string }>(
-      'SELECT MAX(t) AS t FROM (SELECT created_at AS t FROM participants WHERE id = ? UNION ALL SELECT created_at AS t FROM responses WHERE participant_id = ?)',
-      [participant, participant],
-    );
-    return r[0]?.t ?? new Date(0).toISOString();
+    return this.idx.lastActivity(participant) ?? new Date(0).toISOString();
   }
 
   answeredTrials(participant: number): number[] {
-    return this.rows<{ trial: number }>(
-      'SELECT trial FROM responses WHERE participant_id = ? ORDER BY trial',
-      [participant],
-    ).map((r) => r.trial);
+    return this.idx.answeredTrials(participant);
   }
 
   saveResponse(x: ResponseInput, at?: string): void {
@@ -719,6 +747,6 @@ export class StudyStore {
       }
     this.closed = true;
     this.db.close();
-    this.exported();
+    this.forgetStatements();
   }
 }
