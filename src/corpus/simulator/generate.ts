@@ -6,7 +6,7 @@
 import { PHONES, type Phone } from '../../core/phonemes.ts';
 import { Rng } from '../../core/prng.ts';
 import { ANGLE_CONVENTION, STREAMS } from '../../core/streams.ts';
-import type { Episode, PhoneSegment } from '../../core/types.ts';
+import type { Episode, Motion, PhoneSegment } from '../../core/types.ts';
 import { drawDuration, type LaughPlan, planEpisode, transcribe } from './laugh-structure.ts';
 import { simulateMotion } from './motion-sim.ts';
 import {
@@ -73,6 +73,31 @@ export function generateEpisode(params: SimulatorParams, subjectId: string, inde
     motion,
   };
   return { episode, f0: voice.f0Frames, plan, drive };
+}
+
+/**
+ * Takes of one episode without its audio: the phones, the motion the corpus holds (the same random
+ * stream as generateEpisode) and `draws` more takes of the same laugh (same plan, respiratory drive and
+ * style, motion drawn from other random streams): what the subject would have done laughing the same
+ * laugh again. Their disagreement is the part of the motion no model of the audio can predict
+ * (evaluation/table1-floor.ts).
+ */
+export function episodeTakes(
+  params: SimulatorParams,
+  subjectId: string,
+  index: number,
+  draws: number,
+): { phones: PhoneSegment[]; motion: Motion; redrawn: Motion[] } {
+  const subject = subjectOf(params, subjectId);
+  const rng = episodeRng(params, subjectId, index);
+  const plan = planOf(params, subjectId, index);
+  const drive = buildDrive(plan, params.respiration);
+  const take = (name: string) => simulateMotion(plan, drive, subject.motion, rng.fork(name), params.motion);
+  return {
+    phones: transcribe(plan, subject.rhythm.highThreshold),
+    motion: take('motion'),
+    redrawn: Array.from({ length: draws }, (_, k) => take(`motion-take:${k + 1}`)),
+  };
 }
 
 /**
