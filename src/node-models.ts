@@ -8,7 +8,7 @@ import { warnIfStale } from './analysis/analysis-record.ts';
 import { type Bundle, type BundleLoadOptions, parseBundle } from './models/bundle.ts';
 import { type PlannerModel, parsePlannerModel } from './planner/planner-model.ts';
 import type { OrtModule } from './transcription/classifier.ts';
-import { loadPhoneModelFile } from './transcription/load-model-file.ts';
+import { loadPhoneModelFile } from './transcription/node/load-model-file.ts';
 import type { PhoneModel, PhoneModelLoadOptions } from './transcription/phone-model.ts';
 
 /** Absolute paths of the shipped model files. */

@@ -4,15 +4,15 @@
  *
  * @module laughmotion/node
  */
-export { listEpisodes, readEpisode, readCorpus, type EpisodeRef } from './corpus/corpus-reader.ts';
-export { writeEpisode, writeCorpusMeta, writeFileAtomic } from './corpus/corpus-writer.ts';
+export { listEpisodes, readEpisode, readCorpus, type EpisodeRef } from './corpus/node/corpus-reader.ts';
+export { writeEpisode, writeCorpusMeta, writeFileAtomic } from './corpus/node/corpus-writer.ts';
 export { readAudioFile } from './analysis/node/read-audio-file.ts';
 export {
   analyseAudioParallel,
   closeSharedPitchPools,
   type ParallelAnalysisOptions,
 } from './analysis/node/parallel-analysis.ts';
-export { loadPhoneModelFile } from './transcription/load-model-file.ts';
+export { loadPhoneModelFile } from './transcription/node/load-model-file.ts';
 export {
   DEFAULT_MODEL_FILES,
   loadBundleFile,

@@ -20,7 +20,11 @@ import type { AudioData } from '../core/types.ts';
 import { writeLaughTextGrid } from '../formats/laugh-textgrid.ts';
 import { phoneAnalysisRecord } from '../transcription/frame-features.ts';
 import { laughStatistics } from '../transcription/laugh-statistics.ts';
-import { DEFAULT_MODEL_PATH, loadPhoneModelFile, sidecarPathOf } from '../transcription/load-model-file.ts';
+import {
+  DEFAULT_MODEL_PATH,
+  loadPhoneModelFile,
+  sidecarPathOf,
+} from '../transcription/node/load-model-file.ts';
 import {
   lowConfidenceStretches,
   type TranscriptionDetail,

@@ -15,9 +15,9 @@ import {
 } from '../corpus/simulator/params.ts';
 import { motionTable } from '../corpus/simulator/motion-stats.ts';
 import { STYLES, styleParams } from '../corpus/simulator/styles.ts';
-import { writeSimulatedCorpus } from '../corpus/simulator/write-corpus.ts';
+import { writeSimulatedCorpus } from '../corpus/simulator/node/write-corpus.ts';
 import { episodesPlotSpec } from '../report/corpus-plot.ts';
-import { writePlot } from '../report/plot.ts';
+import { writePlot } from '../report/node/plot.ts';
 
 const USAGE = `usage: npm run corpus -- [--out DIR] [--seed N] [--style NAME] [--episodes N] [--subjects s1,s2,s3]
                          [--workers N] [--params FILE.json] [--plot [FILE.png]] [--quiet]

@@ -9,7 +9,7 @@ import path from 'node:path';
 import { parseArgs } from 'node:util';
 import { extractFeatures } from '../analysis/features.ts';
 import { FormatError } from '../core/errors.ts';
-import { readCorpus } from '../corpus/corpus-reader.ts';
+import { readCorpus } from '../corpus/node/corpus-reader.ts';
 import { bundleAccess, bundleSummary, type ExtraSynthesisOptions } from '../evaluation/bundle-access.ts';
 import {
   DEFAULT_OPTIONS,
@@ -23,7 +23,7 @@ import { evaluationFigureSpec } from '../evaluation/report-figure.ts';
 import { formatReport } from '../evaluation/report-text.ts';
 import type { ShortPolicy } from '../evaluation/table1.ts';
 import { parseBundle } from '../models/bundle.ts';
-import { svgToPng, vegaLiteToSvg } from '../report/plot.ts';
+import { svgToPng, vegaLiteToSvg } from '../report/node/plot.ts';
 
 const USAGE = `usage: npm run evaluate -- --corpus DIR --test-subject ID --bundle FILE.json [options]
   --seeds N | a,b,c     number of synthesis seeds (1..N) or an explicit list (default 3)

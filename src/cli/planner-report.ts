@@ -108,7 +108,7 @@ async function roundTrip(
   let planned = 0;
   let both = 0;
   const pm = phonesModel
-    ? await (await import('../transcription/load-model-file.ts')).loadPhoneModelFile(phonesModel)
+    ? await (await import('../transcription/node/load-model-file.ts')).loadPhoneModelFile(phonesModel)
     : null;
   const { transcribe } = await import('../transcription/transcribe.ts');
   try {

@@ -12,14 +12,14 @@ import { modelKindIds } from '../models/kinds/index.ts';
 import { parseArgs } from 'node:util';
 import { readFileSync } from 'node:fs';
 import { extractFeatures } from '../analysis/features.ts';
-import { listEpisodes, readEpisode } from '../corpus/corpus-reader.ts';
+import { listEpisodes, readEpisode } from '../corpus/node/corpus-reader.ts';
 import { STREAMS } from '../core/streams.ts';
 import type { AudioFeatures, Episode, PhoneSegment } from '../core/types.ts';
 import { warnIfStale } from '../analysis/analysis-record.ts';
 import { parseBundle } from '../models/bundle.ts';
 import { FeatureCache } from '../models/node/feature-cache.ts';
 import { PHONE_COLOUR_SCALE } from '../report/phone-colours.ts';
-import { type TopLevelSpec, writePlot } from '../report/plot.ts';
+import { type TopLevelSpec, writePlot } from '../report/node/plot.ts';
 import { synthesize } from '../synthesis/synthesize.ts';
 
 const { values: args } = parseArgs({

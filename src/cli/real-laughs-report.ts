@@ -19,7 +19,7 @@ import { readAudioFile } from '../analysis/node/read-audio-file.ts';
 import { PHONES, type Phone } from '../core/phonemes.ts';
 import type { AudioData, PhoneSegment } from '../core/types.ts';
 import { PHONE_COLOUR_SCALE } from '../report/phone-colours.ts';
-import { minMaxDownsample, type TopLevelSpec, writePlot } from '../report/plot.ts';
+import { minMaxDownsample, type TopLevelSpec, writePlot } from '../report/node/plot.ts';
 import { type AvlcLaugh, parseAvlcSequences } from '../transcription/avlc.ts';
 import { frameLabels } from '../transcription/evaluate-transcription.ts';
 import { FEATURE_FPS, N_MEL, referenceLevel } from '../transcription/frame-features.ts';
@@ -38,7 +38,7 @@ import {
   shareVector,
   totalVariation,
 } from '../transcription/laugh-statistics.ts';
-import { loadPhoneModelFile } from '../transcription/load-model-file.ts';
+import { loadPhoneModelFile } from '../transcription/node/load-model-file.ts';
 import type { PhoneModel } from '../transcription/phone-model.ts';
 import { type TranscriptionDetail, transcribeDetailed } from '../transcription/transcribe.ts';
 

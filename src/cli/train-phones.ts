@@ -24,10 +24,10 @@ import { audioChecksum, FeatureCache } from '../models/node/feature-cache.ts';
 import { augmentAudio, DEFAULT_AUGMENT } from '../transcription/augment-audio.ts';
 import { FEATURE_FPS, type FeatureOptions } from '../transcription/frame-features.ts';
 import { poolScores, type TranscriptionScore } from '../transcription/evaluate-transcription.ts';
-import { sidecarPathOf } from '../transcription/load-model-file.ts';
+import { sidecarPathOf } from '../transcription/node/load-model-file.ts';
 import { mlpForward } from '../transcription/mlp.ts';
 import { mlpToOnnx } from '../transcription/onnx-export.ts';
-import { loadPhoneModelFile } from '../transcription/load-model-file.ts';
+import { loadPhoneModelFile } from '../transcription/node/load-model-file.ts';
 import { loadPhoneModel, type PhoneModel, serializeSidecar } from '../transcription/phone-model.ts';
 import {
   intensityAccuracyOnReference,

@@ -6,7 +6,7 @@
  * of the default subjects. The default corpus (`npm run corpus`) is not affected.
  */
 import { parseArgs } from 'node:util';
-import { writeCorpusMeta, writeEpisode } from '../corpus/corpus-writer.ts';
+import { writeCorpusMeta, writeEpisode } from '../corpus/node/corpus-writer.ts';
 import { generateFamilyEpisode } from '../corpus/simulator/generate.ts';
 import { defaultParams, GENERATOR_NAME, GENERATOR_VERSION } from '../corpus/simulator/params.ts';
 import { familyById, HELD_OUT_FAMILY, VOICE_FAMILIES } from '../corpus/simulator/voice-families.ts';

@@ -1,5 +1,5 @@
 /**
- * Vega-Lite spec of the evaluation figure (DOM-free: the CLI renders it with src/report/plot.ts, the
+ * Vega-Lite spec of the evaluation figure (DOM-free: the CLI renders it with src/report/node/plot.ts, the
  * page can hand it to vega-embed): Table 1 as bars with error bars beside the paper's figures (absent
  * with motionOnly), the laugh-motion figures against the done-when targets, and for a few test episodes the real and the three synthesized torso pitch curves over the phone
  * timeline. Every panel carries the data label (e.g. "measured on the simulated corpus").

@@ -1,5 +1,5 @@
 /**
- * The study's figure (Vega-Lite, DOM-free; the CLI renders it with src/report/plot.ts): the design's
+ * The study's figure (Vega-Lite, DOM-free; the CLI renders it with src/report/node/plot.ts): the design's
  * own chart (designs/*.ts) under a title that names the study, its data and, when any participant was
  * simulated, says so.
  */

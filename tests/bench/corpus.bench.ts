@@ -7,7 +7,7 @@ import { tmpdir } from 'node:os';
 import path from 'node:path';
 import { generateEpisode } from '../../src/corpus/simulator/generate.ts';
 import { defaultParams } from '../../src/corpus/simulator/params.ts';
-import { writeSimulatedCorpus } from '../../src/corpus/simulator/write-corpus.ts';
+import { writeSimulatedCorpus } from '../../src/corpus/simulator/node/write-corpus.ts';
 import { type Bench, timeIt } from './bench-api.ts';
 
 const bench: Bench = async ({ quick }) => {

@@ -9,7 +9,7 @@ import { analyseAudio, extractFeatures } from '../../src/analysis/features.ts';
 import { decodeWav } from '../../src/formats/wav.ts';
 import { decodeSegments } from '../../src/transcription/duration-viterbi.ts';
 import { baseFeatures, stackAll } from '../../src/transcription/frame-features.ts';
-import { loadPhoneModelFile } from '../../src/transcription/load-model-file.ts';
+import { loadPhoneModelFile } from '../../src/transcription/node/load-model-file.ts';
 import { transcribe } from '../../src/transcription/transcribe.ts';
 import { type Bench, timeIt } from './bench-api.ts';
 

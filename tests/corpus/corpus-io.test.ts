@@ -11,8 +11,8 @@ import {
 import { tmpdir } from 'node:os';
 import path from 'node:path';
 import { afterAll, describe, expect, it } from 'vitest';
-import { listEpisodes, readCorpus, readEpisode } from '../../src/corpus/corpus-reader.ts';
-import { writeEpisode } from '../../src/corpus/corpus-writer.ts';
+import { listEpisodes, readCorpus, readEpisode } from '../../src/corpus/node/corpus-reader.ts';
+import { writeEpisode } from '../../src/corpus/node/corpus-writer.ts';
 import { FormatError } from '../../src/core/errors.ts';
 import type { Episode } from '../../src/core/types.ts';
 

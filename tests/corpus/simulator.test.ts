@@ -8,8 +8,8 @@ import { FormatError } from '../../src/core/errors.ts';
 import { PHONES } from '../../src/core/phonemes.ts';
 import { STREAMS } from '../../src/core/streams.ts';
 import type { Episode } from '../../src/core/types.ts';
-import { readCorpus } from '../../src/corpus/corpus-reader.ts';
-import { writeEpisode } from '../../src/corpus/corpus-writer.ts';
+import { readCorpus } from '../../src/corpus/node/corpus-reader.ts';
+import { writeEpisode } from '../../src/corpus/node/corpus-writer.ts';
 import { corpusEpisodes, generateEpisode, planOf } from '../../src/corpus/simulator/generate.ts';
 import { transcribe } from '../../src/corpus/simulator/laugh-structure.ts';
 import {
@@ -32,7 +32,7 @@ import {
   validateParams,
 } from '../../src/corpus/simulator/params.ts';
 import { STYLES, styleParams } from '../../src/corpus/simulator/styles.ts';
-import { writeSimulatedCorpus } from '../../src/corpus/simulator/write-corpus.ts';
+import { writeSimulatedCorpus } from '../../src/corpus/simulator/node/write-corpus.ts';
 import { encodeWav } from '../../src/formats/wav.ts';
 
 const N_EPISODES = 12;

@@ -5,7 +5,7 @@ import { defaultParams } from '../../src/corpus/simulator/params.ts';
 import { bundleAccess } from '../../src/evaluation/bundle-access.ts';
 import { evaluate } from '../../src/evaluation/evaluate.ts';
 import { trainBundle } from '../../src/models/train-bundle.ts';
-import { readCorpus } from '../../src/corpus/corpus-reader.ts';
+import { readCorpus } from '../../src/corpus/node/corpus-reader.ts';
 
 // A tiny simulated corpus and a tiny quick bundle trained here: the whole pipeline with the real models.
 describe('evaluate with a bundle trained in the test', () => {

@@ -1,5 +1,5 @@
 import { describe, expect, it } from 'vitest';
-import { minMaxDownsample, svgToPng, type TopLevelSpec, vegaLiteToSvg } from '../../src/report/plot.ts';
+import { minMaxDownsample, svgToPng, type TopLevelSpec, vegaLiteToSvg } from '../../src/report/node/plot.ts';
 
 describe('report plot helpers', () => {
   it('renders a Vega-Lite spec to SVG and then to a PNG of the requested width', async () => {

@@ -18,7 +18,7 @@ import {
   shareVector,
   totalVariation,
 } from '../../src/transcription/laugh-statistics.ts';
-import { loadPhoneModelFile } from '../../src/transcription/load-model-file.ts';
+import { loadPhoneModelFile } from '../../src/transcription/node/load-model-file.ts';
 import type { PhoneModel } from '../../src/transcription/phone-model.ts';
 import { transcribe } from '../../src/transcription/transcribe.ts';
 

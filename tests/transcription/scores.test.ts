@@ -3,7 +3,7 @@ import { beforeAll, describe, expect, it } from 'vitest';
 import { analyseAudio } from '../../src/analysis/features.ts';
 import { Rng } from '../../src/core/prng.ts';
 import type { AudioData } from '../../src/core/types.ts';
-import { loadPhoneModelFile } from '../../src/transcription/load-model-file.ts';
+import { loadPhoneModelFile } from '../../src/transcription/node/load-model-file.ts';
 import type { PhoneModel } from '../../src/transcription/phone-model.ts';
 import { lowConfidenceStretches, transcribeDetailed } from '../../src/transcription/transcribe.ts';
 import { DEFAULT_VOICE, renderVoice, type VoiceScore } from '../../src/voice/index.ts';

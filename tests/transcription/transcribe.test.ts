@@ -11,7 +11,7 @@ import type { AudioData, PhoneSegment } from '../../src/core/types.ts';
 import { readLaughTextGrid } from '../../src/formats/laugh-textgrid.ts';
 import { decodeWav } from '../../src/formats/wav.ts';
 import { laughStatistics } from '../../src/transcription/laugh-statistics.ts';
-import { loadPhoneModelFile } from '../../src/transcription/load-model-file.ts';
+import { loadPhoneModelFile } from '../../src/transcription/node/load-model-file.ts';
 import { loadPhoneModel, type PhoneModel } from '../../src/transcription/phone-model.ts';
 import { transcribe, transcribeToTextGrid } from '../../src/transcription/transcribe.ts';
 

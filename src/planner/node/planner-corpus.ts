@@ -3,7 +3,7 @@
  * models/node/feature-cache.ts), as the planner trainer and its report take them.
  */
 import { extractFeatures } from '../../analysis/features.ts';
-import { readCorpus } from '../../corpus/corpus-reader.ts';
+import { readCorpus } from '../../corpus/node/corpus-reader.ts';
 import { audioChecksum, FeatureCache } from '../../models/node/feature-cache.ts';
 import type { PlannerTrainingEpisode } from '../train-planner.ts';
 

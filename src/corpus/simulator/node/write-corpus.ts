@@ -5,7 +5,7 @@
  */
 import { cpus } from 'node:os';
 import { Worker } from 'node:worker_threads';
-import { writeCorpusMeta, writeEpisode } from '../corpus-writer.ts';
+import { writeCorpusMeta, writeEpisode } from '../../node/corpus-writer.ts';
 import {
   corpusEpisodes,
   corpusMeta,
@@ -13,8 +13,8 @@ import {
   type EpisodeStats,
   episodeStats,
   generateEpisode,
-} from './generate.ts';
-import type { SimulatorParams } from './params.ts';
+} from '../generate.ts';
+import type { SimulatorParams } from '../params.ts';
 
 export interface WriteCorpusOptions {
   totalEpisodes?: number;

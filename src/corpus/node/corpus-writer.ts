@@ -5,12 +5,12 @@
  */
 import { mkdir, rename, rm, writeFile } from 'node:fs/promises';
 import path from 'node:path';
-import type { Episode } from '../core/types.ts';
-import { motionToBvh, writeBvh } from '../formats/bvh.ts';
-import { writeLaughTextGrid } from '../formats/laugh-textgrid.ts';
-import { writeMotionCsv } from '../formats/motion-csv.ts';
-import type { TextGridFormat } from '../formats/textgrid.ts';
-import { encodeWav, type WavBitDepth } from '../formats/wav.ts';
+import type { Episode } from '../../core/types.ts';
+import { motionToBvh, writeBvh } from '../../formats/bvh.ts';
+import { writeLaughTextGrid } from '../../formats/laugh-textgrid.ts';
+import { writeMotionCsv } from '../../formats/motion-csv.ts';
+import type { TextGridFormat } from '../../formats/textgrid.ts';
+import { encodeWav, type WavBitDepth } from '../../formats/wav.ts';
 
 export type MotionFormat = 'csv' | 'bvh';
 

@@ -1,7 +1,7 @@
 /** Worker thread of write-corpus.ts: generates and writes its share of the episodes. */
 import { parentPort, workerData } from 'node:worker_threads';
-import type { EpisodeRef } from './generate.ts';
-import type { SimulatorParams } from './params.ts';
+import type { EpisodeRef } from '../generate.ts';
+import type { SimulatorParams } from '../params.ts';
 import { writeEpisodes } from './write-corpus.ts';
 
 const { params, outDir, refs } = workerData as {

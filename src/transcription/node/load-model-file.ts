@@ -4,16 +4,16 @@
  */
 import { readFile } from 'node:fs/promises';
 import { fileURLToPath } from 'node:url';
-import { FormatError } from '../core/errors.ts';
-import type { OrtModule } from './classifier.ts';
-import { warnIfStale } from '../analysis/analysis-record.ts';
-import { loadPhoneModel, type PhoneModel, type PhoneModelLoadOptions } from './phone-model.ts';
+import { FormatError } from '../../core/errors.ts';
+import type { OrtModule } from '../classifier.ts';
+import { warnIfStale } from '../../analysis/analysis-record.ts';
+import { loadPhoneModel, type PhoneModel, type PhoneModelLoadOptions } from '../phone-model.ts';
 
 /** The sidecar of `x.onnx` is `x.json`. */
 export const sidecarPathOf = (onnxPath: string): string => onnxPath.replace(/\.onnx$/i, '') + '.json';
 
 // Next to the package's sources and dist/ alike, so it does not depend on the working directory.
-export const DEFAULT_MODEL_PATH = fileURLToPath(new URL('../../models/phones.onnx', import.meta.url));
+export const DEFAULT_MODEL_PATH = fileURLToPath(new URL('../../../models/phones.onnx', import.meta.url));
 
 export async function loadPhoneModelFile(
   onnxPath = DEFAULT_MODEL_PATH,
