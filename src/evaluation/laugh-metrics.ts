@@ -9,6 +9,7 @@
  *   pitch velocity and of head vs torso velocity per axis, taken from MotionStats' +-0.5 s curves;
  * - laugh-pulse sync (after BeatAlign in gesture generation): see PulseSync.
  */
+import { centredMovingAverage } from '../analysis/moving-average.ts';
 import type { Rng } from '../core/prng.ts';
 import type { PhoneSegment } from '../core/types.ts';
 import { type CorrelationPeak, peakOf } from './cross-correlation.ts';
@@ -94,24 +95,6 @@ export interface SyncRates {
 
 export type PulseSyncResult = { onsets: number } & Record<Polarity, SyncRates>;
 
-/** Centred moving average over `len` samples (odd; shrinking at the ends): zero phase, so timing is kept. */
-export function movingAverage(x: ArrayLike<number>, len: number): Float64Array {
-  const h = Math.max(0, Math.floor(len / 2));
-  const n = x.length;
-  const out = new Float64Array(n);
-  let s = 0;
-  let lo = 0;
-  let hi = 0; // window [lo, hi)
-  for (let i = 0; i < n; i++) {
-    const a = Math.max(0, i - h);
-    const b = Math.min(n, i + h + 1);
-    while (hi < b) s += x[hi++];
-    while (lo < a) s -= x[lo++];
-    out[i] = s / (hi - lo);
-  }
-  return out;
-}
-
 /**
  * Times (s) of the velocity extrema of a polarity: local maxima (>= the previous frame, > the next)
  * of |v| ('any'), v ('forward') or -v ('backward') above threshold x the episode's velocity sd.
@@ -188,7 +171,7 @@ export class PulseSync {
   add(velocity: ArrayLike<number>, fps: number, onsets: readonly number[], rng: Rng): void {
     const duration = (velocity.length + 1) / fps;
     const len = 2 * Math.floor((this.smoothSeconds * fps) / 2) + 1;
-    const v = len > 1 ? movingAverage(velocity, len) : Float64Array.from(velocity);
+    const v = len > 1 ? centredMovingAverage(velocity, len >> 1) : Float64Array.from(velocity);
     const w = this.windowSeconds;
     const inside = onsets.filter((t) => t >= 0 && t < duration);
     const offsets = Array.from({ length: this.shifts }, () => rng.uniform(0, duration));

@@ -1,3 +1,4 @@
+import { centredMovingAverage } from '../../src/analysis/moving-average.ts';
 import { describe, expect, it } from 'vitest';
 import { Rng } from '../../src/core/prng.ts';
 import { FPS, N_STREAMS, STREAMS } from '../../src/core/streams.ts';
@@ -5,7 +6,6 @@ import type { Motion } from '../../src/core/types.ts';
 import { LaggedCorrelation } from '../../src/evaluation/cross-correlation.ts';
 import {
   bandPower,
-  movingAverage,
   PooledSd,
   PulseSync,
   peakWithin,
@@ -30,9 +30,9 @@ const sine = (f: number, n: number, amp = 1, phase = 0) =>
 
 /** Smooth random signal: white noise through a 9-frame moving average. */
 function smoothNoise(rng: Rng, n: number): Float64Array {
-  return movingAverage(
+  return centredMovingAverage(
     Float64Array.from({ length: n }, () => rng.normal()),
-    9,
+    4,
   );
 }
 
@@ -179,7 +179,7 @@ describe('laugh-pulse sync', () => {
     const rng = new Rng(9);
     const noisy = Float64Array.from(sine(4.5, 1000, 10), (v) => v + rng.normal(0, 4));
     const raw = velocityExtrema(noisy, FPS).length;
-    const smooth = velocityExtrema(movingAverage(noisy, 9), FPS).length;
+    const smooth = velocityExtrema(centredMovingAverage(noisy, 4), FPS).length;
     // Two |v| maxima per 4.5 Hz cycle = 72 in 8 s; the raw noise adds hundreds more.
     expect(raw).toBeGreaterThan(250);
     expect(smooth).toBeGreaterThanOrEqual(72);
@@ -194,9 +194,9 @@ describe('laugh-pulse sync', () => {
     ).toEqual([0.1, 0.3, 0.4]);
   });
 
-  it('movingAverage is centred and keeps constants', () => {
-    expect(Array.from(movingAverage([1, 1, 1, 1], 3))).toEqual([1, 1, 1, 1]);
-    expect(Array.from(movingAverage([0, 0, 3, 0, 0], 3))).toEqual([0, 1, 1, 1, 0]);
+  it('the smoothing moving average is centred and keeps constants', () => {
+    expect(Array.from(centredMovingAverage([1, 1, 1, 1], 1))).toEqual([1, 1, 1, 1]);
+    expect(Array.from(centredMovingAverage([0, 0, 3, 0, 0], 1))).toEqual([0, 1, 1, 1, 0]);
   });
 });
 
