@@ -12,6 +12,7 @@
  *   torso-pitch velocity with head-pitch velocity (positive lag = the second follows), +-0.3 s.
  * Bouts are read from the transcription: voiced laugh phones, +-0.1 s, gaps under 0.3 s closed.
  */
+import { centredMovingAverage } from '../../analysis/moving-average.ts';
 import { STREAMS } from '../../core/streams.ts';
 import type { Episode } from '../../core/types.ts';
 
@@ -93,20 +94,6 @@ export function bandPass(x: ArrayLike<number>, fs: number, lo: number, hi: numbe
   const [bh, ah] = highPassCoeffs(lo, fs);
   const [bl, al] = lowPassCoeffs(hi, fs);
   return biquad(biquad(Float64Array.from(x), bh, ah), bl, al);
-}
-
-function movingAverage(x: ArrayLike<number>, half: number): Float64Array {
-  const out = new Float64Array(x.length);
-  for (let i = 0; i < x.length; i++) {
-    let s = 0;
-    let n = 0;
-    for (let j = Math.max(0, i - half); j <= Math.min(x.length - 1, i + half); j++) {
-      s += x[j];
-      n++;
-    }
-    out[i] = s / n;
-  }
-  return out;
 }
 
 /** Central-difference velocity (deg/s). */
@@ -236,7 +223,7 @@ export function episodeMotionStats(e: Episode): EpisodeMotionStats {
   };
   // Lean back: how far the slow posture goes backward (negative pitch) from the opening posture.
   const back = (x: ArrayLike<number>) => {
-    const lp = movingAverage(x, Math.round(0.2 * fps));
+    const lp = centredMovingAverage(x, Math.round(0.2 * fps));
     const open = lp[Math.min(n - 1, Math.round(0.05 * fps))];
     let min = open;
     for (const v of lp) min = Math.min(min, v);
