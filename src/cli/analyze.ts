@@ -9,6 +9,7 @@
  */
 import { writeFileSync } from 'node:fs';
 import { fileURLToPath } from 'node:url';
+import { parseArgs } from 'node:util';
 import { type AnalysisCheck, analysisRecordOf, checkAnalysisRecord } from '../analysis/analysis-record.ts';
 import type { AudioAnalysis } from '../analysis/features.ts';
 import { analyseWavFile, wavBlockInfo } from '../analysis/node/analyse-wav-file.ts';
@@ -185,21 +186,27 @@ export function analysisJson(file: string, a: AudioAnalysis, transcription?: Ana
   };
 }
 
-function usage(): never {
-  console.error('usage: npm run analyze -- <audio file> [--out <file.json | file.TextGrid>]');
-  process.exit(2);
-}
+const USAGE = 'usage: npm run analyze -- <audio file> [--out <file.json | file.TextGrid>]';
+
+const OPTIONS = { out: { type: 'string' }, help: { type: 'boolean', short: 'h' } } as const;
 
 export async function main(argv: string[]): Promise<number> {
-  let file: string | undefined;
-  let out: string | undefined;
-  for (let i = 0; i < argv.length; i++) {
-    if (argv[i] === '--out') out = argv[++i] ?? usage();
-    else if (argv[i] === '--help' || argv[i] === '-h') usage();
-    else if (file === undefined) file = argv[i];
-    else usage();
+  let parsed: ReturnType<
+    typeof parseArgs<{ args: string[]; options: typeof OPTIONS; allowPositionals: true }>
+  >;
+  try {
+    parsed = parseArgs({ args: argv, options: OPTIONS, allowPositionals: true, strict: true });
+  } catch (e) {
+    console.error(`analyze: ${(e as Error).message}\n${USAGE}`);
+    return 2;
   }
-  if (file === undefined) usage();
+  const { values, positionals } = parsed;
+  if (values.help || positionals.length !== 1) {
+    (values.help ? console.log : console.error)(USAGE);
+    return values.help ? 0 : 2;
+  }
+  const [file] = positionals;
+  const out = values.out;
   if (out !== undefined && !/\.(json|textgrid)$/i.test(out)) {
     console.error(`--out ${out}: expected a .json or .TextGrid file name`);
     return 2;
