@@ -1,10 +1,10 @@
 /**
- * Node-only: a persistent pool of pitch workers (pitch-worker.ts) for the parallel offline analysis.
- * Workers boot through tsx's ESM register API (a worker cannot load .ts by itself; the same boot as
- * src/models/node/worker-pool.ts). Idle workers are unref'd, so a pool left open does not keep the
+ * Node-only: a persistent pool of pitch workers (pitch-worker.ts) for the parallel offline analysis,
+ * started by the project's one worker boot (src/core/node/worker-boot.ts). Idle workers are unref'd, so a pool left open does not keep the
  * process alive; they are ref'd while a job runs. `close()` terminates them.
  */
 import { Worker } from 'node:worker_threads';
+import { workerBootUrl } from '../../core/node/worker-boot.ts';
 import type { PitchJob, PitchWorkerReply } from './pitch-job.ts';
 
 interface Running {
@@ -24,15 +24,11 @@ export class PitchWorkerPool {
   constructor(size: number) {
     if (!(Number.isInteger(size) && size >= 1))
       throw new RangeError(`pool size must be an integer >= 1, got ${size}`);
-    // Compiled (dist/, the npm package) the worker is plain JavaScript and needs no tsx.
-    const compiled = import.meta.url.endsWith('.js');
-    const body = new URL(compiled ? './pitch-worker.js' : './pitch-worker.ts', import.meta.url).href;
-    const register = compiled
-      ? ''
-      : `const { register } = await import(${JSON.stringify(import.meta.resolve('tsx/esm/api'))}); register();`;
     // The worker says 'up' once its module (and so its message handler) is loaded.
-    const code = `${register} await import(${JSON.stringify(body)}); (await import('node:worker_threads')).parentPort.postMessage('up');`;
-    const boot = new URL(`data:text/javascript,${encodeURIComponent(code)}`);
+    const boot = workerBootUrl(
+      new URL('./pitch-worker.ts', import.meta.url),
+      `(await import('node:worker_threads')).parentPort.postMessage('up');`,
+    );
     for (let i = 0; i < size; i++) {
       const w = new Worker(boot);
       w.unref();

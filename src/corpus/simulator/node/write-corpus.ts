@@ -5,6 +5,7 @@
  */
 import { cpus } from 'node:os';
 import { Worker } from 'node:worker_threads';
+import { workerBootUrl } from '../../../core/node/worker-boot.ts';
 import { writeCorpusMeta, writeEpisode } from '../../node/corpus-writer.ts';
 import {
   corpusEpisodes,
@@ -48,17 +49,6 @@ export async function writeEpisodes(
   return stats;
 }
 
-/**
- * The worker's entry. Run from TypeScript sources (tsx), a worker thread does not inherit tsx's
- * loader, so a tiny ES module bootstrap registers it (tsx/esm/api) before importing the worker.
- */
-function workerEntry(): URL {
-  const worker = new URL('./corpus-worker.ts', import.meta.url);
-  const tsxApi = import.meta.resolve('tsx/esm/api');
-  const code = `const { register } = await import(${JSON.stringify(tsxApi)}); register(); await import(${JSON.stringify(worker.href)});`;
-  return new URL(`data:text/javascript,${encodeURIComponent(code)}`);
-}
-
 function runWorker(
   params: SimulatorParams,
   outDir: string,
@@ -66,7 +56,9 @@ function runWorker(
   onEpisode: (s: EpisodeStats) => void,
 ): Promise<void> {
   return new Promise((resolve, reject) => {
-    const w = new Worker(workerEntry(), { workerData: { params, outDir, refs } });
+    const w = new Worker(workerBootUrl(new URL('./corpus-worker.ts', import.meta.url)), {
+      workerData: { params, outDir, refs },
+    });
     w.on('message', (m: { stats?: EpisodeStats; done?: boolean; error?: string }) => {
       if (m.stats) onEpisode(m.stats);
       if (m.error) reject(new Error(m.error));
