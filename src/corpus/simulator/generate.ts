@@ -77,26 +77,32 @@ export function generateEpisode(params: SimulatorParams, subjectId: string, inde
 
 /**
  * Takes of one episode without its audio: the phones, the motion the corpus holds (the same random
- * stream as generateEpisode) and `draws` more takes of the same laugh (same plan, respiratory drive and
- * style, motion drawn from other random streams): what the subject would have done laughing the same
- * laugh again. Their disagreement is the part of the motion no model of the audio can predict
- * (evaluation/table1-floor.ts).
+ * stream as generateEpisode), `draws` more takes of the same laugh (same plan, respiratory drive and
+ * style, motion drawn from other random streams: what the subject would have done laughing the same laugh
+ * again), and the same laugh moved in the style of each of `asSubjects` (what those subjects' bodies
+ * would have done with it). Their disagreement with the corpus's take is what no model of the audio can
+ * predict (evaluation/table1-floor.ts).
  */
 export function episodeTakes(
   params: SimulatorParams,
   subjectId: string,
   index: number,
   draws: number,
-): { phones: PhoneSegment[]; motion: Motion; redrawn: Motion[] } {
+  asSubjects: readonly string[] = [],
+): { phones: PhoneSegment[]; motion: Motion; redrawn: Motion[]; asSubject: Record<string, Motion> } {
   const subject = subjectOf(params, subjectId);
   const rng = episodeRng(params, subjectId, index);
   const plan = planOf(params, subjectId, index);
   const drive = buildDrive(plan, params.respiration);
-  const take = (name: string) => simulateMotion(plan, drive, subject.motion, rng.fork(name), params.motion);
+  const take = (style: SubjectStyle, name: string) =>
+    simulateMotion(plan, drive, style.motion, rng.fork(name), params.motion);
   return {
     phones: transcribe(plan, subject.rhythm.highThreshold),
-    motion: take('motion'),
-    redrawn: Array.from({ length: draws }, (_, k) => take(`motion-take:${k + 1}`)),
+    motion: take(subject, 'motion'),
+    redrawn: Array.from({ length: draws }, (_, k) => take(subject, `motion-take:${k + 1}`)),
+    asSubject: Object.fromEntries(
+      asSubjects.map((id) => [id, take(subjectOf(params, id), `motion-as:${id}`)]),
+    ),
   };
 }
 
