@@ -21,7 +21,7 @@ export interface FaceOptions {
 }
 
 /** Jaw opening each phone asks for (0 closed, 1 wide), before intensity and energy. */
-const JAW: Record<Phone, number> = {
+export const JAW: Record<Phone, number> = {
   sil: 0,
   ne: 0.04,
   click: 0.08,
@@ -36,9 +36,9 @@ const JAW: Record<Phone, number> = {
   a: 0.85,
 };
 /** Lip rounding: only the back rounded vowel asks for it. */
-const FUNNEL: Partial<Record<Phone, number>> = { o: 0.55, grunt: 0.15 };
+export const FUNNEL: Partial<Record<Phone, number>> = { o: 0.55, grunt: 0.15 };
 /** How much a phone counts as "laughing" for the slow smile envelope. */
-const LAUGHING: Record<Phone, number> = {
+export const LAUGHING: Record<Phone, number> = {
   sil: 0,
   ne: 0.5,
   click: 0.3,
@@ -54,6 +54,18 @@ const LAUGHING: Record<Phone, number> = {
 };
 
 const clamp01 = (x: number): number => (x < 0 ? 0 : x > 1 ? 1 : x);
+
+/**
+ * Attack and release time constants (seconds) of the followers that turn the per-frame targets into
+ * the face's curves; the smile builds within about half a second and lingers after the laugh
+ * (Duchenne display).
+ */
+export const FACE_FOLLOWERS = {
+  jaw: [0.035, 0.07],
+  funnel: [0.05, 0.08],
+  laugh: [0.35, 1.4],
+  high: [0.4, 0.9],
+} as const;
 
 /** First-order follower with separate attack and release time constants (seconds). */
 function follow(target: Float32Array, fps: number, attack: number, release: number): Float32Array {
@@ -119,58 +131,88 @@ export function synthesizeFace(phones: readonly PhoneSegment[], options: FaceOpt
     }
   }
 
-  const jaw = follow(jawT, fps, 0.035, 0.07);
-  const funnel = follow(funnelT, fps, 0.05, 0.08);
-  // The smile builds within about half a second and lingers after the laugh (Duchenne display).
-  const laugh = follow(laughT, fps, 0.35, 1.4);
-  const high = follow(highT, fps, 0.4, 0.9);
+  const F = FACE_FOLLOWERS;
+  const jaw = follow(jawT, fps, F.jaw[0], F.jaw[1]);
+  const funnel = follow(funnelT, fps, F.funnel[0], F.funnel[1]);
+  const laugh = follow(laughT, fps, F.laugh[0], F.laugh[1]);
+  const high = follow(highT, fps, F.high[0], F.high[1]);
 
   const asym = 1 + rng.normal(0, 0.04);
-  const smileL = new Float32Array(n);
-  const smileR = new Float32Array(n);
-  const cheekL = new Float32Array(n);
-  const cheekR = new Float32Array(n);
-  const squintL = new Float32Array(n);
-  const squintR = new Float32Array(n);
-  const brow = new Float32Array(n);
+  const blink = blinkTrack(rng, fps, n, duration);
+  const values = FACE_SHAPES.map(() => new Float32Array(n));
+  const frame = new Float32Array(FACE_SHAPES.length);
   for (let k = 0; k < n; k++) {
-    const s = clamp01(0.15 + 0.85 * laugh[k]);
-    smileL[k] = clamp01(s * asym);
-    smileR[k] = clamp01(s / asym);
-    // AU6 comes with strong AU12; the eyes narrow as the cheeks rise, more on high intensity.
-    const c = clamp01(laugh[k] * (0.55 + 0.45 * high[k]));
-    cheekL[k] = clamp01(c * asym);
-    cheekR[k] = clamp01(c / asym);
-    squintL[k] = clamp01(0.75 * cheekL[k] + 0.1 * jaw[k]);
-    squintR[k] = clamp01(0.75 * cheekR[k] + 0.1 * jaw[k]);
-    brow[k] = clamp01((high[k] - 0.35) * 1.4) * clamp01(laugh[k] * 1.5);
+    faceFrame(jaw[k], funnel[k], laugh[k], high[k], blink[k], asym, frame);
+    for (let i = 0; i < frame.length; i++) values[i][k] = frame[i];
   }
+  return { fps, names: FACE_SHAPES, values };
+}
 
-  // Blinks: a renewal process (gamma-like gaps, 2-5 s) with 60 ms close, 40 ms hold, 110 ms open.
+/** Blinks: a renewal process (gamma-like gaps, 2-5 s) with 60 ms close, 40 ms hold, 110 ms open. */
+export const BLINK = {
+  close: 0.06,
+  hold: 0.04,
+  open: 0.11,
+  firstMin: 0.4,
+  firstMax: 2.5,
+  gapLogMean: 3,
+  gapLogSd: 0.35,
+};
+
+/** How closed the lids are (0..1) u seconds after a blink started. */
+export function blinkWeight(u: number): number {
+  const { close, hold, open } = BLINK;
+  if (u < 0 || u >= close + hold + open) return 0;
+  const w = u < close ? u / close : u < close + hold ? 1 : 1 - (u - close - hold) / open;
+  return clamp01(w);
+}
+
+/** The next blink's start after one that started at t. */
+export function nextBlink(rng: Rng, t: number): number {
+  const { close, hold, open } = BLINK;
+  return t + rng.logNormal(BLINK.gapLogMean, BLINK.gapLogSd) + close + hold + open;
+}
+
+function blinkTrack(rng: Rng, fps: number, n: number, duration: number): Float32Array {
+  const { close, hold, open } = BLINK;
   const blink = new Float32Array(n);
-  let t = rng.uniform(0.4, 2.5);
+  let t = rng.uniform(BLINK.firstMin, BLINK.firstMax);
   while (t < duration) {
-    const close = 0.06;
-    const hold = 0.04;
-    const open = 0.11;
     const k0 = Math.round(t * fps);
     const k1 = Math.round((t + close + hold + open) * fps);
-    for (let k = Math.max(0, k0); k < Math.min(n, k1); k++) {
-      const u = k / fps - t;
-      const w = u < close ? u / close : u < close + hold ? 1 : 1 - (u - close - hold) / open;
-      blink[k] = Math.max(blink[k], clamp01(w));
-    }
-    t += rng.logNormal(3, 0.35) + close + hold + open;
+    for (let k = Math.max(0, k0); k < Math.min(n, k1); k++)
+      blink[k] = Math.max(blink[k], blinkWeight(k / fps - t));
+    t = nextBlink(rng, t);
   }
-  const blinkL = new Float32Array(n);
-  const blinkR = new Float32Array(n);
-  for (let k = 0; k < n; k++) {
-    // A squinting eye has less left to close.
-    blinkL[k] = clamp01(blink[k] * (1 - 0.4 * squintL[k]));
-    blinkR[k] = clamp01(blink[k] * (1 - 0.4 * squintR[k]));
-  }
+  return blink;
+}
 
-  const byName: Record<FaceShape, Float32Array> = {
+/**
+ * One frame of the face (FACE_SHAPES order) from the followed jaw, funnel, laugh and high-intensity
+ * envelopes and the blink: the smile and cheeks from the laugh envelope (AU6 comes with strong AU12,
+ * the eyes narrow as the cheeks rise, more on high intensity), the brows on intense laughs; a
+ * squinting eye has less left to close. `asym` makes the two sides differ a little.
+ */
+export function faceFrame(
+  jaw: number,
+  funnel: number,
+  laugh: number,
+  high: number,
+  blink: number,
+  asym: number,
+  out: Float32Array,
+): Float32Array {
+  const s = clamp01(0.15 + 0.85 * laugh);
+  const smileL = clamp01(s * asym);
+  const smileR = clamp01(s / asym);
+  const c = clamp01(laugh * (0.55 + 0.45 * high));
+  // Rounded to single precision where the track stores them, as the shapes that read them see them.
+  const cheekL = Math.fround(clamp01(c * asym));
+  const cheekR = Math.fround(clamp01(c / asym));
+  const squintL = Math.fround(clamp01(0.75 * cheekL + 0.1 * jaw));
+  const squintR = Math.fround(clamp01(0.75 * cheekR + 0.1 * jaw));
+  const brow = clamp01((high - 0.35) * 1.4) * clamp01(laugh * 1.5);
+  const byName: Record<FaceShape, number> = {
     jawOpen: jaw,
     mouthFunnel: funnel,
     mouthSmileLeft: smileL,
@@ -179,9 +221,12 @@ export function synthesizeFace(phones: readonly PhoneSegment[], options: FaceOpt
     cheekSquintRight: cheekR,
     eyeSquintLeft: squintL,
     eyeSquintRight: squintR,
-    eyeBlinkLeft: blinkL,
-    eyeBlinkRight: blinkR,
+    eyeBlinkLeft: clamp01(blink * (1 - 0.4 * squintL)),
+    eyeBlinkRight: clamp01(blink * (1 - 0.4 * squintR)),
     browInnerUp: brow,
   };
-  return { fps, names: FACE_SHAPES, values: FACE_SHAPES.map((s) => byName[s]) };
+  FACE_SHAPES.forEach((name, i) => {
+    out[i] = byName[name];
+  });
+  return out;
 }
