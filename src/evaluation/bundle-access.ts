@@ -5,7 +5,7 @@ import { resolveGenerator } from '../models/bundle.ts';
 import type { LhmmParams } from '../models/model-types.ts';
 import { splitPosture } from '../models/posture.ts';
 import { type SynthesisOptions, synthesize, synthesizeDetailed } from '../synthesis/synthesize.ts';
-import type { ModelAccess } from './evaluate.ts';
+import type { ModelAccess } from './evaluation-result.ts';
 
 /** Synthesis options the evaluation passes through unchanged (it sets model, seed and output itself). */
 export type ExtraSynthesisOptions = Omit<Partial<SynthesisOptions>, 'model' | 'seed' | 'output'>;

@@ -10,7 +10,7 @@ import { modelKindIds } from '../models/kinds/index.ts';
 import { STREAMS } from '../core/streams.ts';
 import type { BaselineName } from './baselines.ts';
 import type { CorrelationPeak } from './cross-correlation.ts';
-import type { ModelName, OutputMode, SystemName } from './evaluate.ts';
+import type { ModelName, OutputMode, SystemName } from './evaluation-result.ts';
 import { type POLARITIES, type PulseSyncResult, type SyncRates, scoredPolarity } from './laugh-metrics.ts';
 import type { LaughMotion } from './motion-metrics.ts';
 

@@ -6,7 +6,7 @@
  */
 import { modelKindIds, modelKinds } from '../models/kinds/index.ts';
 import type { TopLevelSpec } from 'vega-lite';
-import type { EvaluationResult } from './evaluate.ts';
+import type { EvaluationResult } from './evaluation-result.ts';
 import { FEATURES } from './table1.ts';
 
 const BASELINE_LABELS: [string, string][] = [

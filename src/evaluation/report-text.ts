@@ -3,7 +3,7 @@
  * metrics, the laugh-motion figures and the done-when verdict.
  */
 import { modelKindIds, modelKinds } from '../models/kinds/index.ts';
-import type { EvaluationResult, SystemName } from './evaluate.ts';
+import type { EvaluationResult, SystemName } from './evaluation-result.ts';
 import { POLARITIES, type PulseSyncResult, scoredPolarity } from './laugh-metrics.ts';
 import type { LaughVerdict } from './laugh-verdict.ts';
 
