@@ -1,5 +1,6 @@
 import { minimizeBrent } from './brent.ts';
-import { CosineTransform, type RealFft, realFft } from './fft.ts';
+import { CosineTransform } from './cosine-transform.ts';
+import { type RealFft, realFft } from './fft.ts';
 import { shortTermGrid } from './frame-grid.ts';
 import { interpolateSinc } from './sinc-interpolation.ts';
 

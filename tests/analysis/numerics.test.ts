@@ -1,7 +1,8 @@
 import { describe, expect, it } from 'vitest';
 import { besselI0, besselI0AS } from '../../src/analysis/bessel.ts';
 import { minimizeBrent } from '../../src/analysis/brent.ts';
-import { CosineTransform, RealFft } from '../../src/analysis/fft.ts';
+import { CosineTransform } from '../../src/analysis/cosine-transform.ts';
+import { RealFft } from '../../src/analysis/fft.ts';
 import { interpolateSinc } from '../../src/analysis/sinc-interpolation.ts';
 import { Rng } from '../../src/core/prng.ts';
 
