@@ -1,69 +1,73 @@
-import type * as THREE from 'three';
-import type { AudioData, Motion } from '../core/types.ts';
-import type { FaceTrack } from '../face/face-shapes.ts';
-import type { AudioClockedPlayer } from '../render/audio-clocked-player.ts';
-import workletUrl from './capture.worklet.ts?worker&url';
-import { decimateTo } from '../analysis/decimate.ts';
-import type { PipelineClient } from './pipeline-client.ts';
+import { PHONES } from '../core/phonemes.ts';
+import { type Capture, startCapture } from '../three/capture-worklet.ts';
+import { LivePose } from '../three/live-pose.ts';
+import type { Rig } from '../render/rig.ts';
+import { type FromLiveWorker, LIVE_FIELDS, LIVE_HEAD, type ToLiveWorker } from './live-messages.ts';
 import type { ModelChoice } from './pipeline-messages.ts';
 
 /**
- * Live mode: the character laughs along with the microphone. Every HOP seconds the last WINDOW
- * seconds of sound go through the same worker pipeline (features, phones, synthesis, face); the new
- * part is appended to a rolling take, cross-faded over the overlap, and shown LATENCY seconds behind
- * the sound (the audio clock again, so the lag is constant).
+ * Live mode: the character laughs along with the microphone, frame by frame. The capture worklet
+ * hands every 128-sample block to the live worker (live.worker.ts), which decides each 125 fps frame's
+ * phone with a bounded look-ahead and synthesizes its motion and face at once; the page puts the newest
+ * finished frame on the figure at every animation frame and measures, for the frame it shows, the time
+ * from its sound reaching the page (the block's arrival in the worker) to the end of the render that
+ * shows it: the lag printed on the page.
  */
-const HOP = 0.5;
-const WINDOW = 1.4;
-const FADE = 0.15;
-const KEEP = 8;
-/** Starting display lag; it then follows the measured processing time (see step()). */
-export const LIVE_LATENCY = HOP + 0.35;
-
 export interface LiveOptions {
   model: ModelChoice;
   seed: number;
-  /** synthesize()'s gain on the motion (the page's slider); default 1. */
+  /** The motion's gain (the page's slider); default 1. */
   expressiveness?: number;
-  canSynthesize: boolean;
-  canTranscribe: boolean;
-  /** A new rolling take: show it, return the mixers that play it. */
-  onUpdate: (take: { motion: Motion; face: FaceTrack }) => THREE.AnimationMixer[];
+  /** The figure the frames go on (called again when the page swaps figures). */
+  rig: () => Rig;
   onStatus: (text: string) => void;
 }
 
+/** A shown frame: its index, the phone, and how long after its sound the render finished (ms). */
+export interface ShownFrame {
+  index: number;
+  phone: string;
+  /** Arrival of its sound in the worker -> end of the render that showed it. */
+  lagMs: number;
+  /** The same on the audio clock: context time after the render minus the sound's context time. */
+  contextLagMs: number;
+  /** The torso pitch and jaw it showed. */
+  torsoPitch: number;
+  jaw: number;
+}
+
+const LAG_WINDOW = 120;
+
 export class LiveSession {
-  private ctx: AudioContext;
-  private client: PipelineClient;
+  private readonly ctx: AudioContext;
+  private worker: Worker | null = null;
   private stream: MediaStream | null = null;
-  private node: AudioWorkletNode | null = null;
-  private srcNode: MediaStreamAudioSourceNode | null = null;
-  private samples: Float32Array = new Float32Array(0);
-  private sampleCount = 0;
-  /** Audio-clock time of the first captured sample. */
-  private t0 = 0;
-  private timer: ReturnType<typeof setInterval> | null = null;
-  private inFlight = false;
-  private chunk = 0;
-  /** Rolling take: absolute time of frame 0, motion at 125 fps and face at 60 fps. */
-  private offset = 0;
-  private motion: Float64Array[] = [];
-  private face: Float32Array[] = [];
-  private faceNames: FaceTrack['names'] = [];
-  private mixers: THREE.AnimationMixer[] = [];
+  private capture: Capture | null = null;
+  private pose: LivePose | null = null;
+  private rigOf: (() => Rig) | null = null;
   private opts: LiveOptions | null = null;
+  /** The newest finished frame (LIVE_FIELDS numbers), and whether it is shown yet. */
+  private latest: Float64Array | null = null;
+  private latestShown = true;
   private describe = (): string => '';
   running = false;
-  /** Number of windows processed (for tests). */
-  updates = 0;
-  /** Wall-clock processing time of the last window, seconds. */
-  lastProcessing = 0;
-  /** Current display lag behind the microphone, seconds. */
-  latency = LIVE_LATENCY;
+  /** Frames received from the worker (for tests). */
+  frames = 0;
+  /** Microphone level, dBFS over the last 150 ms. */
+  levelDb = Number.NEGATIVE_INFINITY;
+  /** The worker's figure: decision and synthesis look-ahead, seconds. */
+  pipelineSeconds = 0;
+  /** Median of the lag of the last shown frames (ms), NaN before any. */
+  lagMs = Number.NaN;
+  /** The last shown frames (for tests and the bench), newest last. */
+  readonly shown: ShownFrame[] = [];
+  /** Worker time per block (ms), the last one. */
+  computeMs = 0;
+  /** Input latency the browser reports for the microphone track (s), if it does. */
+  inputLatency: number | null = null;
 
-  constructor(ctx: AudioContext, client: PipelineClient) {
+  constructor(ctx: AudioContext) {
     this.ctx = ctx;
-    this.client = client;
   }
 
   supported(): boolean {
@@ -72,187 +76,120 @@ export class LiveSession {
 
   async start(opts: LiveOptions): Promise<void> {
     this.opts = opts;
+    this.rigOf = opts.rig;
+    this.pose = new LivePose(opts.rig());
     if (this.ctx.state === 'suspended') await this.ctx.resume();
     this.stream = await navigator.mediaDevices.getUserMedia({
       audio: { echoCancellation: false, noiseSuppression: false, autoGainControl: false },
     });
-    await this.ctx.audioWorklet.addModule(workletUrl);
-    this.srcNode = this.ctx.createMediaStreamSource(this.stream);
-    this.node = new AudioWorkletNode(this.ctx, 'laughmotion-capture');
-    this.samples = new Float32Array(Math.ceil(this.ctx.sampleRate * 60));
-    this.sampleCount = 0;
-    this.motion = [];
-    this.face = [];
-    this.offset = 0;
-    this.chunk = 0;
-    this.updates = 0;
-    this.latency = LIVE_LATENCY;
-    this.node.port.onmessage = (e: MessageEvent<Float32Array>) => {
-      if (this.sampleCount === 0) this.t0 = this.ctx.currentTime - e.data.length / this.ctx.sampleRate;
-      if (this.sampleCount + e.data.length > this.samples.length) {
-        const grown = new Float32Array(this.samples.length * 2);
-        grown.set(this.samples.subarray(0, this.sampleCount));
-        this.samples = grown;
-      }
-      this.samples.set(e.data, this.sampleCount);
-      this.sampleCount += e.data.length;
+    const settings = this.stream.getAudioTracks()[0]?.getSettings() as MediaTrackSettings & {
+      latency?: number;
     };
-    this.srcNode.connect(this.node);
-    // The worklet must be pulled: connect through a muted gain (no feedback to the speakers).
-    const mute = this.ctx.createGain();
-    mute.gain.value = 0;
-    this.node.connect(mute).connect(this.ctx.destination);
+    this.inputLatency = typeof settings?.latency === 'number' ? settings.latency : null;
+    this.worker = new Worker(new URL('./live.worker.ts', import.meta.url), { type: 'module' });
+    const channel = new MessageChannel();
+    const ready = new Promise<FromLiveWorker & { type: 'ready' }>((resolve, reject) => {
+      this.worker!.onmessage = (e: MessageEvent<FromLiveWorker>) => {
+        const m = e.data;
+        if (m.type === 'ready') resolve(m);
+        else if (m.type === 'error') {
+          reject(new Error(m.message));
+          opts.onStatus(`Live: ${m.message}`);
+        } else this.receive(m.data, m.level, m.computeMs);
+      };
+    });
+    const start: ToLiveWorker = {
+      type: 'start',
+      port: channel.port2,
+      sampleRate: this.ctx.sampleRate,
+      model: opts.model,
+      seed: opts.seed,
+      expressiveness: opts.expressiveness ?? 1,
+    };
+    this.worker.postMessage(start, [channel.port2]);
+    let info: FromLiveWorker & { type: 'ready' };
+    try {
+      info = await ready;
+    } catch (e) {
+      this.stop();
+      throw e;
+    }
+    this.pipelineSeconds = info.latencySeconds;
+    this.capture = await startCapture(this.ctx, this.stream, channel.port1);
     this.running = true;
-    const what =
-      opts.canSynthesize && opts.canTranscribe ? `${opts.model.toUpperCase()} motion and face` : 'face only';
-    const why = !opts.canTranscribe
-      ? ' (automatic transcription is not in this build, so the body cannot be synthesized live; the face follows your voice)'
-      : !opts.canSynthesize
-        ? ' (motion synthesis is not in this build)'
+    this.frames = 0;
+    this.shown.length = 0;
+    this.lagMs = Number.NaN;
+    const what = info.motion ? `${opts.model.toUpperCase()} motion and face` : 'face only';
+    const why = info.note ? ` (${info.note})` : '';
+    this.describe = () => {
+      const lag = Number.isFinite(this.lagMs) ? `${Math.round(this.lagMs)} ms` : 'measuring';
+      const input = this.inputLatency
+        ? ` + ${Math.round(this.inputLatency * 1000)} ms the browser's input latency`
         : '';
-    this.describe = () => `Live: ${what}, ${this.latency.toFixed(2)} s behind the microphone${why}.`;
+      return `Live: ${what}, ${lag} behind the microphone${input}${why}.`;
+    };
     opts.onStatus(this.describe());
-    this.timer = setInterval(() => void this.step(), HOP * 1000);
   }
 
   stop(): void {
-    if (!this.running) return;
     this.running = false;
-    if (this.timer) clearInterval(this.timer);
-    this.timer = null;
-    this.node?.disconnect();
-    this.srcNode?.disconnect();
+    this.worker?.postMessage({ type: 'stop' } satisfies ToLiveWorker);
+    this.worker?.terminate();
+    this.worker = null;
+    this.capture?.stop();
+    this.capture = null;
     for (const t of this.stream?.getTracks() ?? []) t.stop();
     this.stream = null;
+    this.pose?.reset();
+    this.latest = null;
   }
 
-  /** Level of the last 150 ms of microphone, dB re full scale (-Infinity before any sound). */
-  level(): number {
-    const n = Math.min(this.sampleCount, Math.round(0.15 * this.ctx.sampleRate));
-    if (n === 0) return Number.NEGATIVE_INFINITY;
-    let ss = 0;
-    for (let i = this.sampleCount - n; i < this.sampleCount; i++) ss += this.samples[i] * this.samples[i];
-    return 10 * Math.log10(ss / n + 1e-12);
+  /** The status line: what runs and the measured lag. */
+  status(): string {
+    return this.describe();
   }
 
-  /** Seconds of microphone captured so far. */
-  get captured(): number {
-    return this.sampleCount / this.ctx.sampleRate;
+  /** The figure changed (a new avatar): the frames go on its rig. */
+  rebind(): void {
+    if (this.rigOf) this.pose = new LivePose(this.rigOf());
   }
 
-  private async step(): Promise<void> {
-    if (!this.running || this.inFlight || !this.opts) return;
-    const rate = this.ctx.sampleRate;
-    const end = this.sampleCount;
-    if (end < rate * 0.3) return;
-    const start = Math.max(0, end - Math.round(WINDOW * rate));
-    const w0 = start / rate;
-    const small = decimateTo(this.samples.subarray(start, end), rate);
-    const audio: AudioData = { sampleRate: small.rate, channels: [small.samples.slice()] };
-    this.inFlight = true;
-    const t = performance.now();
-    try {
-      const o = this.opts;
-      const dur = (end - start) / rate;
-      let motion: Motion | null = null;
-      let face: FaceTrack;
-      if (o.canTranscribe) {
-        const a = await this.client.analyze(audio, 'microphone');
-        if (o.canSynthesize) {
-          const r = await this.client.synthesize(
-            a.phones,
-            a.features,
-            o.model,
-            (o.seed + this.chunk) >>> 0,
-            dur,
-            undefined,
-            o.expressiveness ?? 1,
-          );
-          motion = r.motion;
-          face = r.face;
-        } else face = await this.client.face(a.phones, a.features, o.seed, dur);
-      } else {
-        const a = await this.client.analyze(audio, 'microphone', []);
-        face = await this.client.face([], a.features, (o.seed + this.chunk) >>> 0, dur);
-      }
-      this.chunk++;
-      this.append(w0, motion, face);
-      this.lastProcessing = (performance.now() - t) / 1000;
-      this.updates++;
-      // The take must reach the display time before the next window lands: lag = hop + processing + margin.
-      const want = Math.min(2.5, Math.max(LIVE_LATENCY, HOP + this.lastProcessing + 0.15));
-      this.latency += (want - this.latency) * (want > this.latency ? 0.7 : 0.2);
-      const n = this.motion[0].length;
-      const mixers = o.onUpdate({
-        motion: { fps: 125, streams: this.motion.map((s) => s.slice(0, n)) },
-        face: { fps: 60, names: this.faceNames, values: this.face.map((v) => v.slice()) },
-      });
-      this.mixers = mixers;
-      if (this.updates % 4 === 1) o.onStatus(this.describe());
-    } catch (e) {
-      this.opts.onStatus(`Live: ${(e as Error).message}`);
-    } finally {
-      this.inFlight = false;
-    }
+  private receive(data: Float64Array, level: number, computeMs: number): void {
+    this.levelDb = level;
+    this.computeMs = computeMs;
+    const n = data.length / LIVE_FIELDS;
+    if (n === 0) return;
+    this.frames += n;
+    this.latest = data.subarray((n - 1) * LIVE_FIELDS, n * LIVE_FIELDS);
+    this.latestShown = false;
   }
 
-  /** Appends a window's result (window starts at absolute time w0) with a cross-fade over the overlap. */
-  private append(w0: number, motion: Motion | null, face: FaceTrack): void {
-    const put = <A extends Float64Array | Float32Array>(
-      buf: A[],
-      src: ArrayLike<number>[],
-      fps: number,
-      make: (n: number) => A,
-    ): A[] => {
-      const have = buf.length > 0 ? buf[0].length : 0;
-      const bufEnd = this.offset + have / fps;
-      const out: A[] = [];
-      for (let c = 0; c < src.length; c++) {
-        const s = src[c];
-        const srcEndT = w0 + s.length / fps;
-        const total = Math.max(have, Math.round((srcEndT - this.offset) * fps));
-        const a = make(total);
-        if (have > 0) a.set(buf[c].subarray(0, Math.min(have, total)));
-        const fadeStart = bufEnd - FADE;
-        for (let k = Math.max(0, Math.round((Math.max(w0, fadeStart) - this.offset) * fps)); k < total; k++) {
-          const tk = this.offset + k / fps;
-          const j = Math.round((tk - w0) * fps);
-          if (j < 0 || j >= s.length) continue;
-          const wNew = have === 0 || tk >= bufEnd ? 1 : Math.min(1, Math.max(0, (tk - fadeStart) / FADE));
-          a[k] = wNew * s[j] + (1 - wNew) * (k < have ? a[k] : s[j]);
-        }
-        out.push(a);
-      }
-      return out;
-    };
-    if (this.motion.length === 0 && this.face.length === 0) this.offset = w0;
-    const zero = motion ?? {
-      fps: 125,
-      streams: Array.from(
-        { length: 6 },
-        () => new Float64Array(Math.round((face.values[0].length / face.fps) * 125)),
-      ),
-    };
-    this.motion = put(this.motion, zero.streams, 125, (n) => new Float64Array(n));
-    this.face = put(this.face, face.values, face.fps, (n) => new Float32Array(n));
-    this.faceNames = face.names;
-    // Keep the last KEEP seconds only.
-    const drop = this.motion[0].length / 125 - KEEP;
-    if (drop > 1) {
-      const dm = Math.round(drop * 125);
-      const df = Math.round(drop * 60);
-      this.motion = this.motion.map((s) => s.slice(dm));
-      this.face = this.face.map((s) => s.slice(df));
-      this.offset += dm / 125;
-    }
+  /** Before a render: puts the newest finished frame on the figure. True when it changed. */
+  tick(): boolean {
+    const f = this.latest;
+    if (!this.running || !f || !this.pose || this.latestShown) return false;
+    this.pose.apply(f.subarray(LIVE_HEAD, LIVE_HEAD + 6), f.subarray(LIVE_HEAD + 6));
+    return true;
   }
 
-  /** Drives the rolling take LIVE_LATENCY behind the microphone; returns the take-relative time. */
-  tick(_player: AudioClockedPlayer): number {
-    const now = this.ctx.currentTime - this.t0 - this.latency;
-    const len = this.motion.length > 0 ? this.motion[0].length / 125 : 0;
-    const t = Math.min(Math.max(0, now - this.offset), Math.max(0, len - 1e-3));
-    for (const m of this.mixers) m.setTime(t);
-    return t;
+  /** After the render that showed the newest frame: its lag, end to end. */
+  rendered(): void {
+    const f = this.latest;
+    if (!this.running || !f || this.latestShown) return;
+    this.latestShown = true;
+    const end = performance.timeOrigin + performance.now();
+    this.shown.push({
+      index: f[0],
+      phone: PHONES[f[5]] ?? '?',
+      lagMs: end - f[1],
+      contextLagMs: (this.ctx.currentTime - f[2]) * 1000,
+      torsoPitch: f[LIVE_HEAD + 3],
+      jaw: f[LIVE_HEAD + 6],
+    });
+    if (this.shown.length > LAG_WINDOW) this.shown.shift();
+    const lags = this.shown.map((s) => s.lagMs).sort((a, b) => a - b);
+    this.lagMs = lags[lags.length >> 1];
+    if (this.shown.length % 30 === 0) this.opts?.onStatus(this.describe());
   }
 }

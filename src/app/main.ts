@@ -72,6 +72,7 @@ const ui = {
   micRecord: $<HTMLButtonElement>('mic-record'),
   micLive: $<HTMLButtonElement>('mic-live'),
   micLevel: $<HTMLMeterElement>('mic-level'),
+  liveLag: $<HTMLOutputElement>('live-lag'),
   model: $<HTMLSelectElement>('model'),
   model2: $<HTMLSelectElement>('model2'),
   compare: $<HTMLInputElement>('compare'),
@@ -138,7 +139,7 @@ const phoneEditor = mountPhoneEditor($('phone-editor'), plots, {
   onPlayState: (playing) => setPlayButton(playing),
 });
 const client = new PipelineClient();
-const live = new LiveSession(ctx, client);
+const live = new LiveSession(ctx);
 const greeting = new Greeting(
   player,
   ui.greetSound,
@@ -434,6 +435,13 @@ async function makeTakes(): Promise<void> {
 }
 
 function showTakes(): void {
+  if (live.running) {
+    // Live mode shows one figure without a clip (the live frames go on its rig).
+    view.setTakes([]);
+    live.rebind();
+    dirty = true;
+    return;
+  }
   const duration = Math.max(
     source?.buffer.duration ?? 0,
     ...takes.map((t) => t.motion.streams[0].length / t.motion.fps),
@@ -574,6 +582,8 @@ function setLiveButton(on: boolean): void {
   ui.micLive.setAttribute('aria-pressed', String(on));
   ui.micLive.textContent = on ? '■ Stop live' : 'Live';
   ui.micLevel.hidden = !on;
+  ui.liveLag.hidden = !on;
+  ui.liveLag.value = on ? 'lag: measuring' : '';
 }
 
 async function toggleLive(): Promise<void> {
@@ -584,24 +594,34 @@ async function toggleLive(): Promise<void> {
     showTakes();
     return;
   }
+  greeting.end();
   player.pause();
+  setPlayButton(false);
   const model = (ui.model.value === 'recorded' ? 'ctplhmm' : ui.model.value) as ModelChoice;
+  if (!status?.transcription.ok) {
+    say('Live mode needs the phone recognizer (models/phones.onnx), which is not in this build.', true);
+    return;
+  }
   setLiveButton(true);
   plots.message(
     'Live mode: the character follows the microphone; curves are plotted for loaded or recorded sounds only.',
   );
-  await live.start({
-    model,
-    seed: seedValue(),
-    expressiveness: expressiveness(),
-    canSynthesize: !!status?.synthesis.ok && status.models.includes(model),
-    canTranscribe: !!status?.transcription.ok,
-    onUpdate: (take) => {
-      view.setTakes([{ label: 'Live', motion: take.motion, face: take.face }]);
-      return view.mixers;
-    },
-    onStatus: (text) => say(text),
-  });
+  // One figure without a clip: the live frames go straight on its rig.
+  view.setTakes([]);
+  player.setMixers([]);
+  try {
+    await live.start({
+      model,
+      seed: seedValue(),
+      expressiveness: expressiveness(),
+      rig: () => view.rigs()[0],
+      onStatus: (text) => say(text),
+    });
+  } catch (e) {
+    setLiveButton(false);
+    showTakes();
+    throw e;
+  }
 }
 
 // ---------- playback ----------
@@ -835,16 +855,21 @@ view.stage.renderer.setAnimationLoop(() => {
   if (exporting || (!mayRender && now - loopStart < 3000)) return;
   const dt = (now - lastFrame) / 1000;
   lastFrame = now;
-  const t = live.running ? live.tick(player) : player.tick();
-  if (live.running) ui.micLevel.value = Math.max(-60, live.level());
+  const liveFrame = live.running && live.tick();
+  const t = live.running ? -1 : player.tick();
+  if (live.running) {
+    ui.micLevel.value = Math.max(-60, live.levelDb);
+    if (Number.isFinite(live.lagMs)) ui.liveLag.value = `${Math.round(live.lagMs)} ms behind`;
+  }
   const playing = player.isPlaying && !greeting.active;
   if (ui.play.getAttribute('aria-pressed') !== String(playing)) setPlayButton(playing);
   // A paused, unchanged picture is not redrawn: software GL frames are expensive (see the bench).
-  if (!dirty && !live.running && t === lastShown) return;
+  if (!dirty && !liveFrame && t === lastShown) return;
   dirty = false;
   lastShown = t;
   const r0 = performance.now();
   view.frame(dt);
+  if (liveFrame) live.rendered();
   renderTimes.push(performance.now() - r0);
   if (renderTimes.length === 1) performance.measure('laugh:first-render', { start: r0 });
   const q = quality.frame(now);

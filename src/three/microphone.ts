@@ -1,33 +1,25 @@
 /**
- * Live laughter from a microphone (any MediaStream): every HOP seconds the last WINDOW seconds of
- * sound are analysed, transcribed and synthesized; each new stretch is cross-faded into a rolling
- * clip that plays `latency` seconds behind the sound, on the AudioContext clock.
+ * Live laughter from a microphone (any MediaStream), frame by frame: the capture worklet hands every
+ * 128-sample block to the streaming laugh (src/synthesis/streaming-laugh.ts: each 125 fps frame's
+ * phone decided with a bounded look-ahead, its motion and face synthesized at once), and every
+ * target.update() puts the newest finished frame on the avatar. The same pipeline as the demo's live
+ * mode (which runs it in a worker); here it runs on the page.
  */
-import { decimateTo } from '../analysis/decimate.ts';
-import type * as THREE from 'three';
-import type { Motion } from '../core/types.ts';
-import type { FaceTrack } from '../face/face-shapes.ts';
 import type { ModelType } from '../models/bundle.ts';
+import { StreamingLaugh } from '../synthesis/streaming-laugh.ts';
+import { type Capture, type CapturedBlock, startCapture } from './capture-worklet.ts';
 import type { Laughter } from './laughter.ts';
-import { laughClip } from './laughter.ts';
+import { LivePose } from './live-pose.ts';
 import type { LaughTarget } from './target.ts';
 
-const HOP = 0.5;
-const WINDOW = 1.4;
-const FADE = 0.15;
-const KEEP = 8;
 const FPS = 125;
-
-// Inline so that no bundler has to know about worklets: posts the mono mix in ~20 ms blocks.
-const CAPTURE_WORKLET = `class C extends AudioWorkletProcessor{constructor(){super();this.b=new Float32Array(1024);this.n=0}
-process(i){const c=i[0];if(!c||!c.length)return true;for(let k=0;k<c[0].length;k++){let s=0;for(const x of c)s+=x[k];
-this.b[this.n++]=s/c.length;if(this.n===this.b.length){this.port.postMessage(this.b,[this.b.buffer]);this.b=new Float32Array(1024);this.n=0}}return true}}
-registerProcessor('laughmotion-mic',C);`;
 
 export interface MicrophoneOptions {
   model?: ModelType;
   seed?: number;
-  /** Called after each window with the processing time (s) and the current lag. */
+  /** The motion's gain around the rest pose; default 1. */
+  expressiveness?: number;
+  /** Called about twice a second with the compute time of the last block (s) and the measured lag (s). */
   onUpdate?: (info: { processing: number; latency: number; windows: number }) => void;
   onError?: (e: Error) => void;
 }
@@ -37,22 +29,23 @@ export class MicrophoneLaugh {
   private readonly laughter: Laughter;
   private readonly target: LaughTarget;
   private readonly options: MicrophoneOptions;
-  private node: AudioWorkletNode | null = null;
-  private source: MediaStreamAudioSourceNode | null = null;
-  private samples = new Float32Array(0);
-  private count = 0;
-  private t0 = 0;
-  private timer: ReturnType<typeof setInterval> | null = null;
-  private busy = false;
-  private chunk = 0;
-  private offset = 0;
-  private motion: Float64Array[] = [];
-  private face: Float32Array[] = [];
-  private faceNames: FaceTrack['names'] = [];
-  private action: THREE.AnimationAction | null = null;
+  private capture: Capture | null = null;
+  private engine: StreamingLaugh | null = null;
+  private pose: LivePose | null = null;
   private originalUpdate: ((delta: number) => void) | null = null;
-  /** Seconds the motion runs behind the microphone (hop + processing + margin). */
-  latency = HOP + 0.35;
+  // Arrival times (performance.now()) of the recent blocks, by their first sample.
+  private readonly blockStart = new Float64Array(512);
+  private readonly blockArrival = new Float64Array(512);
+  private blocks = 0;
+  private pushed = 0;
+  private latest: { angles: Float64Array; face: Float32Array; arrival: number } | null = null;
+  private latestShown = true;
+  private readonly lags: number[] = [];
+  /** Seconds from a frame's sound reaching the page to the update that put it on the avatar (median of the last 120). */
+  latency = Number.NaN;
+  /** Frames synthesized so far. */
+  frames = 0;
+  /** Half-second stretches of live motion delivered so far (frames / 62.5). */
   windows = 0;
   running = false;
 
@@ -67,156 +60,87 @@ export class MicrophoneLaugh {
   async start(stream: MediaStream): Promise<void> {
     if (this.running) return;
     if (this.ctx.state === 'suspended') await this.ctx.resume();
-    await this.laughter.phoneModel();
-    const url = URL.createObjectURL(new Blob([CAPTURE_WORKLET], { type: 'text/javascript' }));
-    try {
-      await this.ctx.audioWorklet.addModule(url);
-    } finally {
-      URL.revokeObjectURL(url);
-    }
-    this.source = this.ctx.createMediaStreamSource(stream);
-    this.node = new AudioWorkletNode(this.ctx, 'laughmotion-mic');
-    this.samples = new Float32Array(Math.ceil(this.ctx.sampleRate * 30));
-    this.count = 0;
-    this.node.port.onmessage = (e: MessageEvent<Float32Array>) => this.capture(e.data);
-    this.source.connect(this.node);
-    // A worklet only runs when pulled: through a muted gain, so nothing reaches the speakers.
-    const mute = this.ctx.createGain();
-    mute.gain.value = 0;
-    this.node.connect(mute).connect(this.ctx.destination);
+    const phoneModel = await this.laughter.phoneModel();
+    this.engine = new StreamingLaugh(this.laughter.bundle, phoneModel, this.ctx.sampleRate, {
+      model: this.options.model ?? 'ctplhmm',
+      seed: this.options.seed ?? 1,
+      expressiveness: this.options.expressiveness,
+    });
+    this.pose = new LivePose(this.target.rig);
+    this.capture = await startCapture(this.ctx, stream);
+    this.capture.node.port.onmessage = (e: MessageEvent<CapturedBlock>) => this.block(e.data.samples);
     this.running = true;
-    this.timer = setInterval(() => void this.step(), HOP * 1000);
     const update = this.target.update.bind(this.target);
     this.originalUpdate = this.target.update;
     this.target.update = (delta: number) => {
-      this.sync();
       update(delta);
+      this.show();
     };
   }
 
   stop(): void {
     if (!this.running) return;
     this.running = false;
-    if (this.timer) clearInterval(this.timer);
-    this.node?.disconnect();
-    this.source?.disconnect();
-    this.action?.stop();
+    this.capture?.stop();
+    this.capture = null;
+    this.pose?.reset();
     if (this.originalUpdate) this.target.update = this.originalUpdate;
   }
 
-  private capture(block: Float32Array): void {
-    if (this.count === 0) this.t0 = this.ctx.currentTime - block.length / this.ctx.sampleRate;
-    // Keep the last 30 s: the windows only ever look 1.4 s back.
-    if (this.count + block.length > this.samples.length) {
-      const keep = Math.round(this.ctx.sampleRate * 5);
-      this.samples.copyWithin(0, this.count - keep, this.count);
-      this.t0 += (this.count - keep) / this.ctx.sampleRate;
-      this.count = keep;
-    }
-    this.samples.set(block, this.count);
-    this.count += block.length;
-  }
-
-  private async step(): Promise<void> {
-    if (!this.running || this.busy) return;
-    const rate = this.ctx.sampleRate;
-    const end = this.count;
-    if (end < rate * 0.3) return;
-    const start = Math.max(0, end - Math.round(WINDOW * rate));
-    const w0 = this.t0 + start / rate;
-    // As the demo's live mode: down to about 16 kHz, copied because capture goes on while it is analysed.
-    const small = decimateTo(this.samples.subarray(start, end), rate);
-    this.busy = true;
-    const t = performance.now();
-    try {
-      const laugh = await this.laughter.laughFromAudioData(
-        { sampleRate: small.rate, channels: [small.samples.slice()] },
-        {
-          model: this.options.model ?? 'ctplhmm',
-          seed: ((this.options.seed ?? 1) + this.chunk++) >>> 0,
-          name: 'microphone',
-        },
-      );
-      this.append(w0, laugh.motion, laugh.face);
-      this.windows++;
-      const processing = (performance.now() - t) / 1000;
-      const want = Math.min(2.5, Math.max(HOP + 0.35, HOP + processing + 0.15));
-      this.latency += (want - this.latency) * (want > this.latency ? 0.7 : 0.2);
-      this.rebuild();
-      this.options.onUpdate?.({ processing, latency: this.latency, windows: this.windows });
-    } catch (e) {
-      this.options.onError?.(e as Error);
-    } finally {
-      this.busy = false;
-    }
-  }
-
-  /** Appends a window's result (starting at audio-clock time w0), cross-faded over the overlap. */
-  private append(w0: number, motion: Motion, face: FaceTrack): void {
-    const put = <A extends Float64Array | Float32Array>(
-      buf: A[],
-      src: ArrayLike<number>[],
-      fps: number,
-      make: (n: number) => A,
-    ): A[] => {
-      const have = buf.length > 0 ? buf[0].length : 0;
-      const bufEnd = this.offset + have / fps;
-      return src.map((s, c) => {
-        const total = Math.max(have, Math.round((w0 + s.length / fps - this.offset) * fps));
-        const a = make(total);
-        if (have > 0) a.set(buf[c].subarray(0, Math.min(have, total)));
-        const fadeStart = bufEnd - FADE;
-        for (let k = Math.max(0, Math.round((Math.max(w0, fadeStart) - this.offset) * fps)); k < total; k++) {
-          const tk = this.offset + k / fps;
-          const j = Math.round((tk - w0) * fps);
-          if (j < 0 || j >= s.length) continue;
-          const wNew = have === 0 || tk >= bufEnd ? 1 : Math.min(1, Math.max(0, (tk - fadeStart) / FADE));
-          a[k] = wNew * s[j] + (1 - wNew) * (k < have ? a[k] : s[j]);
-        }
-        return a;
-      });
-    };
-    if (this.motion.length === 0) this.offset = w0;
-    this.motion = put(this.motion, motion.streams, FPS, (n) => new Float64Array(n));
-    this.face = put(this.face, face.values, face.fps, (n) => new Float32Array(n));
-    this.faceNames = face.names;
-    const drop = this.motion[0].length / FPS - KEEP;
-    if (drop > 1) {
-      const dm = Math.round(drop * FPS);
-      this.motion = this.motion.map((s) => s.slice(dm));
-      this.face = this.face.map((s) => s.slice(Math.round((dm / FPS) * face.fps)));
-      this.offset += dm / FPS;
-    }
-  }
-
-  private rebuild(): void {
-    const mixer = this.target.mixer;
-    const n = this.motion[0].length;
-    const clip = laughClip(
-      {
-        motion: { fps: FPS, streams: this.motion.map((s) => s.slice(0, n)) },
-        face: { fps: 60, names: this.faceNames, values: this.face.map((v) => v.slice()) },
+  private block(samples: Float32Array): void {
+    const engine = this.engine;
+    if (!this.running || !engine) return;
+    const slot = this.blocks++ % this.blockStart.length;
+    this.blockStart[slot] = this.pushed;
+    this.blockArrival[slot] = performance.now();
+    this.pushed += samples.length;
+    const t0 = performance.now();
+    engine.push(samples).then(
+      (frames) => {
+        if (!this.running || frames.length === 0) return;
+        const f = frames[frames.length - 1];
+        this.latest = {
+          angles: f.angles,
+          face: f.face,
+          arrival: this.arrivalOf(Math.round(f.time * this.ctx.sampleRate)),
+        };
+        this.latestShown = false;
+        const before = Math.floor(this.frames / (FPS / 2));
+        this.frames += frames.length;
+        this.windows = Math.floor(this.frames / (FPS / 2));
+        if (this.windows > before)
+          this.options.onUpdate?.({
+            processing: (performance.now() - t0) / 1000,
+            latency: this.latency,
+            windows: this.windows,
+          });
       },
-      this.target,
-      { name: 'laugh-live' },
+      (e: Error) => {
+        this.options.onError?.(e);
+        this.stop();
+      },
     );
-    const old = this.action;
-    const action = mixer.clipAction(clip);
-    action.paused = true;
-    action.play();
-    this.action = action;
-    if (old) {
-      old.stop();
-      mixer.uncacheAction(old.getClip());
-    }
-    this.sync();
   }
 
-  /** Sets the rolling clip to the audio clock, `latency` behind the microphone. */
-  private sync(): void {
-    if (!this.action) return;
-    const now = this.ctx.currentTime - this.latency;
-    const d = this.action.getClip().duration;
-    this.action.time = Math.min(Math.max(0, now - this.offset), Math.max(0, d - 1e-3));
+  private arrivalOf(s: number): number {
+    const n = Math.min(this.blocks, this.blockStart.length);
+    for (let i = 1; i <= n; i++) {
+      const slot = (this.blocks - i) % this.blockStart.length;
+      if (this.blockStart[slot] <= s) return this.blockArrival[slot];
+    }
+    return this.blockArrival[(this.blocks - n) % this.blockStart.length];
+  }
+
+  /** After the mixer: the newest frame on the avatar (it overrides the laugh bones, the user's other clips play on). */
+  private show(): void {
+    const f = this.latest;
+    if (!f || !this.pose) return;
+    this.pose.apply(f.angles, f.face);
+    if (this.latestShown) return;
+    this.latestShown = true;
+    this.lags.push((performance.now() - f.arrival) / 1000);
+    if (this.lags.length > 120) this.lags.shift();
+    const sorted = [...this.lags].sort((a, b) => a - b);
+    this.latency = sorted[sorted.length >> 1];
   }
 }

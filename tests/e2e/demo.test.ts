@@ -65,7 +65,21 @@ type Demo = {
       face: unknown[];
     }[];
   };
-  live: { running: boolean; updates: number; lastProcessing: number };
+  live: {
+    running: boolean;
+    frames: number;
+    lagMs: number;
+    inputLatency: number | null;
+    pipelineSeconds: number;
+    shown: {
+      index: number;
+      phone: string;
+      lagMs: number;
+      contextLagMs: number;
+      torsoPitch: number;
+      jaw: number;
+    }[];
+  };
 };
 
 /** Chromium's file-backed fake microphone plays this sample (the live test). */
@@ -1164,34 +1178,67 @@ describe('microphone (Chromium fake capture)', () => {
     await shot(page, '08-mic-recorded');
   }, 60_000);
 
-  it('drives the character from the microphone', async () => {
+  it('drives the character from the microphone, frame by frame, at most 150 ms behind it', async () => {
     await page.click('#mic-live');
     await page.waitForFunction(
-      () => (globalThis as unknown as { laughDemo: Demo }).laughDemo.live.updates >= 3,
+      () => (globalThis as unknown as { laughDemo: Demo }).laughDemo.live.shown.length >= 40,
       null,
-      {
-        timeout: 30_000,
-      },
+      { timeout: 60_000 },
     );
-    const jaws: number[] = [];
-    const levels: number[] = [];
-    for (let i = 0; i < 12; i++) {
-      jaws.push(await jawOpen(page));
-      levels.push(
-        await page.evaluate(() => (document.getElementById('mic-level') as HTMLMeterElement).value),
-      );
-      await page.waitForTimeout(120);
-    }
+    // What the figure shows at each animation frame: the jaw on the mesh and the frame the page says it put there.
+    const probe = (await page.evaluate(`new Promise((resolve) => {
+      const d = globalThis.laughDemo;
+      const f = d.view.characters[0].face;
+      const out = [];
+      const t0 = performance.now();
+      function step() {
+        const s = d.live.shown[d.live.shown.length - 1];
+        out.push({ jaw: f.morphTargetInfluences[f.morphTargetDictionary.jawOpen], shownJaw: s.jaw, level: document.getElementById('mic-level').value });
+        if (performance.now() - t0 < 3000) requestAnimationFrame(step); else resolve(out);
+      }
+      requestAnimationFrame(step);
+    })`)) as { jaw: number; shownJaw: number; level: number }[];
     await shot(page, '09-live-mic');
-    // The level meter shows the microphone (the loudest of the readings: the laugh has pauses).
-    expect(await page.isVisible('#mic-level')).toBe(true);
-    console.log(`live: mic level readings ${levels.map((l) => l.toFixed(0)).join(' ')} dBFS`);
-    expect(Math.max(...levels)).toBeGreaterThan(-55);
-    // The jaw opens and closes with the laugh coming through the fake microphone.
+    const live = await demo(page, (d) => ({
+      shown: d.live.shown,
+      lag: d.live.lagMs,
+      input: d.live.inputLatency,
+      pipeline: d.live.pipelineSeconds,
+      frames: d.live.frames,
+    }));
+    const lags = live.shown.map((s) => s.lagMs).sort((a, b) => a - b);
+    const ctxLags = live.shown.map((s) => s.contextLagMs).sort((a, b) => a - b);
+    const q = (v: number[], p: number) => v[Math.min(v.length - 1, Math.floor(p * v.length))];
+    const input = (live.input ?? 0) * 1000;
+    console.log(
+      `live lag over ${lags.length} shown frames (${live.frames} frames made): median ${q(lags, 0.5).toFixed(0)} ms, ` +
+        `p90 ${q(lags, 0.9).toFixed(0)} ms (sound reaching the page -> render done); on the audio clock median ` +
+        `${q(ctxLags, 0.5).toFixed(0)} ms; look-ahead in the pipeline ${(live.pipeline * 1000).toFixed(0)} ms; ` +
+        `browser input latency ${input.toFixed(0)} ms; machine load ${(await import('node:os')).loadavg()[0].toFixed(1)}`,
+    );
+    // The lag is printed beside the level meter and in the status, and it is at most 150 ms end to end
+    // (median, with the input latency the browser reports).
+    expect(await page.isVisible('#live-lag')).toBe(true);
+    expect(await page.textContent('#live-lag')).toMatch(/^\d+ ms behind$/);
+    expect(await page.textContent('#status')).toMatch(/Live: .* \d+ ms behind the microphone/);
+    expect(q(lags, 0.5) + input).toBeLessThanOrEqual(150);
+    expect(q(ctxLags, 0.5) + input).toBeLessThanOrEqual(150);
+    // Frames come one after another (no half-second windows): shown frames are mostly a few frames apart.
+    const steps = live.shown.slice(1).map((s, i) => s.index - live.shown[i].index);
+    expect(steps.every((d) => d > 0)).toBe(true);
+    // The figure shows what the page says it shows, and the jaw moves with the laugh.
+    const matched = probe.filter((p) => Math.abs(p.jaw - p.shownJaw) < 1e-6).length;
+    expect(matched / probe.length).toBeGreaterThan(0.9);
+    const jaws = live.shown.map((s) => s.jaw);
     expect(Math.max(...jaws) - Math.min(...jaws)).toBeGreaterThan(0.05);
-    expect(await page.textContent('#status')).toMatch(/Live/);
+    const torso = live.shown.map((s) => s.torsoPitch);
+    expect(Math.max(...torso) - Math.min(...torso)).toBeGreaterThan(0.3);
+    // The level meter shows the microphone (the loudest reading: the laugh has pauses).
+    expect(await page.isVisible('#mic-level')).toBe(true);
+    expect(Math.max(...probe.map((p) => p.level))).toBeGreaterThan(-55);
     await page.click('#mic-live');
     expect(await demo(page, (d) => d.live.running)).toBe(false);
+    expect(await page.isVisible('#live-lag')).toBe(false);
     expect(errors).toEqual([]);
-  }, 60_000);
+  }, 90_000);
 });
