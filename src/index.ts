@@ -15,15 +15,8 @@ export { Rng } from './core/prng.ts';
 export { parseTextGrid, writeTextGrid, type TextGrid, type TextGridFormat } from './formats/textgrid.ts';
 export { readLaughTextGrid, writeLaughTextGrid, laughTextGrid } from './formats/laugh-textgrid.ts';
 export { readMotionCsv, writeMotionCsv, MOTION_CSV_HEADER } from './formats/motion-csv.ts';
-export {
-  parseBvh,
-  writeBvh,
-  bvhToMotion,
-  motionToBvh,
-  DEFAULT_BVH_MAPPINGS,
-  type Bvh,
-  type BvhMapping,
-} from './formats/bvh.ts';
+export { parseBvh, writeBvh, type Bvh } from './formats/bvh.ts';
+export { bvhToMotion, motionToBvh, DEFAULT_BVH_MAPPINGS, type BvhMapping } from './formats/bvh-motion.ts';
 export { decodeWav, encodeWav, inspectWav, type WavBitDepth } from './formats/wav.ts';
 
 // Audio analysis (Praat-exact pitch and intensity at 125 fps).

@@ -198,7 +198,10 @@ async function synth(argv: string[]): Promise<number> {
     let text: string | Uint8Array;
     if (glb) text = await glb.laughToGlb(laugh);
     else if (kind === '.bvh') {
-      const { motionToBvh, writeBvh } = await import('../formats/bvh.ts');
+      const [{ motionToBvh }, { writeBvh }] = await Promise.all([
+        import('../formats/bvh-motion.ts'),
+        import('../formats/bvh.ts'),
+      ]);
       text = writeBvh(motionToBvh(laugh.motion));
     } else if (kind === '.csv')
       text = (await import('../formats/motion-csv.ts')).writeMotionCsv(laugh.motion);
@@ -303,7 +306,10 @@ async function laughCommand(argv: string[]): Promise<number> {
   if (values.motion) {
     let text: string;
     if (motionKind === '.bvh') {
-      const { motionToBvh, writeBvh } = await import('../formats/bvh.ts');
+      const [{ motionToBvh }, { writeBvh }] = await Promise.all([
+        import('../formats/bvh-motion.ts'),
+        import('../formats/bvh.ts'),
+      ]);
       text = writeBvh(motionToBvh(result.motion));
     } else if (motionKind === '.csv')
       text = (await import('../formats/motion-csv.ts')).writeMotionCsv(result.motion);

@@ -5,7 +5,8 @@
  */
 import { Rng } from '../../src/core/prng.ts';
 import type { Motion, PhoneSegment } from '../../src/core/types.ts';
-import { bvhToMotion, motionToBvh, parseBvh, writeBvh } from '../../src/formats/bvh.ts';
+import { parseBvh, writeBvh } from '../../src/formats/bvh.ts';
+import { bvhToMotion, motionToBvh } from '../../src/formats/bvh-motion.ts';
 import { readLaughTextGrid, writeLaughTextGrid } from '../../src/formats/laugh-textgrid.ts';
 import { readMotionCsv, writeMotionCsv } from '../../src/formats/motion-csv.ts';
 import { decodeWav, encodeWav } from '../../src/formats/wav.ts';

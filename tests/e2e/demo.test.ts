@@ -6,7 +6,8 @@ import { GLTFLoader } from 'three/examples/jsm/loaders/GLTFLoader.js';
 // @ts-expect-error: gltf-validator ships no type declarations.
 import gltfValidator from 'gltf-validator';
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
-import { bvhToMotion, parseBvh } from '../../src/formats/bvh.ts';
+import { parseBvh } from '../../src/formats/bvh.ts';
+import { bvhToMotion } from '../../src/formats/bvh-motion.ts';
 import { readLaughTextGrid } from '../../src/formats/laugh-textgrid.ts';
 import { encodeWav } from '../../src/formats/wav.ts';
 import { serializeBundle } from '../../src/models/bundle.ts';

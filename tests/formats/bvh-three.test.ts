@@ -9,7 +9,8 @@ import { BVHLoader } from 'three/examples/jsm/loaders/BVHLoader.js';
 import { describe, expect, it } from 'vitest';
 import { Rng } from '../../src/core/prng.ts';
 import type { Motion } from '../../src/core/types.ts';
-import { bvhToMotion, motionToBvh, parseBvh, writeBvh } from '../../src/formats/bvh.ts';
+import { parseBvh, writeBvh } from '../../src/formats/bvh.ts';
+import { bvhToMotion, motionToBvh } from '../../src/formats/bvh-motion.ts';
 
 const D = 180 / Math.PI;
 

@@ -2,7 +2,8 @@ import { readFileSync } from 'node:fs';
 import { describe, expect, it } from 'vitest';
 import { Rng } from '../../src/core/prng.ts';
 import type { Motion } from '../../src/core/types.ts';
-import { type Bvh, bvhToMotion, motionToBvh, parseBvh, writeBvh } from '../../src/formats/bvh.ts';
+import { type Bvh, parseBvh, writeBvh } from '../../src/formats/bvh.ts';
+import { bvhToMotion, motionToBvh } from '../../src/formats/bvh-motion.ts';
 import type { EulerOrder } from '../../src/formats/rotation.ts';
 import { formatError } from './format-error.ts';
 

@@ -1,6 +1,7 @@
 import { readFileSync } from 'node:fs';
 import { describe, expect, it } from 'vitest';
-import { bvhToMotion, parseBvh } from '../../src/formats/bvh.ts';
+import { parseBvh } from '../../src/formats/bvh.ts';
+import { bvhToMotion } from '../../src/formats/bvh-motion.ts';
 import { readLaughTextGrid } from '../../src/formats/laugh-textgrid.ts';
 import {
   MAX_BVH_DEPTH,

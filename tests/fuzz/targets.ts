@@ -5,7 +5,8 @@
 import { readFileSync } from 'node:fs';
 import type { Rng } from '../../src/core/prng.ts';
 import type { AudioData } from '../../src/core/types.ts';
-import { bvhToMotion, parseBvh } from '../../src/formats/bvh.ts';
+import { parseBvh } from '../../src/formats/bvh.ts';
+import { bvhToMotion } from '../../src/formats/bvh-motion.ts';
 import { readLaughTextGrid } from '../../src/formats/laugh-textgrid.ts';
 import { readMotionCsv } from '../../src/formats/motion-csv.ts';
 import { audioWarnings, decodeWav, encodeWav } from '../../src/formats/wav.ts';

@@ -6,7 +6,8 @@
 import { mkdir, rename, rm, writeFile } from 'node:fs/promises';
 import path from 'node:path';
 import type { Episode } from '../../core/types.ts';
-import { motionToBvh, writeBvh } from '../../formats/bvh.ts';
+import { writeBvh } from '../../formats/bvh.ts';
+import { motionToBvh } from '../../formats/bvh-motion.ts';
 import { writeLaughTextGrid } from '../../formats/laugh-textgrid.ts';
 import { writeMotionCsv } from '../../formats/motion-csv.ts';
 import type { TextGridFormat } from '../../formats/textgrid.ts';
