@@ -37,7 +37,8 @@ export const responseBody = z.strictObject({
 });
 export type ResponseBody = z.infer<typeof responseBody>;
 
-export const finishBody = z.strictObject({}).optional();
+/** The finish request carries nothing: an empty object (what the page sends) or no body at all. */
+export const finishBody = z.strictObject({}).nullish();
 
 // ---- replies (what the page reads; strict, so a test catches a reply that drifts from them) ----
 
