@@ -42,7 +42,8 @@ import {
   choicesNote,
 } from '../models/train-generators.ts';
 import { cutEpisode, type TrainingSegment } from '../models/training-data.ts';
-import { carriedLogLik, trainCarriedBundle } from '../models/train-carried.ts';
+import { carriedLogLik, serialExecutor, trainCarriedBundleWith } from '../models/train-carried.ts';
+import { poolExecutor } from '../models/node/carried-executor.ts';
 import { N_STREAMS } from '../core/streams.ts';
 
 const USAGE = `usage: npm run train -- --corpus DIR --train-subjects s1,s2 --out models/NAME.json
@@ -232,8 +233,8 @@ async function main() {
     const trainFeats = feats.slice(0, trainEps.length);
     const evalFeats = feats.slice(trainEps.length);
     if (chain === 'carried') {
-      const cb = bars.create(N_STREAMS * 4 + (skipCoupled ? 0 : 1), 'training (carried chains)');
-      const { bundle } = trainCarriedBundle(
+      const cb = bars.create(N_STREAMS * 2 + (skipCoupled ? 0 : 1), 'training (carried chains)');
+      const { bundle } = await trainCarriedBundleWith(
         trainEps,
         trainFeats,
         { seed, quick, skipCoupled, onProgress: (stage) => cb.increment(1, { stage, key: '' }) },
@@ -248,6 +249,7 @@ async function main() {
             'logLik figures are whole-episode, summed over the 6 streams; the CTPLHMM likelihood is not estimated for carried chains',
           ],
         },
+        workers > 1 ? poolExecutor(pool) : serialExecutor,
       );
       cb.stop();
       finishCarried(bundle, evalSubjects, evalEps, evalFeats, out, t0);

@@ -136,7 +136,27 @@ export function forwardFilter(
   return forwardFilterScaled(topo, pi, scaleEmissions(logEmis, T, topo.nStates), T, trans, stride);
 }
 
-/** forwardFilter on precomputed scaled emissions (the returned `emis` is the given array). */
+/** Reusable buffers of forwardFilterScaled / forwardBackwardScaled for sequences up to `capacity` frames. */
+export interface ChainWorkspace {
+  capacity: number;
+  alpha: Float64Array;
+  gamma: Float64Array;
+  scale: Float64Array;
+}
+
+export function chainWorkspace(nStates: number, capacity: number): ChainWorkspace {
+  return {
+    capacity,
+    alpha: new Float64Array(capacity * nStates),
+    gamma: new Float64Array(capacity * nStates),
+    scale: new Float64Array(capacity),
+  };
+}
+
+/**
+ * forwardFilter on precomputed scaled emissions (the returned `emis` is the given array). With `work`
+ * (capacity >= T, sized for this topology's states) alpha and scale are views of its buffers.
+ */
 export function forwardFilterScaled(
   topo: Topology,
   pi: ArrayLike<number>,
@@ -144,13 +164,18 @@ export function forwardFilterScaled(
   T: number,
   trans: ArrayLike<number>,
   stride: number,
+  work?: ChainWorkspace,
 ): ForwardResult {
   const N = topo.nStates;
-  const { nnz, source, target } = topo;
+  const { source, predStart, predEdge } = topo;
   const { emis, logMax } = scaled;
-  const alpha = new Float64Array(T * N);
-  const scale = new Float64Array(T);
-  if (!scaled.finite) return { logLik: Number.NEGATIVE_INFINITY, alpha, emis, scale };
+  const alpha = work ? work.alpha.subarray(0, T * N) : new Float64Array(T * N);
+  const scale = work ? work.scale.subarray(0, T) : new Float64Array(T);
+  if (!scaled.finite) {
+    alpha.fill(0);
+    scale.fill(0);
+    return { logLik: Number.NEGATIVE_INFINITY, alpha, emis, scale };
+  }
   let logLik = 0;
   for (let t = 0; t < T; t++) {
     const row = t * N;
@@ -159,12 +184,23 @@ export function forwardFilterScaled(
     } else {
       const prev = row - N;
       const tb = t * stride;
-      for (let e = 0; e < nnz; e++) alpha[row + target[e]] += alpha[prev + source[e]] * trans[tb + e];
-      for (let j = 0; j < N; j++) alpha[row + j] *= emis[row + j];
+      // Incoming edges in ascending edge order: the same sums as scattering over the edges in CSR order.
+      for (let j = 0; j < N; j++) {
+        let a = 0;
+        for (let q = predStart[j]; q < predStart[j + 1]; q++) {
+          const e = predEdge[q];
+          a += alpha[prev + source[e]] * trans[tb + e];
+        }
+        alpha[row + j] = a * emis[row + j];
+      }
     }
     let c = 0;
     for (let j = 0; j < N; j++) c += alpha[row + j];
-    if (!(c > 0)) return { logLik: Number.NEGATIVE_INFINITY, alpha, emis, scale };
+    if (!(c > 0)) {
+      alpha.fill(0, row + N);
+      scale.fill(0, t);
+      return { logLik: Number.NEGATIVE_INFINITY, alpha, emis, scale };
+    }
     scale[t] = c;
     const inv = 1 / c;
     for (let j = 0; j < N; j++) alpha[row + j] *= inv;
@@ -178,6 +214,8 @@ export interface PosteriorOptions {
   xiSum?: Float64Array;
   /** If given, xi_t(e) is WRITTEN at xiFrames[t*nnz + e] for t >= 1; row 0 is set to 0 (length T*nnz). */
   xiFrames?: Float64Array;
+  /** Reusable buffers (capacity >= T); the returned gamma is then a view of work.gamma. */
+  work?: ChainWorkspace;
 }
 
 export interface PosteriorResult {
@@ -215,16 +253,19 @@ export function forwardBackwardScaled(
 ): PosteriorResult {
   const N = topo.nStates;
   const { nnz, target, rowStart } = topo;
-  const gamma = new Float64Array(T * N);
+  const { xiSum, xiFrames, work } = options;
+  const gamma = work ? work.gamma.subarray(0, T * N) : new Float64Array(T * N);
   if (T === 0) return { logLik: 0, gamma };
-  const fwd = forwardFilterScaled(topo, pi, scaled, T, trans, stride);
-  if (!Number.isFinite(fwd.logLik)) return { logLik: fwd.logLik, gamma };
+  const fwd = forwardFilterScaled(topo, pi, scaled, T, trans, stride, work);
+  if (!Number.isFinite(fwd.logLik)) {
+    if (work) gamma.fill(0);
+    return { logLik: fwd.logLik, gamma };
+  }
   const { alpha, emis, scale } = fwd;
   const beta = new Float64Array(N);
   const nextBeta = new Float64Array(N);
   const w = new Float64Array(N); // e_{t+1}(j) beta_{t+1}(j) / c_{t+1}
   beta.fill(1);
-  const { xiSum, xiFrames } = options;
   if (xiFrames) for (let e = 0; e < nnz; e++) xiFrames[e] = 0;
   for (let t = T - 1; t >= 0; t--) {
     const row = t * N;

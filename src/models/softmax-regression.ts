@@ -140,6 +140,39 @@ export function softmaxObjective(
   return hess ? { value, grad, hess } : { value, grad };
 }
 
+/** Q(W) alone: softmaxObjective(...).value by the same arithmetic, without the gradient's work. */
+export function softmaxValue(data: SoftmaxData, prior: RidgePrior, W: Float64Array): number {
+  const { nClasses: K, dim: D, nExamples: M, features, targets, weights } = data;
+  const P = K * D;
+  const p = new Float64Array(K);
+  let value = 0;
+  for (let m = 0; m < M; m++) {
+    const wm = weights[m];
+    if (!(wm > 0)) continue;
+    const xo = m * D;
+    const qo = m * K;
+    let mx = Number.NEGATIVE_INFINITY;
+    for (let j = 0; j < K; j++) {
+      let a = 0;
+      for (let d = 0; d < D; d++) a += W[j * D + d] * features[xo + d];
+      p[j] = a;
+      if (a > mx) mx = a;
+    }
+    let z = 0;
+    for (let j = 0; j < K; j++) z += Math.exp(p[j] - mx);
+    const lse = mx + Math.log(z);
+    for (let j = 0; j < K; j++) {
+      const q = targets[qo + j];
+      if (q !== 0) value += wm * q * (p[j] - lse);
+    }
+  }
+  for (let a = 0; a < P; a++) {
+    const diff = W[a] - prior.center[a];
+    value -= 0.5 * prior.lambda[a] * diff * diff;
+  }
+  return value;
+}
+
 /**
  * Solves A x = b for a symmetric positive definite A (n x n, row-major) by Cholesky.
  * Returns null when A is not numerically positive definite. A and b are not modified.

@@ -25,13 +25,13 @@
  */
 import { type EmissionTemplate, DEFAULT_TEMPLATES } from './emission-templates.ts';
 import {
+  type ChainWorkspace,
+  chainWorkspace,
   compileTopology,
   forwardBackwardScaled,
   type ScaledEmissions,
-  scaleEmissions,
   type Topology,
 } from './forward-backward.ts';
-import { gaussianLogEmissions } from './gaussian.ts';
 import { lhmmFromTemplate, normaliseRows, streamRange } from './loop-hmm.ts';
 import type { LhmmParams, LoopChain, TplhmmParams } from './model-types.ts';
 import type { RidgePrior, SoftmaxData } from './softmax-regression.ts';
@@ -95,34 +95,90 @@ function scaledEmissionParams(chain: LoopChain, s: number): { means: number[]; s
   return { means: chain.means.map((m) => m * s), sds: chain.sds.map((d) => d * s) };
 }
 
-/** Scaled emissions of every sequence, frame t from the chain of its group (emissions[group[t]]). */
+const LOG_SQRT_2PI = 0.5 * Math.log(2 * Math.PI);
+const EMIS_FLOOR = 1e-300;
+
+/**
+ * Scaled emissions of every sequence, frame t from the chain of its group (emissions[group[t]]): the
+ * arithmetic of gaussian.ts gaussianLogEmissions then forward-backward.ts scaleEmissions, fused per frame
+ * and written into `out` (same sequences, reused across EM iterations) when given.
+ */
 function groupEmissions(
   emissions: readonly { means: ArrayLike<number>; sds: ArrayLike<number> }[],
   seqs: readonly SwitchingSequence[],
+  out?: ScaledEmissions[],
 ): ScaledEmissions[] {
   const N = emissions[0].means.length;
-  return seqs.map((s) => {
-    const T = s.y.length;
-    const logB = new Float64Array(T * N);
-    for (let a = 0; a < T; ) {
-      let b = a + 1;
-      while (b < T && s.group[b] === s.group[a]) b++;
-      const e = emissions[s.group[a]];
-      logB.set(gaussianLogEmissions(Array.prototype.slice.call(s.y, a, b), e.means, e.sds), a * N);
-      a = b;
+  const G = emissions.length;
+  const mu = new Float64Array(G * N);
+  const inv = new Float64Array(G * N);
+  const logSd = new Float64Array(G * N);
+  for (let g = 0; g < G; g++)
+    for (let j = 0; j < N; j++) {
+      mu[g * N + j] = emissions[g].means[j];
+      logSd[g * N + j] = Math.log(emissions[g].sds[j]) + LOG_SQRT_2PI;
+      inv[g * N + j] = 1 / emissions[g].sds[j];
     }
-    return scaleEmissions(logB, T, N);
+  const lb = new Float64Array(N);
+  return seqs.map((s, r) => {
+    const T = s.y.length;
+    const sc = out?.[r] ?? { emis: new Float64Array(T * N), logMax: new Float64Array(T), finite: true };
+    const { emis, logMax } = sc;
+    let finite = true;
+    for (let t = 0; t < T; t++) {
+      const o = s.group[t] * N;
+      const yt = s.y[t];
+      let m = Number.NEGATIVE_INFINITY;
+      for (let j = 0; j < N; j++) {
+        const z = (yt - mu[o + j]) * inv[o + j];
+        const v = -0.5 * z * z - logSd[o + j];
+        lb[j] = v;
+        if (v > m) m = v;
+      }
+      if (!Number.isFinite(m)) {
+        finite = false;
+        m = 0;
+      }
+      logMax[t] = m;
+      const row = t * N;
+      for (let j = 0; j < N; j++) emis[row + j] = Math.max(Math.exp(lb[j] - m), EMIS_FLOOR);
+    }
+    sc.finite = finite;
+    return sc;
   });
 }
 
-function prepare(chain: LoopChain, seqs: readonly SwitchingSequence[], gains: readonly number[]): Prepared {
+function prepare(
+  chain: LoopChain,
+  seqs: readonly SwitchingSequence[],
+  gains: readonly number[],
+  out?: ScaledEmissions[],
+): Prepared {
   const topo = compileTopology(chain.succ);
   return {
     topo,
     scaled: groupEmissions(
       gains.map((g) => scaledEmissionParams(chain, g)),
       seqs,
+      out,
     ),
+  };
+}
+
+/** Buffers of one E-step pass, sized for the longest sequence and reused across sequences and iterations. */
+interface EStepBuffers {
+  trans: Float64Array;
+  xiFrames: Float64Array;
+  work: ChainWorkspace;
+}
+
+function eStepBuffers(topo: Topology, seqs: readonly SwitchingSequence[]): EStepBuffers {
+  let maxT = 1;
+  for (const s of seqs) maxT = Math.max(maxT, s.y.length);
+  return {
+    trans: new Float64Array(maxT * topo.nnz),
+    xiFrames: new Float64Array(maxT * topo.nnz),
+    work: chainWorkspace(topo.nStates, maxT),
   };
 }
 
@@ -191,6 +247,7 @@ function eStepRows(
   rows: readonly Float64Array[],
   seqs: readonly SwitchingSequence[],
   nGroups: number,
+  buf: EStepBuffers,
 ): { ll: number; counts: Float64Array[]; first: Float64Array; gain: GainStats } {
   const { topo } = p;
   const nnz = topo.nnz;
@@ -201,14 +258,13 @@ function eStepRows(
     B: new Float64Array(nGroups),
     n: new Float64Array(nGroups),
   };
+  const { trans, xiFrames, work } = buf;
   let ll = 0;
   for (let r = 0; r < seqs.length; r++) {
     const T = seqs[r].y.length;
     if (T === 0) continue;
-    const trans = new Float64Array(T * nnz);
     lhmmTrans(topo, rows, seqs[r].group, trans);
-    const xiFrames = new Float64Array(T * nnz);
-    const fb = forwardBackwardScaled(topo, pi, p.scaled[r], T, trans, nnz, { xiFrames });
+    const fb = forwardBackwardScaled(topo, pi, p.scaled[r], T, trans, nnz, { xiFrames, work });
     if (!Number.isFinite(fb.logLik)) continue;
     ll += fb.logLik;
     for (let j = 0; j < topo.nStates; j++) first[j] += fb.gamma[j];
@@ -230,6 +286,135 @@ function normalisedPi(first: Float64Array, minProb: number): number[] {
 }
 
 /**
+ * Baum-Welch of one stream's switching LHMM from a template, resumable: the tied phase (every group the
+ * same rows) can stop after a few iterations and go on later exactly as if it had not stopped, so the
+ * template choice's short runs are the first iterations of the winner's full run.
+ */
+class SwitchingLhmmRun {
+  readonly chain: LhmmParams;
+  private readonly topo: Topology;
+  private readonly o: Required<SwitchingOptions>;
+  private readonly buf: EStepBuffers;
+  private scaled: ScaledEmissions[] | undefined;
+  rows: Float64Array[];
+  gains: number[];
+  pi: number[];
+  readonly history: number[] = [];
+  /** Tied-phase iterations done, and whether that phase has converged. */
+  private tiedIt = 0;
+  private tiedPrev = Number.NEGATIVE_INFINITY;
+  private tiedConverged = false;
+
+  constructor(
+    readonly template: EmissionTemplate,
+    private readonly seqs: readonly SwitchingSequence[],
+    private readonly nGroups: number,
+    options: SwitchingOptions,
+  ) {
+    this.o = { ...DEFAULTS, ...options };
+    const { lo, hi } = streamRange(seqs.map((s) => s.y));
+    this.chain = lhmmFromTemplate(template, lo, hi);
+    this.topo = compileTopology(this.chain.succ);
+    const flat = new Float64Array(this.topo.nnz);
+    for (let i = 0; i < this.topo.nStates; i++)
+      for (let k = 0; k < this.chain.A[i].length; k++) flat[this.topo.rowStart[i] + k] = this.chain.A[i][k];
+    this.rows = Array.from({ length: nGroups }, () => flat.slice());
+    this.gains = new Array<number>(nGroups).fill(1);
+    this.pi = this.chain.pi;
+    this.buf = eStepBuffers(this.topo, seqs);
+  }
+
+  private step(rowsOf: (c: Float64Array[]) => Float64Array[]): { ll: number; next: () => void } {
+    const p = prepare(this.chain, this.seqs, this.gains, this.scaled);
+    this.scaled = p.scaled;
+    const est = eStepRows(p, this.chain, this.pi, this.rows, this.seqs, this.nGroups, this.buf);
+    this.history.push(est.ll);
+    return {
+      ll: est.ll,
+      next: () => {
+        this.rows = rowsOf(est.counts);
+        this.pi = normalisedPi(est.first, this.o.minProb);
+        if (this.o.gains) this.gains = gainStep(est.gain, this.o.gainPrior);
+      },
+    };
+  }
+
+  /** Phase 1 (tied rows) until it converges or has run `maxIter` iterations in all. */
+  tied(maxIter = this.o.maxIter): void {
+    const { nnz } = this.topo;
+    const { minProb, maxBack, minNext, tol } = this.o;
+    const tiedRows = (counts: Float64Array[]) => {
+      const total = new Float64Array(nnz);
+      for (const c of counts) for (let e = 0; e < nnz; e++) total[e] += c[e];
+      const tied = normaliseRows(this.topo, total, minProb, maxBack, minNext);
+      return counts.map(() => tied.slice());
+    };
+    for (; !this.tiedConverged && this.tiedIt < maxIter; this.tiedIt++) {
+      const { ll, next } = this.step(tiedRows);
+      if (this.tiedIt > 0 && ll - this.tiedPrev <= tol * Math.abs(ll)) {
+        this.tiedConverged = true;
+        break;
+      }
+      this.tiedPrev = ll;
+      next();
+    }
+  }
+
+  /**
+   * Whether going on to `maxIter` tied iterations gives what a fresh run capped at `maxIter` gives: the
+   * E-steps run so far must be the first ones of that run.
+   */
+  resumableTo(maxIter: number): boolean {
+    return this.tiedConverged ? this.tiedIt < maxIter : this.tiedIt <= maxIter;
+  }
+
+  tiedResult(): SwitchingLhmm {
+    return {
+      chain: { ...this.chain, pi: this.pi },
+      template: this.template.name,
+      rows: this.rows,
+      gains: this.gains,
+      logLik: this.history[this.history.length - 1],
+      history: this.history,
+    };
+  }
+
+  /**
+   * Phase 2: per group, its own counts plus the tied rows as a Dirichlet prior. LL + log prior never
+   * decreases within this phase (MAP EM). Ends the run.
+   */
+  own(): SwitchingLhmm {
+    const { nnz } = this.topo;
+    const { minProb, maxBack, minNext, tol, priorStrength, maxIter } = this.o;
+    const center = this.rows[0].slice();
+    const ownRows = (counts: Float64Array[]) =>
+      counts.map((c) => {
+        const withPrior = new Float64Array(nnz);
+        for (let e = 0; e < nnz; e++) withPrior[e] = c[e] + priorStrength * center[e];
+        return normaliseRows(this.topo, withPrior, minProb, maxBack, minNext);
+      });
+    let prev = Number.NEGATIVE_INFINITY;
+    let ll = this.history[this.history.length - 1];
+    for (let it = 0; it < maxIter; it++) {
+      const est = this.step(ownRows);
+      ll = est.ll;
+      if (it > 0 && ll - prev <= tol * Math.abs(ll)) break;
+      prev = ll;
+      est.next();
+    }
+    this.chain.pi = this.pi;
+    return {
+      chain: this.chain,
+      template: this.template.name,
+      rows: this.rows,
+      gains: this.gains,
+      logLik: ll,
+      history: this.history,
+    };
+  }
+}
+
+/**
  * Baum-Welch of one stream's switching LHMM from a template: first all groups tied (one row set), then
  * each group's rows from its own counts plus the tied rows as a Dirichlet prior. LL + log prior never
  * decreases within the second phase (MAP EM).
@@ -241,77 +426,18 @@ export function trainSwitchingLhmm(
   options: SwitchingOptions = {},
   tiedOnly = false,
 ): SwitchingLhmm {
-  const o = { ...DEFAULTS, ...options };
-  const { lo, hi } = streamRange(seqs.map((s) => s.y));
-  const chain = lhmmFromTemplate(template, lo, hi);
-  const topo = compileTopology(chain.succ);
-  const nnz = topo.nnz;
-  const flat = new Float64Array(nnz);
-  for (let i = 0; i < topo.nStates; i++)
-    for (let k = 0; k < chain.A[i].length; k++) flat[topo.rowStart[i] + k] = chain.A[i][k];
-  let rows: Float64Array[] = Array.from({ length: nGroups }, () => flat.slice());
-  let gains = new Array<number>(nGroups).fill(1);
-  let pi = chain.pi;
-  const history: number[] = [];
-  const step = (rowsOf: (c: Float64Array[]) => Float64Array[]) => {
-    const est = eStepRows(prepare(chain, seqs, gains), chain, pi, rows, seqs, nGroups);
-    history.push(est.ll);
-    return {
-      ll: est.ll,
-      next: () => {
-        rows = rowsOf(est.counts);
-        pi = normalisedPi(est.first, o.minProb);
-        if (o.gains) gains = gainStep(est.gain, o.gainPrior);
-      },
-    };
-  };
-  // Phase 1: tied rows.
-  const tiedRows = (counts: Float64Array[]) => {
-    const total = new Float64Array(nnz);
-    for (const c of counts) for (let e = 0; e < nnz; e++) total[e] += c[e];
-    const tied = normaliseRows(topo, total, o.minProb, o.maxBack, o.minNext);
-    return counts.map(() => tied.slice());
-  };
-  let prev = Number.NEGATIVE_INFINITY;
-  for (let it = 0; it < o.maxIter; it++) {
-    const { ll, next } = step(tiedRows);
-    if (it > 0 && ll - prev <= o.tol * Math.abs(ll)) break;
-    prev = ll;
-    next();
-  }
-  if (tiedOnly)
-    return {
-      chain: { ...chain, pi },
-      template: template.name,
-      rows,
-      gains,
-      logLik: history[history.length - 1],
-      history,
-    };
-  // Phase 2: per group, shrunk to the tied rows.
-  const center = rows[0].slice();
-  const ownRows = (counts: Float64Array[]) =>
-    counts.map((c) => {
-      const withPrior = new Float64Array(nnz);
-      for (let e = 0; e < nnz; e++) withPrior[e] = c[e] + o.priorStrength * center[e];
-      return normaliseRows(topo, withPrior, o.minProb, o.maxBack, o.minNext);
-    });
-  prev = Number.NEGATIVE_INFINITY;
-  let ll = history[history.length - 1];
-  for (let it = 0; it < o.maxIter; it++) {
-    const est = step(ownRows);
-    ll = est.ll;
-    if (it > 0 && ll - prev <= o.tol * Math.abs(ll)) break;
-    prev = ll;
-    est.next();
-  }
-  chain.pi = pi;
-  return { chain, template: template.name, rows, gains, logLik: ll, history };
+  const run = new SwitchingLhmmRun(template, seqs, nGroups, options);
+  run.tied();
+  return tiedOnly ? run.tiedResult() : run.own();
 }
+
+/** Tied Baum-Welch iterations the template choice runs per template. */
+const CHOICE_ITERATIONS = 12;
 
 /**
  * The template whose tied chain (every generator the same rows) has the best training LL after a short
- * Baum-Welch, then trained fully (templates differ little in size: 4-12 states).
+ * Baum-Welch, then trained fully (templates differ little in size: 4-12 states). The winner's short run
+ * goes on into its full run (the same iterations a fresh run would repeat).
  */
 export function chooseSwitchingLhmm(
   seqs: readonly SwitchingSequence[],
@@ -319,12 +445,18 @@ export function chooseSwitchingLhmm(
   options: SwitchingOptions = {},
   templates: readonly EmissionTemplate[] = DEFAULT_TEMPLATES,
 ): SwitchingLhmm {
-  let best: { t: EmissionTemplate; ll: number } | null = null;
+  let best: { run: SwitchingLhmmRun; ll: number } | null = null;
   for (const t of templates) {
-    const ll = trainSwitchingLhmm(t, seqs, nGroups, { ...options, maxIter: 12 }, true).logLik;
-    if (!best || ll > best.ll) best = { t, ll };
+    const run = new SwitchingLhmmRun(t, seqs, nGroups, options);
+    run.tied(CHOICE_ITERATIONS);
+    const ll = run.tiedResult().logLik;
+    if (!best || ll > best.ll) best = { run, ll };
   }
-  return trainSwitchingLhmm(best!.t, seqs, nGroups, options);
+  const { run } = best!;
+  if (!run.resumableTo(options.maxIter ?? DEFAULTS.maxIter))
+    return trainSwitchingLhmm(run.template, seqs, nGroups, options);
+  run.tied();
+  return run.own();
 }
 
 /** Rows of group g as A[i][k] (model-types.ts layout). */
@@ -363,6 +495,63 @@ function tplhmmTransInto(
 }
 
 /**
+ * The regression examples of one (group, source state): weight gamma_{t-1}(i), soft targets
+ * xi_t(e) / gamma_{t-1}(i) over the state's K edges, features phi_t; typed arrays that grow by doubling.
+ */
+class ExampleBuffer {
+  size = 0;
+  private w = new Float64Array(64);
+  private q: Float64Array;
+  private x: Float64Array;
+
+  constructor(
+    private readonly K: number,
+    private readonly D: number,
+  ) {
+    this.q = new Float64Array(64 * K);
+    this.x = new Float64Array(64 * D);
+  }
+
+  clear(): void {
+    this.size = 0;
+  }
+
+  add(w: number, xi: ArrayLike<number>, xiAt: number, phi: ArrayLike<number>, phiAt: number): void {
+    const { K, D } = this;
+    if (this.size === this.w.length) {
+      const grow = (a: Float64Array) => {
+        const b = new Float64Array(a.length * 2);
+        b.set(a);
+        return b;
+      };
+      this.w = grow(this.w);
+      this.q = grow(this.q);
+      this.x = grow(this.x);
+    }
+    const m = this.size++;
+    this.w[m] = w;
+    for (let k = 0; k < K; k++) this.q[m * K + k] = xi[xiAt + k] / w;
+    for (let d = 0; d < D; d++) this.x[m * D + d] = phi[phiAt + d];
+  }
+
+  weights(): Float64Array {
+    return this.w.subarray(0, this.size);
+  }
+
+  data(): SoftmaxData {
+    const { K, D, size } = this;
+    return {
+      nClasses: K,
+      dim: D,
+      nExamples: size,
+      features: this.x.subarray(0, size * D),
+      targets: this.q.subarray(0, size * K),
+      weights: this.w.subarray(0, size),
+    };
+  }
+}
+
+/**
  * GEM of one stream's switching TPLHMM (paper eq. 1; algorithms.md 2.2-2.5), started at the switching
  * LHMM (W^g_ij = [log A^g_ij, 0...]): the E-step runs whole episodes with each frame's group weights, the
  * M-step fits each (group, source state) regression on the frames where that group is active. The ridge
@@ -396,29 +585,33 @@ export function trainSwitchingTplhmm(
   const history: number[] = [];
   let prevObj = Number.NEGATIVE_INFINITY;
   let ll = 0;
+  const buf = eStepBuffers(topo, seqs);
+  const { trans, xiFrames, work } = buf;
+  // The M-step examples of each (group, source state), refilled at every E-step.
+  const ex = Array.from({ length: G }, () =>
+    Array.from({ length: N }, (_, i) => new ExampleBuffer(rowStart[i + 1] - rowStart[i], D)),
+  );
   for (let it = 0; ; it++) {
-    const feats: number[][][] = Array.from({ length: G }, () => Array.from({ length: N }, () => []));
-    const targs: number[][][] = Array.from({ length: G }, () => Array.from({ length: N }, () => []));
-    const wts: number[][][] = Array.from({ length: G }, () => Array.from({ length: N }, () => []));
+    // The last E-step only measures the LL; its examples would never be used.
+    const collect = !priors || it < maxIter;
+    for (const row of ex) for (const b of row) b.clear();
     ll = 0;
     for (let r = 0; r < seqs.length; r++) {
       const s = seqs[r];
       const T = s.y.length;
       if (T === 0) continue;
-      const trans = new Float64Array(T * nnz);
       tplhmmTransInto(topo, Wf, D, s, trans);
-      const xiFrames = new Float64Array(T * nnz);
-      const fb = forwardBackwardScaled(topo, lhmm.chain.pi, p.scaled[r], T, trans, nnz, { xiFrames });
+      const fb = forwardBackwardScaled(topo, lhmm.chain.pi, p.scaled[r], T, trans, nnz, { xiFrames, work });
       if (!Number.isFinite(fb.logLik)) continue;
       ll += fb.logLik;
+      if (!collect) continue;
+      const gamma = fb.gamma;
       for (let t = 1; t < T; t++) {
-        const g = s.group[t];
+        const exg = ex[s.group[t]];
         for (let i = 0; i < N; i++) {
-          const w = fb.gamma[(t - 1) * N + i];
+          const w = gamma[(t - 1) * N + i];
           if (w < minWeight) continue;
-          wts[g][i].push(w);
-          for (let e = rowStart[i]; e < rowStart[i + 1]; e++) targs[g][i].push(xiFrames[t * nnz + e] / w);
-          for (let d = 0; d < D; d++) feats[g][i].push(s.phi[t * D + d]);
+          exg[i].add(w, xiFrames, t * nnz + rowStart[i], s.phi, t * D);
         }
       }
     }
@@ -427,7 +620,8 @@ export function trainSwitchingTplhmm(
         Array.from({ length: N }, (_, i) => {
           const K = rowStart[i + 1] - rowStart[i];
           let occ = 0;
-          for (const w of wts[g][i]) occ += w;
+          const wts = ex[g][i].weights();
+          for (let m = 0; m < wts.length; m++) occ += wts[m];
           const c = new Float64Array(K * D);
           const lambda = new Float64Array(K * D);
           for (let k = 0; k < K; k++)
@@ -454,17 +648,9 @@ export function trainSwitchingTplhmm(
     for (let g = 0; g < G; g++)
       for (let i = 0; i < N; i++) {
         const K = rowStart[i + 1] - rowStart[i];
-        if (K < 2 || wts[g][i].length === 0) continue;
-        const data: SoftmaxData = {
-          nClasses: K,
-          dim: D,
-          nExamples: wts[g][i].length,
-          features: Float64Array.from(feats[g][i]),
-          targets: Float64Array.from(targs[g][i]),
-          weights: Float64Array.from(wts[g][i]),
-        };
+        if (K < 2 || ex[g][i].size === 0) continue;
         const W0 = Wf[g].slice(rowStart[i] * D, rowStart[i + 1] * D);
-        const W = gemStateStep(data, priors[g][i], W0, newtonIter, pruneWeight);
+        const W = gemStateStep(ex[g][i].data(), priors[g][i], W0, newtonIter, pruneWeight);
         if (W) Wf[g].set(W, rowStart[i] * D);
       }
   }

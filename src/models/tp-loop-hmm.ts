@@ -14,12 +14,7 @@ import {
   type Topology,
 } from './forward-backward.ts';
 import { lhmmLogEmissions } from './loop-hmm.ts';
-import {
-  fitSoftmaxNewton,
-  type RidgePrior,
-  type SoftmaxData,
-  softmaxObjective,
-} from './softmax-regression.ts';
+import { fitSoftmaxNewton, type RidgePrior, type SoftmaxData, softmaxValue } from './softmax-regression.ts';
 
 /** W_ij = [log a_ij, 0, ..., 0]: the softmax gives back a_ij exactly (algorithms.md 2.5). */
 export function tplhmmFromLhmm(lhmm: LhmmParams, featureDim: number): TplhmmParams {
@@ -282,9 +277,7 @@ export function gemStateStep(
   const pruned = pruneExamples(data, pruneWeight);
   const fit = fitSoftmaxNewton(pruned, prior, W0, { maxIter: newtonIter });
   if (pruned !== data)
-    return softmaxObjective(data, prior, fit.W).value >= softmaxObjective(data, prior, W0).value
-      ? fit.W
-      : null;
+    return softmaxValue(data, prior, fit.W) >= softmaxValue(data, prior, W0) ? fit.W : null;
   return fit.value >= fit.startValue ? fit.W : null;
 }
 

@@ -16,7 +16,13 @@ import {
   type FeatureNormalization,
   fitNormalization,
 } from './context-features.ts';
-import { trainSwitchingCoupling } from './coupled/switching-coupling.ts';
+import {
+  type CouplingMStepInput,
+  type CouplingMStepResult,
+  mStepU,
+  switchingCouplingSteps,
+  trainSwitchingCoupling,
+} from './coupled/switching-coupling.ts';
 import { templateByName } from './emission-templates.ts';
 import { POSTURE_WINDOW, splitPosture } from './posture.ts';
 import {
@@ -147,55 +153,120 @@ export const SHAKE_TEMPLATES = ['sine8x5', 'sine8x7', 'sine12x7'] as const;
 export const SWAY_TEMPLATES = ['sine8x5', 'sine12x7'] as const;
 const templates = (names: readonly string[]) => names.map((n) => templateByName(n)!);
 
-export function trainCarriedBundle(
+/** One stream's shake or sway chains: LHMM (template chosen on training LL) then TPLHMM. */
+export interface CarriedBandTask {
+  c: number;
+  band: 'shake' | 'sway';
+  seqs: SwitchingSequence[];
+  quick: boolean;
+  lambdaSlope?: number;
+}
+
+export interface CarriedBandFit {
+  lhmm: SwitchingLhmm;
+  tplhmm: SwitchingTplhmm;
+}
+
+/** A pure function of its task, so it runs in any thread (node/train-worker.ts). */
+export function fitCarriedBand(task: CarriedBandTask): CarriedBandFit {
+  const G = GENERATOR_KEYS.length;
+  const names = task.band === 'shake' ? SHAKE_TEMPLATES : SWAY_TEMPLATES;
+  const lhmm = chooseSwitchingLhmm(task.seqs, G, task.quick ? { maxIter: 8 } : {}, templates(names));
+  const tplhmm = trainSwitchingTplhmm(lhmm, task.seqs, CONTEXT_DIM, {
+    lambdaSlope: task.lambdaSlope,
+    maxIter: task.quick ? 4 : 12,
+  });
+  return { lhmm, tplhmm };
+}
+
+/**
+ * Where the units of carried training run. Every unit is a pure function of its input, so the bundle is
+ * the same whichever executor runs them and in whatever order they finish.
+ */
+export interface CarriedExecutor {
+  band(task: CarriedBandTask): Promise<CarriedBandFit>;
+  /** The coupling's per-chain M-steps of one MCEM iteration; results in chain order. */
+  couplingMSteps(inputs: CouplingMStepInput[]): Promise<CouplingMStepResult[]>;
+  /** Lets other work (e.g. messages from worker threads) run between the coupling's E-step pieces. */
+  pause(): Promise<void>;
+}
+
+/** Everything in this thread. */
+export const serialExecutor: CarriedExecutor = {
+  band: async (task) => fitCarriedBand(task),
+  couplingMSteps: async (inputs) => inputs.map(mStepU),
+  pause: async () => {},
+};
+
+interface CarriedPrepared {
+  t0: number;
+  norm: FeatureNormalization;
+  lagFrames: number;
+  eps: CarriedEpisode[];
+  bandTasks: CarriedBandTask[];
+}
+
+function prepareCarried(
   episodes: readonly Episode[],
   features: readonly AudioFeatures[],
   options: CarriedOptions,
-  prov: ProvenanceInput,
-): CarriedFit {
+): CarriedPrepared {
   const t0 = performance.now();
   const norm = fitNormalization(features);
   const undelayed = episodes.map((ep, i) => carriedEpisode(ep, features[i], norm));
   const lagFrames = responseLag(undelayed);
   const eps = undelayed.map((e) => ({ ...e, phi: delayContext(e.phi, lagFrames) }));
-  const notes: string[] = [
-    `context delay ${lagFrames} frames (${((1000 * lagFrames) / FPS).toFixed(0)} ms): the training energy -> torso-pitch velocity lag`,
-  ];
-  const G = GENERATOR_KEYS.length;
-  const quick = options.quick ?? false;
-  const streams: CarriedFit['streams'] = [];
-  const total = N_STREAMS * 4 + (options.skipCoupled ? 0 : 1);
-  let done = 0;
-  const fitBand = (c: number, band: 'shake' | 'sway') => {
-    const seqs: SwitchingSequence[] = eps.map((e) => ({ y: e[band][c], group: e.group, phi: e.phi }));
-    const names = band === 'shake' ? SHAKE_TEMPLATES : SWAY_TEMPLATES;
-    const lhmm = chooseSwitchingLhmm(seqs, G, quick ? { maxIter: 8 } : {}, templates(names));
-    options.onProgress?.(`stream ${c} ${band} lhmm`, ++done, total);
-    const tplhmm = trainSwitchingTplhmm(lhmm, seqs, CONTEXT_DIM, {
-      lambdaSlope: options.lambdaSlope,
-      maxIter: quick ? 4 : 12,
-    });
-    options.onProgress?.(`stream ${c} ${band} tplhmm`, ++done, total);
-    notes.push(
-      `stream ${c} ${band}: template ${lhmm.template}, LL lhmm ${lhmm.logLik.toFixed(1)}, tplhmm ${tplhmm.logLik.toFixed(1)}`,
-    );
-    return { lhmm, tplhmm };
-  };
-  for (let c = 0; c < N_STREAMS; c++) streams.push(fitBand(c, 'shake'));
-  const sway: CarriedFit['sway'] = [];
-  for (let c = 0; c < N_STREAMS; c++) sway.push(fitBand(c, 'sway'));
-  const chainsByGroup: TplhmmParams[][] = Array.from({ length: G }, (_, g) =>
+  const bandTasks: CarriedBandTask[] = [];
+  for (const band of ['shake', 'sway'] as const)
+    for (let c = 0; c < N_STREAMS; c++)
+      bandTasks.push({
+        c,
+        band,
+        seqs: eps.map((e) => ({ y: e[band][c], group: e.group, phi: e.phi })),
+        quick: options.quick ?? false,
+        lambdaSlope: options.lambdaSlope,
+      });
+  return { t0, norm, lagFrames, eps, bandTasks };
+}
+
+const progressTotal = (options: CarriedOptions) => N_STREAMS * 2 + (options.skipCoupled ? 0 : 1);
+
+function couplingArgs(
+  p: CarriedPrepared,
+  streams: readonly CarriedBandFit[],
+  options: CarriedOptions,
+): Parameters<typeof trainSwitchingCoupling> {
+  const chainsByGroup: TplhmmParams[][] = GENERATOR_KEYS.map((_, g) =>
     streams.map((s) => tplhmmOfGroup(s.lhmm, s.tplhmm, g)),
   );
-  let U: number[][][][] | null = null;
-  if (!options.skipCoupled) {
-    U = trainSwitchingCoupling(
-      chainsByGroup,
-      eps.map((e) => ({ obs: e.shake, group: e.group, phi: e.phi })),
-      { seed: options.seed, iterations: quick ? 2 : 8 },
-    ).U;
-    options.onProgress?.('coupling', ++done, total);
-  }
+  return [
+    chainsByGroup,
+    p.eps.map((e) => ({ obs: e.shake, group: e.group, phi: e.phi })),
+    { seed: options.seed, iterations: options.quick ? 2 : 8 },
+  ];
+}
+
+function assembleCarried(
+  p: CarriedPrepared,
+  fits: readonly CarriedBandFit[],
+  U: number[][][][] | null,
+  options: CarriedOptions,
+  prov: ProvenanceInput,
+): CarriedFit {
+  const { eps, norm, lagFrames } = p;
+  const quick = options.quick ?? false;
+  const notes: string[] = [
+    `context delay ${lagFrames} frames (${((1000 * lagFrames) / FPS).toFixed(0)} ms): the training energy -> torso-pitch velocity lag`,
+    ...fits.map(
+      (f, u) =>
+        `stream ${p.bandTasks[u].c} ${p.bandTasks[u].band}: template ${f.lhmm.template}, LL lhmm ${f.lhmm.logLik.toFixed(1)}, tplhmm ${f.tplhmm.logLik.toFixed(1)}`,
+    ),
+  ];
+  const streams = fits.slice(0, N_STREAMS);
+  const sway = fits.slice(N_STREAMS);
+  const chainsByGroup: TplhmmParams[][] = GENERATOR_KEYS.map((_, g) =>
+    streams.map((s) => tplhmmOfGroup(s.lhmm, s.tplhmm, g)),
+  );
   const { posture, frames, segments } = generatorPostures(eps);
   const generators: Record<GeneratorKey, GeneratorEntry> = {};
   for (const [g, key] of GENERATOR_KEYS.entries())
@@ -221,7 +292,7 @@ export function trainCarriedBundle(
     tplhmm: streams.reduce((a, s) => a + s.tplhmm.logLik, 0),
     frames: nFrames,
   };
-  const seconds = (performance.now() - t0) / 1000;
+  const seconds = (performance.now() - p.t0) / 1000;
   const bundle = assembleBundle(
     norm,
     generators,
@@ -234,6 +305,69 @@ export function trainCarriedBundle(
   bundle.provenance.finalLogLik = { episodes: { ...logLik, ctplhmm: null } };
   bundle.features.lagFrames = lagFrames;
   return { bundle, logLik, streams, sway };
+}
+
+/** Carried training in this thread (tests, small corpora); the same bundle as trainCarriedBundleWith. */
+export function trainCarriedBundle(
+  episodes: readonly Episode[],
+  features: readonly AudioFeatures[],
+  options: CarriedOptions,
+  prov: ProvenanceInput,
+): CarriedFit {
+  const p = prepareCarried(episodes, features, options);
+  const total = progressTotal(options);
+  let done = 0;
+  const fits = p.bandTasks.map((task) => {
+    const fit = fitCarriedBand(task);
+    options.onProgress?.(`stream ${task.c} ${task.band}`, ++done, total);
+    return fit;
+  });
+  let U: number[][][][] | null = null;
+  if (!options.skipCoupled) {
+    U = trainSwitchingCoupling(...couplingArgs(p, fits.slice(0, N_STREAMS), options)).U;
+    options.onProgress?.('coupling', ++done, total);
+  }
+  return assembleCarried(p, fits, U, options, prov);
+}
+
+/**
+ * Carried training with its units on an executor (node/carried-executor.ts: worker threads): the 12
+ * band fits are independent; the coupling needs the 6 shake fits only, so it starts as soon as they are
+ * done, while the sway fits still run.
+ */
+export async function trainCarriedBundleWith(
+  episodes: readonly Episode[],
+  features: readonly AudioFeatures[],
+  options: CarriedOptions,
+  prov: ProvenanceInput,
+  exec: CarriedExecutor,
+): Promise<CarriedFit> {
+  const p = prepareCarried(episodes, features, options);
+  const total = progressTotal(options);
+  let done = 0;
+  const running = p.bandTasks.map((task) =>
+    exec.band(task).then((fit) => {
+      options.onProgress?.(`stream ${task.c} ${task.band}`, ++done, total);
+      return fit;
+    }),
+  );
+  let U: number[][][][] | null = null;
+  if (!options.skipCoupled) {
+    const shake = await Promise.all(running.slice(0, N_STREAMS));
+    const steps = switchingCouplingSteps(...couplingArgs(p, shake, options));
+    for (let r = steps.next(); ; ) {
+      if (r.done) {
+        U = r.value.U;
+        break;
+      }
+      if (r.value.kind === 'pause') {
+        await exec.pause();
+        r = steps.next();
+      } else r = steps.next(await exec.couplingMSteps(r.value.inputs));
+    }
+    options.onProgress?.('coupling', ++done, total);
+  }
+  return assembleCarried(p, await Promise.all(running), U, options, prov);
 }
 
 /** Exact whole-episode log-likelihood of held-out episodes under a carried bundle's LHMM and TPLHMM. */

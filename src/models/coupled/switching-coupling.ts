@@ -75,16 +75,47 @@ export function switchingFrames(
   return { T, phi: null, frames };
 }
 
-interface ChainExamples {
-  /** n examples: base logits (own chain, log eW) per successor, padded to maxDeg. */
-  base: number[];
-  /** parent states, C per example (own chain's slot unused). */
-  parents: number[];
-  /** first edge of the source row, out-degree, chosen successor. */
-  row: number[];
-  deg: number[];
-  chosen: number[];
+/** A growable typed array (doubling). */
+class Grow<A extends Float64Array | Int32Array> {
+  n = 0;
+  constructor(
+    public a: A,
+    private readonly make: (n: number) => A,
+  ) {}
+
+  reserve(k: number): void {
+    if (this.n + k <= this.a.length) return;
+    let len = this.a.length * 2;
+    while (len < this.n + k) len *= 2;
+    const b = this.make(len);
+    b.set(this.a.subarray(0, this.n));
+    this.a = b;
+  }
+
+  view(): A {
+    return this.a.subarray(0, this.n) as A;
+  }
 }
+
+const f64 = (n: number) => new Float64Array(n);
+const i32 = (n: number) => new Int32Array(n);
+
+/** The M-step examples of one chain: one per kept sample and frame whose source state has >= 2 moves. */
+class ChainExamples {
+  /** Base logits (own chain, log eW) per successor, padded to maxDeg. */
+  readonly base = new Grow(f64(1024), f64);
+  /** Parent states, C per example (own chain's slot unused). */
+  readonly parents = new Grow(i32(1024), i32);
+  /** First edge of the source row, out-degree, chosen successor. */
+  readonly row = new Grow(i32(256), i32);
+  readonly deg = new Grow(i32(256), i32);
+  readonly chosen = new Grow(i32(256), i32);
+}
+
+/** What the coupling's training asks its driver for: a pause (a point to let other work run) or M-steps. */
+export type CouplingRequest = { kind: 'pause' } | { kind: 'mstep'; inputs: CouplingMStepInput[] };
+export type CouplingMStepResult = ReturnType<typeof mStepU>;
+type CouplingResult = { U: CtplhmmParams['U']; history: number[] };
 
 /**
  * Learns the shared coupling U. chainsByGroup[g][c] are the generators' TPLHMM chains (same topology in every
@@ -94,7 +125,24 @@ export function trainSwitchingCoupling(
   chainsByGroup: readonly TplhmmParams[][],
   seqs: readonly SwitchingCoupledSequence[],
   options: SwitchingCouplingOptions = {},
-): { U: CtplhmmParams['U']; history: number[] } {
+): CouplingResult {
+  const steps = switchingCouplingSteps(chainsByGroup, seqs, options);
+  for (let r = steps.next(); ; ) {
+    if (r.done) return r.value;
+    r = steps.next(r.value.kind === 'mstep' ? r.value.inputs.map(mStepU) : undefined);
+  }
+}
+
+/**
+ * trainSwitchingCoupling as steps: the Gibbs E-step runs here, pausing after every sequence; each
+ * iteration's per-chain M-steps (independent pure functions, mStepU) are handed to the driver, which may
+ * run them anywhere and must send back their results in chain order.
+ */
+export function* switchingCouplingSteps(
+  chainsByGroup: readonly TplhmmParams[][],
+  seqs: readonly SwitchingCoupledSequence[],
+  options: SwitchingCouplingOptions = {},
+): Generator<CouplingRequest, CouplingResult, CouplingMStepResult[] | undefined> {
   const iterations = options.iterations ?? 8;
   const burnIn = options.burnIn ?? 10;
   const sweeps = options.sweeps ?? 2;
@@ -110,7 +158,7 @@ export function trainSwitchingCoupling(
   const states = frames.map((f, r) => initialPaths(m, f, rng.fork(`init:${r}`), ws));
   const history: number[] = [];
   for (let it = 0; it < iterations; it++) {
-    const ex: ChainExamples[] = m.chains.map(() => ({ base: [], parents: [], row: [], deg: [], chosen: [] }));
+    const ex = m.chains.map(() => new ChainExamples());
     for (let r = 0; r < frames.length; r++) {
       const seq = frames[r];
       const st = states[r];
@@ -120,9 +168,18 @@ export function trainSwitchingCoupling(
         gibbsSweep(m, seq, st, srng, ws, order);
         for (let c = 0; c < C; c++) collect(m, seq, st, c, ex[c]);
       }
+      yield { kind: 'pause' };
     }
+    const results = yield {
+      kind: 'mstep',
+      inputs: m.chains.map((_, c) => mStepInput(m, c, examplesOf(ex[c]), lambdaU / keep)),
+    };
     let objective = 0;
-    for (let c = 0; c < C; c++) objective += mStepU(m, c, ex[c], lambdaU / keep);
+    for (let c = 0; c < C; c++) {
+      const res = results![c];
+      for (let d = 0; d < C; d++) if (d !== c) m.U[c][d]!.set(res.U[d]!);
+      objective += res.objective;
+    }
     refreshExpU(m);
     history.push(objective);
     options.onIteration?.(it, objective);
@@ -148,31 +205,97 @@ function collect(
 ): void {
   const ch = m.chains[c];
   const { nnz, off, tgt, maxDeg } = ch;
+  const C = m.C;
   const eW = seq.frames[c].eW;
   const s = st[c];
-  for (let t = 1; t < seq.T; t++) {
+  const T = seq.T;
+  ex.base.reserve(T * maxDeg);
+  ex.parents.reserve(T * C);
+  ex.row.reserve(T);
+  ex.deg.reserve(T);
+  ex.chosen.reserve(T);
+  const base = ex.base.a;
+  const parents = ex.parents.a;
+  for (let t = 1; t < T; t++) {
     const i = s[t - 1];
     const deg = off[i + 1] - off[i];
     if (deg < 2) continue;
     let chosen = 0;
+    let b = ex.base.n;
     for (let k = 0; k < deg; k++) {
-      ex.base.push(Math.log(eW[t * nnz + off[i] + k]));
+      base[b++] = Math.log(eW[t * nnz + off[i] + k]);
       if (tgt[off[i] + k] === s[t]) chosen = k;
     }
-    for (let k = deg; k < maxDeg; k++) ex.base.push(0);
-    for (let d = 0; d < m.C; d++) ex.parents.push(st[d][t - 1]);
-    ex.row.push(off[i]);
-    ex.deg.push(deg);
-    ex.chosen.push(chosen);
+    for (let k = deg; k < maxDeg; k++) base[b++] = 0;
+    ex.base.n = b;
+    for (let d = 0; d < C; d++) parents[ex.parents.n++] = st[d][t - 1];
+    ex.row.a[ex.row.n++] = off[i];
+    ex.deg.a[ex.deg.n++] = deg;
+    ex.chosen.a[ex.chosen.n++] = chosen;
   }
 }
 
-/** M-step of chain c's coupling tables: min -sum log p(chosen) + lambda/2 ||U||^2 (per kept sample). */
-function mStepU(m: CoupledStructure, c: number, ex: ChainExamples, lambda: number): number {
-  const C = m.C;
-  const ch = m.chains[c];
-  const Nc = ch.N;
-  const { tgt, maxDeg } = ch;
+/** The examples of one chain in the form mStepU reads (typed arrays; structured-cloneable). */
+export interface CouplingExamples {
+  n: number;
+  base: Float64Array;
+  parents: Int32Array;
+  row: Int32Array;
+  deg: Int32Array;
+  chosen: Int32Array;
+}
+
+function examplesOf(ex: ChainExamples): CouplingExamples {
+  return {
+    n: ex.row.n,
+    base: ex.base.view(),
+    parents: ex.parents.view(),
+    row: ex.row.view(),
+    deg: ex.deg.view(),
+    chosen: ex.chosen.view(),
+  };
+}
+
+/** What mStepU needs of the model for chain c: sizes, targets, the current tables U[c][d]. */
+export interface CouplingMStepInput {
+  c: number;
+  /** States per chain. */
+  sizes: number[];
+  /** Chain c's edge targets and largest out-degree. */
+  tgt: Int32Array;
+  maxDeg: number;
+  /** U[c][d] (null for d = c). */
+  U: (Float64Array | null)[];
+  ex: CouplingExamples;
+  lambda: number;
+}
+
+export function mStepInput(
+  m: CoupledStructure,
+  c: number,
+  ex: CouplingExamples,
+  lambda: number,
+): CouplingMStepInput {
+  return {
+    c,
+    sizes: m.chains.map((ch) => ch.N),
+    tgt: m.chains[c].tgt,
+    maxDeg: m.chains[c].maxDeg,
+    U: m.U[c],
+    ex,
+    lambda,
+  };
+}
+
+/**
+ * M-step of chain c's coupling tables: min -sum log p(chosen) + lambda/2 ||U||^2 (per kept sample), by
+ * L-BFGS from the current tables. Returns the new tables (d = c: null) and the objective. A pure function
+ * of its input, so it runs in any thread.
+ */
+export function mStepU(input: CouplingMStepInput): { U: (Float64Array | null)[]; objective: number } {
+  const { c, sizes, tgt, maxDeg, ex, lambda } = input;
+  const C = sizes.length;
+  const Nc = sizes[c];
   const parents: number[] = [];
   const offsets: number[] = [];
   let size = 0;
@@ -180,13 +303,20 @@ function mStepU(m: CoupledStructure, c: number, ex: ChainExamples, lambda: numbe
     if (d !== c) {
       parents.push(d);
       offsets.push(size);
-      size += m.chains[d].N * Nc;
+      size += sizes[d] * Nc;
     }
   const x0 = new Float64Array(size);
-  for (const [q, d] of parents.entries()) x0.set(m.U[c][d]!, offsets[q]);
-  const n = ex.row.length;
-  const base = Float64Array.from(ex.base);
-  const par = Int16Array.from(ex.parents);
+  for (const [q, d] of parents.entries()) x0.set(input.U[d]!, offsets[q]);
+  const { n, base, deg, chosen } = ex;
+  const nPar = parents.length;
+  // ix[(e*maxDeg + k)*nPar + q]: where in x the logit of successor k of example e reads parent q's entry.
+  const ix = new Int32Array(n * maxDeg * nPar);
+  for (let e = 0; e < n; e++)
+    for (let k = 0; k < deg[e]; k++) {
+      const j = tgt[ex.row[e] + k];
+      for (let q = 0; q < nPar; q++)
+        ix[(e * maxDeg + k) * nPar + q] = offsets[q] + ex.parents[e * C + parents[q]] * Nc + j;
+    }
   const eta = new Float64Array(maxDeg);
   const f = (x: Float64Array, grad: Float64Array): number => {
     grad.fill(0);
@@ -196,31 +326,31 @@ function mStepU(m: CoupledStructure, c: number, ex: ChainExamples, lambda: numbe
       grad[q] = lambda * x[q];
     }
     for (let e = 0; e < n; e++) {
-      const deg = ex.deg[e];
-      const row = ex.row[e];
+      const dg = deg[e];
+      const b0 = e * maxDeg;
       let mx = Number.NEGATIVE_INFINITY;
-      for (let k = 0; k < deg; k++) {
-        let a = base[e * maxDeg + k];
-        const j = tgt[row + k];
-        for (let q = 0; q < parents.length; q++) a += x[offsets[q] + par[e * C + parents[q]] * Nc + j];
+      for (let k = 0; k < dg; k++) {
+        let a = base[b0 + k];
+        const o = (b0 + k) * nPar;
+        for (let q = 0; q < nPar; q++) a += x[ix[o + q]];
         eta[k] = a;
         if (a > mx) mx = a;
       }
       let z = 0;
-      for (let k = 0; k < deg; k++) z += eta[k] = Math.exp(eta[k] - mx);
-      const kc = ex.chosen[e];
+      for (let k = 0; k < dg; k++) z += eta[k] = Math.exp(eta[k] - mx);
+      const kc = chosen[e];
       v -= Math.log(eta[kc] / z);
-      for (let k = 0; k < deg; k++) {
+      for (let k = 0; k < dg; k++) {
         const gk = eta[k] / z - (k === kc ? 1 : 0);
         if (gk === 0) continue;
-        const j = tgt[row + k];
-        for (let q = 0; q < parents.length; q++) grad[offsets[q] + par[e * C + parents[q]] * Nc + j] += gk;
+        const o = (b0 + k) * nPar;
+        for (let q = 0; q < nPar; q++) grad[ix[o + q]] += gk;
       }
     }
     return v;
   };
   const res = minimizeLbfgs(f, x0, { maxIter: 25 });
-  for (const [q, d] of parents.entries())
-    m.U[c][d]!.set(res.x.subarray(offsets[q], offsets[q] + m.chains[d].N * Nc));
-  return res.f;
+  const U: (Float64Array | null)[] = sizes.map(() => null);
+  for (const [q, d] of parents.entries()) U[d] = res.x.slice(offsets[q], offsets[q] + sizes[d] * Nc);
+  return { U, objective: res.f };
 }

@@ -1,6 +1,7 @@
 /**
  * Node-only worker body for `npm run train`: feature extraction of episodes, training of one generator,
- * and likelihood evaluation of one generator, each as a message task (see worker-pool.ts).
+ * likelihood evaluation of one generator, and the units of carried training (one stream's band fit, one
+ * chain's coupling M-step), each as a message task (see worker-pool.ts).
  */
 import { parentPort } from 'node:worker_threads';
 import { extractFeatures } from '../../analysis/features.ts';
@@ -9,11 +10,15 @@ import type { GeneratorEntry } from '../bundle.ts';
 import { evaluateGenerator } from '../evaluate-generators.ts';
 import type { TrainingSegment } from '../training-data.ts';
 import { type TrainOptions, trainGeneratorModels } from '../train-generators.ts';
+import { type CarriedBandTask, fitCarriedBand } from '../train-carried.ts';
+import { type CouplingMStepInput, mStepU } from '../coupled/switching-coupling.ts';
 
 export type WorkerTask =
   | { task: 'features'; audio: AudioData; name: string }
   | { task: 'train'; key: string; segments: TrainingSegment[]; options: Omit<TrainOptions, 'onLog'> }
-  | { task: 'evaluate'; entry: GeneratorEntry; segments: TrainingSegment[]; aisLevels: number; seed: number };
+  | { task: 'evaluate'; entry: GeneratorEntry; segments: TrainingSegment[]; aisLevels: number; seed: number }
+  | { task: 'carried-band'; unit: CarriedBandTask }
+  | { task: 'coupling-mstep'; input: CouplingMStepInput };
 
 parentPort!.on('message', (msg: WorkerTask) => {
   try {
@@ -24,6 +29,8 @@ parentPort!.on('message', (msg: WorkerTask) => {
         ...msg.options,
         onLog: (e) => parentPort!.postMessage({ kind: 'event', value: e }),
       });
+    else if (msg.task === 'carried-band') value = fitCarriedBand(msg.unit);
+    else if (msg.task === 'coupling-mstep') value = mStepU(msg.input);
     else value = evaluateGenerator(msg.entry, msg.segments, msg.aisLevels, msg.seed);
     parentPort!.postMessage({ kind: 'done', value });
   } catch (e) {

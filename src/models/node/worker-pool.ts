@@ -63,6 +63,11 @@ export class WorkerPool {
     });
   }
 
+  /** Runs `msg` on an idle worker, or returns null at once when every worker is busy. */
+  tryRun<T>(msg: unknown): Promise<T> | null {
+    return this.idle.length > 0 ? this.run<T>(msg) : null;
+  }
+
   async close(): Promise<void> {
     await Promise.all(this.workers.map((w) => w.terminate()));
   }
