@@ -30,10 +30,18 @@ export {
 export { praatPitch } from './analysis/praat-pitch.ts';
 export { praatIntensity } from './analysis/praat-intensity.ts';
 export { StreamingAnalyser } from './analysis/streaming.ts';
+// The analysis settings a model records and loading checks.
+export {
+  currentAnalysisRecord,
+  checkAnalysisRecord,
+  FEATURE_VERSION,
+  type AnalysisRecord,
+  type AnalysisCheck,
+} from './analysis/analysis-record.ts';
 
 // Pseudo-phoneme transcription (onnxruntime-web).
 export { transcribe, transcribeDetailed, transcribeToTextGrid } from './transcription/transcribe.ts';
-export { loadPhoneModel, type PhoneModel } from './transcription/phone-model.ts';
+export { loadPhoneModel, checkSidecarAnalysis, type PhoneModel } from './transcription/phone-model.ts';
 
 // The laughter voice (source-filter rendering of a phone score).
 export {
@@ -52,6 +60,7 @@ export {
   parseBundle,
   validateBundle,
   serializeBundle,
+  checkBundleAnalysis,
   BUNDLE_FORMAT,
   BUNDLE_VERSION,
   MODEL_TYPES,

@@ -39,7 +39,7 @@ export interface LaughterCheckOptions {
   partlyFraction: number;
 }
 
-export const LAUGHTER_CHECK_DEFAULTS: LaughterCheckOptions = {
+const LAUGHTER_CHECK_DEFAULTS: LaughterCheckOptions = {
   windowSeconds: 1.2,
   hopSeconds: 0.4,
   rangeDb: 30,

@@ -312,7 +312,7 @@ export class PitchFrameAnalyser {
 }
 
 /** The smallest real FFT size 2^k, 3 * 2^k or 5 * 2^k (k >= 1) that is >= n and >= 8. */
-export function fftSizeAtLeast(n: number): number {
+function fftSizeAtLeast(n: number): number {
   let best = Number.POSITIVE_INFINITY;
   for (const base of [1, 3, 5]) {
     let v = 2 * base;

@@ -45,7 +45,7 @@ export interface StreamFrame {
   db: number;
 }
 
-export const DEFAULT_LAG = 3;
+const DEFAULT_LAG = 3;
 
 export class StreamingAnalyser {
   readonly fs: number;

@@ -36,7 +36,7 @@ export function textGridText(phones: PhoneSegment[], duration: number): string {
   return writeLaughTextGrid(phones, { xmax: duration });
 }
 
-export const CURVES_FORMAT = 'laughmotion-curves';
+const CURVES_FORMAT = 'laughmotion-curves';
 
 /** The take as plain JSON: angle curves (degrees, corpus convention), face weights, phones, features. */
 export function curvesJson(take: {

@@ -35,7 +35,7 @@ export interface MakeLaughHooks {
   fail(message: string): void;
 }
 
-export const DURATION_RANGE = [0.5, 30] as const;
+const DURATION_RANGE = [0.5, 30] as const;
 
 function el<K extends keyof HTMLElementTagNameMap>(
   tag: K,

@@ -8,7 +8,7 @@ import type { AudioFeatures, Motion, PhoneSegment } from '../core/types.ts';
  * The plots under the character: the 6 angle curves (one or two takes), pitch and energy, and the
  * phone timeline with intensities, all on one time axis with a playhead; clicking seeks.
  */
-export const PHONE_COLORS: Record<Phone, string> = {
+const PHONE_COLORS: Record<Phone, string> = {
   sil: '#d9d4ce',
   ne: '#9bb7d4',
   click: '#7f8c8d',

@@ -33,7 +33,7 @@ import {
 } from '../transcription/transcribe.ts';
 
 /** WAV files at least this long (s) are analysed in blocks from disk (bounded memory, one thread). */
-export const STREAM_SECONDS = 60;
+const STREAM_SECONDS = 60;
 
 /** A transcription and how the model's recorded analysis settings compare with the analysis'. */
 export interface AnalysisTranscription {
@@ -68,7 +68,7 @@ export async function transcribeAnalysis(
 }
 
 /** Summary lines of a transcription: phone counts by intensity, syllable rate, confidence. */
-export function transcriptionSummary(d: TranscriptionDetail): string[] {
+function transcriptionSummary(d: TranscriptionDetail): string[] {
   const segs = d.segments;
   const counts = new Map<string, { low: number; high: number }>();
   for (const s of segs) {
@@ -97,7 +97,7 @@ export function transcriptionSummary(d: TranscriptionDetail): string[] {
 }
 
 /** The transcription part of the JSON: each phone with its confidence and class posteriors. */
-export function transcriptionJson(d: TranscriptionDetail, modelCheck?: AnalysisCheck): object {
+function transcriptionJson(d: TranscriptionDetail, modelCheck?: AnalysisCheck): object {
   const r4 = (x: number) => Math.round(x * 1e4) / 1e4;
   return {
     model: 'models/phones.onnx',
@@ -123,7 +123,7 @@ export function transcriptionJson(d: TranscriptionDetail, modelCheck?: AnalysisC
 }
 
 /** Summary figures of an analysis. */
-export function summarise(a: AudioAnalysis): {
+function summarise(a: AudioAnalysis): {
   duration: number;
   voicedShare: number;
   medianPitchHz: number | null;

@@ -58,7 +58,7 @@ const FACTS_SHARES: Partial<Record<Phone, number>> = {
   nasal: 0.01,
 };
 
-export function scaleAudio(audio: AudioData, gainDb: number): AudioData {
+function scaleAudio(audio: AudioData, gainDb: number): AudioData {
   const g = 10 ** (gainDb / 20);
   return { sampleRate: audio.sampleRate, channels: audio.channels.map((c) => c.map((v) => v * g)) };
 }
@@ -81,7 +81,7 @@ function highCountShare(segs: readonly PhoneSegment[]): number {
 }
 
 /** AVLC 10 ms contours as 125 fps AudioFeatures (energy: 20 log10(RMS / 2e-5), Praat's reference). */
-export function avlcAcoustic(l: AvlcLaugh) {
+function avlcAcoustic(l: AvlcLaugh) {
   const n = Math.round(l.duration * FEATURE_FPS);
   const energyDb = new Float64Array(n);
   const pitchHz = new Float64Array(n);

@@ -19,7 +19,6 @@ export const N_STREAMS = STREAMS.length;
 
 /** Motion and feature frame rate of the paper's corpus (section 2). */
 export const FPS = 125;
-export const FRAME_DT = 1 / FPS;
 
 export const ANGLE_CONVENTION = {
   units: 'degrees',

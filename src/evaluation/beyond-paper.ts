@@ -53,7 +53,7 @@ export function beyondPaper(
 }
 
 /** The mean of comparisons of several seeds (one is returned as is). */
-export function averageComparisons(list: MotionComparison[]): MotionComparison {
+function averageComparisons(list: MotionComparison[]): MotionComparison {
   if (list.length === 1) return list[0];
   const avgArr = (f: (c: MotionComparison) => number[]) =>
     f(list[0]).map((_, i) => list.reduce((a, c) => a + f(c)[i], 0) / list.length);

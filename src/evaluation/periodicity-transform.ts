@@ -203,7 +203,7 @@ export function detrend(x: ArrayLike<number>, linear: boolean): Float64Array {
  * integer rule reports 2.66 Hz once a segment holds many cycles. Returns the projection and the
  * number of non-empty bins (the noise-capture bias is bins/N, as p/N for integer p).
  */
-export function projectFolded(x: ArrayLike<number>, period: number): { basis: Float64Array; bins: number } {
+function projectFolded(x: ArrayLike<number>, period: number): { basis: Float64Array; bins: number } {
   const n = x.length;
   const nb = Math.max(1, Math.round(period));
   const sum = new Float64Array(nb);

@@ -4,7 +4,7 @@
  */
 
 /** In-place iterative radix-2 complex FFT; re.length must be a power of two. */
-export function fftInPlace(re: Float64Array, im: Float64Array): void {
+function fftInPlace(re: Float64Array, im: Float64Array): void {
   const n = re.length;
   for (let i = 1, j = 0; i < n; i++) {
     let bit = n >> 1;

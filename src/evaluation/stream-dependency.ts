@@ -16,7 +16,7 @@ import { chiSquareIndependence, circularShiftTest, contingency } from './stats/c
 import { miSummary, mutualInformation } from './stats/mutual-information.ts';
 
 /** Most likely LHMM state path of a stream segment. */
-export function decodeStates(lhmm: LhmmParams, y: ArrayLike<number>): Int32Array {
+function decodeStates(lhmm: LhmmParams, y: ArrayLike<number>): Int32Array {
   const topo = compileTopology(lhmm.succ);
   const trans = flattenRows(topo, lhmm.A);
   return viterbi(topo, lhmm.pi, gaussianLogEmissions(y, lhmm.means, lhmm.sds), y.length, trans, 0).path;
@@ -51,7 +51,7 @@ export interface GeneratorDependency {
 }
 
 /** Tests all stream pairs of one generator's pooled state sequences. */
-export function pairDependencies(
+function pairDependencies(
   states: Int32Array[],
   nStates: number[],
   rng: Rng,

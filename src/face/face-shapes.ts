@@ -25,10 +25,6 @@ export interface FaceTrack {
   values: Float32Array[];
 }
 
-export function faceTrackDuration(track: FaceTrack): number {
-  return track.values.length === 0 ? 0 : track.values[0].length / track.fps;
-}
-
 /** Weight of one shape at time t (linear interpolation, clamped to the ends). */
 export function sampleFace(track: FaceTrack, shape: FaceShape, t: number): number {
   const i = track.names.indexOf(shape);

@@ -59,7 +59,7 @@ function stripNamespace(name: string): string {
 }
 
 /** Index of a joint by exact name, else by name without namespace, case-insensitively (-1 if none). */
-export function findJoint(bvh: Bvh, name: string): number {
+function findJoint(bvh: Bvh, name: string): number {
   const exact = bvh.joints.findIndex((j) => j.name === name);
   if (exact >= 0) return exact;
   const bare = stripNamespace(name);
@@ -78,7 +78,7 @@ function chainBetween(bvh: Bvh, ancestor: number, joint: number): number[] | nul
 }
 
 /** Pick the first mapping whose three joints exist and form a pelvis > torso > head chain. */
-export function resolveMapping(
+function resolveMapping(
   bvh: Bvh,
   mapping: BvhMapping | readonly BvhMapping[] = DEFAULT_BVH_MAPPINGS,
   file = 'bvh',
@@ -109,7 +109,7 @@ export function resolveMapping(
 const FACING_YAW: Record<BvhFacing, number> = { '+Z': 0, '-Z': 180, '+X': 90, '-X': -90 };
 
 /** Local rotation of joint `j` in frame `f`: the product of its rotation channels in file order. */
-export function jointRotation(bvh: Bvh, j: number, f: number): Mat3 {
+function jointRotation(bvh: Bvh, j: number, f: number): Mat3 {
   const joint = bvh.joints[j];
   const m = identity();
   const base = f * bvh.channelCount + joint.channelStart;

@@ -31,7 +31,7 @@ export interface MotionCsvData {
 }
 
 /** Parse the rows of a motion CSV without resampling (checks header, cells, time order, constant rate). */
-export function parseMotionCsvRows(input: Uint8Array | string, file: string): MotionCsvData {
+function parseMotionCsvRows(input: Uint8Array | string, file: string): MotionCsvData {
   checkTextSize(input, file);
   const { text } = decodeText(input);
   const lines = text.split('\n');

@@ -5,7 +5,7 @@
  */
 
 /** True when two rates are equal up to rounding of a printed frame time. */
-export function sameRate(a: number, b: number): boolean {
+function sameRate(a: number, b: number): boolean {
   return Math.abs(a - b) <= 1e-6 * Math.max(a, b);
 }
 

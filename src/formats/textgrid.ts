@@ -251,7 +251,7 @@ export function parseTextGrid(input: Uint8Array | string, file: string): TextGri
 }
 
 /** Praat's quoting: a string in double quotes, an inner quote doubled. */
-export function quotePraat(s: string): string {
+function quotePraat(s: string): string {
   return `"${s.replaceAll('"', '""')}"`;
 }
 

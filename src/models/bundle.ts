@@ -176,7 +176,7 @@ const bundleSchema = () =>
 /** Map-like objects of the bundle: their keys are data, always quoted in paths. */
 const RECORDS = new Set(['generators', 'finalLogLik', 'angleConvention']);
 /** JSON path text: generators["a:high"].tplhmm.chains[2].W[3][1] */
-export const formatPath = (path: readonly PropertyKey[]): string => issuePath(path, RECORDS);
+const formatPath = (path: readonly PropertyKey[]): string => issuePath(path, RECORDS);
 
 function checkStructure(file: string, b: Bundle): void {
   const dim = b.features.names.length;
@@ -344,7 +344,7 @@ export function parseBundle(text: string, file = 'bundle', options: BundleLoadOp
 }
 
 /** 6 significant digits; idempotent (round(round(x)) === round(x)). */
-export function roundNumber(v: number, digits = 6): number {
+function roundNumber(v: number, digits = 6): number {
   if (!Number.isFinite(v) || Number.isInteger(v)) return v;
   return Number(v.toPrecision(digits));
 }

@@ -337,26 +337,6 @@ export function coupledPosteriorMarginals(
   return { gamma, cooc };
 }
 
-/** Per-stream maximum-posterior-marginal states from coupledPosteriorMarginals. */
-export function decodeCoupled(
-  params: CtplhmmParams | CoupledModel,
-  seq: CoupledSequence,
-  options: { samples: number; burnIn?: number; rng: Rng },
-): Int32Array[] {
-  const m = structureOf(params);
-  const { gamma } = coupledPosteriorMarginals({ kind: 'compiled-ctplhmm', structure: m }, seq, options);
-  const T = seq.obs[0].length;
-  return m.chains.map((ch, c) => {
-    const out = new Int32Array(T);
-    for (let t = 0; t < T; t++) {
-      let best = 0;
-      for (let j = 1; j < ch.N; j++) if (gamma[c][t * ch.N + j] > gamma[c][t * ch.N + best]) best = j;
-      out[t] = best;
-    }
-    return out;
-  });
-}
-
 /** Exact posterior in the product space (small models only: prod N_c <= 4096). */
 export function exactCoupledPosterior(
   params: CtplhmmParams | CoupledModel,

@@ -50,7 +50,7 @@ function airflowOf(label: Phone, next: Phone | undefined): ScorePhone['airflow']
   return 'exhale';
 }
 
-export function planToScore(plan: LaughPlan): VoiceScore {
+function planToScore(plan: LaughPlan): VoiceScore {
   const { fps, pitchHz, energyDb } = plan.features;
   const n = energyDb.length;
   let top = Number.NEGATIVE_INFINITY;

@@ -221,7 +221,7 @@ export function faceHeadForward(rig: Rig, frame: BodyFrame): number {
 }
 
 /** How far the relaxed arms hang from straight down: upper arms out, forearms forward (degrees). */
-export const RELAXED_ARMS = { upperOut: 12, upperForward: 6, foreForward: 38, foreIn: 12, minChange: 25 };
+const RELAXED_ARMS = { upperOut: 12, upperForward: 6, foreForward: 38, foreIn: 12, minChange: 25 };
 
 /** The first child of `bone` that lies away from it (the next joint down the chain). */
 function nextJoint(bone: THREE.Object3D): THREE.Object3D | undefined {

@@ -14,7 +14,7 @@ export interface PlottedEpisode {
 }
 
 /** Energy envelope in dB (10 log10 mean square over `frameS` frames). */
-export function energyEnvelopeDb(
+function energyEnvelopeDb(
   samples: Float32Array,
   sampleRate: number,
   frameS = 0.008,

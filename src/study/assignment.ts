@@ -30,7 +30,7 @@ function shuffled<T>(items: readonly T[], rng: Rng): T[] {
   return a;
 }
 
-export function participantRng(m: StudyManifest, participant: number): Rng {
+function participantRng(m: StudyManifest, participant: number): Rng {
   return new Rng(`${m.seed}:${m.name}:participant:${participant}`);
 }
 

@@ -7,10 +7,10 @@ import type { TopLevelSpec } from 'vega-lite';
 import type { StudyAnalysis } from './analysis.ts';
 import { designOf, type StudyManifest } from './manifest.ts';
 
-export const SIMULATED_CAVEAT =
+const SIMULATED_CAVEAT =
   'Simulated answers follow values assumed by the design by construction: this checks the pipeline, not the models.';
 
-export function studyTitle(a: StudyAnalysis, dataNote: string): string[] {
+function studyTitle(a: StudyAnalysis, dataNote: string): string[] {
   const who =
     a.participants.simulated > 0
       ? `SIMULATED participants (${a.participants.simulated} of ${a.participants.total}; dry run, not people)`

@@ -10,7 +10,6 @@ import { isPhone, PHONE_ALIASES, type Phone } from '../core/phonemes.ts';
 import type { PhoneSegment } from '../core/types.ts';
 
 export const AVLC_LABEL_FPS = 25;
-export const AVLC_TRACK_FPS = 100;
 
 export interface AvlcLaugh {
   name: string;

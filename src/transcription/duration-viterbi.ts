@@ -108,7 +108,7 @@ function argmaxMean(p: Float32Array, T: number, K: number): number {
 }
 
 /** Joins adjacent segments of the same class (the paper sums repeated phones into one). */
-export function mergeSegments(segs: FrameSegment[]): FrameSegment[] {
+function mergeSegments(segs: FrameSegment[]): FrameSegment[] {
   const out: FrameSegment[] = [];
   for (const s of segs) {
     const last = out[out.length - 1];

@@ -73,7 +73,7 @@ export interface FeatureOptions {
   pitchRelativeToRecording?: boolean;
 }
 
-export const ACTIVE_REL_DB = 40;
+const ACTIVE_REL_DB = 40;
 
 export interface BaseFeatures {
   nFrames: number;
@@ -100,7 +100,7 @@ export function referenceLevel(energyDb: ArrayLike<number>): number {
 }
 
 /** Median F0 of the voiced frames among the first n (300 Hz when none is voiced). */
-export function medianVoicedF0(pitchHz: ArrayLike<number>, n: number): number {
+function medianVoicedF0(pitchHz: ArrayLike<number>, n: number): number {
   const v: number[] = [];
   for (let k = 0; k < n; k++) if (Number.isFinite(pitchHz[k]) && pitchHz[k] > 0) v.push(pitchHz[k]);
   if (v.length === 0) return 300;

@@ -275,7 +275,7 @@ function solve(A: Float64Array[], b: Float64Array): Float64Array {
 }
 
 /** P(high); a feature that could not be measured (NaN, e.g. no spectrum) counts as the mean. */
-export function highProbability(model: IntensityModel, allFeatures: number[], label: number): number {
+function highProbability(model: IntensityModel, allFeatures: number[], label: number): number {
   const idx = model.features.map((f) => (INTENSITY_FEATURES as readonly string[]).indexOf(f));
   let s = model.bias[label] ?? 0;
   idx.forEach((i, f) => {

@@ -13,7 +13,7 @@ import {
   checkAnalysisRecord,
 } from '../analysis/analysis-record.ts';
 import { FormatError } from '../core/errors.ts';
-import { isPhone, PHONES, type Phone } from '../core/phonemes.ts';
+import { isPhone, type Phone } from '../core/phonemes.ts';
 import { createOnnxClassifier, type FrameClassifier, type OrtModule } from './classifier.ts';
 import type { DecodeOptions, SegmentModel } from './duration-viterbi.ts';
 import { FEATURE_FPS, type FeatureOptions, INPUT_DIM, phoneAnalysisRecord } from './frame-features.ts';
@@ -242,6 +242,3 @@ export async function loadPhoneModel(
   }
   return { sidecar: s, classifier };
 }
-
-/** The default label order: the 12 classes of the inventory. */
-export const DEFAULT_LABELS: readonly Phone[] = PHONES;

@@ -6,7 +6,7 @@
 import type { DurationDistribution, FrameSegment, SegmentModel } from './duration-viterbi.ts';
 
 /** Upper bound on the explicit duration range (2 s at 125 fps); longer phones use self-transitions. */
-export const MAX_DURATION_FRAMES = 250;
+const MAX_DURATION_FRAMES = 250;
 const MIN_SAMPLES = 8;
 
 function quantile(sorted: number[], q: number): number {

@@ -69,7 +69,7 @@ export interface PhoneTrainOptions {
   onProgress?: (message: string) => void;
 }
 
-export const DEFAULT_PHONE_TRAIN: PhoneTrainOptions = {
+const DEFAULT_PHONE_TRAIN: PhoneTrainOptions = {
   seed: 1,
   hidden: [64, 64],
   epochs: 12,
@@ -169,7 +169,7 @@ function normaliseSet(x: Float32Array, n: number, mean: Float64Array, sd: Float6
 }
 
 /** Posteriors of one prepared episode with the TS forward pass (training-time only). */
-export function episodePosteriors(
+function episodePosteriors(
   mlp: Mlp,
   e: PreparedEpisode,
   mean: ArrayLike<number>,
@@ -186,7 +186,7 @@ export function episodePosteriors(
 }
 
 /** Segments in seconds with intensity, from posteriors (the same steps as transcribe()). */
-export function segmentsFromPosteriors(
+function segmentsFromPosteriors(
   post: Float32Array,
   e: PreparedEpisode,
   s: Pick<PhoneModelSidecar, 'segmentModel' | 'intensity' | 'labels'>,

@@ -80,7 +80,7 @@ export interface TranscriptionDetail {
  * room noise in ../shared/real-laughs 35-65 dB below.
  */
 export const SILENCE_GATE_REL_DB = 45;
-export const QUIET_RECORDING_DB = 30;
+const QUIET_RECORDING_DB = 30;
 
 export function gateSilence(post: Float32Array, f: BaseFeatures, sil: number, K: number): void {
   if (sil < 0) return;
@@ -160,7 +160,7 @@ export async function transcribeDetailed(
 }
 
 /** Per-segment and per-frame confidence of a decoded transcription (posteriors T x labels). */
-export function phoneScores(
+function phoneScores(
   posteriors: Float32Array,
   T: number,
   frameSegments: readonly FrameSegment[],

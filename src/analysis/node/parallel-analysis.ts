@@ -52,9 +52,9 @@ export interface ParallelAnalysisOptions extends FeatureOptions {
   mainThreadWorks?: boolean;
 }
 
-export const DEFAULT_MIN_PARALLEL_SECONDS = 1;
+const DEFAULT_MIN_PARALLEL_SECONDS = 1;
 
-export function defaultAnalysisThreads(): number {
+function defaultAnalysisThreads(): number {
   return Math.max(1, Math.min(8, availableParallelism()));
 }
 

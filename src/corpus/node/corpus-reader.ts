@@ -51,7 +51,7 @@ const SUFFIXES = [
 type FileKey = (typeof SUFFIXES)[number]['key'];
 
 /** Natural order: digit runs compare as numbers ("ep2" < "ep10"), the rest by code unit. */
-export function naturalCompare(a: string, b: string): number {
+function naturalCompare(a: string, b: string): number {
   const re = /(\d+)|(\D+)/g;
   const pa = a.match(re) ?? [];
   const pb = b.match(re) ?? [];

@@ -283,7 +283,7 @@ export function planEpisode(
 }
 
 /** Intensity label from the physical loudness of a phone. */
-export function intensityOf(loudness: number, threshold: number): Intensity {
+function intensityOf(loudness: number, threshold: number): Intensity {
   return loudness >= threshold ? 'high' : 'low';
 }
 

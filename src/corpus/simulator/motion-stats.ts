@@ -22,7 +22,7 @@ const VOICED = new Set(['a', 'e', 'ic', 'o', 'grunt', 'cackle', 'nasal']);
 export const MAX_LAG_S = 0.3;
 
 /** Frames inside bouts (from the transcription's voiced laugh phones). */
-export function boutMask(e: Episode): Uint8Array {
+function boutMask(e: Episode): Uint8Array {
   const fps = e.motion.fps;
   const n = e.motion.streams[0].length;
   const mask = new Uint8Array(n);

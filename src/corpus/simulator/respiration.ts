@@ -38,7 +38,7 @@ export const DEFAULT_RESPIRATION: RespirationParams = {
 };
 
 /** Pressure shape of one expiratory pulse: raised-cosine rise to the peak, then fall; 0 outside. */
-export function pulseShape(p: Pulse, t: number): number {
+function pulseShape(p: Pulse, t: number): number {
   if (t <= p.start || t >= p.end) return 0;
   if (t < p.peak) return 0.5 - 0.5 * Math.cos((Math.PI * (t - p.start)) / (p.peak - p.start));
   return 0.5 + 0.5 * Math.cos((Math.PI * (t - p.peak)) / (p.end - p.peak));

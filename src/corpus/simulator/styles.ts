@@ -102,7 +102,7 @@ export const STYLES: readonly SimulatorStyle[] = [
   },
 ];
 
-export function styleOf(id: string): SimulatorStyle {
+function styleOf(id: string): SimulatorStyle {
   const s = STYLES.find((x) => x.id === id);
   if (!s) throw new RangeError(`unknown style "${id}" (known: ${STYLES.map((x) => x.id).join(', ')})`);
   return s;

@@ -5,7 +5,7 @@ import { logGamma } from './log-gamma.ts';
  * `binomtest(k, n, p).pvalue`: the probability of every outcome at most as likely as the observed one
  * (with scipy's relative tolerance 1e-7 on ties).
  */
-export function binomialLogPmf(i: number, n: number, p: number): number {
+function binomialLogPmf(i: number, n: number, p: number): number {
   if (p === 0) return i === 0 ? 0 : Number.NEGATIVE_INFINITY;
   if (p === 1) return i === n ? 0 : Number.NEGATIVE_INFINITY;
   return logGamma(n + 1) - logGamma(i + 1) - logGamma(n - i + 1) + i * Math.log(p) + (n - i) * Math.log1p(-p);

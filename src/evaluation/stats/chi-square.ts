@@ -31,7 +31,7 @@ export interface ChiSquareResult {
 export type Table = number[][];
 
 /** Removes all-zero rows and columns (algorithms.md 5.1). */
-export function reduceTable(table: Table): Table {
+function reduceTable(table: Table): Table {
   const nc = table[0]?.length ?? 0;
   const colSum = new Array<number>(nc).fill(0);
   for (const row of table) for (let j = 0; j < nc; j++) colSum[j] += row[j];

@@ -1,5 +1,5 @@
 /** Wilson score interval for k successes in n trials (../shared/algorithms.md 5.4). */
-export const Z95 = 1.959963984540054;
+const Z95 = 1.959963984540054;
 
 export function wilsonInterval(k: number, n: number, z = Z95): [number, number] {
   if (n <= 0) return [0, 1];
