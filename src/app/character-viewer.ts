@@ -1,5 +1,5 @@
 import * as THREE from 'three';
-import { STREAMS } from '../core/streams.ts';
+import { N_STREAMS, STREAMS } from '../core/streams.ts';
 import { FACE_SHAPES } from '../face/face-shapes.ts';
 import { buildCharacter } from '../render/character.ts';
 import { INBETWEEN_SUFFIX, inbetweenWeight } from '../render/rig.ts';
@@ -13,7 +13,7 @@ const stage = new Stage(canvas, {
 });
 const ch = buildCharacter();
 stage.setCharacters([ch.root]);
-const angles = new Float64Array(6);
+const angles = new Float64Array(N_STREAMS);
 
 function slider(
   parent: HTMLElement,

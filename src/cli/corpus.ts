@@ -18,6 +18,7 @@ import { STYLES, styleParams } from '../corpus/simulator/styles.ts';
 import { writeSimulatedCorpus } from '../corpus/simulator/node/write-corpus.ts';
 import { episodesPlotSpec } from '../report/corpus-plot.ts';
 import { writePlot } from '../report/node/plot.ts';
+import { FPS } from '../core/streams.ts';
 
 const USAGE = `usage: npm run corpus -- [--out DIR] [--seed N] [--style NAME] [--episodes N] [--subjects s1,s2,s3]
                          [--workers N] [--params FILE.json] [--plot [FILE.png]] [--quiet]
@@ -128,7 +129,7 @@ async function main() {
     `simulated corpus written in ${seconds.toFixed(1)} s (${workers} worker${workers > 1 ? 's' : ''}): ${metaPath}`,
   );
   console.log(
-    `  ${s.episodes} episodes, ${s.frames} motion frames at 125 fps, ${s.totalDurationS.toFixed(1)} s of audio at 44.1 kHz`,
+    `  ${s.episodes} episodes, ${s.frames} motion frames at ${FPS} fps, ${s.totalDurationS.toFixed(1)} s of audio at 44.1 kHz`,
   );
   console.log(
     `  episode duration (s): min ${s.durationS.min.toFixed(2)}, median ${s.durationS.median.toFixed(2)}, mean ${s.durationS.mean.toFixed(2)}, max ${s.durationS.max.toFixed(2)}`,

@@ -2,7 +2,7 @@
  * `npx tsx src/cli/real-laughs-report.ts [--model models/phones.onnx] [--dir ../shared/real-laughs]
  *                                       [--out reports/real-laughs] [--gains -20,0,20]`
  *
- * The plausibility check of the automatic transcription on REAL laughter (issue 6): transcribes the
+ * The plausibility check of the automatic transcription on REAL laughter: transcribes the
  * real recordings of ../shared/real-laughs (no labels there) and compares their phone statistics
  * with the five transcribed AVLaughterCycle sequences (avlc-sequences.json) and laughter-facts.md.
  * Writes <out>.md (tables), <out>.json (all figures) and <out>.png (per recording: log-mel

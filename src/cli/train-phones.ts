@@ -191,9 +191,9 @@ async function evaluateHeldOut(
   const { frameLabels } = await import('../transcription/evaluate-transcription.ts');
   for (const p of PHONES) perClass[p] = { refFrames: 0, recall: 0, refPhones: 0, hypPhones: 0 };
   for (const it of items) {
-    const n = Math.round(it.duration * 125);
-    const r = frameLabels(it.ref, n, 125);
-    const h = frameLabels(it.hyp, n, 125);
+    const n = Math.round(it.duration * FEATURE_FPS);
+    const r = frameLabels(it.ref, n, FEATURE_FPS);
+    const h = frameLabels(it.hyp, n, FEATURE_FPS);
     for (let k = 0; k < n; k++) {
       perClass[r[k].label].refFrames++;
       if (r[k].label === h[k].label) perClass[r[k].label].recall++;

@@ -1,5 +1,5 @@
 /**
- * Two reference "generators" every model must beat (issue 4):
+ * Two reference "generators" every model must beat:
  * - still: the subject's mean pose, constant (no motion at all);
  * - oscillator: per stream, a sine at the subject's mean main frequency (PT, Table 1's extraction)
  *   with the subject's mean PT amplitude around the mean pose, random phase per episode and stream.

@@ -2,7 +2,7 @@
  * Why the evaluation's numbers look as they do (EvaluationResult['diagnostics']): the real motion's
  * spread per stream, the LHMM state spacing and how often each model's synthesis changes state.
  */
-import { N_STREAMS, STREAMS } from '../core/streams.ts';
+import { FPS, N_STREAMS, STREAMS } from '../core/streams.ts';
 import type { AudioFeatures, Episode } from '../core/types.ts';
 import type { EvaluationOptions, EvaluationResult, ModelAccess, ModelName } from './evaluation-result.ts';
 import { medianIqr, type RealizationSet } from './table1.ts';
@@ -57,7 +57,7 @@ export function computeDiagnostics(
           for (let t = 1; t < st[c].length; t++) if (st[c][t] !== st[c][t - 1]) ch[c]++;
         frames += st[0].length;
       }
-      const fps = episodes[0]?.motion.fps ?? 125;
+      const fps = episodes[0]?.motion.fps ?? FPS;
       stateChangesPerSecond[model] = ch.map((v) => (frames ? v / (frames / fps) : Number.NaN));
     }
   }

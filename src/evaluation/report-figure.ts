@@ -8,6 +8,7 @@ import { modelKindIds, modelKinds } from '../models/kinds/index.ts';
 import type { TopLevelSpec } from 'vega-lite';
 import type { EvaluationResult } from './evaluation-result.ts';
 import { FEATURES } from './table1.ts';
+import { FPS } from '../core/streams.ts';
 
 const BASELINE_LABELS: [string, string][] = [
   ['still', 'still pose'],
@@ -360,7 +361,7 @@ export function evaluationFigureSpec(r: EvaluationResult, opts: FigureOptions): 
         },
       ].map((panel) => {
         const values: Record<string, unknown>[] = [];
-        const fps = r.figures[0]?.fps ?? 125;
+        const fps = r.figures[0]?.fps ?? FPS;
         const push = (curve: number[], name: string) => {
           const maxLag = (curve.length - 1) / 2;
           for (const [i, v] of curve.entries()) values.push({ lag: (i - maxLag) / fps, r: v, curve: name });

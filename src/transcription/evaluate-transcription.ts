@@ -12,6 +12,7 @@
  */
 import type { Intensity, Phone } from '../core/phonemes.ts';
 import type { PhoneSegment } from '../core/types.ts';
+import { FEATURE_FPS } from './frame-features.ts';
 
 export interface FrameLabel {
   label: Phone;
@@ -163,7 +164,7 @@ export function scoreTranscription(
   ref: readonly PhoneSegment[],
   hyp: readonly PhoneSegment[],
   duration: number,
-  fps = 125,
+  fps = FEATURE_FPS,
   tolerance = 0.02,
 ): TranscriptionScore {
   const nFrames = Math.round(duration * fps);
@@ -188,7 +189,7 @@ export function scoreTranscription(
  */
 export function poolScores(
   items: { ref: readonly PhoneSegment[]; hyp: readonly PhoneSegment[]; duration: number }[],
-  fps = 125,
+  fps = FEATURE_FPS,
   tolerance = 0.02,
 ): TranscriptionScore {
   let frames = 0;

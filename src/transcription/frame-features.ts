@@ -19,8 +19,9 @@ import { type AnalysisRecord, currentAnalysisRecord } from '../analysis/analysis
 import { extractFeatures, mixToMono } from '../analysis/features.ts';
 import type { AudioData, AudioFeatures } from '../core/types.ts';
 import { DEFAULT_LOG_MEL, logMelSpectrogram } from './log-mel.ts';
+import { FPS } from '../core/streams.ts';
 
-export const FEATURE_FPS = 125;
+export const FEATURE_FPS = FPS;
 export const N_MEL = 20;
 /** Static values per frame: mel levels, energy, voicing, log pitch. */
 export const STATIC_DIM = N_MEL + 3;

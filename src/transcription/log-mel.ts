@@ -9,6 +9,7 @@
  */
 
 import { realFft } from '../analysis/fft.ts';
+import { FPS } from '../core/streams.ts';
 
 export interface LogMelOptions {
   fps: number;
@@ -22,7 +23,7 @@ export interface LogMelOptions {
 }
 
 export const DEFAULT_LOG_MEL: LogMelOptions = {
-  fps: 125,
+  fps: FPS,
   nMel: 20,
   windowSeconds: 0.025,
   fMin: 60,

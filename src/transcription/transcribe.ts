@@ -1,5 +1,5 @@
 /**
- * Automatic pseudo-phoneme transcription (the paper's input, issue 6): audio -> frame features
+ * Automatic pseudo-phoneme transcription (the paper's input): audio -> frame features
  * at 125 fps -> ONNX frame classifier (onnxruntime-web) -> duration-aware Viterbi -> phone
  * segments -> low/high intensity per phone. DOM-free: the same code runs in Node, a worker and
  * the page.

@@ -8,7 +8,7 @@ import { agreement, fixtureNames, fixtureSamples, loadFixture } from './praat-fi
 
 // The product's analysis (extractFeatures / analyseAudio with their default laughter range) against
 // parselmouth at the same range (tests/fixtures/praat/laugh_*, make_fixtures.py --set laugh), at the
-// bars of issue 6: same frames and times, voicing >= 99.5 %, median relative F0 error < 1e-6, dB
+// bars of algorithms.md 6.4: same frames and times, voicing >= 99.5 %, median relative F0 error < 1e-6, dB
 // within 1e-3; on the Praat grid and, through the same interpolation, on the 125 fps motion grid.
 describe('laughter range 75-1000 Hz: extractFeatures vs parselmouth', () => {
   const names = fixtureNames().filter((n) => n.startsWith('laugh_'));

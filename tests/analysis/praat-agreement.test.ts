@@ -4,7 +4,7 @@ import { praatPitch } from '../../src/analysis/praat-pitch.ts';
 import { failUnreadable } from './fail-unreadable.ts';
 import { agreement, fixtureNames, fixtureRange, fixtureSamples, loadFixture } from './praat-fixtures.ts';
 
-// Acceptance bars of algorithms.md 6.4 / issue 6, against parselmouth 0.4.7 (Praat 6.1.38) fixtures,
+// Acceptance bars of algorithms.md 6.4, against parselmouth 0.4.7 (Praat 6.1.38) fixtures,
 // each at the pitch range it was made with (75-600 Hz, or laughmotion's 75-1000 Hz for laugh_*).
 describe('Praat agreement (tests/fixtures/praat)', () => {
   const names = fixtureNames();

@@ -22,7 +22,7 @@ export type FuzzInput = string | Uint8Array;
 
 export interface FuzzTarget {
   name: string;
-  /** Inputs of the full campaign (the issue's figures). */
+  /** Inputs of the full campaign (the figures reported for it). */
   fullN: number;
   /** Builds the damaged input number `i` from the seeds. */
   input(rng: Rng): FuzzInput;

@@ -30,7 +30,7 @@
  * in subjects.ts, written to corpus.json.
  */
 import type { Rng } from '../../core/prng.ts';
-import { FPS } from '../../core/streams.ts';
+import { FPS, N_STREAMS } from '../../core/streams.ts';
 import type { Motion } from '../../core/types.ts';
 import type { LaughPlan } from './laugh-structure.ts';
 import type { RespiratoryDrive } from './respiration.ts';
@@ -218,7 +218,7 @@ export function simulateMotion(
   // Torso modes kept separately (the head follows each with its own gain); outputs as 6 streams.
   const sh = [0, 1, 2].map(() => new Float64Array(n));
   const bo = [0, 1, 2].map(() => new Float64Array(n));
-  const out = Array.from({ length: 6 }, () => new Float64Array(n));
+  const out = Array.from({ length: N_STREAMS }, () => new Float64Array(n));
   const kS = style.headShakeCoupling;
   const kB = style.headBodyCoupling;
   const axisGain = [1, 0.5, 0.8];

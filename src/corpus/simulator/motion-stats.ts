@@ -13,7 +13,7 @@
  * Bouts are read from the transcription: voiced laugh phones, +-0.1 s, gaps under 0.3 s closed.
  */
 import { centredMovingAverage } from '../../analysis/moving-average.ts';
-import { STREAMS } from '../../core/streams.ts';
+import { FPS, STREAMS } from '../../core/streams.ts';
 import type { Episode } from '../../core/types.ts';
 
 const HEAD_PITCH = STREAMS.indexOf('head_pitch');
@@ -268,7 +268,7 @@ export interface MotionSummary {
 }
 
 export function poolMotion(stats: EpisodeMotionStats[]): MotionSummary {
-  const fps = stats[0]?.fps ?? 125;
+  const fps = stats[0]?.fps ?? FPS;
   let frames = 0;
   let bout = 0;
   let tSs = 0;

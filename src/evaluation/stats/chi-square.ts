@@ -1,6 +1,7 @@
 import { gammaQ } from './incomplete-gamma.ts';
 import { entropy, mutualInformation } from './mutual-information.ts';
 import type { Rng } from '../../core/prng.ts';
+import { FPS } from '../../core/streams.ts';
 
 /** Upper tail of the chi-square distribution: Q(df/2, x/2) (../shared/algorithms.md 5.1). */
 export function chiSquareSf(x: number, df: number): number {
@@ -106,7 +107,7 @@ export function circularShiftTest(
   ny: number,
   rng: Rng,
   nPerm = 999,
-  minLag = 125,
+  minLag = FPS,
 ): PermutationResult {
   const n = x.length;
   const obs = chiSquareIndependence(contingency(x, y, nx, ny));
