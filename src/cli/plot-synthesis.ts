@@ -21,6 +21,7 @@ import { FeatureCache } from '../models/node/feature-cache.ts';
 import { PHONE_COLOUR_SCALE } from '../report/phone-colours.ts';
 import { type TopLevelSpec, writePlot } from '../report/node/plot.ts';
 import { synthesize } from '../synthesis/synthesize.ts';
+import { phoneStripPanel } from '../report/phone-strip.ts';
 
 const { values: args } = parseArgs({
   options: {
@@ -210,32 +211,20 @@ const spec = {
   config: { font: 'DejaVu Sans', view: { stroke: '#eee' } },
   resolve: { scale: { color: 'independent' } },
   vconcat: [
-    {
+    phoneStripPanel({
       width: 1000,
       height: 16,
-      data: { values: phoneBars },
-      layer: [
-        {
-          mark: { type: 'rect', stroke: 'white', strokeWidth: 0.5 },
-          encoding: {
-            x: {
-              field: 'start',
-              type: 'quantitative',
-              scale: { domain: x.scale.domain, nice: false },
-              title: null,
-            },
-            x2: { field: 'end' },
-            color: {
-              field: 'phone',
-              type: 'nominal',
-              scale: PHONE_COLOUR_SCALE,
-              legend: { orient: 'top', columns: 12, title: null },
-            },
-            opacity: { condition: { test: 'datum.high', value: 1 }, value: 0.45 },
-          },
-        },
-      ],
-    },
+      values: phoneBars,
+      title: null,
+      scale: { domain: x.scale.domain, nice: false },
+      color: {
+        field: 'phone',
+        type: 'nominal',
+        scale: PHONE_COLOUR_SCALE,
+        legend: { orient: 'top', columns: 12, title: null },
+      },
+      opacity: { condition: { test: 'datum.high', value: 1 }, value: 0.45 },
+    }),
     ...STREAMS.flatMap((name, c) => (shown.includes(name) ? [streamPanel(c)] : [])),
   ],
 } as unknown as TopLevelSpec;

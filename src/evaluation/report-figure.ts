@@ -9,6 +9,7 @@ import type { TopLevelSpec } from 'vega-lite';
 import type { EvaluationResult } from './evaluation-result.ts';
 import { FEATURES } from './table1.ts';
 import { FPS } from '../core/streams.ts';
+import { phoneStripPanel } from '../report/phone-strip.ts';
 
 const BASELINE_LABELS: [string, string][] = [
   ['still', 'still pose'],
@@ -318,31 +319,19 @@ export function evaluationFigureSpec(r: EvaluationResult, opts: FigureOptions): 
             strokeDash: CURVE_DASH,
           },
         },
-        {
+        phoneStripPanel({
           width: 800,
           height: 26,
-          data: { values: phones },
-          layer: [
-            {
-              mark: { type: 'rect', stroke: 'white', strokeWidth: 0.5 },
-              encoding: {
-                x: {
-                  field: 'start',
-                  type: 'quantitative',
-                  title: 'phones (darker = high intensity)',
-                  scale: { domain: [0, dur] },
-                },
-                x2: { field: 'end' },
-                color: {
-                  field: 'kind',
-                  type: 'nominal',
-                  scale: { domain: ['silence', 'low', 'high'], range: ['#eeeeee', '#9ecae1', '#3182bd'] },
-                  legend: null,
-                },
-              },
-            },
-          ],
-        },
+          values: phones,
+          title: 'phones (darker = high intensity)',
+          scale: { domain: [0, dur] },
+          color: {
+            field: 'kind',
+            type: 'nominal',
+            scale: { domain: ['silence', 'low', 'high'], range: ['#eeeeee', '#9ecae1', '#3182bd'] },
+            legend: null,
+          },
+        }),
       ],
     };
   });
