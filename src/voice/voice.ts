@@ -41,6 +41,19 @@ export interface BurstShape {
   bandwidthHz: number;
 }
 
+/** How loud each sound class is (the voice's levels and the simulator's synthesis parameters). */
+export interface SoundClassLevels {
+  /** Phone loudness 0..1 maps to -dynamicRangeDb..0 dB. */
+  dynamicRangeDb: number;
+  /** Level of each sound class relative to a vowel of the same loudness (dB). */
+  aspirationDb: number;
+  inhaleDb: number;
+  narealDb: number;
+  nasalDb: number;
+  clickDb: number;
+  plosiveDb: number;
+}
+
 export interface Voice {
   /** Free text (e.g. "simulated s1", or a family member's name). */
   name: string;
@@ -70,16 +83,7 @@ export interface Voice {
     /** One-pole smoothing time constant of the formant tracks (s). */
     smoothingS: number;
   };
-  levels: {
-    /** Phone loudness 0..1 maps to -dynamicRangeDb..0 dB. */
-    dynamicRangeDb: number;
-    /** Level of each sound class relative to a vowel of the same loudness (dB). */
-    aspirationDb: number;
-    inhaleDb: number;
-    narealDb: number;
-    nasalDb: number;
-    clickDb: number;
-    plosiveDb: number;
+  levels: SoundClassLevels & {
     /** One-pole smoothing time constant of the source amplitudes (s). */
     smoothingS: number;
   };

@@ -11,6 +11,7 @@ import {
   DEFAULT_FORMANTS,
   DEFAULT_VOICE,
   type FormantSet,
+  type SoundClassLevels,
   type Voice,
   withVoice,
 } from '../../voice/voice.ts';
@@ -21,17 +22,8 @@ import type { VoiceStyle } from './subjects.ts';
 export type { FormantSet };
 export { isVoicedPhone } from '../../voice/voice.ts';
 
-export interface SynthParams {
+export interface SynthParams extends SoundClassLevels {
   sampleRate: number;
-  /** Loudness 0..1 maps to -dynamicRangeDb..0 dB. */
-  dynamicRangeDb: number;
-  /** Level of each sound class relative to a vowel of the same loudness (dB). */
-  aspirationDb: number;
-  inhaleDb: number;
-  narealDb: number;
-  nasalDb: number;
-  clickDb: number;
-  plosiveDb: number;
   /** Linear output gain and the microphone noise floor (dBFS rms). */
   outputGain: number;
   noiseFloorDb: number;
