@@ -167,10 +167,14 @@ let takes: DemoTake[] = [];
 let samples: SampleInfo[] = [];
 let firstFrameMarked = false;
 /**
- * The first render compiles every shader and blocks the main thread (seconds on software GL); it
- * waits until the greeting's files are requested (or 3 s), so their fetches run during it.
+ * The first render waits for the greeting's take (or 3 s): on software GL the compositor reads every
+ * presented WebGL frame back (ReadPixels), and the first one waits for the GPU process to compile and
+ * draw everything (seconds under load), holding the main thread, so a render before the greeting's
+ * files have been read only delays them. The shaders compile meanwhile in the background (three's
+ * compileAsync: KHR_parallel_shader_compile), so the first render is the first animated frame.
  */
 let mayRender = false;
+let shadersReady = false;
 /** The video export draws the frames itself. */
 let exporting = false;
 const loopStart = performance.now();
@@ -347,8 +351,6 @@ async function analyse(): Promise<void> {
   const phones = useGiven ? src.givenPhones : status?.transcription.ok ? undefined : [];
   performance.mark('laugh:analysis-start');
   const pending = busy('analysing', () => client.analyze(src.audio, src.name, phones, progress));
-  // The worker is busy now: the first render's shader compilation (seconds on software GL) overlaps it.
-  mayRender = true;
   analysis = await pending;
   performance.mark('laugh:analysis-end');
   laughCheck = checkLaughter(analysis.features);
@@ -497,12 +499,13 @@ async function loadSample(info: SampleInfo, greet = false): Promise<void> {
     fetch(info.textGrid).then((r) => r.arrayBuffer()),
     info.motionCsv ? fetch(info.motionCsv).then((r) => r.arrayBuffer()) : Promise.resolve(null),
   ]);
-  // The first render (shader compilation) can run while the greeting's files are on their way.
-  if (greet) mayRender = true;
   const [wav, tg, csv] = await files;
+  performance.mark('laugh:sample-fetched');
   const buffer = await decode(wav, info.wav);
+  performance.mark('laugh:sample-decoded');
   const phones = readLaughTextGrid(new Uint8Array(tg), info.textGrid).phones;
   const recorded = csv ? readMotionCsv(new Uint8Array(csv), info.motionCsv!) : undefined;
+  performance.mark('laugh:sample-parsed');
   ui.phonesSource.value = 'given';
   showSourceInMenu(info.title, info.id);
   // The file box no longer holds what is loaded.
@@ -844,15 +847,36 @@ function resize(): void {
 }
 new ResizeObserver(resize).observe(ui.canvas.parentElement!);
 resize();
+performance.mark('laugh:compile-start');
+view.stage.renderer
+  .compileAsync(view.stage.scene, view.stage.camera)
+  .catch(() => {})
+  .finally(() => {
+    shadersReady = true;
+    performance.mark('laugh:shaders-ready');
+  });
 let lastFrame = performance.now();
 let lastShown = -1;
 /** Steps the pixel ratio and shadows down when frames are slow (software GL), and back up. */
 const quality = new QualityGovernor(qualityLevels(globalThis.devicePixelRatio || 1));
+// The first paint at the lowest pixel ratio (shadows kept, so stepping up compiles nothing): a quick
+// first frame on software GL; the governor steps up as soon as frames are fast.
+let qualityGoverned = false;
+quality.level = Math.max(0, quality.levels.length - 2);
+view.stage.setQuality(quality.current);
+showQuality();
 /** Main-thread milliseconds of the last 240 rendered frames (bench). */
 const renderTimes: number[] = [];
 view.stage.renderer.setAnimationLoop(() => {
   const now = performance.now();
-  if (exporting || (!mayRender && now - loopStart < 3000)) return;
+  if (exporting) return;
+  // The next animation frame starts after the compositor has taken the first one (the bench's figure).
+  if (firstFrameMarked && !performance.getEntriesByName('laugh:first-frame-presented').length)
+    performance.mark('laugh:first-frame-presented');
+  if (!mayRender) {
+    if (!(shadersReady && takes.length > 0) && now - loopStart < 3000) return;
+    mayRender = true;
+  }
   const dt = (now - lastFrame) / 1000;
   lastFrame = now;
   const liveFrame = live.running && live.tick();
@@ -874,6 +898,7 @@ view.stage.renderer.setAnimationLoop(() => {
   if (renderTimes.length === 1) performance.measure('laugh:first-render', { start: r0 });
   const q = quality.frame(now);
   if (q) {
+    qualityGoverned = true;
     view.stage.setQuality(q);
     dirty = true;
     showQuality();
@@ -890,8 +915,11 @@ function showQuality(): void {
   const q = quality.current;
   const reduced = quality.level > 0;
   ui.qualityNote.hidden = !reduced;
+  const what = `pixel ratio ${q.pixelRatio}, shadows ${q.shadows ? 'on' : 'off'}`;
   if (reduced)
-    ui.qualityNote.textContent = `Reduced quality to keep up on this machine (pixel ratio ${q.pixelRatio}, shadows ${q.shadows ? 'on' : 'off'}); videos are drawn at full quality.`;
+    ui.qualityNote.textContent = qualityGoverned
+      ? `Reduced quality to keep up on this machine (${what}); videos are drawn at full quality.`
+      : `Reduced quality for a quick first frame (${what}); it steps up while frames keep up, and videos are drawn at full quality.`;
 }
 
 // ---------- start ----------

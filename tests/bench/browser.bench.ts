@@ -1,14 +1,15 @@
 /**
  * The demo page in headless Chromium (software GL: SwiftShader), on the production build:
  * time from navigation to the first animated frame, main-thread long tasks while a new take is
- * synthesized, frame time at 1280x720 while playing, and the initial JavaScript size gzipped.
+ * synthesized, frame time at 1280x720 while playing, the initial JavaScript size gzipped, and live
+ * mode's lag behind the (fake) microphone.
  */
 import fs from 'node:fs';
 import os from 'node:os';
 import path from 'node:path';
 import zlib from 'node:zlib';
 import { serializeBundle } from '../../src/models/bundle.ts';
-import { buildAndServe, launch, openDemo } from '../e2e/harness.ts';
+import { buildAndServe, launch, openDemo, REPO } from '../e2e/harness.ts';
 import { smallBundle } from '../models/bundle-fixture.ts';
 import type { Bench, BenchFigure } from './bench-api.ts';
 
@@ -30,7 +31,12 @@ function initialJs(outDir: string): { bytes: number; gzip: number; files: string
 
 const bench: Bench = async ({ quick }) => {
   const served = await buildAndServe();
-  const browser = await launch();
+  const idx = JSON.parse(fs.readFileSync(path.join(REPO, 'public/static/samples/index.json'), 'utf8'));
+  const browser = await launch([
+    '--use-fake-device-for-media-stream',
+    '--use-fake-ui-for-media-stream',
+    `--use-file-for-fake-audio-capture=${path.join(REPO, 'public/static', idx.samples[0].wav)}`,
+  ]);
   const figures: BenchFigure[] = [];
   try {
     const js = initialJs(served.outDir);
@@ -51,21 +57,47 @@ const bench: Bench = async ({ quick }) => {
         for (const e of list.getEntries()) w.__longTasks.push({ start: e.startTime, duration: e.duration });
       }).observe({ type: 'longtask', buffered: true });
     });
-    const { page } = await openDemo(context, served.url);
-    const marks = (await page.evaluate(`(() => {
+    // Load -> first animated frame over a few loads in fresh contexts (the HTTP cache is per context).
+    type Marks = {
+      frame: number;
+      presented: number;
+      status: number;
+      take: number;
+      render: number;
+      dcl: number;
+      sample: number;
+    };
+    const readMarks = (p: import('playwright-core').Page) =>
+      p.evaluate(`(() => {
       const at = (n) => performance.getEntriesByName(n)[0]?.startTime ?? NaN;
       const first = performance.getEntriesByName('laugh:first-render')[0];
-      return { frame: at('laugh:first-animated-frame'), status: at('laugh:status'), take: at('laugh:model-take'),
-        render: first ? first.duration : NaN };
-    })()`)) as { frame: number; status: number; take: number; render: number };
+      const nav = performance.getEntriesByType('navigation')[0];
+      return { frame: at('laugh:first-animated-frame'), presented: at('laugh:first-frame-presented'),
+        status: at('laugh:status'), take: at('laugh:model-take'), render: first ? first.duration : NaN,
+        dcl: nav ? nav.domContentLoadedEventEnd : NaN, sample: at('laugh:sample-parsed') };
+    })()`) as Promise<Marks>;
+    const loads: Marks[] = [];
+    for (let i = 0; i < (quick ? 1 : 3); i++) {
+      const c = await browser.newContext({ viewport: { width: 1280, height: 720 } });
+      const { page: p } = await openDemo(c, served.url);
+      await p.waitForFunction(() => performance.getEntriesByName('laugh:first-frame-presented').length > 0);
+      loads.push(await readMarks(p));
+      await c.close();
+    }
+    const { page } = await openDemo(context, served.url);
+    const marks = await readMarks(page);
     const load = os.loadavg()[0];
+    const med = (f: (m: Marks) => number) => {
+      const v = loads.map(f).sort((a, b) => a - b);
+      return v[v.length >> 1];
+    };
     figures.push({
       id: 'browser.first-animated-frame.ms',
-      label: 'Page load to first animated frame (the muted greeting: a sample with its recorded motion)',
-      value: marks.frame,
+      label: `Page load to first animated frame (the muted greeting: a sample with its recorded motion; median of ${loads.length} loads)`,
+      value: med((m) => m.frame),
       unit: 'ms',
       better: 'lower',
-      note: `aim 1.5 s on localhost; first render (shader compilation) ${marks.render.toFixed(0)} ms; machine load average ${load.toFixed(1)}`,
+      note: `aim 1.5 s on localhost; each load ${loads.map((m) => m.frame.toFixed(0)).join(', ')} ms; scripts run (DOMContentLoaded) ${med((m) => m.dcl).toFixed(0)} ms, greeting's files read ${med((m) => m.sample).toFixed(0)} ms, first render ${med((m) => m.render).toFixed(0)} ms, frame taken by the compositor ${med((m) => m.presented).toFixed(0)} ms; machine load average ${load.toFixed(1)}`,
     });
     figures.push({
       id: 'browser.first-model-take.ms',
@@ -189,6 +221,36 @@ const bench: Bench = async ({ quick }) => {
       note: `${(1000 / frame.mean).toFixed(1)} fps, p95 ${frame.p95.toFixed(1)} ms, ${frame.n} frames, canvas ${frame.w}x${frame.h} (adaptive quality level ${frame.q.level}: pixel ratio ${frame.q.pixelRatio}, shadows ${frame.q.shadows ? 'on' : 'off'}); software GL, aim on a real GPU 60 fps`,
     });
     await context.close();
+
+    // Live mode with Chromium's fake microphone playing a sample: the lag of the frames shown.
+    const live = await browser.newContext({ viewport: { width: 1280, height: 720 } });
+    const { page: lp } = await openDemo(live, served.url);
+    await lp.click('#mic-live');
+    await lp.waitForFunction(
+      (n) =>
+        (globalThis as unknown as { laughDemo: { live: { shown: unknown[] } } }).laughDemo.live.shown
+          .length >= n,
+      quick ? 30 : 100,
+      { timeout: 120_000 },
+    );
+    const lv = (await lp.evaluate(`(() => {
+      const l = globalThis.laughDemo.live;
+      return { lags: l.shown.map((s) => s.lagMs), ctx: l.shown.map((s) => s.contextLagMs), input: l.inputLatency,
+        pipeline: l.pipelineSeconds, compute: l.computeMs };
+    })()`)) as { lags: number[]; ctx: number[]; input: number | null; pipeline: number; compute: number };
+    const q = (v: number[], p: number) =>
+      [...v].sort((a, b) => a - b)[Math.min(v.length - 1, Math.floor(p * v.length))];
+    const input = (lv.input ?? 0) * 1000;
+    figures.push({
+      id: 'browser.live-lag.ms',
+      label:
+        'Live mode: microphone sound reaching the page -> render showing its frame (median of the frames shown, + the input latency the browser reports)',
+      value: q(lv.lags, 0.5) + input,
+      unit: 'ms',
+      better: 'lower',
+      note: `aim <= 150 ms; ${lv.lags.length} frames shown, p90 ${(q(lv.lags, 0.9) + input).toFixed(0)} ms; on the audio clock median ${(q(lv.ctx, 0.5) + input).toFixed(0)} ms; input latency ${input.toFixed(0)} ms; look-ahead in the pipeline ${(lv.pipeline * 1000).toFixed(0)} ms; worker time per block ${lv.compute.toFixed(2)} ms; fake microphone (a SIMULATED sample); machine load average ${os.loadavg()[0].toFixed(1)}`,
+    });
+    await live.close();
   } finally {
     await browser.close();
     served.stop();
