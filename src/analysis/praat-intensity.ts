@@ -1,5 +1,6 @@
 import { besselI0AS } from './bessel.ts';
 import { shortTermGrid } from './frame-grid.ts';
+import { interleavedSum } from './interleaved-sum.ts';
 
 /**
  * Praat's "To Intensity" (algorithms.md 6.2): Kaiser-20 weighted mean square of the (mean-subtracted)
@@ -71,19 +72,7 @@ export class IntensityWindow {
     // Sums in four interleaved parts (independent additions instead of one serial chain).
     let mean = 0;
     if (this.params.subtractMean) {
-      let s0 = 0;
-      let s1 = 0;
-      let s2 = 0;
-      let s3 = 0;
-      let i = lo;
-      for (; i + 3 <= hi; i += 4) {
-        s0 += x[i];
-        s1 += x[i + 1];
-        s2 += x[i + 2];
-        s3 += x[i + 3];
-      }
-      for (; i <= hi; i++) s0 += x[i];
-      mean = (s0 + s1 + (s2 + s3)) / (hi - lo + 1);
+      mean = interleavedSum(x, lo, hi) / (hi - lo + 1);
     }
     const off = half - centre0;
     let a0 = 0;

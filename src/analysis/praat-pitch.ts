@@ -3,6 +3,7 @@ import { CosineTransform } from './cosine-transform.ts';
 import { type RealFft, realFft } from './fft.ts';
 import { shortTermGrid } from './frame-grid.ts';
 import { interpolateSinc } from './sinc-interpolation.ts';
+import { interleavedSum } from './interleaved-sum.ts';
 
 /**
  * Praat's "To Pitch (ac)" with its path finder, written from the description in algorithms.md 6.1
@@ -204,20 +205,7 @@ export class PitchFrameAnalyser {
     if (globalPeak === 0) return 1;
 
     // Local mean over [right0 - np, left0 + np] (2 np samples), in four partial sums.
-    let s0 = 0;
-    let s1 = 0;
-    let s2 = 0;
-    let s3 = 0;
-    const last = left0 + np;
-    let i = right0 - np;
-    for (; i + 3 <= last; i += 4) {
-      s0 += x[i];
-      s1 += x[i + 1];
-      s2 += x[i + 2];
-      s3 += x[i + 3];
-    }
-    for (; i <= last; i++) s0 += x[i];
-    const localMean = (s0 + s1 + (s2 + s3)) / (2 * np);
+    const localMean = interleavedSum(x, right0 - np, left0 + np) / (2 * np);
 
     // Windowed frame; the local peak is over the middle [lo, hi] (a period either side).
     const start = right0 - half;
@@ -324,19 +312,7 @@ function fftSizeAtLeast(n: number): number {
 
 /** Global peak for the silence test: max |x - mean(x)| over the whole sound. */
 export function globalPeakOf(x: Float64Array): number {
-  let s0 = 0;
-  let s1 = 0;
-  let s2 = 0;
-  let s3 = 0;
-  let i = 0;
-  for (; i + 3 < x.length; i += 4) {
-    s0 += x[i];
-    s1 += x[i + 1];
-    s2 += x[i + 2];
-    s3 += x[i + 3];
-  }
-  for (; i < x.length; i++) s0 += x[i];
-  const mean = (s0 + s1 + (s2 + s3)) / x.length;
+  const mean = interleavedSum(x, 0, x.length - 1) / x.length;
   let peak = 0;
   for (let j = 0; j < x.length; j++) {
     const v = Math.abs(x[j] - mean);
