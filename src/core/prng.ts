@@ -48,31 +48,37 @@ export function categoricalIndex(
 }
 
 export class Rng {
-  private a: number;
-  private b: number;
-  private c: number;
-  private d: number;
+  /**
+   * sfc32's words a, b, c, d. An Int32Array rather than four fields: V8 gave the fields a double
+   * representation (the seeds are uint32), and every step converted and boxed, 2-3x slower per draw.
+   */
+  private readonly s = new Int32Array(4);
   private spareNormal: number | null = null;
   readonly seed: number;
 
   constructor(seed: number | string = 1) {
     this.seed = typeof seed === 'string' ? hashString(seed) : seed >>> 0;
     const sm = splitmix32(this.seed);
-    this.a = sm();
-    this.b = sm();
-    this.c = sm();
-    this.d = sm();
+    const s = this.s;
+    s[0] = sm();
+    s[1] = sm();
+    s[2] = sm();
+    s[3] = sm();
     for (let i = 0; i < 12; i++) this.nextUint32();
   }
 
   /** Uniform 32-bit unsigned integer. */
   nextUint32(): number {
-    const t = (((this.a + this.b) | 0) + this.d) | 0;
-    this.d = (this.d + 1) | 0;
-    this.a = this.b ^ (this.b >>> 9);
-    this.b = (this.c + (this.c << 3)) | 0;
-    this.c = (this.c << 21) | (this.c >>> 11);
-    this.c = (this.c + t) | 0;
+    const s = this.s;
+    const a = s[0];
+    const b = s[1];
+    const c = s[2];
+    const d = s[3];
+    const t = (((a + b) | 0) + d) | 0;
+    s[3] = (d + 1) | 0;
+    s[0] = b ^ (b >>> 9);
+    s[1] = (c + (c << 3)) | 0;
+    s[2] = (((c << 21) | (c >>> 11)) + t) | 0;
     return t >>> 0;
   }
 

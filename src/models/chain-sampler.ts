@@ -175,3 +175,202 @@ export function sampleChainInto(
     out[a + t] = i;
   }
 }
+
+/**
+ * Several independent chains stepped together (frame by frame, each chain with its own Rng): each
+ * chain's steps wait on its previous draw, so interleaving the chains gives the processor independent
+ * work while one of them waits. The same draws and arithmetic as sampleChainInto per chain.
+ */
+interface ChainGroup {
+  C: number;
+  /** [states (C); per chain the index in I of its row starts (C); row starts (global edge ids); targets]. */
+  I: Int32Array;
+  tgtAt: number;
+  /** TPLHMM weights, 6 per edge (edge e at 6e); empty unless `loop6`. */
+  W: Float64Array;
+  /** Every chain a TPLHMM with 6 features and rows of 2 or 3 successors. */
+  loop6: boolean;
+  /** Every chain an LHMM with rows of at most 3 successors; constant rows in constW (edge e at e). */
+  const3: boolean;
+  constW: Float64Array;
+}
+
+const groupCache = new WeakMap<readonly SamplerChain[], ChainGroup>();
+
+function chainGroup(chains: readonly SamplerChain[]): ChainGroup {
+  let g = groupCache.get(chains);
+  if (g) return g;
+  const C = chains.length;
+  let rows = 0;
+  let edges = 0;
+  for (const ch of chains) {
+    rows += ch.N + 1;
+    edges += ch.target.length;
+  }
+  const tgtAt = 2 * C + rows;
+  const I = new Int32Array(tgtAt + edges);
+  let loop6 = C > 0;
+  let const3 = C > 0;
+  for (const ch of chains) {
+    if (!ch.W || ch.D !== 6) loop6 = false;
+    if (ch.W) const3 = false;
+    for (let i = 0; i < ch.N; i++) {
+      const k = ch.rowStart[i + 1] - ch.rowStart[i];
+      if (k < 2 || k > 3) loop6 = false;
+      if (k < 1 || k > 3) const3 = false;
+    }
+  }
+  const W = new Float64Array(loop6 ? 6 * edges : 0);
+  const constW = new Float64Array(const3 ? edges : 0);
+  let r = 2 * C;
+  let e = 0;
+  for (let c = 0; c < C; c++) {
+    const ch = chains[c];
+    I[C + c] = r;
+    for (let i = 0; i <= ch.N; i++) I[r + i] = ch.rowStart[i] + e;
+    r += ch.N + 1;
+    I.set(ch.target, tgtAt + e);
+    if (loop6) W.set(ch.W!, 6 * e);
+    if (const3) constW.set(ch.constW, e);
+    e += ch.target.length;
+  }
+  g = { C, I, tgtAt, W, loop6, const3, constW };
+  groupCache.set(chains, g);
+  return g;
+}
+
+/**
+ * sampleChainInto(chains[c], phi, stride, T, rngs[c], init?.[c] ?? null, out[c], a) for every c, the
+ * chains stepped together. `chains` should be a cached array (samplerChains) so that its packed tables
+ * are built once.
+ */
+export function sampleChainsInto(
+  chains: readonly SamplerChain[],
+  phi: Float64Array | null,
+  stride: number,
+  T: number,
+  rngs: readonly Rng[],
+  init: ArrayLike<number> | null,
+  out: readonly Int32Array[],
+  a: number,
+): void {
+  if (T === 0) return;
+  const g = chainGroup(chains);
+  const C = g.C;
+  const useW = g.loop6 && phi !== null && stride >= 6;
+  if (!useW && !g.const3) {
+    for (let c = 0; c < C; c++)
+      sampleChainInto(chains[c], phi, stride, T, rngs[c], init ? init[c] : null, out[c], a);
+    return;
+  }
+  const I = g.I;
+  for (let c = 0; c < C; c++) {
+    const j = init ? init[c] : rngs[c].categorical(chains[c].pi);
+    I[c] = j;
+    out[c][a] = j;
+  }
+  if (useW) group6(g, phi!, stride, T, rngs, out, a);
+  else groupConst(g, T, rngs, out, a);
+}
+
+/** TPLHMM chains with 6 features and loop rows: sampleChainInto's loop-row arithmetic. */
+function group6(
+  g: ChainGroup,
+  phi: Float64Array,
+  stride: number,
+  T: number,
+  rngs: readonly Rng[],
+  out: readonly Int32Array[],
+  a: number,
+): void {
+  const { C, I, W, tgtAt } = g;
+  for (let t = 1; t < T; t++) {
+    const po = (a + t) * stride;
+    const f1 = phi[po + 1];
+    const f2 = phi[po + 2];
+    const f3 = phi[po + 3];
+    const f4 = phi[po + 4];
+    const f5 = phi[po + 5];
+    for (let c = 0; c < C; c++) {
+      const r = I[C + c] + I[c];
+      const e0 = I[r];
+      const wo = e0 * 6;
+      let v0 = W[wo];
+      v0 += W[wo + 1] * f1;
+      v0 += W[wo + 2] * f2;
+      v0 += W[wo + 3] * f3;
+      v0 += W[wo + 4] * f4;
+      v0 += W[wo + 5] * f5;
+      let v1 = W[wo + 6];
+      v1 += W[wo + 7] * f1;
+      v1 += W[wo + 8] * f2;
+      v1 += W[wo + 9] * f3;
+      v1 += W[wo + 10] * f4;
+      v1 += W[wo + 11] * f5;
+      let k: number;
+      if (I[r + 1] - e0 === 2) k = softmaxDraw2(v0, v1, rngs[c].next());
+      else {
+        let v2 = W[wo + 12];
+        v2 += W[wo + 13] * f1;
+        v2 += W[wo + 14] * f2;
+        v2 += W[wo + 15] * f3;
+        v2 += W[wo + 16] * f4;
+        v2 += W[wo + 17] * f5;
+        k = softmaxDraw3(v0, v1, v2, rngs[c].next());
+      }
+      const j = I[tgtAt + e0 + k];
+      I[c] = j;
+      out[c][a + t] = j;
+    }
+  }
+}
+
+/** LHMM chains (constant rows of at most 3 successors): categoricalIndex's arithmetic written out. */
+function groupConst(
+  g: ChainGroup,
+  T: number,
+  rngs: readonly Rng[],
+  out: readonly Int32Array[],
+  a: number,
+): void {
+  const { C, I, constW, tgtAt } = g;
+  for (let t = 1; t < T; t++) {
+    for (let c = 0; c < C; c++) {
+      const r = I[C + c] + I[c];
+      const e0 = I[r];
+      const K = I[r + 1] - e0;
+      const u = rngs[c].next();
+      let k: number;
+      if (K === 1) k = 0;
+      else {
+        const w0 = constW[e0];
+        const w1 = constW[e0 + 1];
+        const w2 = K === 3 ? constW[e0 + 2] : 0;
+        let total = 0;
+        total += w0;
+        total += w1;
+        if (K === 3) total += w2;
+        k = drawIndex(u * total, w0, w1, w2, K);
+      }
+      const j = I[tgtAt + e0 + k];
+      I[c] = j;
+      out[c][a + t] = j;
+    }
+  }
+}
+
+/** categoricalIndex's subtraction from r = u * total over 2 or 3 weights (the last positive if none < 0). */
+function drawIndex(r: number, w0: number, w1: number, w2: number, K: number): number {
+  r -= w0;
+  if (r < 0) return 0;
+  r -= w1;
+  if (r < 0) return 1;
+  if (K === 3) {
+    r -= w2;
+    if (r < 0) return 2;
+    if (w2 > 0) return 2;
+  }
+  if (w1 > 0) return 1;
+  if (w0 > 0) return 0;
+  return K - 1;
+}

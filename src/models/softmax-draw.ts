@@ -11,22 +11,31 @@
  */
 import { categoricalIndex } from '../core/prng.ts';
 
-/** 2^-n for n = 0..1074 and 2^(j/64) for j = 0..63: exp(x) = 2^(k/64) e^r with k = floor(64 x / ln 2). */
-const POW2 = Float64Array.from({ length: 1075 }, (_, n) => 2 ** -n);
-const POW64 = Float64Array.from({ length: 64 }, (_, j) => 2 ** (j / 64));
 const K_PER_X = 64 / Math.LN2;
 const X_PER_K = Math.LN2 / 64;
+/**
+ * Below this the approximation returns 0: e^-40 < 5e-18, far under the decision margin (the row's
+ * largest weight is 1), and every draw near a boundary is redone with Math.exp anyway.
+ */
+const EXP_FLOOR = -40;
+const POW2 = Float64Array.from({ length: 1075 }, (_, n) => 2 ** -n);
+const POW64 = Float64Array.from({ length: 64 }, (_, j) => 2 ** (j / 64));
+/** 2^(-n/64) for n = 0 .. 64 * 40 / ln 2 (+1), as the product 2^-a * 2^(b/64): one load per exp. */
+const EXP2 = Float64Array.from(
+  { length: Math.ceil(-EXP_FLOOR * K_PER_X) + 2 },
+  (_, n) => POW2[-(-n >> 6)] * POW64[-n & 63],
+);
 /** Decision margin relative to the row sum (the approximation is good to ~2e-12). */
 const MARGIN = 1e-9;
 
-/** exp(x) for x <= 0 to a relative error below 2e-12 (0 below -708, where exp(x) < 4e-308). */
+/** exp(x) for x <= 0 to a relative error below 2e-12 (0 below EXP_FLOOR). */
 function approxExp(x: number): number {
-  if (x < -708) return 0;
+  if (x < EXP_FLOOR) return 0;
   const k = Math.floor(x * K_PER_X) | 0;
   const r = x - k * X_PER_K;
   // e^r for r in [0, ln2/64): Taylor to r^4, truncation < 1.3e-12.
   const er = 1 + r * (1 + r * (0.5 + r * (1 / 6 + r * (1 / 24))));
-  return POW2[-(k >> 6)] * POW64[k & 63] * er;
+  return EXP2[-k] * er;
 }
 
 const exact = new Float64Array(3);

@@ -28,17 +28,27 @@ export function centredMean(x: ArrayLike<number>, half: number, out: Float64Arra
     for (let t = 0; t < n; t++) edge(t);
     return out;
   }
-  // The full 5-frame windows written out: the same additions in the same order.
+  // The full 5-frame windows written out (the same additions in the same order), the window's values
+  // kept in locals as it slides: one load per frame instead of five.
   edge(0);
   edge(1);
+  let x0 = x[0];
+  let x1 = x[1];
+  let x2 = x[2];
+  let x3 = x[3];
   for (let t = 2; t < n - 2; t++) {
+    const x4 = x[t + 2];
     let sum = 0;
-    sum += x[t - 2];
-    sum += x[t - 1];
-    sum += x[t];
-    sum += x[t + 1];
-    sum += x[t + 2];
+    sum += x0;
+    sum += x1;
+    sum += x2;
+    sum += x3;
+    sum += x4;
     out[t] = sum / 5;
+    x0 = x1;
+    x1 = x2;
+    x2 = x3;
+    x3 = x4;
   }
   edge(n - 2);
   edge(n - 1);
@@ -109,26 +119,32 @@ function pchipInto(
   // Flat ends: the curve settles on the first and last state means.
   m[0] = 0;
   m[K - 1] = 0;
-  let k = 0;
-  for (let t = 0; t < n; t++) {
-    if (t <= x[0]) {
-      out[t] = y[0];
-      continue;
+  // Frame by frame as the formula reads (t <= x[0]: y[0]; t >= x[K-1]: y[K-1]; else the piece k with
+  // x[k] < t <= x[k+1]), walked piece by piece so that each piece's knots are loaded once.
+  const x0 = x[0];
+  const xLast = x[K - 1];
+  let t = 0;
+  for (; t < n && t <= x0; t++) out[t] = y[0];
+  for (let k = 0; k < K - 1 && t < n && t < xLast; k++) {
+    const xk = x[k];
+    const xk1 = x[k + 1];
+    const hk = h[k];
+    const yk = y[k];
+    const yk1 = y[k + 1];
+    const mk = m[k];
+    const mk1 = m[k + 1];
+    for (; t < n && t <= xk1 && t < xLast; t++) {
+      const s = (t - xk) / hk;
+      const s2 = s * s;
+      const s3 = s2 * s;
+      out[t] =
+        (2 * s3 - 3 * s2 + 1) * yk +
+        (s3 - 2 * s2 + s) * hk * mk +
+        (-2 * s3 + 3 * s2) * yk1 +
+        (s3 - s2) * hk * mk1;
     }
-    if (t >= x[K - 1]) {
-      out[t] = y[K - 1];
-      continue;
-    }
-    while (x[k + 1] < t) k++;
-    const s = (t - x[k]) / h[k];
-    const s2 = s * s;
-    const s3 = s2 * s;
-    out[t] =
-      (2 * s3 - 3 * s2 + 1) * y[k] +
-      (s3 - 2 * s2 + s) * h[k] * m[k] +
-      (-2 * s3 + 3 * s2) * y[k + 1] +
-      (s3 - s2) * h[k] * m[k + 1];
   }
+  for (; t < n; t++) out[t] = y[K - 1];
   return out;
 }
 

@@ -19,7 +19,7 @@ import { FPS, N_STREAMS } from '../core/streams.ts';
 import type { AudioFeatures, Motion, PhoneSegment } from '../core/types.ts';
 import { type Bundle, type ModelType, resolveGenerator } from '../models/bundle.ts';
 import { CONTEXT_DIM, contextFeatures } from '../models/context-features.ts';
-import { sampleChainInto, samplerChains } from '../models/chain-sampler.ts';
+import { sampleChainsInto, samplerChains } from '../models/chain-sampler.ts';
 import { compiledSampler, kindParams, modelKind } from '../models/kinds/index.ts';
 import { postureLowPass } from '../models/posture.ts';
 import { smoothStateMeans } from './smooth-curve.ts';
@@ -41,6 +41,9 @@ export interface SynthesisOptions {
    */
   expressiveness?: number;
 }
+
+/** The sway chains' Rng labels (segment Rng .fork(label) per stream). */
+const SWAY_LABELS = Array.from({ length: N_STREAMS }, (_, c) => `sway:${c}`);
 
 /** The bounds of `expressiveness`: beyond 4x the angles leave any plausible range. */
 export const EXPRESSIVENESS_RANGE = [0, 4] as const;
@@ -149,6 +152,7 @@ export function synthesizeDetailed(
   // Without sway chains the posture is each generator's mean posture, as steps (smoothed below).
   const postureSteps = sway ? [] : Array.from({ length: N_STREAMS }, () => new Float64Array(T));
   const swayKind = kind.sway;
+  const swayRngs: Rng[] = [];
   const segments: SynthesisDetail['segments'] = [];
   for (let s = 0; s < plan.length; s++) {
     const seg = plan[s];
@@ -187,13 +191,17 @@ export function synthesizeDetailed(
     }
     if (sway) {
       const chains = samplerChains(entry.sway![swayKind].chains);
+      for (let c = 0; c < N_STREAMS; c++) swayRngs[c] = rng.fork(SWAY_LABELS[c]);
+      if (first) sampleChainsInto(chains, phi, stride, len, swayRngs, null, sway.states, seg.a);
+      else {
+        for (let c = 0; c < N_STREAMS; c++) init[c] = sway.states[c][seg.a - 1];
+        sampleChainsInto(chains, phi, stride, len + 1, swayRngs, init, sway.states, seg.a - 1);
+      }
       for (let c = 0; c < N_STREAMS; c++) {
-        const ch = chains[c];
-        const r = rng.fork(`sway:${c}`);
         const st = sway.states[c];
-        if (first) sampleChainInto(ch, phi, stride, len, r, null, st, seg.a);
-        else sampleChainInto(ch, phi, stride, len + 1, r, st[seg.a - 1], st, seg.a - 1);
-        for (let t = seg.a; t < seg.b; t++) sway.means[c][t] = ch.means[st[t]];
+        const mu = chains[c].means;
+        const out = sway.means[c];
+        for (let t = seg.a; t < seg.b; t++) out[t] = mu[st[t]];
       }
     }
     segments.push({ key: seg.key, model: used.id, start: seg.a, end: seg.b });

@@ -1,7 +1,8 @@
 /** LHMM (paper section 3): one loop HMM per stream with constant transitions; ignores the audio. */
 import { z } from 'zod';
 import { FormatError } from '../../core/errors.ts';
-import { sampleChainInto, samplerChains } from '../chain-sampler.ts';
+import type { Rng } from '../../core/prng.ts';
+import { sampleChainsInto, samplerChains } from '../chain-sampler.ts';
 import type { LhmmParams, TplhmmParams } from '../model-types.ts';
 import { checkStreamChains, lhmmChainSchema } from './chain-schemas.ts';
 import type { KindSampler, ModelKind } from './model-kind.ts';
@@ -15,11 +16,12 @@ export interface LhmmModel {
 /** Independent chains, one forked Rng per stream (rng.fork(c)), as the TPLHMM. */
 export function chainsSampler(chains: readonly LhmmParams[] | readonly TplhmmParams[]): KindSampler {
   const f = samplerChains(chains);
+  const rngs: Rng[] = [];
   return {
     means: f.map((ch) => ch.means),
     sample(phi, stride, a, T, rng, init, states) {
-      for (let c = 0; c < f.length; c++)
-        sampleChainInto(f[c], phi, stride, T, rng.fork(c), init ? init[c] : null, states[c], a);
+      for (let c = 0; c < f.length; c++) rngs[c] = rng.fork(c);
+      sampleChainsInto(f, phi, stride, T, rngs, init, states, a);
     },
   };
 }
