@@ -344,22 +344,26 @@ export function trainPlanner(
           ? 0
           : shrink(q.filter((p) => p.seg.intensity === 'high').length, q.length, highPool, prior),
       );
-      const qp = q.filter((p) => Number.isFinite(p.pitch)).map((p) => p.pitch);
-      pitchSt.push(
-        shrink(
-          qp.reduce((a, b) => a + b, 0),
-          qp.length,
-          Number.isFinite(pitchPool) ? pitchPool : 0,
+      // The mean of the finite values, shrunk towards the pooled one (0 when that is not finite either).
+      const shrunkMean = (values: number[], pool: number): number => {
+        const v = values.filter(Number.isFinite);
+        return shrink(
+          v.reduce((a, b) => a + b, 0),
+          v.length,
+          Number.isFinite(pool) ? pool : 0,
           prior,
+        );
+      };
+      pitchSt.push(
+        shrunkMean(
+          q.map((p) => p.pitch),
+          pitchPool,
         ),
       );
-      const qe = q.filter((p) => Number.isFinite(p.energy)).map((p) => p.energy);
       energyDb.push(
-        shrink(
-          qe.reduce((a, b) => a + b, 0),
-          qe.length,
-          Number.isFinite(energyPool) ? energyPool : 0,
-          prior,
+        shrunkMean(
+          q.map((p) => p.energy),
+          energyPool,
         ),
       );
     }
