@@ -1,12 +1,14 @@
 import {
   closeSync,
   fstatSync,
+  fsync,
   fsyncSync,
   ftruncateSync,
   openSync,
   readSync,
   renameSync,
   rmSync,
+  statSync,
   writeSync,
 } from 'node:fs';
 import { open, rename, rm } from 'node:fs/promises';
@@ -100,15 +102,20 @@ export async function writeFileAtomic(
  * Appends one line and (unless `sync: false`: the caller fsyncs later, syncFile) fsyncs it. Short
  * writes are continued; if the line cannot be written whole (disk full...), the file is cut back to its
  * previous length so no partial line stays, and the error is thrown. A file left ending mid-line by an
- * earlier crash gets a line break first, so this line is never glued onto the torn one. Returns the
- * file's length after the line.
+ * earlier crash gets a line break first, so this line is never glued onto the torn one (`cleanEnd`: a
+ * length at which the caller knows the file ends with a line break, its own last append; the last
+ * byte is read only when the file has another length). Returns the file's length after the line.
  */
-export function appendLineSync(file: string, line: string, options: { sync?: boolean } = {}): number {
+export function appendLineSync(
+  file: string,
+  line: string,
+  options: { sync?: boolean; cleanEnd?: number } = {},
+): number {
   const fd = openSync(file, 'a+', 0o600);
   try {
     const start = fstatSync(fd).size;
     let head = '';
-    if (start > 0) {
+    if (start > 0 && start !== options.cleanEnd) {
       const last = Buffer.alloc(1);
       readSync(fd, last, 0, 1, start - 1);
       if (last[0] !== 0x0a) head = '\n';
@@ -152,5 +159,54 @@ export function syncFileSync(file: string): void {
     fsyncSync(fd);
   } finally {
     closeSync(fd);
+  }
+}
+
+/**
+ * fsync of one file through a descriptor kept open: a group commit is one call to the thread pool
+ * (not open + fsync + close, three round trips through a busy event loop), and a write-back error is
+ * reported to it (Linux reports one to the descriptors open when it happened). Reopened when the
+ * path names another file than the one open; closed once no fsync is in flight.
+ */
+export class FileSyncer {
+  private fd = -1;
+  private ino = -1;
+  private inflight: Promise<void> | null = null;
+  private closing = false;
+
+  constructor(readonly file: string) {}
+
+  async sync(): Promise<void> {
+    if (this.closing) throw new Error(`${this.file}: closed`);
+    const ino = statSync(this.file).ino;
+    if (this.fd < 0 || ino !== this.ino) {
+      await this.inflight;
+      this.release();
+      this.fd = openSync(this.file, 'r');
+      this.ino = fstatSync(this.fd).ino;
+    }
+    const fd = this.fd;
+    const done = new Promise<void>((resolve, reject) => fsync(fd, (e) => (e ? reject(e) : resolve())));
+    this.inflight = done.then(
+      () => {},
+      () => {},
+    );
+    await done;
+  }
+
+  close(): void {
+    this.closing = true;
+    if (this.inflight) void this.inflight.then(() => this.release());
+    else this.release();
+  }
+
+  private release(): void {
+    if (this.fd < 0) return;
+    try {
+      closeSync(this.fd);
+    } catch {
+      // Already closed: nothing holds it.
+    }
+    this.fd = -1;
   }
 }

@@ -180,6 +180,19 @@ export async function buildStudyServer(o: StudyServerOptions): Promise<FastifyIn
   const activeMs = o.activeMs ?? 2 * 3600_000;
   const limiter = new RateLimiter();
   const stimuli = stimulusIndex(m);
+  const samples = new Map(m.samples.map((s) => [s.id, s]));
+  const qids = m.questions.map((q) => q.id);
+  // A trial's answer schema, built once per stimulus order (keys come from the assignments, not clients).
+  const answerSchemas = new Map<string, ReturnType<typeof design.answerSchema>>();
+  const answerSchemaOf = (shown: readonly string[]) => {
+    const key = shown.join('\n');
+    let schema = answerSchemas.get(key);
+    if (!schema) {
+      schema = design.answerSchema(shown, m);
+      answerSchemas.set(key, schema);
+    }
+    return schema;
+  };
   const adminHash = Buffer.from(hashToken(o.adminToken), 'hex');
   const simulatorToken = o.simulatorToken ?? randomBytes(32).toString('base64url');
   const simulatorHash = Buffer.from(hashToken(simulatorToken), 'hex');
@@ -211,14 +224,6 @@ export async function buildStudyServer(o: StudyServerOptions): Promise<FastifyIn
     },
   });
 
-  // A reply leaves only once every change it may have seen is on disk: the journal lines of the
-  // requests of the moment share one fsync (group commit). If it fails, those changes are undone
-  // and the reply becomes a 500 (nothing was saved).
-  app.addHook('onSend', async (_req, _reply, payload) => {
-    await o.store.durable();
-    return payload;
-  });
-
   app.addHook('onSend', async (req, reply, payload) => {
     reply.header('X-Content-Type-Options', 'nosniff');
     reply.header('Referrer-Policy', 'no-referrer');
@@ -228,6 +233,10 @@ export async function buildStudyServer(o: StudyServerOptions): Promise<FastifyIn
       "default-src 'self'; script-src 'self'; style-src 'self' 'unsafe-inline'; img-src 'self' data:; connect-src 'self'; media-src 'self' blob:; frame-ancestors 'none'",
     );
     if (isApiRequest(req)) reply.header('Cache-Control', 'no-store');
+    // A reply leaves only once every change it may have seen is on disk: the journal lines of the
+    // requests of the moment share one fsync (group commit). If it fails, those changes are undone
+    // and the reply becomes a 500 (nothing was saved).
+    await o.store.durable();
     return payload;
   });
 
@@ -427,7 +436,6 @@ export async function buildStudyServer(o: StudyServerOptions): Promise<FastifyIn
         `the stimuli of your trial ${b.trial}, in the order shown: ${JSON.stringify(t.stimuli)}`,
         JSON.stringify(b.stimuli),
       );
-    const qids = m.questions.map((q) => q.id);
     for (const k of Object.keys(b.answers))
       if (!qids.includes(k as never))
         throw new ApiError(
@@ -436,7 +444,7 @@ export async function buildStudyServer(o: StudyServerOptions): Promise<FastifyIn
           `only the questions ${qids.join(', ')}`,
           'an unknown question',
         );
-    const sample = m.samples.find((s) => s.id === t.sampleId)!;
+    const sample = samples.get(t.sampleId)!;
     const shown = {
       sampleId: t.sampleId,
       stimuli: t.stimuli.map((id) => ({ id, condition: stimuli.get(id)!.condition })),
@@ -444,7 +452,7 @@ export async function buildStudyServer(o: StudyServerOptions): Promise<FastifyIn
     const answers = qids.map((q) => {
       const v = b.answers[q];
       if (v === undefined) throw new ApiError(400, `answers.${q}`, 'an answer to every question', 'nothing');
-      const r = design.answerSchema(t.stimuli, m).safeParse(v);
+      const r = answerSchemaOf(t.stimuli).safeParse(v);
       if (!r.success)
         throw new ApiError(400, `answers.${q}`, describeIssue(r.error, v).expected, JSON.stringify(v));
       return { question: q, ...design.storeAnswer(r.data, shown) };

@@ -23,7 +23,7 @@ import type { ConditionId } from '../manifest.ts';
 import type { QuestionId } from '../questions.ts';
 import {
   appendLineSync,
-  syncFile,
+  FileSyncer,
   syncFileSync,
   writeFileAtomic,
   writeFileAtomicSync,
@@ -128,9 +128,11 @@ CREATE TABLE IF NOT EXISTS answers (
 /**
  * The in-memory database keeps its rollback journal in memory too (not as a file in the WASM file
  * system, created, written and deleted by every transaction): the durable record is the study's own
- * journal, and a crash loses the in-memory database whatever its journal mode.
+ * journal, and a crash loses the in-memory database whatever its journal mode. One connection only, so
+ * it holds its lock (no hot-journal check and schema re-read at every transaction).
  */
-const PRAGMAS = 'PRAGMA journal_mode = MEMORY; PRAGMA synchronous = OFF; PRAGMA temp_store = MEMORY;';
+const PRAGMAS =
+  'PRAGMA journal_mode = MEMORY; PRAGMA synchronous = OFF; PRAGMA temp_store = MEMORY; PRAGMA locking_mode = EXCLUSIVE;';
 
 function prepareDb(db: Database): Database {
   db.exec(PRAGMAS);
@@ -145,7 +147,7 @@ export class StudyStore {
   /** Opened for reading (analysis next to a running server): never writes the file or the journal. */
   private readOnly = false;
   private persisted: Uint8Array | null = null;
-  /** Sequence number of the last change (cached meta.last_seq). */
+  /** Sequence number of the last change (meta.last_seq is set to it in every export of the file). */
   private seq = 0;
   /** Journalled changes the database file does not hold yet. */
   private unsnapshotted = 0;
@@ -165,7 +167,11 @@ export class StudyStore {
   private syncedSize = 0;
   private syncedSeq = 0;
   private syncing: Promise<void> | null = null;
-  private fsync: (file: string) => Promise<void> = syncFile;
+  /** The journal's length after this store's last append (it ends with a line break there). */
+  private journalEnd = -1;
+  /** The journal's fsync: injected (tests), or through a kept-open descriptor. */
+  private fsync: ((file: string) => Promise<void>) | null = null;
+  private syncer: FileSyncer | null = null;
   private closed = false;
   snapshotMs = DEFAULT_SNAPSHOT_MS;
   private constructor(
@@ -190,7 +196,7 @@ export class StudyStore {
       log?: (message: string) => void;
       /** Longest a journalled change waits for the background snapshot (ms). */
       snapshotMs?: number;
-      /** The journal's fsync (tests inject failures); default atomic-file.ts syncFile. */
+      /** The journal's fsync (tests inject failures); default atomic-file.ts FileSyncer. */
       fsync?: (file: string) => Promise<void>;
     } = {},
   ): Promise<StudyStore> {
@@ -318,13 +324,13 @@ export class StudyStore {
 
   private transaction<T>(fn: () => T): T {
     const seq = this.seq;
-    this.db.exec('BEGIN');
+    this.run('BEGIN', []);
     try {
       const r = fn();
-      this.db.exec('COMMIT');
+      this.run('COMMIT', []);
       return r;
     } catch (e) {
-      this.db.exec('ROLLBACK');
+      this.run('ROLLBACK', []);
       this.seq = seq;
       throw e;
     }
@@ -362,10 +368,11 @@ export class StudyStore {
           ev.at,
         ],
       );
-      for (const a of x.answers)
+      // One statement for all of the trial's answers (a step through the WASM boundary each).
+      if (x.answers.length > 0)
         this.run(
-          'INSERT INTO answers(participant_id, trial, question, stimulus_id, condition, value) VALUES (?,?,?,?,?,?)',
-          [x.participant, x.trial, a.question, a.stimulusId, a.condition, a.value],
+          `INSERT INTO answers(participant_id, trial, question, stimulus_id, condition, value) VALUES ${x.answers.map(() => '(?,?,?,?,?,?)').join(',')}`,
+          x.answers.flatMap((a) => [x.participant, x.trial, a.question, a.stimulusId, a.condition, a.value]),
         );
     } else {
       this.run('UPDATE participants SET finished_at = ?, completion_code = ? WHERE id = ?', [
@@ -374,7 +381,6 @@ export class StudyStore {
         ev.participant,
       ]);
     }
-    this.setMeta('last_seq', String(ev.seq));
     this.seq = ev.seq;
   }
 
@@ -390,7 +396,11 @@ export class StudyStore {
     try {
       this.transaction(() => {
         this.apply(full);
-        if (this.journal) appendLineSync(this.journal, JSON.stringify(full), { sync: false });
+        if (this.journal)
+          this.journalEnd = appendLineSync(this.journal, JSON.stringify(full), {
+            sync: false,
+            cleanEnd: this.journalEnd,
+          });
       });
     } catch (e) {
       this.log(`event ${full.seq} (${full.type}) not saved: ${(e as Error).message}`);
@@ -439,7 +449,11 @@ export class StudyStore {
     const seq = this.seq;
     const size = existsSync(journal) ? statSync(journal).size : 0;
     try {
-      await this.fsync(journal);
+      if (this.fsync) await this.fsync(journal);
+      else {
+        this.syncer ??= new FileSyncer(journal);
+        await this.syncer.sync();
+      }
     } catch (e) {
       this.undoUnsynced(e as Error);
       throw e;
@@ -495,7 +509,7 @@ export class StudyStore {
     const n = this.unsnapshotted;
     const seq = this.seq;
     const gen = this.fileGeneration;
-    const bytes = this.db.export();
+    const bytes = this.exportDb();
     try {
       const written = await writeFileAtomic(this.file, bytes, () => gen === this.fileGeneration);
       if (!written) return;
@@ -520,6 +534,12 @@ export class StudyStore {
     await this.snapshot();
   }
 
+  /** The database file's bytes, with the sequence number of the last change they hold. */
+  private exportDb(): Uint8Array {
+    this.setMeta('last_seq', String(this.seq));
+    return this.db.export();
+  }
+
   /** Back to the last state that was persisted. */
   private reload(): void {
     this.db.close();
@@ -531,7 +551,7 @@ export class StudyStore {
 
   /** Writes the database file now (synchronously); throws when it cannot. */
   persist(): void {
-    const bytes = this.db.export();
+    const bytes = this.exportDb();
     this.fileGeneration++;
     writeFileAtomicSync(this.file, bytes);
     this.unsnapshotted = 0;
@@ -746,6 +766,7 @@ export class StudyStore {
         );
       }
     this.closed = true;
+    this.syncer?.close();
     this.db.close();
     this.forgetStatements();
   }

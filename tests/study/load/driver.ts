@@ -6,6 +6,7 @@
  * sent again until the server answers: its first outcome is unknown, the repeat's is what counts. A 5xx
  * is recorded as a refusal (the server said nothing was saved) and not repeated.
  */
+import { Agent, request } from 'node:http';
 import { Rng } from '../../../src/core/prng.ts';
 
 export interface SentAnswer {
@@ -51,6 +52,42 @@ export interface LoadOptions {
 
 const sleep = (ms: number) => new Promise((r) => setTimeout(r, ms));
 
+/**
+ * One JSON POST over a kept-alive connection (node:http: the client shares the CPU with the server it
+ * measures, and costs about half of what fetch does per request). Rejects with the socket's error
+ * (its `code`, e.g. ECONNREFUSED) when no reply comes.
+ */
+function postJson(
+  agent: Agent,
+  url: URL,
+  body: unknown,
+  token?: string,
+): Promise<{ status: number; text: string }> {
+  const data = Buffer.from(JSON.stringify(body));
+  return new Promise((resolve, reject) => {
+    const req = request(
+      url,
+      {
+        agent,
+        method: 'POST',
+        headers: {
+          'content-type': 'application/json',
+          'content-length': data.length,
+          ...(token ? { authorization: `Bearer ${token}` } : {}),
+        },
+      },
+      (res) => {
+        const chunks: Buffer[] = [];
+        res.on('data', (c: Buffer) => chunks.push(c));
+        res.on('end', () => resolve({ status: res.statusCode ?? 0, text: Buffer.concat(chunks).toString() }));
+        res.on('error', reject);
+      },
+    );
+    req.on('error', reject);
+    req.end(data);
+  });
+}
+
 export async function runLoad(o: LoadOptions): Promise<LoadResult> {
   const r: LoadResult = {
     requests: 0,
@@ -68,6 +105,7 @@ export async function runLoad(o: LoadOptions): Promise<LoadResult> {
   const questions = await fetchQuestions(o.baseUrl);
   const started = performance.now();
   const downFor = o.downForMs ?? 60_000;
+  const agent = new Agent({ keepAlive: true, maxSockets: o.concurrency });
 
   /** One request, repeated while the server does not answer. null: no reply within downFor. */
   const call = async (
@@ -82,22 +120,15 @@ export async function runLoad(o: LoadOptions): Promise<LoadResult> {
     for (let attempt = 0; !reply; attempt++) {
       const s0 = performance.now();
       try {
-        const res = await fetch(new URL(url, o.baseUrl()), {
-          method: 'POST',
-          body: JSON.stringify(body),
-          headers: {
-            'content-type': 'application/json',
-            ...(token ? { authorization: `Bearer ${token}` } : {}),
-          },
-        });
-        const text = await res.text();
+        const res = await postJson(agent, new URL(url, o.baseUrl()), body, token);
+        const text = res.text;
         r.requests++;
         const end = performance.now();
         r.latencies.push({ ms: end - s0, participant, at: (end - started) / 1000 });
         reply = { status: res.status, json: text ? (JSON.parse(text) as Record<string, unknown>) : {} };
       } catch (e) {
         // A refused connection never reached the server: sending it again is always safe.
-        const refused = (e as { cause?: { code?: string } }).cause?.code === 'ECONNREFUSED';
+        const refused = (e as { code?: string }).code === 'ECONNREFUSED';
         if ((!retry && !refused) || performance.now() - t0 > downFor) return null;
         if (attempt === 0) r.resent++;
         await sleep(50);
@@ -158,11 +189,15 @@ export async function runLoad(o: LoadOptions): Promise<LoadResult> {
 
   const t0 = performance.now();
   let next = 0;
-  await Promise.all(
-    Array.from({ length: Math.min(o.concurrency, o.participants) }, async () => {
-      while (next < o.participants) await one(next++);
-    }),
-  );
+  try {
+    await Promise.all(
+      Array.from({ length: Math.min(o.concurrency, o.participants) }, async () => {
+        while (next < o.participants) await one(next++);
+      }),
+    );
+  } finally {
+    agent.destroy();
+  }
   r.seconds = (performance.now() - t0) / 1000;
   return r;
 }
