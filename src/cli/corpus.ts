@@ -5,7 +5,6 @@
  * motion per subject (also `npm start`). --params is merged on top of the --style.
  */
 import { readFileSync } from 'node:fs';
-import { parseArgs } from 'node:util';
 import { generateEpisode, planOf } from '../corpus/simulator/generate.ts';
 import {
   GENERATOR_NAME,
@@ -19,6 +18,7 @@ import { writeSimulatedCorpus } from '../corpus/simulator/node/write-corpus.ts';
 import { episodesPlotSpec } from '../report/corpus-plot.ts';
 import { writePlot } from '../report/node/plot.ts';
 import { FPS } from '../core/streams.ts';
+import { intOption, parseCli, type UsageError, usageError } from './cli-args.ts';
 
 const USAGE = `usage: npm run corpus -- [--out DIR] [--seed N] [--style NAME] [--episodes N] [--subjects s1,s2,s3]
                          [--workers N] [--params FILE.json] [--plot [FILE.png]] [--quiet]
@@ -32,46 +32,32 @@ ${STYLES.map((s) => `              ${s.id}: ${s.description}`).join('\n')}
   --params    JSON file deep-merged into the style's parameters (see corpus.json "parameters")
   --plot      also plot one intense episode per subject (default reports/corpus-episodes.png)`;
 
-function fail(msg: string): never {
-  console.error(`corpus: ${msg}\n${USAGE}`);
-  process.exit(2);
-}
-
-function intArg(name: string, v: string | undefined, min: number): number | undefined {
-  if (v === undefined) return undefined;
-  const n = Number(v);
-  if (!Number.isInteger(n) || n < min) fail(`--${name} must be an integer >= ${min}, got "${v}"`);
-  return n;
-}
+const fail: UsageError = usageError('corpus', USAGE);
+const intArg = (name: string, v: string | undefined, min: number) => intOption(fail, name, v, min);
 
 async function main() {
-  let parsed: ReturnType<typeof parseArgs<{ options: Record<string, { type: 'string' | 'boolean' }> }>>;
   // --plot takes an optional path: accept a bare --plot by rewriting it.
   const argv = process.argv.slice(2);
   const pi = argv.indexOf('--plot');
   if (pi >= 0 && (pi === argv.length - 1 || argv[pi + 1].startsWith('--'))) argv[pi] = '--plot-default';
-  try {
-    parsed = parseArgs({
-      args: argv,
-      options: {
-        out: { type: 'string' },
-        seed: { type: 'string' },
-        style: { type: 'string' },
-        episodes: { type: 'string' },
-        subjects: { type: 'string' },
-        workers: { type: 'string' },
-        params: { type: 'string' },
-        plot: { type: 'string' },
-        'plot-default': { type: 'boolean' },
-        quiet: { type: 'boolean' },
-        help: { type: 'boolean' },
-      },
-      strict: true,
-      allowPositionals: false,
-    });
-  } catch (e) {
-    fail((e as Error).message);
-  }
+  const parsed = parseCli(fail, {
+    args: argv,
+    options: {
+      out: { type: 'string' },
+      seed: { type: 'string' },
+      style: { type: 'string' },
+      episodes: { type: 'string' },
+      subjects: { type: 'string' },
+      workers: { type: 'string' },
+      params: { type: 'string' },
+      plot: { type: 'string' },
+      'plot-default': { type: 'boolean' },
+      quiet: { type: 'boolean' },
+      help: { type: 'boolean' },
+    },
+    strict: true,
+    allowPositionals: false,
+  });
   const v = parsed.values as Record<string, string | boolean | undefined>;
   if (v.help) {
     console.log(USAGE);

@@ -6,7 +6,6 @@
  */
 import { mkdir, readFile, writeFile } from 'node:fs/promises';
 import path from 'node:path';
-import { parseArgs } from 'node:util';
 import { extractFeatures } from '../analysis/features.ts';
 import { FormatError } from '../core/errors.ts';
 import { readCorpus } from '../corpus/node/corpus-reader.ts';
@@ -24,6 +23,7 @@ import { formatReport } from '../evaluation/report-text.ts';
 import type { ShortPolicy } from '../evaluation/table1.ts';
 import { parseBundle } from '../models/bundle.ts';
 import { svgToPng, vegaLiteToSvg } from '../report/node/plot.ts';
+import { parseCli, type UsageError, usageError } from './cli-args.ts';
 
 const USAGE = `usage: npm run evaluate -- --corpus DIR --test-subject ID --bundle FILE.json [options]
   --seeds N | a,b,c     number of synthesis seeds (1..N) or an explicit list (default 3)
@@ -41,10 +41,7 @@ const USAGE = `usage: npm run evaluate -- --corpus DIR --test-subject ID --bundl
   --synthesis-options J JSON object passed to synthesize() with every call, e.g. '{"expressiveness":1.5}'
                         (model, seed and output are set by the evaluation)`;
 
-function fail(msg: string): never {
-  process.stderr.write(`${msg}\n\n${USAGE}\n`);
-  process.exit(2);
-}
+const fail: UsageError = usageError('evaluate', `\n${USAGE}`);
 
 function list<T extends string>(
   name: string,
@@ -64,32 +61,27 @@ function list<T extends string>(
 }
 
 async function main(): Promise<void> {
-  let args: ReturnType<typeof parseArgs>['values'];
-  try {
-    args = parseArgs({
-      options: {
-        corpus: { type: 'string' },
-        'test-subject': { type: 'string' },
-        bundle: { type: 'string' },
-        seeds: { type: 'string' },
-        out: { type: 'string' },
-        outputs: { type: 'string' },
-        'pt-rules': { type: 'string' },
-        models: { type: 'string' },
-        'window-policy': { type: 'string' },
-        'min-window': { type: 'string' },
-        permutations: { type: 'string' },
-        quick: { type: 'boolean' },
-        'motion-only': { type: 'boolean' },
-        episodes: { type: 'string' },
-        'verdict-models': { type: 'string' },
-        'synthesis-options': { type: 'string' },
-        help: { type: 'boolean' },
-      },
-    }).values;
-  } catch (e) {
-    fail((e as Error).message);
-  }
+  const args = parseCli(fail, {
+    options: {
+      corpus: { type: 'string' },
+      'test-subject': { type: 'string' },
+      bundle: { type: 'string' },
+      seeds: { type: 'string' },
+      out: { type: 'string' },
+      outputs: { type: 'string' },
+      'pt-rules': { type: 'string' },
+      models: { type: 'string' },
+      'window-policy': { type: 'string' },
+      'min-window': { type: 'string' },
+      permutations: { type: 'string' },
+      quick: { type: 'boolean' },
+      'motion-only': { type: 'boolean' },
+      episodes: { type: 'string' },
+      'verdict-models': { type: 'string' },
+      'synthesis-options': { type: 'string' },
+      help: { type: 'boolean' },
+    },
+  }).values;
   if (args.help) {
     process.stdout.write(`${USAGE}\n`);
     return;

@@ -15,7 +15,6 @@
  */
 import { mkdir, readFile, writeFile } from 'node:fs/promises';
 import path from 'node:path';
-import { parseArgs } from 'node:util';
 import { PHONES } from '../core/phonemes.ts';
 import { extractFeatures } from '../analysis/features.ts';
 import { Rng } from '../core/prng.ts';
@@ -39,6 +38,7 @@ import {
 } from '../transcription/train-phone-model.ts';
 import { listTranscribed, readTranscribed } from '../transcription/node/transcribed-folder.ts';
 import { transcribeDetailed } from '../transcription/transcribe.ts';
+import { intOption, parseCli, type UsageError, usageError } from './cli-args.ts';
 
 const USAGE = `usage: npm run train:phones -- --corpus DIR[,DIR...] [--train-subjects s1,s2] [--test-subjects s3]
         [--out models/phones.onnx] [--seed 1] [--epochs 12] [--hidden 64,64] [--stride 2] [--max-episodes N]
@@ -46,10 +46,7 @@ const USAGE = `usage: npm run train:phones -- --corpus DIR[,DIR...] [--train-sub
         [--init MODEL.onnx] [--learning-rate 0.002]
   --init      fine-tune MODEL.onnx (its hidden sizes, normalisation and feature options) on the training subjects`;
 
-function fail(msg: string): never {
-  console.error(`train:phones: ${msg}\n${USAGE}`);
-  process.exit(2);
-}
+const fail: UsageError = usageError('train:phones', USAGE);
 
 const fmt = (x: number, d = 4) => (Number.isFinite(x) ? x.toFixed(d) : 'n/a');
 
@@ -240,46 +237,36 @@ async function evaluateHeldOut(
 }
 
 async function main() {
-  let values: Record<string, string | boolean | undefined>;
-  try {
-    ({ values } = parseArgs({
-      options: {
-        corpus: { type: 'string' },
-        'train-subjects': { type: 'string' },
-        'test-subjects': { type: 'string' },
-        out: { type: 'string' },
-        seed: { type: 'string' },
-        epochs: { type: 'string' },
-        hidden: { type: 'string' },
-        stride: { type: 'string' },
-        'max-episodes': { type: 'string' },
-        augment: { type: 'string' },
-        'mel-cmn': { type: 'boolean' },
-        'pitch-absolute': { type: 'boolean' },
-        evaluate: { type: 'string' },
-        init: { type: 'string' },
-        'learning-rate': { type: 'string' },
-        'no-cache': { type: 'boolean' },
-        quiet: { type: 'boolean' },
-        help: { type: 'boolean' },
-      },
-    }));
-  } catch (e) {
-    fail((e as Error).message);
-  }
+  const { values } = parseCli(fail, {
+    options: {
+      corpus: { type: 'string' },
+      'train-subjects': { type: 'string' },
+      'test-subjects': { type: 'string' },
+      out: { type: 'string' },
+      seed: { type: 'string' },
+      epochs: { type: 'string' },
+      hidden: { type: 'string' },
+      stride: { type: 'string' },
+      'max-episodes': { type: 'string' },
+      augment: { type: 'string' },
+      'mel-cmn': { type: 'boolean' },
+      'pitch-absolute': { type: 'boolean' },
+      evaluate: { type: 'string' },
+      init: { type: 'string' },
+      'learning-rate': { type: 'string' },
+      'no-cache': { type: 'boolean' },
+      quiet: { type: 'boolean' },
+      help: { type: 'boolean' },
+    },
+  });
   if (values.help) {
     console.log(USAGE);
     return;
   }
   const corpus = values.corpus as string | undefined;
   if (!corpus) fail('--corpus is required');
-  const int = (name: string, def: number, min: number): number => {
-    const v = values[name] as string | undefined;
-    if (v === undefined) return def;
-    const n = Number(v);
-    if (!Number.isInteger(n) || n < min) fail(`--${name} must be an integer >= ${min}, got "${v}"`);
-    return n;
-  };
+  const int = (name: string, def: number, min: number): number =>
+    intOption(fail, name, values[name as keyof typeof values], min) ?? def;
   const trainSubjects = ((values['train-subjects'] as string | undefined) ?? 's1,s2')
     .split(',')
     .filter(Boolean);

@@ -5,49 +5,36 @@
  * (tract length, vowels, source, noise spectra, recording chain incl. 16 kHz), the laugh structure
  * of the default subjects. The default corpus (`npm run corpus`) is not affected.
  */
-import { parseArgs } from 'node:util';
 import { writeCorpusMeta, writeEpisode } from '../corpus/node/corpus-writer.ts';
 import { generateFamilyEpisode } from '../corpus/simulator/generate.ts';
 import { defaultParams, GENERATOR_NAME, GENERATOR_VERSION } from '../corpus/simulator/params.ts';
 import { familyById, HELD_OUT_FAMILY, VOICE_FAMILIES } from '../corpus/simulator/voice-families.ts';
+import { intOption, parseCli, type UsageError, usageError } from './cli-args.ts';
 
 const USAGE = `usage: npm run corpus:voices -- [--out data/corpus-voices] [--seed 1] [--episodes 50] [--families ${VOICE_FAMILIES.map((f) => f.id).join(',')}]
   --episodes  episodes per family (default 50)
 families (held out of phone training by default: ${HELD_OUT_FAMILY}):
 ${VOICE_FAMILIES.map((f) => `  ${f.id}: ${f.description}`).join('\n')}`;
 
-function fail(msg: string): never {
-  console.error(`corpus:voices: ${msg}\n${USAGE}`);
-  process.exit(2);
-}
+const fail: UsageError = usageError('corpus:voices', USAGE);
 
 async function main() {
-  let values: Record<string, string | boolean | undefined>;
-  try {
-    ({ values } = parseArgs({
-      options: {
-        out: { type: 'string' },
-        seed: { type: 'string' },
-        episodes: { type: 'string' },
-        families: { type: 'string' },
-        help: { type: 'boolean' },
-      },
-      strict: true,
-    }));
-  } catch (e) {
-    fail((e as Error).message);
-  }
+  const { values } = parseCli(fail, {
+    options: {
+      out: { type: 'string' },
+      seed: { type: 'string' },
+      episodes: { type: 'string' },
+      families: { type: 'string' },
+      help: { type: 'boolean' },
+    },
+    strict: true,
+  });
   if (values.help) {
     console.log(USAGE);
     return;
   }
-  const int = (name: string, def: number, min: number) => {
-    const v = values[name] as string | undefined;
-    if (v === undefined) return def;
-    const n = Number(v);
-    if (!Number.isInteger(n) || n < min) fail(`--${name} must be an integer >= ${min}, got "${v}"`);
-    return n;
-  };
+  const int = (name: 'seed' | 'episodes', def: number, min: number) =>
+    intOption(fail, name, values[name], min) ?? def;
   const out = (values.out as string | undefined) ?? 'data/corpus-voices';
   const seed = int('seed', 1, 0);
   const perFamily = int('episodes', 50, 1);
