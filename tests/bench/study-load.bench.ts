@@ -1,14 +1,20 @@
 /**
  * The study server under load as it runs in the field: `study:serve` in its own process, participants
  * over HTTP at concurrency 50 (sign-up, 5 pairwise trials, finish: 7 writes each), on a fresh study of
- * 200 and of 2,000 participants. Figures: requests/s and p99 latency over the whole run (its start
- * includes the server's warm-up) and over its last tenth, when the study holds nearly 200 or 2,000
- * participants: the ratio of those two throughputs shows whether a write costs more in a bigger study.
- * Every acknowledged answer is checked stored once. Done when that ratio is >= 0.85 and p99 <= 300 ms.
- * `--quick`: 50 and 500 participants.
+ * 200 and of 2,000 participants. Figures per run: requests/s and p50/p99 latency over every request of
+ * the run (its start includes the server's warm-up), and the throughput while all 50 clients are busy
+ * and the study holds half to all of its participants (from the sign-up of participant n/2 to the last
+ * sign-up; after it the run drains): the ratio of that throughput at 2,000 to that at 200 shows whether
+ * a write costs more in a bigger study. Done when that ratio is >= 0.85 and p99 <= 300 ms.
+ * Client and server share the machine's cores (and other jobs): each run also reports the server's
+ * own view, apart from the client's, the time each API request spent inside the server (its first hook
+ * to the reply written: $STUDY_SERVER_TIMING, printed at close) and the server process's CPU time per
+ * request (/proc, Linux), the client's, and the 1-minute load average before and after. Every
+ * acknowledged answer is checked stored once. `--quick`: 50 and 500 participants.
  */
-import { rmSync } from 'node:fs';
+import { readFileSync, rmSync } from 'node:fs';
 import os from 'node:os';
+import { parseServerTiming } from '../../src/study/node/server.ts';
 import { makeStudyDir } from '../study/fixture.ts';
 import { type LoadResult, quantile, runLoad } from '../study/load/driver.ts';
 import { freePort, startServer, stopServer } from '../study/load/server-process.ts';
@@ -17,11 +23,30 @@ import type { Bench, BenchFigure } from './bench-api.ts';
 
 const CONCURRENCY = 50;
 
-function window(r: LoadResult, from: number) {
-  const t0 = r.seconds * from;
-  const xs = r.latencies.filter((x) => x.at >= t0);
+/** CPU time (user + system, ms) a process has used so far; NaN where /proc is missing. */
+function processCpuMs(pid: number | undefined): number {
+  try {
+    // Fields after the command name (which may hold spaces): utime and stime are the 12th and 13th.
+    const stat = readFileSync(`/proc/${pid}/stat`, 'utf8');
+    const f = stat.slice(stat.lastIndexOf(')') + 2).split(' ');
+    return ((Number(f[11]) + Number(f[12])) * 1000) / 100;
+  } catch {
+    return Number.NaN;
+  }
+}
+
+/**
+ * Throughput while every client is busy: from the sign-up of participant ⌊n/2⌋ to that of the last
+ * one (a participant's first request is its sign-up).
+ */
+function fullConcurrency(r: LoadResult, participants: number) {
+  const signUp = new Map<number, number>();
+  for (const x of r.latencies) if (!signUp.has(x.participant)) signUp.set(x.participant, x.at);
+  const t0 = signUp.get(Math.floor(participants / 2)) ?? 0;
+  const t1 = signUp.get(participants - 1) ?? r.seconds;
+  const xs = r.latencies.filter((x) => x.at > t0 && x.at <= t1);
   return {
-    rps: xs.length / (r.seconds - t0),
+    rps: xs.length / (t1 - t0),
     p99: quantile(
       xs.map((x) => x.ms),
       0.99,
@@ -32,11 +57,26 @@ function window(r: LoadResult, from: number) {
 async function loadRun(participants: number) {
   const { dir, manifest } = makeStudyDir('pairwise', 5);
   try {
-    const server = await startServer(dir, await freePort());
+    const server = await startServer(dir, await freePort(), { env: { STUDY_SERVER_TIMING: '1' } });
+    const load0 = os.loadavg()[0];
+    const server0 = processCpuMs(server.child.pid);
+    const client0 = process.cpuUsage();
     const r = await runLoad({ baseUrl: () => server.url, participants, concurrency: CONCURRENCY });
+    const serverMs = processCpuMs(server.child.pid) - server0;
+    const client = process.cpuUsage(client0);
+    const load1 = os.loadavg()[0];
     await stopServer(server);
     const check = await checkRun(dir, manifest, r);
-    return { r, check, stderr: server.stderr.join('') };
+    const stderr = server.stderr.join('');
+    return {
+      r,
+      check,
+      stderr,
+      inServer: parseServerTiming(stderr),
+      serverMs,
+      clientMs: (client.user + client.system) / 1000,
+      load: [load0, load1],
+    };
   } finally {
     rmSync(dir, { recursive: true, force: true });
   }
@@ -47,9 +87,9 @@ const bench: Bench = async ({ quick }) => {
   const figures: BenchFigure[] = [];
   const rps: number[] = [];
   for (const n of sizes) {
-    const { r, check, stderr } = await loadRun(n);
+    const { r, check, stderr, inServer, serverMs, clientMs, load } = await loadRun(n);
     const all = r.latencies.map((x) => x.ms);
-    const last = window(r, 0.9);
+    const full = fullConcurrency(r, n);
     const ok =
       check.opened === true &&
       check.lost === 0 &&
@@ -61,9 +101,10 @@ const bench: Bench = async ({ quick }) => {
         `load run of ${n}: ${JSON.stringify({ ...check, refused: r.refused.slice(0, 3), unexpected: r.unexpected.slice(0, 3) })}\n${stderr.slice(0, 2000)}`,
       );
     const throughput = r.requests / r.seconds;
-    rps.push(last.rps);
+    rps.push(full.rps);
     const id = `study.load.${quick ? 'quick.' : ''}${n}`;
-    const note = `${r.requests} requests in ${r.seconds.toFixed(1)} s; ${check.ackedAnswers} answers acknowledged, all stored once; p50 ${quantile(all, 0.5).toFixed(1)} ms; load average during the run ${os.loadavg()[0].toFixed(1)} on ${os.cpus().length} cores`;
+    const loadNote = `load average ${load[0].toFixed(1)} -> ${load[1].toFixed(1)} on ${os.cpus().length} cores`;
+    const note = `${r.requests} requests in ${r.seconds.toFixed(1)} s; ${check.ackedAnswers} answers acknowledged, all stored once; p50 ${quantile(all, 0.5).toFixed(1)} ms; CPU per request: server ${(serverMs / r.requests).toFixed(2)} ms, client ${(clientMs / r.requests).toFixed(2)} ms; ${loadNote}`;
     figures.push(
       {
         id: `${id}.rps`,
@@ -74,23 +115,50 @@ const bench: Bench = async ({ quick }) => {
         note,
       },
       {
+        id: `${id}.p50`,
+        label: `${n} participants: p50 latency (every request)`,
+        value: quantile(all, 0.5),
+        unit: 'ms',
+        better: 'lower',
+        note: loadNote,
+      },
+      {
         id: `${id}.p99`,
-        label: `${n} participants: p99 latency`,
+        label: `${n} participants: p99 latency (every request)`,
         value: quantile(all, 0.99),
+        unit: 'ms',
+        better: 'lower',
+        note: loadNote,
+      },
+      {
+        id: `${id}.in-server.p99`,
+        label: `${n} participants: p99 of the time inside the server (first hook to reply written)`,
+        value: inServer?.p99 ?? Number.NaN,
+        unit: 'ms',
+        better: 'lower',
+        note: inServer
+          ? `${inServer.requests} API requests; p50 ${inServer.p50.toFixed(1)} ms, max ${inServer.max.toFixed(0)} ms; ${loadNote}`
+          : 'the server printed no timing line',
+      },
+      {
+        id: `${id}.server-cpu-per-request`,
+        label: `${n} participants: the server process's CPU time per request`,
+        value: serverMs / r.requests,
         unit: 'ms',
         better: 'lower',
       },
       {
-        id: `${id}.last-tenth.rps`,
-        label: `${n} participants: throughput over the last tenth of the run (the study near ${n})`,
-        value: last.rps,
+        id: `${id}.full-concurrency.rps`,
+        label: `${n} participants: throughput with all ${CONCURRENCY} clients busy (the study at ${n / 2}..${n})`,
+        value: full.rps,
         unit: 'req/s',
         better: 'higher',
+        note: loadNote,
       },
       {
-        id: `${id}.last-tenth.p99`,
-        label: `${n} participants: p99 latency over the last tenth of the run`,
-        value: last.p99,
+        id: `${id}.full-concurrency.p99`,
+        label: `${n} participants: p99 latency with all ${CONCURRENCY} clients busy`,
+        value: full.p99,
         unit: 'ms',
         better: 'lower',
       },
@@ -98,7 +166,7 @@ const bench: Bench = async ({ quick }) => {
   }
   figures.push({
     id: `study.load.${quick ? 'quick.' : ''}throughput-ratio`,
-    label: `throughput with ${sizes[1]} / with ${sizes[0]} participants in the study (last tenths; done when >= 0.85)`,
+    label: `throughput with ${sizes[1]} / with ${sizes[0]} participants in the study (all clients busy; done when >= 0.85)`,
     value: rps[1] / rps[0],
     unit: 'x',
     better: 'higher',

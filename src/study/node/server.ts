@@ -66,6 +66,12 @@ export interface StudyServerOptions {
   /** Behind a reverse proxy: trust its X-Forwarded-For (fastify's trustProxy), so rate limits see clients. */
   trustProxy?: boolean | string;
   logger?: boolean;
+  /**
+   * Record how long each API request spends in the server (from its first hook to the reply written)
+   * and print the distribution on stderr when the server closes (the load bench reads it: the server's
+   * share of the latency, apart from the client's). Default: $STUDY_SERVER_TIMING === '1'.
+   */
+  timing?: boolean;
   now?: () => number;
 }
 
@@ -276,6 +282,16 @@ export async function buildStudyServer(o: StudyServerOptions): Promise<FastifyIn
           : `${field}: expected ${expected}, found ${err.message}`,
     });
   });
+
+  if (o.timing ?? process.env.STUDY_SERVER_TIMING === '1') {
+    const ms: number[] = [];
+    app.addHook('onResponse', async (req, reply) => {
+      if (isApiRequest(req) && ms.length < 10_000_000) ms.push(reply.elapsedTime);
+    });
+    app.addHook('onClose', async () => {
+      process.stderr.write(`${serverTimingLine(ms)}\n`);
+    });
+  }
 
   // An unknown route gets the API's error body like every other rejection (the path shown bounded).
   app.setNotFoundHandler(async (req) => {
@@ -560,6 +576,25 @@ export async function buildStudyServer(o: StudyServerOptions): Promise<FastifyIn
   }
   simulatorTokens.set(app, simulatorToken);
   return app;
+}
+
+const TIMING_PREFIX = 'study server timing:';
+
+/** The line a server with `timing` prints at close: API requests and quantiles of their time inside. */
+export function serverTimingLine(ms: readonly number[]): string {
+  const s = [...ms].sort((a, b) => a - b);
+  const q = (f: number) => s[Math.min(s.length - 1, Math.max(0, Math.ceil(f * s.length) - 1))] ?? Number.NaN;
+  return `${TIMING_PREFIX} ${s.length} requests, p50 ${q(0.5).toFixed(2)} ms, p99 ${q(0.99).toFixed(2)} ms, max ${q(1).toFixed(2)} ms`;
+}
+
+/** serverTimingLine read back from a server's stderr (null when it printed none). */
+export function parseServerTiming(
+  stderr: string,
+): { requests: number; p50: number; p99: number; max: number } | null {
+  const m = new RegExp(`${TIMING_PREFIX} (\\d+) requests, p50 (\\S+) ms, p99 (\\S+) ms, max (\\S+) ms`).exec(
+    stderr,
+  );
+  return m ? { requests: Number(m[1]), p50: Number(m[2]), p99: Number(m[3]), max: Number(m[4]) } : null;
 }
 
 function publicParticipant(p: ParticipantRow) {
