@@ -42,15 +42,19 @@ function bundle(): Promise<BundleState> {
   return bundlePromise;
 }
 
-/** What the page says about a model's analysis settings (analysis-record.ts): nothing when they match. */
-function analysisNote(message: string, check: AnalysisCheck): string {
-  return check.status === 'differs' ? `warning: ${message}` : 'analysis settings not recorded, not checked';
+/**
+ * What the page says about a model's analysis settings (analysis-record.ts), after the file's name:
+ * nothing when they match.
+ */
+function analysisNote(message: string, check: AnalysisCheck, name: string): string {
+  if (check.status !== 'differs') return 'analysis settings not recorded, not checked';
+  return `warning: ${message.startsWith(`${name} `) ? message.slice(name.length + 1) : message}`;
 }
 
 function loadBundleText(text: string, name: string): BundleState {
   try {
     const notes: string[] = [];
-    const bundle = parseBundle(text, name, { onWarning: (m, c) => notes.push(analysisNote(m, c)) });
+    const bundle = parseBundle(text, name, { onWarning: (m, c) => notes.push(analysisNote(m, c, name)) });
     return { bundle, info: [`${name} (${(text.length / 1024).toFixed(0)} kB)`, ...notes].join('; ') };
   } catch (e) {
     return { error: `${name} rejected: ${(e as Error).message}` };
@@ -95,7 +99,7 @@ function phoneModelNote(): Promise<string | null> {
       const json = (await (await fetch(side)).json()) as { analysis?: AnalysisRecord };
       const name = 'models/phones.json';
       const c = checkAnalysisRecord(json.analysis, phoneAnalysisRecord(), name, 'analysis', 'retrain it');
-      return c.message === null ? null : `${name}: ${analysisNote(c.message, c)}`;
+      return c.message === null ? null : `${name}: ${analysisNote(c.message, c, name)}`;
     } catch {
       return null; // A broken sidecar is reported when the model loads.
     }
