@@ -307,18 +307,17 @@ function group6(
       v1 += W[wo + 9] * f3;
       v1 += W[wo + 10] * f4;
       v1 += W[wo + 11] * f5;
-      let k: number;
-      if (I[r + 1] - e0 === 2) k = softmaxDraw2(v0, v1, rngs[c].next());
-      else {
-        let v2 = W[wo + 12];
+      // A two-way row as a three-way one with v2 = -Infinity (weight 0): softmaxDraw2's index.
+      let v2 = Number.NEGATIVE_INFINITY;
+      if (I[r + 1] - e0 === 3) {
+        v2 = W[wo + 12];
         v2 += W[wo + 13] * f1;
         v2 += W[wo + 14] * f2;
         v2 += W[wo + 15] * f3;
         v2 += W[wo + 16] * f4;
         v2 += W[wo + 17] * f5;
-        k = softmaxDraw3(v0, v1, v2, rngs[c].next());
       }
-      const j = I[tgtAt + e0 + k];
+      const j = I[tgtAt + e0 + softmaxDraw3(v0, v1, v2, rngs[c].next())];
       I[c] = j;
       out[c][a + t] = j;
     }

@@ -11,7 +11,7 @@
  * for bit the path of the straightforward sampler.
  */
 import type { Rng } from '../../core/prng.ts';
-import { softmaxDraw, softmaxDraw2, softmaxDraw3 } from '../softmax-draw.ts';
+import { softmaxDraw, softmaxDraw3 } from '../softmax-draw.ts';
 import type { CoupledStructure } from './structure.ts';
 
 /**
@@ -250,10 +250,13 @@ function loop6Path(
       v1 += F[b2 + j1];
       v1 += F[b3 + j1];
       v1 += F[b4 + j1];
-      let j: number;
+      // A two-way row is drawn as a three-way one with v2 = -Infinity (weight exactly 0): the same
+      // index as softmaxDraw2, and one inlined draw in the loop.
+      let j2 = -1;
+      let v2 = Number.NEGATIVE_INFINITY;
       if (I[r + 1] - e0 === 3) {
-        const j2 = I[tgtAt + e0 + 2];
-        let v2 = F[wo + 12];
+        j2 = I[tgtAt + e0 + 2];
+        v2 = F[wo + 12];
         if (phi) {
           v2 += F[wo + 13] * f1;
           v2 += F[wo + 14] * f2;
@@ -266,9 +269,9 @@ function loop6Path(
         v2 += F[b2 + j2];
         v2 += F[b3 + j2];
         v2 += F[b4 + j2];
-        const k = softmaxDraw3(v0, v1, v2, rng.next());
-        j = k === 0 ? j0 : k === 1 ? j1 : j2;
-      } else j = softmaxDraw2(v0, v1, rng.next()) === 0 ? j0 : j1;
+      }
+      const k = softmaxDraw3(v0, v1, v2, rng.next());
+      const j = k === 0 ? j0 : k === 1 ? j1 : j2;
       I[curAt + c] = j;
       out[c][outOffset + t] = j;
     }
