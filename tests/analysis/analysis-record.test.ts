@@ -30,14 +30,18 @@ function load<T>(fn: (onWarning: (m: string) => void) => T): { value: T; warning
   return { value: fn((m) => warnings.push(m)), warnings };
 }
 
-function errorOf(fn: () => unknown): FormatError {
-  try {
-    fn();
-  } catch (e) {
-    expect(e).toBeInstanceOf(FormatError);
-    return e as FormatError;
-  }
-  throw new Error('expected a FormatError');
+/** The FormatError `fn` throws (a test failure when it throws none or another error). */
+function formatErrorOf(fn: () => unknown): FormatError {
+  const e = (() => {
+    try {
+      fn();
+    } catch (err) {
+      return err;
+    }
+    return null;
+  })();
+  expect(e).toBeInstanceOf(FormatError);
+  return e as FormatError;
 }
 
 const withCeiling = (record: ReturnType<typeof currentAnalysisRecord>, hz: number) => ({
@@ -83,11 +87,11 @@ describe('recorded analysis settings', () => {
   });
 
   it('a bundle made at another frame rate or feature version is refused, naming the field and both values', () => {
-    const fps = errorOf(() =>
+    const fps = formatErrorOf(() =>
       validateBundle({ ...goldenBundle(), analysis: { ...currentAnalysisRecord(), fps: 100 } }, 'b.json'),
     );
     expect(fps.message).toMatch(/^b\.json: analysis\.fps: expected 125 \(this code's;.*found 100$/);
-    const version = errorOf(() =>
+    const version = formatErrorOf(() =>
       validateBundle(
         { ...goldenBundle(), analysis: { ...currentAnalysisRecord(), featureVersion: 0 } },
         'b.json',
@@ -129,7 +133,7 @@ describe('recorded analysis settings', () => {
     );
     expect(nMel.warnings[0]).toContain('analysis.frames.nMel 40 in the file, 20 in this code');
     const version = { ...(phoneAnalysisRecord().frames as object), version: 2 };
-    const e = errorOf(() =>
+    const e = formatErrorOf(() =>
       parseSidecar(
         { ...shippedSidecar(), analysis: { ...phoneAnalysisRecord(), frames: version } },
         'p.json',
