@@ -17,7 +17,6 @@ import {
   takeFileName,
   textGridText,
 } from './exports.ts';
-import { offlineVideoSupported, renderWebmOffline } from './video-export.ts';
 import { LiveSession } from './live.ts';
 import { mountMakeLaughPanel } from './make-laugh-panel.ts';
 import { PipelineClient } from './pipeline-client.ts';
@@ -167,7 +166,7 @@ let takes: DemoTake[] = [];
 let samples: SampleInfo[] = [];
 let firstFrameMarked = false;
 /**
- * The first render waits for the greeting's take (or 3 s): on software GL the compositor reads every
+ * The first render waits for the greeting's take (10 s at most): on software GL the compositor reads every
  * presented WebGL frame back (ReadPixels), and the first one waits for the GPU process to compile and
  * draw everything (seconds under load), holding the main thread, so a render before the greeting's
  * files have been read only delays them. The shaders compile meanwhile in the background (three's
@@ -175,6 +174,8 @@ let firstFrameMarked = false;
  */
 let mayRender = false;
 let shadersReady = false;
+/** Until the greeting's take is made or has failed (or there is no sample to greet with). */
+let greetPending = true;
 /** The video export draws the frames itself. */
 let exporting = false;
 const loopStart = performance.now();
@@ -734,8 +735,10 @@ ui.exports.gltf.addEventListener(
 ui.exports.webm.addEventListener(
   'click',
   guard(async () => {
-    if (offlineVideoSupported()) {
-      await exportOfflineVideo();
+    // The muxer loads on first use, not with the page.
+    const video = await import('./video-export.ts');
+    if (video.offlineVideoSupported()) {
+      await exportOfflineVideo(video.renderWebmOffline);
       return;
     }
     // No WebCodecs: recorded while it plays, at the screen's frame rate.
@@ -746,7 +749,9 @@ ui.exports.webm.addEventListener(
   }),
 );
 /** Renders the take frame by frame at 30 fps at full quality, with its sound, and downloads it. */
-async function exportOfflineVideo(): Promise<void> {
+async function exportOfflineVideo(
+  renderWebmOffline: typeof import('./video-export.ts').renderWebmOffline,
+): Promise<void> {
   greeting.end();
   player.pause();
   setPlayButton(false);
@@ -847,6 +852,18 @@ function resize(): void {
 }
 new ResizeObserver(resize).observe(ui.canvas.parentElement!);
 resize();
+let lastFrame = performance.now();
+let lastShown = -1;
+/** Steps the pixel ratio and shadows down when frames are slow (software GL), and back up. */
+const quality = new QualityGovernor(qualityLevels(globalThis.devicePixelRatio || 1));
+// The first paint at the lowest level (lowest pixel ratio, no shadows: fewer and smaller shaders for
+// the GPU process to compile before the first frame can be shown); the governor steps up as soon as
+// frames are fast (on software GL it would settle there anyway).
+let qualityGoverned = false;
+quality.level = quality.levels.length - 1;
+view.stage.setQuality(quality.current);
+showQuality();
+// After the quality is set: the programs compiled are those of the first frame's state.
 performance.mark('laugh:compile-start');
 view.stage.renderer
   .compileAsync(view.stage.scene, view.stage.camera)
@@ -855,16 +872,6 @@ view.stage.renderer
     shadersReady = true;
     performance.mark('laugh:shaders-ready');
   });
-let lastFrame = performance.now();
-let lastShown = -1;
-/** Steps the pixel ratio and shadows down when frames are slow (software GL), and back up. */
-const quality = new QualityGovernor(qualityLevels(globalThis.devicePixelRatio || 1));
-// The first paint at the lowest pixel ratio (shadows kept, so stepping up compiles nothing): a quick
-// first frame on software GL; the governor steps up as soon as frames are fast.
-let qualityGoverned = false;
-quality.level = Math.max(0, quality.levels.length - 2);
-view.stage.setQuality(quality.current);
-showQuality();
 /** Main-thread milliseconds of the last 240 rendered frames (bench). */
 const renderTimes: number[] = [];
 view.stage.renderer.setAnimationLoop(() => {
@@ -874,7 +881,7 @@ view.stage.renderer.setAnimationLoop(() => {
   if (firstFrameMarked && !performance.getEntriesByName('laugh:first-frame-presented').length)
     performance.mark('laugh:first-frame-presented');
   if (!mayRender) {
-    if (!(shadersReady && takes.length > 0) && now - loopStart < 3000) return;
+    if (!(shadersReady && (takes.length > 0 || !greetPending)) && now - loopStart < 10_000) return;
     mayRender = true;
   }
   const dt = (now - lastFrame) / 1000;
@@ -919,7 +926,7 @@ function showQuality(): void {
   if (reduced)
     ui.qualityNote.textContent = qualityGoverned
       ? `Reduced quality to keep up on this machine (${what}); videos are drawn at full quality.`
-      : `Reduced quality for a quick first frame (${what}); it steps up while frames keep up, and videos are drawn at full quality.`;
+      : `Reduced quality (${what}): the page starts low for a quick first frame and steps up while frames keep up; videos are drawn at full quality.`;
 }
 
 // ---------- start ----------
@@ -941,7 +948,11 @@ async function start(): Promise<void> {
     }),
   );
   // Greet first: the sample's recorded motion needs no model, so it plays while the models load.
-  if (samples[0]) await loadSample(samples[0], true);
+  try {
+    if (samples[0]) await loadSample(samples[0], true);
+  } finally {
+    greetPending = false;
+  }
   await loadStatus();
   // The models' take replaces the greeting's, unless the visitor has chosen another sound meanwhile.
   if (source && source === greetedSource) await makeTakes();
