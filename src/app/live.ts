@@ -59,6 +59,7 @@ export class LiveSession {
   pipelineSeconds = 0;
   /** Median of the lag of the last shown frames (ms), NaN before any. */
   lagMs = Number.NaN;
+  private shownCount = 0;
   /** The last shown frames (for tests and the bench), newest last. */
   readonly shown: ShownFrame[] = [];
   /** Worker time per block (ms), the last one. */
@@ -119,6 +120,7 @@ export class LiveSession {
     this.running = true;
     this.frames = 0;
     this.shown.length = 0;
+    this.shownCount = 0;
     this.lagMs = Number.NaN;
     const what = info.motion ? `${opts.model.toUpperCase()} motion and face` : 'face only';
     const why = info.note ? ` (${info.note})` : '';
@@ -190,6 +192,8 @@ export class LiveSession {
     if (this.shown.length > LAG_WINDOW) this.shown.shift();
     const lags = this.shown.map((s) => s.lagMs).sort((a, b) => a - b);
     this.lagMs = lags[lags.length >> 1];
-    if (this.shown.length % 30 === 0) this.opts?.onStatus(this.describe());
+    // The status follows the measured lag: once it is known, then about every half second.
+    this.shownCount++;
+    if (this.shownCount === 10 || this.shownCount % 30 === 0) this.opts?.onStatus(this.describe());
   }
 }

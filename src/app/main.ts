@@ -588,6 +588,8 @@ function setLiveButton(on: boolean): void {
   ui.micLevel.hidden = !on;
   ui.liveLag.hidden = !on;
   ui.liveLag.value = on ? 'lag: measuring' : '';
+  // The take's playback waits while the microphone drives the figure.
+  if (on) ui.play.disabled = true;
 }
 
 async function toggleLive(): Promise<void> {
@@ -926,7 +928,7 @@ function showQuality(): void {
   if (reduced)
     ui.qualityNote.textContent = qualityGoverned
       ? `Reduced quality to keep up on this machine (${what}); videos are drawn at full quality.`
-      : `Reduced quality (${what}): the page starts low for a quick first frame and steps up while frames keep up; videos are drawn at full quality.`;
+      : `Reduced quality for a quick start (${what}), stepping up while frames keep up; videos are drawn at full quality.`;
 }
 
 // ---------- start ----------
