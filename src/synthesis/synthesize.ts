@@ -13,7 +13,7 @@
  * Deterministic for a seed: one Rng forked per segment.
  */
 import { FormatError } from '../core/errors.ts';
-import { generatorKey } from '../core/phonemes.ts';
+import { GENERATOR_KEYS, generatorKey } from '../core/phonemes.ts';
 import { Rng } from '../core/prng.ts';
 import { FPS, N_STREAMS } from '../core/streams.ts';
 import type { AudioFeatures, Motion, PhoneSegment } from '../core/types.ts';
@@ -85,6 +85,12 @@ function lastDirection(x: Float64Array, end: number): number {
   return 0;
 }
 
+/**
+ * The generator keys as one set of string objects: a key built per phone is a new string, and looking
+ * a new string up as a property (bundle.generators[key]) first searches V8's string table for it.
+ */
+const CANONICAL_KEYS = new Map(GENERATOR_KEYS.map((k) => [k, k]));
+
 /** Phone list -> contiguous generator segments on the frame grid (gaps become silence). */
 export function planSegments(
   phones: readonly PhoneSegment[],
@@ -99,10 +105,28 @@ export function planSegments(
     const a = Math.max(cursor, Math.round(p.start * fps));
     const b = Math.round(p.end * fps);
     if (a > cursor) out.push({ key: 'sil', a: cursor, b: a });
-    if (b > a) out.push({ key: generatorKey(p.label, p.intensity), a, b });
+    if (b > a) {
+      const key = generatorKey(p.label, p.intensity);
+      out.push({ key: CANONICAL_KEYS.get(key) ?? key, a, b });
+    }
     cursor = Math.max(cursor, b);
   }
   return out;
+}
+
+/**
+ * out[t] = mu[st[t]] for t in [a, b), four frames per iteration: V8 re-checks the three arrays on
+ * every iteration of a loop, so the unrolled body checks them once per four frames.
+ */
+function gatherMeans(mu: Float64Array, st: Int32Array, out: Float64Array, a: number, b: number): void {
+  let t = a;
+  for (; t + 3 < b; t += 4) {
+    out[t] = mu[st[t]];
+    out[t + 1] = mu[st[t + 1]];
+    out[t + 2] = mu[st[t + 2]];
+    out[t + 3] = mu[st[t + 3]];
+  }
+  for (; t < b; t++) out[t] = mu[st[t]];
 }
 
 export function synthesizeDetailed(
@@ -183,12 +207,7 @@ export function synthesizeDetailed(
           init[c] = nearestState(sampler.means[c], means[c][seg.a - 1], lastDirection(means[c], seg.a));
       sampler.sample(phi, stride, seg.a, len, rng, first ? null : init, states);
     }
-    for (let c = 0; c < N_STREAMS; c++) {
-      const st = states[c];
-      const mu = sampler.means[c];
-      const out = means[c];
-      for (let t = seg.a; t < seg.b; t++) out[t] = mu[st[t]];
-    }
+    for (let c = 0; c < N_STREAMS; c++) gatherMeans(sampler.means[c], states[c], means[c], seg.a, seg.b);
     if (sway) {
       const chains = samplerChains(entry.sway![swayKind].chains);
       for (let c = 0; c < N_STREAMS; c++) swayRngs[c] = rng.fork(SWAY_LABELS[c]);
@@ -197,12 +216,8 @@ export function synthesizeDetailed(
         for (let c = 0; c < N_STREAMS; c++) init[c] = sway.states[c][seg.a - 1];
         sampleChainsInto(chains, phi, stride, len + 1, swayRngs, init, sway.states, seg.a - 1);
       }
-      for (let c = 0; c < N_STREAMS; c++) {
-        const st = sway.states[c];
-        const mu = chains[c].means;
-        const out = sway.means[c];
-        for (let t = seg.a; t < seg.b; t++) out[t] = mu[st[t]];
-      }
+      for (let c = 0; c < N_STREAMS; c++)
+        gatherMeans(chains[c].means, sway.states[c], sway.means[c], seg.a, seg.b);
     }
     segments.push({ key: seg.key, model: used.id, start: seg.a, end: seg.b });
   }

@@ -1,8 +1,9 @@
 /**
- * Synthesis speed (issue 3): 60 s of laughter (random phones over the whole inventory, laughter-like pitch
+ * Synthesis speed: 60 s of laughter (random phones over the whole inventory, laughter-like pitch
  * and energy at 125 fps) from the shipped bundle models/default.json, per model type and output mode,
  * single thread. The figure is the median CPU time of the timed runs after warm-up (process.cpuUsage: the
- * machine may be shared, and CPU time is what one core spends); wall-clock median and best are in the note.
+ * machine may be shared, and CPU time is what one core spends); the CPU best and the wall-clock median and
+ * best are in the note (on a loaded machine the CPU time too grows with the contention for the core's caches).
  * Split from models.bench.ts so that `npm run bench -- synthesis` times synthesis alone.
  */
 import { existsSync, readFileSync } from 'node:fs';
@@ -80,7 +81,7 @@ const bench: Bench = async ({ quick }) => {
         value: ms,
         unit: 'ms',
         better: 'lower',
-        note: `wall median ${median(wall).toFixed(2)} ms, wall best ${Math.min(...wall).toFixed(2)} ms; ${(60000 / ms).toFixed(0)}x real time on one core${model === 'ctplhmm' ? ' (aim < 10 ms)' : ''}`,
+        note: `CPU best ${Math.min(...cpu).toFixed(2)} ms; wall median ${median(wall).toFixed(2)} ms, wall best ${Math.min(...wall).toFixed(2)} ms; ${(60000 / ms).toFixed(0)}x real time on one core${model === 'ctplhmm' ? ' (aim <= 6 ms, 10,000x)' : ''}`,
       });
     }
   }
