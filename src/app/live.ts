@@ -59,6 +59,11 @@ export class LiveSession {
   pipelineSeconds = 0;
   /** Median of the lag of the last shown frames (ms), NaN before any. */
   lagMs = Number.NaN;
+  /**
+   * The same on the audio clock (ms): it also counts where a sample sat in the audio thread's render
+   * burst before the worklet saw it, so it reads a little more.
+   */
+  contextLagMs = Number.NaN;
   private shownCount = 0;
   /** The last shown frames (for tests and the bench), newest last. */
   readonly shown: ShownFrame[] = [];
@@ -122,14 +127,17 @@ export class LiveSession {
     this.shown.length = 0;
     this.shownCount = 0;
     this.lagMs = Number.NaN;
+    this.contextLagMs = Number.NaN;
     const what = info.motion ? `${opts.model.toUpperCase()} motion and face` : 'face only';
     const why = info.note ? ` (${info.note})` : '';
     this.describe = () => {
-      const lag = Number.isFinite(this.lagMs) ? `${Math.round(this.lagMs)} ms` : 'measuring';
+      const known = Number.isFinite(this.lagMs);
+      const lag = known ? `${Math.round(this.lagMs)} ms` : 'measuring';
       const input = this.inputLatency
         ? ` + ${Math.round(this.inputLatency * 1000)} ms the browser's input latency`
         : '';
-      return `Live: ${what}, ${lag} behind the microphone${input}${why}.`;
+      const clock = known ? ` (${Math.round(this.contextLagMs)} ms on the audio clock)` : '';
+      return `Live: ${what}, ${lag} behind the microphone${input}${clock}${why}.`;
     };
     opts.onStatus(this.describe());
   }
@@ -190,8 +198,9 @@ export class LiveSession {
       jaw: f[LIVE_HEAD + 6],
     });
     if (this.shown.length > LAG_WINDOW) this.shown.shift();
-    const lags = this.shown.map((s) => s.lagMs).sort((a, b) => a - b);
-    this.lagMs = lags[lags.length >> 1];
+    const median = (v: number[]) => v.sort((a, b) => a - b)[v.length >> 1];
+    this.lagMs = median(this.shown.map((s) => s.lagMs));
+    this.contextLagMs = median(this.shown.map((s) => s.contextLagMs));
     // The status follows the measured lag: once it is known, then about every half second.
     this.shownCount++;
     if (this.shownCount === 10 || this.shownCount % 30 === 0) this.opts?.onStatus(this.describe());

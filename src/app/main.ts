@@ -892,7 +892,8 @@ view.stage.renderer.setAnimationLoop(() => {
   const t = live.running ? -1 : player.tick();
   if (live.running) {
     ui.micLevel.value = Math.max(-60, live.levelDb);
-    if (Number.isFinite(live.lagMs)) ui.liveLag.value = `${Math.round(live.lagMs)} ms behind`;
+    if (Number.isFinite(live.lagMs))
+      ui.liveLag.value = `${Math.round(live.lagMs)} ms behind (audio clock ${Math.round(live.contextLagMs)} ms)`;
   }
   const playing = player.isPlaying && !greeting.active;
   if (ui.play.getAttribute('aria-pressed') !== String(playing)) setPlayButton(playing);

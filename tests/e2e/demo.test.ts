@@ -1220,7 +1220,7 @@ describe('microphone (Chromium fake capture)', () => {
     // The lag is printed beside the level meter and in the status, and it is at most 150 ms end to end
     // (median, with the input latency the browser reports).
     expect(await page.isVisible('#live-lag')).toBe(true);
-    expect(await page.textContent('#live-lag')).toMatch(/^\d+ ms behind$/);
+    expect(await page.textContent('#live-lag')).toMatch(/^\d+ ms behind \(audio clock \d+ ms\)$/);
     expect(await page.textContent('#status')).toMatch(/Live: .* \d+ ms behind the microphone/);
     expect(q(lags, 0.5) + input).toBeLessThanOrEqual(150);
     // Cross-check on the audio clock (the render clock also counts where a sample sat in the audio
