@@ -9,7 +9,7 @@
  */
 import { execSync } from 'node:child_process';
 import { mkdirSync, writeFileSync } from 'node:fs';
-import { cpus } from 'node:os';
+import { cpus, loadavg } from 'node:os';
 import path from 'node:path';
 import { parseArgs } from 'node:util';
 import { gzipSync } from 'node:zlib';
@@ -17,7 +17,6 @@ import cliProgress from 'cli-progress';
 import { readCorpus } from '../corpus/corpus-reader.ts';
 import { FormatError } from '../core/errors.ts';
 import type { GeneratorKey } from '../core/phonemes.ts';
-import type { AudioFeatures, Episode } from '../core/types.ts';
 import {
   type Bundle,
   type GeneratorEntry,
@@ -26,7 +25,6 @@ import {
   serializeBundle,
   validateBundle,
 } from '../models/bundle.ts';
-import { audioChecksum, FeatureCache } from '../models/node/feature-cache.ts';
 import { WorkerPool } from '../models/node/worker-pool.ts';
 import { AIS_LEVELS } from '../models/evaluate-generators.ts';
 import type { WorkerTask } from '../models/node/train-worker.ts';
@@ -42,8 +40,14 @@ import {
   choicesNote,
 } from '../models/train-generators.ts';
 import { cutEpisode, type TrainingSegment } from '../models/training-data.ts';
-import { carriedLogLik, serialExecutor, trainCarriedBundleWith } from '../models/train-carried.ts';
-import { poolExecutor } from '../models/node/carried-executor.ts';
+import {
+  type CarriedRun,
+  type CarriedRunOptions,
+  corpusMeta,
+  featuresFor,
+  MissingSubjectError,
+  trainCarriedCorpus,
+} from '../models/node/train-pipeline.ts';
 import { N_STREAMS } from '../core/streams.ts';
 
 const USAGE = `usage: npm run train -- --corpus DIR --train-subjects s1,s2 --out models/NAME.json
@@ -82,28 +86,6 @@ function gitCommit(): string | null {
   } catch {
     return null;
   }
-}
-
-async function featuresFor(episodes: Episode[], pool: WorkerPool, bar: Progress): Promise<AudioFeatures[]> {
-  const cache = new FeatureCache();
-  return Promise.all(
-    episodes.map(async (ep) => {
-      const sum = audioChecksum(ep);
-      const hit = cache.get(ep, sum);
-      if (hit) {
-        bar.increment(1, { stage: 'features (cached)', key: `${ep.subject}/${ep.id}` });
-        return hit;
-      }
-      const f = await pool.run<AudioFeatures>({
-        task: 'features',
-        audio: ep.audio,
-        name: `${ep.subject}/${ep.id}.wav`,
-      } satisfies WorkerTask);
-      cache.set(ep, f, sum);
-      bar.increment(1, { stage: 'features', key: `${ep.subject}/${ep.id}` });
-      return f;
-    }),
-  );
 }
 
 interface Progress {
@@ -145,19 +127,6 @@ class Bars {
   stop(): void {
     this.multi?.stop();
   }
-}
-
-function metaOf(meta: unknown): { name: string | null; seed: number | null } {
-  if (!meta || typeof meta !== 'object') return { name: null, seed: null };
-  const m = meta as Record<string, unknown>;
-  const gen = m.generator as Record<string, unknown> | undefined;
-  const name =
-    typeof m.name === 'string'
-      ? m.name
-      : gen && typeof gen.name === 'string'
-        ? `${gen.name}${typeof gen.version === 'string' ? ` ${gen.version}` : ''}`
-        : null;
-  return { name, seed: typeof m.seed === 'number' ? m.seed : null };
 }
 
 const perFrame = (ll: ModelLogLik | null, k: 'lhmm' | 'tplhmm' | 'ctplhmm') =>
@@ -205,21 +174,30 @@ async function main() {
   const chain = (values.chain as string | undefined) ?? 'carried';
   if (chain !== 'carried' && chain !== 'restart') fail(`--chain must be carried or restart, got "${chain}"`);
   const t0 = performance.now();
+  const evalArg = values['eval-subjects'] as string | undefined;
+  const evalList = evalArg === 'none' ? [] : evalArg ? evalArg.split(',').map((s) => s.trim()) : undefined;
+  if (chain === 'carried') {
+    await trainCarried(out, {
+      corpusDir,
+      trainSubjects,
+      evalSubjects: evalList,
+      seed,
+      quick,
+      skipCoupled,
+      workers,
+      gitCommit: gitCommit(),
+    });
+    return;
+  }
 
   const corpus = await readCorpus(corpusDir);
   const present = [...new Set(corpus.episodes.map((e) => e.subject))];
   for (const s of trainSubjects)
     if (!present.includes(s)) fail(`subject "${s}" not found in ${corpusDir} (has ${present.join(', ')})`);
-  const evalArg = values['eval-subjects'] as string | undefined;
-  const evalSubjects =
-    evalArg === 'none'
-      ? []
-      : evalArg
-        ? evalArg.split(',').map((s) => s.trim())
-        : present.filter((s) => !trainSubjects.includes(s));
+  const evalSubjects = evalList ?? present.filter((s) => !trainSubjects.includes(s));
   const trainEps = corpus.episodes.filter((e) => trainSubjects.includes(e.subject));
   const evalEps = corpus.episodes.filter((e) => evalSubjects.includes(e.subject));
-  const meta = metaOf(corpus.meta);
+  const meta = corpusMeta(corpus.meta);
   console.log(
     `train: corpus ${corpusDir} (${meta.name ?? 'no corpus.json name'}, seed ${meta.seed ?? '-'}): ${trainEps.length} training episodes (${trainSubjects.join(',')}), ${evalEps.length} held-out (${evalSubjects.join(',') || 'none'}); ${workers} workers${quick ? ', QUICK' : ''}`,
   );
@@ -228,33 +206,12 @@ async function main() {
   const bars = new Bars();
   try {
     const fb = bars.create(trainEps.length + evalEps.length, 'features');
-    const feats = await featuresFor([...trainEps, ...evalEps], pool, fb);
+    const feats = await featuresFor([...trainEps, ...evalEps], pool, (ep, cached) =>
+      fb.increment(1, { stage: cached ? 'features (cached)' : 'features', key: `${ep.subject}/${ep.id}` }),
+    );
     fb.stop();
     const trainFeats = feats.slice(0, trainEps.length);
     const evalFeats = feats.slice(trainEps.length);
-    if (chain === 'carried') {
-      const cb = bars.create(N_STREAMS * 2 + (skipCoupled ? 0 : 1), 'training (carried chains)');
-      const { bundle } = await trainCarriedBundleWith(
-        trainEps,
-        trainFeats,
-        { seed, quick, skipCoupled, onProgress: (stage) => cb.increment(1, { stage, key: '' }) },
-        {
-          corpus: { ...meta, path: corpusDir },
-          trainingSubjects: trainSubjects,
-          gitCommit: gitCommit(),
-          extractor:
-            'src/analysis/features.ts extractFeatures: Praat To Pitch (ac) + To Intensity at 125 fps',
-          notes: [
-            'carried chains: per stream one loop chain shared by the 23 generators, trained over whole episodes with the generator switching at phone boundaries (src/models/switching-chains.ts); CTPLHMM coupling U shared by the generators (src/models/coupled/switching-coupling.ts)',
-            'logLik figures are whole-episode, summed over the 6 streams; the CTPLHMM likelihood is not estimated for carried chains',
-          ],
-        },
-        workers > 1 ? poolExecutor(pool) : serialExecutor,
-      );
-      cb.stop();
-      finishCarried(bundle, evalSubjects, evalEps, evalFeats, out, t0);
-      return;
-    }
     const { norm, segments } = prepareSegments(trainEps, trainFeats);
     const heldSegments: TrainingSegment[] = evalEps.flatMap((ep, i) => cutEpisode(ep, evalFeats[i], norm));
     const by = groupSegments(segments);
@@ -399,31 +356,35 @@ async function main() {
   }
 }
 
-function finishCarried(
-  bundle: Bundle,
-  evalSubjects: string[],
-  evalEps: Episode[],
-  evalFeats: AudioFeatures[],
-  out: string,
-  t0: number,
-): void {
-  const rounded = validateBundle(JSON.parse(serializeBundle(bundle)), out);
-  const tr = rounded.provenance.finalLogLik.episodes!;
-  if (evalSubjects.length) {
-    const held = carriedLogLik(rounded, evalEps, evalFeats);
-    bundle.provenance.heldOut = {
-      subjects: evalSubjects,
-      frames: held.frames,
-      logLik: { lhmm: held.lhmm, tplhmm: held.tplhmm, ctplhmm: null },
-    };
+/** The default path: the library's carried pipeline (node/train-pipeline.ts), then the file and a summary. */
+async function trainCarried(out: string, o: CarriedRunOptions): Promise<void> {
+  const bars = new Bars();
+  let fb: Progress | null = null;
+  const cb = bars.create(N_STREAMS * 2 + (o.skipCoupled ? 0 : 1), 'training (carried chains)');
+  let run: CarriedRun;
+  try {
+    run = await trainCarriedCorpus({
+      ...o,
+      onStart: (i) =>
+        console.log(
+          `train: corpus ${o.corpusDir}: ${i.trainEpisodes} training episodes (${o.trainSubjects.join(',')}), ${i.evalEpisodes} held-out (${i.evalSubjects.join(',') || 'none'}); ${o.workers} workers${o.quick ? ', QUICK' : ''}`,
+        ),
+      onFeatures: (ep, cached, total) => {
+        fb ??= bars.create(total, 'features');
+        fb.increment(1, { stage: cached ? 'features (cached)' : 'features', key: `${ep.subject}/${ep.id}` });
+      },
+      onProgress: (stage) => cb.increment(1, { stage, key: '' }),
+    });
+  } catch (e) {
+    if (e instanceof MissingSubjectError) fail(e.message);
+    throw e;
+  } finally {
+    bars.stop();
   }
-  bundle.provenance.notes.push(
-    `total time ${((performance.now() - t0) / 1000).toFixed(1)} s (features, training, evaluation)`,
-  );
-  const text = serializeBundle(bundle);
-  validateBundle(JSON.parse(text), out);
+  const { bundle, text, seconds } = run;
   mkdirSync(path.dirname(out), { recursive: true });
   writeFileSync(out, text);
+  const tr = bundle.provenance.finalLogLik.episodes!;
   const per = (ll: number, n: number) => (ll / n).toFixed(4);
   console.log(
     `training  LL/frame lhmm ${per(tr.lhmm, tr.frames)}  tplhmm ${per(tr.tplhmm, tr.frames)}  (${tr.frames} frames)`,
@@ -434,7 +395,13 @@ function finishCarried(
       `held-out  LL/frame lhmm ${per(h.logLik.lhmm!, h.frames)}  tplhmm ${per(h.logLik.tplhmm!, h.frames)}  (${h.frames} frames) [${h.subjects.join(',')}]`,
     );
   console.log(
-    `total ${((performance.now() - t0) / 1000).toFixed(1)} s; wrote ${out}: ${(text.length / 1024).toFixed(1)} KiB, gzip ${(gzipSync(text).length / 1024).toFixed(1)} KiB`,
+    `wall ${seconds.total.toFixed(1)} s (corpus ${seconds.read.toFixed(1)}, features ${seconds.features.toFixed(1)}, training ${seconds.training.toFixed(1)}, held-out ${seconds.heldOut.toFixed(1)}); wrote ${out}: ${(text.length / 1024).toFixed(1)} KiB, gzip ${(gzipSync(text).length / 1024).toFixed(1)} KiB`,
+  );
+  const cpu = process.cpuUsage();
+  console.log(
+    `CPU ${((cpu.user + cpu.system) / 1e6).toFixed(1)} s (user ${(cpu.user / 1e6).toFixed(1)}, system ${(cpu.system / 1e6).toFixed(1)}, all threads); load average ${loadavg()
+      .map((v) => v.toFixed(2))
+      .join(' ')}`,
   );
 }
 

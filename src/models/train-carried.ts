@@ -17,9 +17,14 @@ import {
   fitNormalization,
 } from './context-features.ts';
 import {
+  type CouplingExamples,
   type CouplingMStepInput,
   type CouplingMStepResult,
+  CouplingShard,
+  type CouplingSweeps,
   mStepU,
+  type SwitchingCoupledSequence,
+  type SwitchingCouplingOptions,
   switchingCouplingSteps,
   trainSwitchingCoupling,
 } from './coupled/switching-coupling.ts';
@@ -179,23 +184,37 @@ export function fitCarriedBand(task: CarriedBandTask): CarriedBandFit {
   return { lhmm, tplhmm };
 }
 
+/** The coupling's E-step over all training sequences, opened on an executor (its threads hold the paths). */
+export interface CouplingEStepper {
+  /** Examples per chain, in sequence order (switching-coupling.ts CouplingShard.estep). */
+  run(it: number, U: (Float64Array | null)[][], sweeps: CouplingSweeps): Promise<CouplingExamples[]>;
+  close(): Promise<void>;
+}
+
 /**
- * Where the units of carried training run. Every unit is a pure function of its input, so the bundle is
- * the same whichever executor runs them and in whatever order they finish.
+ * Where the units of carried training run. Every unit is a pure function of its input (the coupling's
+ * E-step of each sequence depends on its own index and path only), so the bundle is the same whichever
+ * executor runs them, however it splits the sequences, and in whatever order the units finish.
  */
 export interface CarriedExecutor {
   band(task: CarriedBandTask): Promise<CarriedBandFit>;
+  couplingEStep(
+    chainsByGroup: TplhmmParams[][],
+    seqs: SwitchingCoupledSequence[],
+    seed: number,
+  ): Promise<CouplingEStepper>;
   /** The coupling's per-chain M-steps of one MCEM iteration; results in chain order. */
   couplingMSteps(inputs: CouplingMStepInput[]): Promise<CouplingMStepResult[]>;
-  /** Lets other work (e.g. messages from worker threads) run between the coupling's E-step pieces. */
-  pause(): Promise<void>;
 }
 
 /** Everything in this thread. */
 export const serialExecutor: CarriedExecutor = {
   band: async (task) => fitCarriedBand(task),
+  async couplingEStep(chainsByGroup, seqs, seed) {
+    const shard = new CouplingShard(chainsByGroup, seqs, 0, seed);
+    return { run: async (it, U, sweeps) => shard.estep(it, U, sweeps), close: async () => {} };
+  },
   couplingMSteps: async (inputs) => inputs.map(mStepU),
-  pause: async () => {},
 };
 
 interface CarriedPrepared {
@@ -235,7 +254,7 @@ function couplingArgs(
   p: CarriedPrepared,
   streams: readonly CarriedBandFit[],
   options: CarriedOptions,
-): Parameters<typeof trainSwitchingCoupling> {
+): [TplhmmParams[][], SwitchingCoupledSequence[], SwitchingCouplingOptions] {
   const chainsByGroup: TplhmmParams[][] = GENERATOR_KEYS.map((_, g) =>
     streams.map((s) => tplhmmOfGroup(s.lhmm, s.tplhmm, g)),
   );
@@ -332,8 +351,8 @@ export function trainCarriedBundle(
 
 /**
  * Carried training with its units on an executor (node/carried-executor.ts: worker threads): the 12
- * band fits are independent; the coupling needs the 6 shake fits only, so it starts as soon as they are
- * done, while the sway fits still run.
+ * band fits are independent; then the coupling, its E-step split over the threads by sequences, its
+ * per-chain M-steps spread over them.
  */
 export async function trainCarriedBundleWith(
   episodes: readonly Episode[],
@@ -351,23 +370,30 @@ export async function trainCarriedBundleWith(
       return fit;
     }),
   );
+  // The coupling's E-step and M-steps then use every thread, so it waits for all band fits.
+  const fits = await Promise.all(running);
   let U: number[][][][] | null = null;
   if (!options.skipCoupled) {
-    const shake = await Promise.all(running.slice(0, N_STREAMS));
-    const steps = switchingCouplingSteps(...couplingArgs(p, shake, options));
-    for (let r = steps.next(); ; ) {
-      if (r.done) {
-        U = r.value.U;
-        break;
+    const [chainsByGroup, seqs, copts] = couplingArgs(p, fits.slice(0, N_STREAMS), options);
+    const estep = await exec.couplingEStep(chainsByGroup, seqs, copts.seed ?? 1);
+    try {
+      const steps = switchingCouplingSteps(chainsByGroup, copts);
+      for (let r = steps.next(); ; ) {
+        if (r.done) {
+          U = r.value.U;
+          break;
+        }
+        const q = r.value;
+        r = steps.next(
+          q.kind === 'estep' ? await estep.run(q.it, q.U, q.sweeps) : await exec.couplingMSteps(q.inputs),
+        );
       }
-      if (r.value.kind === 'pause') {
-        await exec.pause();
-        r = steps.next();
-      } else r = steps.next(await exec.couplingMSteps(r.value.inputs));
+    } finally {
+      await estep.close();
     }
     options.onProgress?.('coupling', ++done, total);
   }
-  return assembleCarried(p, await Promise.all(running), U, options, prov);
+  return assembleCarried(p, fits, U, options, prov);
 }
 
 /** Exact whole-episode log-likelihood of held-out episodes under a carried bundle's LHMM and TPLHMM. */

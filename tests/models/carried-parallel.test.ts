@@ -2,7 +2,7 @@ import { afterAll, describe, expect, it } from 'vitest';
 import { GENERATOR_KEYS } from '../../src/core/phonemes.ts';
 import { serializeBundle } from '../../src/models/bundle.ts';
 import { templateByName } from '../../src/models/emission-templates.ts';
-import { poolExecutor } from '../../src/models/node/carried-executor.ts';
+import { poolExecutor, splitByLength } from '../../src/models/node/carried-executor.ts';
 import { WorkerPool } from '../../src/models/node/worker-pool.ts';
 import { chooseSwitchingLhmm, trainSwitchingLhmm } from '../../src/models/switching-chains.ts';
 import {
@@ -32,7 +32,7 @@ describe('carried training on worker threads', () => {
   afterAll(() => pool.close());
   const serial = text(trainCarriedBundle(episodes, features, { seed: 5, quick: true }, prov).bundle);
 
-  it('gives the serial bundle byte for byte (pool executor, 2 workers)', async () => {
+  it('gives the serial bundle byte for byte (pool executor, 2 workers, 2 or 3 E-step shards)', async () => {
     const fit = await trainCarriedBundleWith(
       episodes,
       features,
@@ -41,7 +41,16 @@ describe('carried training on worker threads', () => {
       poolExecutor(pool),
     );
     expect(text(fit.bundle)).toBe(serial);
-  }, 120_000);
+    // Three E-step shards (this thread and both workers): the concatenated examples keep the order.
+    const three = await trainCarriedBundleWith(
+      episodes,
+      features,
+      { seed: 5, quick: true },
+      prov,
+      poolExecutor(pool, 2),
+    );
+    expect(text(three.bundle)).toBe(serial);
+  }, 180_000);
 
   it('gives the serial bundle with the serial executor', async () => {
     const fit = await trainCarriedBundleWith(
@@ -73,5 +82,14 @@ describe('template choice', () => {
       expect(chosen.chain).toEqual(fresh.chain);
       expect(chosen.logLik).toBe(fresh.logLik);
     }
+  });
+});
+
+describe('splitByLength', () => {
+  it('cuts consecutive ranges of about equal total length, every index in one range', () => {
+    expect(splitByLength([5, 5, 5, 5], 2)).toEqual([0, 2, 4]);
+    expect(splitByLength([10, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1], 2)).toEqual([0, 1, 11]);
+    expect(splitByLength([3], 3)).toEqual([0, 1, 1, 1]);
+    expect(splitByLength([], 2)).toEqual([0, 0, 0]);
   });
 });

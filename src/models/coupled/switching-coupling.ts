@@ -112,10 +112,117 @@ class ChainExamples {
   readonly chosen = new Grow(i32(256), i32);
 }
 
-/** What the coupling's training asks its driver for: a pause (a point to let other work run) or M-steps. */
-export type CouplingRequest = { kind: 'pause' } | { kind: 'mstep'; inputs: CouplingMStepInput[] };
+/**
+ * The Gibbs E-step over a contiguous range of the training sequences (all of them, or one thread's share):
+ * each sequence's frames, its joint path carried across iterations and its random stream, which depends on
+ * the sequence's index only (Rng.fork), so splitting the sequences changes nothing.
+ */
+export class CouplingShard {
+  private readonly m: CoupledStructure;
+  private readonly frames: SequenceFrames[];
+  private readonly states: Int16Array[][];
+  private readonly ws: ReturnType<typeof makeWorkspace>;
+  private readonly order: Int32Array;
+  private readonly rng: Rng;
+
+  /** seqs are the sequences first, first + 1, ... of the whole training set. */
+  constructor(
+    chainsByGroup: readonly TplhmmParams[][],
+    seqs: readonly SwitchingCoupledSequence[],
+    private readonly first: number,
+    seed: number,
+  ) {
+    this.rng = couplingRng(seed);
+    this.m = compileCoupled(initCoupled(chainsByGroup[0] as TplhmmParams[]));
+    const byGroup = chainsByGroup.map((chains) => chains.map((ch, c) => compileChain(ch, `.chains[${c}]`)));
+    this.frames = seqs.map((s) => switchingFrames(this.m, byGroup, s));
+    this.ws = makeWorkspace(this.m, Math.max(1, ...this.frames.map((f) => f.T)));
+    this.order = new Int32Array(this.m.C);
+    this.states = this.frames.map((f, r) =>
+      initialPaths(this.m, f, this.rng.fork(`init:${first + r}`), this.ws),
+    );
+  }
+
+  /**
+   * Iteration `it` under the coupling U (CoupledStructure layout, already clamped): burn-in or between
+   * sweeps, then `keep` kept sweeps whose moves are the M-step examples, per chain in sequence order.
+   */
+  estep(it: number, U: readonly (Float64Array | null)[][], o: CouplingSweeps): CouplingExamples[] {
+    const { m } = this;
+    for (let c = 0; c < m.C; c++) for (let d = 0; d < m.C; d++) if (d !== c) m.U[c][d]!.set(U[c][d]!);
+    refreshExpU(m);
+    const ex = m.chains.map(() => new ChainExamples());
+    for (let r = 0; r < this.frames.length; r++) {
+      const seq = this.frames[r];
+      const st = this.states[r];
+      const srng = this.rng.fork(`it:${it}:${this.first + r}`);
+      for (let s = 0; s < (it === 0 ? o.burnIn : o.sweeps); s++)
+        gibbsSweep(m, seq, st, srng, this.ws, this.order);
+      for (let q = 0; q < o.keep; q++) {
+        gibbsSweep(m, seq, st, srng, this.ws, this.order);
+        for (let c = 0; c < m.C; c++) collect(m, seq, st, c, ex[c]);
+      }
+    }
+    return ex.map(examplesOf);
+  }
+}
+
+const couplingRng = (seed: number) => new Rng(seed).fork('switching-coupling');
+
+export interface CouplingSweeps {
+  burnIn: number;
+  sweeps: number;
+  keep: number;
+}
+
+/** Examples of consecutive shards (in sequence order) as one set, per chain. */
+export function concatExamples(parts: readonly CouplingExamples[]): CouplingExamples {
+  const cat = <A extends Float64Array | Int32Array>(xs: A[], make: (n: number) => A): A => {
+    const out = make(xs.reduce((a, x) => a + x.length, 0));
+    let o = 0;
+    for (const x of xs) {
+      out.set(x, o);
+      o += x.length;
+    }
+    return out;
+  };
+  if (parts.length === 1) return parts[0];
+  return {
+    n: parts.reduce((a, p) => a + p.n, 0),
+    base: cat(
+      parts.map((p) => p.base),
+      f64,
+    ),
+    parents: cat(
+      parts.map((p) => p.parents),
+      i32,
+    ),
+    row: cat(
+      parts.map((p) => p.row),
+      i32,
+    ),
+    deg: cat(
+      parts.map((p) => p.deg),
+      i32,
+    ),
+    chosen: cat(
+      parts.map((p) => p.chosen),
+      i32,
+    ),
+  };
+}
+
+/**
+ * What the coupling's training asks its driver for: one iteration's E-step under U (the examples of every
+ * sequence, per chain, in sequence order: CouplingShard.estep over all sequences, or over consecutive
+ * shards concatenated), or the per-chain M-steps (pure functions, mStepU; results in chain order).
+ */
+export type CouplingRequest =
+  | { kind: 'estep'; it: number; U: (Float64Array | null)[][]; sweeps: CouplingSweeps }
+  | { kind: 'mstep'; inputs: CouplingMStepInput[] };
 export type CouplingMStepResult = ReturnType<typeof mStepU>;
 type CouplingResult = { U: CtplhmmParams['U']; history: number[] };
+type CouplingReply = CouplingExamples[] | CouplingMStepResult[];
 
 /**
  * Learns the shared coupling U. chainsByGroup[g][c] are the generators' TPLHMM chains (same topology in every
@@ -126,57 +233,42 @@ export function trainSwitchingCoupling(
   seqs: readonly SwitchingCoupledSequence[],
   options: SwitchingCouplingOptions = {},
 ): CouplingResult {
-  const steps = switchingCouplingSteps(chainsByGroup, seqs, options);
+  const shard = new CouplingShard(chainsByGroup, seqs, 0, options.seed ?? 1);
+  const steps = switchingCouplingSteps(chainsByGroup, options);
   for (let r = steps.next(); ; ) {
     if (r.done) return r.value;
-    r = steps.next(r.value.kind === 'mstep' ? r.value.inputs.map(mStepU) : undefined);
+    const q = r.value;
+    r = steps.next(q.kind === 'estep' ? shard.estep(q.it, q.U, q.sweeps) : q.inputs.map(mStepU));
   }
 }
 
 /**
- * trainSwitchingCoupling as steps: the Gibbs E-step runs here, pausing after every sequence; each
- * iteration's per-chain M-steps (independent pure functions, mStepU) are handed to the driver, which may
- * run them anywhere and must send back their results in chain order.
+ * trainSwitchingCoupling as steps for a driver that runs the E-step (on CouplingShards over the training
+ * sequences, seeded with options.seed) and the M-steps wherever it likes.
  */
 export function* switchingCouplingSteps(
   chainsByGroup: readonly TplhmmParams[][],
-  seqs: readonly SwitchingCoupledSequence[],
   options: SwitchingCouplingOptions = {},
-): Generator<CouplingRequest, CouplingResult, CouplingMStepResult[] | undefined> {
+): Generator<CouplingRequest, CouplingResult, CouplingReply> {
   const iterations = options.iterations ?? 8;
-  const burnIn = options.burnIn ?? 10;
-  const sweeps = options.sweeps ?? 2;
-  const keep = options.keep ?? 3;
+  const sweeps: CouplingSweeps = {
+    burnIn: options.burnIn ?? 10,
+    sweeps: options.sweeps ?? 2,
+    keep: options.keep ?? 3,
+  };
   const lambdaU = options.lambdaU ?? 10;
-  const rng = new Rng(options.seed ?? 1).fork('switching-coupling');
   const m = compileCoupled(initCoupled(chainsByGroup[0] as TplhmmParams[]));
-  const byGroup = chainsByGroup.map((chains) => chains.map((ch, c) => compileChain(ch, `.chains[${c}]`)));
   const C = m.C;
-  const frames = seqs.map((s) => switchingFrames(m, byGroup, s));
-  const ws = makeWorkspace(m, Math.max(1, ...frames.map((f) => f.T)));
-  const order = new Int32Array(C);
-  const states = frames.map((f, r) => initialPaths(m, f, rng.fork(`init:${r}`), ws));
   const history: number[] = [];
   for (let it = 0; it < iterations; it++) {
-    const ex = m.chains.map(() => new ChainExamples());
-    for (let r = 0; r < frames.length; r++) {
-      const seq = frames[r];
-      const st = states[r];
-      const srng = rng.fork(`it:${it}:${r}`);
-      for (let s = 0; s < (it === 0 ? burnIn : sweeps); s++) gibbsSweep(m, seq, st, srng, ws, order);
-      for (let q = 0; q < keep; q++) {
-        gibbsSweep(m, seq, st, srng, ws, order);
-        for (let c = 0; c < C; c++) collect(m, seq, st, c, ex[c]);
-      }
-      yield { kind: 'pause' };
-    }
-    const results = yield {
+    const ex = (yield { kind: 'estep', it, U: m.U, sweeps }) as CouplingExamples[];
+    const results = (yield {
       kind: 'mstep',
-      inputs: m.chains.map((_, c) => mStepInput(m, c, examplesOf(ex[c]), lambdaU / keep)),
-    };
+      inputs: m.chains.map((_, c) => mStepInput(m, c, ex[c], lambdaU / sweeps.keep)),
+    }) as CouplingMStepResult[];
     let objective = 0;
     for (let c = 0; c < C; c++) {
-      const res = results![c];
+      const res = results[c];
       for (let d = 0; d < C; d++) if (d !== c) m.U[c][d]!.set(res.U[d]!);
       objective += res.objective;
     }
@@ -318,6 +410,63 @@ export function mStepU(input: CouplingMStepInput): { U: (Float64Array | null)[];
         ix[(e * maxDeg + k) * nPar + q] = offsets[q] + ex.parents[e * C + parents[q]] * Nc + j;
     }
   const eta = new Float64Array(maxDeg);
+  /**
+   * The example sum of f for 6 chains on loop topologies (5 parents, 2 or 3 moves per state), unrolled:
+   * the same operations in the same order as the general loop below, so the same bits (the hottest loop
+   * of training).
+   */
+  const loopFive = (x: Float64Array, grad: Float64Array, ridge: number): number => {
+    let v = ridge;
+    for (let e = 0; e < n; e++) {
+      const b0 = e * 3;
+      let o = b0 * 5;
+      const a0 = base[b0] + x[ix[o]] + x[ix[o + 1]] + x[ix[o + 2]] + x[ix[o + 3]] + x[ix[o + 4]];
+      o += 5;
+      const a1 = base[b0 + 1] + x[ix[o]] + x[ix[o + 1]] + x[ix[o + 2]] + x[ix[o + 3]] + x[ix[o + 4]];
+      const kc = chosen[e];
+      let g0: number;
+      let g1: number;
+      let g2 = 0;
+      if (deg[e] === 3) {
+        o += 5;
+        const a2 = base[b0 + 2] + x[ix[o]] + x[ix[o + 1]] + x[ix[o + 2]] + x[ix[o + 3]] + x[ix[o + 4]];
+        let mx = Number.NEGATIVE_INFINITY;
+        if (a0 > mx) mx = a0;
+        if (a1 > mx) mx = a1;
+        if (a2 > mx) mx = a2;
+        const e0 = Math.exp(a0 - mx);
+        const e1 = Math.exp(a1 - mx);
+        const e2 = Math.exp(a2 - mx);
+        let z = 0;
+        z += e0;
+        z += e1;
+        z += e2;
+        v -= Math.log((kc === 0 ? e0 : kc === 1 ? e1 : e2) / z);
+        g0 = e0 / z - (kc === 0 ? 1 : 0);
+        g1 = e1 / z - (kc === 1 ? 1 : 0);
+        g2 = e2 / z - (kc === 2 ? 1 : 0);
+      } else {
+        let mx = Number.NEGATIVE_INFINITY;
+        if (a0 > mx) mx = a0;
+        if (a1 > mx) mx = a1;
+        const e0 = Math.exp(a0 - mx);
+        const e1 = Math.exp(a1 - mx);
+        let z = 0;
+        z += e0;
+        z += e1;
+        v -= Math.log((kc === 0 ? e0 : e1) / z);
+        g0 = e0 / z - (kc === 0 ? 1 : 0);
+        g1 = e1 / z - (kc === 1 ? 1 : 0);
+      }
+      o = b0 * 5;
+      if (g0 !== 0) for (let q = 0; q < 5; q++) grad[ix[o + q]] += g0;
+      o += 5;
+      if (g1 !== 0) for (let q = 0; q < 5; q++) grad[ix[o + q]] += g1;
+      o += 5;
+      if (g2 !== 0) for (let q = 0; q < 5; q++) grad[ix[o + q]] += g2;
+    }
+    return v;
+  };
   const f = (x: Float64Array, grad: Float64Array): number => {
     grad.fill(0);
     let v = 0;
@@ -325,6 +474,7 @@ export function mStepU(input: CouplingMStepInput): { U: (Float64Array | null)[];
       v += 0.5 * lambda * x[q] * x[q];
       grad[q] = lambda * x[q];
     }
+    if (nPar === 5 && maxDeg === 3) return loopFive(x, grad, v);
     for (let e = 0; e < n; e++) {
       const dg = deg[e];
       const b0 = e * maxDeg;

@@ -14,6 +14,8 @@ export class WorkerPool {
   private readonly workers: Worker[] = [];
   private readonly idle: Worker[] = [];
   private readonly queue: { msg: unknown; pending: Pending }[] = [];
+  /** Tasks for one worker (runOn), served before the shared queue. */
+  private readonly own = new Map<Worker, { msg: unknown; pending: Pending }[]>();
   private readonly busy = new Map<Worker, Pending>();
 
   constructor(moduleUrl: URL, size: number) {
@@ -45,7 +47,7 @@ export class WorkerPool {
   }
 
   private release(w: Worker): void {
-    const next = this.queue.shift();
+    const next = this.own.get(w)?.shift() ?? this.queue.shift();
     if (next) {
       this.busy.set(w, next.pending);
       w.postMessage(next.msg);
@@ -60,6 +62,28 @@ export class WorkerPool {
         this.busy.set(w, pending);
         w.postMessage(msg);
       } else this.queue.push({ msg, pending });
+    });
+  }
+
+  get size(): number {
+    return this.workers.length;
+  }
+
+  /** Runs `msg` on worker `index` (for state a worker keeps between tasks), after that worker's current task. */
+  runOn<T>(index: number, msg: unknown): Promise<T> {
+    const w = this.workers[index];
+    return new Promise<T>((resolve, reject) => {
+      const pending: Pending = { resolve: resolve as (v: unknown) => void, reject };
+      const at = this.idle.indexOf(w);
+      if (at >= 0) {
+        this.idle.splice(at, 1);
+        this.busy.set(w, pending);
+        w.postMessage(msg);
+      } else {
+        const q = this.own.get(w) ?? [];
+        q.push({ msg, pending });
+        this.own.set(w, q);
+      }
     });
   }
 
