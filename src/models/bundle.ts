@@ -76,8 +76,17 @@ export interface Bundle {
   fps: number;
   streams: string[];
   angleConvention: Record<string, string>;
-  /** lagFrames (carried bundles): the transitions into t read the context of t - lagFrames (delayContext). */
-  features: { names: string[]; normalization: FeatureNormalization; extractor: string; lagFrames?: number };
+  /**
+   * Carried bundles: the transitions into t read the audio context of t - lagFrames (delayContext) and,
+   * with phoneLagFrames, the generator of the phone at t - phoneLagFrames (the body answers a phone late).
+   */
+  features: {
+    names: string[];
+    normalization: FeatureNormalization;
+    extractor: string;
+    lagFrames?: number;
+    phoneLagFrames?: number;
+  };
   /** Posture / shake split (posture.ts): centred moving-average window in frames. */
   postureWindow: number;
   /** The analysis settings the features were made with (analysis-record.ts); absent in older bundles. */
@@ -146,6 +155,7 @@ const bundleSchema = () =>
       normalization: normalizationSchema,
       extractor: z.string(),
       lagFrames: int.min(0).max(250).optional(),
+      phoneLagFrames: int.min(0).max(250).optional(),
     }),
     phones: z.array(z.string()),
     // Bounded: synthesis cost grows with the window.

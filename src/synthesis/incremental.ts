@@ -62,6 +62,8 @@ export class IncrementalSynthesizer {
   private readonly root: Rng;
   private readonly carried: boolean;
   private readonly lag: number;
+  /** Generator keys of the last phoneLagFrames + 1 frames: frame t uses the key pushed at t - phoneLag. */
+  private readonly keyRing: string[];
   private readonly rest: number[];
   private readonly hasSway: boolean;
   private readonly postureK: number;
@@ -111,6 +113,7 @@ export class IncrementalSynthesizer {
     this.root = new Rng(options.seed);
     this.carried = bundle.chainState === 'carried';
     this.lag = bundle.features.lagFrames ?? 0;
+    this.keyRing = new Array<string>((bundle.features.phoneLagFrames ?? 0) + 1).fill('sil');
     const sil = resolveGenerator(bundle, 'sil').entry;
     this.rest = sil.posture ?? new Array<number>(N_STREAMS).fill(0);
     this.hasSway = this.carried && !!sil.sway;
@@ -141,7 +144,11 @@ export class IncrementalSynthesizer {
     this.histF0[r] = f0;
     this.histDb[r] = db;
     this.phiRow(t);
-    const restarted = key !== this.key && this.startSegment(key, t);
+    // With a phone lag the generator of frame t is that of the phone at t - lag (silence before).
+    const kn = this.keyRing.length;
+    this.keyRing[t % kn] = key;
+    const used = kn === 1 ? key : t >= kn - 1 ? this.keyRing[(t - kn + 1) % kn] : 'sil';
+    const restarted = used !== this.key && this.startSegment(used, t);
     const s = this.sampler!;
     const first = t === 0;
     if (first) s.sample(this.phi, CONTEXT_DIM, 1, 1, this.rng!, null, this.states);
