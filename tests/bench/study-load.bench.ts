@@ -9,8 +9,11 @@
  * Client and server share the machine's cores (and other jobs): each run also reports the server's
  * own view, apart from the client's, the time each API request spent inside the server (its first hook
  * to the reply written: $STUDY_SERVER_TIMING, printed at close) and the server process's CPU time per
- * request (/proc, Linux), the client's, and the 1-minute load average before and after. Every
- * acknowledged answer is checked stored once. `--quick`: 50 and 500 participants.
+ * request (/proc, Linux) over the run and in the all-busy window (their ratio, 2,000 to 200, is the
+ * study size's effect on a request's cost whatever the other jobs do), the client's CPU time, and the
+ * 1-minute load average before and after. The throughput ratio reads above 1 when the 200-participant
+ * window still runs code the JIT has not optimised yet. Every acknowledged answer is checked stored
+ * once. `--quick`: 50 and 500 participants.
  */
 import { readFileSync, rmSync } from 'node:fs';
 import os from 'node:os';
@@ -35,22 +38,33 @@ function processCpuMs(pid: number | undefined): number {
   }
 }
 
+/** Every this many replies the server's CPU time is read, for the CPU per request of a window. */
+const CPU_EVERY = 50;
+
 /**
  * Throughput while every client is busy: from the sign-up of participant ⌊n/2⌋ to that of the last
- * one (a participant's first request is its sign-up).
+ * one (a participant's first request is its sign-up). Also the server's CPU time per request in that
+ * window (from the readings taken every CPU_EVERY replies), which the load around changes little: it
+ * says whether a request costs the server more in a bigger study.
  */
-function fullConcurrency(r: LoadResult, participants: number) {
+function fullConcurrency(r: LoadResult, participants: number, cpuAt: [number, number][]) {
   const signUp = new Map<number, number>();
   for (const x of r.latencies) if (!signUp.has(x.participant)) signUp.set(x.participant, x.at);
   const t0 = signUp.get(Math.floor(participants / 2)) ?? 0;
   const t1 = signUp.get(participants - 1) ?? r.seconds;
   const xs = r.latencies.filter((x) => x.at > t0 && x.at <= t1);
+  // Replies done at t0 and t1 (latencies are in completion order, as the driver counts replies).
+  const i0 = r.latencies.filter((x) => x.at <= t0).length;
+  const i1 = i0 + xs.length;
+  const from = cpuAt.filter(([done]) => done <= i0).at(-1);
+  const to = cpuAt.find(([done]) => done >= i1);
   return {
     rps: xs.length / (t1 - t0),
     p99: quantile(
       xs.map((x) => x.ms),
       0.99,
     ),
+    serverCpuPerRequest: from && to && to[0] > from[0] ? (to[1] - from[1]) / (to[0] - from[0]) : Number.NaN,
   };
 }
 
@@ -61,7 +75,15 @@ async function loadRun(participants: number) {
     const load0 = os.loadavg()[0];
     const server0 = processCpuMs(server.child.pid);
     const client0 = process.cpuUsage();
-    const r = await runLoad({ baseUrl: () => server.url, participants, concurrency: CONCURRENCY });
+    const cpuAt: [number, number][] = [];
+    const r = await runLoad({
+      baseUrl: () => server.url,
+      participants,
+      concurrency: CONCURRENCY,
+      onReply: (done) => {
+        if (done % CPU_EVERY === 0) cpuAt.push([done, processCpuMs(server.child.pid)]);
+      },
+    });
     const serverMs = processCpuMs(server.child.pid) - server0;
     const client = process.cpuUsage(client0);
     const load1 = os.loadavg()[0];
@@ -74,6 +96,7 @@ async function loadRun(participants: number) {
       stderr,
       inServer: parseServerTiming(stderr),
       serverMs,
+      cpuAt,
       clientMs: (client.user + client.system) / 1000,
       load: [load0, load1],
     };
@@ -86,10 +109,11 @@ const bench: Bench = async ({ quick }) => {
   const sizes = quick ? [50, 500] : [200, 2000];
   const figures: BenchFigure[] = [];
   const rps: number[] = [];
+  const cpu: number[] = [];
   for (const n of sizes) {
-    const { r, check, stderr, inServer, serverMs, clientMs, load } = await loadRun(n);
+    const { r, check, stderr, inServer, serverMs, cpuAt, clientMs, load } = await loadRun(n);
     const all = r.latencies.map((x) => x.ms);
-    const full = fullConcurrency(r, n);
+    const full = fullConcurrency(r, n, cpuAt);
     const ok =
       check.opened === true &&
       check.lost === 0 &&
@@ -102,6 +126,7 @@ const bench: Bench = async ({ quick }) => {
       );
     const throughput = r.requests / r.seconds;
     rps.push(full.rps);
+    cpu.push(full.serverCpuPerRequest);
     const id = `study.load.${quick ? 'quick.' : ''}${n}`;
     const loadNote = `load average ${load[0].toFixed(1)} -> ${load[1].toFixed(1)} on ${os.cpus().length} cores`;
     const note = `${r.requests} requests in ${r.seconds.toFixed(1)} s; ${check.ackedAnswers} answers acknowledged, all stored once; p50 ${quantile(all, 0.5).toFixed(1)} ms; CPU per request: server ${(serverMs / r.requests).toFixed(2)} ms, client ${(clientMs / r.requests).toFixed(2)} ms; ${loadNote}`;
@@ -156,6 +181,13 @@ const bench: Bench = async ({ quick }) => {
         note: loadNote,
       },
       {
+        id: `${id}.full-concurrency.server-cpu-per-request`,
+        label: `${n} participants: the server's CPU time per request with all ${CONCURRENCY} clients busy`,
+        value: full.serverCpuPerRequest,
+        unit: 'ms',
+        better: 'lower',
+      },
+      {
         id: `${id}.full-concurrency.p99`,
         label: `${n} participants: p99 latency with all ${CONCURRENCY} clients busy`,
         value: full.p99,
@@ -170,6 +202,13 @@ const bench: Bench = async ({ quick }) => {
     value: rps[1] / rps[0],
     unit: 'x',
     better: 'higher',
+  });
+  figures.push({
+    id: `study.load.${quick ? 'quick.' : ''}server-cpu-ratio`,
+    label: `the server's CPU time per request with ${sizes[1]} / with ${sizes[0]} participants (all clients busy; the study's size alone, whatever the load around)`,
+    value: cpu[1] / cpu[0],
+    unit: 'x',
+    better: 'lower',
   });
   return figures;
 };

@@ -229,7 +229,9 @@ export class StudyStore {
     store.syncedSeq = store.seq;
     store.syncedSize = journal && existsSync(journal) ? statSync(journal).size : 0;
     if (options.readOnly) store.readOnly = true;
-    else
+    // A server's first request should not pay for reading every participant.
+    else if (store.journal) void store.idx;
+    if (!options.readOnly)
       try {
         store.persist();
       } catch (e) {
