@@ -52,7 +52,7 @@ import { N_STREAMS } from '../core/streams.ts';
 
 const USAGE = `usage: npm run train -- --corpus DIR --train-subjects s1,s2 --out models/NAME.json
                         [--seed N] [--quick] [--eval-subjects s3] [--workers N] [--ais-levels N] [--no-coupled]
-                        [--chain carried|restart]
+                        [--chain carried|restart] [--no-phone-lag]
   --chain           carried (default): the generators of a stream share one chain, trained over whole
                     episodes, the state carried across phones (src/models/switching-chains.ts);
                     restart: the paper's independent per-phone training and synthesis
@@ -64,7 +64,9 @@ const USAGE = `usage: npm run train -- --corpus DIR --train-subjects s1,s2 --out
   --eval-subjects   held-out subjects to score (default: the others in the corpus; "none" to skip)
   --workers         worker threads (default: number of cores, at most 4)
   --ais-levels      annealing levels of the CTPLHMM likelihood (AIS, default 50; 0 = skip)
-  --no-coupled      do not train the CTPLHMM`;
+  --no-coupled      do not train the CTPLHMM
+  --no-phone-lag    carried: switch generators at the phone boundaries themselves, not as late as the
+                    body answers the audio (features.phoneLagFrames, models/README.md)`;
 
 function fail(msg: string): never {
   console.error(`train: ${msg}\n${USAGE}`);
@@ -146,6 +148,7 @@ async function main() {
         workers: { type: 'string' },
         'ais-levels': { type: 'string' },
         'no-coupled': { type: 'boolean' },
+        'no-phone-lag': { type: 'boolean' },
         chain: { type: 'string' },
         help: { type: 'boolean' },
       },
@@ -184,6 +187,7 @@ async function main() {
       seed,
       quick,
       skipCoupled,
+      phoneLag: values['no-phone-lag'] !== true,
       workers,
       gitCommit: gitCommit(),
     });

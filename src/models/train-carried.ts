@@ -50,6 +50,11 @@ export interface CarriedOptions {
   skipCoupled?: boolean;
   /** TPLHMM slope ridge (switching-chains.ts). */
   lambdaSlope?: number;
+  /**
+   * Read the phone sequence as late as the audio context (features.phoneLagFrames = the response lag):
+   * the generator of frame t is that of the phone at t - lag. Default DEFAULT_PHONE_LAG.
+   */
+  phoneLag?: boolean;
   onProgress?: (stage: string, done: number, total: number) => void;
 }
 
@@ -65,6 +70,16 @@ export interface CarriedEpisode {
 }
 
 const SIL = GENERATOR_KEYS.indexOf('sil');
+
+export const DEFAULT_PHONE_LAG = true;
+
+/** The generator sequence read `lag` frames late (silence before): the body answers a phone after a delay. */
+export function delayGroup(group: Int32Array, lag: number): Int32Array {
+  if (lag <= 0) return group;
+  const out = new Int32Array(group.length).fill(SIL);
+  out.set(group.subarray(0, Math.max(0, group.length - lag)), lag);
+  return out;
+}
 
 export function carriedEpisode(
   ep: Episode,
@@ -221,6 +236,7 @@ interface CarriedPrepared {
   t0: number;
   norm: FeatureNormalization;
   lagFrames: number;
+  phoneLagFrames: number;
   eps: CarriedEpisode[];
   bandTasks: CarriedBandTask[];
 }
@@ -234,7 +250,12 @@ function prepareCarried(
   const norm = fitNormalization(features);
   const undelayed = episodes.map((ep, i) => carriedEpisode(ep, features[i], norm));
   const lagFrames = responseLag(undelayed);
-  const eps = undelayed.map((e) => ({ ...e, phi: delayContext(e.phi, lagFrames) }));
+  const phoneLagFrames = (options.phoneLag ?? DEFAULT_PHONE_LAG) ? lagFrames : 0;
+  const eps = undelayed.map((e) => ({
+    ...e,
+    phi: delayContext(e.phi, lagFrames),
+    group: delayGroup(e.group, phoneLagFrames),
+  }));
   const bandTasks: CarriedBandTask[] = [];
   for (const band of ['shake', 'sway'] as const)
     for (let c = 0; c < N_STREAMS; c++)
@@ -245,7 +266,7 @@ function prepareCarried(
         quick: options.quick ?? false,
         lambdaSlope: options.lambdaSlope,
       });
-  return { t0, norm, lagFrames, eps, bandTasks };
+  return { t0, norm, lagFrames, phoneLagFrames, eps, bandTasks };
 }
 
 const progressTotal = (options: CarriedOptions) => N_STREAMS * 2 + (options.skipCoupled ? 0 : 1);
@@ -272,10 +293,11 @@ function assembleCarried(
   options: CarriedOptions,
   prov: ProvenanceInput,
 ): CarriedFit {
-  const { eps, norm, lagFrames } = p;
+  const { eps, norm, lagFrames, phoneLagFrames } = p;
   const quick = options.quick ?? false;
   const notes: string[] = [
     `context delay ${lagFrames} frames (${((1000 * lagFrames) / FPS).toFixed(0)} ms): the training energy -> torso-pitch velocity lag`,
+    `phone delay ${phoneLagFrames} frames`,
     ...fits.map(
       (f, u) =>
         `stream ${p.bandTasks[u].c} ${p.bandTasks[u].band}: template ${f.lhmm.template}, LL lhmm ${f.lhmm.logLik.toFixed(1)}, tplhmm ${f.tplhmm.logLik.toFixed(1)}`,
@@ -323,6 +345,7 @@ function assembleCarried(
   );
   bundle.provenance.finalLogLik = { episodes: { ...logLik, ctplhmm: null } };
   bundle.features.lagFrames = lagFrames;
+  if (phoneLagFrames > 0) bundle.features.phoneLagFrames = phoneLagFrames;
   return { bundle, logLik, streams, sway };
 }
 
@@ -403,9 +426,10 @@ export function carriedLogLik(
   features: readonly AudioFeatures[],
 ): { lhmm: number; tplhmm: number; frames: number } {
   const norm = bundle.features.normalization;
-  const eps = episodes.map((ep, i) =>
-    carriedEpisode(ep, features[i], norm, bundle.postureWindow, bundle.features.lagFrames ?? 0),
-  );
+  const eps = episodes.map((ep, i) => {
+    const e = carriedEpisode(ep, features[i], norm, bundle.postureWindow, bundle.features.lagFrames ?? 0);
+    return { ...e, group: delayGroup(e.group, bundle.features.phoneLagFrames ?? 0) };
+  });
   const out = { lhmm: 0, tplhmm: 0, frames: eps.reduce((a, e) => a + e.T, 0) };
   for (let c = 0; c < N_STREAMS; c++) {
     const seqs = eps.map((e) => ({ y: e.shake[c], group: e.group, phi: e.phi }));

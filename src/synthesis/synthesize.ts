@@ -129,6 +129,28 @@ function gatherMeans(mu: Float64Array, st: Int32Array, out: Float64Array, a: num
   for (; t < b; t++) out[t] = mu[st[t]];
 }
 
+/**
+ * The segments read `lag` frames late within [0, T) (bundle features.phoneLagFrames): frame t is drawn by
+ * the generator of the phone at t - lag, silence before the first.
+ */
+export function delaySegments(
+  plan: readonly { key: string; a: number; b: number }[],
+  lag: number,
+  T: number,
+): { key: string; a: number; b: number }[] {
+  if (!(lag > 0) || T === 0) return [...plan];
+  const out = [{ key: 'sil', a: 0, b: Math.min(T, lag) }];
+  for (const g of plan) {
+    const a = g.a + lag;
+    const b = Math.min(T, g.b + lag);
+    if (b <= a) continue;
+    const last = out[out.length - 1];
+    if (last.key === g.key && last.b === a) last.b = b;
+    else out.push({ key: g.key, a, b });
+  }
+  return out;
+}
+
 export function synthesizeDetailed(
   bundle: Bundle,
   input: SynthesisInput,
@@ -151,8 +173,9 @@ export function synthesizeDetailed(
     );
   if (input.features && input.features.fps !== fps)
     throw new FormatError('features', 'fps', `${fps} (the bundle's frame rate)`, String(input.features.fps));
-  const plan = planSegments(input.phones, fps);
-  const T = plan.length > 0 ? plan[plan.length - 1].b : 0;
+  const phonePlan = planSegments(input.phones, fps);
+  const T = phonePlan.length > 0 ? phonePlan[phonePlan.length - 1].b : 0;
+  const plan = delaySegments(phonePlan, bundle.features.phoneLagFrames ?? 0, T);
   const states = Array.from({ length: N_STREAMS }, () => new Int32Array(T));
   const means = Array.from({ length: N_STREAMS }, () => new Float64Array(T));
   const root = new Rng(options.seed);

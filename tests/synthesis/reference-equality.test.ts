@@ -187,8 +187,17 @@ function refSynthesize(
   output: Output,
   seed: number,
 ): Pick<SynthesisDetail, 'streams' | 'states' | 'means' | 'posture'> {
-  const plan = planSegments(phones, bundle.fps);
-  const T = plan.length > 0 ? plan[plan.length - 1].b : 0;
+  const phonePlan = planSegments(phones, bundle.fps);
+  const T = phonePlan.length > 0 ? phonePlan[phonePlan.length - 1].b : 0;
+  // A phone lag: frame t takes the key of frame t - lag (silence before), then runs of one key are segments.
+  const lag = bundle.features.phoneLagFrames ?? 0;
+  const frameKey = new Array<string>(T).fill('sil');
+  for (const g of phonePlan) for (let t = g.a; t < g.b; t++) if (t + lag < T) frameKey[t + lag] = g.key;
+  const plan: { key: string; a: number; b: number }[] = [];
+  for (let t = 0; t < T; t++)
+    if (t > 0 && frameKey[t] === plan[plan.length - 1].key) plan[plan.length - 1].b = t + 1;
+    else plan.push({ key: frameKey[t], a: t, b: t + 1 });
+  if (lag === 0) plan.splice(0, plan.length, ...phonePlan);
   const states = Array.from({ length: N_STREAMS }, () => new Int32Array(T));
   const means = Array.from({ length: N_STREAMS }, () => new Float64Array(T));
   const steps = Array.from({ length: N_STREAMS }, () => new Float64Array(T));

@@ -67,6 +67,8 @@ export interface CarriedRunOptions {
   seed: number;
   quick?: boolean;
   skipCoupled?: boolean;
+  /** Read the phone sequence with the audio's response lag (train-carried.ts CarriedOptions.phoneLag). */
+  phoneLag?: boolean;
   /** Worker threads (1 or more; the coupling's E-step runs in this thread besides). */
   workers: number;
   gitCommit?: string | null;
@@ -108,7 +110,13 @@ export async function trainCarriedCorpus(o: CarriedRunOptions): Promise<CarriedR
     const { bundle } = await trainCarriedBundleWith(
       trainEps,
       feats.slice(0, trainEps.length),
-      { seed: o.seed, quick: o.quick, skipCoupled: o.skipCoupled, onProgress: o.onProgress },
+      {
+        seed: o.seed,
+        quick: o.quick,
+        skipCoupled: o.skipCoupled,
+        phoneLag: o.phoneLag,
+        onProgress: o.onProgress,
+      },
       {
         corpus: { ...meta, path: o.corpusDir },
         trainingSubjects: o.trainSubjects,
