@@ -373,6 +373,12 @@ describe('study API: hostile submissions get a 4xx naming the field and change n
       ['age out of range', () => req(app, 'POST', '/api/sessions', { consent: true, age: 400 }), 400, 'age'],
       ['finish before answering', () => req(app, 'POST', '/api/session/finish', {}, s.token), 409, 'trial'],
       [
+        'finish with a body',
+        () => req(app, 'POST', '/api/session/finish', { completionCode: 'FAKE' }, s.token),
+        400,
+        'completionCode',
+      ],
+      [
         'admin export without token',
         () => req(app, 'GET', '/api/admin/export?format=csv'),
         401,

@@ -25,6 +25,7 @@ import {
   type AdminSummary,
   type ClientTrial,
   createSessionBody,
+  finishBody,
   responseBody,
   type StudyInfo,
 } from '../api-schemas.ts';
@@ -511,6 +512,7 @@ export async function buildStudyServer(o: StudyServerOptions): Promise<FastifyIn
 
   app.post('/api/session/finish', async (req) => {
     const p = participantOf(req);
+    parseBody(finishBody, req.body);
     if (p.finishedAt) return { completionCode: p.completionCode, finished: true };
     const answered = new Set(o.store.answeredTrials(p.id));
     const missing = p.assignment.trials.map((t) => t.index).filter((i) => !answered.has(i));
