@@ -28,7 +28,7 @@ import {
   type ModelKind,
   modelKind,
 } from '../models/kinds/index.ts';
-import { EXPRESSIVENESS_RANGE, nearestState } from './synthesize.ts';
+import { checkedGain, nearestState } from './synthesize.ts';
 import { SMOOTH_HALF } from './smooth-curve.ts';
 
 export interface IncrementalOptions {
@@ -96,17 +96,7 @@ export class IncrementalSynthesizer {
     this.bundle = bundle;
     this.fps = bundle.fps ?? FPS;
     this.kind = modelKind(options.model);
-    const gain = options.expressiveness ?? 1;
-    if (!(gain >= EXPRESSIVENESS_RANGE[0] && gain <= EXPRESSIVENESS_RANGE[1]))
-      throw new FormatError(
-        'options',
-        'expressiveness',
-        `a number in [${EXPRESSIVENESS_RANGE.join(', ')}]`,
-        String(gain),
-      );
-    if (!Number.isFinite(options.seed))
-      throw new FormatError('options', 'seed', 'a finite number', String(options.seed));
-    this.gain = gain;
+    this.gain = checkedGain(options);
     this.half = Math.max(0, Math.floor(options.smoothHalf ?? SMOOTH_HALF));
     this.lookahead = 2 * this.half;
     this.win = 4 * this.half + 1;

@@ -91,6 +91,21 @@ function lastDirection(x: Float64Array, end: number): number {
  */
 const CANONICAL_KEYS = new Map(GENERATOR_KEYS.map((k) => [k, k]));
 
+/** The seed must be finite and expressiveness in EXPRESSIVENESS_RANGE; returns the gain (default 1). */
+export function checkedGain(options: { seed: number; expressiveness?: number }): number {
+  if (!Number.isFinite(options.seed))
+    throw new FormatError('options', 'seed', 'a finite number', String(options.seed));
+  const gain = options.expressiveness ?? 1;
+  if (!(gain >= EXPRESSIVENESS_RANGE[0] && gain <= EXPRESSIVENESS_RANGE[1]))
+    throw new FormatError(
+      'options',
+      'expressiveness',
+      `a number in [${EXPRESSIVENESS_RANGE.join(', ')}]`,
+      String(gain),
+    );
+  return gain;
+}
+
 /** Phone list -> contiguous generator segments on the frame grid (gaps become silence). */
 export function planSegments(
   phones: readonly PhoneSegment[],
@@ -161,16 +176,7 @@ export function synthesizeDetailed(
   const kind = modelKind(options.model);
   if (output !== 'means' && output !== 'smooth')
     throw new FormatError('options', 'output', "'means' | 'smooth'", String(output));
-  if (!Number.isFinite(options.seed))
-    throw new FormatError('options', 'seed', 'a finite number', String(options.seed));
-  const gain = options.expressiveness ?? 1;
-  if (!(gain >= EXPRESSIVENESS_RANGE[0] && gain <= EXPRESSIVENESS_RANGE[1]))
-    throw new FormatError(
-      'options',
-      'expressiveness',
-      `a number in [${EXPRESSIVENESS_RANGE.join(', ')}]`,
-      String(gain),
-    );
+  const gain = checkedGain(options);
   if (input.features && input.features.fps !== fps)
     throw new FormatError('features', 'fps', `${fps} (the bundle's frame rate)`, String(input.features.fps));
   const phonePlan = planSegments(input.phones, fps);
