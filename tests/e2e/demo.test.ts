@@ -25,6 +25,7 @@ import {
   thumbDiff,
 } from './harness.ts';
 import { testAvatarGlb } from './test-avatar.ts';
+import type { ShownFrame } from '../../src/app/live.ts';
 
 /**
  * The demo page end to end, on the production build (vite build + vite preview) in Debian's
@@ -72,14 +73,7 @@ type Demo = {
     lagMs: number;
     inputLatency: number | null;
     pipelineSeconds: number;
-    shown: {
-      index: number;
-      phone: string;
-      lagMs: number;
-      contextLagMs: number;
-      torsoPitch: number;
-      jaw: number;
-    }[];
+    shown: ShownFrame[];
   };
 };
 
