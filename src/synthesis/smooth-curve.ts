@@ -14,28 +14,32 @@ export const SMOOTH_HALF = 2;
 /**
  * Centred moving mean over 2 * half + 1 frames, the window shrinking at the ends (so a constant stays
  * exact). Written plainly on purpose: it is cheap and its sums are reproducible term by term.
+ * With `add` (an array, or one number for every frame) it writes mean + add[t] instead: the same bits as
+ * adding afterwards (IEEE addition is commutative), one pass fewer.
  */
-export function centredMean(x: ArrayLike<number>, half: number, out: Float64Array): Float64Array {
+export function centredMean(
+  x: ArrayLike<number>,
+  half: number,
+  out: Float64Array,
+  add?: ArrayLike<number> | number,
+): Float64Array {
   const n = x.length;
-  const edge = (t: number) => {
-    const a = Math.max(0, t - half);
-    const b = Math.min(n - 1, t + half);
-    let sum = 0;
-    for (let j = a; j <= b; j++) sum += x[j];
-    out[t] = sum / (b - a + 1);
-  };
   if (half !== SMOOTH_HALF || n < 2 * half + 1) {
-    for (let t = 0; t < n; t++) edge(t);
-    return out;
+    for (let t = 0; t < n; t++) out[t] = edgeMean(x, half, t);
+    return addTo(out, 0, n, add);
   }
   // The full 5-frame windows written out (the same additions in the same order), the window's values
   // kept in locals as it slides: one load per frame instead of five.
-  edge(0);
-  edge(1);
+  out[0] = edgeMean(x, half, 0);
+  out[1] = edgeMean(x, half, 1);
+  addTo(out, 0, 2, add);
   let x0 = x[0];
   let x1 = x[1];
   let x2 = x[2];
   let x3 = x[3];
+  const arr = typeof add === 'object' ? add : null;
+  const c = typeof add === 'number' ? add : 0;
+  const mode = arr ? 2 : typeof add === 'number' ? 1 : 0;
   for (let t = 2; t < n - 2; t++) {
     const x4 = x[t + 2];
     let sum = 0;
@@ -44,14 +48,30 @@ export function centredMean(x: ArrayLike<number>, half: number, out: Float64Arra
     sum += x2;
     sum += x3;
     sum += x4;
-    out[t] = sum / 5;
+    const m = sum / 5;
+    out[t] = mode === 0 ? m : mode === 1 ? m + c : m + arr![t];
     x0 = x1;
     x1 = x2;
     x2 = x3;
     x3 = x4;
   }
-  edge(n - 2);
-  edge(n - 1);
+  out[n - 2] = edgeMean(x, half, n - 2);
+  out[n - 1] = edgeMean(x, half, n - 1);
+  return addTo(out, n - 2, n, add);
+}
+
+/** The mean of x over [t - half, t + half] clipped to the signal. */
+function edgeMean(x: ArrayLike<number>, half: number, t: number): number {
+  const a = Math.max(0, t - half);
+  const b = Math.min(x.length - 1, t + half);
+  let sum = 0;
+  for (let j = a; j <= b; j++) sum += x[j];
+  return sum / (b - a + 1);
+}
+
+function addTo(out: Float64Array, a: number, b: number, add?: ArrayLike<number> | number): Float64Array {
+  if (typeof add === 'number') for (let t = a; t < b; t++) out[t] += add;
+  else if (add) for (let t = a; t < b; t++) out[t] += add[t];
   return out;
 }
 
@@ -154,10 +174,14 @@ let knotY = new Float64Array(0);
 let work = new Float64Array(0);
 let pass = new Float64Array(0);
 
-/** The smooth curve of a state-mean sequence (runKnots + pchip + triangular low-pass), into `out` when given. */
+/**
+ * The smooth curve of a state-mean sequence (runKnots + pchip + triangular low-pass), into `out` when
+ * given; with `add`, the curve plus add (centredMean).
+ */
 export function smoothStateMeans(
   values: ArrayLike<number>,
   out: Float64Array = new Float64Array(values.length),
+  add?: ArrayLike<number> | number,
 ): Float64Array {
   const n = values.length;
   if (knotX.length < n) {
@@ -170,5 +194,5 @@ export function smoothStateMeans(
   pchipInto(knotX, knotY, K, n, out, work);
   const mid = pass.subarray(0, n);
   centredMean(out, SMOOTH_HALF, mid);
-  return centredMean(mid, SMOOTH_HALF, out);
+  return centredMean(mid, SMOOTH_HALF, out, add);
 }

@@ -166,10 +166,50 @@ export function delaySegments(
   return out;
 }
 
+/**
+ * Work buffers of synthesize() (synchronous, so one set per realm): the state paths, state means and
+ * posture that only synthesizeDetailed returns, reused across calls instead of allocated per call.
+ */
+const scratch = { frames: 0, int: [] as Int32Array[], float: [] as Float64Array[] };
+
+/** `count` Int32 and Float64 work arrays of T frames each (views of the shared scratch). */
+function scratchArrays(
+  T: number,
+  ints: number,
+  floats: number,
+): { int: Int32Array[]; float: Float64Array[] } {
+  if (scratch.frames < T || scratch.int.length < ints || scratch.float.length < floats) {
+    const frames = Math.max(T, scratch.frames);
+    scratch.frames = frames;
+    scratch.int = Array.from({ length: Math.max(ints, scratch.int.length) }, () => new Int32Array(frames));
+    scratch.float = Array.from(
+      { length: Math.max(floats, scratch.float.length) },
+      () => new Float64Array(frames),
+    );
+  }
+  return {
+    int: scratch.int.slice(0, ints).map((a) => a.subarray(0, T)),
+    float: scratch.float.slice(0, floats).map((a) => a.subarray(0, T)),
+  };
+}
+
 export function synthesizeDetailed(
   bundle: Bundle,
   input: SynthesisInput,
   options: SynthesisOptions,
+): SynthesisDetail {
+  return run(bundle, input, options, true);
+}
+
+/**
+ * Synthesis; with `detail` false the states, state means and posture live in the scratch buffers (and
+ * are returned as views of them, valid until the next call): synthesize() returns only the streams.
+ */
+function run(
+  bundle: Bundle,
+  input: SynthesisInput,
+  options: SynthesisOptions,
+  detail: boolean,
 ): SynthesisDetail {
   const fps = bundle.fps ?? FPS;
   const output = options.output ?? 'smooth';
@@ -182,8 +222,22 @@ export function synthesizeDetailed(
   const phonePlan = planSegments(input.phones, fps);
   const T = phonePlan.length > 0 ? phonePlan[phonePlan.length - 1].b : 0;
   const plan = delaySegments(phonePlan, bundle.features.phoneLagFrames ?? 0, T);
-  const states = Array.from({ length: N_STREAMS }, () => new Int32Array(T));
-  const means = Array.from({ length: N_STREAMS }, () => new Float64Array(T));
+  const carried = bundle.chainState === 'carried';
+  const hasSway = carried && !!resolveGenerator(bundle, 'sil').entry.sway;
+  // states, means (+ sway states and means), posture: fresh arrays or the scratch views.
+  const work = detail
+    ? null
+    : scratchArrays(T, hasSway ? 2 * N_STREAMS : N_STREAMS, (hasSway ? 3 : 2) * N_STREAMS);
+  const ints = (k: number) =>
+    work
+      ? work.int.slice(k * N_STREAMS, (k + 1) * N_STREAMS)
+      : Array.from({ length: N_STREAMS }, () => new Int32Array(T));
+  const floats = (k: number) =>
+    work
+      ? work.float.slice(k * N_STREAMS, (k + 1) * N_STREAMS)
+      : Array.from({ length: N_STREAMS }, () => new Float64Array(T));
+  const states = ints(0);
+  const means = floats(0);
   const root = new Rng(options.seed);
   // phi for the whole input at once (row-major, CONTEXT_DIM per frame), read lagFrames earlier (the
   // neutral context before the recording; delayContext): the same values frame by frame as per segment
@@ -195,15 +249,11 @@ export function synthesizeDetailed(
       : null;
   const stride = CONTEXT_DIM;
   const init = new Int32Array(N_STREAMS);
-  const carried = bundle.chainState === 'carried';
   const rest = resolveGenerator(bundle, 'sil').entry.posture ?? new Array<number>(N_STREAMS).fill(0);
   // Carried bundles with sway chains draw the slow posture band too, state carried like the shake.
-  const sway =
-    carried && resolveGenerator(bundle, 'sil').entry.sway
-      ? { states: states.map(() => new Int32Array(T)), means: means.map(() => new Float64Array(T)) }
-      : null;
+  const sway = hasSway ? { states: ints(1), means: floats(2) } : null;
   // Without sway chains the posture is each generator's mean posture, as steps (smoothed below).
-  const postureSteps = sway ? [] : Array.from({ length: N_STREAMS }, () => new Float64Array(T));
+  const postureSteps = sway ? [] : floats(1);
   const swayKind = kind.sway;
   const swayRngs: Rng[] = [];
   const segments: SynthesisDetail['segments'] = [];
@@ -253,18 +303,19 @@ export function synthesizeDetailed(
   // Posture: each generator's mean posture, as steps at phone boundaries smoothed by the same moving
   // average that separated posture from shake in training (posture.ts), so it never jumps.
   const posture = sway
-    ? sway.means.map((m, c) => {
-        const out = smoothStateMeans(m);
-        for (let t = 0; t < T; t++) out[t] += rest[c];
-        return out;
-      })
+    ? sway.means.map((m, c) => smoothStateMeans(m, work ? work.float[N_STREAMS + c] : undefined, rest[c]))
     : postureSteps.map((p) => postureLowPass(p, bundle.postureWindow));
   const streams = means.map((m, c) => {
-    const out = output === 'means' ? new Float64Array(T) : smoothStateMeans(m);
     const pc = posture[c];
-    if (output === 'means') for (let t = 0; t < T; t++) out[t] = pc[t] + m[t];
-    else for (let t = 0; t < T; t++) out[t] = pc[t] + out[t];
-    if (gain !== 1) for (let t = 0; t < T; t++) out[t] = rest[c] + gain * (out[t] - rest[c]);
+    let out: Float64Array;
+    if (output === 'means') {
+      out = new Float64Array(T);
+      for (let t = 0; t < T; t++) out[t] = pc[t] + m[t];
+    } else out = smoothStateMeans(m, new Float64Array(T), pc);
+    if (gain !== 1) {
+      const r = rest[c];
+      for (let t = 0; t < T; t++) out[t] = r + gain * (out[t] - r);
+    }
     return out;
   });
   return { fps, streams, states, means, posture, segments };
@@ -272,6 +323,6 @@ export function synthesizeDetailed(
 
 /** The 6 angle curves (degrees) at the bundle's fps for a phone sequence (+ optional audio features). */
 export function synthesize(bundle: Bundle, input: SynthesisInput, options: SynthesisOptions): Motion {
-  const d = synthesizeDetailed(bundle, input, options);
+  const d = run(bundle, input, options, false);
   return { fps: d.fps, streams: d.streams };
 }

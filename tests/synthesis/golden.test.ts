@@ -12,7 +12,7 @@ import { existsSync, readFileSync, writeFileSync } from 'node:fs';
 import { afterAll, describe, expect, it } from 'vitest';
 import { synthesizeFace } from '../../src/face/synthesize-face.ts';
 import { type Bundle, MODEL_TYPES, parseBundle } from '../../src/models/bundle.ts';
-import { synthesizeDetailed } from '../../src/synthesis/synthesize.ts';
+import { synthesize, synthesizeDetailed } from '../../src/synthesis/synthesize.ts';
 import { randomInput } from './inputs.ts';
 
 const FIXTURE = 'tests/fixtures/golden/bundle.json';
@@ -74,6 +74,11 @@ describe.each([
             `${variant}/${model}/${output}/${c.name}`,
             sha256([...d.streams, ...d.states, ...d.means, ...d.posture], JSON.stringify(d.segments)),
           );
+          // synthesize() keeps its work arrays between calls: the same streams, which no later call overwrites.
+          const options = { model, output, seed: c.seed, expressiveness: c.expressiveness };
+          const first = synthesize(bundle, c.input, options).streams;
+          synthesize(bundle, cases[0].input, { ...options, seed: c.seed + 1 });
+          expect(sha256(first)).toBe(sha256(d.streams));
         }
       });
 });
