@@ -67,6 +67,15 @@ export class Rng {
     for (let i = 0; i < 12; i++) this.nextUint32();
   }
 
+  /**
+   * sfc32's four state words, live: a sampler that steps the generator outside JS (the WebAssembly
+   * kernels, models/wasm/) reads them before and writes them back after, and the stream goes on as if
+   * it had been stepped here.
+   */
+  get words(): Int32Array {
+    return this.s;
+  }
+
   /** Uniform 32-bit unsigned integer. */
   nextUint32(): number {
     const s = this.s;

@@ -8,6 +8,7 @@ import { categoricalIndex, type Rng } from '../core/prng.ts';
 import { compileTopology } from './forward-backward.ts';
 import type { LhmmParams, TplhmmParams } from './model-types.ts';
 import { softmaxDraw, softmaxDraw2, softmaxDraw3 } from './softmax-draw.ts';
+import { chainsKernel } from './wasm/sampler-kernels.ts';
 
 export interface SamplerChain {
   N: number;
@@ -269,8 +270,9 @@ export function sampleChainsInto(
     I[c] = j;
     out[c][a] = j;
   }
-  if (useW) group6(g, phi!, stride, T, rngs, out, a);
-  else groupConst(g, T, rngs, out, a);
+  if (useW) {
+    if (!chainsKernel(g, phi!, stride, T, rngs, out, a)) group6(g, phi!, stride, T, rngs, out, a);
+  } else groupConst(g, T, rngs, out, a);
 }
 
 /** TPLHMM chains with 6 features and loop rows: sampleChainInto's loop-row arithmetic. */

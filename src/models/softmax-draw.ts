@@ -21,12 +21,14 @@ const EXP_FLOOR = -40;
 const POW2 = Float64Array.from({ length: 1075 }, (_, n) => 2 ** -n);
 const POW64 = Float64Array.from({ length: 64 }, (_, j) => 2 ** (j / 64));
 /** 2^(-n/64) for n = 0 .. 64 * 40 / ln 2 (+1), as the product 2^-a * 2^(b/64): one load per exp. */
-const EXP2 = Float64Array.from(
+export const EXP2_TABLE = Float64Array.from(
   { length: Math.ceil(-EXP_FLOOR * K_PER_X) + 2 },
   (_, n) => POW2[-(-n >> 6)] * POW64[-n & 63],
 );
 /** Decision margin relative to the row sum (the approximation is good to ~2e-12). */
 const MARGIN = 1e-9;
+/** The draw's constants for the WebAssembly kernels (wasm/sampler-kernels.ts), in their order. */
+export const SOFTMAX_DRAW_CONSTANTS = Float64Array.of(K_PER_X, X_PER_K, EXP_FLOOR, MARGIN, 1 / 6, 1 / 24);
 
 /** exp(x) for x <= 0 to a relative error below 2e-12 (0 below EXP_FLOOR). */
 function approxExp(x: number): number {
@@ -35,7 +37,7 @@ function approxExp(x: number): number {
   const r = x - k * X_PER_K;
   // e^r for r in [0, ln2/64): Taylor to r^4, truncation < 1.3e-12.
   const er = 1 + r * (1 + r * (0.5 + r * (1 / 6 + r * (1 / 24))));
-  return EXP2[-k] * er;
+  return EXP2_TABLE[-k] * er;
 }
 
 const exact = new Float64Array(3);

@@ -14,32 +14,27 @@ export const SMOOTH_HALF = 2;
 /**
  * Centred moving mean over 2 * half + 1 frames, the window shrinking at the ends (so a constant stays
  * exact). Written plainly on purpose: it is cheap and its sums are reproducible term by term.
- * With `add` (an array, or one number for every frame) it writes mean + add[t] instead: the same bits as
- * adding afterwards (IEEE addition is commutative), one pass fewer.
+ * With `add` it writes mean + add[t] instead: the same bits as adding afterwards (IEEE addition is
+ * commutative), one pass fewer.
  */
 export function centredMean(
   x: ArrayLike<number>,
   half: number,
   out: Float64Array,
-  add?: ArrayLike<number> | number,
+  add: Float64Array | null = null,
 ): Float64Array {
   const n = x.length;
   if (half !== SMOOTH_HALF || n < 2 * half + 1) {
-    for (let t = 0; t < n; t++) out[t] = edgeMean(x, half, t);
-    return addTo(out, 0, n, add);
+    for (let t = 0; t < n; t++) out[t] = add ? edgeMean(x, half, t) + add[t] : edgeMean(x, half, t);
+    return out;
   }
+  for (const t of [0, 1, n - 2, n - 1]) out[t] = add ? edgeMean(x, half, t) + add[t] : edgeMean(x, half, t);
   // The full 5-frame windows written out (the same additions in the same order), the window's values
   // kept in locals as it slides: one load per frame instead of five.
-  out[0] = edgeMean(x, half, 0);
-  out[1] = edgeMean(x, half, 1);
-  addTo(out, 0, 2, add);
   let x0 = x[0];
   let x1 = x[1];
   let x2 = x[2];
   let x3 = x[3];
-  const arr = typeof add === 'object' ? add : null;
-  const c = typeof add === 'number' ? add : 0;
-  const mode = arr ? 2 : typeof add === 'number' ? 1 : 0;
   for (let t = 2; t < n - 2; t++) {
     const x4 = x[t + 2];
     let sum = 0;
@@ -48,16 +43,13 @@ export function centredMean(
     sum += x2;
     sum += x3;
     sum += x4;
-    const m = sum / 5;
-    out[t] = mode === 0 ? m : mode === 1 ? m + c : m + arr![t];
+    out[t] = add ? sum / 5 + add[t] : sum / 5;
     x0 = x1;
     x1 = x2;
     x2 = x3;
     x3 = x4;
   }
-  out[n - 2] = edgeMean(x, half, n - 2);
-  out[n - 1] = edgeMean(x, half, n - 1);
-  return addTo(out, n - 2, n, add);
+  return out;
 }
 
 /** The mean of x over [t - half, t + half] clipped to the signal. */
@@ -67,12 +59,6 @@ function edgeMean(x: ArrayLike<number>, half: number, t: number): number {
   let sum = 0;
   for (let j = a; j <= b; j++) sum += x[j];
   return sum / (b - a + 1);
-}
-
-function addTo(out: Float64Array, a: number, b: number, add?: ArrayLike<number> | number): Float64Array {
-  if (typeof add === 'number') for (let t = a; t < b; t++) out[t] += add;
-  else if (add) for (let t = a; t < b; t++) out[t] += add[t];
-  return out;
 }
 
 /** Knots (frame position, value) at the centre of each run of identical values. */
@@ -181,7 +167,7 @@ let pass = new Float64Array(0);
 export function smoothStateMeans(
   values: ArrayLike<number>,
   out: Float64Array = new Float64Array(values.length),
-  add?: ArrayLike<number> | number,
+  add: Float64Array | null = null,
 ): Float64Array {
   const n = values.length;
   if (knotX.length < n) {

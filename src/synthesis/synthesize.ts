@@ -303,7 +303,11 @@ function run(
   // Posture: each generator's mean posture, as steps at phone boundaries smoothed by the same moving
   // average that separated posture from shake in training (posture.ts), so it never jumps.
   const posture = sway
-    ? sway.means.map((m, c) => smoothStateMeans(m, work ? work.float[N_STREAMS + c] : undefined, rest[c]))
+    ? sway.means.map((m, c) => {
+        // The rest pose as the array the smoothing's last pass adds (a fill is cheaper than a branch per frame).
+        const out = work ? work.float[N_STREAMS + c] : new Float64Array(T);
+        return smoothStateMeans(m, out, new Float64Array(T).fill(rest[c]));
+      })
     : postureSteps.map((p) => postureLowPass(p, bundle.postureWindow));
   const streams = means.map((m, c) => {
     const pc = posture[c];

@@ -12,6 +12,7 @@
  */
 import type { Rng } from '../../core/prng.ts';
 import { softmaxDraw, softmaxDraw3 } from '../softmax-draw.ts';
+import { coupledKernel } from '../wasm/sampler-kernels.ts';
 import type { CoupledStructure } from './structure.ts';
 
 /**
@@ -183,8 +184,10 @@ export function ancestralPathInto(
     st[c] = j;
     out[c][outOffset] = j;
   }
-  if (s.loop6 && (phi === null || stride >= 6)) loop6Path(s, phi, phiFrame, stride, T, rng, out, outOffset);
-  else generalPath(s, phi, phiFrame, stride, T, rng, out, outOffset);
+  if (s.loop6 && (phi === null || stride >= 6)) {
+    if (!coupledKernel(s, st, phi, phiFrame, stride, T, rng, out, outOffset))
+      loop6Path(s, phi, phiFrame, stride, T, rng, out, outOffset);
+  } else generalPath(s, phi, phiFrame, stride, T, rng, out, outOffset);
 }
 
 /**

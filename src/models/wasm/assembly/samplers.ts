@@ -1,0 +1,288 @@
+/**
+ * AssemblyScript source of the samplers' WebAssembly kernels (built by `npm run build:wasm` into
+ * ../samplers-wasm.ts). Each kernel is a line-for-line port of a JS loop: coupled/ancestral.ts loop6Path
+ * and chain-sampler.ts group6, with sfc32 (core/prng.ts Rng.next) and softmax-draw.ts softmaxDraw3
+ * inlined. The same IEEE operations in the same order (WebAssembly never fuses or reorders floating
+ * point), so a seed gives the JS loop's path bit for bit; WebAssembly reads its linear memory without
+ * the typed arrays' bounds and type checks, which is where the time goes in JS.
+ * All addresses are byte offsets into the module's memory; the host (../sampler-kernels.ts) lays out the
+ * tables and copies states in and out.
+ */
+
+/** Math.exp of the host: the exact-weight fallback must use the same exp as the JS path. */
+@external('env', 'exp')
+declare function hostExp(x: f64): f64;
+
+/** The draw's constants [K_PER_X, X_PER_K, EXP_FLOOR, MARGIN, 1/6, 1/24], then the EXP2 table. */
+let constAt: usize = 0;
+let exp2At: usize = 0;
+
+export function setTables(constants: usize, exp2: usize): void {
+  constAt = constants;
+  exp2At = exp2;
+}
+
+/** sfc32's step on the four words at `rp` (Rng.nextUint32). */
+@inline
+function nextU32(rp: usize): u32 {
+  const a = load<i32>(rp);
+  const b = load<i32>(rp, 4);
+  const c = load<i32>(rp, 8);
+  const d = load<i32>(rp, 12);
+  const t = a + b + d;
+  store<i32>(rp, d + 1, 12);
+  store<i32>(rp, b ^ <i32>(<u32>b >> 9));
+  store<i32>(rp, c + (c << 3), 4);
+  store<i32>(rp, ((c << 21) | <i32>(<u32>c >> 11)) + t, 8);
+  return <u32>t;
+}
+
+/** Rng.next: 53 bits from two steps. */
+@inline
+function nextUniform(rp: usize): f64 {
+  const hi = nextU32(rp) >> 5;
+  const lo = nextU32(rp) >> 6;
+  return (<f64>hi * 67108864.0 + <f64>lo) / 9007199254740992.0;
+}
+
+/** softmax-draw.ts approxExp. */
+@inline
+function approxExp(x: f64): f64 {
+  if (x < load<f64>(constAt, 16)) return 0;
+  const k = <i32>Math.floor(x * load<f64>(constAt));
+  const r = x - <f64>k * load<f64>(constAt, 8);
+  const er = 1 + r * (1 + r * (0.5 + r * (load<f64>(constAt, 32) + r * load<f64>(constAt, 40))));
+  return load<f64>(exp2At + (<usize>-k << 3)) * er;
+}
+
+/** softmaxDraw3's exact branch: categoricalIndex over the Math.exp weights. */
+function exactDraw3(x0: f64, x1: f64, x2: f64, u: f64): i32 {
+  const e0 = x0 == 0 ? 1.0 : hostExp(x0);
+  const e1 = x1 == 0 ? 1.0 : hostExp(x1);
+  const e2 = x2 == 0 ? 1.0 : hostExp(x2);
+  let total = 0.0;
+  total += e0;
+  total += e1;
+  total += e2;
+  let r = u * total;
+  r -= e0;
+  if (r < 0) return 0;
+  r -= e1;
+  if (r < 0) return 1;
+  r -= e2;
+  if (r < 0) return 2;
+  if (e2 > 0) return 2;
+  if (e1 > 0) return 1;
+  if (e0 > 0) return 0;
+  return 2;
+}
+
+/** softmax-draw.ts softmaxDraw3. */
+@inline
+function draw3(v0: f64, v1: f64, v2: f64, u: f64): i32 {
+  let mx = v0;
+  if (v1 > mx) mx = v1;
+  if (v2 > mx) mx = v2;
+  const x0 = v0 - mx;
+  const x1 = v1 - mx;
+  const x2 = v2 - mx;
+  const a0 = x0 == 0 ? 1.0 : approxExp(x0);
+  const a1 = x1 == 0 ? 1.0 : approxExp(x1);
+  const a2 = x2 == 0 ? 1.0 : approxExp(x2);
+  const z = a0 + a1 + a2;
+  const tol = load<f64>(constAt, 24) * z;
+  const d0 = u * z - a0;
+  if (d0 < -tol) return 0;
+  if (d0 > tol) {
+    const d1 = d0 - a1;
+    if (d1 < -tol) return 1;
+    if (d1 > tol && d1 - a2 < -tol) return 2;
+  }
+  return exactDraw3(x0, x1, x2, u);
+}
+
+@inline
+function i32At(base: usize, index: i32): i32 {
+  return load<i32>(base + (<usize>index << 2));
+}
+
+@inline
+function f64At(base: usize, index: i32): f64 {
+  return load<f64>(base + (<usize>index << 3));
+}
+
+/**
+ * coupled/ancestral.ts loop6Path: frames 1 .. T-1 of the coupled path. I and F are the sampler's packed
+ * tables (S_0 in I[0..6)); phi rows at phi (`stride` doubles each, frame t of the path at row t; hasPhi 0:
+ * bias only); rp the Rng's words; out receives chain c's frame t at out + 4 (c T + t).
+ */
+export function coupled6(
+  I: usize,
+  F: usize,
+  tgtAt: i32,
+  phi: usize,
+  hasPhi: i32,
+  stride: i32,
+  T: i32,
+  rp: usize,
+  out: usize,
+): void {
+  let prevAt: i32 = 0;
+  let curAt: i32 = 6;
+  // The one Rng's words in locals for the whole path (sfc32 steps written out below), stored back at the end.
+  let ra = load<i32>(rp);
+  let rb = load<i32>(rp, 4);
+  let rc = load<i32>(rp, 8);
+  let rd = load<i32>(rp, 12);
+  for (let t: i32 = 1; t < T; t++) {
+    const po: usize = phi + (<usize>(t * stride) << 3);
+    let f1 = 0.0;
+    let f2 = 0.0;
+    let f3 = 0.0;
+    let f4 = 0.0;
+    let f5 = 0.0;
+    if (hasPhi) {
+      f1 = load<f64>(po, 8);
+      f2 = load<f64>(po, 16);
+      f3 = load<f64>(po, 24);
+      f4 = load<f64>(po, 32);
+      f5 = load<f64>(po, 40);
+    }
+    for (let c: i32 = 0; c < 6; c++) {
+      const m: usize = I + (<usize>(12 + 12 * c) << 2);
+      const Nc = load<i32>(m);
+      const b0 = load<i32>(m, 28) + i32At(I, prevAt + load<i32>(m, 8)) * Nc;
+      const b1 = load<i32>(m, 32) + i32At(I, prevAt + load<i32>(m, 12)) * Nc;
+      const b2 = load<i32>(m, 36) + i32At(I, prevAt + load<i32>(m, 16)) * Nc;
+      const b3 = load<i32>(m, 40) + i32At(I, prevAt + load<i32>(m, 20)) * Nc;
+      const b4 = load<i32>(m, 44) + i32At(I, prevAt + load<i32>(m, 24)) * Nc;
+      const r = load<i32>(m, 4) + i32At(I, prevAt + c);
+      const e0 = i32At(I, r);
+      const wo: usize = F + (<usize>(e0 * 6) << 3);
+      const j0 = i32At(I, tgtAt + e0);
+      const j1 = i32At(I, tgtAt + e0 + 1);
+      let v0 = load<f64>(wo);
+      let v1 = load<f64>(wo, 48);
+      if (hasPhi) {
+        v0 += load<f64>(wo, 8) * f1;
+        v0 += load<f64>(wo, 16) * f2;
+        v0 += load<f64>(wo, 24) * f3;
+        v0 += load<f64>(wo, 32) * f4;
+        v0 += load<f64>(wo, 40) * f5;
+        v1 += load<f64>(wo, 56) * f1;
+        v1 += load<f64>(wo, 64) * f2;
+        v1 += load<f64>(wo, 72) * f3;
+        v1 += load<f64>(wo, 80) * f4;
+        v1 += load<f64>(wo, 88) * f5;
+      }
+      v0 += f64At(F, b0 + j0);
+      v0 += f64At(F, b1 + j0);
+      v0 += f64At(F, b2 + j0);
+      v0 += f64At(F, b3 + j0);
+      v0 += f64At(F, b4 + j0);
+      v1 += f64At(F, b0 + j1);
+      v1 += f64At(F, b1 + j1);
+      v1 += f64At(F, b2 + j1);
+      v1 += f64At(F, b3 + j1);
+      v1 += f64At(F, b4 + j1);
+      let j2: i32 = -1;
+      let v2: f64 = -Infinity;
+      if (i32At(I, r + 1) - e0 == 3) {
+        j2 = i32At(I, tgtAt + e0 + 2);
+        v2 = load<f64>(wo, 96);
+        if (hasPhi) {
+          v2 += load<f64>(wo, 104) * f1;
+          v2 += load<f64>(wo, 112) * f2;
+          v2 += load<f64>(wo, 120) * f3;
+          v2 += load<f64>(wo, 128) * f4;
+          v2 += load<f64>(wo, 136) * f5;
+        }
+        v2 += f64At(F, b0 + j2);
+        v2 += f64At(F, b1 + j2);
+        v2 += f64At(F, b2 + j2);
+        v2 += f64At(F, b3 + j2);
+        v2 += f64At(F, b4 + j2);
+      }
+      // Rng.next: two sfc32 steps (nextU32), the words in locals.
+      let st = ra + rb + rd;
+      rd += 1;
+      ra = rb ^ <i32>(<u32>rb >> 9);
+      rb = rc + (rc << 3);
+      rc = ((rc << 21) | <i32>(<u32>rc >> 11)) + st;
+      const hi = <u32>st >> 5;
+      st = ra + rb + rd;
+      rd += 1;
+      ra = rb ^ <i32>(<u32>rb >> 9);
+      rb = rc + (rc << 3);
+      rc = ((rc << 21) | <i32>(<u32>rc >> 11)) + st;
+      const lo = <u32>st >> 6;
+      const u = (<f64>hi * 67108864.0 + <f64>lo) / 9007199254740992.0;
+      const k = draw3(v0, v1, v2, u);
+      const j = k == 0 ? j0 : k == 1 ? j1 : j2;
+      store<i32>(I + (<usize>(curAt + c) << 2), j);
+      store<i32>(out + (<usize>(c * T + t) << 2), j);
+    }
+    const swap = prevAt;
+    prevAt = curAt;
+    curAt = swap;
+  }
+  store<i32>(rp, ra);
+  store<i32>(rp, rb, 4);
+  store<i32>(rp, rc, 8);
+  store<i32>(rp, rd, 12);
+}
+
+/**
+ * chain-sampler.ts group6: C independent TPLHMM chains with 6 features, frames 1 .. T-1. I is the
+ * group's packed table (states in I[0..C)), W the weights, phi rows as in coupled6 (always present);
+ * rp holds C Rngs' words (16 bytes each); out as in coupled6.
+ */
+export function chains6(
+  C: i32,
+  I: usize,
+  W: usize,
+  tgtAt: i32,
+  phi: usize,
+  stride: i32,
+  T: i32,
+  rp: usize,
+  out: usize,
+): void {
+  for (let t: i32 = 1; t < T; t++) {
+    const po: usize = phi + (<usize>(t * stride) << 3);
+    const f1 = load<f64>(po, 8);
+    const f2 = load<f64>(po, 16);
+    const f3 = load<f64>(po, 24);
+    const f4 = load<f64>(po, 32);
+    const f5 = load<f64>(po, 40);
+    for (let c: i32 = 0; c < C; c++) {
+      const r = i32At(I, C + c) + i32At(I, c);
+      const e0 = i32At(I, r);
+      const wo: usize = W + (<usize>(e0 * 6) << 3);
+      let v0 = load<f64>(wo);
+      v0 += load<f64>(wo, 8) * f1;
+      v0 += load<f64>(wo, 16) * f2;
+      v0 += load<f64>(wo, 24) * f3;
+      v0 += load<f64>(wo, 32) * f4;
+      v0 += load<f64>(wo, 40) * f5;
+      let v1 = load<f64>(wo, 48);
+      v1 += load<f64>(wo, 56) * f1;
+      v1 += load<f64>(wo, 64) * f2;
+      v1 += load<f64>(wo, 72) * f3;
+      v1 += load<f64>(wo, 80) * f4;
+      v1 += load<f64>(wo, 88) * f5;
+      let v2: f64 = -Infinity;
+      if (i32At(I, r + 1) - e0 == 3) {
+        v2 = load<f64>(wo, 96);
+        v2 += load<f64>(wo, 104) * f1;
+        v2 += load<f64>(wo, 112) * f2;
+        v2 += load<f64>(wo, 120) * f3;
+        v2 += load<f64>(wo, 128) * f4;
+        v2 += load<f64>(wo, 136) * f5;
+      }
+      const j = i32At(I, tgtAt + e0 + draw3(v0, v1, v2, nextUniform(rp + (<usize>c << 4))));
+      store<i32>(I + (<usize>c << 2), j);
+      store<i32>(out + (<usize>(c * T + t) << 2), j);
+    }
+  }
+}

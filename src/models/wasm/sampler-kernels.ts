@@ -1,0 +1,244 @@
+/**
+ * The samplers' WebAssembly kernels (assembly/samplers.ts, built into samplers-wasm.ts): the coupled
+ * sampler's and the independent chains' loops for the shipped shape (6 streams, 6 features, loop rows),
+ * bit-identical to their JS loops and about 1.7x faster. WebAssembly is in Node, workers and pages alike;
+ * where it cannot be instantiated (a page whose CSP forbids it) the JS loops run, with the same paths.
+ * The module is under 4 kB, so it compiles synchronously even on a browser's main thread.
+ * Memory: each sampler's tables are copied in once (cached per table object), the phi rows, the Rng
+ * words and the states of one call are copied in and out per call.
+ */
+import type { Rng } from '../../core/prng.ts';
+import { EXP2_TABLE, SOFTMAX_DRAW_CONSTANTS } from '../softmax-draw.ts';
+import { SAMPLERS_WASM_BASE64 } from './samplers-wasm.ts';
+
+interface Exports {
+  memory: WebAssembly.Memory;
+  setTables(constants: number, exp2: number): void;
+  coupled6(
+    I: number,
+    F: number,
+    tgtAt: number,
+    phi: number,
+    hasPhi: number,
+    stride: number,
+    T: number,
+    rp: number,
+    out: number,
+  ): void;
+  chains6(
+    C: number,
+    I: number,
+    W: number,
+    tgtAt: number,
+    phi: number,
+    stride: number,
+    T: number,
+    rp: number,
+    out: number,
+  ): void;
+}
+
+/** Below this many frames a call's copies cost more than the kernel saves: the JS loop draws them. */
+export const MIN_KERNEL_FRAMES = 4;
+
+/** Tables placed once stay until the memory passes this size; then everything is placed again. */
+const TABLE_BUDGET = 32 << 20;
+
+let kernel: Exports | null | undefined;
+/** The memory's buffer: its getter is a slow call, and the buffer only changes when the memory grows. */
+let memoryBuffer: ArrayBuffer = new ArrayBuffer(0);
+/** Views of the whole memory (rebuilt when it grows): element-wise copies, no view per call. */
+let mem32 = new Int32Array(0);
+let mem64 = new Float64Array(0);
+
+function setBuffer(b: ArrayBuffer): void {
+  memoryBuffer = b;
+  mem32 = new Int32Array(b);
+  mem64 = new Float64Array(b);
+}
+let enabled = true;
+/** First free byte; tables are bump-allocated, a call's work area sits above them. */
+let tablesEnd = 0;
+let tablesStart = 0;
+let generation = 0;
+const placed = new WeakMap<object, { at: number; generation: number }>();
+
+function decode(base64: string): Uint8Array<ArrayBuffer> {
+  const bin = atob(base64);
+  const out = new Uint8Array(bin.length);
+  for (let i = 0; i < bin.length; i++) out[i] = bin.charCodeAt(i);
+  return out;
+}
+
+function load(): Exports | null {
+  if (kernel !== undefined) return kernel;
+  try {
+    const module = new WebAssembly.Module(decode(SAMPLERS_WASM_BASE64));
+    const instance = new WebAssembly.Instance(module, {
+      env: {
+        exp: Math.exp,
+        abort: () => {
+          throw new Error('sampler kernel aborted');
+        },
+      },
+    });
+    kernel = instance.exports as unknown as Exports;
+    // The draw's constants and the EXP2 table, from softmax-draw.ts itself (the same doubles).
+    setBuffer(kernel.memory.buffer);
+    const base = memoryBuffer.byteLength;
+    const bytes = 8 * (SOFTMAX_DRAW_CONSTANTS.length + EXP2_TABLE.length);
+    ensure(kernel, base + bytes);
+    const f = new Float64Array(memoryBuffer, base, bytes / 8);
+    f.set(SOFTMAX_DRAW_CONSTANTS, 0);
+    f.set(EXP2_TABLE, SOFTMAX_DRAW_CONSTANTS.length);
+    kernel.setTables(base, base + 8 * SOFTMAX_DRAW_CONSTANTS.length);
+    tablesStart = tablesEnd = base + bytes;
+  } catch {
+    kernel = null;
+  }
+  return kernel;
+}
+
+function ensure(k: Exports, bytes: number): void {
+  const have = memoryBuffer.byteLength;
+  if (bytes <= have) return;
+  k.memory.grow(Math.ceil((bytes - have) / 65536));
+  setBuffer(k.memory.buffer);
+}
+
+/** The kernels, or null where WebAssembly is unavailable or they are switched off. */
+export function samplerKernels(): Exports | null {
+  return enabled ? load() : null;
+}
+
+/** Switch the kernels off (true: on again), so tests can compare them with the JS loops. */
+export function useSamplerKernels(on: boolean): void {
+  enabled = on;
+}
+
+/** Where a table set lives in the kernel's memory: copied in on first use (per `key` object). */
+function tableAddress(k: Exports, key: object, ints: Int32Array, floats: Float64Array): number {
+  const p = placed.get(key);
+  if (p && p.generation === generation) return p.at;
+  const bytes = 8 * floats.length + 4 * ints.length + 16;
+  if (tablesEnd + bytes - tablesStart > TABLE_BUDGET) {
+    generation++;
+    tablesEnd = tablesStart;
+  }
+  const at = (tablesEnd + 7) & ~7;
+  ensure(k, at + bytes);
+  mem64.set(floats, at >> 3);
+  mem32.set(ints, (at >> 2) + 2 * floats.length);
+  tablesEnd = at + bytes;
+  placed.set(key, { at, generation });
+  return at;
+}
+
+/**
+ * The work area of one call above the tables: phi rows [from, from + T) of the caller's phi (stride
+ * doubles each, or none), the Rng words of `rngs`, and C x T output states. Returns their addresses.
+ */
+function workArea(
+  k: Exports,
+  phi: Float64Array | null,
+  from: number,
+  stride: number,
+  T: number,
+  rngs: readonly Rng[],
+  C: number,
+): { phi: number; rp: number; out: number } {
+  const phiAt = (tablesEnd + 7) & ~7;
+  const phiBytes = phi ? 8 * T * stride : 0;
+  const rp = phiAt + phiBytes;
+  const out = rp + 16 * rngs.length;
+  ensure(k, out + 4 * C * T);
+  if (phi) {
+    const n = T * stride;
+    const src = from * stride;
+    const dst = phiAt >> 3;
+    for (let i = 0; i < n; i++) mem64[dst + i] = phi[src + i];
+  }
+  for (let c = 0; c < rngs.length; c++) {
+    const w = rngs[c].words;
+    const at = (rp >> 2) + 4 * c;
+    mem32[at] = w[0];
+    mem32[at + 1] = w[1];
+    mem32[at + 2] = w[2];
+    mem32[at + 3] = w[3];
+  }
+  return { phi: phiAt, rp, out };
+}
+
+/** The Rng words and states back from the work area; out[c][a + 1 .. a + T) get frames 1 .. T-1. */
+function readBack(
+  at: { rp: number; out: number },
+  rngs: readonly Rng[],
+  C: number,
+  T: number,
+  out: readonly Int32Array[],
+  a: number,
+): void {
+  for (let c = 0; c < rngs.length; c++) {
+    const w = rngs[c].words;
+    const r = (at.rp >> 2) + 4 * c;
+    w[0] = mem32[r];
+    w[1] = mem32[r + 1];
+    w[2] = mem32[r + 2];
+    w[3] = mem32[r + 3];
+  }
+  for (let c = 0; c < C; c++) {
+    const o = out[c];
+    const src = (at.out >> 2) + c * T - a;
+    for (let t = a + 1; t < a + T; t++) o[t] = mem32[src + t];
+  }
+}
+
+/**
+ * ancestral.ts loop6Path in the kernel: frames 1 .. T-1 from S_0 = states[0..6) into out[c][a + t], phi
+ * rows phiFrame + t (or none). False (nothing drawn) when the kernels are unavailable.
+ */
+export function coupledKernel(
+  tables: { I: Int32Array; F: Float64Array; tgtAt: number },
+  states: Int32Array,
+  phi: Float64Array | null,
+  phiFrame: number,
+  stride: number,
+  T: number,
+  rng: Rng,
+  out: readonly Int32Array[],
+  a: number,
+): boolean {
+  const k = samplerKernels();
+  if (!k || T < MIN_KERNEL_FRAMES || (phi && phi.length < (phiFrame + T) * stride)) return false;
+  const F = tableAddress(k, tables.I, tables.I, tables.F);
+  const I = F + 8 * tables.F.length;
+  for (let c = 0; c < 6; c++) mem32[(I >> 2) + c] = states[c];
+  const at = workArea(k, phi, phiFrame, stride, T, [rng], 6);
+  k.coupled6(I, F, tables.tgtAt, at.phi, phi ? 1 : 0, stride, T, at.rp, at.out);
+  readBack(at, [rng], 6, T, out, a);
+  return true;
+}
+
+/**
+ * chain-sampler.ts group6 in the kernel: C chains, frames 1 .. T-1 from the states in I[0..C), phi
+ * rows a + t, chain c's draws from rngs[c]. False when the kernels are unavailable.
+ */
+export function chainsKernel(
+  group: { C: number; I: Int32Array; W: Float64Array; tgtAt: number },
+  phi: Float64Array,
+  stride: number,
+  T: number,
+  rngs: readonly Rng[],
+  out: readonly Int32Array[],
+  a: number,
+): boolean {
+  const k = samplerKernels();
+  if (!k || T < MIN_KERNEL_FRAMES || phi.length < (a + T) * stride) return false;
+  const W = tableAddress(k, group.I, group.I, group.W);
+  const I = W + 8 * group.W.length;
+  for (let c = 0; c < group.C; c++) mem32[(I >> 2) + c] = group.I[c];
+  const at = workArea(k, phi, a, stride, T, rngs, group.C);
+  k.chains6(group.C, I, W, group.tgtAt, at.phi, stride, T, at.rp, at.out);
+  readBack(at, rngs, group.C, T, out, a);
+  return true;
+}

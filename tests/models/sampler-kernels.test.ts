@@ -1,0 +1,132 @@
+/**
+ * The samplers' WebAssembly kernels (src/models/wasm): the shipped bytes are what the AssemblyScript
+ * source compiles to, the kernels run in Node, and they draw the JS loops' paths bit for bit (states,
+ * streams, and the Rng's stream after them) for every model type, with and without audio features.
+ */
+import { readFileSync } from 'node:fs';
+import { afterEach, describe, expect, it } from 'vitest';
+import { Rng } from '../../src/core/prng.ts';
+import { MODEL_TYPES, parseBundle, resolveGenerator } from '../../src/models/bundle.ts';
+import { sampleChainsInto, samplerChains } from '../../src/models/chain-sampler.ts';
+import { ancestralPathInto, ancestralSampler } from '../../src/models/coupled/ancestral.ts';
+import { compileCoupledModel } from '../../src/models/coupled-tplhmm.ts';
+import type { CtplhmmParams, TplhmmParams } from '../../src/models/model-types.ts';
+import { compileKernels, shippedKernels } from '../../src/models/wasm/node/build-kernels.ts';
+import { samplerKernels, useSamplerKernels } from '../../src/models/wasm/sampler-kernels.ts';
+import { synthesizeDetailed } from '../../src/synthesis/synthesize.ts';
+import { randomInput } from '../synthesis/inputs.ts';
+
+const FIXTURE = 'tests/fixtures/golden/bundle.json';
+const bundle = parseBundle(readFileSync(FIXTURE, 'utf8'), FIXTURE);
+
+afterEach(() => useSamplerKernels(true));
+
+it('the shipped kernels are the AssemblyScript source compiled with the pinned compiler', async () => {
+  const built = await compileKernels();
+  expect(built.length).toBeGreaterThan(1000);
+  // Under 4 kB a browser compiles it synchronously on the main thread.
+  expect(built.length).toBeLessThan(4096);
+  expect(Buffer.from(shippedKernels()).equals(Buffer.from(built))).toBe(true);
+}, 60_000);
+
+it('WebAssembly kernels load in Node', () => {
+  expect(samplerKernels()).not.toBeNull();
+  useSamplerKernels(false);
+  expect(samplerKernels()).toBeNull();
+});
+
+/** A phi of T frames with features in the range the clip allows (some rows at the clip). */
+function randomPhi(T: number, seed: number): Float64Array {
+  const rng = new Rng(seed);
+  const phi = new Float64Array(T * 6);
+  for (let t = 0; t < T; t++) {
+    phi[t * 6] = 1;
+    for (let f = 1; f < 6; f++) phi[t * 6 + f] = Math.max(-4, Math.min(4, rng.normal(0, 2)));
+  }
+  return phi;
+}
+
+/** Run `draw` with the kernels on and off: the same states and the same Rng stream afterwards. */
+function sameBothWays(draw: (rngs: Rng[]) => Int32Array[], nRngs: number, seed: number): void {
+  const run = (on: boolean) => {
+    useSamplerKernels(on);
+    const rngs = Array.from({ length: nRngs }, (_, c) => new Rng(seed * 7 + c));
+    const states = draw(rngs);
+    return { states, after: rngs.map((r) => r.next()) };
+  };
+  const js = run(false);
+  const wasm = run(true);
+  expect(wasm.states).toEqual(js.states);
+  expect(wasm.after).toEqual(js.after);
+}
+
+describe('kernels draw the JS paths', () => {
+  const T = 3000;
+  const phi = randomPhi(T + 40, 3);
+  for (const key of ['a:high', 'fricative:low', 'sil']) {
+    const entry = resolveGenerator(bundle, key).entry;
+    it(`coupled sampler, ${key}, with and without phi, at offsets`, () => {
+      const s = ancestralSampler(compileCoupledModel(entry.ctplhmm as CtplhmmParams).structure);
+      expect(s.loop6).toBe(true);
+      for (const [seed, withPhi, from, len] of [
+        [1, true, 0, T],
+        [2, true, 37, 500],
+        [3, false, 0, 800],
+        [4, true, 5, 4],
+      ] as const) {
+        sameBothWays(
+          ([rng]) => {
+            const out = Array.from({ length: 6 }, () => new Int32Array(len + 3));
+            ancestralPathInto(
+              s,
+              withPhi ? phi : null,
+              from,
+              6,
+              len,
+              rng,
+              seed % 2 ? null : [0, 1, 2, 3, 0, 1],
+              out,
+              2,
+            );
+            return out;
+          },
+          1,
+          seed,
+        );
+      }
+    });
+    it(`independent TPLHMM chains, ${key}`, () => {
+      const chains = samplerChains((entry.sway!.tplhmm as { chains: TplhmmParams[] }).chains);
+      for (const [seed, a, len] of [
+        [5, 0, T],
+        [6, 31, 200],
+      ] as const)
+        sameBothWays(
+          (rngs) => {
+            const out = Array.from({ length: 6 }, () => new Int32Array(a + len));
+            sampleChainsInto(chains, phi, 6, len, rngs, null, out, a);
+            return out;
+          },
+          6,
+          seed,
+        );
+    });
+  }
+});
+
+it('synthesis is bit-identical with and without the kernels', () => {
+  const input = randomInput(12, 17);
+  for (const model of MODEL_TYPES)
+    for (const features of [true, false]) {
+      const run = (on: boolean) => {
+        useSamplerKernels(on);
+        const d = synthesizeDetailed(
+          bundle,
+          { phones: input.phones, features: features ? input.features : undefined },
+          { model, seed: 9 },
+        );
+        return [...d.states, ...d.streams];
+      };
+      expect(run(true), `${model}, features ${features}`).toEqual(run(false));
+    }
+});
