@@ -129,41 +129,61 @@ function viterbi(
   const act: number[] = [];
   for (let j = 0; j < K; j++) if (model.active[j]) act.push(j);
   if (act.length === 0) return null;
-  // Cumulative frame scores C[t * K + j] = sum_{s < t} e_s(j).
-  const C = new Float64Array((T + 1) * K);
-  for (let t = 0; t < T; t++) {
-    for (const j of act) {
+  const A = act.length;
+  const T1 = T + 1;
+  // Per active class a, along time (class-major, so the duration loop reads memory in order):
+  // cum[a * T1 + t] = C_t(j) = sum_{s < t} e_s(j); entry[a * T1 + s] = best score to start a
+  // segment of j at frame s, entryFrom its previous class.
+  const cum = new Float64Array(A * T1);
+  for (let a = 0; a < A; a++) {
+    const j = act[a];
+    const base = a * T1;
+    const lp = model.logPrior[j];
+    for (let t = 0; t < T; t++) {
       const p = Math.max(posteriors[t * K + j], 1e-12);
-      C[(t + 1) * K + j] = C[t * K + j] + o.acousticScale * (Math.log(p) - model.logPrior[j]);
+      cum[base + t + 1] = cum[base + t] + o.acousticScale * (Math.log(p) - lp);
     }
   }
-  const durTables = model.durations.map((d, j) =>
-    model.active[j] ? durationLogTable(relaxMin ? { ...d, minFrames: 1 } : d) : new Float64Array(1).fill(NEG),
-  );
-  const maxD = act.map((j) => model.durations[j].maxFrames);
+  // w_d log p_j(d) per duration, and w_a log a_ij (flat), computed once.
+  const dMin = new Int32Array(A);
+  const dMax = new Int32Array(A);
+  const wDur: Float64Array[] = [];
+  for (let a = 0; a < A; a++) {
+    const j = act[a];
+    const table = durationLogTable(relaxMin ? { ...model.durations[j], minFrames: 1 } : model.durations[j]);
+    const w = new Float64Array(table.length);
+    for (let d = 0; d < table.length; d++) w[d] = table[d] === NEG ? NEG : o.durationWeight * table[d];
+    let lo = 1;
+    while (lo < table.length && table[lo] === NEG) lo++;
+    dMin[a] = lo;
+    dMax[a] = model.durations[j].maxFrames;
+    wDur.push(w);
+  }
+  const wTrans = new Float64Array(A * A);
+  for (let ai = 0; ai < A; ai++)
+    for (let aj = 0; aj < A; aj++)
+      wTrans[ai * A + aj] = o.transitionWeight * model.logTransition[act[ai]][act[aj]];
   // delta[t * K + j]: best score of a path whose last segment is j and ends at frame t (exclusive).
-  const delta = new Float64Array((T + 1) * K).fill(NEG);
-  const backD = new Int32Array((T + 1) * K);
-  const backPrev = new Int32Array((T + 1) * K).fill(-1);
-  // entry[s * K + j]: best score to start a segment of j at frame s, and from which class.
-  const entry = new Float64Array((T + 1) * K).fill(NEG);
-  const entryFrom = new Int32Array((T + 1) * K).fill(-1);
-  for (const j of act) entry[j] = model.logInitial[j];
+  const delta = new Float64Array(T1 * K).fill(NEG);
+  const backD = new Int32Array(T1 * K);
+  const backPrev = new Int32Array(T1 * K).fill(-1);
+  const entry = new Float64Array(A * T1).fill(NEG);
+  const entryFrom = new Int32Array(A * T1).fill(-1);
+  for (let a = 0; a < A; a++) entry[a * T1] = model.logInitial[act[a]];
   for (let t = 1; t <= T; t++) {
-    for (let a = 0; a < act.length; a++) {
+    for (let a = 0; a < A; a++) {
       const j = act[a];
-      const table = durTables[j];
-      const dHi = Math.min(maxD[a], t);
+      const w = wDur[a];
+      const base = a * T1;
+      const dHi = Math.min(dMax[a], t);
       let best = NEG;
       let bestD = 0;
-      const ct = C[t * K + j];
-      for (let d = 1; d <= dHi; d++) {
-        const ld = table[d];
-        if (ld === NEG) continue;
-        const s = t - d;
-        const en = entry[s * K + j];
-        if (en === NEG) continue;
-        const v = en + ct - C[s * K + j] + o.durationWeight * ld;
+      const ct = cum[base + t];
+      // From dMin on the duration scores are finite, and an unreachable start (entry -Infinity)
+      // gives v = -Infinity, which never beats best: no checks needed in this, the hot loop.
+      for (let d = dMin[a]; d <= dHi; d++) {
+        const s = base + t - d;
+        const v = entry[s] + ct - cum[s] + w[d];
         if (v > best) {
           best = v;
           bestD = d;
@@ -171,23 +191,23 @@ function viterbi(
       }
       delta[t * K + j] = best;
       backD[t * K + j] = bestD;
-      if (best !== NEG) backPrev[t * K + j] = entryFrom[(t - bestD) * K + j];
+      if (best !== NEG) backPrev[t * K + j] = entryFrom[base + t - bestD];
     }
     if (t < T) {
-      for (const j of act) {
+      for (let aj = 0; aj < A; aj++) {
         let best = NEG;
         let from = -1;
-        for (const i of act) {
-          const di = delta[t * K + i];
+        for (let ai = 0; ai < A; ai++) {
+          const di = delta[t * K + act[ai]];
           if (di === NEG) continue;
-          const v = di + o.transitionWeight * model.logTransition[i][j];
+          const v = di + wTrans[ai * A + aj];
           if (v > best) {
             best = v;
-            from = i;
+            from = act[ai];
           }
         }
-        entry[t * K + j] = best;
-        entryFrom[t * K + j] = from;
+        entry[aj * T1 + t] = best;
+        entryFrom[aj * T1 + t] = from;
       }
     }
   }

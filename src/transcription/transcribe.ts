@@ -21,10 +21,10 @@ import {
   baseFeaturesOfSignal,
   FEATURE_FPS,
   INPUT_DIM,
-  stackAll,
+  stackFrame,
 } from './frame-features.ts';
 import { intensityContextOf, predictIntensity, segmentIntensityFeatures } from './intensity.ts';
-import type { PhoneModel, PhoneModelSidecar } from './phone-model.ts';
+import type { PhoneModel } from './phone-model.ts';
 
 export interface TranscribeOptions {
   /**
@@ -82,23 +82,61 @@ export interface TranscriptionDetail {
 export const SILENCE_GATE_REL_DB = 45;
 const QUIET_RECORDING_DB = 30;
 
+/** The gate's level (dB): frames whose energy is not at or above it are silence. */
+function silenceGateDb(f: BaseFeatures): number {
+  return f.rawReferenceDb < QUIET_RECORDING_DB
+    ? Number.POSITIVE_INFINITY
+    : f.referenceDb - SILENCE_GATE_REL_DB;
+}
+
 export function gateSilence(post: Float32Array, f: BaseFeatures, sil: number, K: number): void {
   if (sil < 0) return;
   const e = f.acoustic.energyDb;
-  const gate =
-    f.rawReferenceDb < QUIET_RECORDING_DB ? Number.POSITIVE_INFINITY : f.referenceDb - SILENCE_GATE_REL_DB;
+  const gate = silenceGateDb(f);
   for (let t = 0; t < f.nFrames; t++) {
     if (e[t] >= gate) continue;
     for (let j = 0; j < K; j++) post[t * K + j] = j === sil ? 1 - 1e-6 * (K - 1) : 1e-6;
   }
 }
 
-function normalise(x: Float32Array, n: number, s: PhoneModelSidecar): void {
+/** The frames the gate leaves to the classifier (all of them when there is no `sil` label). */
+function ungatedFrames(f: BaseFeatures, sil: number): Int32Array {
+  const e = f.acoustic.energyDb;
+  const gate = sil < 0 ? Number.NEGATIVE_INFINITY : silenceGateDb(f);
+  const rows: number[] = [];
+  for (let t = 0; t < f.nFrames; t++) if (sil < 0 || e[t] >= gate) rows.push(t);
+  return Int32Array.from(rows);
+}
+
+/**
+ * Class probabilities of every frame: the classifier runs only on the frames the silence gate
+ * leaves (the gate overwrites the others' rows anyway), each row stacked and normalised in one go.
+ */
+async function framePosteriors(
+  model: PhoneModel,
+  features: BaseFeatures,
+  sil: number,
+): Promise<Float32Array> {
+  const s = model.sidecar;
   const D = s.inputDim;
-  for (let i = 0; i < n; i++) {
-    const o = i * D;
-    for (let j = 0; j < D; j++) x[o + j] = (x[o + j] - s.featureMean[j]) / s.featureSd[j];
+  const K = s.labels.length;
+  const T = features.nFrames;
+  const rows = ungatedFrames(features, sil);
+  const x = new Float32Array(rows.length * D);
+  const mean = Float64Array.from(s.featureMean);
+  const sd = Float64Array.from(s.featureSd);
+  for (let r = 0; r < rows.length; r++) {
+    const o = r * D;
+    stackFrame(features.data, T, rows[r], x, o);
+    for (let j = 0; j < D; j++) x[o + j] = (x[o + j] - mean[j]) / sd[j];
   }
+  const posteriors = new Float32Array(T * K);
+  if (rows.length > 0) {
+    const p = await model.classifier.predict(x, rows.length);
+    for (let r = 0; r < rows.length; r++) posteriors.set(p.subarray(r * K, (r + 1) * K), rows[r] * K);
+  }
+  gateSilence(posteriors, features, sil, K);
+  return posteriors;
 }
 
 export function frameSegmentsToSeconds(
@@ -133,14 +171,10 @@ export async function transcribeDetailed(
     duration = audio.channels[0].length / audio.sampleRate;
   }
   const T = features.nFrames;
-  const K = s.labels.length;
   let posteriors: Float32Array = new Float32Array(0);
   let frameSegments: FrameSegment[] = [];
   if (T > 0) {
-    const x = stackAll(features);
-    normalise(x, T, s);
-    posteriors = await model.classifier.predict(x, T);
-    gateSilence(posteriors, features, s.labels.indexOf('sil'), K);
+    posteriors = await framePosteriors(model, features, s.labels.indexOf('sil'));
     frameSegments = decodeSegments(posteriors, T, s.segmentModel, { ...s.decode, ...options.decode });
   }
   const silIndex = s.labels.indexOf('sil');

@@ -1,5 +1,12 @@
 import { describe, expect, it } from 'vitest';
+import { Rng } from '../../src/core/prng.ts';
 import { logMelSpectrogram, melFilterbank } from '../../src/transcription/log-mel.ts';
+import { useLogMelKernel } from '../../src/transcription/log-mel-kernel.ts';
+import {
+  compileLogMelKernel,
+  shippedLogMelKernel,
+} from '../../src/transcription/wasm/node/build-log-mel-kernel.ts';
+import { referenceLogMel } from './log-mel-reference.ts';
 
 const hzToMel = (f: number) => 2595 * Math.log10(1 + f / 700);
 const melToHz = (m: number) => 700 * (10 ** (m / 2595) - 1);
@@ -41,5 +48,38 @@ describe('log-mel front end', () => {
     expect(lastBand).toBeGreaterThan(10);
     expect(low.data[20 * 20 + 19]).toBe(0);
     expect(low.data[20 * 20 + 5]).toBeGreaterThan(40);
+  });
+});
+
+describe('log-mel fast paths', () => {
+  const noise = (n: number, seed: number) => {
+    const rng = new Rng(seed);
+    return Float32Array.from({ length: n }, (_, i) => 0.3 * (rng.next() * 2 - 1) + 0.2 * Math.sin(i * 0.05));
+  };
+
+  it('the WebAssembly kernel and the JS loop give the first implementation bit for bit', () => {
+    for (const fs of [8000, 16000, 22050, 44100, 48000, 96000]) {
+      // Lengths with an odd number of frames and with edge frames reaching past both ends.
+      for (const seconds of [0.013, 0.37, 2.1]) {
+        const x = noise(Math.round(seconds * fs), fs + seconds);
+        const ref = referenceLogMel(x, fs, { floorDb: -30 });
+        useLogMelKernel(true);
+        const wasm = logMelSpectrogram(x, fs, { floorDb: -30 });
+        useLogMelKernel(false);
+        const js = logMelSpectrogram(x, fs, { floorDb: -30 });
+        useLogMelKernel(true);
+        expect(wasm.nFrames).toBe(ref.nFrames);
+        expect(Buffer.from(wasm.data.buffer).equals(Buffer.from(ref.data.buffer))).toBe(true);
+        expect(Buffer.from(js.data.buffer).equals(Buffer.from(ref.data.buffer))).toBe(true);
+      }
+    }
+    const x64 = Float64Array.from(noise(30000, 7), (v) => v * 1.000001);
+    const a = logMelSpectrogram(x64, 44100);
+    expect(Buffer.from(a.data.buffer).equals(Buffer.from(referenceLogMel(x64, 44100).data.buffer))).toBe(true);
+  });
+
+  it('the shipped kernel bytes are its AssemblyScript source compiled', async () => {
+    const built = await compileLogMelKernel();
+    expect(Buffer.from(built).equals(Buffer.from(shippedLogMelKernel()))).toBe(true);
   });
 });
