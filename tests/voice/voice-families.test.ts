@@ -2,7 +2,10 @@ import { describe, expect, it } from 'vitest';
 import { Rng } from '../../src/core/prng.ts';
 import { generateFamilyEpisode } from '../../src/corpus/simulator/generate.ts';
 import { defaultParams } from '../../src/corpus/simulator/params.ts';
+import { planOf } from '../../src/corpus/simulator/generate.ts';
+import { buildDrive } from '../../src/corpus/simulator/respiration.ts';
 import {
+  breatheGaps,
   drawMember,
   familyById,
   HELD_OUT_FAMILY,
@@ -52,5 +55,36 @@ describe('voice families', () => {
     const peak = a.episode.audio.channels[0].reduce((m, v) => Math.max(m, Math.abs(v)), 0);
     expect(peak).toBeGreaterThan(0.01);
     expect(peak).toBeLessThanOrEqual(1);
+  });
+
+  it('breathes the glottal gaps between pulses: fricative, a drive floor for the voice only', () => {
+    const plan = planOf(params, 's1', 4);
+    const drive = buildDrive(plan, params.respiration);
+    const member = drawMember(familyById('men'), params.subjects[0].voice, new Rng(3));
+    const inner = plan.phones.filter(
+      (p, i) =>
+        p.label === 'sil' &&
+        i > 0 &&
+        i + 1 < plan.phones.length &&
+        plan.phones[i - 1].label !== 'sil' &&
+        plan.phones[i - 1].airflow === 'exhale' &&
+        plan.phones[i + 1].airflow === 'exhale',
+    );
+    expect(inner.length).toBeGreaterThan(2);
+    const none = breatheGaps(plan, drive, { ...member, pBreathGap: 0 }, new Rng(1));
+    expect(none.plan.phones).toEqual(plan.phones);
+    expect(none.voiceDrive.exhale).toEqual(drive.exhale);
+    const all = breatheGaps(plan, drive, { ...member, pBreathGap: 1, breathGapDb: -10 }, new Rng(1));
+    const silBefore = plan.phones.filter((p) => p.label === 'sil').length;
+    expect(all.plan.phones.filter((p) => p.label === 'sil').length).toBe(silBefore - inner.length);
+    for (const g of inner) {
+      const b = all.plan.phones.find((p) => p.start === g.start) as (typeof plan.phones)[number];
+      expect(b.label).toBe('fricative');
+      expect(b.airflow).toBe('exhale');
+      const mid = Math.round(((g.start + g.end) / 2) * drive.rate);
+      expect(all.voiceDrive.exhale[mid]).toBeGreaterThanOrEqual(10 ** (-10 / 20) * b.loudness - 1e-12);
+    }
+    // The body's drive and plan are not touched.
+    expect(drive.exhale).toEqual(buildDrive(plan, params.respiration).exhale);
   });
 });

@@ -18,7 +18,13 @@ import {
 import { GENERATOR_NAME, GENERATOR_VERSION, type SimulatorParams } from './params.ts';
 import { buildDrive, type RespiratoryDrive } from './respiration.ts';
 import type { SubjectStyle } from './subjects.ts';
-import { drawMember, type FamilyMember, familySubject, type VoiceFamily } from './voice-families.ts';
+import {
+  breatheGaps,
+  drawMember,
+  type FamilyMember,
+  familySubject,
+  type VoiceFamily,
+} from './voice-families.ts';
 import { synthesizeVoice } from './voice-synth.ts';
 
 export interface SimulatedEpisode {
@@ -123,9 +129,17 @@ export function generateFamilyEpisode(
   const duration = drawDuration(rng.fork('duration'), params.structure);
   const plan = planEpisode(rng.fork('plan'), subject, params.structure, duration);
   const drive = buildDrive(plan, params.respiration);
-  const voice = synthesizeVoice(plan, drive, member.style, rng.fork('voice'), params.synth, member.voice);
+  const breathed = breatheGaps(plan, drive, member, rng.fork('breath'));
+  const voice = synthesizeVoice(
+    breathed.plan,
+    breathed.voiceDrive,
+    member.style,
+    rng.fork('voice'),
+    params.synth,
+    member.voice,
+  );
   const motion = simulateMotion(plan, drive, subject.motion, rng.fork('motion'), params.motion);
-  const phones = transcribe(plan, subject.rhythm.highThreshold);
+  const phones = transcribe(breathed.plan, subject.rhythm.highThreshold);
   phones[phones.length - 1].end = voice.samples.length / voice.sampleRate;
   const episode: Episode = {
     subject: family.id,
@@ -134,7 +148,7 @@ export function generateFamilyEpisode(
     phones,
     motion,
   };
-  return { episode, f0: voice.f0Frames, plan, drive, member };
+  return { episode, f0: voice.f0Frames, plan: breathed.plan, drive, member };
 }
 
 /**

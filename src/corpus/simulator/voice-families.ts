@@ -19,6 +19,8 @@ import {
   type Voice,
   withVoice,
 } from '../../voice/voice.ts';
+import type { LaughPlan } from './laugh-structure.ts';
+import type { RespiratoryDrive } from './respiration.ts';
 import type { SubjectStyle, VoiceStyle } from './subjects.ts';
 import { styleSource } from './voice-synth.ts';
 
@@ -40,6 +42,21 @@ export interface VoiceFamily {
   aspirationDb: Range;
   narealDb: Range;
   preEmphasis: Range;
+  /** Formant bandwidth factor during h (an open glottis damps the tract; 1 = the vowel's own). */
+  fricativeBandwidthScale: Range;
+  /**
+   * Per speaker: the chance that a glottal gap between two pulses of a bout is breathed out
+   * (audible exhalation, labelled `fricative` and joined to the next syllable's h, as AVLC's
+   * transcribers label the breath between pulses) instead of silent, and the level of that breath
+   * relative to the h of the same loudness (dB).
+   */
+  pBreathGap: Range;
+  breathGapDb: Range;
+  /**
+   * How central the speaker's `a` is: 0 = the table's [a], 1 = schwa (the inventory's `a` covers
+   * [a] and the central vowels; laugh vowels are mostly central: Bachorowski et al. 2001).
+   */
+  centralA: Range;
   /** Multiplier range of the nareal and burst resonance frequencies. */
   noiseSpectrumScale: Range;
   sampleRates: number[];
@@ -59,7 +76,11 @@ const common = {
   shimmer: [0.03, 0.1] as Range,
   aspirationDb: [-8, 4] as Range,
   narealDb: [-6, 4] as Range,
-  preEmphasis: [0.5, 0.97] as Range,
+  preEmphasis: [0.2, 0.97] as Range,
+  fricativeBandwidthScale: [1, 2.4] as Range,
+  pBreathGap: [0, 0.6] as Range,
+  breathGapDb: [-18, -4] as Range,
+  centralA: [0, 0.8] as Range,
   noiseSpectrumScale: [0.8, 1.25] as Range,
   sampleRates: [16000, 22050, 44100, 48000],
   pHighPass: 0.3,
@@ -109,6 +130,8 @@ export const VOICE_FAMILIES: readonly VoiceFamily[] = [
     openQuotient: [0.7, 0.9],
     breathiness: [0.18, 0.4],
     aspirationDb: [-2, 8],
+    pBreathGap: [0.2, 0.8],
+    breathGapDb: [-12, 0],
   },
   {
     id: 'hoarse',
@@ -147,9 +170,16 @@ export interface FamilyMember {
   style: VoiceStyle;
   voice: Voice;
   tractCm: number;
+  /** Chance that a glottal gap inside a bout is breathed (see VoiceFamily.pBreathGap). */
+  pBreathGap: number;
+  /** Level of that breath relative to the h (dB). */
+  breathGapDb: number;
 }
 
 const VOWELS: Phone[] = ['a', 'e', 'ic', 'o'];
+
+/** F1-F3 of a uniform 17.5 cm tube (c / 4L odd multiples: Fant 1960), the central vowel schwa. */
+const SCHWA: [number, number, number] = [500, 1500, 2500];
 
 /** One speaker of the family; `base` gives the F0 dynamics (semitone ranges) to keep. */
 export function drawMember(family: VoiceFamily, base: VoiceStyle, rng: Rng): FamilyMember {
@@ -157,10 +187,16 @@ export function drawMember(family: VoiceFamily, base: VoiceStyle, rng: Rng): Fam
   const tractCm = u(family.tractCm);
   const formantScale = formantScaleOfTractLength(tractCm);
   const bw = u(family.bandwidthScale);
+  // Traits added later draw from their own stream, so the earlier ones stay what they were.
+  const extra = rng.fork('breath-and-central-a');
+  const central = extra.uniform(family.centralA[0], family.centralA[1]);
+  const pBreathGap = extra.uniform(family.pBreathGap[0], family.pBreathGap[1]);
+  const breathGapDb = extra.uniform(family.breathGapDb[0], family.breathGapDb[1]);
   const formants: Record<string, FormantSet> = {};
   for (const [phone, f] of Object.entries(DEFAULT_VOICE.tract.formants)) {
+    const centre = (k: number) => (phone === 'a' ? f[k] + central * (SCHWA[k] - f[k]) : f[k]);
     const fr = [0, 1, 2]
-      .map((k) => f[k] * Math.exp(rng.normal(0, family.formantSpread)))
+      .map((k) => centre(k) * Math.exp(rng.normal(0, family.formantSpread)))
       .sort((a, b) => a - b);
     // Keep the formants apart (a real tract's resonances do not merge).
     fr[1] = Math.max(fr[1], fr[0] + 200);
@@ -193,7 +229,7 @@ export function drawMember(family: VoiceFamily, base: VoiceStyle, rng: Rng): Fam
   const voice = withVoice(d, {
     name: `${family.id} member`,
     ...styleSource(style),
-    tract: { formantScale, formants, fricativeBandwidthScale: rng.uniform(1.4, 2.4) },
+    tract: { formantScale, formants, fricativeBandwidthScale: u(family.fricativeBandwidthScale) },
     levels: {
       aspirationDb: d.levels.aspirationDb + asp,
       inhaleDb: d.levels.inhaleDb + asp,
@@ -222,7 +258,43 @@ export function drawMember(family: VoiceFamily, base: VoiceStyle, rng: Rng): Fam
       lowPassHz: rng.next() < family.pLowPass ? Math.min(u(family.lowPassHz), 0.45 * sampleRate) : 0,
     },
   });
-  return { family: family.id, style, voice, tractCm };
+  return { family: family.id, style, voice, tractCm, pBreathGap, breathGapDb };
+}
+
+/**
+ * The member's breathing between pulses: each glottal gap inside a bout (a silence between two
+ * exhaled phones) is, with the member's pBreathGap, breathed out: relabelled `fricative` (exhaled,
+ * at the previous phone's loudness) and given a floor in a copy of the expiratory drive, so the
+ * renderer's h noise sounds through it at breathGapDb below the h and runs on into the next h.
+ * The motion keeps the original plan and drive (breath does not move the body).
+ */
+export function breatheGaps(
+  plan: LaughPlan,
+  drive: RespiratoryDrive,
+  member: FamilyMember,
+  rng: Rng,
+): { plan: LaughPlan; voiceDrive: RespiratoryDrive } {
+  const phones = plan.phones.map((p) => ({ ...p }));
+  const exhale = Float64Array.from(drive.exhale);
+  const floor = 10 ** (member.breathGapDb / 20);
+  const rate = drive.rate;
+  const lift = (start: number, end: number, level: number) => {
+    const i1 = Math.min(exhale.length - 1, Math.floor(end * rate));
+    for (let i = Math.max(0, Math.ceil(start * rate)); i <= i1; i++) exhale[i] = Math.max(exhale[i], level);
+  };
+  for (let i = 1; i + 1 < phones.length; i++) {
+    const [prev, gap, next] = [phones[i - 1], phones[i], phones[i + 1]];
+    if (gap.label !== 'sil' || prev.label === 'sil' || prev.airflow !== 'exhale' || next.airflow !== 'exhale')
+      continue;
+    if (!(rng.next() < member.pBreathGap)) continue;
+    const loudness = prev.loudness;
+    phones[i] = { ...gap, label: 'fricative', airflow: 'exhale', loudness, f0: [0, 0, 0] };
+    const level = floor * Math.max(loudness, 1e-3);
+    lift(gap.start, gap.end, level);
+    // The breath runs on into the next syllable's h (it is one exhalation).
+    if (next.label === 'fricative') lift(next.start, next.end, level);
+  }
+  return { plan: { ...plan, phones }, voiceDrive: { ...drive, exhale } };
 }
 
 /** The subject whose laugh structure a family episode borrows: the default subjects in turn. */
