@@ -6,7 +6,9 @@
  * A one-frame state visit still makes a V-shaped twitch (about 1 degree in 2-3 frames, twice the steepest
  * step of the recorded motion), so a 9-frame (72 ms) triangular low-pass, two centred 5-frame means,
  * follows: on the shipped models it halves the steepest step for under 1% of the shake's RMS.
+ * Where WebAssembly runs, smoothStateMeans is the samplers' kernel (models/wasm), the same arithmetic.
  */
+import { smoothKernel } from '../models/wasm/sampler-kernels.ts';
 
 /** Half-width of each of the two centred moving means (2: 5 frames each, a 9-frame triangle). */
 export const SMOOTH_HALF = 2;
@@ -169,6 +171,7 @@ export function smoothStateMeans(
   out: Float64Array = new Float64Array(values.length),
   add: Float64Array | null = null,
 ): Float64Array {
+  if (values instanceof Float64Array && smoothKernel(values, out, add)) return out;
   const n = values.length;
   if (knotX.length < n) {
     knotX = new Float64Array(n);

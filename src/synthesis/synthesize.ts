@@ -227,7 +227,7 @@ function run(
   // states, means (+ sway states and means), posture: fresh arrays or the scratch views.
   const work = detail
     ? null
-    : scratchArrays(T, hasSway ? 2 * N_STREAMS : N_STREAMS, (hasSway ? 3 : 2) * N_STREAMS);
+    : scratchArrays(T, hasSway ? 2 * N_STREAMS : N_STREAMS, (hasSway ? 4 : 2) * N_STREAMS);
   const ints = (k: number) =>
     work
       ? work.int.slice(k * N_STREAMS, (k + 1) * N_STREAMS)
@@ -306,7 +306,8 @@ function run(
     ? sway.means.map((m, c) => {
         // The rest pose as the array the smoothing's last pass adds (a fill is cheaper than a branch per frame).
         const out = work ? work.float[N_STREAMS + c] : new Float64Array(T);
-        return smoothStateMeans(m, out, new Float64Array(T).fill(rest[c]));
+        const restTrack = work ? work.float[3 * N_STREAMS + c] : new Float64Array(T);
+        return smoothStateMeans(m, out, restTrack.fill(rest[c]));
       })
     : postureSteps.map((p) => postureLowPass(p, bundle.postureWindow));
   const streams = means.map((m, c) => {

@@ -1,11 +1,12 @@
 /**
- * The samplers' WebAssembly kernels (assembly/samplers.ts, built into samplers-wasm.ts): the coupled
- * sampler's and the independent chains' loops for the shipped shape (6 streams, 6 features, loop rows),
- * bit-identical to their JS loops and about 1.7x faster. WebAssembly is in Node, workers and pages alike;
- * where it cannot be instantiated (a page whose CSP forbids it) the JS loops run, with the same paths.
- * The module is under 4 kB, so it compiles synchronously even on a browser's main thread.
- * Memory: each sampler's tables are copied in once (cached per table object), the phi rows, the Rng
- * words and the states of one call are copied in and out per call.
+ * The synthesis kernels in WebAssembly (assembly/samplers.ts, built into samplers-wasm.ts): the coupled
+ * sampler's and the independent chains' loops for the shipped shape (6 streams, 6 features, loop rows)
+ * and the smoothing of state means, bit-identical to their JS versions and faster (the JS pays a bounds
+ * and type check per typed-array access). WebAssembly is in Node, workers and pages alike; where it cannot
+ * be instantiated (a CSP that forbids it; a browser main thread that compiles only small modules
+ * synchronously: Chrome allows 8 MB, older versions 4 kB) the JS versions run, with the same results.
+ * Memory: each sampler's tables are copied in once (cached per table object); the phi rows, Rng words,
+ * states and curves of one call are copied in and out per call.
  */
 import type { Rng } from '../../core/prng.ts';
 import { EXP2_TABLE, SOFTMAX_DRAW_CONSTANTS } from '../softmax-draw.ts';
@@ -35,6 +36,19 @@ interface Exports {
     T: number,
     rp: number,
     out: number,
+  ): void;
+  smoothMeans(
+    values: number,
+    n: number,
+    out: number,
+    add: number,
+    hasAdd: number,
+    kx: number,
+    ky: number,
+    h: number,
+    delta: number,
+    m: number,
+    mid: number,
   ): void;
 }
 
@@ -240,5 +254,25 @@ export function chainsKernel(
   const at = workArea(k, phi, a, stride, T, rngs, group.C);
   k.chains6(group.C, I, W, group.tgtAt, at.phi, stride, T, at.rp, at.out);
   readBack(at, rngs, group.C, T, out, a);
+  return true;
+}
+
+/**
+ * synthesis/smooth-curve.ts smoothStateMeans in the kernel: values -> out (plus add[t] when given).
+ * False when the kernels are unavailable.
+ */
+export function smoothKernel(values: Float64Array, out: Float64Array, add: Float64Array | null): boolean {
+  const k = samplerKernels();
+  const n = values.length;
+  if (!k || n < MIN_KERNEL_FRAMES) return false;
+  const at = (tablesEnd + 7) & ~7;
+  // values, add, out, then the work arrays kx, ky, h, delta, m, mid: n doubles each.
+  ensure(k, at + 10 * 8 * n);
+  const v = at >> 3;
+  mem64.set(values, v);
+  if (add) mem64.set(add, v + n);
+  const p = (i: number) => at + 8 * n * i;
+  k.smoothMeans(p(0), n, p(2), p(1), add ? 1 : 0, p(3), p(4), p(5), p(6), p(7), p(8));
+  out.set(mem64.subarray(v + 2 * n, v + 3 * n));
   return true;
 }

@@ -286,3 +286,126 @@ export function chains6(
     }
   }
 }
+
+/**
+ * synthesis/smooth-curve.ts smoothStateMeans: run-centre knots of the n values at `values`, monotone
+ * cubic Hermite (pchipInto) into `out`, then the two centred 5-frame means (centredMean, half 2; the
+ * second into `out`, plus add[t] when hasAdd). Work: kx, ky, h, delta, m (n doubles each) and mid (n).
+ */
+export function smoothMeans(
+  values: usize,
+  n: i32,
+  out: usize,
+  add: usize,
+  hasAdd: i32,
+  kx: usize,
+  ky: usize,
+  h: usize,
+  delta: usize,
+  m: usize,
+  mid: usize,
+): void {
+  if (n == 0) return;
+  // runKnotsInto
+  let K: i32 = 0;
+  let a: i32 = 0;
+  for (let t: i32 = 1; t <= n; t++) {
+    if (t == n || f64At(values, t) != f64At(values, a)) {
+      store<f64>(kx + (<usize>K << 3), <f64>(a + t - 1) / 2);
+      store<f64>(ky + (<usize>K << 3), f64At(values, a));
+      K++;
+      a = t;
+    }
+  }
+  // pchipInto (K >= 1 here)
+  if (K == 1) {
+    const y0 = load<f64>(ky);
+    for (let t: i32 = 0; t < n; t++) store<f64>(out + (<usize>t << 3), y0);
+  } else {
+    for (let k: i32 = 0; k < K - 1; k++) {
+      const hk = f64At(kx, k + 1) - f64At(kx, k);
+      store<f64>(h + (<usize>k << 3), hk);
+      store<f64>(delta + (<usize>k << 3), (f64At(ky, k + 1) - f64At(ky, k)) / hk);
+    }
+    for (let k: i32 = 1; k < K - 1; k++) {
+      const dl = f64At(delta, k - 1);
+      const dk = f64At(delta, k);
+      if (dl * dk <= 0) store<f64>(m + (<usize>k << 3), 0);
+      else {
+        const hk = f64At(h, k);
+        const hl = f64At(h, k - 1);
+        const w1 = 2 * hk + hl;
+        const w2 = hk + 2 * hl;
+        store<f64>(m + (<usize>k << 3), (w1 + w2) / (w1 / dl + w2 / dk));
+      }
+    }
+    store<f64>(m, 0);
+    store<f64>(m + (<usize>(K - 1) << 3), 0);
+    const x0 = load<f64>(kx);
+    const xLast = f64At(kx, K - 1);
+    let t: i32 = 0;
+    const y0 = load<f64>(ky);
+    for (; t < n && <f64>t <= x0; t++) store<f64>(out + (<usize>t << 3), y0);
+    for (let k: i32 = 0; k < K - 1 && t < n && <f64>t < xLast; k++) {
+      const xk = f64At(kx, k);
+      const xk1 = f64At(kx, k + 1);
+      const hk = f64At(h, k);
+      const yk = f64At(ky, k);
+      const yk1 = f64At(ky, k + 1);
+      const mk = f64At(m, k);
+      const mk1 = f64At(m, k + 1);
+      for (; t < n && <f64>t <= xk1 && <f64>t < xLast; t++) {
+        const s = (<f64>t - xk) / hk;
+        const s2 = s * s;
+        const s3 = s2 * s;
+        store<f64>(
+          out + (<usize>t << 3),
+          (2 * s3 - 3 * s2 + 1) * yk + (s3 - 2 * s2 + s) * hk * mk + (-2 * s3 + 3 * s2) * yk1 + (s3 - s2) * hk * mk1,
+        );
+      }
+    }
+    const yl = f64At(ky, K - 1);
+    for (; t < n; t++) store<f64>(out + (<usize>t << 3), yl);
+  }
+  centredMean5(out, n, mid, 0, 0);
+  centredMean5(mid, n, out, add, hasAdd);
+}
+
+/** centredMean(x, 2, out[, add]) of smooth-curve.ts. */
+function centredMean5(x: usize, n: i32, out: usize, add: usize, hasAdd: i32): void {
+  if (n < 5) {
+    for (let t: i32 = 0; t < n; t++) edgeMean5(x, n, out, add, hasAdd, t);
+    return;
+  }
+  edgeMean5(x, n, out, add, hasAdd, 0);
+  edgeMean5(x, n, out, add, hasAdd, 1);
+  edgeMean5(x, n, out, add, hasAdd, n - 2);
+  edgeMean5(x, n, out, add, hasAdd, n - 1);
+  let x0 = load<f64>(x);
+  let x1 = load<f64>(x, 8);
+  let x2 = load<f64>(x, 16);
+  let x3 = load<f64>(x, 24);
+  for (let t: i32 = 2; t < n - 2; t++) {
+    const x4 = f64At(x, t + 2);
+    let sum = 0.0;
+    sum += x0;
+    sum += x1;
+    sum += x2;
+    sum += x3;
+    sum += x4;
+    store<f64>(out + (<usize>t << 3), hasAdd ? sum / 5 + f64At(add, t) : sum / 5);
+    x0 = x1;
+    x1 = x2;
+    x2 = x3;
+    x3 = x4;
+  }
+}
+
+function edgeMean5(x: usize, n: i32, out: usize, add: usize, hasAdd: i32, t: i32): void {
+  const a = t - 2 > 0 ? t - 2 : 0;
+  const b = t + 2 < n - 1 ? t + 2 : n - 1;
+  let sum = 0.0;
+  for (let j = a; j <= b; j++) sum += f64At(x, j);
+  const v = sum / <f64>(b - a + 1);
+  store<f64>(out + (<usize>t << 3), hasAdd ? v + f64At(add, t) : v);
+}
