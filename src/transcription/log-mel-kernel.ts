@@ -82,6 +82,11 @@ function ensure(k: Exports, bytes: number): void {
   memoryBuffer = k.memory.buffer;
 }
 
+/** Whether the kernel runs here (WebAssembly with SIMD available and the kernel switched on). */
+export function logMelKernelAvailable(): boolean {
+  return enabled && load() !== null;
+}
+
 /** Switch the kernel off (true: on again), so tests can compare it with the JS loop. */
 export function useLogMelKernel(on: boolean): void {
   enabled = on;
@@ -197,8 +202,12 @@ export function kernelBandPowers(
   const span = new Float64Array(b, spanAt, spanLen);
   const a = Math.max(0, spanStart);
   const e = Math.min(x.length, spanStart + spanLen);
-  span.fill(0);
-  if (e > a) span.set(x.subarray(a, e), a - spanStart);
+  // Zeros where the windows reach past the signal (the JS path's zero padding), the samples elsewhere.
+  if (e > a) {
+    span.fill(0, 0, a - spanStart);
+    span.set(x.subarray(a, e), a - spanStart);
+    span.fill(0, e - spanStart);
+  } else span.fill(0);
   k.bandPowers(spanAt, startsAt, n, outAt);
   out.set(new Float64Array(b, outAt, n * plan.nMel));
   return true;

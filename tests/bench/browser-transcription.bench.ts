@@ -40,7 +40,7 @@ const bench: Bench = async ({ quick }) => {
   }
   const sorted = [...r.transcribe].sort((a, b) => a - b);
   const median = sorted[sorted.length >> 1];
-  const note = `${seconds} s of ${r.sampleRate / 1000} kHz real laughter (repeated), ${r.segments} phones; runs ${r.transcribe.map((v) => v.toFixed(0)).join(', ')} ms; headless Chromium, main thread, ORT wasm 1 thread (crossOriginIsolated ${r.crossOriginIsolated}); machine load average ${os.loadavg()[0].toFixed(1)}`;
+  const note = `${seconds} s of ${r.sampleRate / 1000} kHz real laughter (repeated), ${r.segments} phones; runs ${r.transcribe.map((v) => v.toFixed(0)).join(', ')} ms; headless Chromium, main thread, ORT wasm 1 thread (crossOriginIsolated ${r.crossOriginIsolated}), log-mel ${r.kernel ? 'WebAssembly kernel' : 'JS fallback'}; machine load average ${os.loadavg()[0].toFixed(1)}`;
   const scaled = (ms: number) => (ms * 60) / seconds;
   return [
     {

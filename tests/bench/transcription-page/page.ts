@@ -11,14 +11,18 @@ import { extractFeatures } from '../../../src/analysis/features.ts';
 import { decodeWav } from '../../../src/formats/wav.ts';
 import { decodeSegments } from '../../../src/transcription/duration-viterbi.ts';
 import { baseFeatures, stackAll } from '../../../src/transcription/frame-features.ts';
+import { logMelSpectrogram } from '../../../src/transcription/log-mel.ts';
+import { logMelKernelAvailable } from '../../../src/transcription/log-mel-kernel.ts';
 import { loadPhoneModel } from '../../../src/transcription/phone-model.ts';
 import { transcribeDetailed } from '../../../src/transcription/transcribe.ts';
 
 export interface PageRuns {
   /** transcribeDetailed with the pitch and energy given, ms per run (after a warm-up run). */
   transcribe: number[];
-  /** Its parts alone, one run each after the warm-up: log-mel + base features, ONNX on all frames, decode. */
+  /** Its parts alone, the fastest of `runs` each: log-mel + base features, ONNX on all frames, decode. */
   frontEnd: number;
+  /** The log-mel spectrogram alone (part of frontEnd). */
+  logMel: number;
   classifier: number;
   decode: number;
   /** The pitch and energy analysis (extractFeatures) of the same audio, once. */
@@ -26,6 +30,8 @@ export interface PageRuns {
   segments: number;
   sampleRate: number;
   crossOriginIsolated: boolean;
+  /** Whether the log-mel WebAssembly kernel ran (else its JS fallback). */
+  kernel: boolean;
 }
 
 async function transcriptionBench(wavUrl: string, seconds: number, runs: number): Promise<PageRuns> {
@@ -51,26 +57,36 @@ async function transcriptionBench(wavUrl: string, seconds: number, runs: number)
     detail = await transcribeDetailed(audio, model, { acoustic });
     transcribe.push(performance.now() - t0);
   }
-  t0 = performance.now();
-  const base = baseFeatures(audio, acoustic, model.sidecar.featureOptions);
-  const frontEnd = performance.now() - t0;
-  const input = stackAll(base);
-  t0 = performance.now();
-  const post = await model.classifier.predict(input, base.nFrames);
-  const classifier = performance.now() - t0;
-  t0 = performance.now();
-  decodeSegments(post, base.nFrames, model.sidecar.segmentModel, model.sidecar.decode);
-  const decode = performance.now() - t0;
+  // The parts alone, the fastest of `runs` each (the least disturbed by other work on the machine).
+  const fastest = async <T>(f: () => T | Promise<T>): Promise<{ ms: number; value: T }> => {
+    let ms = Number.POSITIVE_INFINITY;
+    let value: T | undefined;
+    for (let r = 0; r < runs; r++) {
+      const t = performance.now();
+      value = await f();
+      ms = Math.min(ms, performance.now() - t);
+    }
+    return { ms, value: value as T };
+  };
+  const base = await fastest(() => baseFeatures(audio, acoustic, model.sidecar.featureOptions));
+  const logMel = await fastest(() => logMelSpectrogram(x, fs, { floorDb: -30 }));
+  const input = stackAll(base.value);
+  const T = base.value.nFrames;
+  const post = await fastest(() => model.classifier.predict(input, T));
+  const s = model.sidecar;
+  const decode = await fastest(() => decodeSegments(post.value, T, s.segmentModel, s.decode));
   await model.classifier.release();
   return {
     transcribe,
-    frontEnd,
-    classifier,
-    decode,
+    frontEnd: base.ms,
+    logMel: logMel.ms,
+    classifier: post.ms,
+    decode: decode.ms,
     pitchEnergy,
     segments: detail.segments.length,
     sampleRate: fs,
     crossOriginIsolated: globalThis.crossOriginIsolated === true,
+    kernel: logMelKernelAvailable(),
   };
 }
 
