@@ -49,12 +49,7 @@ interface Raw {
 
 /** Regression delta over +-2 frames with edge clamping (no inner closure: this runs per frame). */
 function delta(x: Float64Array, t: number): number {
-  const last = x.length - 1;
-  const p1 = x[Math.min(t + 1, last)];
-  const m1 = x[Math.max(t - 1, 0)];
-  const p2 = x[Math.min(t + 2, last)];
-  const m2 = x[Math.max(t - 2, 0)];
-  return (p1 - m1 + 2 * (p2 - m2)) / 10;
+  return deltaAt(x, t, x.length - 1);
 }
 
 /** Raw features of frames [from, to) of the recording (deltas read up to 2 frames beyond). */
@@ -140,9 +135,14 @@ function clip(z: number, c: number): number {
   return z > c ? c : Math.max(z, -c);
 }
 
+// Scratch for contextFeatures' raw log2 F0 and floored energy (synchronous, so one pair per realm).
+let scratchLog2f0 = new Float64Array(0);
+let scratchEnergy = new Float64Array(0);
+
 /**
  * phi for motion frames [start, end) of a recording (T*D row-major, T = end - start). Frames beyond the
- * features' length get the neutral vector.
+ * features' length get the neutral vector. The raw values and deltas are raw()'s, computed in one pass
+ * over scratch arrays (the same operations, so the same bits).
  */
 export function contextFeatures(
   f: AudioFeatures,
@@ -154,22 +154,54 @@ export function contextFeatures(
   const T = Math.max(0, end - start);
   const out = new Float64Array(T * D);
   const n = f.pitchHz.length;
-  const r = raw(f, norm.energyFloorDb, Math.max(0, Math.min(n, start)), Math.max(0, Math.min(n, end)));
+  const from = Math.max(0, Math.min(n, start));
+  const to = Math.max(0, Math.min(n, end));
+  // raw()'s window: [a, b), the frames' deltas reading up to 2 frames beyond.
+  const a = Math.max(0, from - 2);
+  const b = Math.min(n, to + 2);
+  const m = Math.max(0, b - a);
+  if (scratchLog2f0.length < m) {
+    scratchLog2f0 = new Float64Array(m);
+    scratchEnergy = new Float64Array(m);
+  }
+  const L = scratchLog2f0;
+  const E = scratchEnergy;
+  const floor = norm.energyFloorDb;
+  for (let t = 0; t < m; t++) {
+    const p = f.pitchHz[a + t];
+    L[t] = p > 0 ? Math.log2(p) : Number.NaN;
+    const e = f.energyDb[a + t];
+    E[t] = Number.isFinite(e) ? Math.max(e, floor) : floor;
+  }
+  const last = m - 1;
   const c = norm.clip;
   for (let t = 0; t < T; t++) {
     const k = start + t;
     const o = t * D;
     out[o] = 1;
     if (k < 0 || k >= n) continue;
-    const i = k - r.offset;
+    const i = k - a;
     const voiced = f.pitchHz[k] > 0;
-    out[o + 1] = voiced ? clip((r.log2f0[i] - norm.log2f0Mean) / norm.log2f0Sd, c) : 0;
-    out[o + 2] = clip((r.energy[i] - norm.energyMean) / norm.energySd, c);
-    out[o + 3] = Number.isFinite(r.dLog2f0[i]) ? clip(r.dLog2f0[i] / norm.dLog2f0Sd, c) : 0;
-    out[o + 4] = clip(r.dEnergy[i] / norm.dEnergySd, c);
+    out[o + 1] = voiced ? clip((L[i] - norm.log2f0Mean) / norm.log2f0Sd, c) : 0;
+    out[o + 2] = clip((E[i] - norm.energyMean) / norm.energySd, c);
+    // A delta is undefined where its window is cut inside the recording (raw()).
+    const cut = (k - 2 < a && a > 0) || (k + 2 >= b && b < n);
+    const dL = cut ? Number.NaN : deltaAt(L, i, last);
+    const dE = cut ? Number.NaN : deltaAt(E, i, last);
+    out[o + 3] = Number.isFinite(dL) ? clip(dL / norm.dLog2f0Sd, c) : 0;
+    out[o + 4] = clip(dE / norm.dEnergySd, c);
     out[o + 5] = clip(((voiced ? 1 : 0) - norm.voicedMean) / norm.voicedSd, c);
   }
   return out;
+}
+
+/** delta() over x[0 .. last] of a longer scratch array. */
+function deltaAt(x: Float64Array, t: number, last: number): number {
+  const p1 = x[Math.min(t + 1, last)];
+  const m1 = x[Math.max(t - 1, 0)];
+  const p2 = x[Math.min(t + 2, last)];
+  const m2 = x[Math.max(t - 2, 0)];
+  return (p1 - m1 + 2 * (p2 - m2)) / 10;
 }
 
 /** The average context [1, 0, ..., 0] for T frames (text-only synthesis). */
