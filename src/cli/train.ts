@@ -14,7 +14,7 @@ import path from 'node:path';
 import { parseArgs } from 'node:util';
 import { gzipSync } from 'node:zlib';
 import cliProgress from 'cli-progress';
-import { readCorpus } from '../corpus/corpus-reader.ts';
+import { readCorpus } from '../corpus/node/corpus-reader.ts';
 import { FormatError } from '../core/errors.ts';
 import type { GeneratorKey } from '../core/phonemes.ts';
 import {
@@ -56,7 +56,7 @@ const USAGE = `usage: npm run train -- --corpus DIR --train-subjects s1,s2 --out
   --chain           carried (default): the generators of a stream share one chain, trained over whole
                     episodes, the state carried across phones (src/models/switching-chains.ts);
                     restart: the paper's independent per-phone training and synthesis
-  --corpus          corpus folder (src/corpus/corpus-reader.ts layout)
+  --corpus          corpus folder (src/corpus/node/corpus-reader.ts layout)
   --train-subjects  comma-separated subject folders to train on
   --out             bundle path (JSON)
   --seed            training seed (default 1)

@@ -5,7 +5,7 @@
 import { PHONE_COLOUR_SCALE } from './phone-colours.ts';
 import { STREAMS } from '../core/streams.ts';
 import type { Episode } from '../core/types.ts';
-import type { TopLevelSpec } from './plot.ts';
+import type { TopLevelSpec } from 'vega-lite';
 
 export interface PlottedEpisode {
   episode: Episode;

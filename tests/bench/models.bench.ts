@@ -10,7 +10,7 @@ import { existsSync, mkdirSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { extractFeatures } from '../../src/analysis/features.ts';
-import { readCorpus } from '../../src/corpus/corpus-reader.ts';
+import { readCorpus } from '../../src/corpus/node/corpus-reader.ts';
 import { Rng } from '../../src/core/prng.ts';
 import type { AudioFeatures, Episode } from '../../src/core/types.ts';
 import { CONTEXT_DIM } from '../../src/models/context-features.ts';

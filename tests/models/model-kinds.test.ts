@@ -8,7 +8,7 @@ import { readFileSync } from 'node:fs';
 import { z } from 'zod';
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import { extractFeatures } from '../../src/analysis/features.ts';
-import { readCorpus } from '../../src/corpus/corpus-reader.ts';
+import { readCorpus } from '../../src/corpus/node/corpus-reader.ts';
 import { FormatError } from '../../src/core/errors.ts';
 import { N_STREAMS } from '../../src/core/streams.ts';
 import { bundleAccess } from '../../src/evaluation/bundle-access.ts';

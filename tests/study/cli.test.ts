@@ -5,7 +5,7 @@ import path from 'node:path';
 import { afterAll, describe, expect, it } from 'vitest';
 import { analyzeStudy } from '../../src/study/analysis.ts';
 import { studyFigureSpec } from '../../src/study/figure.ts';
-import { vegaLiteToSvg } from '../../src/report/plot.ts';
+import { vegaLiteToSvg } from '../../src/report/node/plot.ts';
 import { makeManifest } from './fixture.ts';
 
 const REPO = path.resolve(import.meta.dirname, '../..');

@@ -11,7 +11,7 @@ import { afterAll, describe, expect, it } from 'vitest';
 import { meanConfidenceInterval } from '../../src/evaluation/stats/t-quantile.ts';
 import { welchT } from '../../src/evaluation/stats/welch-t.ts';
 import { readMotionCsv } from '../../src/formats/motion-csv.ts';
-import { vegaLiteToSvg } from '../../src/report/plot.ts';
+import { vegaLiteToSvg } from '../../src/report/node/plot.ts';
 import { analysisText } from '../../src/study/analysis.ts';
 import { assign } from '../../src/study/assignment.ts';
 import { holmAdjust, MOS_LABELS, type MosQuestionResult } from '../../src/study/designs/mos.ts';

@@ -4,7 +4,7 @@
  * pool), carried training with its units on the pool (train-carried.ts trainCarriedBundleWith), the
  * rounded bundle scored on the held-out subjects. src/cli/train.ts and tests/bench/training.bench.ts call it.
  */
-import { readCorpus } from '../../corpus/corpus-reader.ts';
+import { readCorpus } from '../../corpus/node/corpus-reader.ts';
 import type { AudioFeatures, Episode } from '../../core/types.ts';
 import { type Bundle, serializeBundle, validateBundle } from '../bundle.ts';
 import { carriedLogLik, trainCarriedBundleWith } from '../train-carried.ts';

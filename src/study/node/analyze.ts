@@ -1,7 +1,7 @@
 /** `study analyze`: the stored answers -> tables, JSON, and the paper-style figure (SVG + PNG). */
 import { mkdirSync, writeFileSync } from 'node:fs';
 import path from 'node:path';
-import { svgToPng, vegaLiteToSvg } from '../../report/plot.ts';
+import { svgToPng, vegaLiteToSvg } from '../../report/node/plot.ts';
 import {
   type AnswerRow,
   analysisText,

@@ -13,7 +13,7 @@ import { extractFeatures } from '../../analysis/features.ts';
 import { FormatError } from '../../core/errors.ts';
 import { hashString, Rng } from '../../core/prng.ts';
 import type { AudioData, AudioFeatures, Episode } from '../../core/types.ts';
-import { listEpisodes, readEpisode } from '../../corpus/corpus-reader.ts';
+import { listEpisodes, readEpisode } from '../../corpus/node/corpus-reader.ts';
 import { synthesizeFace } from '../../face/synthesize-face.ts';
 import { writeMotionCsv } from '../../formats/motion-csv.ts';
 import { encodeWav, inspectWav } from '../../formats/wav.ts';
