@@ -22,12 +22,18 @@ export class Greeting {
     });
   }
 
-  async start(): Promise<void> {
+  /** Starts the muted laugh; `prompt: false` leaves the prompt for showPrompt (its sound is not loaded yet). */
+  async start(options: { prompt?: boolean } = {}): Promise<void> {
     this.active = true;
-    this.prompt.hidden = false;
+    this.prompt.hidden = options.prompt === false;
     this.player.setLoop(true);
     await this.player.play({ muted: true });
     this.onChange();
+  }
+
+  /** Shows the prompt for sound while the greeting plays. */
+  showPrompt(): void {
+    if (this.active) this.prompt.hidden = false;
   }
 
   /** The visitor asked for sound: the laugh again from its start, heard. */

@@ -39,7 +39,8 @@ export interface ShownFrame {
 const LAG_WINDOW = 120;
 
 export class LiveSession {
-  private readonly ctx: AudioContext;
+  /** The page's audio context, made on first need (see AudioClockedPlayer). */
+  private readonly audio: () => AudioContext;
   private worker: Worker | null = null;
   private stream: MediaStream | null = null;
   private capture: Capture | null = null;
@@ -72,8 +73,12 @@ export class LiveSession {
   /** Input latency the browser reports for the microphone track (s), if it does. */
   inputLatency: number | null = null;
 
-  constructor(ctx: AudioContext) {
-    this.ctx = ctx;
+  constructor(audio: () => AudioContext) {
+    this.audio = audio;
+  }
+
+  private get ctx(): AudioContext {
+    return this.audio();
   }
 
   supported(): boolean {

@@ -8,27 +8,22 @@ import { checkLaughter, describeLaughterCheck, type LaughterCheck } from '../ana
 import { Greeting } from './greeting.ts';
 import { describeAvatar, detectedFacingLabel, facingChoice, parseAvatarMap } from './avatar-panel.ts';
 import { shoulderArmMotion } from '../render/shoulder-rules.ts';
-import {
-  bvhText,
-  curvesJson,
-  download,
-  gltfBinary,
-  recordWebm,
-  takeFileName,
-  textGridText,
-} from './exports.ts';
 import { LiveSession } from './live.ts';
-import { mountMakeLaughPanel } from './make-laugh-panel.ts';
+import type { MakeLaughPanel } from './make-laugh-panel.ts';
 import { PipelineClient } from './pipeline-client.ts';
 import type { AnalysisResult, ModelChoice, PipelineStatus } from './pipeline-messages.ts';
-import { mountPhoneEditor } from './phone-editor.ts';
-import { modelKinds } from '../models/kinds/index.ts';
-import { Plots } from './plots.ts';
+import type { PhoneEditor } from './phone-editor.ts';
+import type { PlotData, Plots } from './plots.ts';
 import { loadAvatar, SceneView } from './scene-view.ts';
 import { QualityGovernor, qualityLevels } from '../render/quality-governor.ts';
 import './styles.css';
 
-/** The demo page: inputs -> worker pipeline -> clips on one or two figures, audio-clocked playback, plots, exports. */
+/**
+ * The demo page: inputs -> worker pipeline -> clips on one or two figures, audio-clocked playback, plots, exports.
+ * The first frame needs only the stage, one figure and the greeting's recorded motion (its files fetched by
+ * index.html while this script loads); the worker, the models, the plots, the phone editor, the Make-it-laugh
+ * panel and the exports load after that frame is on screen (startPanels).
+ */
 type Choice = ModelChoice | 'recorded';
 
 interface SampleInfo {
@@ -115,30 +110,39 @@ const ui = {
   },
 };
 
-// The model menus list the registered model kinds (models/kinds/): the most elaborate first, then
-// the recorded motion; the side-by-side menu starts with the recorded motion.
-const recordedOption = ui.model.options[0];
-for (const k of [...modelKinds()].reverse()) ui.model.add(new Option(k.description, k.id), recordedOption);
-ui.model.value = ui.model.options[0].value;
-for (const k of modelKinds()) ui.model2.add(new Option(k.label, k.id));
-ui.model2.value = 'recorded';
+/**
+ * The model menus list the registered model kinds (models/kinds/): the most elaborate first, then
+ * the recorded motion; the side-by-side menu starts with the recorded motion.
+ */
+async function listModelKinds(): Promise<void> {
+  const { modelKinds } = await import('../models/kinds/index.ts');
+  const recordedOption = ui.model.options[0];
+  for (const k of [...modelKinds()].reverse()) ui.model.add(new Option(k.description, k.id), recordedOption);
+  ui.model.value = ui.model.options[0].value;
+  for (const k of modelKinds()) ui.model2.add(new Option(k.label, k.id));
+  ui.model2.value = 'recorded';
+}
 
-const ctx = new AudioContext();
+/** Made on first need, after the first frame: a page's first AudioContext starts the browser's audio service. */
+let audioContext: AudioContext | null = null;
+const audio = (): AudioContext => {
+  audioContext ??= new AudioContext();
+  return audioContext;
+};
 const view = new SceneView(ui.canvas);
-const player = new AudioClockedPlayer(ctx);
-const plots = new Plots(ui.plots);
-const phoneEditor = mountPhoneEditor($('phone-editor'), plots, {
-  phones: () => analysis?.phones ?? null,
-  setPhones: (p) => {
-    if (analysis) analysis.phones = p;
-  },
-  resynthesize: () => makeTakes(),
-  exportTextGrid: () => $('export-textgrid').click(),
-  player,
-  onPlayState: (playing) => setPlayButton(playing),
-});
-const client = new PipelineClient();
-const live = new LiveSession(ctx);
+const player = new AudioClockedPlayer(audio);
+/** Loaded after the first frame (startPanels); the latest data waits in plotData until then. */
+let plots: Plots | null = null;
+let plotData: PlotData | null = null;
+let phoneEditor: PhoneEditor | null = null;
+let makeLaugh: MakeLaughPanel | null = null;
+/** The pipeline worker starts after the first frame: its start-up and the models' parse would share the cores with it. */
+let pipeline: PipelineClient | null = null;
+const client = (): PipelineClient => {
+  pipeline ??= new PipelineClient();
+  return pipeline;
+};
+const live = new LiveSession(audio);
 const greeting = new Greeting(
   player,
   ui.greetSound,
@@ -153,7 +157,7 @@ let greetedSource: Source | null = null;
 let statusPromise: Promise<void> | null = null;
 /** Loads the models once (the worker's status), with the busy indicator. */
 function loadStatus(): Promise<void> {
-  statusPromise ??= busy('loading the models', () => client.status()).then((s) => {
+  statusPromise ??= busy('loading the models', () => client().status()).then((s) => {
     if (!status) status = s;
     performance.mark('laugh:status');
     applyStatus();
@@ -165,6 +169,16 @@ let laughCheck: LaughterCheck | null = null;
 let takes: DemoTake[] = [];
 let samples: SampleInfo[] = [];
 let firstFrameMarked = false;
+let firstFramePresented = false;
+/**
+ * Resolved once the first animated frame is on screen (or there is none to wait for, 10 s at most):
+ * what the first frame does not need starts then (start()).
+ */
+let firstFrameShown: () => void = () => {};
+const firstFrame = new Promise<void>((resolve) => {
+  firstFrameShown = resolve;
+});
+setTimeout(() => firstFrameShown(), 10_000);
 /**
  * The first render waits for the greeting's take (10 s at most): on software GL the compositor reads every
  * presented WebGL frame back (ReadPixels), and the first one waits for the GPU process to compile and
@@ -272,7 +286,7 @@ function audioDataOf(buffer: AudioBuffer): AudioData {
 
 async function decode(bytes: ArrayBuffer, name: string): Promise<AudioBuffer> {
   try {
-    return await ctx.decodeAudioData(bytes);
+    return await audio().decodeAudioData(bytes);
   } catch (e) {
     throw new Error(
       `${name}: the browser could not decode this audio (${(e as Error).message || 'unknown format'})`,
@@ -351,7 +365,7 @@ async function analyse(): Promise<void> {
   // Without a transcription model, an upload still gets its pitch and energy (the face follows them).
   const phones = useGiven ? src.givenPhones : status?.transcription.ok ? undefined : [];
   performance.mark('laugh:analysis-start');
-  const pending = busy('analysing', () => client.analyze(src.audio, src.name, phones, progress));
+  const pending = busy('analysing', () => client().analyze(src.audio, src.name, phones, progress));
   analysis = await pending;
   performance.mark('laugh:analysis-end');
   laughCheck = checkLaughter(analysis.features);
@@ -369,18 +383,18 @@ async function makeTake(model: Choice, seed: number): Promise<DemoTake> {
   const features: AudioFeatures = a.features;
   // Before the models are loaded a sample greets with its recorded motion.
   if ((model === 'recorded' || !status) && source?.recorded) {
-    const face = await client.face(a.phones, features, seed, a.duration);
+    const face = await client().face(a.phones, features, seed, a.duration);
     const motion = source!.recorded!;
     return { label: 'Recorded', model: 'recorded', seed, motion, face, hasMotion: true, expressiveness: 1 };
   }
   if (!status?.synthesis.ok || a.phones.length === 0 || model === 'recorded') {
-    const face = await client.face(a.phones, features, seed, a.duration);
+    const face = await client().face(a.phones, features, seed, a.duration);
     const motion = zeroMotion(a.duration);
     return { label: 'Face only', model, seed, motion, face, hasMotion: false, expressiveness: 1 };
   }
   const m = model as ModelChoice;
   const gain = expressiveness();
-  const r = await client.synthesize(a.phones, features, m, seed, a.duration, progress, gain);
+  const r = await client().synthesize(a.phones, features, m, seed, a.duration, progress, gain);
   const label = gain === 1 ? m.toUpperCase() : `${m.toUpperCase()} ×${gain.toFixed(1)}`;
   return { label, model: m, seed, motion: r.motion, face: r.face, hasMotion: true, expressiveness: gain };
 }
@@ -437,6 +451,15 @@ async function makeTakes(): Promise<void> {
     performance.mark('laugh:model-take');
 }
 
+/** Draws the latest plot data (once the plots have loaded). */
+function showPlots(): void {
+  if (!plots || !plotData) return;
+  const t1 = performance.now();
+  plots.set(plotData);
+  plots.setTime(player.time);
+  performance.measure('laugh:plots', { start: t1 });
+}
+
 function showTakes(): void {
   if (live.running) {
     // Live mode shows one figure without a clip (the live frames go on its rig).
@@ -472,20 +495,15 @@ function showTakes(): void {
       return s;
     }),
   );
-  // Plots in their own task, so no single main-thread task builds clips and plots together.
-  const plotData = {
+  plotData = {
     duration,
     takes: takes.filter((t) => t.hasMotion).map((t) => ({ label: t.label, motion: t.motion })),
     features: analysis?.features ?? null,
     phones: analysis?.phones ?? [],
     lowConfidence: analysis?.lowConfidence ?? [],
   };
-  setTimeout(() => {
-    const t1 = performance.now();
-    plots.set(plotData);
-    plots.setTime(player.time);
-    performance.measure('laugh:plots', { start: t1 });
-  }, 0);
+  // Plots in their own task, so no single main-thread task builds clips and plots together.
+  if (plots) setTimeout(showPlots, 0);
   const exportable = takes.length > 0;
   for (const b of Object.values(ui.exports)) b.disabled = !exportable;
   ui.exports.bvh.disabled = !takes[0]?.hasMotion;
@@ -495,15 +513,12 @@ function showTakes(): void {
 
 // ---------- inputs ----------
 async function loadSample(info: SampleInfo, greet = false): Promise<void> {
-  const files = Promise.all([
+  const [wav, tg, csv] = await Promise.all([
     fetch(info.wav).then((r) => r.arrayBuffer()),
     fetch(info.textGrid).then((r) => r.arrayBuffer()),
     info.motionCsv ? fetch(info.motionCsv).then((r) => r.arrayBuffer()) : Promise.resolve(null),
   ]);
-  const [wav, tg, csv] = await files;
   performance.mark('laugh:sample-fetched');
-  const buffer = await decode(wav, info.wav);
-  performance.mark('laugh:sample-decoded');
   const phones = readLaughTextGrid(new Uint8Array(tg), info.textGrid).phones;
   const recorded = csv ? readMotionCsv(new Uint8Array(csv), info.motionCsv!) : undefined;
   performance.mark('laugh:sample-parsed');
@@ -513,12 +528,11 @@ async function loadSample(info: SampleInfo, greet = false): Promise<void> {
   ui.upload.value = '';
   ui.uploadNote.textContent = '';
   ui.uploadNote.classList.remove('warn');
-  const src = { name: info.title, buffer, audio: audioDataOf(buffer), givenPhones: phones, recorded };
   if (greet && recorded) {
-    // The greeting needs neither the worker nor a model: the recorded motion, a face from the phones.
-    source = src;
-    greetedSource = src;
-    const face = synthesizeFace(phones, { seed: 1, duration: buffer.duration });
+    // The greeting needs neither the worker, a model nor the sound: the recorded motion, a face from the
+    // phones. Its sound is decoded once the first frame is on screen, and joins the muted greeting.
+    const duration = Math.max(recorded.streams[0].length / recorded.fps, phones.at(-1)?.end ?? 0);
+    const face = synthesizeFace(phones, { seed: 1, duration });
     takes = [
       {
         label: 'Recorded',
@@ -531,11 +545,21 @@ async function loadSample(info: SampleInfo, greet = false): Promise<void> {
       },
     ];
     showTakes();
-    await greeting.start();
-    await analyse();
+    await greeting.start({ prompt: false });
+    await firstFrame;
+    const buffer = await decode(wav, info.wav);
+    // The visitor may have chosen another sound meanwhile.
+    if (source || takes[0]?.motion !== recorded) return;
+    const src = { name: info.title, buffer, audio: audioDataOf(buffer), givenPhones: phones, recorded };
+    source = src;
+    greetedSource = src;
+    player.attachAudio(buffer);
+    ui.scrub.max = String(player.duration);
+    greeting.showPrompt();
     return;
   }
-  await setSource(src);
+  const buffer = await decode(wav, info.wav);
+  await setSource({ name: info.title, buffer, audio: audioDataOf(buffer), givenPhones: phones, recorded });
 }
 
 async function loadFile(file: File): Promise<void> {
@@ -609,7 +633,7 @@ async function toggleLive(): Promise<void> {
     return;
   }
   setLiveButton(true);
-  plots.message(
+  plots?.message(
     'Live mode: the character follows the microphone; curves are plotted for loaded or recorded sounds only.',
   );
   // One figure without a clip: the live frames go straight on its rig.
@@ -634,7 +658,7 @@ async function toggleLive(): Promise<void> {
 function updateTime(t: number): void {
   ui.time.value = `${t.toFixed(2)} / ${player.duration.toFixed(2)} s`;
   if (document.activeElement !== ui.scrub) ui.scrub.value = String(t);
-  plots.setTime(t);
+  plots?.setTime(t);
 }
 player.onTime = updateTime;
 player.onEnded = () => setPlayButton(false);
@@ -642,7 +666,6 @@ function setPlayButton(on: boolean): void {
   ui.play.setAttribute('aria-pressed', String(on));
   ui.play.textContent = on ? '❚❚ Pause' : greeting.active ? '▶ Play with sound' : '▶ Play';
 }
-plots.onSeek = (t) => player.seek(t);
 
 // ---------- events ----------
 const guard = (fn: () => Promise<void>) => () => {
@@ -708,29 +731,51 @@ ui.play.addEventListener(
 );
 ui.loop.addEventListener('change', () => player.setLoop(ui.loop.checked));
 ui.scrub.addEventListener('input', () => player.seek(Number(ui.scrub.value)));
-ui.exports.bvh.addEventListener('click', () => {
-  const t = takes[0];
-  if (!t) return;
-  // The shoulders and arms as the figure plays them (the rules, with the take's gain).
-  const arms = shoulderArmMotion(t.motion, analysis?.features ?? null, { gain: t.expressiveness });
-  download(bvhText(t.motion, arms), takeFileName(t, 'bvh'), 'text/plain');
-});
-ui.exports.textgrid.addEventListener('click', () => {
-  if (analysis)
-    download(textGridText(analysis.phones, analysis.duration), 'laugh-phones.TextGrid', 'text/plain');
-});
-ui.exports.json.addEventListener('click', () => {
-  const t = takes[0];
-  if (!t || !analysis) return;
-  const json = curvesJson({ ...t, phones: analysis.phones, features: analysis.features });
-  download(json, takeFileName(t, 'json'), 'application/json');
-});
+/** The export writers load on first use, not with the page. */
+const exporters = () => import('./exports.ts');
+ui.exports.bvh.addEventListener(
+  'click',
+  guard(async () => {
+    const t = takes[0];
+    if (!t) return;
+    const { bvhText, download, takeFileName } = await exporters();
+    // The shoulders and arms as the figure plays them (the rules, with the take's gain).
+    const arms = shoulderArmMotion(t.motion, analysis?.features ?? null, { gain: t.expressiveness });
+    download(bvhText(t.motion, arms), takeFileName(t, 'bvh'), 'text/plain');
+  }),
+);
+ui.exports.textgrid.addEventListener(
+  'click',
+  guard(async () => {
+    const a = analysis;
+    if (!a) return;
+    const { download, textGridText } = await exporters();
+    download(textGridText(a.phones, a.duration), 'laugh-phones.TextGrid', 'text/plain');
+  }),
+);
+ui.exports.json.addEventListener(
+  'click',
+  guard(async () => {
+    const t = takes[0];
+    const a = analysis;
+    if (!t || !a) return;
+    const { curvesJson, download, takeFileName } = await exporters();
+    const json = curvesJson({ ...t, phones: a.phones, features: a.features });
+    download(json, takeFileName(t, 'json'), 'application/json');
+  }),
+);
 ui.exports.gltf.addEventListener(
   'click',
   guard(async () => {
     const { root, clip } = view.primary();
     if (!clip) return;
-    const glb = await busy('exporting glTF', () => gltfBinary(root, clip));
+    const { download, gltfBinary, takeFileName } = await exporters();
+    // The file gets the figure's own (standard) materials, not the cheap shading of a reduced quality.
+    const shadows = view.stage.simpleShading;
+    if (shadows) view.stage.setQuality({ ...quality.current, shadows: true });
+    const glb = await busy('exporting glTF', () => gltfBinary(root, clip)).finally(() => {
+      if (shadows) view.stage.setQuality(quality.current);
+    });
     download(glb, takeFileName(takes[0], 'glb'), 'model/gltf-binary');
   }),
 );
@@ -744,6 +789,7 @@ ui.exports.webm.addEventListener(
       return;
     }
     // No WebCodecs: recorded while it plays, at the screen's frame rate.
+    const { download, recordWebm, takeFileName } = await exporters();
     setPlayButton(true);
     const blob = await busy('recording video (plays once)', () => recordWebm(ui.canvas, player));
     setPlayButton(false);
@@ -773,9 +819,10 @@ async function exportOfflineVideo(
         onProgress: (f) => progress(`rendering video ${Math.round(f * 100)}%`, f),
       }),
     );
+    const { download, takeFileName } = await exporters();
     download(out.blob, takeFileName(takes[0], 'webm'), 'video/webm');
     say(
-      `Video: ${out.frames} frames at ${out.fps} fps, ${out.width}×${out.height} (${out.codec}, Opus sound), rendered frame by frame at full quality.`,
+      `Video: ${out.frames} frames at ${out.fps} fps, ${out.width}×${out.height} (${out.codec}, Opus sound), rendered frame by frame at full quality${view.software ? ' (no antialiasing: software GL)' : ''}.`,
     );
   } finally {
     exporting = false;
@@ -790,7 +837,7 @@ ui.bundle.addEventListener(
   guard(async () => {
     const f = ui.bundle.files?.[0];
     if (!f) return;
-    const next = await busy('loading models', async () => client.loadBundle(await f.text(), f.name));
+    const next = await busy('loading models', async () => client().loadBundle(await f.text(), f.name));
     status = next;
     if (ui.model.value === 'recorded' && next.models.length > 0) ui.model.value = 'ctplhmm';
     applyStatus();
@@ -850,7 +897,7 @@ function resize(): void {
   const r = ui.canvas.parentElement!.getBoundingClientRect();
   view.stage.resize(Math.max(1, Math.round(r.width)), Math.max(1, Math.round(r.height)));
   dirty = true;
-  plots.resize();
+  plots?.resize();
 }
 new ResizeObserver(resize).observe(ui.canvas.parentElement!);
 resize();
@@ -880,8 +927,11 @@ view.stage.renderer.setAnimationLoop(() => {
   const now = performance.now();
   if (exporting) return;
   // The next animation frame starts after the compositor has taken the first one (the bench's figure).
-  if (firstFrameMarked && !performance.getEntriesByName('laugh:first-frame-presented').length)
+  if (firstFrameMarked && !firstFramePresented) {
+    firstFramePresented = true;
     performance.mark('laugh:first-frame-presented');
+    firstFrameShown();
+  }
   if (!mayRender) {
     if (!(shadersReady && (takes.length > 0 || !greetPending)) && now - loopStart < 10_000) return;
     mayRender = true;
@@ -905,7 +955,10 @@ view.stage.renderer.setAnimationLoop(() => {
   view.frame(dt);
   if (liveFrame) live.rendered();
   renderTimes.push(performance.now() - r0);
-  if (renderTimes.length === 1) performance.measure('laugh:first-render', { start: r0 });
+  if (renderTimes.length === 1) {
+    performance.measure('laugh:first-render', { start: r0 });
+    $('stage').classList.remove('loading');
+  }
   const q = quality.frame(now);
   if (q) {
     qualityGoverned = true;
@@ -914,9 +967,11 @@ view.stage.renderer.setAnimationLoop(() => {
     showQuality();
   }
   if (renderTimes.length > 240) renderTimes.shift();
-  if (!firstFrameMarked && takes.length > 0) {
+  // The first frame of the laugh in motion: playing, the figure turned away from its rest pose.
+  const offset = firstFrameMarked || !player.isPlaying ? 0 : view.poseOffsetDeg();
+  if (offset > 0.1) {
     firstFrameMarked = true;
-    performance.mark('laugh:first-animated-frame');
+    performance.mark('laugh:first-animated-frame', { detail: { poseOffsetDeg: offset, time: t } });
   }
 });
 
@@ -924,10 +979,12 @@ view.stage.renderer.setAnimationLoop(() => {
 function showQuality(): void {
   const q = quality.current;
   const reduced = quality.level > 0;
-  ui.qualityNote.hidden = !reduced;
-  const what = `pixel ratio ${q.pixelRatio}, shadows ${q.shadows ? 'on' : 'off'}`;
-  if (reduced)
-    ui.qualityNote.textContent = qualityGoverned
+  ui.qualityNote.hidden = !reduced && !view.software;
+  const soft = view.software ? ', no antialiasing: software GL' : '';
+  const what = `pixel ratio ${q.pixelRatio}, ${q.shadows ? 'shadows on' : 'no shadows, simple shading'}${soft}`;
+  ui.qualityNote.textContent = !reduced
+    ? 'Software GL: drawn without antialiasing (videos too).'
+    : qualityGoverned
       ? `Reduced quality to keep up on this machine (${what}); videos are drawn at full quality.`
       : `Reduced quality for a quick start (${what}), stepping up while frames keep up; videos are drawn at full quality.`;
 }
@@ -935,6 +992,7 @@ function showQuality(): void {
 // ---------- start ----------
 async function start(): Promise<void> {
   showExpressiveness();
+  // The index and the first sample's files are preloaded by the HTML (vite.config.ts preloadGreeting).
   try {
     const idx = (await (await fetch('samples/index.json')).json()) as { samples: SampleInfo[] };
     samples = idx.samples;
@@ -956,15 +1014,53 @@ async function start(): Promise<void> {
   } finally {
     greetPending = false;
   }
+  if (takes.length === 0) firstFrameShown();
+  await firstFrame;
+  // Then the rest of the page: the panels' code on this thread while the worker starts and analyses the greeting.
+  const panels = startPanels();
+  if (source && source === greetedSource) await analyse();
+  await panels;
   await loadStatus();
   // The models' take replaces the greeting's, unless the visitor has chosen another sound meanwhile.
   if (source && source === greetedSource) await makeTakes();
 }
 
-const makeLaugh = mountMakeLaughPanel($('make-laugh'), {
+/** What the first frame does not need: the model menus, the plots and phone editor, the Make-it-laugh panel. */
+async function startPanels(): Promise<void> {
+  ui.plots.textContent = 'Loading the plots…';
+  const [, plotsModule, editorModule, laughModule] = await Promise.all([
+    listModelKinds(),
+    import('./plots.ts'),
+    import('./phone-editor.ts'),
+    import('./make-laugh-panel.ts'),
+  ]);
+  applyStatus();
+  showExpressiveness();
+  ui.plots.textContent = '';
+  plots = new plotsModule.Plots(ui.plots);
+  plots.onSeek = (t) => player.seek(t);
+  phoneEditor = editorModule.mountPhoneEditor($('phone-editor'), plots, {
+    phones: () => analysis?.phones ?? null,
+    setPhones: (p) => {
+      if (analysis) analysis.phones = p;
+    },
+    resynthesize: () => makeTakes(),
+    exportTextGrid: () => $('export-textgrid').click(),
+    player,
+    onPlayState: (playing) => setPlayButton(playing),
+  });
+  if (live.running)
+    plots.message(
+      'Live mode: the character follows the microphone; curves are plotted for loaded or recorded sounds only.',
+    );
+  else showPlots();
+  makeLaugh = laughModule.mountMakeLaughPanel($('make-laugh'), makeLaughHooks);
+}
+
+const makeLaughHooks: import('./make-laugh-panel.ts').MakeLaughHooks = {
   async play(laugh) {
     const samples = laugh.audio.channels[0];
-    const buffer = ctx.createBuffer(1, samples.length, laugh.audio.sampleRate);
+    const buffer = audio().createBuffer(1, samples.length, laugh.audio.sampleRate);
     buffer.copyToChannel(samples as Float32Array<ArrayBuffer>, 0);
     ui.seed.value = String(laugh.seed);
     ui.phonesSource.value = 'given';
@@ -975,7 +1071,7 @@ const makeLaugh = mountMakeLaughPanel($('make-laugh'), {
     setPlayButton(player.isPlaying);
   },
   fail: (message) => say(message, true),
-});
+};
 
 /** For tests and benchmarks: read-only handles on the page's state. */
 const ready = start().catch((e) => say((e as Error).message, true));
@@ -997,9 +1093,15 @@ Object.assign(globalThis, {
       return live;
     },
     greeting,
-    plots,
-    makeLaugh,
-    phoneEditor,
+    get plots() {
+      return plots;
+    },
+    get makeLaugh() {
+      return makeLaugh;
+    },
+    get phoneEditor() {
+      return phoneEditor;
+    },
     renderTimes,
     /** The render quality the governor chose (pixel ratio, shadows). */
     get quality() {

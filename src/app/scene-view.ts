@@ -5,6 +5,7 @@ import { buildCharacter, type Character, PALETTES } from '../render/character.ts
 import { buildLaughClip } from '../render/clip.ts';
 import { type FaceReport, faceReport, StandingAvatar } from '../render/avatar.ts';
 import { type Rig, type RigOptions, rigFromObject } from '../render/rig.ts';
+import { softwareRenderer } from '../render/gl-probe.ts';
 import { Stage } from '../render/stage.ts';
 
 /** One or two laughing figures on the stage: our characters, or a user's avatar in the first slot. */
@@ -40,14 +41,19 @@ interface Slot {
 
 export class SceneView {
   readonly stage: Stage;
+  /** Our figures; the second (side by side) is built when first needed, off the first frame's path. */
   readonly characters: Character[];
   private avatar: Avatar | null = null;
   private slots: Slot[] = [];
   private lastTakes: Take[] = [];
 
+  /** The software rasterizer WebGL draws with, if any (then without multisampling). */
+  readonly software: string | null;
+
   constructor(canvas: HTMLCanvasElement) {
-    this.stage = new Stage(canvas, { preserveDrawingBuffer: true });
-    this.characters = [buildCharacter(PALETTES.teal), buildCharacter(PALETTES.plum)];
+    this.software = softwareRenderer();
+    this.stage = new Stage(canvas, { preserveDrawingBuffer: true, antialias: !this.software });
+    this.characters = [buildCharacter(PALETTES.teal)];
     this.setTakes([]);
   }
 
@@ -80,6 +86,7 @@ export class SceneView {
     const roots: THREE.Object3D[] = [];
     const pivots: (number | undefined)[] = [];
     this.slots = [];
+    if (count > 1 && this.characters.length < 2) this.characters.push(buildCharacter(PALETTES.plum));
     for (let i = 0; i < count; i++) {
       const useAvatar = i === 0 && this.avatar;
       const root = useAvatar ? this.avatar!.root : this.characters[i].root;
@@ -121,6 +128,14 @@ export class SceneView {
 
   rigs(): Rig[] {
     return this.slots.map((s) => s.rig);
+  }
+
+  /** The largest turn (degrees) of the first figure's bones away from their rest pose. */
+  poseOffsetDeg(): number {
+    let max = 0;
+    for (const rb of Object.values(this.slots[0]?.rig.bones ?? {}))
+      if (rb) max = Math.max(max, rb.bone.quaternion.angleTo(rb.rest));
+    return (max * 180) / Math.PI;
   }
 
   frame(dt: number): void {

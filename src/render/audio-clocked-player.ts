@@ -5,7 +5,9 @@ import type * as THREE from 'three';
  * pattern: visuals read the audio clock on each animation frame), so sound and motion cannot drift.
  * Without audio (e.g. a motion-only take) the same clock runs silently. A muted play (a greeting
  * before the visitor has clicked) runs on the wall clock while the browser keeps the AudioContext
- * suspended, since a suspended context's clock stands still.
+ * suspended, since a suspended context's clock stands still. The context may be given as a function:
+ * it is then made on first need (a muted play before any sound needs none; a page's first AudioContext
+ * starts the browser's audio service, which takes a quarter of a second on a loaded machine).
  */
 export interface PlayerOptions {
   loop?: boolean;
@@ -16,10 +18,11 @@ export interface PlayerOptions {
 }
 
 export class AudioClockedPlayer {
-  readonly ctx: AudioContext;
+  private context: AudioContext | null;
+  private readonly makeContext: () => AudioContext;
   private buffer: AudioBuffer | null = null;
   private source: AudioBufferSourceNode | null = null;
-  private gain: GainNode;
+  private gainNode: GainNode | null = null;
   private mixers: THREE.AnimationMixer[] = [];
   /** Audio-clock time at which playhead 0 would have played. */
   private origin = 0;
@@ -35,13 +38,25 @@ export class AudioClockedPlayer {
   onTime?: (t: number) => void;
   onEnded?: () => void;
 
-  constructor(ctx: AudioContext, options: PlayerOptions = {}) {
-    this.ctx = ctx;
+  constructor(ctx: AudioContext | (() => AudioContext), options: PlayerOptions = {}) {
+    this.context = typeof ctx === 'function' ? null : ctx;
+    this.makeContext = typeof ctx === 'function' ? ctx : () => ctx;
     this.loop = options.loop ?? false;
     this.onTime = options.onTime;
     this.onEnded = options.onEnded;
-    this.gain = ctx.createGain();
-    this.gain.connect(ctx.destination);
+  }
+
+  get ctx(): AudioContext {
+    this.context ??= this.makeContext();
+    return this.context;
+  }
+
+  private get gain(): GainNode {
+    if (!this.gainNode) {
+      this.gainNode = this.ctx.createGain();
+      this.gainNode.connect(this.ctx.destination);
+    }
+    return this.gainNode;
   }
 
   /** The node the sound goes through (e.g. to tap it for a recording). */
@@ -85,6 +100,21 @@ export class AudioClockedPlayer {
     return Math.min(t, this.duration);
   }
 
+  /**
+   * Sets the sound of what is loaded without moving the playhead or stopping (e.g. a greeting whose
+   * sound is decoded after its motion has started); the duration may grow to the sound's.
+   */
+  attachAudio(buffer: AudioBuffer): void {
+    const t = this.time;
+    this.stopSource();
+    this.buffer = buffer;
+    this.duration = Math.max(this.duration, buffer.duration);
+    if (this.playing) {
+      this.startSource(t);
+      this.origin = this.now() - t;
+    }
+  }
+
   /** Plays from the playhead; `muted` plays the motion without sound and without waiting for the context. */
   async play(options: { muted?: boolean } = {}): Promise<void> {
     if (this.playing || this.duration <= 0) return;
@@ -92,8 +122,9 @@ export class AudioClockedPlayer {
     if (!muted && this.ctx.state === 'suspended') await this.ctx.resume();
     if (this.playing) return;
     this.mutedPlay = muted;
-    this.wall = muted && this.ctx.state !== 'running';
-    this.gain.gain.value = muted ? 0 : 1;
+    // A muted play does not make the context: it runs on the wall clock until there is one running.
+    this.wall = muted && this.context?.state !== 'running';
+    if (!this.wall) this.gain.gain.value = muted ? 0 : 1;
     const from = this.pausedAt >= this.duration ? 0 : this.pausedAt;
     this.startSource(from);
     this.origin = this.now() - from;

@@ -19,6 +19,10 @@ export class Stage {
   private slots: THREE.Object3D[] = [];
   private pivots: number[] = [];
   private readonly keyLight: THREE.DirectionalLight;
+  /** Lambert shading in place of the standard (PBR) materials: the cheapest quality level. */
+  private simple = false;
+  private readonly lambertOf = new WeakMap<THREE.Material, THREE.Material>();
+  private readonly standardOf = new WeakMap<THREE.Material, THREE.Material>();
 
   constructor(canvas: HTMLCanvasElement, options: StageOptions = {}) {
     this.renderer = new THREE.WebGLRenderer({
@@ -83,6 +87,7 @@ export class Stage {
       // shows the torso's forward bend and the shoulders' hunch, which a frontal view flattens.
       o.rotation.y = this.yaw;
       this.scene.add(o);
+      this.shade(o);
     });
     this.frame();
   }
@@ -125,17 +130,84 @@ export class Stage {
     this.frame();
   }
 
-  /** Render quality (see quality-governor.ts): pixel ratio and the key light's shadow. */
+  /**
+   * Render quality (see quality-governor.ts): pixel ratio and the key light's shadow. Without shadows
+   * (the cheapest level) the standard materials are drawn with Lambert shading: in software GL the
+   * standard (PBR) programs take about half a second more to compile on the first frame, and each
+   * frame costs more to draw.
+   */
   setQuality(q: QualityLevel): void {
     this.renderer.setPixelRatio(q.pixelRatio);
     // Toggling the caster changes the lights' state, so three recompiles the lit materials.
     this.renderer.shadowMap.enabled = q.shadows;
     this.keyLight.castShadow = q.shadows;
+    if (this.simple !== !q.shadows) {
+      this.simple = !q.shadows;
+      this.shade(this.scene);
+    }
+  }
+
+  /** Whether the standard materials are drawn with Lambert shading (setQuality). */
+  get simpleShading(): boolean {
+    return this.simple;
+  }
+
+  /** Puts every mesh under `root` on the materials of the current shading. */
+  private shade(root: THREE.Object3D): void {
+    root.traverse((o) => {
+      const mesh = o as THREE.Mesh;
+      if (!mesh.isMesh) return;
+      mesh.material = Array.isArray(mesh.material)
+        ? mesh.material.map((m) => this.shaded(m))
+        : this.shaded(mesh.material);
+    });
+  }
+
+  private shaded(m: THREE.Material): THREE.Material {
+    if (!this.simple) return this.standardOf.get(m) ?? m;
+    if (!(m as THREE.MeshStandardMaterial).isMeshStandardMaterial) return m;
+    let twin = this.lambertOf.get(m);
+    if (!twin) {
+      twin = lambertTwin(m as THREE.MeshStandardMaterial);
+      this.lambertOf.set(m, twin);
+      this.standardOf.set(twin, m);
+    }
+    return twin;
   }
 
   render(): void {
     this.renderer.render(this.scene, this.camera);
   }
+}
+
+/** A Lambert material with a standard material's colour, maps and blending (no metalness or roughness). */
+function lambertTwin(m: THREE.MeshStandardMaterial): THREE.MeshLambertMaterial {
+  const l = new THREE.MeshLambertMaterial({
+    color: m.color,
+    map: m.map,
+    vertexColors: m.vertexColors,
+    emissive: m.emissive,
+    emissiveMap: m.emissiveMap,
+    emissiveIntensity: m.emissiveIntensity,
+    normalMap: m.normalMap,
+    normalScale: m.normalScale,
+    aoMap: m.aoMap,
+    alphaMap: m.alphaMap,
+    flatShading: m.flatShading,
+  });
+  for (const k of [
+    'name',
+    'side',
+    'transparent',
+    'opacity',
+    'alphaTest',
+    'depthWrite',
+    'depthTest',
+    'visible',
+  ] as const)
+    (l as unknown as Record<string, unknown>)[k] = m[k];
+  l.userData = m.userData;
+  return l;
 }
 
 function backdrop(): THREE.Mesh {

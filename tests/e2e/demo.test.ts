@@ -62,6 +62,8 @@ type Demo = {
     loop: boolean;
   };
   view: {
+    /** The software rasterizer WebGL draws with, if any. */
+    software: string | null;
     rigs(): {
       bones: Record<string, { bone: { quaternion: { x: number; y: number; z: number; w: number } } }>;
       face: unknown[];
@@ -390,7 +392,8 @@ describe('demo page', () => {
     const level = await page.evaluate(
       () => (globalThis as unknown as { laughDemo: { quality: { level: number } } }).laughDemo.quality.level,
     );
-    expect(await page.isVisible('#quality-note')).toBe(level > 0);
+    const software = await demo(page, (d) => d.view.software);
+    expect(await page.isVisible('#quality-note')).toBe(level > 0 || !!software);
     if (level > 0) expect(await page.textContent('#quality-note')).toMatch(/Reduced quality.*pixel ratio/);
   });
 
