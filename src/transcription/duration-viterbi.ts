@@ -12,6 +12,8 @@
  * with C the cumulative frame scores: O(T K maxD + T K^2).
  */
 
+import { kernelForward } from './viterbi-kernel.ts';
+
 export interface DurationDistribution {
   minFrames: number;
   maxFrames: number;
@@ -167,9 +169,62 @@ function viterbi(
   const delta = new Float64Array(T1 * K).fill(NEG);
   const backD = new Int32Array(T1 * K);
   const backPrev = new Int32Array(T1 * K).fill(-1);
+  const initial = Float64Array.from(act, (j) => model.logInitial[j]);
+  const k = kernelForward({ A, T, cum, initial, wDur, dMin, dMax, wTrans });
+  if (k) {
+    // The kernel's rows are over the active classes: back to class indices.
+    for (let t = 1; t <= T; t++)
+      for (let a = 0; a < A; a++) {
+        const j = act[a];
+        delta[t * K + j] = k.delta[t * A + a];
+        backD[t * K + j] = k.backD[t * A + a];
+        const p = k.backPrev[t * A + a];
+        backPrev[t * K + j] = p < 0 ? -1 : act[p];
+      }
+  } else forwardJs(T, K, act, cum, initial, wDur, dMin, dMax, wTrans, delta, backD, backPrev);
+  let bestJ = -1;
+  let best = NEG;
+  for (const j of act) {
+    if (delta[T * K + j] > best) {
+      best = delta[T * K + j];
+      bestJ = j;
+    }
+  }
+  if (bestJ < 0) return null;
+  const segs: FrameSegment[] = [];
+  let t = T;
+  let j = bestJ;
+  while (t > 0 && j >= 0) {
+    const d = backD[t * K + j];
+    const prev = backPrev[t * K + j];
+    segs.push({ label: j, start: t - d, end: t });
+    t -= d;
+    j = prev;
+  }
+  segs.reverse();
+  return segs;
+}
+
+/** The forward recursion (viterbi-kernel.ts runs the same in WebAssembly): fills delta, backD, backPrev. */
+function forwardJs(
+  T: number,
+  K: number,
+  act: readonly number[],
+  cum: Float64Array,
+  initial: Float64Array,
+  wDur: readonly Float64Array[],
+  dMin: Int32Array,
+  dMax: Int32Array,
+  wTrans: Float64Array,
+  delta: Float64Array,
+  backD: Int32Array,
+  backPrev: Int32Array,
+): void {
+  const A = act.length;
+  const T1 = T + 1;
   const entry = new Float64Array(A * T1).fill(NEG);
   const entryFrom = new Int32Array(A * T1).fill(-1);
-  for (let a = 0; a < A; a++) entry[a * T1] = model.logInitial[act[a]];
+  for (let a = 0; a < A; a++) entry[a * T1] = initial[a];
   for (let t = 1; t <= T; t++) {
     for (let a = 0; a < A; a++) {
       const j = act[a];
@@ -211,25 +266,4 @@ function viterbi(
       }
     }
   }
-  let bestJ = -1;
-  let best = NEG;
-  for (const j of act) {
-    if (delta[T * K + j] > best) {
-      best = delta[T * K + j];
-      bestJ = j;
-    }
-  }
-  if (bestJ < 0) return null;
-  const segs: FrameSegment[] = [];
-  let t = T;
-  let j = bestJ;
-  while (t > 0 && j >= 0) {
-    const d = backD[t * K + j];
-    const prev = backPrev[t * K + j];
-    segs.push({ label: j, start: t - d, end: t });
-    t -= d;
-    j = prev;
-  }
-  segs.reverse();
-  return segs;
 }

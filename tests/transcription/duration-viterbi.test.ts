@@ -7,6 +7,9 @@ import {
   type SegmentModel,
 } from '../../src/transcription/duration-viterbi.ts';
 import { fitSegmentModel } from '../../src/transcription/segment-model-fit.ts';
+import { parseSidecar } from '../../src/transcription/phone-model.ts';
+import { useViterbiKernel } from '../../src/transcription/viterbi-kernel.ts';
+import { readFileSync } from 'node:fs';
 
 const K = 4;
 
@@ -168,5 +171,28 @@ describe('duration-aware Viterbi (HSMM)', () => {
     const prior = m.logPrior.slice(0, 3).map(Math.exp);
     expect(prior[2]).toBeGreaterThan(prior[0]);
     expect(prior[0]).toBeGreaterThan(prior[1]);
+  });
+
+  it("the WebAssembly forward pass gives the JS loop's segments (shipped segment model, short and long inputs)", () => {
+    const sm = parseSidecar(readFileSync('models/phones.json', 'utf8'), 'phones.json').segmentModel;
+    const models: SegmentModel[] = [sm, { ...sm, active: sm.active.map((a, j) => a && j % 3 !== 1) }];
+    const rng = new Rng(11);
+    for (const model of models)
+      for (const T of [1, 3, 9, 60, 900]) {
+        const Kc = model.nClasses;
+        const post = new Float32Array(T * Kc);
+        for (let t = 0; t < T; t++) {
+          let z = 0;
+          for (let j = 0; j < Kc; j++) z += post[t * Kc + j] = rng.next() ** 6;
+          for (let j = 0; j < Kc; j++) post[t * Kc + j] /= z;
+        }
+        for (const o of [{ acousticScale: 0.5, durationWeight: 0.5, transitionWeight: 1 }, {}]) {
+          const wasm = decodeSegments(post, T, model, o);
+          useViterbiKernel(false);
+          const js = decodeSegments(post, T, model, o);
+          useViterbiKernel(true);
+          expect(wasm).toEqual(js);
+        }
+      }
   });
 });

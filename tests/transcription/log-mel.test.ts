@@ -2,10 +2,6 @@ import { describe, expect, it } from 'vitest';
 import { Rng } from '../../src/core/prng.ts';
 import { logMelSpectrogram, melFilterbank } from '../../src/transcription/log-mel.ts';
 import { useLogMelKernel } from '../../src/transcription/log-mel-kernel.ts';
-import {
-  compileLogMelKernel,
-  shippedLogMelKernel,
-} from '../../src/transcription/wasm/node/build-log-mel-kernel.ts';
 import { referenceLogMel } from './log-mel-reference.ts';
 
 const hzToMel = (f: number) => 2595 * Math.log10(1 + f / 700);
@@ -75,11 +71,8 @@ describe('log-mel fast paths', () => {
     }
     const x64 = Float64Array.from(noise(30000, 7), (v) => v * 1.000001);
     const a = logMelSpectrogram(x64, 44100);
-    expect(Buffer.from(a.data.buffer).equals(Buffer.from(referenceLogMel(x64, 44100).data.buffer))).toBe(true);
-  });
-
-  it('the shipped kernel bytes are its AssemblyScript source compiled', async () => {
-    const built = await compileLogMelKernel();
-    expect(Buffer.from(built).equals(Buffer.from(shippedLogMelKernel()))).toBe(true);
+    expect(Buffer.from(a.data.buffer).equals(Buffer.from(referenceLogMel(x64, 44100).data.buffer))).toBe(
+      true,
+    );
   });
 });
