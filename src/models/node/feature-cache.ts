@@ -1,10 +1,11 @@
 /**
  * Node-only: per-episode cache of extractFeatures results in data/cache/features/<hash of src/analysis>/,
- * so retraining and benchmarks do not re-run the pitch analysis. A cached file is used only when the
- * audio checksum matches and the extractor code is the same (its hash names the folder).
+ * so retraining and benchmarks do not re-run the pitch analysis. Files are named by the audio's checksum
+ * (content-addressed), so corpora whose episodes share names (another simulator style, another seed)
+ * never evict each other's entries, and the extractor code's hash names the folder.
  */
 import { createHash } from 'node:crypto';
-import { existsSync, mkdirSync, readdirSync, readFileSync, writeFileSync } from 'node:fs';
+import { existsSync, mkdirSync, readdirSync, readFileSync, renameSync, writeFileSync } from 'node:fs';
 import path from 'node:path';
 import type { AudioFeatures, Episode } from '../../core/types.ts';
 
@@ -31,12 +32,12 @@ export class FeatureCache {
     this.dir = path.join(root, analysisKey());
   }
 
-  private file(ep: Episode): string {
-    return path.join(this.dir, ep.subject, `${ep.id}.json`);
+  private file(checksum: string): string {
+    return path.join(this.dir, checksum.slice(0, 2), `${checksum}.json`);
   }
 
   get(ep: Episode, checksum = audioChecksum(ep)): AudioFeatures | null {
-    const file = this.file(ep);
+    const file = this.file(checksum);
     if (!existsSync(file)) return null;
     try {
       const c = JSON.parse(readFileSync(file, 'utf8'));
@@ -48,10 +49,12 @@ export class FeatureCache {
   }
 
   set(ep: Episode, f: AudioFeatures, checksum = audioChecksum(ep)): void {
-    const file = this.file(ep);
+    const file = this.file(checksum);
     mkdirSync(path.dirname(file), { recursive: true });
+    // Written aside and renamed: training workers may store the same episode at once.
+    const part = `${file}.${process.pid}.part`;
     writeFileSync(
-      file,
+      part,
       JSON.stringify({
         checksum,
         fps: f.fps,
@@ -59,5 +62,6 @@ export class FeatureCache {
         energyDb: Array.from(f.energyDb),
       }),
     );
+    renameSync(part, file);
   }
 }
