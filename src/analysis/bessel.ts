@@ -1,3 +1,5 @@
+import { exp } from '../core/portable-math.ts';
+
 /**
  * Modified Bessel function of the first kind, order 0, by its power series
  * I0(x) = sum_k ((x/2)^2k / (k!)^2), summed until the terms stop changing the sum. All terms are
@@ -34,7 +36,7 @@ export function besselI0AS(x: number): number {
   }
   const t = 3.75 / ax;
   return (
-    (Math.exp(ax) / Math.sqrt(ax)) *
+    (exp(ax) / Math.sqrt(ax)) *
     (0.39894228 +
       t *
         (0.01328592 +

@@ -1,3 +1,4 @@
+import { log10 } from '../core/portable-math.ts';
 import { besselI0AS } from './bessel.ts';
 import { shortTermGrid } from './frame-grid.ts';
 import { interleavedSum } from './interleaved-sum.ts';
@@ -102,7 +103,7 @@ export class IntensityWindow {
       for (let j = lo; j <= hi; j++) sw += weights[j + off];
     }
     const intensity = sxw / sw / 4e-10;
-    return intensity < 1e-30 ? -300 : 10 * Math.log10(intensity);
+    return intensity < 1e-30 ? -300 : 10 * log10(intensity);
   }
 }
 

@@ -1,8 +1,11 @@
 /**
  * The project's one source of randomness: sfc32 (Chris Doty-Humphrey's Small Fast Counting generator),
  * seeded through splitmix32. Only 32-bit integer ops (Math.imul, >>>), so a seed gives the same stream
- * in Node, in a worker and in the page. Never use Math.random in the core.
+ * in Node, in a worker and in the page; the normal draws take their logarithm from portable-math.ts
+ * (engines round Math.log differently in the last bit), so they are the same too. Never use Math.random
+ * in the core.
  */
+import { log } from './portable-math.ts';
 
 function splitmix32(state: number): () => number {
   let s = state >>> 0;
@@ -123,7 +126,7 @@ export class Rng {
       v = 2 * this.next() - 1;
       s = u * u + v * v;
     } while (s >= 1 || s === 0);
-    const f = Math.sqrt((-2 * Math.log(s)) / s);
+    const f = Math.sqrt((-2 * log(s)) / s);
     this.spareNormal = v * f;
     return mean + sd * u * f;
   }

@@ -16,6 +16,7 @@
  * Deterministic for a seed (src/core/prng.ts forks per task).
  */
 import { FormatError } from '../core/errors.ts';
+import { exp, log, pow } from '../core/portable-math.ts';
 import { Rng } from '../core/prng.ts';
 import type { AudioFeatures, PhoneSegment } from '../core/types.ts';
 import { MAX_DURATION_S } from '../formats/limits.ts';
@@ -103,7 +104,7 @@ export function planLaugh(model: PlannerModel, options: PlanOptions): LaughPlan 
   // The chain.
   const chainRng = rng.fork('chain');
   const edgeSilence = (d: { logMean: number; logSd: number }) =>
-    Math.min(0.25 * D, Math.max(2 * MIN_PHONE_S, Math.exp(chainRng.normal(d.logMean, d.logSd))));
+    Math.min(0.25 * D, Math.max(2 * MIN_PHONE_S, exp(chainRng.normal(d.logMean, d.logSd))));
   const initialSil = edgeSilence(model.initialSilence);
   const finalSil = edgeSilence(model.finalSilence);
   const body = D - finalSil;
@@ -133,7 +134,7 @@ export function planLaugh(model: PlannerModel, options: PlanOptions): LaughPlan 
     while (t < body) {
       const m = mixAt(t);
       const st = model.states[state];
-      const d = Math.max(MIN_PHONE_S, Math.exp(walkRng.normal(lerp(st.logDurMean, m), lerp(st.logDurSd, m))));
+      const d = Math.max(MIN_PHONE_S, exp(walkRng.normal(lerp(st.logDurMean, m), lerp(st.logDurSd, m))));
       raw.push({ state, start: t, end: t + d });
       t += d;
       const from = state;
@@ -176,7 +177,7 @@ export function planLaugh(model: PlannerModel, options: PlanOptions): LaughPlan 
     const start = last ? last.end : 0;
     // The silence class whose typical duration is nearest the remainder.
     const m = mixAt(start);
-    const target = Math.log(D - start);
+    const target = log(D - start);
     let best = silStates[0].i;
     let bestDist = Number.POSITIVE_INFINITY;
     for (const { s, i } of silStates) {
@@ -277,7 +278,7 @@ function contours(
     const unvoiced = Math.floor(((1 - st.voicedShare) * len) / 2);
     for (let k = a + unvoiced; k < b - unvoiced; k++) {
       const semis = st0 + shapeAt(st.pitchShape, (k - a + 0.5) / len);
-      pitchHz[k] = Math.min(HIGHEST_F0, Math.max(LOWEST_F0, pitchRef * 2 ** (semis / 12)));
+      pitchHz[k] = Math.min(HIGHEST_F0, Math.max(LOWEST_F0, pitchRef * pow(2, semis / 12)));
     }
   });
   // Energy is a windowed measure (Praat's 64 ms window): a 3-frame average keeps phone boundaries from

@@ -13,6 +13,7 @@
 import { dbToGrid } from '../analysis/features.ts';
 import { praatIntensity } from '../analysis/praat-intensity.ts';
 import type { Phone } from '../core/phonemes.ts';
+import { pow } from '../core/portable-math.ts';
 import { Rng } from '../core/prng.ts';
 import type { AudioData } from '../core/types.ts';
 import { renderVoice, type ScorePhone, type Voice, type VoiceScore, withVoice } from '../voice/index.ts';
@@ -89,7 +90,7 @@ function planToScore(plan: LaughPlan): VoiceScore {
     const k = Math.min(n - 1, Math.floor(x));
     const e = k + 1 < n ? energyDb[k] + (x - k) * (energyDb[k + 1] - energyDb[k]) : energyDb[n - 1];
     const peakDb = top + (ph.loudness - 1) * SCORE_RANGE_DB;
-    exhale[i] = ph.loudness * 10 ** (Math.min(0, e - peakDb) / 20);
+    exhale[i] = ph.loudness * pow(10, Math.min(0, e - peakDb) / 20);
   }
   return {
     duration: plan.duration,
@@ -128,7 +129,7 @@ export function renderLaughAudio(plan: LaughPlan, options: RenderLaughOptions = 
 /** Multiplies by 10^(g/20), g linear between the frame times k / fps. */
 function applyGain(x: Float32Array, fs: number, gainDb: Float64Array, fps: number): void {
   const n = gainDb.length;
-  const lin = Float64Array.from(gainDb, (g) => 10 ** (g / 20));
+  const lin = Float64Array.from(gainDb, (g) => pow(10, g / 20));
   for (let s = 0; s < x.length; s++) {
     const u = (s / fs) * fps;
     const k = Math.floor(u);

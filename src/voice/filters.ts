@@ -1,12 +1,14 @@
 /** The small filters and the glottal pulse of the source-filter voice. */
 
+import { cos, exp, sin } from '../core/portable-math.ts';
+
 /**
  * Coefficients [A, B, C] of a Klatt (1980) two-pole resonator y[n] = A x[n] + B y[n-1] + C y[n-2]
  * at centre f and bandwidth bw (Hz), unit gain at DC, written at out[o..o+2].
  */
 export function resonatorCoefs(f: number, bw: number, fs: number, out: Float64Array, o: number): void {
-  const c = -Math.exp((-2 * Math.PI * bw) / fs);
-  const b = 2 * Math.exp((-Math.PI * bw) / fs) * Math.cos((2 * Math.PI * f) / fs);
+  const c = -exp((-2 * Math.PI * bw) / fs);
+  const b = 2 * exp((-Math.PI * bw) / fs) * cos((2 * Math.PI * f) / fs);
   out[o] = 1 - b - c;
   out[o + 1] = b;
   out[o + 2] = c;
@@ -17,8 +19,8 @@ export function resonatorCoefs(f: number, bw: number, fs: number, out: Float64Ar
  * closing until tp + tn, then closed.
  */
 export function rosenberg(u: number, tp: number, tn: number): number {
-  if (u < tp) return 0.5 - 0.5 * Math.cos((Math.PI * u) / tp);
-  if (u < tp + tn) return Math.cos((Math.PI * (u - tp)) / (2 * tn));
+  if (u < tp) return 0.5 - 0.5 * cos((Math.PI * u) / tp);
+  if (u < tp + tn) return cos((Math.PI * (u - tp)) / (2 * tn));
   return 0;
 }
 
@@ -28,8 +30,8 @@ export function rosenberg(u: number, tp: number, tn: number): number {
  */
 export function butterworth2(x: Float32Array, fs: number, cutoffHz: number, kind: 'high' | 'low'): void {
   const w = (2 * Math.PI * Math.min(cutoffHz, 0.49 * fs)) / fs;
-  const alpha = Math.sin(w) / Math.SQRT2;
-  const cw = Math.cos(w);
+  const alpha = sin(w) / Math.SQRT2;
+  const cw = cos(w);
   const a0 = 1 + alpha;
   const b1 = (kind === 'low' ? 1 - cw : -(1 + cw)) / a0;
   const b0 = (kind === 'low' ? (1 - cw) / 2 : (1 + cw) / 2) / a0;

@@ -12,6 +12,7 @@
  * are flat within each phone (smoothed by `levels.smoothingS`).
  */
 import type { Phone } from '../core/phonemes.ts';
+import { exp, pow, sin, tanh } from '../core/portable-math.ts';
 import type { Rng } from '../core/prng.ts';
 import { FPS } from '../core/streams.ts';
 import { butterworth2, resonatorCoefs, rosenberg } from './filters.ts';
@@ -53,7 +54,7 @@ export interface RenderedVoice {
 /** Control rate used when the score brings no drive (Hz). */
 export const DEFAULT_CONTROL_RATE = 1000;
 
-const dbToLin = (db: number) => 10 ** (db / 20);
+const dbToLin = (db: number) => pow(10, db / 20);
 
 interface Burst {
   sample: number;
@@ -94,6 +95,11 @@ export function renderVoice(score: VoiceScore, voice: Voice, rng: Rng): Rendered
   let current: FormantSet = formants.a;
   const phones = score.phones;
   const formantsOf = (p: Phone): FormantSet => formants[p] ?? formants.a;
+  const nasalLin = dbToLin(lv.nasalDb);
+  const inhaleLin = dbToLin(lv.inhaleDb);
+  const aspirationLin = dbToLin(lv.aspirationDb);
+  const narealLin = dbToLin(lv.narealDb);
+  const inShapeAt = (t: number, ph: ScorePhone) => sin((Math.PI * (t - ph.start)) / (ph.end - ph.start));
 
   for (let pi = 0; pi < phones.length; pi++) {
     const ph = phones[pi];
@@ -123,7 +129,6 @@ export function renderVoice(score: VoiceScore, voice: Voice, rng: Rng): Rendered
     for (let i = i0; i <= i1; i++) {
       const t = i / cr;
       const exShape = exhale ? Math.min(1, exhale[i] / L) : 1;
-      const inShape = Math.sin((Math.PI * (t - ph.start)) / dur);
       const o = i * 6;
       fm[o] = fHz(current[0]);
       fm[o + 1] = fHz(current[1]);
@@ -132,24 +137,21 @@ export function renderVoice(score: VoiceScore, voice: Voice, rng: Rng): Rendered
       fm[o + 4] = current[4] * widen;
       fm[o + 5] = current[5] * widen;
       if (voiced) {
-        av[i] = g * exShape * (ph.label === 'nasal' ? dbToLin(lv.nasalDb) : 1);
-        const u = (t - ph.start) / dur;
-        const [a, m, b] = ph.f0;
-        f0[i] = u < 0.5 ? a * (m / a) ** (2 * u) : m * (b / m) ** (2 * u - 1);
-        if (score.pitch) {
-          const c = contourAt(score.pitch, t);
-          if (c > 0) f0[i] = c;
+        av[i] = g * exShape * (ph.label === 'nasal' ? nasalLin : 1);
+        const c = score.pitch ? contourAt(score.pitch, t) : 0;
+        if (c > 0) f0[i] = c;
+        else {
+          const u = (t - ph.start) / dur;
+          const [a, m, b] = ph.f0;
+          f0[i] = u < 0.5 ? a * pow(m / a, 2 * u) : m * pow(b / m, 2 * u - 1);
         }
       } else if (ph.label === 'fricative') {
-        ah[i] =
-          ph.airflow === 'inhale'
-            ? g * dbToLin(lv.inhaleDb) * inShape
-            : g * dbToLin(lv.aspirationDb) * exShape;
+        ah[i] = ph.airflow === 'inhale' ? g * inhaleLin * inShapeAt(t, ph) : g * aspirationLin * exShape;
       } else if (ph.label === 'ne') {
-        an[i] = g * dbToLin(lv.narealDb) * (ph.airflow === 'inhale' ? inShape : exShape);
+        an[i] = g * narealLin * (ph.airflow === 'inhale' ? inShapeAt(t, ph) : exShape);
       } else if (ph.label === 'plosive') {
         const u = (t - ph.start) / dur;
-        if (u > 0.6) ah[i] = g * dbToLin(lv.aspirationDb) * (1 - u) * 2.5;
+        if (u > 0.6) ah[i] = g * aspirationLin * (1 - u) * 2.5;
       }
       if (f0[i] === 0 && i > 0) f0[i] = f0[i - 1];
     }
@@ -167,8 +169,8 @@ export function renderVoice(score: VoiceScore, voice: Voice, rng: Rng): Rendered
   if (fm[0] === 0) for (let i = 0; i < nCtl && fm[i * 6] === 0; i++) fm.set(formants.a, i * 6);
 
   // One-pole smoothing of the controls (articulators and muscles are not instantaneous).
-  const ka = 1 - Math.exp(-1 / (lv.smoothingS * cr));
-  const kf = 1 - Math.exp(-1 / (voice.tract.smoothingS * cr));
+  const ka = 1 - exp(-1 / (lv.smoothingS * cr));
+  const kf = 1 - exp(-1 / (voice.tract.smoothingS * cr));
   for (let i = 1; i < nCtl; i++) {
     av[i] = av[i - 1] + ka * (av[i] - av[i - 1]);
     ah[i] = ah[i - 1] + ka * (ah[i] - ah[i - 1]);
@@ -181,7 +183,6 @@ export function renderVoice(score: VoiceScore, voice: Voice, rng: Rng): Rendered
   const nS = Math.round(score.duration * fs);
   const out = new Float32Array(nS);
   const coefs = new Float64Array(15);
-  const state = new Float64Array(10);
   const [f4, f5, b4, b5] = voice.tract.upperFormants;
   resonatorCoefs(fHz(f4), b4, fs, coefs, 9);
   resonatorCoefs(fHz(f5), b5, fs, coefs, 12);
@@ -211,6 +212,45 @@ export function renderVoice(score: VoiceScore, voice: Voice, rng: Rng): Rendered
   };
   const floor = dbToLin(rec.noiseFloorDb) * Math.sqrt(3);
   let ctl = -1;
+  let w32 = xs;
+  // Per control frame: the period step and the derivative's F0 compensation (the same operations as
+  // per sample, evaluated once).
+  let step = 0;
+  let f0Comp = 0;
+  const fsOver2000 = fs / 2000;
+  // The cascade's coefficients and states in locals rather than typed arrays (the page's V8 checks
+  // every typed-array access); the arithmetic is the loop's, in the same order.
+  let a0 = 0;
+  let b0 = 0;
+  let c0 = 0;
+  let a1 = 0;
+  let b1 = 0;
+  let c1 = 0;
+  let a2 = 0;
+  let b2 = 0;
+  let c2 = 0;
+  const a3 = coefs[9];
+  const b3 = coefs[10];
+  const c3 = coefs[11];
+  const a4 = coefs[12];
+  const b4c = coefs[13];
+  const c4 = coefs[14];
+  let y0 = 0;
+  let z0 = 0;
+  let y1 = 0;
+  let z1 = 0;
+  let y2 = 0;
+  let z2 = 0;
+  let y3 = 0;
+  let z3 = 0;
+  let y4 = 0;
+  let z4 = 0;
+  let avK = 0;
+  let avD = 0;
+  let ahK = 0;
+  let ahD = 0;
+  let anK = 0;
+  let anD = 0;
   for (let s = 0; s < nS; s++) {
     const x = (s / fs) * cr;
     const k = Math.min(nCtl - 2, Math.floor(x));
@@ -221,12 +261,29 @@ export function renderVoice(score: VoiceScore, voice: Voice, rng: Rng): Rendered
       resonatorCoefs(fm[o], fm[o + 3], fs, coefs, 0);
       resonatorCoefs(fm[o + 1], fm[o + 4], fs, coefs, 3);
       resonatorCoefs(fm[o + 2], fm[o + 5], fs, coefs, 6);
+      a0 = coefs[0];
+      b0 = coefs[1];
+      c0 = coefs[2];
+      a1 = coefs[3];
+      b1 = coefs[4];
+      c1 = coefs[5];
+      a2 = coefs[6];
+      b2 = coefs[7];
+      c2 = coefs[8];
+      step = f0[k] / fs;
+      f0Comp = Math.sqrt(200 / f0[k]);
+      avK = av[k];
+      avD = av[k + 1] - av[k];
+      ahK = ah[k];
+      ahD = ah[k + 1] - ah[k];
+      anK = an[k];
+      anD = an[k + 1] - an[k];
     }
-    const a = av[k] + fr * (av[k + 1] - av[k]);
-    const h = ah[k] + fr * (ah[k + 1] - ah[k]);
-    const nz = an[k] + fr * (an[k + 1] - an[k]);
+    const a = avK + fr * avD;
+    const h = ahK + fr * ahD;
+    const nz = anK + fr * anD;
     // Glottal source with jitter (period) and shimmer (amplitude), redrawn each period.
-    phase += (f0[k] / fs) * periodScale;
+    phase += step * periodScale;
     if (phase >= 1) {
       phase -= 1;
       periodScale = 1 / (1 + jitter * rng.normal());
@@ -235,20 +292,34 @@ export function renderVoice(score: VoiceScore, voice: Voice, rng: Rng): Rendered
     const g = rosenberg(phase, tp, tn);
     // The derivative's amplitude grows with F0; half of that growth is compensated (sqrt), so high
     // voices stay louder, as in real laughs, without clipping.
-    const dg = (g - gPrev) * (fs / 2000) * Math.sqrt(200 / f0[k]);
+    const dg = (g - gPrev) * fsOver2000 * f0Comp;
     gPrev = g;
-    const noise = white01() * 2 - 1;
+    // white01(), stepped on a local: a captured variable holding a full 32-bit value is boxed on
+    // every write where V8 compresses pointers (the page), which left the page collecting garbage.
+    w32 ^= w32 << 13;
+    w32 ^= w32 >>> 17;
+    w32 ^= w32 << 5;
+    const noise = (w32 >>> 0) * u32 * 2 - 1;
     const white = noise - preEmphasis * nPrev;
     nPrev = noise;
-    let v = a * ampScale * dg + white * (h + a * breathiness * (g > 0 ? 1 : 0.3));
-    for (let r = 0; r < 5; r++) {
-      const c = r * 3;
-      const y = coefs[c] * v + coefs[c + 1] * state[r * 2] + coefs[c + 2] * state[r * 2 + 1];
-      state[r * 2 + 1] = state[r * 2];
-      state[r * 2] = y;
-      v = y;
-    }
-    let y = v;
+    const v = a * ampScale * dg + white * (h + a * breathiness * (g > 0 ? 1 : 0.3));
+    // Five two-pole resonators in cascade: y_r = A v + B y_r[-1] + C y_r[-2], v = y_r.
+    const r0 = a0 * v + b0 * y0 + c0 * z0;
+    z0 = y0;
+    y0 = r0;
+    const r1 = a1 * r0 + b1 * y1 + c1 * z1;
+    z1 = y1;
+    y1 = r1;
+    const r2 = a2 * r1 + b2 * y2 + c2 * z2;
+    z2 = y2;
+    y2 = r2;
+    const r3 = a3 * r2 + b3 * y3 + c3 * z3;
+    z3 = y3;
+    y3 = r3;
+    const r4 = a4 * r3 + b4c * y4 + c4 * z4;
+    z4 = y4;
+    y4 = r4;
+    let y = r4;
     if (nz > 1e-7) {
       let sum = 0;
       for (let j = 0; j < nareal.length; j++) {
@@ -260,8 +331,12 @@ export function renderVoice(score: VoiceScore, voice: Voice, rng: Rng): Rendered
       }
       y += nz * sum;
     }
-    out[s] = y * rec.outputGain + floor * (white01() * 2 - 1);
+    w32 ^= w32 << 13;
+    w32 ^= w32 >>> 17;
+    w32 ^= w32 << 5;
+    out[s] = y * rec.outputGain + floor * ((w32 >>> 0) * u32 * 2 - 1);
   }
+  xs = w32;
   for (const b of bursts) {
     const bc = new Float64Array(3);
     resonatorCoefs(fHz(b.freq), b.bw, fs, bc, 0);
@@ -269,7 +344,7 @@ export function renderVoice(score: VoiceScore, voice: Voice, rng: Rng): Rendered
     let z2 = 0;
     const len = Math.round(b.decayS * 8 * fs);
     for (let i = 0; i < len && b.sample + i < nS; i++) {
-      const e = Math.exp(-i / (b.decayS * fs));
+      const e = exp(-i / (b.decayS * fs));
       const y = bc[0] * (white01() * 2 - 1) * e + bc[1] * z1 + bc[2] * z2;
       z2 = z1;
       z1 = y;
@@ -283,7 +358,7 @@ export function renderVoice(score: VoiceScore, voice: Voice, rng: Rng): Rendered
   for (let s = 0; s < nS; s++) {
     const y = out[s];
     const m = Math.abs(y);
-    if (m > knee) out[s] = Math.sign(y) * (knee + room * Math.tanh((m - knee) / room));
+    if (m > knee) out[s] = Math.sign(y) * (knee + room * tanh((m - knee) / room));
   }
 
   // The generated F0 at the motion frame rate: voiced where a voiced phone sounds.
