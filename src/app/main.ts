@@ -1016,13 +1016,15 @@ async function start(): Promise<void> {
   }
   if (takes.length === 0) firstFrameShown();
   await firstFrame;
-  // Then the rest of the page: the panels' code on this thread while the worker starts and analyses the greeting.
+  // Then the rest of the page: the panels' code on this thread while the worker starts, fetches the
+  // models and analyses the greeting (the bundle's download overlaps the analysis).
   const panels = startPanels();
+  const models = loadStatus();
   if (source && source === greetedSource) await analyse();
   await panels;
-  await loadStatus();
+  await models;
   // The models' take replaces the greeting's, unless the visitor has chosen another sound meanwhile.
-  if (source && source === greetedSource) await makeTakes();
+  if (source && source === greetedSource && !takes.some((t) => t.model !== 'recorded')) await makeTakes();
 }
 
 /** What the first frame does not need: the model menus, the plots and phone editor, the Make-it-laugh panel. */

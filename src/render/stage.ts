@@ -19,6 +19,7 @@ export class Stage {
   private slots: THREE.Object3D[] = [];
   private pivots: number[] = [];
   private readonly keyLight: THREE.DirectionalLight;
+  private readonly floor: THREE.Mesh;
   /** Lambert shading in place of the standard (PBR) materials: the cheapest quality level. */
   private simple = false;
   private readonly lambertOf = new WeakMap<THREE.Material, THREE.Material>();
@@ -63,10 +64,10 @@ export class Stage {
     rim.position.set(-0.8, 2.4, -2.5);
     s.add(rim);
 
-    const floor = new THREE.Mesh(
+    const floor = (this.floor = new THREE.Mesh(
       new THREE.CircleGeometry(3.2, 64),
       new THREE.MeshStandardMaterial({ color: 0xe9d8c6, roughness: 0.95 }),
-    );
+    ));
     floor.rotation.x = -Math.PI / 2;
     floor.receiveShadow = true;
     s.add(floor);
@@ -145,6 +146,9 @@ export class Stage {
       this.simple = !q.shadows;
       this.shade(this.scene);
     }
+    // The floor is there to catch the shadow: in the framing it is a faint band behind the hips, and
+    // without the shadow it is left out (one program fewer to compile and one draw fewer per frame).
+    this.floor.visible = q.shadows;
   }
 
   /** Whether the standard materials are drawn with Lambert shading (setQuality). */

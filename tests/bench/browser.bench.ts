@@ -57,35 +57,50 @@ const bench: Bench = async ({ quick }) => {
         for (const e of list.getEntries()) w.__longTasks.push({ start: e.startTime, duration: e.duration });
       }).observe({ type: 'longtask', buffered: true });
     });
-    // Load -> first animated frame over a few loads in fresh contexts (the HTTP cache is per context).
+    // Load -> first animated frame over cold loads: a fresh browser each (no program or HTTP cache,
+    // no audio service running yet), as a new visitor meets the page.
     type Marks = {
       frame: number;
       presented: number;
-      status: number;
-      take: number;
       render: number;
       dcl: number;
       sample: number;
+      offset: number;
+      clock: number;
     };
     const readMarks = (p: import('playwright-core').Page) =>
       p.evaluate(`(() => {
       const at = (n) => performance.getEntriesByName(n)[0]?.startTime ?? NaN;
       const first = performance.getEntriesByName('laugh:first-render')[0];
+      const frame = performance.getEntriesByName('laugh:first-animated-frame')[0];
       const nav = performance.getEntriesByType('navigation')[0];
-      return { frame: at('laugh:first-animated-frame'), presented: at('laugh:first-frame-presented'),
-        status: at('laugh:status'), take: at('laugh:model-take'), render: first ? first.duration : NaN,
-        dcl: nav ? nav.domContentLoadedEventEnd : NaN, sample: at('laugh:sample-parsed') };
+      return { frame: frame ? frame.startTime : NaN, presented: at('laugh:first-frame-presented'),
+        render: first ? first.duration : NaN, dcl: nav ? nav.domContentLoadedEventEnd : NaN,
+        sample: at('laugh:sample-parsed'), offset: frame?.detail?.poseOffsetDeg ?? NaN, clock: frame?.detail?.time ?? NaN };
     })()`) as Promise<Marks>;
-    const loads: Marks[] = [];
-    for (let i = 0; i < (quick ? 1 : 3); i++) {
-      const c = await browser.newContext({ viewport: { width: 1280, height: 720 } });
-      const { page: p } = await openDemo(c, served.url);
-      await p.waitForFunction(() => performance.getEntriesByName('laugh:first-frame-presented').length > 0);
-      loads.push(await readMarks(p));
-      await c.close();
+    const loads: (Marks & { load: number })[] = [];
+    for (let i = 0; i < (quick ? 1 : 5); i++) {
+      const cold = await launch();
+      try {
+        const c = await cold.newContext({ viewport: { width: 1280, height: 720 } });
+        const p = await c.newPage();
+        const load = os.loadavg()[0];
+        await p.goto(served.url);
+        await p.waitForFunction(
+          () => performance.getEntriesByName('laugh:first-frame-presented').length > 0,
+          null,
+          { timeout: 60_000 },
+        );
+        loads.push({ ...(await readMarks(p)), load });
+      } finally {
+        await cold.close();
+      }
     }
     const { page } = await openDemo(context, served.url);
-    const marks = await readMarks(page);
+    const marks = (await page.evaluate(`(() => {
+      const at = (n) => performance.getEntriesByName(n)[0]?.startTime ?? NaN;
+      return { status: at('laugh:status'), take: at('laugh:model-take') };
+    })()`)) as { status: number; take: number };
     const load = os.loadavg()[0];
     const med = (f: (m: Marks) => number) => {
       const v = loads.map(f).sort((a, b) => a - b);
@@ -93,11 +108,11 @@ const bench: Bench = async ({ quick }) => {
     };
     figures.push({
       id: 'browser.first-animated-frame.ms',
-      label: `Page load to first animated frame (the muted greeting: a sample with its recorded motion; median of ${loads.length} loads)`,
-      value: med((m) => m.frame),
+      label: `Page load to the first animated frame on screen (the muted greeting: a sample's recorded motion, the figure playing and turned away from its rest pose; median of ${loads.length} cold loads, a fresh browser each)`,
+      value: med((m) => m.presented),
       unit: 'ms',
       better: 'lower',
-      note: `aim 1.5 s on localhost; each load ${loads.map((m) => m.frame.toFixed(0)).join(', ')} ms; scripts run (DOMContentLoaded) ${med((m) => m.dcl).toFixed(0)} ms, greeting's files read ${med((m) => m.sample).toFixed(0)} ms, first render ${med((m) => m.render).toFixed(0)} ms, frame taken by the compositor ${med((m) => m.presented).toFixed(0)} ms; machine load average ${load.toFixed(1)}`,
+      note: `aim 1.5 s on localhost; each load ${loads.map((m) => `${m.presented.toFixed(0)} ms (load average ${m.load.toFixed(1)})`).join(', ')}; medians: scripts run (DOMContentLoaded) ${med((m) => m.dcl).toFixed(0)} ms, greeting's files read ${med((m) => m.sample).toFixed(0)} ms, first animated frame drawn ${med((m) => m.frame).toFixed(0)} ms (its render call ${med((m) => m.render).toFixed(0)} ms on the main thread, then the GPU process draws it and the compositor reads it back), pose ${med((m) => m.offset).toFixed(1)} deg from rest at ${med((m) => m.clock).toFixed(2)} s; software GL (SwiftShader), 2 cores shared`,
     });
     figures.push({
       id: 'browser.first-model-take.ms',
@@ -105,7 +120,7 @@ const bench: Bench = async ({ quick }) => {
       value: marks.take,
       unit: 'ms',
       better: 'lower',
-      note: `models loaded at ${marks.status.toFixed(0)} ms; the greeting plays meanwhile`,
+      note: `models loaded at ${marks.status.toFixed(0)} ms (the worker starts once the first frame is on screen); the greeting plays meanwhile; machine load average ${load.toFixed(1)}`,
     });
 
     // New CTPLHMM takes: with the bundled models, or (none in this build) a small bundle trained here.
