@@ -9,6 +9,7 @@
  * states and curves of one call are copied in and out per call.
  */
 import type { Rng } from '../../core/prng.ts';
+import type { AncestralSampler } from '../coupled/ancestral.ts';
 import { EXP2_TABLE, SOFTMAX_DRAW_CONSTANTS } from '../softmax-draw.ts';
 import { SAMPLERS_WASM_BASE64 } from './samplers-wasm.ts';
 
@@ -18,6 +19,9 @@ interface Exports {
   coupled6(
     I: number,
     F: number,
+    W2: number,
+    U2: number,
+    U2meta: number,
     tgtAt: number,
     phi: number,
     hasPhi: number,
@@ -30,6 +34,7 @@ interface Exports {
     C: number,
     I: number,
     W: number,
+    W2: number,
     tgtAt: number,
     phi: number,
     stride: number,
@@ -75,7 +80,7 @@ let enabled = true;
 let tablesEnd = 0;
 let tablesStart = 0;
 let generation = 0;
-const placed = new WeakMap<object, { at: number; generation: number }>();
+const placed = new WeakMap<object, { at: number; generation: number; floats: number }>();
 
 function decode(base64: string): Uint8Array<ArrayBuffer> {
   const bin = atob(base64);
@@ -130,22 +135,47 @@ export function useSamplerKernels(on: boolean): void {
   enabled = on;
 }
 
-/** Where a table set lives in the kernel's memory: copied in on first use (per `key` object). */
-function tableAddress(k: Exports, key: object, ints: Int32Array, floats: Float64Array): number {
+/**
+ * Where a table set lives in the kernel's memory: built (floats, then ints) and copied in on first use
+ * (per `key` object). Returns the floats' address; the ints follow them.
+ */
+function tableAddress(
+  k: Exports,
+  key: object,
+  build: () => { ints: Int32Array; floats: Float64Array },
+): number {
   const p = placed.get(key);
   if (p && p.generation === generation) return p.at;
+  const { ints, floats } = build();
   const bytes = 8 * floats.length + 4 * ints.length + 16;
   if (tablesEnd + bytes - tablesStart > TABLE_BUDGET) {
     generation++;
     tablesEnd = tablesStart;
   }
-  const at = (tablesEnd + 7) & ~7;
+  const at = (tablesEnd + 15) & ~15;
   ensure(k, at + bytes);
   mem64.set(floats, at >> 3);
   mem32.set(ints, (at >> 2) + 2 * floats.length);
   tablesEnd = at + bytes;
-  placed.set(key, { at, generation });
+  placed.set(key, { at, generation, floats: floats.length });
   return at;
+}
+
+/**
+ * The weights of each row's first two edges interleaved, [w_e0_d, w_e0+1_d] for d = 0..5 at 12 e0, so the
+ * kernels compute both logits with f64x2 lanes (each lane the JS loop's additions, in its order).
+ */
+function pairedWeights(W: Float64Array, rowStarts: ArrayLike<number>, nEdges: number): Float64Array {
+  const out = new Float64Array(12 * nEdges);
+  for (let r = 0; r < rowStarts.length; r++) {
+    const e0 = rowStarts[r];
+    if (e0 + 1 >= nEdges) continue;
+    for (let d = 0; d < 6; d++) {
+      out[12 * e0 + 2 * d] = W[6 * e0 + d];
+      out[12 * e0 + 2 * d + 1] = W[6 * (e0 + 1) + d];
+    }
+  }
+  return out;
 }
 
 /**
@@ -212,7 +242,7 @@ function readBack(
  * rows phiFrame + t (or none). False (nothing drawn) when the kernels are unavailable.
  */
 export function coupledKernel(
-  tables: { I: Int32Array; F: Float64Array; tgtAt: number },
+  tables: AncestralSampler,
   states: Int32Array,
   phi: Float64Array | null,
   phiFrame: number,
@@ -224,13 +254,58 @@ export function coupledKernel(
 ): boolean {
   const k = samplerKernels();
   if (!k || T < MIN_KERNEL_FRAMES || (phi && phi.length < (phiFrame + T) * stride)) return false;
-  const F = tableAddress(k, tables.I, tables.I, tables.F);
-  const I = F + 8 * tables.F.length;
+  const F = tableAddress(k, tables.I, () => coupledTables(tables));
+  const nF = tables.F.length;
+  const nEdges = tables.tgt.length;
+  const W2 = F + 8 * nF;
+  const U2 = W2 + 8 * 12 * nEdges;
+  const I = F + 8 * placed.get(tables.I)!.floats;
+  const U2meta = I + 4 * tables.I.length;
   for (let c = 0; c < 6; c++) mem32[(I >> 2) + c] = states[c];
   const at = workArea(k, phi, phiFrame, stride, T, [rng], 6);
-  k.coupled6(I, F, tables.tgtAt, at.phi, phi ? 1 : 0, stride, T, at.rp, at.out);
+  k.coupled6(I, F, W2, U2, U2meta, tables.tgtAt, at.phi, phi ? 1 : 0, stride, T, at.rp, at.out);
   readBack(at, [rng], 6, T, out, a);
   return true;
+}
+
+/**
+ * The coupled kernel's tables: floats = [F (W, then the U tables), the paired weights (12 per edge), the
+ * paired coupling terms], ints = [I, then per chain c and parent slot q where its pairs start (in doubles
+ * from the pairs' start)]. Pair (c, q, s, i) = U[c][par_q][s, target of i's first edge and of its second].
+ */
+function coupledTables(s: AncestralSampler): { ints: Int32Array; floats: Float64Array } {
+  const nEdges = s.tgt.length;
+  const P = 5;
+  let pairs = 0;
+  const meta = new Int32Array(6 * P);
+  for (let c = 0; c < 6; c++)
+    for (let q = 0; q < P; q++) {
+      meta[c * P + q] = 2 * pairs;
+      pairs += s.N[s.par[c * P + q]] * s.N[c];
+    }
+  const U2 = new Float64Array(2 * pairs);
+  for (let c = 0; c < 6; c++) {
+    const Nc = s.N[c];
+    for (let q = 0; q < P; q++) {
+      const Nd = s.N[s.par[c * P + q]];
+      const u = s.uAt[c * P + q];
+      for (let sd = 0; sd < Nd; sd++)
+        for (let i = 0; i < Nc; i++) {
+          const e0 = s.off[s.rowBase[c] + i];
+          const at = meta[c * P + q] + 2 * (sd * Nc + i);
+          U2[at] = s.Ucat[u + sd * Nc + s.tgt[e0]];
+          U2[at + 1] = s.Ucat[u + sd * Nc + s.tgt[e0 + 1]];
+        }
+    }
+  }
+  const floats = new Float64Array(s.F.length + 12 * nEdges + U2.length);
+  floats.set(s.F, 0);
+  floats.set(pairedWeights(s.W, s.off, nEdges), s.F.length);
+  floats.set(U2, s.F.length + 12 * nEdges);
+  const ints = new Int32Array(s.I.length + meta.length);
+  ints.set(s.I, 0);
+  ints.set(meta, s.I.length);
+  return { ints, floats };
 }
 
 /**
@@ -248,11 +323,19 @@ export function chainsKernel(
 ): boolean {
   const k = samplerKernels();
   if (!k || T < MIN_KERNEL_FRAMES || phi.length < (a + T) * stride) return false;
-  const W = tableAddress(k, group.I, group.I, group.W);
-  const I = W + 8 * group.W.length;
+  // Floats: W (6 per edge), then the paired weights (12 per edge); ints: the group's table.
+  const nEdges = group.W.length / 6;
+  const W = tableAddress(k, group.I, () => {
+    const rowStarts = group.I.subarray(2 * group.C, group.tgtAt);
+    const floats = new Float64Array(18 * nEdges);
+    floats.set(group.W, 0);
+    floats.set(pairedWeights(group.W, rowStarts, nEdges), 6 * nEdges);
+    return { ints: group.I, floats };
+  });
+  const I = W + 8 * 18 * nEdges;
   for (let c = 0; c < group.C; c++) mem32[(I >> 2) + c] = group.I[c];
   const at = workArea(k, phi, a, stride, T, rngs, group.C);
-  k.chains6(group.C, I, W, group.tgtAt, at.phi, stride, T, at.rp, at.out);
+  k.chains6(group.C, I, W, W + 48 * nEdges, group.tgtAt, at.phi, stride, T, at.rp, at.out);
   readBack(at, rngs, group.C, T, out, a);
   return true;
 }

@@ -113,12 +113,18 @@ function f64At(base: usize, index: i32): f64 {
 
 /**
  * coupled/ancestral.ts loop6Path: frames 1 .. T-1 of the coupled path. I and F are the sampler's packed
- * tables (S_0 in I[0..6)); phi rows at phi (`stride` doubles each, frame t of the path at row t; hasPhi 0:
- * bias only); rp the Rng's words; out receives chain c's frame t at out + 4 (c T + t).
+ * tables (S_0 in I[0..6)); W2 each row's first two edges' weights paired (12 per first edge), U2 the
+ * coupling terms of those two edges paired (per chain c and parent slot q: parent state s, own state i at
+ * u2[c][q] + 2 (s N_c + i) doubles, u2 at U2meta), so that both logits are one f64x2 per step, each lane
+ * the JS loop's additions in its order; phi rows at phi (`stride` doubles each, frame t of the path at row
+ * t; hasPhi 0: bias only); rp the Rng's words; out receives chain c's frame t at out + 4 (c T + t).
  */
 export function coupled6(
   I: usize,
   F: usize,
+  W2: usize,
+  U2: usize,
+  U2meta: usize,
   tgtAt: i32,
   phi: usize,
   hasPhi: i32,
@@ -148,60 +154,55 @@ export function coupled6(
       f4 = load<f64>(po, 32);
       f5 = load<f64>(po, 40);
     }
+    const F1 = f64x2.splat(f1);
+    const F2 = f64x2.splat(f2);
+    const F3 = f64x2.splat(f3);
+    const F4 = f64x2.splat(f4);
+    const F5 = f64x2.splat(f5);
     for (let c: i32 = 0; c < 6; c++) {
       const m: usize = I + (<usize>(12 + 12 * c) << 2);
+      const um: usize = U2meta + (<usize>(5 * c) << 2);
       const Nc = load<i32>(m);
-      const b0 = load<i32>(m, 28) + i32At(I, prevAt + load<i32>(m, 8)) * Nc;
-      const b1 = load<i32>(m, 32) + i32At(I, prevAt + load<i32>(m, 12)) * Nc;
-      const b2 = load<i32>(m, 36) + i32At(I, prevAt + load<i32>(m, 16)) * Nc;
-      const b3 = load<i32>(m, 40) + i32At(I, prevAt + load<i32>(m, 20)) * Nc;
-      const b4 = load<i32>(m, 44) + i32At(I, prevAt + load<i32>(m, 24)) * Nc;
-      const r = load<i32>(m, 4) + i32At(I, prevAt + c);
+      const i = i32At(I, prevAt + c);
+      const s0 = i32At(I, prevAt + load<i32>(m, 8));
+      const s1 = i32At(I, prevAt + load<i32>(m, 12));
+      const s2 = i32At(I, prevAt + load<i32>(m, 16));
+      const s3 = i32At(I, prevAt + load<i32>(m, 20));
+      const s4 = i32At(I, prevAt + load<i32>(m, 24));
+      const r = load<i32>(m, 4) + i;
       const e0 = i32At(I, r);
-      const wo: usize = F + (<usize>(e0 * 6) << 3);
-      const j0 = i32At(I, tgtAt + e0);
-      const j1 = i32At(I, tgtAt + e0 + 1);
-      let v0 = load<f64>(wo);
-      let v1 = load<f64>(wo, 48);
+      const wp: usize = W2 + (<usize>(e0 * 12) << 3);
+      let v01 = v128.load(wp);
       if (hasPhi) {
-        v0 += load<f64>(wo, 8) * f1;
-        v0 += load<f64>(wo, 16) * f2;
-        v0 += load<f64>(wo, 24) * f3;
-        v0 += load<f64>(wo, 32) * f4;
-        v0 += load<f64>(wo, 40) * f5;
-        v1 += load<f64>(wo, 56) * f1;
-        v1 += load<f64>(wo, 64) * f2;
-        v1 += load<f64>(wo, 72) * f3;
-        v1 += load<f64>(wo, 80) * f4;
-        v1 += load<f64>(wo, 88) * f5;
+        v01 = f64x2.add(v01, f64x2.mul(v128.load(wp, 16), F1));
+        v01 = f64x2.add(v01, f64x2.mul(v128.load(wp, 32), F2));
+        v01 = f64x2.add(v01, f64x2.mul(v128.load(wp, 48), F3));
+        v01 = f64x2.add(v01, f64x2.mul(v128.load(wp, 64), F4));
+        v01 = f64x2.add(v01, f64x2.mul(v128.load(wp, 80), F5));
       }
-      v0 += f64At(F, b0 + j0);
-      v0 += f64At(F, b1 + j0);
-      v0 += f64At(F, b2 + j0);
-      v0 += f64At(F, b3 + j0);
-      v0 += f64At(F, b4 + j0);
-      v1 += f64At(F, b0 + j1);
-      v1 += f64At(F, b1 + j1);
-      v1 += f64At(F, b2 + j1);
-      v1 += f64At(F, b3 + j1);
-      v1 += f64At(F, b4 + j1);
+      v01 = f64x2.add(v01, v128.load(U2 + (<usize>(load<i32>(um) + 2 * (s0 * Nc + i)) << 3)));
+      v01 = f64x2.add(v01, v128.load(U2 + (<usize>(load<i32>(um, 4) + 2 * (s1 * Nc + i)) << 3)));
+      v01 = f64x2.add(v01, v128.load(U2 + (<usize>(load<i32>(um, 8) + 2 * (s2 * Nc + i)) << 3)));
+      v01 = f64x2.add(v01, v128.load(U2 + (<usize>(load<i32>(um, 12) + 2 * (s3 * Nc + i)) << 3)));
+      v01 = f64x2.add(v01, v128.load(U2 + (<usize>(load<i32>(um, 16) + 2 * (s4 * Nc + i)) << 3)));
       let j2: i32 = -1;
       let v2: f64 = -Infinity;
       if (i32At(I, r + 1) - e0 == 3) {
         j2 = i32At(I, tgtAt + e0 + 2);
-        v2 = load<f64>(wo, 96);
+        const wo: usize = F + (<usize>((e0 + 2) * 6) << 3);
+        v2 = load<f64>(wo);
         if (hasPhi) {
-          v2 += load<f64>(wo, 104) * f1;
-          v2 += load<f64>(wo, 112) * f2;
-          v2 += load<f64>(wo, 120) * f3;
-          v2 += load<f64>(wo, 128) * f4;
-          v2 += load<f64>(wo, 136) * f5;
+          v2 += load<f64>(wo, 8) * f1;
+          v2 += load<f64>(wo, 16) * f2;
+          v2 += load<f64>(wo, 24) * f3;
+          v2 += load<f64>(wo, 32) * f4;
+          v2 += load<f64>(wo, 40) * f5;
         }
-        v2 += f64At(F, b0 + j2);
-        v2 += f64At(F, b1 + j2);
-        v2 += f64At(F, b2 + j2);
-        v2 += f64At(F, b3 + j2);
-        v2 += f64At(F, b4 + j2);
+        v2 += f64At(F, load<i32>(m, 28) + s0 * Nc + j2);
+        v2 += f64At(F, load<i32>(m, 32) + s1 * Nc + j2);
+        v2 += f64At(F, load<i32>(m, 36) + s2 * Nc + j2);
+        v2 += f64At(F, load<i32>(m, 40) + s3 * Nc + j2);
+        v2 += f64At(F, load<i32>(m, 44) + s4 * Nc + j2);
       }
       // Rng.next: two sfc32 steps (nextU32), the words in locals.
       let st = ra + rb + rd;
@@ -217,8 +218,8 @@ export function coupled6(
       rc = ((rc << 21) | <i32>(<u32>rc >> 11)) + st;
       const lo = <u32>st >> 6;
       const u = (<f64>hi * 67108864.0 + <f64>lo) / 9007199254740992.0;
-      const k = draw3(v0, v1, v2, u);
-      const j = k == 0 ? j0 : k == 1 ? j1 : j2;
+      const k = draw3(f64x2.extract_lane(v01, 0), f64x2.extract_lane(v01, 1), v2, u);
+      const j = i32At(I, tgtAt + e0 + k);
       store<i32>(I + (<usize>(curAt + c) << 2), j);
       store<i32>(out + (<usize>(c * T + t) << 2), j);
     }
@@ -234,13 +235,15 @@ export function coupled6(
 
 /**
  * chain-sampler.ts group6: C independent TPLHMM chains with 6 features, frames 1 .. T-1. I is the
- * group's packed table (states in I[0..C)), W the weights, phi rows as in coupled6 (always present);
- * rp holds C Rngs' words (16 bytes each); out as in coupled6.
+ * group's packed table (states in I[0..C)), W the weights (6 per edge), W2 each row's first two edges'
+ * weights paired (12 per first edge), so that both logits are one f64x2 per step; phi rows as in coupled6
+ * (always present); rp holds C Rngs' words (16 bytes each); out as in coupled6.
  */
 export function chains6(
   C: i32,
   I: usize,
   W: usize,
+  W2: usize,
   tgtAt: i32,
   phi: usize,
   stride: i32,
@@ -255,32 +258,35 @@ export function chains6(
     const f3 = load<f64>(po, 24);
     const f4 = load<f64>(po, 32);
     const f5 = load<f64>(po, 40);
+    const F1 = f64x2.splat(f1);
+    const F2 = f64x2.splat(f2);
+    const F3 = f64x2.splat(f3);
+    const F4 = f64x2.splat(f4);
+    const F5 = f64x2.splat(f5);
     for (let c: i32 = 0; c < C; c++) {
       const r = i32At(I, C + c) + i32At(I, c);
       const e0 = i32At(I, r);
-      const wo: usize = W + (<usize>(e0 * 6) << 3);
-      let v0 = load<f64>(wo);
-      v0 += load<f64>(wo, 8) * f1;
-      v0 += load<f64>(wo, 16) * f2;
-      v0 += load<f64>(wo, 24) * f3;
-      v0 += load<f64>(wo, 32) * f4;
-      v0 += load<f64>(wo, 40) * f5;
-      let v1 = load<f64>(wo, 48);
-      v1 += load<f64>(wo, 56) * f1;
-      v1 += load<f64>(wo, 64) * f2;
-      v1 += load<f64>(wo, 72) * f3;
-      v1 += load<f64>(wo, 80) * f4;
-      v1 += load<f64>(wo, 88) * f5;
+      // Lanes: edge e0 and e0 + 1, each v += w * f in the JS loop's order.
+      const wp: usize = W2 + (<usize>(e0 * 12) << 3);
+      let v01 = v128.load(wp);
+      v01 = f64x2.add(v01, f64x2.mul(v128.load(wp, 16), F1));
+      v01 = f64x2.add(v01, f64x2.mul(v128.load(wp, 32), F2));
+      v01 = f64x2.add(v01, f64x2.mul(v128.load(wp, 48), F3));
+      v01 = f64x2.add(v01, f64x2.mul(v128.load(wp, 64), F4));
+      v01 = f64x2.add(v01, f64x2.mul(v128.load(wp, 80), F5));
       let v2: f64 = -Infinity;
       if (i32At(I, r + 1) - e0 == 3) {
-        v2 = load<f64>(wo, 96);
-        v2 += load<f64>(wo, 104) * f1;
-        v2 += load<f64>(wo, 112) * f2;
-        v2 += load<f64>(wo, 120) * f3;
-        v2 += load<f64>(wo, 128) * f4;
-        v2 += load<f64>(wo, 136) * f5;
+        const wo: usize = W + (<usize>((e0 + 2) * 6) << 3);
+        v2 = load<f64>(wo);
+        v2 += load<f64>(wo, 8) * f1;
+        v2 += load<f64>(wo, 16) * f2;
+        v2 += load<f64>(wo, 24) * f3;
+        v2 += load<f64>(wo, 32) * f4;
+        v2 += load<f64>(wo, 40) * f5;
       }
-      const j = i32At(I, tgtAt + e0 + draw3(v0, v1, v2, nextUniform(rp + (<usize>c << 4))));
+      const u = nextUniform(rp + (<usize>c << 4));
+      const k = draw3(f64x2.extract_lane(v01, 0), f64x2.extract_lane(v01, 1), v2, u);
+      const j = i32At(I, tgtAt + e0 + k);
       store<i32>(I + (<usize>c << 2), j);
       store<i32>(out + (<usize>(c * T + t) << 2), j);
     }

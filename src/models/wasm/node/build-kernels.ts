@@ -12,8 +12,8 @@ import asc from 'assemblyscript/asc';
 const here = dirname(fileURLToPath(import.meta.url));
 export const KERNEL_SOURCE = join(here, '../assembly/samplers.ts');
 export const KERNEL_MODULE = join(here, '../samplers-wasm.ts');
-/** No runtime or GC (the kernels allocate nothing), no assertions, speed first. */
-const FLAGS = ['-O3', '--runtime', 'stub', '--noAssert'];
+/** No runtime or GC (the kernels allocate nothing), no assertions, SIMD lanes, speed first. */
+const FLAGS = ['-O3', '--runtime', 'stub', '--noAssert', '--enable', 'simd'];
 
 /** The kernels' WebAssembly bytes, compiled from the source now. */
 export async function compileKernels(): Promise<Uint8Array> {
