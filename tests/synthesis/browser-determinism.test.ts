@@ -62,5 +62,7 @@ describe.skipIf(!existsSync(CHROMIUM) || !existsSync(BUNDLE))('synthesis in Chro
     // The configs really differ, except LHMM with and without features (LHMM ignores them).
     expect(new Set(want).size).toBe(configs.length - 2);
     expect(got).toEqual(want);
+    // The page drew with the WebAssembly kernels (Node too: tests/models/sampler-kernels.test.ts).
+    expect(await page.evaluate(() => (window as unknown as { kernels: boolean }).kernels)).toBe(true);
   });
 });

@@ -1,6 +1,7 @@
 /** Runs synthesis in the page: window.runSynthesis(bundleUrl, input, configs) -> bit digests per config. */
 import type { AudioFeatures, PhoneSegment } from '../../../src/core/types.ts';
 import { parseBundle } from '../../../src/models/bundle.ts';
+import { samplerKernels } from '../../../src/models/wasm/sampler-kernels.ts';
 import { synthesizeDetailed } from '../../../src/synthesis/synthesize.ts';
 import { bitsDigest } from '../bits-digest.ts';
 
@@ -33,4 +34,6 @@ async function runSynthesis(
 }
 
 (window as unknown as { runSynthesis: typeof runSynthesis }).runSynthesis = runSynthesis;
+/** Whether the page draws with the WebAssembly kernels (else the JS loops, the same bits). */
+(window as unknown as { kernels: boolean }).kernels = samplerKernels() !== null;
 document.title = 'ready';
