@@ -30,6 +30,15 @@ function boundaryUniforms(v: number[]): number[] {
   return out;
 }
 
+/** Every case where a draw differs from the exact one (checked all at once: 150k expects cost seconds). */
+type Case = [what: string, v: number[], u: number, got: number, want: number];
+function mismatches(cases: Iterable<Case>): string[] {
+  const bad: string[] = [];
+  for (const [what, v, u, got, want] of cases)
+    if (got !== want) bad.push(`${what} ${v} u=${u}: ${got}, exact ${want}`);
+  return bad;
+}
+
 describe('the softmax draws equal the exact categorical draw', () => {
   const rng = new Rng(77);
   const rows: number[][] = [
@@ -44,22 +53,29 @@ describe('the softmax draws equal the exact categorical draw', () => {
     rows.push([rng.normal(0, s), rng.normal(0, s), rng.normal(0, s)]);
   }
   it('three-way rows, random and boundary uniforms', () => {
+    const cases: Case[] = [];
     for (const v of rows) {
       const us = [...boundaryUniforms(v), rng.next(), rng.next()];
       for (const u of us) {
-        expect(softmaxDraw3(v[0], v[1], v[2], u), `${v} u=${u}`).toBe(exactIndex(v, u));
-        expect(softmaxDraw(Float64Array.from(v), 3, u)).toBe(exactIndex(v, u));
+        const want = exactIndex(v, u);
+        cases.push(['draw3', v, u, softmaxDraw3(v[0], v[1], v[2], u), want]);
+        cases.push(['draw', v, u, softmaxDraw(Float64Array.from(v), 3, u), want]);
       }
     }
+    expect(cases.length).toBeGreaterThan(60_000);
+    expect(mismatches(cases)).toEqual([]);
   });
   it('two-way and longer rows', () => {
+    const cases: Case[] = [];
     for (const v of rows) {
       const two = v.slice(0, 2);
       for (const u of [...boundaryUniforms(two), rng.next()])
-        expect(softmaxDraw2(two[0], two[1], u), `${two} u=${u}`).toBe(exactIndex(two, u));
+        cases.push(['draw2', two, u, softmaxDraw2(two[0], two[1], u), exactIndex(two, u)]);
       const five = [...v, v[0] - 1, v[1] + 0.5];
       for (const u of [...boundaryUniforms(five), rng.next()])
-        expect(softmaxDraw(Float64Array.from(five), 5, u)).toBe(exactIndex(five, u));
+        cases.push(['draw5', five, u, softmaxDraw(Float64Array.from(five), 5, u), exactIndex(five, u)]);
     }
+    expect(cases.length).toBeGreaterThan(60_000);
+    expect(mismatches(cases)).toEqual([]);
   });
 });
