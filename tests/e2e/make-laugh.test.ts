@@ -1,8 +1,7 @@
 /**
  * The "Make it laugh" panel in the built page (headless Chromium): pressing Laugh plays a planned laugh,
  * its sound is not silent at the player's output and the character moves with the motion synthesized
- * from the plan; the same seed gives the laugh Node plans and renders from the shipped planner (equal up
- * to the engines' rounding of Math functions).
+ * from the plan; the same seed gives, bit for bit, the laugh Node plans and renders from the shipped planner.
  */
 import fs from 'node:fs';
 import path from 'node:path';
@@ -176,27 +175,20 @@ describe.skipIf(!fs.existsSync(CHROMIUM) || !fs.existsSync(PLANNER))('Make it la
     });
     expect(take).toMatchObject({ model: 'ctplhmm', seed: 7, frames: Math.round(2.5 * 125) });
     expect(await page.textContent('#status')).toContain('planned');
-    // The same laugh for a seed in Node and in the browser: the same phones and intensity labels, and
-    // times, contours and samples equal up to the last bits of Math.exp/log/cos, which Chromium and
-    // Node round differently for about one argument in ten.
+    // The same laugh for a seed in Node and in the browser, bit for bit: phones, times, contours and
+    // samples (the voice and the planner use src/core/portable-math.ts, not the engines' Math.*).
     const planner = parsePlannerModel(fs.readFileSync(PLANNER, 'utf8'), PLANNER);
     const plan = planLaugh(planner, { duration: 2.5, intensity: 0.8, seed: 7, pitchHz: 255 });
     const node = renderLaughAudio(plan, { voice: 'default', seed: 7 }).audio.channels[0];
-    expect(take.phones.map((p) => `${p.label}:${p.intensity}`)).toEqual(
-      plan.phones.map((p) => `${p.label}:${p.intensity}`),
+    expect(take.phones).toEqual(
+      plan.phones.map(({ label, intensity, start, end }) => ({ label, intensity, start, end })),
     );
-    take.phones.forEach((p, i) => {
-      expect(Math.abs(p.start - plan.phones[i].start)).toBeLessThan(1e-9);
-      expect(Math.abs(p.end - plan.phones[i].end)).toBeLessThan(1e-9);
-    });
-    for (let k = 0; k < plan.features.pitchHz.length; k++) {
-      expect(Math.abs(take.pitchHz[k] - plan.features.pitchHz[k])).toBeLessThan(1e-6);
-      expect(Math.abs(take.energyDb[k] - plan.features.energyDb[k])).toBeLessThan(1e-6);
-    }
+    expect(take.pitchHz).toEqual(Array.from(plan.features.pitchHz));
+    expect(take.energyDb).toEqual(Array.from(plan.features.energyDb));
     expect(take.samples.length).toBe(node.length);
-    let maxDiff = 0;
-    for (let i = 0; i < node.length; i++) maxDiff = Math.max(maxDiff, Math.abs(take.samples[i] - node[i]));
-    expect(maxDiff).toBeLessThan(1e-5);
+    let differ = 0;
+    for (let i = 0; i < node.length; i++) if (!Object.is(take.samples[i], node[i])) differ++;
+    expect(differ).toBe(0);
     expect(errors).toEqual([]);
   });
 });
