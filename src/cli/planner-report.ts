@@ -17,7 +17,7 @@ import { mkdir, writeFile } from 'node:fs/promises';
 import path from 'node:path';
 import { parseArgs } from 'node:util';
 import { extractFeatures } from '../analysis/features.ts';
-import { PHONES } from '../core/phonemes.ts';
+import { type Phone, PHONES } from '../core/phonemes.ts';
 import { Rng } from '../core/prng.ts';
 import type { PhoneSegment } from '../core/types.ts';
 import { ksTwoSample } from '../evaluation/stats/ks-test.ts';
@@ -147,14 +147,27 @@ async function roundTrip(
 /**
  * The corpus's bouts by intensity level, ranked as the trainer ranks them (train-planner.ts): a bout's
  * mean non-silent energy, ranked within its speaker, binned into the model's levels; with the
- * vowel-onset intervals inside each bout.
+ * vowel-onset intervals inside each bout, and the phone shares of each level (merged runs; a run
+ * outside bouts counts for the next bout's level, after the last bout for the previous one's, as the
+ * trainer assigns them).
  */
 function levelBouts(episodes: Awaited<ReturnType<typeof readPlannerCorpus>>, model: PlannerModel) {
-  const bouts: { subject: string; dur: number; energy: number; intervals: number[] }[] = [];
+  const bouts: { subject: string; dur: number; energy: number; intervals: number[]; level: number }[] = [];
+  // Per episode: its merged runs and, per run, the index of its bout in `bouts` (-1 outside bouts).
+  const episodeRuns: { labels: Phone[]; bout: number[] }[] = [];
   for (const e of episodes) {
     const fps = e.features.fps;
     const runs = mergeRuns(e.phones);
-    for (const b of boutStructure(e.phones, model.pauseThresholdS).bouts) {
+    const first = bouts.length;
+    const structure = boutStructure(e.phones, model.pauseThresholdS).bouts;
+    episodeRuns.push({
+      labels: runs.map((r) => r.label),
+      bout: runs.map((r) => {
+        const b = structure.findIndex((x) => r.start >= x.start - 1e-9 && r.end <= x.end + 1e-9);
+        return b < 0 ? -1 : first + b;
+      }),
+    });
+    for (const b of structure) {
       let sum = 0;
       let n = 0;
       const onsets: number[] = [];
@@ -175,12 +188,15 @@ function levelBouts(episodes: Awaited<ReturnType<typeof readPlannerCorpus>>, mod
         dur: b.end - b.start,
         energy: n ? sum / n : Number.NEGATIVE_INFINITY,
         intervals,
+        level: 0,
       });
     }
   }
   const out = Array.from({ length: model.levels }, () => ({
     bouts: [] as number[],
     intervals: [] as number[],
+    runs: new Map<Phone, number>(),
+    nRuns: 0,
   }));
   for (const s of new Set(bouts.map((b) => b.subject))) {
     const mine = bouts.filter((b) => b.subject === s).sort((a, b) => a.energy - b.energy);
@@ -188,6 +204,18 @@ function levelBouts(episodes: Awaited<ReturnType<typeof readPlannerCorpus>>, mod
       const k = Math.min(model.levels - 1, Math.floor(((r + 0.5) / mine.length) * model.levels));
       out[k].bouts.push(b.dur);
       out[k].intervals.push(...b.intervals);
+      b.level = k;
+    });
+  }
+  for (const { labels, bout } of episodeRuns) {
+    const level = bout.map((b) => (b >= 0 ? bouts[b].level : -1));
+    for (let i = level.length - 2; i >= 0; i--) if (level[i] < 0) level[i] = level[i + 1];
+    for (let i = 1; i < level.length; i++) if (level[i] < 0) level[i] = level[i - 1];
+    labels.forEach((l, i) => {
+      if (level[i] < 0) return;
+      const o = out[level[i]];
+      o.runs.set(l, (o.runs.get(l) ?? 0) + 1);
+      o.nRuns++;
     });
   }
   return out;
@@ -291,17 +319,26 @@ async function main(): Promise<void> {
       const k = Math.min(model.levels - 1, Math.floor(u * model.levels));
       const ref = corpusLevels[k];
       const genIntervals = gen.stats.syllableIntervals;
+      const shareDiffs = PHONES.map((l) => ({
+        label: l,
+        diff: 100 * ((gen.stats.byLabel[l]?.share ?? 0) - (ref.runs.get(l) ?? 0) / ref.nRuns),
+      }));
+      const worst = shareDiffs.reduce((a, b) => (Math.abs(b.diff) > Math.abs(a.diff) ? b : a));
       const c = {
         level: k,
         boutKs: ksTwoSample(gen.bouts, ref.bouts),
         rateGenHz: 1 / median(genIntervals),
         rateRefHz: 1 / median(ref.intervals),
+        maxShareDiffPoints: Math.abs(worst.diff),
+        worstLabel: worst.label,
+        shares: PHONES.map((l) => ({ label: l, ref: (100 * (ref.runs.get(l) ?? 0)) / ref.nRuns })),
       };
       entry.vsCorpusLevel = c;
       console.log(
         `  vs the corpus's level-${k} bouts (simulated, ranked as in training): bouts KS D=${f2(c.boutKs.d, 3)} p=${f2(c.boutKs.p, 3)} ` +
           `(median ${f2(median(gen.bouts), 3)} vs ${f2(median(ref.bouts), 3)} s, n=${c.boutKs.n1}/${c.boutKs.n2}); ` +
-          `vowel-onset rate ${f2(c.rateGenHz)} vs ${f2(c.rateRefHz)} Hz (${f2(100 * (c.rateGenHz / c.rateRefHz - 1), 1)}%)`,
+          `vowel-onset rate ${f2(c.rateGenHz)} vs ${f2(c.rateRefHz)} Hz (${f2(100 * (c.rateGenHz / c.rateRefHz - 1), 1)}%); ` +
+          `max phone-share difference ${f2(c.maxShareDiffPoints, 1)} points (${c.worstLabel}; the level's fricative ${f2(c.shares[PHONES.indexOf('fricative')].ref, 1)}%)`,
       );
     }
     if (nRound > 0) {
