@@ -129,6 +129,12 @@ const audio = (): AudioContext => {
   audioContext ??= new AudioContext();
   return audioContext;
 };
+// The page's HTML is painted first (the stage says "Loading the character…"): the work below keeps this
+// thread busy for a while. After the next paint, or 100 ms at most (no frames in a hidden tab).
+await new Promise<void>((resolve) => {
+  requestAnimationFrame(() => setTimeout(resolve, 0));
+  setTimeout(resolve, 100);
+});
 const view = new SceneView(ui.canvas);
 const player = new AudioClockedPlayer(audio);
 /** Loaded after the first frame (startPanels); the latest data waits in plotData until then. */
