@@ -986,13 +986,21 @@ function showQuality(): void {
   const q = quality.current;
   const reduced = quality.level > 0;
   ui.qualityNote.hidden = !reduced && !view.software;
-  const soft = view.software ? ', no antialiasing: software GL' : '';
-  const what = `pixel ratio ${q.pixelRatio}, ${q.shadows ? 'shadows on' : 'no shadows, simple shading'}${soft}`;
-  ui.qualityNote.textContent = !reduced
-    ? 'Software GL: drawn without antialiasing (videos too).'
+  // Short over the stage (it must not cover the figure, also on a phone); the details in its title.
+  const soft = view.software ? ', software GL' : '';
+  ui.qualityNote.textContent = reduced
+    ? `Reduced quality: pixel ratio ${q.pixelRatio}${q.shadows ? '' : ', no shadows'}${soft}`
+    : 'Software GL: no antialiasing';
+  const what = [
+    `pixel ratio ${q.pixelRatio}`,
+    q.shadows ? 'shadows on' : 'no shadows, simple shading',
+    ...(view.software ? ['no antialiasing (software GL)'] : []),
+  ].join(', ');
+  ui.qualityNote.title = !reduced
+    ? `Drawn in software: ${what}; videos are drawn at full quality, without antialiasing.`
     : qualityGoverned
-      ? `Reduced quality to keep up on this machine (${what}); videos are drawn at full quality.`
-      : `Reduced quality for a quick start (${what}), stepping up while frames keep up; videos are drawn at full quality.`;
+      ? `Reduced quality to keep up on this machine: ${what}; videos are drawn at full quality.`
+      : `Reduced quality for a quick start: ${what}, stepping up while frames keep up; videos are drawn at full quality.`;
 }
 
 // ---------- start ----------
