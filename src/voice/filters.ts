@@ -1,4 +1,4 @@
-/** The small filters and the glottal pulse of the source-filter voice. */
+/** The small filters of the source-filter voice. */
 
 import { cos, exp, sin } from '../core/portable-math.ts';
 
@@ -12,16 +12,6 @@ export function resonatorCoefs(f: number, bw: number, fs: number, out: Float64Ar
   out[o] = 1 - b - c;
   out[o + 1] = b;
   out[o + 2] = c;
-}
-
-/**
- * Rosenberg (1971) glottal flow at phase u in [0, 1): raised-cosine opening until tp, quarter-cosine
- * closing until tp + tn, then closed.
- */
-export function rosenberg(u: number, tp: number, tn: number): number {
-  if (u < tp) return 0.5 - 0.5 * cos((Math.PI * u) / tp);
-  if (u < tp + tn) return cos((Math.PI * (u - tp)) / (2 * tn));
-  return 0;
 }
 
 /**

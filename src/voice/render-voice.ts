@@ -12,10 +12,10 @@
  * are flat within each phone (smoothed by `levels.smoothingS`).
  */
 import type { Phone } from '../core/phonemes.ts';
-import { exp, pow, sin, tanh } from '../core/portable-math.ts';
+import { cos, exp, pow, sin, tanh } from '../core/portable-math.ts';
 import type { Rng } from '../core/prng.ts';
 import { FPS } from '../core/streams.ts';
-import { butterworth2, resonatorCoefs, rosenberg } from './filters.ts';
+import { butterworth2, resonatorCoefs } from './filters.ts';
 import { type FormantSet, VOICED_PHONES, type Voice } from './voice.ts';
 
 /** One phone to render. */
@@ -194,6 +194,8 @@ export function renderVoice(score: VoiceScore, voice: Voice, rng: Rng): Rendered
   const neState = new Float64Array(nareal.length * 2);
   const tp = voice.source.openQuotient * 0.7;
   const tn = voice.source.openQuotient * 0.3;
+  const tpn = tp + tn;
+  const tn2 = 2 * tn;
   const { jitter, shimmer, breathiness } = voice.source;
   const preEmphasis = voice.frication.preEmphasis;
   let phase = 0;
@@ -256,11 +258,23 @@ export function renderVoice(score: VoiceScore, voice: Voice, rng: Rng): Rendered
     const k = Math.min(nCtl - 2, Math.floor(x));
     const fr = x - k;
     if (k !== ctl) {
-      ctl = k;
       const o = k * 6;
-      resonatorCoefs(fm[o], fm[o + 3], fs, coefs, 0);
-      resonatorCoefs(fm[o + 1], fm[o + 4], fs, coefs, 3);
-      resonatorCoefs(fm[o + 2], fm[o + 5], fs, coefs, 6);
+      // The tract's coefficients, unless its formants are those of the previous frame (a held tract).
+      const p = ctl * 6;
+      if (
+        ctl < 0 ||
+        fm[o] !== fm[p] ||
+        fm[o + 1] !== fm[p + 1] ||
+        fm[o + 2] !== fm[p + 2] ||
+        fm[o + 3] !== fm[p + 3] ||
+        fm[o + 4] !== fm[p + 4] ||
+        fm[o + 5] !== fm[p + 5]
+      ) {
+        resonatorCoefs(fm[o], fm[o + 3], fs, coefs, 0);
+        resonatorCoefs(fm[o + 1], fm[o + 4], fs, coefs, 3);
+        resonatorCoefs(fm[o + 2], fm[o + 5], fs, coefs, 6);
+      }
+      ctl = k;
       a0 = coefs[0];
       b0 = coefs[1];
       c0 = coefs[2];
@@ -289,7 +303,14 @@ export function renderVoice(score: VoiceScore, voice: Voice, rng: Rng): Rendered
       periodScale = 1 / (1 + jitter * rng.normal());
       ampScale = Math.max(0.2, 1 + shimmer * rng.normal());
     }
-    const g = rosenberg(phase, tp, tn);
+    // Rosenberg (1971) glottal flow: raised-cosine opening until tp, quarter-cosine closing until
+    // tp + tn, then closed (written out here: the page's V8 did not inline it as a function).
+    const g =
+      phase < tp
+        ? 0.5 - 0.5 * cos((Math.PI * phase) / tp)
+        : phase < tpn
+          ? cos((Math.PI * (phase - tp)) / tn2)
+          : 0;
     // The derivative's amplitude grows with F0; half of that growth is compensated (sqrt), so high
     // voices stay louder, as in real laughs, without clipping.
     const dg = (g - gPrev) * fsOver2000 * f0Comp;
