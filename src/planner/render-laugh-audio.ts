@@ -5,10 +5,10 @@
  * loudest frame) and each phone's loudness (its loudest frame, relative to the laugh's). The voice's
  * level differences between sound classes and its spectra make the measured energy differ from the
  * plan by some dB, so the rendering is then calibrated against the plan: Praat's intensity of the
- * output (the same measure extractFeatures uses) is compared with the planned energy frame by frame
- * and the difference applied as a smooth gain, twice (the 64 ms analysis window spreads each correction,
- * so one pass does not settle it: median error 0.08 dB after one pass, 0.05 after two, 0.03 after three,
- * each pass about 4 ms of CPU for 5 s at 44.1 kHz).
+ * output (extractFeatures' measure less its mean subtraction, CALIBRATION_INTENSITY) is compared with
+ * the planned energy frame by frame and the difference applied as a smooth gain, twice (the 64 ms analysis window spreads each correction,
+ * so one pass does not settle it: median error 0.08 dB after one pass, 0.05 after two, 0.03 after three;
+ * p90 2.0 dB after one, 1.0 after two; each pass 2-4 ms of CPU for 5 s at 44.1 kHz).
  */
 import { dbToGrid } from '../analysis/features.ts';
 import { praatIntensity } from '../analysis/praat-intensity.ts';
@@ -43,6 +43,13 @@ const CONTROL_RATE = 1000;
 /** Loudness range of the score: wide, so that the planned energy (not the voice's 30 dB) sets the level. */
 const SCORE_RANGE_DB = 60;
 const MAX_CORRECTION_DB = 24;
+/**
+ * The calibration's measure: Praat's intensity without its mean subtraction, half the work per frame.
+ * The voice has no DC to remove (its pulses are the glottal flow's derivative, its noise pre-emphasised),
+ * and the round trip through extractFeatures (which subtracts the mean) comes out the same: median
+ * |error| 0.046 dB, p90 1.0 dB on 24 plans, with or without it.
+ */
+const CALIBRATION_INTENSITY = (fps: number) => ({ timeStep: 1 / fps, subtractMean: false });
 
 /** Airflow of a planned phone: h before a vowel is exhaled, a friction not leading into one inhaled. */
 function airflowOf(label: Phone, next: Phone | undefined): ScorePhone['airflow'] {
@@ -118,7 +125,7 @@ export function renderLaughAudio(plan: LaughPlan, options: RenderLaughOptions = 
   const gainDb = new Float64Array(n);
   for (let pass = 0; pass < passes; pass++) {
     buf.set(x);
-    const measured = dbToGrid(praatIntensity(buf, fs, { timeStep: 1 / fps }), n, fps);
+    const measured = dbToGrid(praatIntensity(buf, fs, CALIBRATION_INTENSITY(fps)), n, fps);
     for (let k = 0; k < n; k++)
       gainDb[k] = Math.min(MAX_CORRECTION_DB, Math.max(-MAX_CORRECTION_DB, target[k] - measured[k]));
     applyGain(x, fs, gainDb, fps);

@@ -86,7 +86,7 @@ const bench: Bench = async ({ quick }) => {
       value: pageCpu,
       unit: 'ms',
       better: 'lower',
-      baseline: { label: 'the same in Node, CPU, this run', value: nodeCpu },
+      baseline: { label: 'the same in Node, this run (process CPU, all threads)', value: nodeCpu },
       note:
         `aim <= 50 ms; wall median in the page ${part(pageWall, 'total').toFixed(1)} ms (Node ${part(nodeWall, 'total').toFixed(1)} ms); ` +
         `parts in the page (wall medians): plan ${part(pageParts, 'plan').toFixed(2)} ms, render ${part(pageParts, 'render').toFixed(1)} ms, ` +
