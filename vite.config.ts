@@ -54,12 +54,6 @@ export default defineConfig(({ command }) => ({
     target: 'es2022',
     // Four pages: the demo, the character viewer, the perceptual study and its admin page.
     rolldownOptions: {
-      // three.js in one chunk: one request before the first frame instead of its two files.
-      output: {
-        codeSplitting: {
-          groups: [{ name: 'three', test: /[\\/]node_modules[\\/]three[\\/]build[\\/]/ }],
-        },
-      },
       input: {
         index: resolve(import.meta.dirname, 'public/index.html'),
         character: resolve(import.meta.dirname, 'public/character.html'),
