@@ -8,11 +8,17 @@
 import { writeCorpusMeta, writeEpisode } from '../corpus/node/corpus-writer.ts';
 import { generateFamilyEpisode } from '../corpus/simulator/generate.ts';
 import { defaultParams, GENERATOR_NAME, GENERATOR_VERSION } from '../corpus/simulator/params.ts';
-import { familyById, HELD_OUT_FAMILY, VOICE_FAMILIES } from '../corpus/simulator/voice-families.ts';
+import {
+  familyById,
+  HELD_OUT_FAMILY,
+  VOICE_FAMILIES,
+  withBreath,
+} from '../corpus/simulator/voice-families.ts';
 import { intOption, parseCli, type UsageError, usageError } from './cli-args.ts';
 
-const USAGE = `usage: npm run corpus:voices -- [--out data/corpus-voices] [--seed 1] [--episodes 50] [--families ${VOICE_FAMILIES.map((f) => f.id).join(',')}]
+const USAGE = `usage: npm run corpus:voices -- [--out data/corpus-voices] [--seed 1] [--episodes 50] [--families ${VOICE_FAMILIES.map((f) => f.id).join(',')}] [--breath]
   --episodes  episodes per family (default 50)
+  --breath    the breath variant: glottal gaps between pulses breathed out (labelled fricative), central a, darker h
 families (held out of phone training by default: ${HELD_OUT_FAMILY}):
 ${VOICE_FAMILIES.map((f) => `  ${f.id}: ${f.description}`).join('\n')}`;
 
@@ -25,6 +31,7 @@ async function main() {
       seed: { type: 'string' },
       episodes: { type: 'string' },
       families: { type: 'string' },
+      breath: { type: 'boolean' },
       help: { type: 'boolean' },
     },
     strict: true,
@@ -46,6 +53,7 @@ async function main() {
       fail((e as Error).message);
     }
   }
+  if (values.breath) families = families.map(withBreath);
   const params = defaultParams(seed);
   console.log(
     `${GENERATOR_NAME} ${GENERATOR_VERSION}: a SIMULATED voice-family corpus (seed ${seed}, ${perFamily} episodes per family) into ${out}`,
@@ -83,7 +91,11 @@ async function main() {
     simulated: true,
     description:
       'SIMULATED voice-family corpus for transcription training (not recorded from people): the simulator’s laughs, each episode voiced by a new speaker drawn from its family.',
-    generator: { name: GENERATOR_NAME, version: GENERATOR_VERSION, mode: 'voice-families' },
+    generator: {
+      name: GENERATOR_NAME,
+      version: GENERATOR_VERSION,
+      mode: values.breath ? 'voice-families, breath variant' : 'voice-families',
+    },
     seed,
     heldOutFamily: HELD_OUT_FAMILY,
     families,

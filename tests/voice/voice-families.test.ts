@@ -10,6 +10,7 @@ import {
   familyById,
   HELD_OUT_FAMILY,
   VOICE_FAMILIES,
+  withBreath,
 } from '../../src/corpus/simulator/voice-families.ts';
 import { FormatError } from '../../src/core/errors.ts';
 
@@ -60,7 +61,12 @@ describe('voice families', () => {
   it('breathes the glottal gaps between pulses: fricative, a drive floor for the voice only', () => {
     const plan = planOf(params, 's1', 4);
     const drive = buildDrive(plan, params.respiration);
-    const member = drawMember(familyById('men'), params.subjects[0].voice, new Rng(3));
+    const member = drawMember(withBreath(familyById('men')), params.subjects[0].voice, new Rng(3));
+    // Without the breath variant a member never breathes its gaps and keeps the table's a.
+    const plain = drawMember(familyById('men'), params.subjects[0].voice, new Rng(3));
+    expect(plain.pBreathGap).toBe(0);
+    expect(member.pBreathGap).toBeGreaterThanOrEqual(0);
+    expect(withBreath(familyById('breathy')).pBreathGap).toEqual([0.2, 0.8]);
     const inner = plan.phones.filter(
       (p, i) =>
         p.label === 'sil' &&

@@ -59,6 +59,8 @@ export interface VoiceFamily {
   centralA: Range;
   /** Multiplier range of the nareal and burst resonance frequencies. */
   noiseSpectrumScale: Range;
+  /** The family's own ranges in the breath variant (withBreath), over BREATH_VARIANT's. */
+  breath?: Partial<BreathRanges>;
   sampleRates: number[];
   /** Probability and range of a band limit of the recording chain (Hz). */
   pHighPass: number;
@@ -76,11 +78,12 @@ const common = {
   shimmer: [0.03, 0.1] as Range,
   aspirationDb: [-8, 4] as Range,
   narealDb: [-6, 4] as Range,
-  preEmphasis: [0.2, 0.97] as Range,
-  fricativeBandwidthScale: [1, 2.4] as Range,
-  pBreathGap: [0, 0.6] as Range,
-  breathGapDb: [-18, -4] as Range,
-  centralA: [0, 0.8] as Range,
+  preEmphasis: [0.5, 0.97] as Range,
+  fricativeBandwidthScale: [1.4, 2.4] as Range,
+  // Off unless the breath variant is asked for (withBreath).
+  pBreathGap: [0, 0] as Range,
+  breathGapDb: [0, 0] as Range,
+  centralA: [0, 0] as Range,
   noiseSpectrumScale: [0.8, 1.25] as Range,
   sampleRates: [16000, 22050, 44100, 48000],
   pHighPass: 0.3,
@@ -130,8 +133,7 @@ export const VOICE_FAMILIES: readonly VoiceFamily[] = [
     openQuotient: [0.7, 0.9],
     breathiness: [0.18, 0.4],
     aspirationDb: [-2, 8],
-    pBreathGap: [0.2, 0.8],
-    breathGapDb: [-12, 0],
+    breath: { pBreathGap: [0.2, 0.8], breathGapDb: [-12, 0] },
   },
   {
     id: 'hoarse',
@@ -156,6 +158,28 @@ export const VOICE_FAMILIES: readonly VoiceFamily[] = [
 ];
 
 export const HELD_OUT_FAMILY = 'hoarse';
+
+type BreathRanges = Pick<
+  VoiceFamily,
+  'preEmphasis' | 'fricativeBandwidthScale' | 'pBreathGap' | 'breathGapDb' | 'centralA'
+>;
+
+/**
+ * The breath variant of the families (`npm run corpus:voices -- --breath`): breath between pulses,
+ * central vowels in `a`, darker and narrower h spectra. Without it the families draw the voices of
+ * the shipped phone model's training corpus, unchanged.
+ */
+export const BREATH_VARIANT: BreathRanges = {
+  preEmphasis: [0.2, 0.97],
+  fricativeBandwidthScale: [1, 2.4],
+  pBreathGap: [0, 0.6],
+  breathGapDb: [-18, -4],
+  centralA: [0, 0.8],
+};
+
+export function withBreath(family: VoiceFamily): VoiceFamily {
+  return { ...family, ...BREATH_VARIANT, ...family.breath };
+}
 
 export function familyById(id: string): VoiceFamily {
   const f = VOICE_FAMILIES.find((x) => x.id === id);
