@@ -59,18 +59,26 @@ export function mergeParts(parts: Part[], morphNames: readonly string[]): THREE.
     const gp = g.getAttribute('position');
     const gn = g.getAttribute('normal');
     const gi = g.index!;
+    // Plain arrays, read directly: this runs once per page load, mostly before the JIT has warmed up,
+    // where every accessor call counts.
+    const pa = packed(gp);
+    const na = packed(gn);
+    const { r, g: gc, b } = part.color;
     for (let i = 0; i < gp.count; i++) {
-      v.fromBufferAttribute(gp, i);
       const o = (vo + i) * 3;
-      pos[o] = v.x;
-      pos[o + 1] = v.y;
-      pos[o + 2] = v.z;
-      nor[o] = gn.getX(i);
-      nor[o + 1] = gn.getY(i);
-      nor[o + 2] = gn.getZ(i);
-      col[o] = part.color.r;
-      col[o + 1] = part.color.g;
-      col[o + 2] = part.color.b;
+      const x = pa[i * 3];
+      const y = pa[i * 3 + 1];
+      const z = pa[i * 3 + 2];
+      v.set(x, y, z);
+      pos[o] = x;
+      pos[o + 1] = y;
+      pos[o + 2] = z;
+      nor[o] = na[i * 3];
+      nor[o + 1] = na[i * 3 + 1];
+      nor[o + 2] = na[i * 3 + 2];
+      col[o] = r;
+      col[o + 1] = gc;
+      col[o + 2] = b;
       const w = part.weights(v);
       let sum = 0;
       for (let k = 0; k < Math.min(4, w.length); k++) sum += w[k][1];
@@ -86,7 +94,7 @@ export function mergeParts(parts: Part[], morphNames: readonly string[]): THREE.
       if (!spec) return;
       const morphed = new Float32Array(gp.count * 3);
       for (let i = 0; i < gp.count; i++) {
-        v.fromBufferAttribute(gp, i);
+        v.set(pa[i * 3], pa[i * 3 + 1], pa[i * 3 + 2]);
         let q: THREE.Vector3 | null = null;
         if (typeof spec === 'function') q = spec(v.clone(), i);
         else q = new THREE.Vector3(spec[i * 3], spec[i * 3 + 1], spec[i * 3 + 2]);
@@ -95,27 +103,33 @@ export function mergeParts(parts: Part[], morphNames: readonly string[]): THREE.
         morphed[i * 3 + 1] = q.y;
         morphed[i * 3 + 2] = q.z;
       }
+      const dp = morphPos[m];
+      const moved: number[] = [];
+      for (let i = 0; i < gp.count; i++) {
+        const o = (vo + i) * 3;
+        dp[o] = morphed[i * 3] - pos[o];
+        dp[o + 1] = morphed[i * 3 + 1] - pos[o + 1];
+        dp[o + 2] = morphed[i * 3 + 2] - pos[o + 2];
+        if (Math.abs(dp[o]) + Math.abs(dp[o + 1]) + Math.abs(dp[o + 2]) > 1e-7) moved.push(i);
+      }
+      // Recomputed normals differ from analytic ones at seams; only take the change where the shape moved
+      // (none to compute for a part that keeps its normals, or that this shape does not move).
+      if (part.fixedNormals || moved.length === 0) return;
       const mg = new THREE.BufferGeometry();
       mg.setAttribute('position', new THREE.BufferAttribute(morphed, 3));
       mg.setIndex(gi.clone());
       mg.computeVertexNormals();
-      const mn = mg.getAttribute('normal');
-      for (let i = 0; i < gp.count; i++) {
+      const mn = mg.getAttribute('normal').array;
+      const dn = morphNor[m];
+      for (const i of moved) {
         const o = (vo + i) * 3;
-        morphPos[m][o] = morphed[i * 3] - pos[o];
-        morphPos[m][o + 1] = morphed[i * 3 + 1] - pos[o + 1];
-        morphPos[m][o + 2] = morphed[i * 3 + 2] - pos[o + 2];
-        // Recomputed normals differ from analytic ones at seams; only take the change where the shape moved.
-        const moved =
-          Math.abs(morphPos[m][o]) + Math.abs(morphPos[m][o + 1]) + Math.abs(morphPos[m][o + 2]) > 1e-7;
-        if (moved && !part.fixedNormals) {
-          morphNor[m][o] = mn.getX(i) - nor[o];
-          morphNor[m][o + 1] = mn.getY(i) - nor[o + 1];
-          morphNor[m][o + 2] = mn.getZ(i) - nor[o + 2];
-        }
+        dn[o] = mn[i * 3] - nor[o];
+        dn[o + 1] = mn[i * 3 + 1] - nor[o + 1];
+        dn[o + 2] = mn[i * 3 + 2] - nor[o + 2];
       }
     });
-    for (let i = 0; i < gi.count; i++) idx[io + i] = gi.getX(i) + vo;
+    const ia = gi.array;
+    for (let i = 0; i < gi.count; i++) idx[io + i] = ia[i] + vo;
     vo += gp.count;
     io += gi.count;
   }
@@ -139,6 +153,23 @@ export function mergeParts(parts: Part[], morphNames: readonly string[]): THREE.
   out.addGroup(0, split, 0);
   if (split < nIdx) out.addGroup(split, nIdx - split, 1);
   out.computeBoundingSphere();
+  return out;
+}
+
+/** An attribute's values as one array of itemSize-strided numbers (a copy when interleaved or normalized). */
+function packed(a: THREE.BufferAttribute | THREE.InterleavedBufferAttribute): ArrayLike<number> {
+  if (
+    !(a as THREE.InterleavedBufferAttribute).isInterleavedBufferAttribute &&
+    !a.normalized &&
+    a.itemSize === 3
+  )
+    return (a as THREE.BufferAttribute).array;
+  const out = new Float32Array(a.count * 3);
+  for (let i = 0; i < a.count; i++) {
+    out[i * 3] = a.getX(i);
+    out[i * 3 + 1] = a.getY(i);
+    out[i * 3 + 2] = a.getZ(i);
+  }
   return out;
 }
 
