@@ -18,6 +18,7 @@ let m: i32 = 0; // complex FFT size (nFft / 2)
 let first: i32 = 0; // 4 or 8: the twiddle-free first pass
 let winLen: i32 = 0;
 let nMel: i32 = 0;
+let kmax: i32 = 0; // the highest bin any band reads: the split stops there
 let winAt: usize = 0; // f64 x winLen
 let revAt: usize = 0; // u32 x m
 let twAt: usize = 0; // f64: per radix-4 pass of quarter span q, 6 q values [u, v, w] per j
@@ -45,6 +46,7 @@ export function setPlan(
 ): void {
   m = size;
   first = firstPass;
+  kmax = m;
   winLen = windowLength;
   nMel = bands;
   winAt = win;
@@ -58,6 +60,13 @@ export function setPlan(
   zAt = work + (<usize>m << 5);
   powerAt = zAt + (<usize>m << 5);
   memory.fill(frameAt, 0, <usize>m << 5);
+  let hi = 0;
+  for (let b = 0; b < nMel; b++) {
+    const len = load<i32>(offAt + (<usize>(b + 1) << 2)) - load<i32>(offAt + (<usize>b << 2));
+    const last = load<i32>(firstAt + (<usize>b << 2)) + len - 1;
+    if (last > hi) hi = last;
+  }
+  kmax = hi;
 }
 
 @inline function re(base: usize, c: i32): v128 {
@@ -229,12 +238,16 @@ function radix4Pass(q: i32, tw: usize): void {
   return f64x2.add(f64x2.mul(r, r), f64x2.mul(i, i));
 }
 
-/** fft.ts run (radix 1) + emit in power mode: |X[k]|^2, k = 0..m, into the power pairs. */
+/**
+ * fft.ts run (radix 1) + emit in power mode: |X[k]|^2 into the power pairs, for the pairs (k, m - k)
+ * with k <= kmax (m - k >= m / 2 is above kmax unless kmax reaches m / 2: the bands read no other bin).
+ */
 function split(): void {
   const half = f64x2.splat(0.5);
   const mhalf = f64x2.splat(-0.5);
   const zero = f64x2.splat(0);
-  for (let k = 0; k <= m >> 1; k++) {
+  const end = kmax < m >> 1 ? kmax : m >> 1;
+  for (let k = 0; k <= end; k++) {
     const j2 = k == 0 ? 0 : m - k;
     const a = re(zAt, k);
     const b = im(zAt, k);
