@@ -495,11 +495,14 @@ function kernelRemPio2(x: number[], y: Float64Array, e0: number, nx: number): nu
   return n & 7;
 }
 
-const REDUCED = new Float64Array(2);
+/** remPio2's result: x = n pi/2 + r0 + r1 (module variables: cheaper than a typed array in the page). */
+let r0 = 0;
+let r1 = 0;
+/** kernelRemPio2's output for large arguments. */
+const LARGE = new Float64Array(2);
 
-/** x = n pi/2 + REDUCED[0] + REDUCED[1] with |REDUCED| <= pi/4; returns n. */
+/** x = n pi/2 + r0 + r1 with |r0 + r1| <= pi/4; returns n. */
 function remPio2(x: number): number {
-  const y = REDUCED;
   const pio2_1 = 1.5707963267341256;
   const pio2_1t = 6.077100506506192e-11;
   const pio2_2 = 6.077100506303966e-11;
@@ -508,8 +511,8 @@ function remPio2(x: number): number {
   const pio2_3t = 8.4784276603689e-32;
   const ax = Math.abs(x);
   if (ax < B_PIO4) {
-    y[0] = x;
-    y[1] = 0;
+    r0 = x;
+    r1 = 0;
     return 0;
   }
   if (ax < B_3PIO4) {
@@ -517,23 +520,23 @@ function remPio2(x: number): number {
     if (x > 0) {
       let z = x - pio2_1;
       if (!nearPio2) {
-        y[0] = z - pio2_1t;
-        y[1] = z - y[0] - pio2_1t;
+        r0 = z - pio2_1t;
+        r1 = z - r0 - pio2_1t;
       } else {
         z -= pio2_2;
-        y[0] = z - pio2_2t;
-        y[1] = z - y[0] - pio2_2t;
+        r0 = z - pio2_2t;
+        r1 = z - r0 - pio2_2t;
       }
       return 1;
     }
     let z = x + pio2_1;
     if (!nearPio2) {
-      y[0] = z + pio2_1t;
-      y[1] = z - y[0] + pio2_1t;
+      r0 = z + pio2_1t;
+      r1 = z - r0 + pio2_1t;
     } else {
       z += pio2_2;
-      y[0] = z + pio2_2t;
-      y[1] = z - y[0] + pio2_2t;
+      r0 = z + pio2_2t;
+      r1 = z - r0 + pio2_2t;
     }
     return -1;
   }
@@ -545,31 +548,31 @@ function remPio2(x: number): number {
     let w = fn * pio2_1t;
     // fdlibm: ix !== NPIO2_HW[n - 1], i.e. |x| is not within the binade slice of n pi/2.
     if (n < 32 && !(ax >= NPIO2_BOUNDS[2 * n - 2] && ax < NPIO2_BOUNDS[2 * n - 1])) {
-      y[0] = r - w;
+      r0 = r - w;
     } else {
       const j = (high(x) & 0x7fffffff) >> 20;
-      y[0] = r - w;
-      let i = j - ((high(y[0]) >> 20) & 0x7ff);
+      r0 = r - w;
+      let i = j - ((high(r0) >> 20) & 0x7ff);
       if (i > 16) {
         t = r;
         w = fn * pio2_2;
         r = t - w;
         w = fn * pio2_2t - (t - r - w);
-        y[0] = r - w;
-        i = j - ((high(y[0]) >> 20) & 0x7ff);
+        r0 = r - w;
+        i = j - ((high(r0) >> 20) & 0x7ff);
         if (i > 49) {
           t = r;
           w = fn * pio2_3;
           r = t - w;
           w = fn * pio2_3t - (t - r - w);
-          y[0] = r - w;
+          r0 = r - w;
         }
       }
     }
-    y[1] = r - y[0] - w;
+    r1 = r - r0 - w;
     if (x < 0) {
-      y[0] = -y[0];
-      y[1] = -y[1];
+      r0 = -r0;
+      r1 = -r1;
       return -n;
     }
     return n;
@@ -577,7 +580,8 @@ function remPio2(x: number): number {
   const hx = high(x);
   const ix = hx & 0x7fffffff;
   if (ix >= 0x7ff00000) {
-    y[0] = y[1] = x - x;
+    r0 = x - x;
+    r1 = r0;
     return 0;
   }
   // Large arguments: |x| as three 24-bit pieces.
@@ -591,10 +595,12 @@ function remPio2(x: number): number {
   tx[2] = z;
   let nx = 3;
   while (tx[nx - 1] === 0) nx--;
-  const n = kernelRemPio2(tx, y, e0, nx);
+  const n = kernelRemPio2(tx, LARGE, e0, nx);
+  r0 = LARGE[0];
+  r1 = LARGE[1];
   if (hx < 0) {
-    y[0] = -y[0];
-    y[1] = -y[1];
+    r0 = -r0;
+    r1 = -r1;
     return -n;
   }
   return n;
@@ -606,8 +612,8 @@ export function cos(x: number): number {
   if (ax < B_PIO4) return kernelCos(x, 0);
   if (!(ax < Number.POSITIVE_INFINITY)) return x - x;
   const n = remPio2(x);
-  const y0 = REDUCED[0];
-  const y1 = REDUCED[1];
+  const y0 = r0;
+  const y1 = r1;
   switch (n & 3) {
     case 0:
       return kernelCos(y0, y1);
@@ -626,8 +632,8 @@ export function sin(x: number): number {
   if (ax < B_PIO4) return kernelSin(x, 0, 0);
   if (!(ax < Number.POSITIVE_INFINITY)) return x - x;
   const n = remPio2(x);
-  const y0 = REDUCED[0];
-  const y1 = REDUCED[1];
+  const y0 = r0;
+  const y1 = r1;
   switch (n & 3) {
     case 0:
       return kernelSin(y0, y1, 1);
