@@ -97,7 +97,7 @@ export function exp(xIn: number): number {
   const P3 = 0.00006613756321437934;
   const P4 = -0.0000016533902205465252;
   const P5 = 4.1381367970572385e-8;
-  if (x !== x) return x + x;
+  if (Number.isNaN(x)) return x + x;
   const ax = Math.abs(x);
   const xsb = x < 0 ? 1 : 0;
   let hi = 0;
