@@ -49,7 +49,8 @@ export interface Served {
 /** Builds the site once into a temp dir and serves it with vite preview. */
 export async function buildAndServe(): Promise<Served> {
   const outDir = fs.mkdtempSync(path.join(os.tmpdir(), 'laughmotion-e2e-'));
-  execFileSync(VITE, ['build', '--outDir', outDir, '--emptyOutDir', '--logLevel', 'error'], {
+  // Each build has its own folder, so test files may build at once (Vite's project lock would refuse).
+  execFileSync(VITE, ['build', '--outDir', outDir, '--emptyOutDir', '--logLevel', 'error', '--bypass-lock'], {
     cwd: REPO,
     stdio: 'pipe',
   });
