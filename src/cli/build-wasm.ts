@@ -1,5 +1,4 @@
-/** `npm run build:wasm`: compiles the samplers' WebAssembly kernels into src/models/wasm/samplers-wasm.ts. */
-import { KERNEL_MODULE, writeKernelModule } from '../models/wasm/node/build-kernels.ts';
+/** `npm run build:wasm`: compiles every WebAssembly kernel into its shipped base64 module (core/node/wasm-build.ts). */
+import { KERNELS, moduleFile, writeKernelModule } from '../core/node/wasm-build.ts';
 
-const bytes = await writeKernelModule();
-console.log(`${KERNEL_MODULE}: ${bytes} bytes of WebAssembly`);
+for (const k of KERNELS) console.log(`${moduleFile(k)}: ${await writeKernelModule(k)} bytes of WebAssembly`);

@@ -9,6 +9,7 @@
  * Memory: the tables of the current plan (window, bit reversal, twiddles, filterbank) are copied in
  * when the plan changes; each call copies a span of samples (as f64, exactly) in and the band powers out.
  */
+import { instantiateKernel } from '../core/wasm-kernel.ts';
 import { LOG_MEL_WASM_BASE64 } from './wasm/log-mel-wasm.ts';
 
 interface Exports {
@@ -50,29 +51,10 @@ let current: KernelPlan | null = null;
 let workEnd = 0;
 let memoryBuffer: ArrayBuffer = new ArrayBuffer(0);
 
-function decode(base64: string): Uint8Array<ArrayBuffer> {
-  const bin = atob(base64);
-  const out = new Uint8Array(bin.length);
-  for (let i = 0; i < bin.length; i++) out[i] = bin.charCodeAt(i);
-  return out;
-}
-
 function load(): Exports | null {
   if (exports !== undefined) return exports;
-  try {
-    const module = new WebAssembly.Module(decode(LOG_MEL_WASM_BASE64));
-    const instance = new WebAssembly.Instance(module, {
-      env: {
-        abort: () => {
-          throw new Error('log-mel kernel aborted');
-        },
-      },
-    });
-    exports = instance.exports as unknown as Exports;
-    memoryBuffer = exports.memory.buffer;
-  } catch {
-    exports = null;
-  }
+  exports = instantiateKernel<Exports>('log-mel', LOG_MEL_WASM_BASE64);
+  if (exports) memoryBuffer = exports.memory.buffer;
   return exports;
 }
 

@@ -5,6 +5,7 @@
  * cannot be instantiated the JS loop runs. The arrays of one decode are copied in, the scores and
  * back-pointers out.
  */
+import { instantiateKernel } from '../core/wasm-kernel.ts';
 import { VITERBI_WASM_BASE64 } from './wasm/viterbi-wasm.ts';
 
 interface Exports {
@@ -30,22 +31,7 @@ let exports: Exports | null | undefined;
 let enabled = true;
 
 function load(): Exports | null {
-  if (exports !== undefined) return exports;
-  try {
-    const bin = atob(VITERBI_WASM_BASE64);
-    const bytes = new Uint8Array(bin.length);
-    for (let i = 0; i < bin.length; i++) bytes[i] = bin.charCodeAt(i);
-    const instance = new WebAssembly.Instance(new WebAssembly.Module(bytes), {
-      env: {
-        abort: () => {
-          throw new Error('Viterbi kernel aborted');
-        },
-      },
-    });
-    exports = instance.exports as unknown as Exports;
-  } catch {
-    exports = null;
-  }
+  if (exports === undefined) exports = instantiateKernel<Exports>('Viterbi', VITERBI_WASM_BASE64);
   return exports;
 }
 

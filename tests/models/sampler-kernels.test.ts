@@ -1,6 +1,6 @@
 /**
- * The samplers' WebAssembly kernels (src/models/wasm): the shipped bytes are what the AssemblyScript
- * source compiles to, the kernels run in Node, and they draw the JS loops' paths bit for bit (states,
+ * The samplers' WebAssembly kernels (src/models/wasm; their bytes are checked against the source in
+ * tests/core/wasm-kernels.test.ts): they run in Node, and they draw the JS loops' paths bit for bit (states,
  * streams, and the Rng's stream after them) for every model type, with and without audio features.
  */
 import { readFileSync } from 'node:fs';
@@ -11,7 +11,6 @@ import { sampleChainsInto, samplerChains } from '../../src/models/chain-sampler.
 import { ancestralPathInto, ancestralSampler } from '../../src/models/coupled/ancestral.ts';
 import { compileCoupledModel } from '../../src/models/coupled-tplhmm.ts';
 import type { CtplhmmParams, TplhmmParams } from '../../src/models/model-types.ts';
-import { compileKernels, shippedKernels } from '../../src/models/wasm/node/build-kernels.ts';
 import { samplerKernels, useSamplerKernels } from '../../src/models/wasm/sampler-kernels.ts';
 import { smoothStateMeans } from '../../src/synthesis/smooth-curve.ts';
 import { synthesizeDetailed } from '../../src/synthesis/synthesize.ts';
@@ -21,14 +20,6 @@ const FIXTURE = 'tests/fixtures/golden/bundle.json';
 const bundle = parseBundle(readFileSync(FIXTURE, 'utf8'), FIXTURE);
 
 afterEach(() => useSamplerKernels(true));
-
-it('the shipped kernels are the AssemblyScript source compiled with the pinned compiler', async () => {
-  const built = await compileKernels();
-  expect(built.length).toBeGreaterThan(1000);
-  // Small enough to compile synchronously anywhere it is loaded.
-  expect(built.length).toBeLessThan(16_384);
-  expect(Buffer.from(shippedKernels()).equals(Buffer.from(built))).toBe(true);
-}, 60_000);
 
 it('WebAssembly kernels load in Node', () => {
   expect(samplerKernels()).not.toBeNull();

@@ -9,6 +9,7 @@
  * states and curves of one call are copied in and out per call.
  */
 import type { Rng } from '../../core/prng.ts';
+import { instantiateKernel } from '../../core/wasm-kernel.ts';
 import type { AncestralSampler } from '../coupled/ancestral.ts';
 import { EXP2_TABLE, SOFTMAX_DRAW_CONSTANTS } from '../softmax-draw.ts';
 import { SAMPLERS_WASM_BASE64 } from './samplers-wasm.ts';
@@ -82,26 +83,10 @@ let tablesStart = 0;
 let generation = 0;
 const placed = new WeakMap<object, { at: number; generation: number; floats: number }>();
 
-function decode(base64: string): Uint8Array<ArrayBuffer> {
-  const bin = atob(base64);
-  const out = new Uint8Array(bin.length);
-  for (let i = 0; i < bin.length; i++) out[i] = bin.charCodeAt(i);
-  return out;
-}
-
 function load(): Exports | null {
   if (kernel !== undefined) return kernel;
-  try {
-    const module = new WebAssembly.Module(decode(SAMPLERS_WASM_BASE64));
-    const instance = new WebAssembly.Instance(module, {
-      env: {
-        exp: Math.exp,
-        abort: () => {
-          throw new Error('sampler kernel aborted');
-        },
-      },
-    });
-    kernel = instance.exports as unknown as Exports;
+  kernel = instantiateKernel<Exports>('samplers', SAMPLERS_WASM_BASE64);
+  if (kernel) {
     // The draw's constants and the EXP2 table, from softmax-draw.ts itself (the same doubles).
     setBuffer(kernel.memory.buffer);
     const base = memoryBuffer.byteLength;
@@ -112,8 +97,6 @@ function load(): Exports | null {
     f.set(EXP2_TABLE, SOFTMAX_DRAW_CONSTANTS.length);
     kernel.setTables(base, base + 8 * SOFTMAX_DRAW_CONSTANTS.length);
     tablesStart = tablesEnd = base + bytes;
-  } catch {
-    kernel = null;
   }
   return kernel;
 }

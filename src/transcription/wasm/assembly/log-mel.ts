@@ -1,6 +1,6 @@
 /**
  * AssemblyScript source of the log-mel front end's WebAssembly kernel (built by
- * `npx tsx src/transcription/wasm/node/build-kernels.ts` into ../log-mel-wasm.ts): the band
+ * `npm run build:wasm` into ../log-mel-wasm.ts): the band
  * powers of frames, two frames at a time, one in each lane of a 128-bit SIMD pair (f64x2). Each step is
  * a line-for-line port of the JS path: the Hann window of log-mel.ts, the complex FFT of
  * src/analysis/pow2-fft.ts (first pass radix 4 or 8 from bit-reversed places, then radix-4 passes),
