@@ -7,13 +7,12 @@
  */
 import { existsSync, readFileSync } from 'node:fs';
 import { resolve } from 'node:path';
-import { type Browser, chromium } from 'playwright-core';
-import type { ViteDevServer } from 'vite';
-import { afterAll, beforeAll, describe, expect, it } from 'vitest';
+import { describe, expect, it } from 'vitest';
 import { parseBundle } from '../../src/models/bundle.ts';
 import { parsePlannerModel } from '../../src/planner/planner-model.ts';
 import { portableMathDigests } from '../core/portable-math-grid.ts';
-import { BASE_ARGS, CHROMIUM, devServerFor, REPO } from '../e2e/harness.ts';
+import { CHROMIUM, REPO } from '../e2e/harness.ts';
+import { readyTestPage } from '../e2e/ready-test-page.ts';
 import { type LaughConfig, type LaughDigests, laughDigests } from './laugh-digests.ts';
 
 const BUNDLE = resolve(REPO, 'models/default.json');
@@ -22,16 +21,7 @@ const PLANNER = resolve(REPO, 'models/planner.json');
 describe.skipIf(!existsSync(CHROMIUM) || !existsSync(BUNDLE) || !existsSync(PLANNER))(
   'planned laugh in Chromium',
   () => {
-    let server: ViteDevServer;
-    let browser: Browser | undefined;
-    let base = '';
-    beforeAll(async () => {
-      ({ server, base } = await devServerFor(resolve(import.meta.dirname, 'browser-page')));
-    });
-    afterAll(async () => {
-      await browser?.close();
-      await server?.close();
-    });
+    const testPage = readyTestPage(resolve(import.meta.dirname, 'browser-page'));
 
     it('gives bit for bit the Node laugh for a seed, and the same portable math', {
       timeout: 120_000,
@@ -43,10 +33,7 @@ describe.skipIf(!existsSync(CHROMIUM) || !existsSync(BUNDLE) || !existsSync(PLAN
       const bundle = parseBundle(readFileSync(BUNDLE, 'utf8'), BUNDLE);
       const planner = parsePlannerModel(readFileSync(PLANNER, 'utf8'), PLANNER);
       const want = configs.map((c) => laughDigests(bundle, planner, c));
-      browser = await chromium.launch({ executablePath: CHROMIUM, headless: true, args: BASE_ARGS });
-      const page = await browser.newPage();
-      await page.goto(`${base}/index.html`);
-      await page.waitForFunction(() => document.title === 'ready', null, { timeout: 60_000 });
+      const page = await testPage.open();
       type Api = {
         digests: (b: string, p: string, c: LaughConfig[]) => Promise<LaughDigests[]>;
         mathDigests: (n: number) => Record<string, string>;

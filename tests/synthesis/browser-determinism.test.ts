@@ -7,12 +7,11 @@
  */
 import { existsSync, readFileSync } from 'node:fs';
 import { resolve } from 'node:path';
-import { type Browser, chromium } from 'playwright-core';
-import type { ViteDevServer } from 'vite';
-import { afterAll, beforeAll, describe, expect, it } from 'vitest';
+import { describe, expect, it } from 'vitest';
 import { parseBundle } from '../../src/models/bundle.ts';
 import { synthesizeDetailed } from '../../src/synthesis/synthesize.ts';
-import { BASE_ARGS, CHROMIUM, devServerFor } from '../e2e/harness.ts';
+import { CHROMIUM } from '../e2e/harness.ts';
+import { readyTestPage } from '../e2e/ready-test-page.ts';
 import { bitsDigest } from './bits-digest.ts';
 import { randomInput } from './inputs.ts';
 
@@ -20,16 +19,7 @@ const REPO = resolve(import.meta.dirname, '../..');
 const BUNDLE = resolve(REPO, 'models/default.json');
 
 describe.skipIf(!existsSync(CHROMIUM) || !existsSync(BUNDLE))('synthesis in Chromium', () => {
-  let server: ViteDevServer;
-  let browser: Browser | undefined;
-  let base = '';
-  beforeAll(async () => {
-    ({ server, base } = await devServerFor(resolve(import.meta.dirname, 'browser-page')));
-  });
-  afterAll(async () => {
-    await browser?.close();
-    await server?.close();
-  });
+  const testPage = readyTestPage(resolve(import.meta.dirname, 'browser-page'));
 
   it('gives bit for bit the Node output for a seed', { timeout: 120_000 }, async () => {
     const { phones, features } = randomInput(30, 77);
@@ -47,10 +37,7 @@ describe.skipIf(!existsSync(CHROMIUM) || !existsSync(BUNDLE))('synthesis in Chro
       );
       return bitsDigest([...d.streams, ...d.states]);
     });
-    browser = await chromium.launch({ executablePath: CHROMIUM, headless: true, args: BASE_ARGS });
-    const page = await browser.newPage();
-    await page.goto(`${base}/index.html`);
-    await page.waitForFunction(() => document.title === 'ready', null, { timeout: 60_000 });
+    const page = await testPage.open();
     const input = { phones, pitchHz: Array.from(features.pitchHz), energyDb: Array.from(features.energyDb) };
     const got = await page.evaluate(
       ([url, inp, cfg]) =>
