@@ -1,5 +1,6 @@
 import type { AudioFeatures } from '../core/types.ts';
 import { centredMovingAverage } from './moving-average.ts';
+import { median } from '../core/median.ts';
 
 /**
  * Does this sound look like laughter? A small detector on the features every consumer already has
@@ -73,13 +74,6 @@ export interface LaughterCheck {
   /** Per scored window: start time (s) and whether it looks like laughter. */
   windows: { t: number; laugh: boolean }[];
 }
-
-const median = (a: number[]): number => {
-  if (a.length === 0) return 0;
-  const s = [...a].sort((x, y) => x - y);
-  const m = s.length >> 1;
-  return s.length % 2 ? s[m] : (s[m - 1] + s[m]) / 2;
-};
 
 function percentile(a: Float64Array, p: number): number {
   const s = Float64Array.from(a).sort();
@@ -189,9 +183,9 @@ export function checkLaughter(
   }
   if (windows.length === 0) return empty;
   const laughFraction = windows.filter((w) => w.laugh).length / windows.length;
-  const pulse = median(pulses);
-  const depthDb = median(depths);
-  const voiced = median(voicings);
+  const pulse = median(pulses, 0);
+  const depthDb = median(depths, 0);
+  const voiced = median(voicings, 0);
   const verdict: LaughterVerdict =
     laughFraction >= o.laughterFraction
       ? 'laughter'
@@ -201,8 +195,8 @@ export function checkLaughter(
   let kind: NonLaughKind | null = null;
   if (verdict !== 'laughter') {
     const rest = windows.map((w, i) => (w.laugh ? -1 : i)).filter((i) => i >= 0);
-    const restVoiced = median(rest.map((i) => voicings[i]));
-    const restDepth = median(rest.map((i) => depths[i]));
+    const restVoiced = median(rest.map((i) => voicings[i]), 0);
+    const restDepth = median(rest.map((i) => depths[i]), 0);
     // Noise: unvoiced and steady; a tone or music: voiced and steady; speech: voiced, with syllables.
     kind =
       restVoiced < 0.15 && restDepth < o.minDepthDb * 1.5

@@ -34,13 +34,7 @@ import {
   MAX_SYLLABLE_INTERVAL,
   NUCLEI,
 } from '../transcription/laugh-statistics.ts';
-
-const median = (v: readonly number[]) => {
-  if (!v.length) return Number.NaN;
-  const s = [...v].sort((a, b) => a - b);
-  const m = s.length >> 1;
-  return s.length % 2 ? s[m] : 0.5 * (s[m - 1] + s[m]);
-};
+import { median } from '../core/median.ts';
 
 interface SetStats {
   stats: LaughStats;

@@ -14,6 +14,7 @@ import { compileTopology, flattenRows, viterbi } from '../models/forward-backwar
 import { gaussianLogEmissions } from '../models/gaussian.ts';
 import { chiSquareIndependence, circularShiftTest, contingency } from './stats/chi-square.ts';
 import { miSummary, mutualInformation } from './stats/mutual-information.ts';
+import { median } from '../core/median.ts';
 
 /** Most likely LHMM state path of a stream segment. */
 function decodeStates(lhmm: LhmmParams, y: ArrayLike<number>): Int32Array {
@@ -242,13 +243,6 @@ export interface DependencySummary {
   cramersVMedian: number;
 }
 
-function median(v: number[]): number {
-  const s = v.filter(Number.isFinite).sort((a, b) => a - b);
-  if (!s.length) return Number.NaN;
-  const m = s.length >> 1;
-  return s.length % 2 ? s[m] : (s[m - 1] + s[m]) / 2;
-}
-
 export function summarizeDependency(
   gens: readonly GeneratorDependency[],
   permutations: number,
@@ -268,8 +262,8 @@ export function summarizeDependency(
     segmentShuffleTested: pairs.filter((p) => Number.isFinite(p.pSegmentShuffle)).length,
     nmiMin: nmis.length ? Math.min(...nmis) : Number.NaN,
     nmiMax: nmis.length ? Math.max(...nmis) : Number.NaN,
-    nmiMedian: median(nmis),
-    nullNmiMedian: median(pairs.map((p) => p.nullNmiAB)),
-    cramersVMedian: median(pairs.map((p) => p.cramersV)),
+    nmiMedian: median(nmis.filter(Number.isFinite)),
+    nullNmiMedian: median(pairs.map((p) => p.nullNmiAB).filter(Number.isFinite)),
+    cramersVMedian: median(pairs.map((p) => p.cramersV).filter(Number.isFinite)),
   };
 }

@@ -27,6 +27,7 @@ import {
   type PlannerState,
   SHAPE_POINTS,
 } from './planner-model.ts';
+import { median } from '../core/median.ts';
 
 export interface PlannerTrainingEpisode {
   subject: string;
@@ -71,12 +72,6 @@ const variance = (v: readonly number[]) => {
   const m = mean(v);
   return v.length > 1 ? v.reduce((a, b) => a + (b - m) ** 2, 0) / (v.length - 1) : Number.NaN;
 };
-function median(v: readonly number[]): number {
-  if (!v.length) return Number.NaN;
-  const s = [...v].sort((a, b) => a - b);
-  const m = s.length >> 1;
-  return s.length % 2 ? s[m] : 0.5 * (s[m - 1] + s[m]);
-}
 function quantile(v: readonly number[], q: number): number {
   const s = [...v].sort((a, b) => a - b);
   return s[Math.min(s.length - 1, Math.max(0, Math.floor(q * (s.length - 1))))];

@@ -8,6 +8,7 @@
 import type { Phone } from '../core/phonemes.ts';
 import type { PhoneSegment } from '../core/types.ts';
 import { timeline } from './evaluate-transcription.ts';
+import { median } from '../core/median.ts';
 
 /** Vowel-like phones: the nucleus of a laugh syllable. */
 export const NUCLEI: ReadonlySet<Phone> = new Set<Phone>(['ic', 'e', 'o', 'a', 'cackle', 'grunt', 'nasal']);
@@ -30,13 +31,6 @@ export interface LaughStats {
   /** 1 / median syllable interval, Hz (NaN when fewer than 2 syllables in any bout). */
   syllableRateHz: number;
 }
-
-const median = (v: number[]): number => {
-  if (v.length === 0) return Number.NaN;
-  const s = [...v].sort((a, b) => a - b);
-  const m = s.length >> 1;
-  return s.length % 2 ? s[m] : 0.5 * (s[m - 1] + s[m]);
-};
 
 export function laughStatistics(transcriptions: readonly (readonly PhoneSegment[])[]): LaughStats {
   const durs = new Map<Phone, number[]>();

@@ -15,11 +15,8 @@ import { parsePlannerModel } from '../../src/planner/planner-model.ts';
 import { devServerFor, launch, REPO } from '../e2e/harness.ts';
 import { type LaughTiming, type TimingOptions, timeLaughs } from '../planner/laugh-digests.ts';
 import type { Bench } from './bench-api.ts';
+import { median } from '../../src/core/median.ts';
 
-const median = (xs: number[]) => {
-  const s = [...xs].sort((a, b) => a - b);
-  return s.length % 2 ? s[s.length >> 1] : (s[s.length / 2 - 1] + s[s.length / 2]) / 2;
-};
 const part = (t: LaughTiming[], k: keyof LaughTiming) => median(t.map((x) => x[k]));
 
 type PageApi = { plannedLaugh: { time: (b: string, p: string, o: TimingOptions) => Promise<LaughTiming[]> } };

@@ -14,11 +14,8 @@ import { renderLaughAudio } from '../../src/planner/render-laugh-audio.ts';
 import { synthesize } from '../../src/synthesis/synthesize.ts';
 import type { Bench } from './bench-api.ts';
 import { REPO } from './python-env.ts';
+import { median } from '../../src/core/median.ts';
 
-const median = (xs: number[]) => {
-  const s = [...xs].sort((a, b) => a - b);
-  return s.length % 2 ? s[s.length >> 1] : (s[s.length / 2 - 1] + s[s.length / 2]) / 2;
-};
 const cpuMs = (c0: NodeJS.CpuUsage) => {
   const c = process.cpuUsage(c0);
   return (c.user + c.system) / 1000;

@@ -15,6 +15,7 @@ import { parseBundle } from '../../src/models/bundle.ts';
 import { synthesize } from '../../src/synthesis/synthesize.ts';
 import type { Bench, BenchFigure } from './bench-api.ts';
 import { REPO } from './python-env.ts';
+import { median } from '../../src/core/median.ts';
 
 function randomPhones(seconds: number, rng: Rng): PhoneSegment[] {
   const out: PhoneSegment[] = [];
@@ -44,11 +45,6 @@ function laughFeatures(seconds: number, rng: Rng): AudioFeatures {
   }
   return { fps: 125, pitchHz, energyDb };
 }
-
-const median = (xs: number[]) => {
-  const s = [...xs].sort((a, b) => a - b);
-  return s.length % 2 ? s[s.length >> 1] : (s[s.length / 2 - 1] + s[s.length / 2]) / 2;
-};
 
 const bench: Bench = async ({ quick }) => {
   const path = join(REPO, 'models/default.json');
