@@ -12,7 +12,7 @@
  * The last three need root (mount, chattr); `faultSupport()` says whether they can run here.
  */
 import { execFileSync } from 'node:child_process';
-import { appendFileSync, cpSync, mkdtempSync, rmSync, statfsSync } from 'node:fs';
+import { appendFileSync, cpSync, mkdtempSync, readFileSync, realpathSync, rmSync, statfsSync } from 'node:fs';
 import os from 'node:os';
 import path from 'node:path';
 import { studyPaths } from '../../../src/study/node/study-files.ts';
@@ -27,16 +27,21 @@ const NEEDS_ROOT: readonly FaultKind[] = ['disk-full', 'read-only', 'immutable-d
 
 const sh = (cmd: string, ...args: string[]) => execFileSync(cmd, args, { stdio: 'pipe' });
 
-/** Unmounts `dir` until it is no mount point (a bind mount can be stacked twice under shared propagation). */
+/**
+ * Whether `dir` is a mount point, read from /proc/self/mountinfo (its 5th field): `mountpoint` compares
+ * devices, and a folder bound onto itself on the same filesystem keeps its device, so a bind mount left
+ * under another could pass for gone and the folder could not be removed.
+ */
+function isMountPoint(dir: string): boolean {
+  const real = realpathSync(dir);
+  return readFileSync('/proc/self/mountinfo', 'utf8')
+    .split('\n')
+    .some((line) => line.split(' ')[4] === real);
+}
+
+/** Unmounts `dir` until it is no mount point (a bind mount can be stacked under shared propagation). */
 function unmountAll(dir: string): void {
-  for (let i = 0; i < 8; i++) {
-    try {
-      sh('mountpoint', '-q', dir);
-    } catch {
-      return;
-    }
-    sh('umount', '-l', dir);
-  }
+  for (let i = 0; i < 16 && isMountPoint(dir); i++) sh('umount', '-l', dir);
 }
 
 let support: Record<FaultKind, true | string> | null = null;
@@ -164,7 +169,9 @@ export async function faultRun(
           break;
         case 'read-only':
           if (done === at(0.3)) {
+            // Private, so the bind does not propagate into peer mounts and stack (one umount lifts it).
             sh('mount', '--bind', dir, dir);
+            sh('mount', '--make-private', dir);
             sh('mount', '-o', 'remount,bind,ro', dir);
             mounted.push(dir);
             faultOn = true;
