@@ -195,8 +195,14 @@ export function checkLaughter(
   let kind: NonLaughKind | null = null;
   if (verdict !== 'laughter') {
     const rest = windows.map((w, i) => (w.laugh ? -1 : i)).filter((i) => i >= 0);
-    const restVoiced = median(rest.map((i) => voicings[i]), 0);
-    const restDepth = median(rest.map((i) => depths[i]), 0);
+    const restVoiced = median(
+      rest.map((i) => voicings[i]),
+      0,
+    );
+    const restDepth = median(
+      rest.map((i) => depths[i]),
+      0,
+    );
     // Noise: unvoiced and steady; a tone or music: voiced and steady; speech: voiced, with syllables.
     kind =
       restVoiced < 0.15 && restDepth < o.minDepthDb * 1.5
