@@ -172,7 +172,7 @@ export function delaySegments(
  */
 const scratch = { frames: 0, int: [] as Int32Array[], float: [] as Float64Array[] };
 
-/** `count` Int32 and Float64 work arrays of T frames each (views of the shared scratch). */
+/** `ints` Int32 and `floats` Float64 work arrays of T frames each (views of the shared scratch). */
 function scratchArrays(
   T: number,
   ints: number,

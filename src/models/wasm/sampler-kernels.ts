@@ -65,36 +65,40 @@ export const MIN_KERNEL_FRAMES = 4;
 const TABLE_BUDGET = 32 << 20;
 
 let kernel: Exports | null | undefined;
-/** The memory's buffer: its getter is a slow call, and the buffer only changes when the memory grows. */
-let memoryBuffer: ArrayBuffer = new ArrayBuffer(0);
-/** Views of the whole memory (rebuilt when it grows): element-wise copies, no view per call. */
+let enabled = true;
+/**
+ * Views of the whole memory, rebuilt only when it grows (the buffer getter is a slow call, and a view
+ * per call would cost more than the copies it serves).
+ */
 let mem32 = new Int32Array(0);
 let mem64 = new Float64Array(0);
 
-function setBuffer(b: ArrayBuffer): void {
-  memoryBuffer = b;
-  mem32 = new Int32Array(b);
-  mem64 = new Float64Array(b);
+function viewMemory(k: Exports): void {
+  mem32 = new Int32Array(k.memory.buffer);
+  mem64 = new Float64Array(k.memory.buffer);
 }
-let enabled = true;
 /** First free byte; tables are bump-allocated, a call's work area sits above them. */
 let tablesEnd = 0;
 let tablesStart = 0;
 let generation = 0;
-const placed = new WeakMap<object, { at: number; generation: number; floats: number }>();
+interface Placed {
+  floats: number;
+  ints: number;
+  generation: number;
+}
+const placed = new WeakMap<object, Placed>();
 
 function load(): Exports | null {
   if (kernel !== undefined) return kernel;
   kernel = instantiateKernel<Exports>('samplers', SAMPLERS_WASM_BASE64);
   if (kernel) {
     // The draw's constants and the EXP2 table, from softmax-draw.ts itself (the same doubles).
-    setBuffer(kernel.memory.buffer);
-    const base = memoryBuffer.byteLength;
+    viewMemory(kernel);
+    const base = mem64.byteLength;
     const bytes = 8 * (SOFTMAX_DRAW_CONSTANTS.length + EXP2_TABLE.length);
     ensure(kernel, base + bytes);
-    const f = new Float64Array(memoryBuffer, base, bytes / 8);
-    f.set(SOFTMAX_DRAW_CONSTANTS, 0);
-    f.set(EXP2_TABLE, SOFTMAX_DRAW_CONSTANTS.length);
+    mem64.set(SOFTMAX_DRAW_CONSTANTS, base >> 3);
+    mem64.set(EXP2_TABLE, (base >> 3) + SOFTMAX_DRAW_CONSTANTS.length);
     kernel.setTables(base, base + 8 * SOFTMAX_DRAW_CONSTANTS.length);
     tablesStart = tablesEnd = base + bytes;
   }
@@ -102,10 +106,10 @@ function load(): Exports | null {
 }
 
 function ensure(k: Exports, bytes: number): void {
-  const have = memoryBuffer.byteLength;
+  const have = mem64.byteLength;
   if (bytes <= have) return;
   k.memory.grow(Math.ceil((bytes - have) / 65536));
-  setBuffer(k.memory.buffer);
+  viewMemory(k);
 }
 
 /** The kernels, or null where WebAssembly is unavailable or they are switched off. */
@@ -120,15 +124,15 @@ export function useSamplerKernels(on: boolean): void {
 
 /**
  * Where a table set lives in the kernel's memory: built (floats, then ints) and copied in on first use
- * (per `key` object). Returns the floats' address; the ints follow them.
+ * (per `key` object). Returns the byte addresses of its floats and of its ints (which follow them).
  */
 function tableAddress(
   k: Exports,
   key: object,
   build: () => { ints: Int32Array; floats: Float64Array },
-): number {
+): Placed {
   const p = placed.get(key);
-  if (p && p.generation === generation) return p.at;
+  if (p && p.generation === generation) return p;
   const { ints, floats } = build();
   const bytes = 8 * floats.length + 4 * ints.length + 16;
   if (tablesEnd + bytes - tablesStart > TABLE_BUDGET) {
@@ -140,8 +144,9 @@ function tableAddress(
   mem64.set(floats, at >> 3);
   mem32.set(ints, (at >> 2) + 2 * floats.length);
   tablesEnd = at + bytes;
-  placed.set(key, { at, generation, floats: floats.length });
-  return at;
+  const q = { floats: at, ints: at + 8 * floats.length, generation };
+  placed.set(key, q);
+  return q;
 }
 
 /**
@@ -237,12 +242,10 @@ export function coupledKernel(
 ): boolean {
   const k = samplerKernels();
   if (!k || T < MIN_KERNEL_FRAMES || (phi && phi.length < (phiFrame + T) * stride)) return false;
-  const F = tableAddress(k, tables.I, () => coupledTables(tables));
-  const nF = tables.F.length;
-  const nEdges = tables.tgt.length;
-  const W2 = F + 8 * nF;
-  const U2 = W2 + 8 * 12 * nEdges;
-  const I = F + 8 * placed.get(tables.I)!.floats;
+  const { floats: F, ints: I } = tableAddress(k, tables.I, () => coupledTables(tables));
+  // coupledTables' layout: floats [F, paired weights, paired coupling terms], ints [I, pair starts].
+  const W2 = F + 8 * tables.F.length;
+  const U2 = W2 + 8 * 12 * tables.tgt.length;
   const U2meta = I + 4 * tables.I.length;
   for (let c = 0; c < 6; c++) mem32[(I >> 2) + c] = states[c];
   const at = workArea(k, phi, phiFrame, stride, T, [rng], 6);
@@ -308,14 +311,13 @@ export function chainsKernel(
   if (!k || T < MIN_KERNEL_FRAMES || phi.length < (a + T) * stride) return false;
   // Floats: W (6 per edge), then the paired weights (12 per edge); ints: the group's table.
   const nEdges = group.W.length / 6;
-  const W = tableAddress(k, group.I, () => {
+  const { floats: W, ints: I } = tableAddress(k, group.I, () => {
     const rowStarts = group.I.subarray(2 * group.C, group.tgtAt);
     const floats = new Float64Array(18 * nEdges);
     floats.set(group.W, 0);
     floats.set(pairedWeights(group.W, rowStarts, nEdges), 6 * nEdges);
     return { ints: group.I, floats };
   });
-  const I = W + 8 * 18 * nEdges;
   for (let c = 0; c < group.C; c++) mem32[(I >> 2) + c] = group.I[c];
   const at = workArea(k, phi, a, stride, T, rngs, group.C);
   k.chains6(group.C, I, W, W + 48 * nEdges, group.tgtAt, at.phi, stride, T, at.rp, at.out);
