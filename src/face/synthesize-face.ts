@@ -53,7 +53,8 @@ export const LAUGHING: Record<Phone, number> = {
   a: 1,
 };
 
-const clamp01 = (x: number): number => (x < 0 ? 0 : x > 1 ? 1 : x);
+/** x clamped to [0, 1] (shape weights). */
+export const clamp01 = (x: number): number => (x < 0 ? 0 : x > 1 ? 1 : x);
 
 /**
  * Attack and release time constants (seconds) of the followers that turn the per-frame targets into

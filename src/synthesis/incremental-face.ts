@@ -10,6 +10,7 @@ import { FACE_SHAPES } from '../face/face-shapes.ts';
 import {
   BLINK,
   blinkWeight,
+  clamp01,
   FACE_FOLLOWERS,
   FUNNEL,
   faceFrame,
@@ -17,8 +18,6 @@ import {
   LAUGHING,
   nextBlink,
 } from '../face/synthesize-face.ts';
-
-const clamp01 = (x: number): number => (x < 0 ? 0 : x > 1 ? 1 : x);
 
 export class IncrementalFace {
   readonly fps: number;
