@@ -31,3 +31,17 @@ export function instantiateKernel<E>(name: string, base64: string): E | null {
     return null;
   }
 }
+
+/**
+ * Grows a kernel's memory to at least `bytes` (`have`: its current size, when the caller already knows
+ * it: the buffer getter is a slow call). True when it grew, so views of the old buffer are stale.
+ */
+export function growMemory(
+  memory: WebAssembly.Memory,
+  bytes: number,
+  have = memory.buffer.byteLength,
+): boolean {
+  if (bytes <= have) return false;
+  memory.grow(Math.ceil((bytes - have) / 65536));
+  return true;
+}

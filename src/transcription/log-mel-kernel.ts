@@ -9,7 +9,7 @@
  * Memory: the tables of the current plan (window, bit reversal, twiddles, filterbank) are copied in
  * when the plan changes; each call copies a span of samples (as f64, exactly) in and the band powers out.
  */
-import { instantiateKernel } from '../core/wasm-kernel.ts';
+import { growMemory, instantiateKernel } from '../core/wasm-kernel.ts';
 import { LOG_MEL_WASM_BASE64 } from './wasm/log-mel-wasm.ts';
 
 interface Exports {
@@ -59,8 +59,7 @@ function load(): Exports | null {
 }
 
 function ensure(k: Exports, bytes: number): void {
-  const have = k.memory.buffer.byteLength;
-  if (bytes > have) k.memory.grow(Math.ceil((bytes - have) / 65536));
+  growMemory(k.memory, bytes);
   memoryBuffer = k.memory.buffer;
 }
 

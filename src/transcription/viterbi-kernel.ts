@@ -5,7 +5,7 @@
  * cannot be instantiated the JS loop runs. The arrays of one decode are copied in, the scores and
  * back-pointers out.
  */
-import { instantiateKernel } from '../core/wasm-kernel.ts';
+import { growMemory, instantiateKernel } from '../core/wasm-kernel.ts';
 import { VITERBI_WASM_BASE64 } from './wasm/viterbi-wasm.ts';
 
 interface Exports {
@@ -86,8 +86,7 @@ export function kernelForward(
   const dMinAt = slot(4 * A);
   const dMaxAt = slot(4 * A);
   const wTransAt = slot(8 * A * A);
-  const have = k.memory.buffer.byteLength;
-  if (at > have) k.memory.grow(Math.ceil((at - have) / 65536));
+  growMemory(k.memory, at);
   const b = k.memory.buffer;
   new Float64Array(b, cumAt, n).set(x.cum);
   const entry = new Float64Array(b, entryAt, n).fill(Number.NEGATIVE_INFINITY);

@@ -9,7 +9,7 @@
  * states and curves of one call are copied in and out per call.
  */
 import type { Rng } from '../../core/prng.ts';
-import { instantiateKernel } from '../../core/wasm-kernel.ts';
+import { growMemory, instantiateKernel } from '../../core/wasm-kernel.ts';
 import type { AncestralSampler } from '../coupled/ancestral.ts';
 import { EXP2_TABLE, SOFTMAX_DRAW_CONSTANTS } from '../softmax-draw.ts';
 import { SAMPLERS_WASM_BASE64 } from './samplers-wasm.ts';
@@ -106,10 +106,7 @@ function load(): Exports | null {
 }
 
 function ensure(k: Exports, bytes: number): void {
-  const have = mem64.byteLength;
-  if (bytes <= have) return;
-  k.memory.grow(Math.ceil((bytes - have) / 65536));
-  viewMemory(k);
+  if (growMemory(k.memory, bytes, mem64.byteLength)) viewMemory(k);
 }
 
 /** The kernels, or null where WebAssembly is unavailable or they are switched off. */
