@@ -227,7 +227,7 @@ export const serialExecutor: CarriedExecutor = {
   band: async (task) => fitCarriedBand(task),
   async couplingEStep(chainsByGroup, seqs, seed) {
     const shard = new CouplingShard(chainsByGroup, seqs, 0, seed);
-    return { run: async (it, U, sweeps) => shard.estep(it, U, sweeps), close: async () => {} };
+    return { run: async (it, U, sweeps) => shard.estep(it, U, sweeps), close: async () => shard.close() };
   },
   couplingMSteps: async (inputs) => inputs.map(mStepU),
 };

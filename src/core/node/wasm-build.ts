@@ -29,6 +29,7 @@ export const KERNELS: readonly KernelBuild[] = [
     flags: ['--enable', 'simd'],
   },
   { name: 'viterbi', dir: 'transcription/wasm', constant: 'VITERBI_WASM_BASE64', flags: [] },
+  { name: 'train', dir: 'models/wasm-train', constant: 'TRAIN_WASM_BASE64', flags: [] },
 ];
 
 const source = (k: KernelBuild) => join(SRC, k.dir, 'assembly', `${k.name}.ts`);

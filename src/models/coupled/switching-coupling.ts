@@ -13,6 +13,7 @@ import type { CtplhmmParams, TplhmmParams } from '../model-types.ts';
 import { initCoupled } from '../coupled-tplhmm.ts';
 import { gibbsSweep, initialPaths, makeWorkspace } from './gibbs-ffbs.ts';
 import { minimizeLbfgs } from './lbfgs.ts';
+import { GibbsKernel, loopFiveKernel } from '../wasm-train/train-kernels.ts';
 import {
   type ChainStructure,
   type CoupledStructure,
@@ -124,6 +125,8 @@ export class CouplingShard {
   private readonly ws: ReturnType<typeof makeWorkspace>;
   private readonly order: Int32Array;
   private readonly rng: Rng;
+  /** The E-step in WebAssembly (the same paths), or null: the JS loops. */
+  private readonly kernel: GibbsKernel | null;
 
   /** seqs are the sequences first, first + 1, ... of the whole training set. */
   constructor(
@@ -136,11 +139,23 @@ export class CouplingShard {
     this.m = compileCoupled(initCoupled(chainsByGroup[0] as TplhmmParams[]));
     const byGroup = chainsByGroup.map((chains) => chains.map((ch, c) => compileChain(ch, `.chains[${c}]`)));
     this.frames = seqs.map((s) => switchingFrames(this.m, byGroup, s));
-    this.ws = makeWorkspace(this.m, Math.max(1, ...this.frames.map((f) => f.T)));
     this.order = new Int32Array(this.m.C);
+    this.kernel = GibbsKernel.open(this.m, this.frames);
+    if (this.kernel) {
+      this.ws = makeWorkspace(this.m, 1);
+      for (let r = 0; r < this.frames.length; r++) this.kernel.initial(r, this.rng.fork(`init:${first + r}`));
+      this.states = [];
+      return;
+    }
+    this.ws = makeWorkspace(this.m, Math.max(1, ...this.frames.map((f) => f.T)));
     this.states = this.frames.map((f, r) =>
       initialPaths(this.m, f, this.rng.fork(`init:${first + r}`), this.ws),
     );
+  }
+
+  /** Frees the kernel's copy of the sequences (the JS path holds nothing outside the heap). */
+  close(): void {
+    this.kernel?.close();
   }
 
   /**
@@ -151,15 +166,20 @@ export class CouplingShard {
     const { m } = this;
     for (let c = 0; c < m.C; c++) for (let d = 0; d < m.C; d++) if (d !== c) m.U[c][d]!.set(U[c][d]!);
     refreshExpU(m);
+    const { kernel } = this;
+    kernel?.setCoupling();
     const ex = m.chains.map(() => new ChainExamples());
     for (let r = 0; r < this.frames.length; r++) {
       const seq = this.frames[r];
-      const st = this.states[r];
       const srng = this.rng.fork(`it:${it}:${this.first + r}`);
-      for (let s = 0; s < (it === 0 ? o.burnIn : o.sweeps); s++)
-        gibbsSweep(m, seq, st, srng, this.ws, this.order);
+      // Views of the kernel's paths stay valid: nothing allocates in its memory during the loop.
+      const st = kernel ? kernel.states(r) : this.states[r];
+      const sweep = kernel
+        ? () => kernel.sweep(r, srng, this.order)
+        : () => gibbsSweep(m, seq, st, srng, this.ws, this.order);
+      for (let s = 0; s < (it === 0 ? o.burnIn : o.sweeps); s++) sweep();
       for (let q = 0; q < o.keep; q++) {
-        gibbsSweep(m, seq, st, srng, this.ws, this.order);
+        sweep();
         for (let c = 0; c < m.C; c++) collect(m, seq, st, c, ex[c]);
       }
     }
@@ -234,11 +254,15 @@ export function trainSwitchingCoupling(
   options: SwitchingCouplingOptions = {},
 ): CouplingResult {
   const shard = new CouplingShard(chainsByGroup, seqs, 0, options.seed ?? 1);
-  const steps = switchingCouplingSteps(chainsByGroup, options);
-  for (let r = steps.next(); ; ) {
-    if (r.done) return r.value;
-    const q = r.value;
-    r = steps.next(q.kind === 'estep' ? shard.estep(q.it, q.U, q.sweeps) : q.inputs.map(mStepU));
+  try {
+    const steps = switchingCouplingSteps(chainsByGroup, options);
+    for (let r = steps.next(); ; ) {
+      if (r.done) return r.value;
+      const q = r.value;
+      r = steps.next(q.kind === 'estep' ? shard.estep(q.it, q.U, q.sweeps) : q.inputs.map(mStepU));
+    }
+  } finally {
+    shard.close();
   }
 }
 
@@ -402,13 +426,18 @@ export function mStepU(input: CouplingMStepInput): { U: (Float64Array | null)[];
   const { n, base, deg, chosen } = ex;
   const nPar = parents.length;
   // ix[(e*maxDeg + k)*nPar + q]: where in x the logit of successor k of example e reads parent q's entry.
-  const ix = new Int32Array(n * maxDeg * nPar);
-  for (let e = 0; e < n; e++)
-    for (let k = 0; k < deg[e]; k++) {
-      const j = tgt[ex.row[e] + k];
-      for (let q = 0; q < nPar; q++)
-        ix[(e * maxDeg + k) * nPar + q] = offsets[q] + ex.parents[e * C + parents[q]] * Nc + j;
-    }
+  const fillIx = (ix: Int32Array) => {
+    for (let e = 0; e < n; e++)
+      for (let k = 0; k < deg[e]; k++) {
+        const j = tgt[ex.row[e] + k];
+        for (let q = 0; q < nPar; q++)
+          ix[(e * maxDeg + k) * nPar + q] = offsets[q] + ex.parents[e * C + parents[q]] * Nc + j;
+      }
+  };
+  // The shipped shape's loop in WebAssembly (the same bits), else in JS below.
+  const wasm = nPar === 5 && maxDeg === 3 ? loopFiveKernel(n, base, deg, chosen, size, fillIx) : null;
+  const ix = wasm ? new Int32Array(0) : new Int32Array(n * maxDeg * nPar);
+  if (!wasm) fillIx(ix);
   const eta = new Float64Array(maxDeg);
   /**
    * The example sum of f for 6 chains on loop topologies (5 parents, 2 or 3 moves per state), unrolled:
@@ -474,6 +503,7 @@ export function mStepU(input: CouplingMStepInput): { U: (Float64Array | null)[];
       v += 0.5 * lambda * x[q] * x[q];
       grad[q] = lambda * x[q];
     }
+    if (wasm) return wasm.objective(x, grad, v);
     if (nPar === 5 && maxDeg === 3) return loopFive(x, grad, v);
     for (let e = 0; e < n; e++) {
       const dg = deg[e];
@@ -499,7 +529,12 @@ export function mStepU(input: CouplingMStepInput): { U: (Float64Array | null)[];
     }
     return v;
   };
-  const res = minimizeLbfgs(f, x0, { maxIter: 25 });
+  let res: ReturnType<typeof minimizeLbfgs>;
+  try {
+    res = minimizeLbfgs(f, x0, { maxIter: 25 });
+  } finally {
+    wasm?.release();
+  }
   const U: (Float64Array | null)[] = sizes.map(() => null);
   for (const [q, d] of parents.entries()) U[d] = res.x.slice(offsets[q], offsets[q] + sizes[d] * Nc);
   return { U, objective: res.f };

@@ -75,6 +75,7 @@ export function poolExecutor(pool: WorkerPool, estepWorkers = Math.min(1, pool.s
           return here.map((_, c) => concatExamples(parts.map((p) => p[c])));
         },
         async close() {
+          local.close();
           await Promise.all(
             ids.map((id, w) => pool.runOn(w, { task: 'shard-close', id } satisfies WorkerTask)),
           );

@@ -55,8 +55,10 @@ parentPort!.on('message', (msg: WorkerTask) => {
       shards.set(msg.id, new CouplingShard(msg.chainsByGroup, msg.seqs, msg.first, msg.seed));
       value = null;
     } else if (msg.task === 'shard-estep') value = shards.get(msg.id)!.estep(msg.it, msg.U, msg.sweeps);
-    else if (msg.task === 'shard-close') value = shards.delete(msg.id);
-    else value = evaluateGenerator(msg.entry, msg.segments, msg.aisLevels, msg.seed);
+    else if (msg.task === 'shard-close') {
+      shards.get(msg.id)?.close();
+      value = shards.delete(msg.id);
+    } else value = evaluateGenerator(msg.entry, msg.segments, msg.aisLevels, msg.seed);
     parentPort!.postMessage({ kind: 'done', value });
   } catch (e) {
     parentPort!.postMessage({ kind: 'error', value: (e as Error).stack ?? String(e) });
