@@ -79,6 +79,18 @@ export class Rng {
     return this.s;
   }
 
+  /**
+   * The second normal of the last polar draw, not yet returned (null: none): with `words`, the whole
+   * state a kernel that draws normals outside JS (voice/wasm/) reads before and writes back after.
+   */
+  get pendingNormal(): number | null {
+    return this.spareNormal;
+  }
+
+  set pendingNormal(z: number | null) {
+    this.spareNormal = z;
+  }
+
   /** Uniform 32-bit unsigned integer. */
   nextUint32(): number {
     const s = this.s;

@@ -11,12 +11,14 @@
  * p90 2.0 dB after one, 1.0 after two; each pass 2-4 ms of CPU for 5 s at 44.1 kHz).
  */
 import { dbToGrid } from '../analysis/features.ts';
-import { praatIntensity } from '../analysis/praat-intensity.ts';
+import { shortTermGrid } from '../analysis/frame-grid.ts';
+import { IntensityWindow, praatIntensity } from '../analysis/praat-intensity.ts';
 import type { Phone } from '../core/phonemes.ts';
-import { pow } from '../core/portable-math.ts';
+import { log10, pow } from '../core/portable-math.ts';
 import { Rng } from '../core/prng.ts';
 import type { AudioData } from '../core/types.ts';
 import { renderVoice, type ScorePhone, type Voice, type VoiceScore, withVoice } from '../voice/index.ts';
+import { kernelCalibrate } from '../voice/voice-kernel.ts';
 import { resolveLaughVoice } from './laugh-voices.ts';
 import type { LaughPlan } from './plan-laugh.ts';
 
@@ -121,22 +123,62 @@ export function renderLaughAudio(plan: LaughPlan, options: RenderLaughOptions = 
   const target = plan.features.energyDb;
   const fps = plan.features.fps;
   const n = target.length;
-  const buf = new Float64Array(x.length);
   const gainDb = new Float64Array(n);
-  for (let pass = 0; pass < passes; pass++) {
-    buf.set(x);
-    const measured = dbToGrid(praatIntensity(buf, fs, CALIBRATION_INTENSITY(fps)), n, fps);
+  const correction = (measured: Float64Array) => {
     for (let k = 0; k < n; k++)
       gainDb[k] = Math.min(MAX_CORRECTION_DB, Math.max(-MAX_CORRECTION_DB, target[k] - measured[k]));
-    applyGain(x, fs, gainDb, fps);
+  };
+  if (passes > 0 && !calibrateInKernel(x, fs, fps, n, passes, correction)) {
+    const buf = new Float64Array(x.length);
+    for (let pass = 0; pass < passes; pass++) {
+      buf.set(x);
+      correction(dbToGrid(praatIntensity(buf, fs, CALIBRATION_INTENSITY(fps)), n, fps));
+      applyGain(x, fs, gainDb, fps);
+    }
   }
   return { audio: { sampleRate: fs, channels: [x] }, f0Frames: rendered.f0Frames };
+
+  function calibrateInKernel(
+    x: Float32Array,
+    fs: number,
+    fps: number,
+    n: number,
+    passes: number,
+    correct: (measured: Float64Array) => void,
+  ): boolean {
+    // praatIntensity's window and frame centres; the kernel sums each frame, the logarithm is here.
+    const win = new IntensityWindow(fs, CALIBRATION_INTENSITY(fps));
+    const dt = win.params.timeStep;
+    const grid = shortTermGrid(x.length, fs, win.windowDuration, dt);
+    const centres = new Int32Array(grid.nFrames);
+    const dx = 1 / fs;
+    const x1 = 0.5 * dx;
+    for (let k = 0; k < grid.nFrames; k++) centres[k] = Math.round((grid.t1 + k * dt - x1) / dx + 1) - 1;
+    const db = new Float64Array(grid.nFrames);
+    const track = { t1: grid.t1, dt, nFrames: grid.nFrames, db };
+    return kernelCalibrate(x, {
+      fs,
+      window: win,
+      centres,
+      nGain: n,
+      fps,
+      passes,
+      gainOf: (meanSquares) => {
+        for (let k = 0; k < db.length; k++)
+          db[k] = meanSquares[k] < 1e-30 ? -300 : 10 * log10(meanSquares[k]);
+        correct(dbToGrid(track, n, fps));
+        return linearGains(gainDb);
+      },
+    });
+  }
 }
+
+const linearGains = (gainDb: Float64Array) => Float64Array.from(gainDb, (g) => pow(10, g / 20));
 
 /** Multiplies by 10^(g/20), g linear between the frame times k / fps. */
 function applyGain(x: Float32Array, fs: number, gainDb: Float64Array, fps: number): void {
   const n = gainDb.length;
-  const lin = Float64Array.from(gainDb, (g) => pow(10, g / 20));
+  const lin = linearGains(gainDb);
   for (let s = 0; s < x.length; s++) {
     const u = (s / fs) * fps;
     const k = Math.floor(u);

@@ -16,6 +16,7 @@ import { cos, exp, pow, sin, tanh } from '../core/portable-math.ts';
 import type { Rng } from '../core/prng.ts';
 import { FPS } from '../core/streams.ts';
 import { butterworth2, resonatorCoefs } from './filters.ts';
+import { kernelSampleLoop } from './voice-kernel.ts';
 import { type FormantSet, VOICED_PHONES, type Voice } from './voice.ts';
 
 /** One phone to render. */
@@ -198,11 +199,6 @@ export function renderVoice(score: VoiceScore, voice: Voice, rng: Rng): Rendered
   const tn2 = 2 * tn;
   const { jitter, shimmer, breathiness } = voice.source;
   const preEmphasis = voice.frication.preEmphasis;
-  let phase = 0;
-  let periodScale = 1;
-  let ampScale = 1;
-  let gPrev = 0;
-  let nPrev = 0;
   const u32 = 2.3283064365386963e-10;
   // Per-sample noise from an inline xorshift32 seeded by the Rng (deterministic, cheaper than Rng calls).
   let xs = rng.nextUint32() | 1;
@@ -213,151 +209,177 @@ export function renderVoice(score: VoiceScore, voice: Voice, rng: Rng): Rendered
     return (xs >>> 0) * u32;
   };
   const floor = dbToLin(rec.noiseFloorDb) * Math.sqrt(3);
-  let ctl = -1;
-  let w32 = xs;
-  // Per control frame: the period step and the derivative's F0 compensation (the same operations as
-  // per sample, evaluated once).
-  let step = 0;
-  let f0Comp = 0;
-  const fsOver2000 = fs / 2000;
-  // The cascade's coefficients and states in locals rather than typed arrays (the page's V8 checks
-  // every typed-array access); the arithmetic is the loop's, in the same order.
-  let a0 = 0;
-  let b0 = 0;
-  let c0 = 0;
-  let a1 = 0;
-  let b1 = 0;
-  let c1 = 0;
-  let a2 = 0;
-  let b2 = 0;
-  let c2 = 0;
-  const a3 = coefs[9];
-  const b3 = coefs[10];
-  const c3 = coefs[11];
-  const a4 = coefs[12];
-  const b4c = coefs[13];
-  const c4 = coefs[14];
-  let y0 = 0;
-  let z0 = 0;
-  let y1 = 0;
-  let z1 = 0;
-  let y2 = 0;
-  let z2 = 0;
-  let y3 = 0;
-  let z3 = 0;
-  let y4 = 0;
-  let z4 = 0;
-  let avK = 0;
-  let avD = 0;
-  let ahK = 0;
-  let ahD = 0;
-  let anK = 0;
-  let anD = 0;
-  for (let s = 0; s < nS; s++) {
-    const x = (s / fs) * cr;
-    const k = Math.min(nCtl - 2, Math.floor(x));
-    const fr = x - k;
-    if (k !== ctl) {
-      const o = k * 6;
-      // The tract's coefficients, unless its formants are those of the previous frame (a held tract).
-      const p = ctl * 6;
-      if (
-        ctl < 0 ||
-        fm[o] !== fm[p] ||
-        fm[o + 1] !== fm[p + 1] ||
-        fm[o + 2] !== fm[p + 2] ||
-        fm[o + 3] !== fm[p + 3] ||
-        fm[o + 4] !== fm[p + 4] ||
-        fm[o + 5] !== fm[p + 5]
-      ) {
-        resonatorCoefs(fm[o], fm[o + 3], fs, coefs, 0);
-        resonatorCoefs(fm[o + 1], fm[o + 4], fs, coefs, 3);
-        resonatorCoefs(fm[o + 2], fm[o + 5], fs, coefs, 6);
+  const kernelWord = kernelSampleLoop(
+    {
+      av,
+      ah,
+      an,
+      f0,
+      fm,
+      scalars: [fs, cr, tp, tn, jitter, shimmer, breathiness, preEmphasis, floor, rec.outputGain],
+      upper: coefs.subarray(9, 15),
+      narealCoefs: neC,
+      narealGains: nareal.map((r) => r.gain),
+      rng,
+      noiseWord: xs,
+    },
+    out,
+  );
+  if (kernelWord !== null) xs = kernelWord;
+  else xs = sampleLoop();
+  // The JS sample loop (the kernel's reference; it runs where WebAssembly cannot).
+  function sampleLoop(): number {
+    let phase = 0;
+    let periodScale = 1;
+    let ampScale = 1;
+    let gPrev = 0;
+    let nPrev = 0;
+    let ctl = -1;
+    let w32 = xs;
+    // Per control frame: the period step and the derivative's F0 compensation (the same operations as
+    // per sample, evaluated once).
+    let step = 0;
+    let f0Comp = 0;
+    const fsOver2000 = fs / 2000;
+    // The cascade's coefficients and states in locals rather than typed arrays (the page's V8 checks
+    // every typed-array access); the arithmetic is the loop's, in the same order.
+    let a0 = 0;
+    let b0 = 0;
+    let c0 = 0;
+    let a1 = 0;
+    let b1 = 0;
+    let c1 = 0;
+    let a2 = 0;
+    let b2 = 0;
+    let c2 = 0;
+    const a3 = coefs[9];
+    const b3 = coefs[10];
+    const c3 = coefs[11];
+    const a4 = coefs[12];
+    const b4c = coefs[13];
+    const c4 = coefs[14];
+    let y0 = 0;
+    let z0 = 0;
+    let y1 = 0;
+    let z1 = 0;
+    let y2 = 0;
+    let z2 = 0;
+    let y3 = 0;
+    let z3 = 0;
+    let y4 = 0;
+    let z4 = 0;
+    let avK = 0;
+    let avD = 0;
+    let ahK = 0;
+    let ahD = 0;
+    let anK = 0;
+    let anD = 0;
+    for (let s = 0; s < nS; s++) {
+      const x = (s / fs) * cr;
+      const k = Math.min(nCtl - 2, Math.floor(x));
+      const fr = x - k;
+      if (k !== ctl) {
+        const o = k * 6;
+        // The tract's coefficients, unless its formants are those of the previous frame (a held tract).
+        const p = ctl * 6;
+        if (
+          ctl < 0 ||
+          fm[o] !== fm[p] ||
+          fm[o + 1] !== fm[p + 1] ||
+          fm[o + 2] !== fm[p + 2] ||
+          fm[o + 3] !== fm[p + 3] ||
+          fm[o + 4] !== fm[p + 4] ||
+          fm[o + 5] !== fm[p + 5]
+        ) {
+          resonatorCoefs(fm[o], fm[o + 3], fs, coefs, 0);
+          resonatorCoefs(fm[o + 1], fm[o + 4], fs, coefs, 3);
+          resonatorCoefs(fm[o + 2], fm[o + 5], fs, coefs, 6);
+        }
+        ctl = k;
+        a0 = coefs[0];
+        b0 = coefs[1];
+        c0 = coefs[2];
+        a1 = coefs[3];
+        b1 = coefs[4];
+        c1 = coefs[5];
+        a2 = coefs[6];
+        b2 = coefs[7];
+        c2 = coefs[8];
+        step = f0[k] / fs;
+        f0Comp = Math.sqrt(200 / f0[k]);
+        avK = av[k];
+        avD = av[k + 1] - av[k];
+        ahK = ah[k];
+        ahD = ah[k + 1] - ah[k];
+        anK = an[k];
+        anD = an[k + 1] - an[k];
       }
-      ctl = k;
-      a0 = coefs[0];
-      b0 = coefs[1];
-      c0 = coefs[2];
-      a1 = coefs[3];
-      b1 = coefs[4];
-      c1 = coefs[5];
-      a2 = coefs[6];
-      b2 = coefs[7];
-      c2 = coefs[8];
-      step = f0[k] / fs;
-      f0Comp = Math.sqrt(200 / f0[k]);
-      avK = av[k];
-      avD = av[k + 1] - av[k];
-      ahK = ah[k];
-      ahD = ah[k + 1] - ah[k];
-      anK = an[k];
-      anD = an[k + 1] - an[k];
-    }
-    const a = avK + fr * avD;
-    const h = ahK + fr * ahD;
-    const nz = anK + fr * anD;
-    // Glottal source with jitter (period) and shimmer (amplitude), redrawn each period.
-    phase += step * periodScale;
-    if (phase >= 1) {
-      phase -= 1;
-      periodScale = 1 / (1 + jitter * rng.normal());
-      ampScale = Math.max(0.2, 1 + shimmer * rng.normal());
-    }
-    // Rosenberg (1971) glottal flow: raised-cosine opening until tp, quarter-cosine closing until
-    // tp + tn, then closed (written out here: the page's V8 did not inline it as a function).
-    const g =
-      phase < tp
-        ? 0.5 - 0.5 * cos((Math.PI * phase) / tp)
-        : phase < tpn
-          ? cos((Math.PI * (phase - tp)) / tn2)
-          : 0;
-    // The derivative's amplitude grows with F0; half of that growth is compensated (sqrt), so high
-    // voices stay louder, as in real laughs, without clipping.
-    const dg = (g - gPrev) * fsOver2000 * f0Comp;
-    gPrev = g;
-    // white01(), stepped on a local: a captured variable holding a full 32-bit value is boxed on
-    // every write where V8 compresses pointers (the page), which left the page collecting garbage.
-    w32 ^= w32 << 13;
-    w32 ^= w32 >>> 17;
-    w32 ^= w32 << 5;
-    const noise = (w32 >>> 0) * u32 * 2 - 1;
-    const white = noise - preEmphasis * nPrev;
-    nPrev = noise;
-    const v = a * ampScale * dg + white * (h + a * breathiness * (g > 0 ? 1 : 0.3));
-    // Five two-pole resonators in cascade: y_r = A v + B y_r[-1] + C y_r[-2], v = y_r.
-    const r0 = a0 * v + b0 * y0 + c0 * z0;
-    z0 = y0;
-    y0 = r0;
-    const r1 = a1 * r0 + b1 * y1 + c1 * z1;
-    z1 = y1;
-    y1 = r1;
-    const r2 = a2 * r1 + b2 * y2 + c2 * z2;
-    z2 = y2;
-    y2 = r2;
-    const r3 = a3 * r2 + b3 * y3 + c3 * z3;
-    z3 = y3;
-    y3 = r3;
-    const r4 = a4 * r3 + b4c * y4 + c4 * z4;
-    z4 = y4;
-    y4 = r4;
-    let y = r4;
-    if (nz > 1e-7) {
-      let sum = 0;
-      for (let j = 0; j < nareal.length; j++) {
-        const c = j * 3;
-        const yj = neC[c] * white + neC[c + 1] * neState[j * 2] + neC[c + 2] * neState[j * 2 + 1];
-        neState[j * 2 + 1] = neState[j * 2];
-        neState[j * 2] = yj;
-        sum = j === 0 ? nareal[j].gain * yj : sum + nareal[j].gain * yj;
+      const a = avK + fr * avD;
+      const h = ahK + fr * ahD;
+      const nz = anK + fr * anD;
+      // Glottal source with jitter (period) and shimmer (amplitude), redrawn each period.
+      phase += step * periodScale;
+      if (phase >= 1) {
+        phase -= 1;
+        periodScale = 1 / (1 + jitter * rng.normal());
+        ampScale = Math.max(0.2, 1 + shimmer * rng.normal());
       }
-      y += nz * sum;
+      // Rosenberg (1971) glottal flow: raised-cosine opening until tp, quarter-cosine closing until
+      // tp + tn, then closed (written out here: the page's V8 did not inline it as a function).
+      const g =
+        phase < tp
+          ? 0.5 - 0.5 * cos((Math.PI * phase) / tp)
+          : phase < tpn
+            ? cos((Math.PI * (phase - tp)) / tn2)
+            : 0;
+      // The derivative's amplitude grows with F0; half of that growth is compensated (sqrt), so high
+      // voices stay louder, as in real laughs, without clipping.
+      const dg = (g - gPrev) * fsOver2000 * f0Comp;
+      gPrev = g;
+      // white01(), stepped on a local: a captured variable holding a full 32-bit value is boxed on
+      // every write where V8 compresses pointers (the page), which left the page collecting garbage.
+      w32 ^= w32 << 13;
+      w32 ^= w32 >>> 17;
+      w32 ^= w32 << 5;
+      const noise = (w32 >>> 0) * u32 * 2 - 1;
+      const white = noise - preEmphasis * nPrev;
+      nPrev = noise;
+      const v = a * ampScale * dg + white * (h + a * breathiness * (g > 0 ? 1 : 0.3));
+      // Five two-pole resonators in cascade: y_r = A v + B y_r[-1] + C y_r[-2], v = y_r.
+      const r0 = a0 * v + b0 * y0 + c0 * z0;
+      z0 = y0;
+      y0 = r0;
+      const r1 = a1 * r0 + b1 * y1 + c1 * z1;
+      z1 = y1;
+      y1 = r1;
+      const r2 = a2 * r1 + b2 * y2 + c2 * z2;
+      z2 = y2;
+      y2 = r2;
+      const r3 = a3 * r2 + b3 * y3 + c3 * z3;
+      z3 = y3;
+      y3 = r3;
+      const r4 = a4 * r3 + b4c * y4 + c4 * z4;
+      z4 = y4;
+      y4 = r4;
+      let y = r4;
+      if (nz > 1e-7) {
+        let sum = 0;
+        for (let j = 0; j < nareal.length; j++) {
+          const c = j * 3;
+          const yj = neC[c] * white + neC[c + 1] * neState[j * 2] + neC[c + 2] * neState[j * 2 + 1];
+          neState[j * 2 + 1] = neState[j * 2];
+          neState[j * 2] = yj;
+          sum = j === 0 ? nareal[j].gain * yj : sum + nareal[j].gain * yj;
+        }
+        y += nz * sum;
+      }
+      w32 ^= w32 << 13;
+      w32 ^= w32 >>> 17;
+      w32 ^= w32 << 5;
+      out[s] = y * rec.outputGain + floor * ((w32 >>> 0) * u32 * 2 - 1);
     }
-    w32 ^= w32 << 13;
-    w32 ^= w32 >>> 17;
-    w32 ^= w32 << 5;
-    out[s] = y * rec.outputGain + floor * ((w32 >>> 0) * u32 * 2 - 1);
+    return w32;
   }
-  xs = w32;
   for (const b of bursts) {
     const bc = new Float64Array(3);
     resonatorCoefs(fHz(b.freq), b.bw, fs, bc, 0);

@@ -4,7 +4,7 @@ import { compileKernel, KERNELS, shippedKernel } from '../../src/core/node/wasm-
 import { instantiateKernel } from '../../src/core/wasm-kernel.ts';
 
 it('the shipped bytes are the sources compiled, and each kernel instantiates', async () => {
-  expect(KERNELS.map((k) => k.name)).toEqual(['samplers', 'log-mel', 'viterbi', 'train']);
+  expect(KERNELS.map((k) => k.name)).toEqual(['samplers', 'log-mel', 'viterbi', 'voice', 'train']);
   for (const k of KERNELS) {
     const built = await compileKernel(k);
     expect(Buffer.from(built).equals(Buffer.from(shippedKernel(k))), k.name).toBe(true);

@@ -29,6 +29,7 @@ export const KERNELS: readonly KernelBuild[] = [
     flags: ['--enable', 'simd'],
   },
   { name: 'viterbi', dir: 'transcription/wasm', constant: 'VITERBI_WASM_BASE64', flags: [] },
+  { name: 'voice', dir: 'voice/wasm', constant: 'VOICE_WASM_BASE64', flags: ['--enable', 'simd'] },
   { name: 'train', dir: 'models/wasm-train', constant: 'TRAIN_WASM_BASE64', flags: [] },
 ];
 
