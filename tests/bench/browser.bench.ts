@@ -29,6 +29,62 @@ function initialJs(outDir: string): { bytes: number; gzip: number; files: string
   return { bytes, gzip, files: [...refs] };
 }
 
+/** CPU milliseconds used so far by the Chromium processes this bench started (Linux /proc), or null elsewhere. */
+function chromiumCpuMs(): number | null {
+  if (!fs.existsSync('/proc/self/stat')) return null;
+  const stat = (pid: string) => fs.readFileSync(`/proc/${pid}/stat`, 'utf8').split(') ')[1].split(' ');
+  const children = new Map<number, string[]>();
+  for (const e of fs.readdirSync('/proc')) {
+    if (!/^\d+$/.test(e)) continue;
+    try {
+      const parent = Number(stat(e)[1]);
+      children.set(parent, [...(children.get(parent) ?? []), e]);
+    } catch {
+      // gone meanwhile
+    }
+  }
+  let ticks = 0;
+  const todo = [String(process.pid)];
+  while (todo.length) {
+    for (const c of children.get(Number(todo.pop())) ?? []) {
+      todo.push(c);
+      try {
+        if (!fs.readFileSync(`/proc/${c}/cmdline`, 'utf8').includes('chromium')) continue;
+        const st = stat(c);
+        ticks += Number(st[11]) + Number(st[12]);
+      } catch {
+        // gone meanwhile
+      }
+    }
+  }
+  return ticks * 10;
+}
+
+/**
+ * A visitor types the address into a browser that is already running: the fresh browser's own start-up
+ * (headless Chromium builds its omnibox WebUI in a renderer of its own, about a second of CPU on one of
+ * the two cores) is over before the page is asked for. Waits on about:blank until this bench's Chromium
+ * processes use at most 10% of a core over 250 ms (6 s at most; 1.5 s without /proc). Returns the wait.
+ */
+async function untilBrowserIdle(page: import('playwright-core').Page): Promise<number> {
+  await page.goto('about:blank');
+  const t0 = Date.now();
+  const first = chromiumCpuMs();
+  if (first === null) {
+    await page.waitForTimeout(1500);
+    return Date.now() - t0;
+  }
+  let last: number = first;
+  while (Date.now() - t0 < 6000) {
+    await page.waitForTimeout(250);
+    const now: number = chromiumCpuMs() ?? last;
+    const used = now - last;
+    last = now;
+    if (used <= 25) break;
+  }
+  return Date.now() - t0;
+}
+
 const bench: Bench = async ({ quick }) => {
   const served = await buildAndServe();
   const idx = JSON.parse(fs.readFileSync(path.join(REPO, 'public/static/samples/index.json'), 'utf8'));
@@ -58,7 +114,8 @@ const bench: Bench = async ({ quick }) => {
       }).observe({ type: 'longtask', buffered: true });
     });
     // Load -> first animated frame over cold loads: a fresh browser each (no program or HTTP cache,
-    // no audio service running yet), as a new visitor meets the page.
+    // no audio service running yet, a new renderer process), as a new visitor meets the page, asked
+    // for once the browser itself has started (untilBrowserIdle).
     type Marks = {
       frame: number;
       presented: number;
@@ -78,12 +135,13 @@ const bench: Bench = async ({ quick }) => {
         render: first ? first.duration : NaN, dcl: nav ? nav.domContentLoadedEventEnd : NaN,
         sample: at('laugh:sample-parsed'), offset: frame?.detail?.poseOffsetDeg ?? NaN, clock: frame?.detail?.time ?? NaN };
     })()`) as Promise<Marks>;
-    const loads: (Marks & { load: number })[] = [];
+    const loads: (Marks & { load: number; settled: number })[] = [];
     for (let i = 0; i < (quick ? 1 : 5); i++) {
       const cold = await launch();
       try {
         const c = await cold.newContext({ viewport: { width: 1280, height: 720 } });
         const p = await c.newPage();
+        const settled = await untilBrowserIdle(p);
         const load = os.loadavg()[0];
         await p.goto(served.url);
         await p.waitForFunction(
@@ -91,7 +149,7 @@ const bench: Bench = async ({ quick }) => {
           null,
           { timeout: 60_000 },
         );
-        loads.push({ ...(await readMarks(p)), load });
+        loads.push({ ...(await readMarks(p)), load, settled });
       } finally {
         await cold.close();
       }
@@ -102,17 +160,17 @@ const bench: Bench = async ({ quick }) => {
       return { status: at('laugh:status'), take: at('laugh:model-take') };
     })()`)) as { status: number; take: number };
     const load = os.loadavg()[0];
-    const med = (f: (m: Marks) => number) => {
+    const med = (f: (m: (typeof loads)[number]) => number) => {
       const v = loads.map(f).sort((a, b) => a - b);
       return v[v.length >> 1];
     };
     figures.push({
       id: 'browser.first-animated-frame.ms',
-      label: `Page load to the first animated frame on screen (the muted greeting: a sample's recorded motion, the figure playing and turned away from its rest pose; median of ${loads.length} cold loads, a fresh browser each)`,
+      label: `Page load to the first animated frame on screen (the muted greeting: a sample's recorded motion, the figure playing and turned away from its rest pose; median of ${loads.length} cold loads, a fresh browser each, the page asked for once the browser's own start-up is over)`,
       value: med((m) => m.presented),
       unit: 'ms',
       better: 'lower',
-      note: `aim 1.5 s on localhost; each load ${loads.map((m) => `${m.presented.toFixed(0)} ms (load average ${m.load.toFixed(1)})`).join(', ')}; medians: scripts run (DOMContentLoaded) ${med((m) => m.dcl).toFixed(0)} ms, greeting's files read ${med((m) => m.sample).toFixed(0)} ms, first animated frame drawn ${med((m) => m.frame).toFixed(0)} ms (its render call ${med((m) => m.render).toFixed(0)} ms on the main thread, then the GPU process draws it and the compositor reads it back), pose ${med((m) => m.offset).toFixed(1)} deg from rest at ${med((m) => m.clock).toFixed(2)} s; software GL (SwiftShader), 2 cores shared`,
+      note: `aim 1.5 s on localhost; each load ${loads.map((m) => `${m.presented.toFixed(0)} ms (load average ${m.load.toFixed(1)})`).join(', ')}; medians: scripts run (DOMContentLoaded) ${med((m) => m.dcl).toFixed(0)} ms, greeting's files read ${med((m) => m.sample).toFixed(0)} ms, first animated frame drawn ${med((m) => m.frame).toFixed(0)} ms (its render call ${med((m) => m.render).toFixed(0)} ms on the main thread, then the GPU process draws it and the compositor reads it back), pose ${med((m) => m.offset).toFixed(1)} deg from rest at ${med((m) => m.clock).toFixed(2)} s; the browser idle after ${med((m) => m.settled).toFixed(0)} ms on about:blank before each load; software GL (SwiftShader), 2 cores shared`,
     });
     figures.push({
       id: 'browser.first-model-take.ms',
