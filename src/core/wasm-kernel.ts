@@ -1,7 +1,7 @@
 /**
  * The project's WebAssembly kernels (samplers, log-mel, Viterbi) ship as base64 strings built from
  * AssemblyScript (core/node/wasm-build.ts), so nothing is fetched at run time. One instantiation for all:
- * synchronous, with the host's Math.exp and Math.log and an abort that throws, and null where WebAssembly cannot run
+ * synchronous, with the host's Math.exp and an abort that throws, and null where WebAssembly cannot run
  * (a CSP that forbids it, no SIMD, a browser main thread that compiles only small modules synchronously):
  * every caller then runs its JS loop, which computes the same bits.
  */
@@ -21,7 +21,6 @@ export function instantiateKernel<E>(name: string, base64: string): E | null {
     const instance = new WebAssembly.Instance(module, {
       env: {
         exp: Math.exp,
-        log: Math.log,
         abort: () => {
           throw new Error(`${name} kernel aborted`);
         },

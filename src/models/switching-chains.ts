@@ -36,6 +36,7 @@ import { lhmmFromTemplate, normaliseRows, streamRange } from './loop-hmm.ts';
 import type { LhmmParams, LoopChain, TplhmmParams } from './model-types.ts';
 import type { RidgePrior, SoftmaxData } from './softmax-regression.ts';
 import { gemStateStep, softmaxRowsInto } from './tp-loop-hmm.ts';
+import { type SwitchingTransitions, switchingPosterior } from './wasm-train/train-kernels.ts';
 
 /** One training episode of one stream, on the motion grid. */
 export interface SwitchingSequence {
@@ -239,6 +240,28 @@ function lhmmTrans(
   for (let t = 0; t < group.length; t++) out.set(rows[group[t]], t * nnz);
 }
 
+/**
+ * forwardBackwardScaled of one sequence with each frame's transitions from its group, with xi per frame:
+ * in the training kernel (the same bits) or in JS on the buffers.
+ */
+function posterior(
+  topo: Topology,
+  pi: ArrayLike<number>,
+  scaled: ScaledEmissions,
+  T: number,
+  group: Int32Array,
+  tr: SwitchingTransitions,
+  buf: EStepBuffers,
+): { logLik: number; gamma: Float64Array; xi: Float64Array } {
+  const k = scaled.finite ? switchingPosterior(topo, pi, scaled, T, group, tr) : null;
+  if (k) return k;
+  const { trans, xiFrames, work } = buf;
+  if ('rows' in tr) lhmmTrans(topo, tr.rows, group, trans);
+  else softmaxRowsInto(topo, (t) => tr.Wf[group[t]], tr.D, tr.phi, T, trans);
+  const fb = forwardBackwardScaled(topo, pi, scaled, T, trans, topo.nnz, { xiFrames, work });
+  return { logLik: fb.logLik, gamma: fb.gamma, xi: xiFrames };
+}
+
 /** E-step over every sequence: LL, per-group edge counts, counts of the first state. */
 function eStepRows(
   p: Prepared,
@@ -258,18 +281,17 @@ function eStepRows(
     B: new Float64Array(nGroups),
     n: new Float64Array(nGroups),
   };
-  const { trans, xiFrames, work } = buf;
   let ll = 0;
   for (let r = 0; r < seqs.length; r++) {
     const T = seqs[r].y.length;
     if (T === 0) continue;
-    lhmmTrans(topo, rows, seqs[r].group, trans);
-    const fb = forwardBackwardScaled(topo, pi, p.scaled[r], T, trans, nnz, { xiFrames, work });
+    const fb = posterior(topo, pi, p.scaled[r], T, seqs[r].group, { rows }, buf);
     if (!Number.isFinite(fb.logLik)) continue;
     ll += fb.logLik;
     for (let j = 0; j < topo.nStates; j++) first[j] += fb.gamma[j];
     addGainStats(gain, chain, seqs[r], fb.gamma);
     const g = seqs[r].group;
+    const xiFrames = fb.xi;
     for (let t = 1; t < T; t++) {
       const c = counts[g[t]];
       const o = t * nnz;
@@ -586,7 +608,6 @@ export function trainSwitchingTplhmm(
   let prevObj = Number.NEGATIVE_INFINITY;
   let ll = 0;
   const buf = eStepBuffers(topo, seqs);
-  const { trans, xiFrames, work } = buf;
   // The M-step examples of each (group, source state), refilled at every E-step.
   const ex = Array.from({ length: G }, () =>
     Array.from({ length: N }, (_, i) => new ExampleBuffer(rowStart[i + 1] - rowStart[i], D)),
@@ -600,12 +621,12 @@ export function trainSwitchingTplhmm(
       const s = seqs[r];
       const T = s.y.length;
       if (T === 0) continue;
-      tplhmmTransInto(topo, Wf, D, s, trans);
-      const fb = forwardBackwardScaled(topo, lhmm.chain.pi, p.scaled[r], T, trans, nnz, { xiFrames, work });
+      const fb = posterior(topo, lhmm.chain.pi, p.scaled[r], T, s.group, { Wf, D, phi: s.phi }, buf);
       if (!Number.isFinite(fb.logLik)) continue;
       ll += fb.logLik;
       if (!collect) continue;
       const gamma = fb.gamma;
+      const xiFrames = fb.xi;
       for (let t = 1; t < T; t++) {
         const exg = ex[s.group[t]];
         for (let i = 0; i < N; i++) {

@@ -374,8 +374,8 @@ export function trainCarriedBundle(
 
 /**
  * Carried training with its units on an executor (node/carried-executor.ts: worker threads): the 12
- * band fits are independent; then the coupling, its E-step split over the threads by sequences, its
- * per-chain M-steps spread over them.
+ * band fits are independent; the coupling starts once the 6 shake fits are done (the sway fits go on
+ * beside it), its E-step split over the threads by sequences, its per-chain M-steps spread over them.
  */
 export async function trainCarriedBundleWith(
   episodes: readonly Episode[],
@@ -393,11 +393,11 @@ export async function trainCarriedBundleWith(
       return fit;
     }),
   );
-  // The coupling's E-step and M-steps then use every thread, so it waits for all band fits.
-  const fits = await Promise.all(running);
+  // The coupling needs the shake chains only (queued first); the sway fits run beside it.
+  const shake = await Promise.all(running.slice(0, N_STREAMS));
   let U: number[][][][] | null = null;
   if (!options.skipCoupled) {
-    const [chainsByGroup, seqs, copts] = couplingArgs(p, fits.slice(0, N_STREAMS), options);
+    const [chainsByGroup, seqs, copts] = couplingArgs(p, shake, options);
     const estep = await exec.couplingEStep(chainsByGroup, seqs, copts.seed ?? 1);
     try {
       const steps = switchingCouplingSteps(chainsByGroup, copts);
@@ -416,6 +416,7 @@ export async function trainCarriedBundleWith(
     }
     options.onProgress?.('coupling', ++done, total);
   }
+  const fits = await Promise.all(running);
   return assembleCarried(p, fits, U, options, prov);
 }
 

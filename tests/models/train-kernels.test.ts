@@ -2,7 +2,7 @@
  * The training's WebAssembly kernels (src/models/wasm-train/) give their JS loops' bits: fdlibm's exp and
  * log against the engine's Math.exp and Math.log (which the JS loops call; the same on V8 up to 11, Node
  * 20, tests/core/portable-math.test.ts), and carried training with the kernels against the JS loops
- * alone (coupling E-step and M-step), byte for byte.
+ * alone (the band fits' forward-backward, the coupling's E-step and M-step), byte for byte.
  */
 import { afterEach, expect, it } from 'vitest';
 import { instantiateKernel } from '../../src/core/wasm-kernel.ts';

@@ -1,14 +1,15 @@
 /**
  * The training kernels in WebAssembly (assembly/train.ts, built into train-wasm.ts), bit-identical to the
- * JS loops they port and faster (the JS pays a bounds and type check per typed-array access): the coupling
- * M-step's objective and the coupling E-step's conditional filter. Where WebAssembly cannot be
+ * JS loops they port and faster (the JS pays a bounds and type check per typed-array access): the band
+ * fits' forward-backward with its per-frame transitions, the coupling M-step's objective and the coupling
+ * E-step's conditional filter. Where WebAssembly cannot be
  * instantiated the JS loops run, with the same results. Memory: blocks allocated above the module's data
  * and released by their owner (an E-step shard holds its sequences for the whole MCEM; an M-step its
  * examples for one call); views of the memory are rebuilt whenever it grows.
  */
 import type { Rng } from '../../core/prng.ts';
 import { growMemory, instantiateKernel } from '../../core/wasm-kernel.ts';
-import { sampleBackward } from '../forward-backward.ts';
+import { sampleBackward, type ScaledEmissions, type Topology } from '../forward-backward.ts';
 import type { CoupledStructure, SequenceFrames } from '../coupled/structure.ts';
 import { TRAIN_WASM_BASE64 } from './train-wasm.ts';
 
@@ -42,6 +43,35 @@ interface Exports {
     eR: number,
     tk: number,
   ): void;
+  lhmmTrans(nnz: number, rows: number, group: number, T: number, out: number): void;
+  softmaxTrans(
+    N: number,
+    nnz: number,
+    rowStart: number,
+    Wf: number,
+    D: number,
+    phi: number,
+    group: number,
+    T: number,
+    out: number,
+  ): void;
+  forwardBackward(
+    N: number,
+    nnz: number,
+    tp: number,
+    pi: number,
+    emis: number,
+    logMax: number,
+    T: number,
+    trans: number,
+    alpha: number,
+    scale: number,
+    gamma: number,
+    xi: number,
+    beta: number,
+    nextBeta: number,
+    w: number,
+  ): number;
 }
 
 let kernel: Exports | null | undefined;
@@ -84,6 +114,15 @@ function allocate(k: Exports, bytes: number): number {
 
 function release(at: number): void {
   live.delete(at);
+}
+
+/** Space for one call above every live block (not kept: the next call reuses it). */
+function scratch(k: Exports, bytes: number): number {
+  let top = workStart;
+  for (const end of live.values()) top = Math.max(top, end);
+  const at = (top + 15) & ~15;
+  ensure(k, at + bytes);
+  return at;
 }
 
 /** Bump placement inside one block: offsets of consecutive arrays, 16-byte aligned. */
@@ -310,4 +349,99 @@ export class GibbsKernel {
   close(): void {
     release(this.block);
   }
+}
+
+/** Each frame's transitions: the LHMM row set of its group, or the softmax of its group's TPLHMM weights. */
+export type SwitchingTransitions =
+  | { rows: readonly Float64Array[] }
+  | { Wf: readonly Float64Array[]; D: number; phi: ArrayLike<number> };
+
+/**
+ * forward-backward.ts forwardBackwardScaled (with xiFrames) of one switching sequence in the kernel, its
+ * transitions built there too (switching-chains.ts lhmmTrans or tp-loop-hmm.ts softmaxRowsInto per group).
+ * gamma and xi are views of the kernel's memory, valid until the next call. Null when the kernel is
+ * unavailable.
+ */
+export function switchingPosterior(
+  topo: Topology,
+  pi: ArrayLike<number>,
+  scaled: ScaledEmissions,
+  T: number,
+  group: Int32Array,
+  tr: SwitchingTransitions,
+): { logLik: number; gamma: Float64Array; xi: Float64Array } | null {
+  const k = trainKernel();
+  if (!k) return null;
+  const N = topo.nStates;
+  const { nnz } = topo;
+  const G = 'rows' in tr ? tr.rows.length : tr.Wf.length;
+  const D = 'rows' in tr ? 0 : tr.D;
+  const L = new Layout();
+  const o = {
+    tp: L.take(4 * 5),
+    rowStart: L.take(4 * (N + 1)),
+    source: L.take(4 * nnz),
+    target: L.take(4 * nnz),
+    predStart: L.take(4 * (N + 1)),
+    predEdge: L.take(4 * nnz),
+    pi: L.take(8 * N),
+    emis: L.take(8 * T * N),
+    logMax: L.take(8 * T),
+    group: L.take(4 * T),
+    weights: L.take(8 * G * nnz * Math.max(D, 1)),
+    phi: L.take(8 * T * D),
+    trans: L.take(8 * T * nnz),
+    alpha: L.take(8 * T * N),
+    scale: L.take(8 * T),
+    gamma: L.take(8 * T * N),
+    xi: L.take(8 * T * nnz),
+    beta: L.take(8 * N),
+    nextBeta: L.take(8 * N),
+    w: L.take(8 * N),
+  };
+  const base = scratch(k, L.bytes);
+  const a = Object.fromEntries(Object.entries(o).map(([key, v]) => [key, base + v])) as typeof o;
+  mem32[a.tp >> 2] = a.rowStart;
+  mem32[(a.tp >> 2) + 1] = a.source;
+  mem32[(a.tp >> 2) + 2] = a.target;
+  mem32[(a.tp >> 2) + 3] = a.predStart;
+  mem32[(a.tp >> 2) + 4] = a.predEdge;
+  mem32.set(topo.rowStart, a.rowStart >> 2);
+  mem32.set(topo.source, a.source >> 2);
+  mem32.set(topo.target, a.target >> 2);
+  mem32.set(topo.predStart, a.predStart >> 2);
+  mem32.set(topo.predEdge, a.predEdge >> 2);
+  for (let j = 0; j < N; j++) mem64[(a.pi >> 3) + j] = pi[j];
+  mem64.set(scaled.emis.subarray(0, T * N), a.emis >> 3);
+  mem64.set(scaled.logMax.subarray(0, T), a.logMax >> 3);
+  mem32.set(group.subarray(0, T), a.group >> 2);
+  if ('rows' in tr) {
+    for (let g = 0; g < G; g++) mem64.set(tr.rows[g], (a.weights >> 3) + g * nnz);
+    k.lhmmTrans(nnz, a.weights, a.group, T, a.trans);
+  } else {
+    for (let g = 0; g < G; g++) mem64.set(tr.Wf[g], (a.weights >> 3) + g * nnz * D);
+    const phi = tr.phi;
+    const at = a.phi >> 3;
+    for (let i = 0; i < T * D; i++) mem64[at + i] = phi[i];
+    k.softmaxTrans(N, nnz, a.rowStart, a.weights, D, a.phi, a.group, T, a.trans);
+  }
+  const logLik = k.forwardBackward(
+    N,
+    nnz,
+    a.tp,
+    a.pi,
+    a.emis,
+    a.logMax,
+    T,
+    a.trans,
+    a.alpha,
+    a.scale,
+    a.gamma,
+    a.xi,
+    a.beta,
+    a.nextBeta,
+    a.w,
+  );
+  const buf = mem64.buffer;
+  return { logLik, gamma: new Float64Array(buf, a.gamma, T * N), xi: new Float64Array(buf, a.xi, T * nnz) };
 }

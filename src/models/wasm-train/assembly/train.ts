@@ -2,7 +2,9 @@
  * AssemblyScript source of the training kernels (built by `npm run build:wasm` into ../train-wasm.ts).
  * Each kernel is a line-for-line port of a JS loop of the training: coupled/switching-coupling.ts mStepU's
  * loopFive (the coupling M-step's objective and gradient) and coupled/gibbs-ffbs.ts conditionalChain +
- * forwardFilter (the coupling E-step's per-stream conditional HMM and its filter). The same IEEE operations in the same order
+ * forwardFilter (the coupling E-step's per-stream conditional HMM and its filter), forward-backward.ts
+ * forwardBackwardScaled with switching-chains.ts lhmmTrans or tp-loop-hmm.ts softmaxRowsInto (the band
+ * fits' E-step). The same IEEE operations in the same order
  * (WebAssembly never fuses or reorders floating point) and fdlibm's exp and log as V8 computes them, so
  * the results are the JS loop's bit for bit; WebAssembly reads its linear memory without the typed arrays'
  * bounds and type checks, which is where the time goes in JS. Addresses are byte offsets into the
@@ -405,4 +407,133 @@ function filter(cm: usize, T: i32, A: usize, E: usize, alpha: usize, scale: usiz
     const inv = 1 / sum;
     for (let j: i32 = 0; j < N; j++) setF64(alpha, row + j, f64At(alpha, row + j) * inv);
   }
+}
+
+/** switching-chains.ts lhmmTrans: row t (nnz doubles) is group[t]'s row set. */
+export function lhmmTrans(nnz: i32, rows: usize, group: usize, T: i32, out: usize): void {
+  const bytes: usize = <usize>nnz << 3;
+  for (let t: i32 = 0; t < T; t++) memory.copy(out + <usize>t * bytes, rows + <usize>i32At(group, t) * bytes, bytes);
+}
+
+/** tp-loop-hmm.ts softmaxRowsInto with the weights of frame t's group (Wf: nnz * D doubles per group). */
+export function softmaxTrans(
+  N: i32,
+  nnz: i32,
+  rowStart: usize,
+  Wf: usize,
+  D: i32,
+  phi: usize,
+  group: usize,
+  T: i32,
+  out: usize,
+): void {
+  for (let t: i32 = 0; t < T; t++) {
+    const W: usize = Wf + (<usize>(i32At(group, t) * nnz * D) << 3);
+    const po = t * D;
+    const to = t * nnz;
+    for (let i: i32 = 0; i < N; i++) {
+      const e0 = i32At(rowStart, i);
+      const e1 = i32At(rowStart, i + 1);
+      let m = -Infinity;
+      for (let e = e0; e < e1; e++) {
+        let a = 0.0;
+        for (let d: i32 = 0; d < D; d++) a += f64At(W, e * D + d) * f64At(phi, po + d);
+        setF64(out, to + e, a);
+        if (a > m) m = a;
+      }
+      let s = 0.0;
+      for (let e = e0; e < e1; e++) {
+        const v = fdExp(f64At(out, to + e) - m);
+        setF64(out, to + e, v);
+        s += v;
+      }
+      for (let e = e0; e < e1; e++) setF64(out, to + e, f64At(out, to + e) / s);
+    }
+  }
+}
+
+/**
+ * forward-backward.ts forwardBackwardScaled with xiFrames (row t the moves t-1 -> t, row 0 zero) on
+ * finite scaled emissions; topo at `tp`: 5 addresses [rowStart, source, target, predStart, predEdge].
+ * Returns the log-likelihood (-Infinity: no path; gamma and xi are then not written).
+ */
+export function forwardBackward(
+  N: i32,
+  nnz: i32,
+  tp: usize,
+  pi: usize,
+  emis: usize,
+  logMax: usize,
+  T: i32,
+  trans: usize,
+  alpha: usize,
+  scale: usize,
+  gamma: usize,
+  xi: usize,
+  beta: usize,
+  nextBeta: usize,
+  w: usize,
+): f64 {
+  const rowStart: usize = load<i32>(tp);
+  const source: usize = load<i32>(tp, 4);
+  const target: usize = load<i32>(tp, 8);
+  const predStart: usize = load<i32>(tp, 12);
+  const predEdge: usize = load<i32>(tp, 16);
+  let logLik = 0.0;
+  for (let t: i32 = 0; t < T; t++) {
+    const row = t * N;
+    if (t == 0) {
+      for (let j: i32 = 0; j < N; j++) setF64(alpha, j, f64At(pi, j) * f64At(emis, j));
+    } else {
+      const prev = row - N;
+      const tb = t * nnz;
+      for (let j: i32 = 0; j < N; j++) {
+        let a = 0.0;
+        const q1 = i32At(predStart, j + 1);
+        for (let q = i32At(predStart, j); q < q1; q++) {
+          const e = i32At(predEdge, q);
+          a += f64At(alpha, prev + i32At(source, e)) * f64At(trans, tb + e);
+        }
+        setF64(alpha, row + j, a * f64At(emis, row + j));
+      }
+    }
+    let c = 0.0;
+    for (let j: i32 = 0; j < N; j++) c += f64At(alpha, row + j);
+    if (!(c > 0)) return -Infinity;
+    setF64(scale, t, c);
+    const inv = 1 / c;
+    for (let j: i32 = 0; j < N; j++) setF64(alpha, row + j, f64At(alpha, row + j) * inv);
+    logLik += fdLog(c) + f64At(logMax, t);
+  }
+  for (let j: i32 = 0; j < N; j++) setF64(beta, j, 1);
+  for (let e: i32 = 0; e < nnz; e++) setF64(xi, e, 0);
+  for (let t = T - 1; t >= 0; t--) {
+    const row = t * N;
+    let gs = 0.0;
+    for (let j: i32 = 0; j < N; j++) {
+      const g = f64At(alpha, row + j) * f64At(beta, j);
+      setF64(gamma, row + j, g);
+      gs += g;
+    }
+    const ig = 1 / gs;
+    for (let j: i32 = 0; j < N; j++) setF64(gamma, row + j, f64At(gamma, row + j) * ig);
+    if (t == 0) break;
+    const prev = row - N;
+    const tb = t * nnz;
+    const ic = 1 / f64At(scale, t);
+    for (let j: i32 = 0; j < N; j++) setF64(w, j, f64At(emis, row + j) * f64At(beta, j) * ic);
+    for (let i: i32 = 0; i < N; i++) {
+      let b = 0.0;
+      const ai = f64At(alpha, prev + i);
+      const e1 = i32At(rowStart, i + 1);
+      for (let e = i32At(rowStart, i); e < e1; e++) {
+        const v = f64At(trans, tb + e) * f64At(w, i32At(target, e));
+        b += v;
+        setF64(xi, tb + e, ai * v);
+      }
+      setF64(nextBeta, i, b);
+    }
+    memory.copy(beta, nextBeta, <usize>N << 3);
+  }
+  return logLik;
 }
