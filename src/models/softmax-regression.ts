@@ -10,6 +10,7 @@
  * Gradient:  dQ/dW_jd = sum_m w_m (q_mj - p_mj) x_md - lambda_jd (W_jd - W0_jd).
  * Hessian:   -sum_m w_m p_mj (delta_jk - p_mk) x_md x_me - lambda_jd delta_(jd),(ke)   (negative definite if lambda > 0).
  */
+import { softmaxSumsKernel, softmaxValueKernel } from './wasm-train/train-kernels.ts';
 
 export interface SoftmaxData {
   /** K */
@@ -68,8 +69,10 @@ export function softmaxObjective(
   const acc = withHessian ? new Float64Array(nPair * nOuter) : null;
   const outer = new Float64Array(nOuter);
   const cjk = new Float64Array(nPair);
-  let value = 0;
-  for (let m = 0; m < M; m++) {
+  // The example sums in the training kernel (the same bits), else below.
+  const summed = softmaxSumsKernel(data, W, grad, acc);
+  let value = summed ?? 0;
+  for (let m = 0; summed === null && m < M; m++) {
     const wm = weights[m];
     if (!(wm > 0)) continue;
     const xo = m * D;
@@ -145,8 +148,9 @@ export function softmaxValue(data: SoftmaxData, prior: RidgePrior, W: Float64Arr
   const { nClasses: K, dim: D, nExamples: M, features, targets, weights } = data;
   const P = K * D;
   const p = new Float64Array(K);
-  let value = 0;
-  for (let m = 0; m < M; m++) {
+  const summed = softmaxValueKernel(data, W);
+  let value = summed ?? 0;
+  for (let m = 0; summed === null && m < M; m++) {
     const wm = weights[m];
     if (!(wm > 0)) continue;
     const xo = m * D;

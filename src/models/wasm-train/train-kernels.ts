@@ -11,6 +11,7 @@ import type { Rng } from '../../core/prng.ts';
 import { growMemory, instantiateKernel } from '../../core/wasm-kernel.ts';
 import { sampleBackward, type ScaledEmissions, type Topology } from '../forward-backward.ts';
 import type { CoupledStructure, SequenceFrames } from '../coupled/structure.ts';
+import type { SoftmaxData } from '../softmax-regression.ts';
 import { TRAIN_WASM_BASE64 } from './train-wasm.ts';
 
 interface Exports {
@@ -72,6 +73,43 @@ interface Exports {
     nextBeta: number,
     w: number,
   ): number;
+  softmaxSums(
+    K: number,
+    D: number,
+    M: number,
+    features: number,
+    targets: number,
+    weights: number,
+    W: number,
+    grad: number,
+    acc: number,
+    p: number,
+    outer: number,
+    cjk: number,
+    probs: number,
+  ): number;
+  softmaxHess(
+    K: number,
+    D: number,
+    M: number,
+    features: number,
+    targets: number,
+    weights: number,
+    probs: number,
+    acc: number,
+    outer: number,
+    cjk: number,
+  ): void;
+  softmaxValueSum(
+    K: number,
+    D: number,
+    M: number,
+    features: number,
+    targets: number,
+    weights: number,
+    W: number,
+    p: number,
+  ): number;
 }
 
 let kernel: Exports | null | undefined;
@@ -102,8 +140,11 @@ function ensure(k: Exports, bytes: number): void {
 
 /** Live blocks, start -> end; a new block goes above the highest. */
 const live = new Map<number, number>();
+/** Counts the uses of the scratch space above the blocks (a placement there is valid while it is unchanged). */
+let scratchUse = 0;
 
 function allocate(k: Exports, bytes: number): number {
+  scratchUse++;
   let top = workStart;
   for (const end of live.values()) top = Math.max(top, end);
   const at = (top + 15) & ~15;
@@ -118,6 +159,7 @@ function release(at: number): void {
 
 /** Space for one call above every live block (not kept: the next call reuses it). */
 function scratch(k: Exports, bytes: number): number {
+  scratchUse++;
   let top = workStart;
   for (const end of live.values()) top = Math.max(top, end);
   const at = (top + 15) & ~15;
@@ -444,4 +486,115 @@ export function switchingPosterior(
   );
   const buf = mem64.buffer;
   return { logLik, gamma: new Float64Array(buf, a.gamma, T * N), xi: new Float64Array(buf, a.xi, T * nnz) };
+}
+
+/** The examples last placed for softmaxSums, with their work areas (valid while scratchUse is unchanged). */
+let placedSoftmax: {
+  data: SoftmaxData;
+  use: number;
+  a: Record<
+    'features' | 'targets' | 'weights' | 'W' | 'grad' | 'acc' | 'p' | 'outer' | 'cjk' | 'probs',
+    number
+  >;
+  /** The weights of the last softmaxSums call, its value and gradient (probs holds its probabilities). */
+  last: { W: Float64Array; value: number; grad: Float64Array } | null;
+} | null = null;
+
+function placeSoftmax(k: Exports, data: SoftmaxData): NonNullable<typeof placedSoftmax> {
+  if (placedSoftmax && placedSoftmax.data === data && placedSoftmax.use === scratchUse) return placedSoftmax;
+  const { nClasses: K, dim: D, nExamples: M } = data;
+  const P = K * D;
+  const nPair = (K * (K + 1)) / 2;
+  const nOuter = (D * (D + 1)) / 2;
+  const L = new Layout();
+  const o = {
+    features: L.take(8 * M * D),
+    targets: L.take(8 * M * K),
+    weights: L.take(8 * M),
+    W: L.take(8 * P),
+    grad: L.take(8 * P),
+    acc: L.take(8 * nPair * nOuter),
+    p: L.take(8 * K),
+    outer: L.take(8 * nOuter),
+    cjk: L.take(8 * nPair),
+    probs: L.take(8 * M * K),
+  };
+  const base = scratch(k, L.bytes);
+  const a = Object.fromEntries(Object.entries(o).map(([key, v]) => [key, base + v])) as typeof o;
+  mem64.set(data.features.subarray(0, M * D), a.features >> 3);
+  mem64.set(data.targets.subarray(0, M * K), a.targets >> 3);
+  mem64.set(data.weights.subarray(0, M), a.weights >> 3);
+  placedSoftmax = { data, use: scratchUse, a, last: null };
+  return placedSoftmax;
+}
+
+/**
+ * softmax-regression.ts softmaxObjective's example sums in the kernel: the value; the gradient added into
+ * grad (K*D, zeros on entry) and, with acc (zeros on entry), the Hessian's packed sums. The examples stay
+ * placed for the next calls on the same data. Null when the kernel is unavailable.
+ */
+export function softmaxSumsKernel(
+  data: SoftmaxData,
+  W: Float64Array,
+  grad: Float64Array,
+  acc: Float64Array | null,
+): number | null {
+  const k = trainKernel();
+  if (!k) return null;
+  const placed = placeSoftmax(k, data);
+  const { a, last } = placed;
+  const { nClasses: K, dim: D, nExamples: M } = data;
+  if (acc) mem64.fill(0, a.acc >> 3, (a.acc >> 3) + acc.length);
+  if (acc && last && sameBits(last.W, W)) {
+    // Newton asks for the Hessian where the last evaluation was: its numbers, and the Hessian from its probabilities.
+    k.softmaxHess(K, D, M, a.features, a.targets, a.weights, a.probs, a.acc, a.outer, a.cjk);
+    grad.set(last.grad);
+    acc.set(mem64.subarray(a.acc >> 3, (a.acc >> 3) + acc.length));
+    return last.value;
+  }
+  mem64.set(W, a.W >> 3);
+  mem64.fill(0, a.grad >> 3, (a.grad >> 3) + K * D);
+  const v = k.softmaxSums(
+    K,
+    D,
+    M,
+    a.features,
+    a.targets,
+    a.weights,
+    a.W,
+    a.grad,
+    acc ? a.acc : 0,
+    a.p,
+    a.outer,
+    a.cjk,
+    a.probs,
+  );
+  grad.set(mem64.subarray(a.grad >> 3, (a.grad >> 3) + K * D));
+  if (acc) acc.set(mem64.subarray(a.acc >> 3, (a.acc >> 3) + acc.length));
+  placed.last = { W: W.slice(), value: v, grad: grad.slice() };
+  return v;
+}
+
+/** softmax-regression.ts softmaxValue's example sum in the kernel, or null. */
+export function softmaxValueKernel(data: SoftmaxData, W: Float64Array): number | null {
+  const k = trainKernel();
+  if (!k) return null;
+  const { a } = placeSoftmax(k, data);
+  mem64.set(W, a.W >> 3);
+  return k.softmaxValueSum(
+    data.nClasses,
+    data.dim,
+    data.nExamples,
+    a.features,
+    a.targets,
+    a.weights,
+    a.W,
+    a.p,
+  );
+}
+
+function sameBits(a: Float64Array, b: Float64Array): boolean {
+  if (a.length !== b.length) return false;
+  for (let i = 0; i < a.length; i++) if (!Object.is(a[i], b[i])) return false;
+  return true;
 }

@@ -537,3 +537,145 @@ export function forwardBackward(
   }
   return logLik;
 }
+
+/**
+ * softmax-regression.ts softmaxObjective's example sums (before the ridge terms): returns the value, adds
+ * the gradient into grad (K*D) and, when acc != 0, the Hessian's packed pair x outer sums into acc
+ * (K(K+1)/2 x D(D+1)/2). p (K), outer (D(D+1)/2) and cjk (K(K+1)/2) are scratch; each example's
+ * probabilities go to probs (M x K), for softmaxHess at the same weights.
+ */
+export function softmaxSums(
+  K: i32,
+  D: i32,
+  M: i32,
+  features: usize,
+  targets: usize,
+  weights: usize,
+  W: usize,
+  grad: usize,
+  acc: usize,
+  p: usize,
+  outer: usize,
+  cjk: usize,
+  probs: usize,
+): f64 {
+  const nPair = (K * (K + 1)) / 2;
+  const nOuter = (D * (D + 1)) / 2;
+  let value = 0.0;
+  for (let m: i32 = 0; m < M; m++) {
+    const wm = f64At(weights, m);
+    if (!(wm > 0)) continue;
+    const xo = m * D;
+    const qo = m * K;
+    let mx = -Infinity;
+    for (let j: i32 = 0; j < K; j++) {
+      let a = 0.0;
+      for (let d: i32 = 0; d < D; d++) a += f64At(W, j * D + d) * f64At(features, xo + d);
+      setF64(p, j, a);
+      if (a > mx) mx = a;
+    }
+    let z = 0.0;
+    for (let j: i32 = 0; j < K; j++) z += fdExp(f64At(p, j) - mx);
+    const lse = mx + fdLog(z);
+    let qs = 0.0;
+    for (let j: i32 = 0; j < K; j++) {
+      const q = f64At(targets, qo + j);
+      qs += q;
+      if (q != 0) value += wm * q * (f64At(p, j) - lse);
+      setF64(p, j, fdExp(f64At(p, j) - lse));
+    }
+    for (let j: i32 = 0; j < K; j++) {
+      const r = wm * (f64At(targets, qo + j) - qs * f64At(p, j));
+      if (r != 0) for (let d: i32 = 0; d < D; d++) setF64(grad, j * D + d, f64At(grad, j * D + d) + r * f64At(features, xo + d));
+    }
+    for (let j: i32 = 0; j < K; j++) setF64(probs, qo + j, f64At(p, j));
+    if (acc) {
+      let o: i32 = 0;
+      for (let d: i32 = 0; d < D; d++) {
+        const xd = f64At(features, xo + d);
+        for (let e = d; e < D; e++) setF64(outer, o++, xd * f64At(features, xo + e));
+      }
+      const wq = wm * qs;
+      let q: i32 = 0;
+      for (let j: i32 = 0; j < K; j++)
+        for (let k = j; k < K; k++) setF64(cjk, q++, wq * f64At(p, j) * ((j == k ? 1.0 : 0.0) - f64At(p, k)));
+      for (let pr: i32 = 0; pr < nPair; pr++) {
+        const c = f64At(cjk, pr);
+        if (c == 0) continue;
+        const base = pr * nOuter;
+        for (let o2: i32 = 0; o2 < nOuter; o2++) setF64(acc, base + o2, f64At(acc, base + o2) + c * f64At(outer, o2));
+      }
+    }
+  }
+  return value;
+}
+
+/** softmax-regression.ts softmaxValue's example sums (before the ridge terms). */
+export function softmaxValueSum(K: i32, D: i32, M: i32, features: usize, targets: usize, weights: usize, W: usize, p: usize): f64 {
+  let value = 0.0;
+  for (let m: i32 = 0; m < M; m++) {
+    const wm = f64At(weights, m);
+    if (!(wm > 0)) continue;
+    const xo = m * D;
+    const qo = m * K;
+    let mx = -Infinity;
+    for (let j: i32 = 0; j < K; j++) {
+      let a = 0.0;
+      for (let d: i32 = 0; d < D; d++) a += f64At(W, j * D + d) * f64At(features, xo + d);
+      setF64(p, j, a);
+      if (a > mx) mx = a;
+    }
+    let z = 0.0;
+    for (let j: i32 = 0; j < K; j++) z += fdExp(f64At(p, j) - mx);
+    const lse = mx + fdLog(z);
+    for (let j: i32 = 0; j < K; j++) {
+      const q = f64At(targets, qo + j);
+      if (q != 0) value += wm * q * (f64At(p, j) - lse);
+    }
+  }
+  return value;
+}
+
+/**
+ * softmaxSums's Hessian part alone from the probabilities it left in probs (the same weights, so the same
+ * numbers without recomputing the softmax).
+ */
+export function softmaxHess(
+  K: i32,
+  D: i32,
+  M: i32,
+  features: usize,
+  targets: usize,
+  weights: usize,
+  probs: usize,
+  acc: usize,
+  outer: usize,
+  cjk: usize,
+): void {
+  const nPair = (K * (K + 1)) / 2;
+  const nOuter = (D * (D + 1)) / 2;
+  for (let m: i32 = 0; m < M; m++) {
+    const wm = f64At(weights, m);
+    if (!(wm > 0)) continue;
+    const xo = m * D;
+    const qo = m * K;
+    let qs = 0.0;
+    for (let j: i32 = 0; j < K; j++) qs += f64At(targets, qo + j);
+    let o: i32 = 0;
+    for (let d: i32 = 0; d < D; d++) {
+      const xd = f64At(features, xo + d);
+      for (let e = d; e < D; e++) setF64(outer, o++, xd * f64At(features, xo + e));
+    }
+    const wq = wm * qs;
+    let q: i32 = 0;
+    for (let j: i32 = 0; j < K; j++)
+      for (let k = j; k < K; k++)
+        setF64(cjk, q++, wq * f64At(probs, qo + j) * ((j == k ? 1.0 : 0.0) - f64At(probs, qo + k)));
+    for (let pr: i32 = 0; pr < nPair; pr++) {
+      const c = f64At(cjk, pr);
+      if (c == 0) continue;
+      const base = pr * nOuter;
+      for (let o2: i32 = 0; o2 < nOuter; o2++) setF64(acc, base + o2, f64At(acc, base + o2) + c * f64At(outer, o2));
+    }
+  }
+}
