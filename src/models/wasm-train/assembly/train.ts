@@ -443,7 +443,7 @@ export function softmaxTrans(
       }
       let s = 0.0;
       for (let e = e0; e < e1; e++) {
-        const v = fdExp(f64At(out, to + e) - m);
+        const v = expShifted(f64At(out, to + e) - m);
         setF64(out, to + e, v);
         s += v;
       }
@@ -575,7 +575,7 @@ export function softmaxSums(
       if (a > mx) mx = a;
     }
     let z = 0.0;
-    for (let j: i32 = 0; j < K; j++) z += fdExp(f64At(p, j) - mx);
+    for (let j: i32 = 0; j < K; j++) z += expShifted(f64At(p, j) - mx);
     const lse = mx + fdLog(z);
     let qs = 0.0;
     for (let j: i32 = 0; j < K; j++) {
@@ -626,7 +626,7 @@ export function softmaxValueSum(K: i32, D: i32, M: i32, features: usize, targets
       if (a > mx) mx = a;
     }
     let z = 0.0;
-    for (let j: i32 = 0; j < K; j++) z += fdExp(f64At(p, j) - mx);
+    for (let j: i32 = 0; j < K; j++) z += expShifted(f64At(p, j) - mx);
     const lse = mx + fdLog(z);
     for (let j: i32 = 0; j < K; j++) {
       const q = f64At(targets, qo + j);
