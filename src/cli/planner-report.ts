@@ -26,6 +26,7 @@ import { readPlannerCorpus } from '../planner/node/planner-corpus.ts';
 import { type LaughPlan, planLaugh } from '../planner/plan-laugh.ts';
 import { type PlannerModel, parsePlannerModel } from '../planner/planner-model.ts';
 import { renderLaughAudio } from '../planner/render-laugh-audio.ts';
+import { trainPlanner } from '../planner/train-planner.ts';
 import { parseAvlcSequences } from '../transcription/avlc.ts';
 import { frameAccuracy, frameLabels } from '../transcription/evaluate-transcription.ts';
 import {
@@ -215,6 +216,53 @@ function levelBouts(episodes: Awaited<ReturnType<typeof readPlannerCorpus>>, mod
   return out;
 }
 
+/**
+ * The honest check of a model whose chain pools the real laughs: for each real laugh, the planner
+ * retrained without it (same corpus, same share), its plans' phone shares weighted by the left-out
+ * laugh's run count, pooled over the laughs, against the real laughs' shares: every real laugh is
+ * compared with plans of a model that did not see it.
+ */
+function leaveOneOut(
+  model: PlannerModel,
+  corpusEps: Awaited<ReturnType<typeof readPlannerCorpus>>,
+  laughs: readonly PhoneSegment[][],
+  levels: readonly (number | 'mixed')[],
+  planSet: (m: PlannerModel, u: number | 'mixed') => LaughPlan[],
+) {
+  const share = model.training.real?.share ?? 0;
+  const realShares = laughStatistics(laughs).byLabel;
+  const folds = laughs.map((_, i) =>
+    trainPlanner(corpusEps, {
+      levels: model.levels,
+      source: model.training.source,
+      real: { sequences: laughs.filter((_, j) => j !== i), share, source: 'real laughs but one' },
+    }),
+  );
+  const weights = laughs.map((l) => mergeRuns(l).length);
+  const total = weights.reduce((a, b) => a + b, 0);
+  const out: Record<string, { maxShareDiffPoints: number; worstLabel: Phone }> = {};
+  console.log(`\nleave one real laugh out (${laughs.length} retrained planners, share ${share}):`);
+  for (const u of levels) {
+    const shares = new Map<Phone, number>();
+    folds.forEach((m, i) => {
+      const by = laughStatistics(planSet(m, u).map((p) => p.phones)).byLabel;
+      for (const l of PHONES)
+        shares.set(l, (shares.get(l) ?? 0) + (weights[i] / total) * (by[l]?.share ?? 0));
+    });
+    const diffs = PHONES.map((l) => ({
+      label: l,
+      d: 100 * Math.abs((shares.get(l) ?? 0) - (realShares[l]?.share ?? 0)),
+    }));
+    const worst = diffs.reduce((a, b) => (b.d > a.d ? b : a));
+    out[String(u)] = { maxShareDiffPoints: worst.d, worstLabel: worst.label };
+    console.log(
+      `  intensity ${u === 'mixed' ? 'uniform' : u}: max phone-share difference vs the left-out real laughs ${f2(worst.d, 1)} points (${worst.label}); ` +
+        `fricative ${f2(100 * (shares.get('fricative') ?? 0), 1)}%, a ${f2(100 * (shares.get('a') ?? 0), 1)}%`,
+    );
+  }
+  return out;
+}
+
 const f2 = (x: number, d = 2) => (Number.isFinite(x) ? x.toFixed(d) : 'n/a');
 
 async function main(): Promise<void> {
@@ -246,10 +294,8 @@ async function main(): Promise<void> {
     corpusEps.map((e) => e.phones),
     model.pauseThresholdS,
   );
-  const real = setStats(
-    parseAvlcSequences(readFileSync(values.real, 'utf8'), values.real).map((l) => l.phones),
-    model.pauseThresholdS,
-  );
+  const realLaughs = parseAvlcSequences(readFileSync(values.real, 'utf8'), values.real).map((l) => l.phones);
+  const real = setStats(realLaughs, model.pauseThresholdS);
   const durations = corpusEps.map((e) => e.features.pitchHz.length / e.features.fps);
   const corpusLevels = levelBouts(corpusEps, model);
   console.log(
@@ -264,16 +310,26 @@ async function main(): Promise<void> {
   );
   const report: Record<string, unknown> = { model: values.model, seeds, levels: {} };
   const trend: { level: number; rate: number; f0: number; db: number }[] = [];
-  for (const u of levels) {
+  // The plans of a level: durations drawn from the corpus's episodes, the same for every model.
+  const planSet = (m: PlannerModel, u: number | 'mixed') => {
     const dRng = new Rng('durations').fork(String(u));
     const uRng = new Rng('intensities');
-    const plans = Array.from({ length: seeds }, (_, s) =>
-      planLaugh(model, {
+    return Array.from({ length: seeds }, (_, s) =>
+      planLaugh(m, {
         duration: durations[dRng.int(durations.length)],
         intensity: u === 'mixed' ? uRng.next() : u,
         seed: s + 1,
       }),
     );
+  };
+  const pooledReal = model.training.real;
+  if (pooledReal)
+    console.log(
+      `the phone chain pools ${pooledReal.laughs} real laughs (${pooledReal.source}) at share ${pooledReal.share} of every level's counts: ` +
+        'the comparison with the real laughs is partly in-sample (see the leave-one-real-laugh-out check at the end)',
+    );
+  for (const u of levels) {
+    const plans = planSet(model, u);
     const gen = setStats(
       plans.map((p) => p.phones),
       model.pauseThresholdS,
@@ -358,6 +414,7 @@ async function main(): Promise<void> {
   const mono = (key: 'rate' | 'f0' | 'db') => trend.every((t, i) => i === 0 || t[key] > trend[i - 1][key]);
   console.log(`  increasing: pulse rate ${mono('rate')}, pitch ${mono('f0')}, energy ${mono('db')}`);
   report.trend = trend;
+  if (pooledReal) report.leaveOneRealLaughOut = leaveOneOut(model, corpusEps, realLaughs, levels, planSet);
   if (values.out) {
     await mkdir(path.dirname(values.out), { recursive: true });
     await writeFile(values.out, `${JSON.stringify(report, null, 1)}\n`);

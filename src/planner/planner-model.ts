@@ -77,6 +77,8 @@ export interface PlannerModel {
     subjects: string[];
     episodes: number;
     phones: number;
+    /** Real transcribed laughs pooled into the phone chain (train-planner.ts), if any. */
+    real?: { source: string; laughs: number; transitions: number; share: number };
   };
 }
 
@@ -115,6 +117,14 @@ const schema = z.strictObject({
     subjects: z.array(z.string()),
     episodes: z.number().int().min(0),
     phones: z.number().int().min(0),
+    real: z
+      .strictObject({
+        source: z.string(),
+        laughs: z.number().int().min(0),
+        transitions: z.number().int().min(0),
+        share: num.min(0).max(1),
+      })
+      .optional(),
   }),
 });
 

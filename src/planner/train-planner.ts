@@ -48,6 +48,12 @@ export interface TrainPlannerOptions {
   minClassCount?: number;
   /** Described in the model's training block. */
   source?: string;
+  /**
+   * Real transcribed laughs (phones only: no audio features, so no intensity level) pooled into the
+   * phone chain: their starts and transitions join every level's counts, weighted so that they make up
+   * `share` of each level's counts (0 = the corpus alone).
+   */
+  real?: { sequences: readonly (readonly PhoneSegment[])[]; share: number; source: string };
 }
 
 interface Phon {
@@ -263,6 +269,27 @@ export function trainPlanner(
   const transC = Array.from({ length: K }, () =>
     Array.from({ length: B }, () => Array.from({ length: S }, () => new Float64Array(S))),
   );
+  /** Starts and bucketed transitions of sequences without levels; runs of a label the corpus lacks break the chain. */
+  function realCounts(sequences: readonly (readonly PhoneSegment[])[]) {
+    const start = new Float64Array(S);
+    const trans = Array.from({ length: B }, () => Array.from({ length: S }, () => new Float64Array(S)));
+    let n = 0;
+    for (const seq of sequences) {
+      const r = mergeRuns(seq);
+      const core = r.filter((_, i) => !isEdge(r, i)).map((p) => (mixtures.has(p.label) ? stateOf(p) : -1));
+      if (core.length && core[0] >= 0) start[core[0]]++;
+      let pos = 0;
+      for (let i = 0; i < core.length; i++) {
+        const pause = core[i] >= 0 && isPause(stateDefs[core[i]].label, stateDefs[core[i]].cls);
+        if (i + 1 < core.length && core[i] >= 0 && core[i + 1] >= 0) {
+          trans[pause ? 0 : bucketOf(pos)][core[i]][core[i + 1]]++;
+          n++;
+        }
+        pos = pause || core[i] < 0 ? 0 : pos + 1;
+      }
+    }
+    return { start, trans, transitions: n, laughs: sequences.length };
+  }
   const initialSil: number[] = [];
   const finalSil: number[] = [];
   for (const list of phons) {
@@ -278,6 +305,24 @@ export function trainPlanner(
       if (i + 1 < core.length)
         transC[core[i].level][pause ? 0 : bucketOf(pos)][core[i].state][core[i + 1].state]++;
       pos = pause ? 0 : pos + 1;
+    }
+  }
+  const realChain = options.real && options.real.share > 0 ? realCounts(options.real.sequences) : null;
+  if (realChain && options.real) {
+    // Each level's counts become (1 - share) corpus and share real: the real counts, scaled to the
+    // level's own totals, times share / (1 - share).
+    const odds = options.real.share / (1 - options.real.share);
+    const total = (rows: readonly Float64Array[]) =>
+      rows.reduce((a, r) => a + r.reduce((x, y) => x + y, 0), 0);
+    const realStarts = total([realChain.start]);
+    const realTransitions = total(realChain.trans.flat());
+    for (let k = 0; k < K; k++) {
+      const ws = realStarts > 0 ? (odds * total([startC[k]])) / realStarts : 0;
+      for (let j = 0; j < S; j++) startC[k][j] += ws * realChain.start[j];
+      const wt = realTransitions > 0 ? (odds * total(transC[k].flat())) / realTransitions : 0;
+      for (let b = 0; b < B; b++)
+        for (let i = 0; i < S; i++)
+          for (let j = 0; j < S; j++) transC[k][b][i][j] += wt * realChain.trans[b][i][j];
     }
   }
   const pooledRow = (rows: Float64Array[]) => {
@@ -463,6 +508,16 @@ export function trainPlanner(
       subjects,
       episodes: episodes.length,
       phones: all.length,
+      ...(realChain && options.real
+        ? {
+            real: {
+              source: options.real.source,
+              laughs: realChain.laughs,
+              transitions: realChain.transitions,
+              share: options.real.share,
+            },
+          }
+        : {}),
     },
   };
 }

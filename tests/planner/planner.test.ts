@@ -11,6 +11,7 @@ import { parsePlannerModel, serializePlannerModel } from '../../src/planner/plan
 import { renderLaughAudio } from '../../src/planner/render-laugh-audio.ts';
 import { parseSchedule, planSchedule } from '../../src/planner/schedule.ts';
 import { Rng } from '../../src/core/prng.ts';
+import { trainPlanner } from '../../src/planner/train-planner.ts';
 import { tinyPlanner } from './tiny-planner.ts';
 
 const median = (v: number[]) => {
@@ -92,6 +93,40 @@ describe('laugh planner', () => {
     const a = model.states.find((s) => s.label === 'a');
     expect(a?.energyDb[2]).toBeGreaterThan(a?.energyDb[0] ?? 0);
     expect(a?.pitchSt[2]).toBeGreaterThan(a?.pitchSt[0] ?? 0);
+  });
+
+  it('pools real transcribed laughs into every level of the phone chain at the asked share', () => {
+    const { episodes, model } = tinyPlanner();
+    // A "real" set made only of h-vowel syllables: pooled at share 0.5, every level's chain moves to it.
+    const syllables = (n: number, t0 = 0) =>
+      Array.from({ length: n }, (_, i) => [
+        { label: 'fricative' as const, intensity: null, start: t0 + 0.2 * i, end: t0 + 0.2 * i + 0.08 },
+        { label: 'a' as const, intensity: null, start: t0 + 0.2 * i + 0.08, end: t0 + 0.2 * (i + 1) },
+      ]).flat();
+    const sequences = [0, 1, 2].map(() => [
+      { label: 'sil' as const, intensity: null, start: 0, end: 0.3 },
+      ...syllables(12, 0.3),
+      { label: 'sil' as const, intensity: null, start: 2.7, end: 3 },
+    ]);
+    const options = { levels: 3, minClassCount: 15, source: 'tiny simulated' };
+    const pooled = trainPlanner(episodes, {
+      ...options,
+      real: { sequences, share: 0.5, source: 'syllables' },
+    });
+    expect(pooled.training.real).toEqual({ source: 'syllables', laughs: 3, transitions: 69, share: 0.5 });
+    expect(trainPlanner(episodes, { ...options, real: { sequences, share: 0, source: 'x' } })).toEqual(model);
+    const aShare = (m: typeof model, u: number) => {
+      let a = 0;
+      let all = 0;
+      for (let seed = 1; seed <= 30; seed++)
+        for (const r of mergeRuns(planLaugh(m, { duration: 3, intensity: u, seed }).phones)) {
+          all++;
+          if (r.label === 'a') a++;
+        }
+      return a / all;
+    };
+    for (const u of [1 / 6, 5 / 6]) expect(aShare(pooled, u)).toBeGreaterThan(aShare(model, u) + 0.1);
+    parsePlannerModel(serializePlannerModel(pooled), 'pooled.json');
   });
 
   it('plans a laugh of the asked duration: contiguous phones, contours on the motion grid', () => {
