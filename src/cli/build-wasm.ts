@@ -1,4 +1,17 @@
-/** `npm run build:wasm`: compiles every WebAssembly kernel into its shipped base64 module (core/node/wasm-build.ts). */
+/**
+ * `npm run build:wasm [-- name ...]`: compiles the WebAssembly kernels (all, or the named ones) into their
+ * shipped base64 modules (core/node/wasm-build.ts).
+ */
 import { KERNELS, moduleFile, writeKernelModule } from '../core/node/wasm-build.ts';
 
-for (const k of KERNELS) console.log(`${moduleFile(k)}: ${await writeKernelModule(k)} bytes of WebAssembly`);
+const names = process.argv.slice(2);
+const unknown = names.filter((n) => !KERNELS.some((k) => k.name === n));
+if (unknown.length > 0) {
+  console.error(
+    `build:wasm: no kernel ${unknown.join(', ')} (kernels: ${KERNELS.map((k) => k.name).join(', ')})`,
+  );
+  process.exit(2);
+}
+for (const k of KERNELS)
+  if (names.length === 0 || names.includes(k.name))
+    console.log(`${moduleFile(k)}: ${await writeKernelModule(k)} bytes of WebAssembly`);

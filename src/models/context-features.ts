@@ -142,7 +142,8 @@ let scratchEnergy = new Float64Array(0);
 /**
  * phi for motion frames [start, end) of a recording (T*D row-major, T = end - start). Frames beyond the
  * features' length get the neutral vector. The raw values and deltas are raw()'s, computed in one pass
- * over scratch arrays (the same operations, so the same bits).
+ * over scratch arrays (the same operations, so the same bits); the constants are read into locals once
+ * (a bundle's parsed normalization object is a slow property lookup per frame).
  */
 export function contextFeatures(
   f: AudioFeatures,
@@ -153,7 +154,9 @@ export function contextFeatures(
   const D = CONTEXT_DIM;
   const T = Math.max(0, end - start);
   const out = new Float64Array(T * D);
-  const n = f.pitchHz.length;
+  const pitch = f.pitchHz;
+  const energy = f.energyDb;
+  const n = pitch.length;
   const from = Math.max(0, Math.min(n, start));
   const to = Math.max(0, Math.min(n, end));
   // raw()'s window: [a, b), the frames' deltas reading up to 2 frames beyond.
@@ -168,29 +171,34 @@ export function contextFeatures(
   const E = scratchEnergy;
   const floor = norm.energyFloorDb;
   for (let t = 0; t < m; t++) {
-    const p = f.pitchHz[a + t];
+    const p = pitch[a + t];
     L[t] = p > 0 ? Math.log2(p) : Number.NaN;
-    const e = f.energyDb[a + t];
+    const e = energy[a + t];
     E[t] = Number.isFinite(e) ? Math.max(e, floor) : floor;
   }
   const last = m - 1;
   const c = norm.clip;
+  const { log2f0Mean, log2f0Sd, energyMean, energySd, dLog2f0Sd, dEnergySd } = norm;
+  const zVoiced = clip((1 - norm.voicedMean) / norm.voicedSd, c);
+  const zUnvoiced = clip((0 - norm.voicedMean) / norm.voicedSd, c);
+  // Frames whose delta window is cut inside the recording (raw()): k - 2 < a (a > 0) or k + 2 >= b (b < n).
+  const cutBelow = a > 0 ? a + 2 : Number.NEGATIVE_INFINITY;
+  const cutFrom = b < n ? b - 2 : Number.POSITIVE_INFINITY;
   for (let t = 0; t < T; t++) {
     const k = start + t;
     const o = t * D;
     out[o] = 1;
     if (k < 0 || k >= n) continue;
     const i = k - a;
-    const voiced = f.pitchHz[k] > 0;
-    out[o + 1] = voiced ? clip((L[i] - norm.log2f0Mean) / norm.log2f0Sd, c) : 0;
-    out[o + 2] = clip((E[i] - norm.energyMean) / norm.energySd, c);
-    // A delta is undefined where its window is cut inside the recording (raw()).
-    const cut = (k - 2 < a && a > 0) || (k + 2 >= b && b < n);
+    const voiced = pitch[k] > 0;
+    out[o + 1] = voiced ? clip((L[i] - log2f0Mean) / log2f0Sd, c) : 0;
+    out[o + 2] = clip((E[i] - energyMean) / energySd, c);
+    const cut = k < cutBelow || k >= cutFrom;
     const dL = cut ? Number.NaN : deltaAt(L, i, last);
     const dE = cut ? Number.NaN : deltaAt(E, i, last);
-    out[o + 3] = Number.isFinite(dL) ? clip(dL / norm.dLog2f0Sd, c) : 0;
-    out[o + 4] = clip(dE / norm.dEnergySd, c);
-    out[o + 5] = clip(((voiced ? 1 : 0) - norm.voicedMean) / norm.voicedSd, c);
+    out[o + 3] = Number.isFinite(dL) ? clip(dL / dLog2f0Sd, c) : 0;
+    out[o + 4] = clip(dE / dEnergySd, c);
+    out[o + 5] = voiced ? zVoiced : zUnvoiced;
   }
   return out;
 }

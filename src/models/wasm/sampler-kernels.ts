@@ -61,6 +61,9 @@ interface Exports {
 /** Below this many frames a call's copies cost more than the kernel saves: the JS loop draws them. */
 export const MIN_KERNEL_FRAMES = 4;
 
+/** Copies longer than this go through a view and one memcpy; shorter ones element by element. */
+const COPY_BY_VIEW = 64;
+
 /** Tables placed once stay until the memory passes this size; then everything is placed again. */
 const TABLE_BUDGET = 32 << 20;
 
@@ -185,7 +188,9 @@ function workArea(
     const n = T * stride;
     const src = from * stride;
     const dst = phiAt >> 3;
-    for (let i = 0; i < n; i++) mem64[dst + i] = phi[src + i];
+    // A long copy is one memcpy; a short one is cheaper element by element than the view it would need.
+    if (n > COPY_BY_VIEW) mem64.set(phi.subarray(src, src + n), dst);
+    else for (let i = 0; i < n; i++) mem64[dst + i] = phi[src + i];
   }
   for (let c = 0; c < rngs.length; c++) {
     const w = rngs[c].words;
@@ -218,7 +223,8 @@ function readBack(
   for (let c = 0; c < C; c++) {
     const o = out[c];
     const src = (at.out >> 2) + c * T - a;
-    for (let t = a + 1; t < a + T; t++) o[t] = mem32[src + t];
+    if (T > COPY_BY_VIEW) o.set(mem32.subarray(src + a + 1, src + a + T), a + 1);
+    else for (let t = a + 1; t < a + T; t++) o[t] = mem32[src + t];
   }
 }
 
