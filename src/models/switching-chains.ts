@@ -36,7 +36,13 @@ import { lhmmFromTemplate, normaliseRows, streamRange } from './loop-hmm.ts';
 import type { LhmmParams, LoopChain, TplhmmParams } from './model-types.ts';
 import type { RidgePrior, SoftmaxData } from './softmax-regression.ts';
 import { gemStateStep, softmaxRowsInto } from './tp-loop-hmm.ts';
-import { type SwitchingTransitions, switchingPosterior } from './wasm-train/train-kernels.ts';
+import {
+  type GroupGaussians,
+  type LhmmStats,
+  type SwitchingTransitions,
+  switchingPosterior,
+  trainKernelsActive,
+} from './wasm-train/train-kernels.ts';
 
 /** One training episode of one stream, on the motion grid. */
 export interface SwitchingSequence {
@@ -88,7 +94,9 @@ export interface SwitchingLhmm {
 
 interface Prepared {
   topo: Topology;
-  scaled: ScaledEmissions[];
+  gauss: GroupGaussians;
+  /** The scaled emissions of every sequence, or null while the kernel computes them (posterior). */
+  scaled: ScaledEmissions[] | null;
 }
 
 /** A chain's emissions scaled by a gain: N(y; s mu, (s sigma)^2). */
@@ -109,6 +117,13 @@ function groupEmissions(
   seqs: readonly SwitchingSequence[],
   out?: ScaledEmissions[],
 ): ScaledEmissions[] {
+  return scaleGroupEmissions(groupGaussians(emissions), seqs, out);
+}
+
+/** Each group's Gaussians as flat tables (N per group) for the emission loops. */
+function groupGaussians(
+  emissions: readonly { means: ArrayLike<number>; sds: ArrayLike<number> }[],
+): GroupGaussians {
   const N = emissions[0].means.length;
   const G = emissions.length;
   const mu = new Float64Array(G * N);
@@ -120,6 +135,14 @@ function groupEmissions(
       logSd[g * N + j] = Math.log(emissions[g].sds[j]) + LOG_SQRT_2PI;
       inv[g * N + j] = 1 / emissions[g].sds[j];
     }
+  return { N, mu, inv, logSd };
+}
+
+function scaleGroupEmissions(
+  { N, mu, inv, logSd }: GroupGaussians,
+  seqs: readonly SwitchingSequence[],
+  out?: ScaledEmissions[],
+): ScaledEmissions[] {
   const lb = new Float64Array(N);
   return seqs.map((s, r) => {
     const T = s.y.length;
@@ -156,14 +179,8 @@ function prepare(
   out?: ScaledEmissions[],
 ): Prepared {
   const topo = compileTopology(chain.succ);
-  return {
-    topo,
-    scaled: groupEmissions(
-      gains.map((g) => scaledEmissionParams(chain, g)),
-      seqs,
-      out,
-    ),
-  };
+  const gauss = groupGaussians(gains.map((g) => scaledEmissionParams(chain, g)));
+  return { topo, gauss, scaled: trainKernelsActive() ? null : scaleGroupEmissions(gauss, seqs, out) };
 }
 
 /** Buffers of one E-step pass, sized for the longest sequence and reused across sequences and iterations. */
@@ -242,19 +259,25 @@ function lhmmTrans(
 
 /**
  * forwardBackwardScaled of one sequence with each frame's transitions from its group, with xi per frame:
- * in the training kernel (the same bits) or in JS on the buffers.
+ * in the training kernel (the same bits) or in JS on the buffers. With `stats`, the kernel also adds the
+ * sequence's eStepRows sums into them (`summed`).
  */
 function posterior(
-  topo: Topology,
+  p: Prepared,
   pi: ArrayLike<number>,
-  scaled: ScaledEmissions,
-  T: number,
-  group: Int32Array,
+  seqs: readonly SwitchingSequence[],
+  r: number,
   tr: SwitchingTransitions,
   buf: EStepBuffers,
-): { logLik: number; gamma: Float64Array; xi: Float64Array } {
-  const k = scaled.finite ? switchingPosterior(topo, pi, scaled, T, group, tr) : null;
-  if (k) return k;
+  stats?: LhmmStats,
+): { logLik: number; gamma: Float64Array; xi: Float64Array; summed?: boolean } {
+  const { topo } = p;
+  const { y, group } = seqs[r];
+  const T = y.length;
+  const k = p.scaled ? null : switchingPosterior(topo, pi, p.gauss, y, T, group, tr, stats);
+  if (k) return { ...k, summed: stats !== undefined };
+  p.scaled ??= scaleGroupEmissions(p.gauss, seqs);
+  const scaled = p.scaled[r];
   const { trans, xiFrames, work } = buf;
   if ('rows' in tr) lhmmTrans(topo, tr.rows, group, trans);
   else softmaxRowsInto(topo, (t) => tr.Wf[group[t]], tr.D, tr.phi, T, trans);
@@ -282,13 +305,16 @@ function eStepRows(
     n: new Float64Array(nGroups),
   };
   let ll = 0;
+  const inv2 = Float64Array.from(chain.sds, (d) => 1 / (d * d));
   for (let r = 0; r < seqs.length; r++) {
     const T = seqs[r].y.length;
     if (T === 0) continue;
-    const fb = posterior(topo, pi, p.scaled[r], T, seqs[r].group, { rows }, buf);
+    const stats = { inv2, means: chain.means, counts, ...gain };
+    const fb = posterior(p, pi, seqs, r, { rows }, buf, stats);
     if (!Number.isFinite(fb.logLik)) continue;
     ll += fb.logLik;
     for (let j = 0; j < topo.nStates; j++) first[j] += fb.gamma[j];
+    if (fb.summed) continue;
     addGainStats(gain, chain, seqs[r], fb.gamma);
     const g = seqs[r].group;
     const xiFrames = fb.xi;
@@ -348,7 +374,7 @@ class SwitchingLhmmRun {
 
   private step(rowsOf: (c: Float64Array[]) => Float64Array[]): { ll: number; next: () => void } {
     const p = prepare(this.chain, this.seqs, this.gains, this.scaled);
-    this.scaled = p.scaled;
+    this.scaled = p.scaled ?? undefined;
     const est = eStepRows(p, this.chain, this.pi, this.rows, this.seqs, this.nGroups, this.buf);
     this.history.push(est.ll);
     return {
@@ -621,7 +647,7 @@ export function trainSwitchingTplhmm(
       const s = seqs[r];
       const T = s.y.length;
       if (T === 0) continue;
-      const fb = posterior(topo, lhmm.chain.pi, p.scaled[r], T, s.group, { Wf, D, phi: s.phi }, buf);
+      const fb = posterior(p, lhmm.chain.pi, seqs, r, { Wf, D, phi: s.phi }, buf);
       if (!Number.isFinite(fb.logLik)) continue;
       ll += fb.logLik;
       if (!collect) continue;
@@ -716,7 +742,7 @@ export function switchingLogLik(
   seqs: readonly SwitchingSequence[],
 ): number {
   const topo = compileTopology(lhmm[0].succ);
-  const p: Prepared = { topo, scaled: groupEmissions(lhmm, seqs) };
+  const scaled = groupEmissions(lhmm, seqs);
   const nnz = topo.nnz;
   const rows = lhmm.map((l) => Float64Array.from(l.A.flat()));
   const D = tplhmm ? tplhmm[0].featureDim : 0;
@@ -728,7 +754,7 @@ export function switchingLogLik(
     const trans = new Float64Array(T * nnz);
     if (Wf) tplhmmTransInto(topo, Wf, D, seqs[r], trans);
     else lhmmTrans(topo, rows, seqs[r].group, trans);
-    ll += forwardBackwardScaled(topo, lhmm[0].pi, p.scaled[r], T, trans, nnz).logLik;
+    ll += forwardBackwardScaled(topo, lhmm[0].pi, scaled[r], T, trans, nnz).logLik;
   }
   return ll;
 }

@@ -9,7 +9,7 @@
  */
 import type { Rng } from '../../core/prng.ts';
 import { growMemory, instantiateKernel } from '../../core/wasm-kernel.ts';
-import { sampleBackward, type ScaledEmissions, type Topology } from '../forward-backward.ts';
+import { sampleBackward, type Topology } from '../forward-backward.ts';
 import type { CoupledStructure, SequenceFrames } from '../coupled/structure.ts';
 import type { SoftmaxData } from '../softmax-regression.ts';
 import { TRAIN_WASM_BASE64 } from './train-wasm.ts';
@@ -56,6 +56,18 @@ interface Exports {
     T: number,
     out: number,
   ): void;
+  groupEmissions(
+    N: number,
+    mu: number,
+    inv: number,
+    logSd: number,
+    y: number,
+    group: number,
+    T: number,
+    lb: number,
+    emis: number,
+    logMax: number,
+  ): number;
   forwardBackward(
     N: number,
     nnz: number,
@@ -88,6 +100,21 @@ interface Exports {
     cjk: number,
     probs: number,
   ): number;
+  lhmmStats(
+    N: number,
+    nnz: number,
+    T: number,
+    group: number,
+    gamma: number,
+    xi: number,
+    y: number,
+    inv2: number,
+    means: number,
+    counts: number,
+    A: number,
+    B: number,
+    n: number,
+  ): void;
   softmaxHess(
     K: number,
     D: number,
@@ -393,24 +420,51 @@ export class GibbsKernel {
   }
 }
 
+/** Each group's Gaussians (N per group): means, 1/sd and log sd + log sqrt(2 pi). */
+export interface GroupGaussians {
+  N: number;
+  mu: Float64Array;
+  inv: Float64Array;
+  logSd: Float64Array;
+}
+
+/** Whether the kernels are on and WebAssembly runs here. */
+export function trainKernelsActive(): boolean {
+  return trainKernel() !== null;
+}
+
 /** Each frame's transitions: the LHMM row set of its group, or the softmax of its group's TPLHMM weights. */
 export type SwitchingTransitions =
   | { rows: readonly Float64Array[] }
   | { Wf: readonly Float64Array[]; D: number; phi: ArrayLike<number> };
 
+/** switching-chains.ts eStepRows' accumulators, added into by the kernel after the sequence's posterior. */
+export interface LhmmStats {
+  /** 1 / sd^2 and the means of the shared chain's states. */
+  inv2: Float64Array;
+  means: ArrayLike<number>;
+  counts: readonly Float64Array[];
+  A: Float64Array;
+  B: Float64Array;
+  n: Float64Array;
+}
+
 /**
  * forward-backward.ts forwardBackwardScaled (with xiFrames) of one switching sequence in the kernel, its
- * transitions built there too (switching-chains.ts lhmmTrans or tp-loop-hmm.ts softmaxRowsInto per group).
+ * transitions built there too (switching-chains.ts lhmmTrans or tp-loop-hmm.ts softmaxRowsInto per group),
+ * and with `stats` (a finite log-likelihood only) eStepRows' sums of the sequence added into them.
  * gamma and xi are views of the kernel's memory, valid until the next call. Null when the kernel is
  * unavailable.
  */
 export function switchingPosterior(
   topo: Topology,
   pi: ArrayLike<number>,
-  scaled: ScaledEmissions,
+  gauss: GroupGaussians,
+  y: ArrayLike<number>,
   T: number,
   group: Int32Array,
   tr: SwitchingTransitions,
+  stats?: LhmmStats,
 ): { logLik: number; gamma: Float64Array; xi: Float64Array } | null {
   const k = trainKernel();
   if (!k) return null;
@@ -440,6 +494,17 @@ export function switchingPosterior(
     beta: L.take(8 * N),
     nextBeta: L.take(8 * N),
     w: L.take(8 * N),
+    y: L.take(8 * T),
+    mu: L.take(8 * gauss.mu.length),
+    inv: L.take(8 * gauss.mu.length),
+    logSd: L.take(8 * gauss.mu.length),
+    lb: L.take(8 * N),
+    inv2: L.take(stats ? 8 * N : 0),
+    means: L.take(stats ? 8 * N : 0),
+    counts: L.take(stats ? 8 * G * nnz : 0),
+    gainA: L.take(stats ? 8 * G : 0),
+    gainB: L.take(stats ? 8 * G : 0),
+    gainN: L.take(stats ? 8 * G : 0),
   };
   const base = scratch(k, L.bytes);
   const a = Object.fromEntries(Object.entries(o).map(([key, v]) => [key, base + v])) as typeof o;
@@ -454,9 +519,18 @@ export function switchingPosterior(
   mem32.set(topo.predStart, a.predStart >> 2);
   mem32.set(topo.predEdge, a.predEdge >> 2);
   for (let j = 0; j < N; j++) mem64[(a.pi >> 3) + j] = pi[j];
-  mem64.set(scaled.emis.subarray(0, T * N), a.emis >> 3);
-  mem64.set(scaled.logMax.subarray(0, T), a.logMax >> 3);
   mem32.set(group.subarray(0, T), a.group >> 2);
+  for (let t = 0; t < T; t++) mem64[(a.y >> 3) + t] = y[t];
+  mem64.set(gauss.mu, a.mu >> 3);
+  mem64.set(gauss.inv, a.inv >> 3);
+  mem64.set(gauss.logSd, a.logSd >> 3);
+  const buf = mem64.buffer;
+  if (!k.groupEmissions(N, a.mu, a.inv, a.logSd, a.y, a.group, T, a.lb, a.emis, a.logMax))
+    return {
+      logLik: Number.NEGATIVE_INFINITY,
+      gamma: new Float64Array(T * N),
+      xi: new Float64Array(T * nnz),
+    };
   if ('rows' in tr) {
     for (let g = 0; g < G; g++) mem64.set(tr.rows[g], (a.weights >> 3) + g * nnz);
     k.lhmmTrans(nnz, a.weights, a.group, T, a.trans);
@@ -484,7 +558,21 @@ export function switchingPosterior(
     a.nextBeta,
     a.w,
   );
-  const buf = mem64.buffer;
+  if (stats && Number.isFinite(logLik)) {
+    const { counts } = stats;
+    mem64.set(stats.inv2, a.inv2 >> 3);
+    for (let j = 0; j < N; j++) mem64[(a.means >> 3) + j] = stats.means[j];
+    for (let g = 0; g < G; g++) mem64.set(counts[g], (a.counts >> 3) + g * nnz);
+    mem64.set(stats.A, a.gainA >> 3);
+    mem64.set(stats.B, a.gainB >> 3);
+    mem64.set(stats.n, a.gainN >> 3);
+    k.lhmmStats(N, nnz, T, a.group, a.gamma, a.xi, a.y, a.inv2, a.means, a.counts, a.gainA, a.gainB, a.gainN);
+    for (let g = 0; g < G; g++)
+      counts[g].set(mem64.subarray((a.counts >> 3) + g * nnz, (a.counts >> 3) + (g + 1) * nnz));
+    stats.A.set(mem64.subarray(a.gainA >> 3, (a.gainA >> 3) + G));
+    stats.B.set(mem64.subarray(a.gainB >> 3, (a.gainB >> 3) + G));
+    stats.n.set(mem64.subarray(a.gainN >> 3, (a.gainN >> 3) + G));
+  }
   return { logLik, gamma: new Float64Array(buf, a.gamma, T * N), xi: new Float64Array(buf, a.xi, T * nnz) };
 }
 

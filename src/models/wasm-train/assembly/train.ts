@@ -679,3 +679,82 @@ export function softmaxHess(
     }
   }
 }
+
+/**
+ * switching-chains.ts eStepRows' sums of one sequence after its forward-backward: the gain statistics
+ * (addGainStats: A, B, n per group) and each group's edge counts (counts: nnz doubles per group).
+ */
+export function lhmmStats(
+  N: i32,
+  nnz: i32,
+  T: i32,
+  group: usize,
+  gamma: usize,
+  xi: usize,
+  y: usize,
+  inv2: usize,
+  means: usize,
+  counts: usize,
+  A: usize,
+  B: usize,
+  n: usize,
+): void {
+  for (let t: i32 = 0; t < T; t++) {
+    const g = i32At(group, t);
+    const yt = f64At(y, t);
+    let a = 0.0;
+    let b = 0.0;
+    for (let i: i32 = 0; i < N; i++) {
+      const w = f64At(gamma, t * N + i) * f64At(inv2, i);
+      a += w;
+      b += w * f64At(means, i);
+    }
+    setF64(A, g, f64At(A, g) + a * yt * yt);
+    setF64(B, g, f64At(B, g) + b * yt);
+    setF64(n, g, f64At(n, g) + 1);
+  }
+  for (let t: i32 = 1; t < T; t++) {
+    const c: usize = counts + (<usize>(i32At(group, t) * nnz) << 3);
+    const o = t * nnz;
+    for (let e: i32 = 0; e < nnz; e++) setF64(c, e, f64At(c, e) + f64At(xi, o + e));
+  }
+}
+
+/**
+ * switching-chains.ts groupEmissions for one sequence: frame t's scaled emissions from the Gaussians of its
+ * group (mu, inv = 1/sd, logSd = log sd + log sqrt(2 pi): N per group) into emis (T x N) and logMax (T),
+ * lb (N) scratch. Returns 0 when some frame has no finite log-emission (the JS `finite` false).
+ */
+export function groupEmissions(
+  N: i32,
+  mu: usize,
+  inv: usize,
+  logSd: usize,
+  y: usize,
+  group: usize,
+  T: i32,
+  lb: usize,
+  emis: usize,
+  logMax: usize,
+): i32 {
+  let finite: i32 = 1;
+  for (let t: i32 = 0; t < T; t++) {
+    const o = i32At(group, t) * N;
+    const yt = f64At(y, t);
+    let m = -Infinity;
+    for (let j: i32 = 0; j < N; j++) {
+      const z = (yt - f64At(mu, o + j)) * f64At(inv, o + j);
+      const v = -0.5 * z * z - f64At(logSd, o + j);
+      setF64(lb, j, v);
+      if (v > m) m = v;
+    }
+    if (!isFinite<f64>(m)) {
+      finite = 0;
+      m = 0;
+    }
+    setF64(logMax, t, m);
+    const row = t * N;
+    for (let j: i32 = 0; j < N; j++) setF64(emis, row + j, Math.max(expShifted(f64At(lb, j) - m), 1e-300));
+  }
+  return finite;
+}
