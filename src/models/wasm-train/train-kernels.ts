@@ -186,21 +186,27 @@ function release(at: number): void {
 
 /** Space for one call above every live block (not kept: the next call reuses it). */
 function scratch(k: Exports, bytes: number): number {
-  scratchUse++;
-  let top = workStart;
-  for (const end of live.values()) top = Math.max(top, end);
-  const at = (top + 15) & ~15;
+  const at = scratchStart();
   ensure(k, at + bytes);
   return at;
 }
 
-/** Bump placement inside one block: offsets of consecutive arrays, 16-byte aligned. */
+/** Where scratch space starts (the caller ensures the memory reaches its end). */
+function scratchStart(): number {
+  scratchUse++;
+  let top = workStart;
+  for (const end of live.values()) top = Math.max(top, end);
+  return (top + 15) & ~15;
+}
+
+/** Bump placement inside one block: addresses (from `origin`) of consecutive arrays, 16-byte aligned. */
 class Layout {
   bytes = 0;
+  constructor(private readonly origin = 0) {}
   take(bytes: number): number {
     const at = this.bytes;
     this.bytes = (at + bytes + 15) & ~15;
-    return at;
+    return this.origin + at;
   }
 }
 
@@ -472,8 +478,9 @@ export function switchingPosterior(
   const { nnz } = topo;
   const G = 'rows' in tr ? tr.rows.length : tr.Wf.length;
   const D = 'rows' in tr ? 0 : tr.D;
-  const L = new Layout();
-  const o = {
+  const origin = scratchStart();
+  const L = new Layout(origin);
+  const a = {
     tp: L.take(4 * 5),
     rowStart: L.take(4 * (N + 1)),
     source: L.take(4 * nnz),
@@ -506,8 +513,7 @@ export function switchingPosterior(
     gainB: L.take(stats ? 8 * G : 0),
     gainN: L.take(stats ? 8 * G : 0),
   };
-  const base = scratch(k, L.bytes);
-  const a = Object.fromEntries(Object.entries(o).map(([key, v]) => [key, base + v])) as typeof o;
+  ensure(k, origin + L.bytes);
   mem32[a.tp >> 2] = a.rowStart;
   mem32[(a.tp >> 2) + 1] = a.source;
   mem32[(a.tp >> 2) + 2] = a.target;
@@ -520,7 +526,8 @@ export function switchingPosterior(
   mem32.set(topo.predEdge, a.predEdge >> 2);
   for (let j = 0; j < N; j++) mem64[(a.pi >> 3) + j] = pi[j];
   mem32.set(group.subarray(0, T), a.group >> 2);
-  for (let t = 0; t < T; t++) mem64[(a.y >> 3) + t] = y[t];
+  if (y instanceof Float64Array) mem64.set(y.subarray(0, T), a.y >> 3);
+  else for (let t = 0; t < T; t++) mem64[(a.y >> 3) + t] = y[t];
   mem64.set(gauss.mu, a.mu >> 3);
   mem64.set(gauss.inv, a.inv >> 3);
   mem64.set(gauss.logSd, a.logSd >> 3);
@@ -538,7 +545,8 @@ export function switchingPosterior(
     for (let g = 0; g < G; g++) mem64.set(tr.Wf[g], (a.weights >> 3) + g * nnz * D);
     const phi = tr.phi;
     const at = a.phi >> 3;
-    for (let i = 0; i < T * D; i++) mem64[at + i] = phi[i];
+    if (phi instanceof Float64Array) mem64.set(phi.subarray(0, T * D), at);
+    else for (let i = 0; i < T * D; i++) mem64[at + i] = phi[i];
     k.softmaxTrans(N, nnz, a.rowStart, a.weights, D, a.phi, a.group, T, a.trans);
   }
   const logLik = k.forwardBackward(
