@@ -8,7 +8,8 @@
  * output (extractFeatures' measure less its mean subtraction, CALIBRATION_INTENSITY) is compared with
  * the planned energy frame by frame and the difference applied as a smooth gain, twice (the 64 ms analysis window spreads each correction,
  * so one pass does not settle it: median error 0.08 dB after one pass, 0.05 after two, 0.03 after three;
- * p90 2.0 dB after one, 1.0 after two; each pass 2-4 ms of CPU for 5 s at 44.1 kHz).
+ * p90 2.0 dB after one, 1.0 after two; each pass about 5 ms of CPU for 5 s at 44.1 kHz in JS, 1.5-3 ms in
+ * the voice's WebAssembly kernel, voice-kernel.ts, which computes the same bits).
  */
 import { dbToGrid } from '../analysis/features.ts';
 import { shortTermGrid } from '../analysis/frame-grid.ts';
@@ -124,9 +125,11 @@ export function renderLaughAudio(plan: LaughPlan, options: RenderLaughOptions = 
   const fps = plan.features.fps;
   const n = target.length;
   const gainDb = new Float64Array(n);
+  // The gain of a pass from the measured intensity (dB on the plan's frames).
   const correction = (measured: Float64Array) => {
     for (let k = 0; k < n; k++)
       gainDb[k] = Math.min(MAX_CORRECTION_DB, Math.max(-MAX_CORRECTION_DB, target[k] - measured[k]));
+    return gainDb;
   };
   if (passes > 0 && !calibrateInKernel(x, fs, fps, n, passes, correction)) {
     const buf = new Float64Array(x.length);
@@ -137,40 +140,41 @@ export function renderLaughAudio(plan: LaughPlan, options: RenderLaughOptions = 
     }
   }
   return { audio: { sampleRate: fs, channels: [x] }, f0Frames: rendered.f0Frames };
+}
 
-  function calibrateInKernel(
-    x: Float32Array,
-    fs: number,
-    fps: number,
-    n: number,
-    passes: number,
-    correct: (measured: Float64Array) => void,
-  ): boolean {
-    // praatIntensity's window and frame centres; the kernel sums each frame, the logarithm is here.
-    const win = new IntensityWindow(fs, CALIBRATION_INTENSITY(fps));
-    const dt = win.params.timeStep;
-    const grid = shortTermGrid(x.length, fs, win.windowDuration, dt);
-    const centres = new Int32Array(grid.nFrames);
-    const dx = 1 / fs;
-    const x1 = 0.5 * dx;
-    for (let k = 0; k < grid.nFrames; k++) centres[k] = Math.round((grid.t1 + k * dt - x1) / dx + 1) - 1;
-    const db = new Float64Array(grid.nFrames);
-    const track = { t1: grid.t1, dt, nFrames: grid.nFrames, db };
-    return kernelCalibrate(x, {
-      fs,
-      window: win,
-      centres,
-      nGain: n,
-      fps,
-      passes,
-      gainOf: (meanSquares) => {
-        for (let k = 0; k < db.length; k++)
-          db[k] = meanSquares[k] < 1e-30 ? -300 : 10 * log10(meanSquares[k]);
-        correct(dbToGrid(track, n, fps));
-        return linearGains(gainDb);
-      },
-    });
-  }
+/**
+ * The calibration passes in the voice kernel (false when it cannot run): praatIntensity's window and
+ * frame centres here, the kernel's weighted sums per frame, their logarithm and the gain here.
+ */
+function calibrateInKernel(
+  x: Float32Array,
+  fs: number,
+  fps: number,
+  n: number,
+  passes: number,
+  correction: (measured: Float64Array) => Float64Array,
+): boolean {
+  const win = new IntensityWindow(fs, CALIBRATION_INTENSITY(fps));
+  const dt = win.params.timeStep;
+  const grid = shortTermGrid(x.length, fs, win.windowDuration, dt);
+  const centres = new Int32Array(grid.nFrames);
+  const dx = 1 / fs;
+  const x1 = 0.5 * dx;
+  for (let k = 0; k < grid.nFrames; k++) centres[k] = Math.round((grid.t1 + k * dt - x1) / dx + 1) - 1;
+  const db = new Float64Array(grid.nFrames);
+  const track = { t1: grid.t1, dt, nFrames: grid.nFrames, db };
+  return kernelCalibrate(x, {
+    fs,
+    window: win,
+    centres,
+    nGain: n,
+    fps,
+    passes,
+    gainOf: (meanSquares) => {
+      for (let k = 0; k < db.length; k++) db[k] = meanSquares[k] < 1e-30 ? -300 : 10 * log10(meanSquares[k]);
+      return linearGains(correction(dbToGrid(track, n, fps)));
+    },
+  });
 }
 
 const linearGains = (gainDb: Float64Array) => Float64Array.from(gainDb, (g) => pow(10, g / 20));
