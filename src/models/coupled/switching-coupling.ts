@@ -111,6 +111,8 @@ class ChainExamples {
   readonly row = new Grow(i32(256), i32);
   readonly deg = new Grow(i32(256), i32);
   readonly chosen = new Grow(i32(256), i32);
+  /** The first earlier example identical to this one (same sequence, frame, source, parents, move), or -1. */
+  readonly same = new Grow(i32(256), i32);
 }
 
 /**
@@ -178,9 +180,11 @@ export class CouplingShard {
         ? () => kernel.sweep(r, srng, this.order)
         : () => gibbsSweep(m, seq, st, srng, this.ws, this.order);
       for (let s = 0; s < (it === 0 ? o.burnIn : o.sweeps); s++) sweep();
+      // Per chain and kept sample, the index of its example at each frame (-1: none), to find repeats.
+      const at = m.chains.map(() => Array.from({ length: o.keep }, () => new Int32Array(seq.T)));
       for (let q = 0; q < o.keep; q++) {
         sweep();
-        for (let c = 0; c < m.C; c++) collect(m, seq, st, c, ex[c]);
+        for (let c = 0; c < m.C; c++) collect(m, seq, st, c, ex[c], at[c].slice(0, q), at[c][q]);
       }
     }
     return ex.map(examplesOf);
@@ -229,6 +233,16 @@ export function concatExamples(parts: readonly CouplingExamples[]): CouplingExam
       parts.map((p) => p.chosen),
       i32,
     ),
+    same: (() => {
+      // Indices into each part, shifted to the concatenation.
+      const out = i32(parts.reduce((a, p) => a + p.n, 0));
+      let o = 0;
+      for (const p of parts) {
+        for (let e = 0; e < p.n; e++) out[o + e] = p.same[e] >= 0 ? p.same[e] + o : -1;
+        o += p.n;
+      }
+      return out;
+    })(),
   };
 }
 
@@ -312,12 +326,19 @@ export function* switchingCouplingSteps(
   return { U, history };
 }
 
+/**
+ * Appends chain c's examples of one kept sample; `here[t]` records the example of frame t (-1: none) and
+ * an example equal to that of an earlier sample at the same frame (`earlier`) is marked `same`. At one
+ * frame the source row fixes the base logits, so equal source, parents and move mean an equal example.
+ */
 function collect(
   m: CoupledStructure,
   seq: SequenceFrames,
   st: Int16Array[],
   c: number,
   ex: ChainExamples,
+  earlier: readonly Int32Array[],
+  here: Int32Array,
 ): void {
   const ch = m.chains[c];
   const { nnz, off, tgt, maxDeg } = ch;
@@ -330,12 +351,20 @@ function collect(
   ex.row.reserve(T);
   ex.deg.reserve(T);
   ex.chosen.reserve(T);
+  ex.same.reserve(T);
   const base = ex.base.a;
   const parents = ex.parents.a;
+  const rowOf = ex.row.a;
+  const chosenOf = ex.chosen.a;
+  const sameOf = ex.same.a;
+  here[0] = -1;
   for (let t = 1; t < T; t++) {
     const i = s[t - 1];
     const deg = off[i + 1] - off[i];
-    if (deg < 2) continue;
+    if (deg < 2) {
+      here[t] = -1;
+      continue;
+    }
     let chosen = 0;
     let b = ex.base.n;
     for (let k = 0; k < deg; k++) {
@@ -344,10 +373,25 @@ function collect(
     }
     for (let k = deg; k < maxDeg; k++) base[b++] = 0;
     ex.base.n = b;
+    const e = ex.row.n;
+    const pe = ex.parents.n;
     for (let d = 0; d < C; d++) parents[ex.parents.n++] = st[d][t - 1];
-    ex.row.a[ex.row.n++] = off[i];
+    rowOf[ex.row.n++] = off[i];
     ex.deg.a[ex.deg.n++] = deg;
-    ex.chosen.a[ex.chosen.n++] = chosen;
+    chosenOf[ex.chosen.n++] = chosen;
+    let same = -1;
+    for (const prev of earlier) {
+      const p = prev[t];
+      if (p < 0 || rowOf[p] !== off[i] || chosenOf[p] !== chosen) continue;
+      let d = 0;
+      while (d < C && parents[p * C + d] === parents[pe + d]) d++;
+      if (d === C) {
+        same = sameOf[p] >= 0 ? sameOf[p] : p;
+        break;
+      }
+    }
+    sameOf[ex.same.n++] = same;
+    here[t] = e;
   }
 }
 
@@ -359,6 +403,11 @@ export interface CouplingExamples {
   row: Int32Array;
   deg: Int32Array;
   chosen: Int32Array;
+  /**
+   * same[e] = d >= 0: example e is example d (an earlier kept sample of the same sequence drew the same
+   * source, parents and move at that frame), so its terms are d's (mStepU's kernel reuses them); -1: new.
+   */
+  same: Int32Array;
 }
 
 function examplesOf(ex: ChainExamples): CouplingExamples {
@@ -369,6 +418,7 @@ function examplesOf(ex: ChainExamples): CouplingExamples {
     row: ex.row.view(),
     deg: ex.deg.view(),
     chosen: ex.chosen.view(),
+    same: ex.same.view(),
   };
 }
 
@@ -435,7 +485,8 @@ export function mStepU(input: CouplingMStepInput): { U: (Float64Array | null)[];
       }
   };
   // The shipped shape's loop in WebAssembly (the same bits), else in JS below.
-  const wasm = nPar === 5 && maxDeg === 3 ? loopFiveKernel(n, base, deg, chosen, size, fillIx) : null;
+  const wasm =
+    nPar === 5 && maxDeg === 3 ? loopFiveKernel(n, base, deg, chosen, ex.same, size, fillIx) : null;
   const ix = wasm ? new Int32Array(0) : new Int32Array(n * maxDeg * nPar);
   if (!wasm) fillIx(ix);
   const eta = new Float64Array(maxDeg);

@@ -22,6 +22,8 @@ interface Exports {
     ix: number,
     deg: number,
     chosen: number,
+    same: number,
+    memo: number,
     x: number,
     grad: number,
     v0: number,
@@ -229,34 +231,39 @@ export interface LoopFiveKernel {
 
 /**
  * Places n examples (base 3 doubles each, 15 parent indices each written by `fillIx` into the view it is
- * given, deg and chosen) for tables of `size` doubles; null when the kernel is unavailable.
+ * given, deg, chosen and same: switching-coupling.ts CouplingExamples) for tables of `size` doubles; null
+ * when the kernel is unavailable.
  */
 export function loopFiveKernel(
   n: number,
   base: Float64Array,
   deg: Int32Array,
   chosen: Int32Array,
+  same: Int32Array,
   size: number,
   fillIx: (ix: Int32Array) => void,
 ): LoopFiveKernel | null {
   const k = trainKernel();
   if (!k) return null;
-  const block = allocate(k, 16 * size + 8 * 3 * n + 4 * 17 * n);
+  const block = allocate(k, 16 * size + 8 * 3 * n + 4 * 18 * n + 32 * n);
   const xAt = block;
   const gradAt = xAt + 8 * size;
   const baseAt = gradAt + 8 * size;
-  const ixAt = baseAt + 8 * 3 * n;
+  const memoAt = baseAt + 8 * 3 * n;
+  const ixAt = memoAt + 32 * n;
   const degAt = ixAt + 4 * 15 * n;
   const chosenAt = degAt + 4 * n;
+  const sameAt = chosenAt + 4 * n;
   mem64.set(base.subarray(0, 3 * n), baseAt >> 3);
   fillIx(mem32.subarray(ixAt >> 2, (ixAt >> 2) + 15 * n));
   mem32.set(deg.subarray(0, n), degAt >> 2);
   mem32.set(chosen.subarray(0, n), chosenAt >> 2);
+  mem32.set(same.subarray(0, n), sameAt >> 2);
   return {
     objective(x, grad, v0) {
       mem64.set(x, xAt >> 3);
       mem64.set(grad, gradAt >> 3);
-      const v = k.loopFive(n, baseAt, ixAt, degAt, chosenAt, xAt, gradAt, v0);
+      const v = k.loopFive(n, baseAt, ixAt, degAt, chosenAt, sameAt, memoAt, xAt, gradAt, v0);
       grad.set(mem64.subarray(gradAt >> 3, (gradAt >> 3) + size));
       return v;
     },

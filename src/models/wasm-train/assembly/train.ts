@@ -118,10 +118,6 @@ function expShifted(d: f64): f64 {
   return d == 0 ? 1.0 : fdExp(d);
 }
 
-@inline
-function hostLog(x: f64): f64 {
-  return fdLog(x);
-}
 
 @inline
 function gathered(b: f64, x: usize, ix: usize): f64 {
@@ -145,8 +141,11 @@ function scatter(g: f64, grad: usize, ix: usize): void {
 
 /**
  * mStepU's loopFive: n examples of a chain with 5 parents and out-degrees 2 or 3 (base: 3 doubles per
- * example, ix: 15 ints, deg and chosen: 1 int), x the tables, grad the gradient (already holding the ridge
- * terms), v0 the ridge value. Returns the objective; adds the examples' gradient into grad.
+ * example, ix: 15 ints, deg, chosen and same: 1 int), x the tables, grad the gradient (already holding the
+ * ridge terms), v0 the ridge value. Returns the objective; adds the examples' gradient into grad. An
+ * example with same[e] = d >= 0 is identical to the earlier example d (switching-coupling.ts collect), so
+ * it takes d's log term and gradient weights from memo (4 doubles per example) instead of recomputing the
+ * same numbers; the sums still run over every example in order.
  */
 export function loopFive(
   n: i32,
@@ -154,50 +153,68 @@ export function loopFive(
   ix: usize,
   deg: usize,
   chosen: usize,
+  same: usize,
+  memo: usize,
   x: usize,
   grad: usize,
   v0: f64,
 ): f64 {
   let v = v0;
   for (let e: i32 = 0; e < n; e++) {
-    const bp = base + (<usize>(e * 3) << 3);
     const o = ix + (<usize>(e * 15) << 2);
-    const a0 = gathered(load<f64>(bp), x, o);
-    const a1 = gathered(load<f64>(bp, 8), x, o + 20);
-    const kc = load<i32>(chosen + (<usize>e << 2));
+    const sd = load<i32>(same + (<usize>e << 2));
+    let lt: f64;
     let g0: f64;
     let g1: f64;
     let g2: f64 = 0;
-    if (load<i32>(deg + (<usize>e << 2)) == 3) {
-      const a2 = gathered(load<f64>(bp, 16), x, o + 40);
-      let mx = -Infinity;
-      if (a0 > mx) mx = a0;
-      if (a1 > mx) mx = a1;
-      if (a2 > mx) mx = a2;
-      const e0 = expShifted(a0 - mx);
-      const e1 = expShifted(a1 - mx);
-      const e2 = expShifted(a2 - mx);
-      let z = 0.0;
-      z += e0;
-      z += e1;
-      z += e2;
-      v -= hostLog((kc == 0 ? e0 : kc == 1 ? e1 : e2) / z);
-      g0 = e0 / z - (kc == 0 ? 1.0 : 0.0);
-      g1 = e1 / z - (kc == 1 ? 1.0 : 0.0);
-      g2 = e2 / z - (kc == 2 ? 1.0 : 0.0);
+    if (sd >= 0) {
+      const mp = memo + (<usize>sd << 5);
+      lt = load<f64>(mp);
+      g0 = load<f64>(mp, 8);
+      g1 = load<f64>(mp, 16);
+      g2 = load<f64>(mp, 24);
     } else {
-      let mx = -Infinity;
-      if (a0 > mx) mx = a0;
-      if (a1 > mx) mx = a1;
-      const e0 = expShifted(a0 - mx);
-      const e1 = expShifted(a1 - mx);
-      let z = 0.0;
-      z += e0;
-      z += e1;
-      v -= hostLog((kc == 0 ? e0 : e1) / z);
-      g0 = e0 / z - (kc == 0 ? 1.0 : 0.0);
-      g1 = e1 / z - (kc == 1 ? 1.0 : 0.0);
+      const bp = base + (<usize>(e * 3) << 3);
+      const a0 = gathered(load<f64>(bp), x, o);
+      const a1 = gathered(load<f64>(bp, 8), x, o + 20);
+      const kc = load<i32>(chosen + (<usize>e << 2));
+      if (load<i32>(deg + (<usize>e << 2)) == 3) {
+        const a2 = gathered(load<f64>(bp, 16), x, o + 40);
+        let mx = -Infinity;
+        if (a0 > mx) mx = a0;
+        if (a1 > mx) mx = a1;
+        if (a2 > mx) mx = a2;
+        const e0 = expShifted(a0 - mx);
+        const e1 = expShifted(a1 - mx);
+        const e2 = expShifted(a2 - mx);
+        let z = 0.0;
+        z += e0;
+        z += e1;
+        z += e2;
+        lt = fdLog((kc == 0 ? e0 : kc == 1 ? e1 : e2) / z);
+        g0 = e0 / z - (kc == 0 ? 1.0 : 0.0);
+        g1 = e1 / z - (kc == 1 ? 1.0 : 0.0);
+        g2 = e2 / z - (kc == 2 ? 1.0 : 0.0);
+      } else {
+        let mx = -Infinity;
+        if (a0 > mx) mx = a0;
+        if (a1 > mx) mx = a1;
+        const e0 = expShifted(a0 - mx);
+        const e1 = expShifted(a1 - mx);
+        let z = 0.0;
+        z += e0;
+        z += e1;
+        lt = fdLog((kc == 0 ? e0 : e1) / z);
+        g0 = e0 / z - (kc == 0 ? 1.0 : 0.0);
+        g1 = e1 / z - (kc == 1 ? 1.0 : 0.0);
+      }
+      const mp = memo + (<usize>e << 5);
+      store<f64>(mp, lt);
+      store<f64>(mp, g0, 8);
+      store<f64>(mp, g1, 16);
+      store<f64>(mp, g2, 24);
     }
+    v -= lt;
     if (g0 != 0) scatter(g0, grad, o);
     if (g1 != 0) scatter(g1, grad, o + 20);
     if (g2 != 0) scatter(g2, grad, o + 40);
