@@ -10,7 +10,7 @@
  * Gradient:  dQ/dW_jd = sum_m w_m (q_mj - p_mj) x_md - lambda_jd (W_jd - W0_jd).
  * Hessian:   -sum_m w_m p_mj (delta_jk - p_mk) x_md x_me - lambda_jd delta_(jd),(ke)   (negative definite if lambda > 0).
  */
-import { softmaxSumsKernel, softmaxValueKernel } from './wasm-train/train-kernels.ts';
+import { softmaxSumsKernel, softmaxValueKernel } from './wasm-train/band-kernels.ts';
 
 export interface SoftmaxData {
   /** K */

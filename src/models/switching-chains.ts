@@ -41,8 +41,8 @@ import {
   type LhmmStats,
   type SwitchingTransitions,
   switchingPosterior,
-  trainKernelsActive,
-} from './wasm-train/train-kernels.ts';
+} from './wasm-train/band-kernels.ts';
+import { trainKernelsActive } from './wasm-train/train-kernels.ts';
 
 /** One training episode of one stream, on the motion grid. */
 export interface SwitchingSequence {

@@ -13,7 +13,7 @@ import type { CtplhmmParams, TplhmmParams } from '../model-types.ts';
 import { initCoupled } from '../coupled-tplhmm.ts';
 import { gibbsSweep, initialPaths, makeWorkspace } from './gibbs-ffbs.ts';
 import { minimizeLbfgs } from './lbfgs.ts';
-import { GibbsKernel, loopFiveKernel } from '../wasm-train/train-kernels.ts';
+import { GibbsKernel, loopFiveKernel } from '../wasm-train/coupling-kernels.ts';
 import {
   type ChainStructure,
   type CoupledStructure,
