@@ -144,6 +144,9 @@ const bench: Bench = async ({ quick }) => {
         const settled = await untilBrowserIdle(p);
         const load = os.loadavg()[0];
         await p.goto(served.url);
+        // Nothing is evaluated in the page while it starts (Playwright's first evaluation injects its
+        // helper script, ~20-30 ms on the page's main thread): the marks are read once it has settled.
+        await p.waitForTimeout(2500);
         await p.waitForFunction(
           () => performance.getEntriesByName('laugh:first-frame-presented').length > 0,
           null,
