@@ -36,22 +36,27 @@ it.runIf(SAME_ENGINE)("the kernels' exp and log are Math.exp and Math.log bit fo
   ).toEqual([]);
 });
 
-it('carried training gives the same bundle with the kernels as with the JS loops', () => {
-  const eps = [syntheticEpisode(420, 4), syntheticEpisode(421, 3, 's2')];
-  const train = () => {
-    const { bundle } = trainCarriedBundle(
-      eps.map((e) => e.episode),
-      eps.map((e) => e.features),
-      { seed: 3, quick: true },
-      { trainingSubjects: ['synthetic'], date: '2026-01-01T00:00:00.000Z' },
+// On a later V8 whose Math.exp is not fdlibm's the JS loops give other bits than the kernels' exp.
+it.runIf(SAME_ENGINE)(
+  'carried training gives the same bundle with the kernels as with the JS loops',
+  () => {
+    const eps = [syntheticEpisode(420, 4), syntheticEpisode(421, 3, 's2')];
+    const train = () => {
+      const { bundle } = trainCarriedBundle(
+        eps.map((e) => e.episode),
+        eps.map((e) => e.features),
+        { seed: 3, quick: true },
+        { trainingSubjects: ['synthetic'], date: '2026-01-01T00:00:00.000Z' },
+      );
+      return serializeBundle({ ...bundle, provenance: { ...bundle.provenance, trainingSeconds: 0 } });
+    };
+    const withKernels = train();
+    useTrainKernels(false);
+    const js = train();
+    expect(withKernels).toBe(js);
+    expect(Object.values(JSON.parse(js).generators).some((g) => (g as { ctplhmm: unknown }).ctplhmm)).toBe(
+      true,
     );
-    return serializeBundle({ ...bundle, provenance: { ...bundle.provenance, trainingSeconds: 0 } });
-  };
-  const withKernels = train();
-  useTrainKernels(false);
-  const js = train();
-  expect(withKernels).toBe(js);
-  expect(Object.values(JSON.parse(js).generators).some((g) => (g as { ctplhmm: unknown }).ctplhmm)).toBe(
-    true,
-  );
-}, 120_000);
+  },
+  120_000,
+);
