@@ -4,7 +4,7 @@
  * example sums.
  */
 import { f64At, i32At, setF64 } from './access';
-import { expShifted, fdExp, fdLog } from './fdlibm';
+import { expShifted, fdExp, fdLog } from '../../../core/wasm/assembly/fdlibm';
 export function lhmmTrans(nnz: i32, rows: usize, group: usize, T: i32, out: usize): void {
   const bytes: usize = <usize>nnz << 3;
   for (let t: i32 = 0; t < T; t++) memory.copy(out + <usize>t * bytes, rows + <usize>i32At(group, t) * bytes, bytes);

@@ -4,7 +4,7 @@
  * conditional HMM and its filter).
  */
 import { f64At, i32At, setF64, stateAt } from './access';
-import { expShifted, fdLog } from './fdlibm';
+import { expShifted, fdLog } from '../../../core/wasm/assembly/fdlibm';
 @inline
 function gathered(b: f64, x: usize, ix: usize): f64 {
   return (
