@@ -102,9 +102,31 @@ export class IntensityWindow {
       sw = 0;
       for (let j = lo; j <= hi; j++) sw += weights[j + off];
     }
-    const intensity = sxw / sw / 4e-10;
-    return intensity < 1e-30 ? -300 : 10 * log10(intensity);
+    return intensityDb(sxw / sw / 4e-10);
   }
+}
+
+/** Praat's dB of an intensity (a weighted mean square / 4e-10): -300 for digital silence. */
+export function intensityDb(intensity: number): number {
+  return intensity < 1e-30 ? -300 : 10 * log10(intensity);
+}
+
+/** praatIntensity's frames on n samples: the first frame's time, the step and each frame's centre sample (0-based). */
+export function intensityFrames(
+  n: number,
+  fs: number,
+  win: IntensityWindow,
+): { t1: number; dt: number; centres: Int32Array } {
+  const dt = win.params.timeStep;
+  const grid = shortTermGrid(n, fs, win.windowDuration, dt);
+  const centres = new Int32Array(grid.nFrames);
+  const dx = 1 / fs;
+  const x1 = 0.5 * dx;
+  for (let k = 0; k < grid.nFrames; k++) {
+    const t = grid.t1 + k * dt;
+    centres[k] = Math.round((t - x1) / dx + 1) - 1;
+  }
+  return { t1: grid.t1, dt, centres };
 }
 
 /** Praat's "To Intensity" on a whole mono sound; shorter than 6.4 / minPitch s gives zero frames. */
@@ -115,15 +137,8 @@ export function praatIntensity(
 ): IntensityTrack {
   const x = samples instanceof Float64Array ? samples : Float64Array.from(samples);
   const win = new IntensityWindow(fs, params);
-  const dt = win.params.timeStep;
-  const grid = shortTermGrid(x.length, fs, win.windowDuration, dt);
-  const db = new Float64Array(grid.nFrames);
-  const dx = 1 / fs;
-  const x1 = 0.5 * dx;
-  for (let k = 0; k < grid.nFrames; k++) {
-    const t = grid.t1 + k * dt;
-    const centre0 = Math.round((t - x1) / dx + 1) - 1;
-    db[k] = win.frameDb(x, x.length, centre0);
-  }
-  return { t1: grid.t1, dt, nFrames: grid.nFrames, db };
+  const { t1, dt, centres } = intensityFrames(x.length, fs, win);
+  const db = new Float64Array(centres.length);
+  for (let k = 0; k < centres.length; k++) db[k] = win.frameDb(x, x.length, centres[k]);
+  return { t1, dt, nFrames: centres.length, db };
 }

@@ -12,10 +12,14 @@
  * the voice's WebAssembly kernel, voice-kernel.ts, which computes the same bits).
  */
 import { dbToGrid } from '../analysis/features.ts';
-import { shortTermGrid } from '../analysis/frame-grid.ts';
-import { IntensityWindow, praatIntensity } from '../analysis/praat-intensity.ts';
+import {
+  IntensityWindow,
+  intensityDb,
+  intensityFrames,
+  praatIntensity,
+} from '../analysis/praat-intensity.ts';
 import type { Phone } from '../core/phonemes.ts';
-import { log10, pow } from '../core/portable-math.ts';
+import { pow } from '../core/portable-math.ts';
 import { Rng } from '../core/prng.ts';
 import type { AudioData } from '../core/types.ts';
 import { renderVoice, type ScorePhone, type Voice, type VoiceScore, withVoice } from '../voice/index.ts';
@@ -155,14 +159,9 @@ function calibrateInKernel(
   correction: (measured: Float64Array) => Float64Array,
 ): boolean {
   const win = new IntensityWindow(fs, CALIBRATION_INTENSITY(fps));
-  const dt = win.params.timeStep;
-  const grid = shortTermGrid(x.length, fs, win.windowDuration, dt);
-  const centres = new Int32Array(grid.nFrames);
-  const dx = 1 / fs;
-  const x1 = 0.5 * dx;
-  for (let k = 0; k < grid.nFrames; k++) centres[k] = Math.round((grid.t1 + k * dt - x1) / dx + 1) - 1;
-  const db = new Float64Array(grid.nFrames);
-  const track = { t1: grid.t1, dt, nFrames: grid.nFrames, db };
+  const { t1, dt, centres } = intensityFrames(x.length, fs, win);
+  const db = new Float64Array(centres.length);
+  const track = { t1, dt, nFrames: centres.length, db };
   return kernelCalibrate(x, {
     fs,
     window: win,
@@ -171,7 +170,7 @@ function calibrateInKernel(
     fps,
     passes,
     gainOf: (meanSquares) => {
-      for (let k = 0; k < db.length; k++) db[k] = meanSquares[k] < 1e-30 ? -300 : 10 * log10(meanSquares[k]);
+      for (let k = 0; k < db.length; k++) db[k] = intensityDb(meanSquares[k]);
       return linearGains(correction(dbToGrid(track, n, fps)));
     },
   });
