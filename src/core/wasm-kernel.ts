@@ -45,3 +45,14 @@ export function growMemory(
   memory.grow(Math.ceil((bytes - have) / 65536));
   return true;
 }
+
+/** Bump placement inside one block of a kernel's memory: addresses (from `origin`) of consecutive arrays, 16-byte aligned. */
+export class Layout {
+  bytes = 0;
+  constructor(readonly origin = 0) {}
+  take(bytes: number): number {
+    const at = this.bytes;
+    this.bytes = (at + bytes + 15) & ~15;
+    return this.origin + at;
+  }
+}

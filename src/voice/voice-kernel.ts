@@ -6,7 +6,7 @@
  * the kernel's argument reduction, the callers run their JS loops. The arrays of one call are copied
  * in, the samples out.
  */
-import { growMemory, instantiateKernel } from '../core/wasm-kernel.ts';
+import { growMemory, instantiateKernel, Layout } from '../core/wasm-kernel.ts';
 import type { Rng } from '../core/prng.ts';
 import { VOICE_WASM_BASE64 } from './wasm/voice-wasm.ts';
 
@@ -56,13 +56,9 @@ export function useVoiceKernel(on: boolean): void {
 
 /** Byte offsets of consecutive 16-byte aligned slots from the kernel's heap base. */
 function layout(k: Exports, bytes: number[]): number[] {
-  let at = (k.heapBase() + 15) & ~15;
-  const out = bytes.map((b) => {
-    const a = at;
-    at = (at + b + 15) & ~15;
-    return a;
-  });
-  growMemory(k.memory, at);
+  const L = new Layout((k.heapBase() + 15) & ~15);
+  const out = bytes.map((b) => L.take(b));
+  growMemory(k.memory, L.origin + L.bytes);
   return out;
 }
 

@@ -3,12 +3,12 @@
  * transitions and forward-backward (with the LHMM E-step's sums), and the softmax regression's example
  * sums, each laid out in the kernel's scratch space for the call.
  */
+import { Layout } from '../../core/wasm-kernel.ts';
 import type { Topology } from '../forward-backward.ts';
 import type { SoftmaxData } from '../softmax-regression.ts';
 import {
   ensure,
   type Exports,
-  Layout,
   mem32,
   mem64,
   scratch,

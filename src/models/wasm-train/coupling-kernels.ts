@@ -5,7 +5,8 @@
 import type { Rng } from '../../core/prng.ts';
 import type { CoupledStructure, SequenceFrames } from '../coupled/structure.ts';
 import { sampleBackward } from '../forward-backward.ts';
-import { allocate, type Exports, Layout, mem32, mem64, release, trainKernel } from './train-kernels.ts';
+import { Layout } from '../../core/wasm-kernel.ts';
+import { allocate, type Exports, mem32, mem64, release, trainKernel } from './train-kernels.ts';
 
 /** The coupling M-step's examples placed in the kernel, evaluated per L-BFGS step (mStepU's loopFive). */
 export interface LoopFiveKernel {

@@ -174,12 +174,9 @@ export function scratchGeneration(): number {
   return scratchUse;
 }
 
+/** A block that stays until released, above every live block. */
 export function allocate(k: Exports, bytes: number): number {
-  scratchUse++;
-  let top = workStart;
-  for (const end of live.values()) top = Math.max(top, end);
-  const at = (top + 15) & ~15;
-  ensure(k, at + bytes);
+  const at = scratch(k, bytes);
   live.set(at, at + bytes);
   return at;
 }
@@ -201,17 +198,6 @@ export function scratchStart(): number {
   let top = workStart;
   for (const end of live.values()) top = Math.max(top, end);
   return (top + 15) & ~15;
-}
-
-/** Bump placement inside one block: addresses (from `origin`) of consecutive arrays, 16-byte aligned. */
-export class Layout {
-  bytes = 0;
-  constructor(private readonly origin = 0) {}
-  take(bytes: number): number {
-    const at = this.bytes;
-    this.bytes = (at + bytes + 15) & ~15;
-    return this.origin + at;
-  }
 }
 
 export function trainKernel(): Exports | null {
