@@ -278,17 +278,25 @@ export function trainPlanner(
       const r = mergeRuns(seq);
       const core = r.filter((_, i) => !isEdge(r, i)).map((p) => (mixtures.has(p.label) ? stateOf(p) : -1));
       if (core.length && core[0] >= 0) start[core[0]]++;
-      let pos = 0;
-      for (let i = 0; i < core.length; i++) {
-        const pause = core[i] >= 0 && isPause(stateDefs[core[i]].label, stateDefs[core[i]].cls);
-        if (i + 1 < core.length && core[i] >= 0 && core[i + 1] >= 0) {
-          trans[pause ? 0 : bucketOf(pos)][core[i]][core[i + 1]]++;
-          n++;
-        }
-        pos = pause || core[i] < 0 ? 0 : pos + 1;
-      }
+      walkChain(core, (b, i) => {
+        trans[b][core[i]][core[i + 1]]++;
+        n++;
+      });
     }
     return { start, trans, transitions: n, laughs: sequences.length };
+  }
+  /**
+   * The transitions of one sequence of states (-1: a state the chain lacks, which breaks it), each with
+   * its bout-position bucket: count(bucket, i) for the move from element i to i + 1.
+   */
+  function walkChain(states: readonly number[], count: (bucket: number, i: number) => void): void {
+    let pos = 0;
+    for (let i = 0; i < states.length; i++) {
+      const s = states[i];
+      const pause = s >= 0 && isPause(stateDefs[s].label, stateDefs[s].cls);
+      if (i + 1 < states.length && s >= 0 && states[i + 1] >= 0) count(pause ? 0 : bucketOf(pos), i);
+      pos = pause || s < 0 ? 0 : pos + 1;
+    }
   }
   const initialSil: number[] = [];
   const finalSil: number[] = [];
@@ -299,13 +307,10 @@ export function trainPlanner(
     if (list.length > 1 && last.edge) finalSil.push(Math.log(last.seg.end - last.seg.start));
     if (!core.length) continue;
     startC[core[0].level][core[0].state]++;
-    let pos = 0;
-    for (let i = 0; i < core.length; i++) {
-      const pause = isPause(stateDefs[core[i].state].label, stateDefs[core[i].state].cls);
-      if (i + 1 < core.length)
-        transC[core[i].level][pause ? 0 : bucketOf(pos)][core[i].state][core[i + 1].state]++;
-      pos = pause ? 0 : pos + 1;
-    }
+    walkChain(
+      core.map((p) => p.state),
+      (b, i) => transC[core[i].level][b][core[i].state][core[i + 1].state]++,
+    );
   }
   const realChain = options.real && options.real.share > 0 ? realCounts(options.real.sequences) : null;
   if (realChain && options.real) {
