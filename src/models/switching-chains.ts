@@ -306,10 +306,10 @@ function eStepRows(
   };
   let ll = 0;
   const inv2 = Float64Array.from(chain.sds, (d) => 1 / (d * d));
+  const stats = { inv2, means: chain.means, counts, ...gain };
   for (let r = 0; r < seqs.length; r++) {
     const T = seqs[r].y.length;
     if (T === 0) continue;
-    const stats = { inv2, means: chain.means, counts, ...gain };
     const fb = posterior(p, pi, seqs, r, { rows }, buf, stats);
     if (!Number.isFinite(fb.logLik)) continue;
     ll += fb.logLik;
