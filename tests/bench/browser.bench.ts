@@ -12,6 +12,7 @@ import { serializeBundle } from '../../src/models/bundle.ts';
 import { buildAndServe, launch, openDemo, REPO } from '../e2e/harness.ts';
 import { smallBundle } from '../models/bundle-fixture.ts';
 import type { Bench, BenchFigure } from './bench-api.ts';
+import { procCpuMs, procStatFields } from './proc-stat.ts';
 
 /** Scripts the HTML loads before any user action: the entry module and its modulepreloads. */
 function initialJs(outDir: string): { bytes: number; gzip: number; files: string[] } {
@@ -32,32 +33,30 @@ function initialJs(outDir: string): { bytes: number; gzip: number; files: string
 /** CPU milliseconds used so far by the Chromium processes this bench started (Linux /proc), or null elsewhere. */
 function chromiumCpuMs(): number | null {
   if (!fs.existsSync('/proc/self/stat')) return null;
-  const stat = (pid: string) => fs.readFileSync(`/proc/${pid}/stat`, 'utf8').split(') ')[1].split(' ');
   const children = new Map<number, string[]>();
   for (const e of fs.readdirSync('/proc')) {
     if (!/^\d+$/.test(e)) continue;
     try {
-      const parent = Number(stat(e)[1]);
+      const parent = Number(procStatFields(e)[1]);
       children.set(parent, [...(children.get(parent) ?? []), e]);
     } catch {
       // gone meanwhile
     }
   }
-  let ticks = 0;
+  let cpuMs = 0;
   const todo = [String(process.pid)];
   while (todo.length) {
     for (const c of children.get(Number(todo.pop())) ?? []) {
       todo.push(c);
       try {
         if (!fs.readFileSync(`/proc/${c}/cmdline`, 'utf8').includes('chromium')) continue;
-        const st = stat(c);
-        ticks += Number(st[11]) + Number(st[12]);
+        cpuMs += procCpuMs(procStatFields(c));
       } catch {
         // gone meanwhile
       }
     }
   }
-  return ticks * 10;
+  return cpuMs;
 }
 
 /**

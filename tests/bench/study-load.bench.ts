@@ -15,7 +15,7 @@
  * window still runs code the JIT has not optimised yet. Every acknowledged answer is checked stored
  * once. `--quick`: 50 and 500 participants.
  */
-import { readFileSync, rmSync } from 'node:fs';
+import { rmSync } from 'node:fs';
 import os from 'node:os';
 import { parseServerTiming } from '../../src/study/node/server.ts';
 import { makeStudyDir } from '../study/fixture.ts';
@@ -23,16 +23,14 @@ import { type LoadResult, quantile, runLoad } from '../study/load/driver.ts';
 import { freePort, startServer, stopServer } from '../study/load/server-process.ts';
 import { checkRun } from '../study/load/verify.ts';
 import type { Bench, BenchFigure } from './bench-api.ts';
+import { procCpuMs, procStatFields } from './proc-stat.ts';
 
 const CONCURRENCY = 50;
 
 /** CPU time (user + system, ms) a process has used so far; NaN where /proc is missing. */
 function processCpuMs(pid: number | undefined): number {
   try {
-    // Fields after the command name (which may hold spaces): utime and stime are the 12th and 13th.
-    const stat = readFileSync(`/proc/${pid}/stat`, 'utf8');
-    const f = stat.slice(stat.lastIndexOf(')') + 2).split(' ');
-    return ((Number(f[11]) + Number(f[12])) * 1000) / 100;
+    return procCpuMs(procStatFields(String(pid)));
   } catch {
     return Number.NaN;
   }
