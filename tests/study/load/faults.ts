@@ -229,7 +229,9 @@ export async function faultRun(
     } catch {
       // not immutable, or no chattr
     }
-    for (const m of mounted.reverse())
+    // The run's folder last, whatever the bookkeeping says: a bind copy propagated before the mount was
+    // made private can outlive the fault's own unmount, and the folder cannot be removed under it.
+    for (const m of [...mounted.reverse(), dir])
       try {
         unmountAll(m);
       } catch {
