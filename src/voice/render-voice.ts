@@ -57,7 +57,7 @@ export const DEFAULT_CONTROL_RATE = 1000;
 
 const dbToLin = (db: number) => pow(10, db / 20);
 
-interface Burst {
+export interface Burst {
   sample: number;
   amp: number;
   decayS: number;
@@ -75,8 +75,28 @@ function contourAt(p: NonNullable<VoiceScore['pitch']>, t: number): number {
   return a + (x - k) * (b - a);
 }
 
-/** Renders the score with the voice; `rng` drives jitter, shimmer and every noise source. */
-export function renderVoice(score: VoiceScore, voice: Voice, rng: Rng): RenderedVoice {
+/**
+ * The control tracks a renderer plays (control rate `cr`): voicing, aspiration and nareal amplitudes,
+ * F0, the tract's formants (F1-F3, B1-B3 per control frame, scaled) after the one-pole smoothing of
+ * the articulators, and the bursts. Shared by the source-filter renderer and render-spectral.ts, so
+ * both read a score the same way.
+ */
+export interface VoiceControls {
+  cr: number;
+  nCtl: number;
+  av: Float64Array;
+  ah: Float64Array;
+  an: Float64Array;
+  f0: Float64Array;
+  fm: Float64Array;
+  bursts: Burst[];
+  /** Linear level of a phone loudness in [0, 1]. */
+  gain: (loud: number) => number;
+  /** Formant frequency (Hz) of the unscaled table, scaled and kept under 0.45 fs. */
+  fHz: (f: number) => number;
+}
+
+export function voiceControls(score: VoiceScore, voice: Voice): VoiceControls {
   const fs = voice.recording.sampleRate;
   const lv = voice.levels;
   const cr = score.drive?.rate ?? DEFAULT_CONTROL_RATE;
@@ -179,7 +199,15 @@ export function renderVoice(score: VoiceScore, voice: Voice, rng: Rng): Rendered
     for (let k = 0; k < 6; k++)
       fm[i * 6 + k] = fm[(i - 1) * 6 + k] + kf * (fm[i * 6 + k] - fm[(i - 1) * 6 + k]);
   }
+  return { cr, nCtl, av, ah, an, f0, fm, bursts, gain, fHz };
+}
 
+/** Renders the score with the voice; `rng` drives jitter, shimmer and every noise source. */
+export function renderVoice(score: VoiceScore, voice: Voice, rng: Rng): RenderedVoice {
+  const fs = voice.recording.sampleRate;
+  const ctl = voiceControls(score, voice);
+  const { cr, nCtl, av, ah, an, f0, fm, bursts, fHz } = ctl;
+  const nyquistSafe = 0.45 * fs;
   const rec = voice.recording;
   const nS = Math.round(score.duration * fs);
   const out = new Float32Array(nS);
@@ -394,17 +422,30 @@ export function renderVoice(score: VoiceScore, voice: Voice, rng: Rng): Rendered
       if (b.sample + i >= 0) out[b.sample + i] += y * b.amp * rec.outputGain * voice.bursts.gain;
     }
   }
+  bandLimitAndClip(out, voice);
+  return { sampleRate: fs, samples: out, f0Frames: generatedF0Frames(score, voice, ctl) };
+}
+
+/** The recording chain after the noise floor: the optional band limit, then soft clipping. */
+export function bandLimitAndClip(out: Float32Array, voice: Voice): void {
+  const rec = voice.recording;
+  const fs = rec.sampleRate;
   if (rec.highPassHz > 0) butterworth2(out, fs, rec.highPassHz, 'high');
   if (rec.lowPassHz > 0) butterworth2(out, fs, rec.lowPassHz, 'low');
   const knee = rec.softClipKnee;
   const room = rec.softClipRange;
-  for (let s = 0; s < nS; s++) {
+  for (let s = 0; s < out.length; s++) {
     const y = out[s];
     const m = Math.abs(y);
     if (m > knee) out[s] = Math.sign(y) * (knee + room * tanh((m - knee) / room));
   }
+}
 
-  // The generated F0 at the motion frame rate: voiced where a voiced phone sounds.
+/** The generated F0 at the motion frame rate: voiced where a voiced phone sounds. */
+export function generatedF0Frames(score: VoiceScore, voice: Voice, ctl: VoiceControls): Float64Array {
+  const { av, f0, cr, nCtl, gain } = ctl;
+  const phones = score.phones;
+  const nasal = dbToLin(voice.levels.nasalDb);
   const nF = Math.round(score.duration * FPS);
   const f0Frames = new Float64Array(nF);
   let pi = 0;
@@ -416,10 +457,10 @@ export function renderVoice(score: VoiceScore, voice: Voice, rng: Rng): Rendered
     const i = Math.min(nCtl - 1, Math.round(t * cr));
     if (
       VOICED_PHONES.has(ph.label) &&
-      av[i] > 0.15 * gain(ph.loudness) * (ph.label === 'nasal' ? dbToLin(lv.nasalDb) : 1)
+      av[i] > 0.15 * gain(ph.loudness) * (ph.label === 'nasal' ? nasal : 1)
     ) {
       f0Frames[f] = f0[i];
     }
   }
-  return { sampleRate: fs, samples: out, f0Frames };
+  return f0Frames;
 }
