@@ -13,12 +13,15 @@ import {
   HELD_OUT_FAMILY,
   VOICE_FAMILIES,
   withBreath,
+  withSpectral,
 } from '../corpus/simulator/voice-families.ts';
 import { intOption, parseCli, type UsageError, usageError } from './cli-args.ts';
 
-const USAGE = `usage: npm run corpus:voices -- [--out data/corpus-voices] [--seed 1] [--episodes 50] [--families ${VOICE_FAMILIES.map((f) => f.id).join(',')}] [--breath]
+const USAGE = `usage: npm run corpus:voices -- [--out data/corpus-voices] [--seed 1] [--episodes 50] [--families ${VOICE_FAMILIES.map((f) => f.id).join(',')}] [--breath] [--spectral]
   --episodes  episodes per family (default 50)
   --breath    the breath variant: glottal gaps between pulses breathed out (labelled fricative), central a, darker h
+  --spectral  voice the families by spectral modelling synthesis (harmonics + shaped noise) instead of the
+              source-filter cascade; subjects are <family>-sms
 families (held out of phone training by default: ${HELD_OUT_FAMILY}):
 ${VOICE_FAMILIES.map((f) => `  ${f.id}: ${f.description}`).join('\n')}`;
 
@@ -32,6 +35,7 @@ async function main() {
       episodes: { type: 'string' },
       families: { type: 'string' },
       breath: { type: 'boolean' },
+      spectral: { type: 'boolean' },
       help: { type: 'boolean' },
     },
     strict: true,
@@ -54,6 +58,7 @@ async function main() {
     }
   }
   if (values.breath) families = families.map(withBreath);
+  if (values.spectral) families = families.map(withSpectral);
   const params = defaultParams(seed);
   console.log(
     `${GENERATOR_NAME} ${GENERATOR_VERSION}: a SIMULATED voice-family corpus (seed ${seed}, ${perFamily} episodes per family) into ${out}`,
@@ -94,10 +99,16 @@ async function main() {
     generator: {
       name: GENERATOR_NAME,
       version: GENERATOR_VERSION,
-      mode: values.breath ? 'voice-families, breath variant' : 'voice-families',
+      mode: [
+        'voice-families',
+        values.breath ? 'breath variant' : '',
+        values.spectral ? 'spectral renderer' : '',
+      ]
+        .filter(Boolean)
+        .join(', '),
     },
     seed,
-    heldOutFamily: HELD_OUT_FAMILY,
+    heldOutFamily: values.spectral ? `${HELD_OUT_FAMILY}-sms` : HELD_OUT_FAMILY,
     families,
     episodes,
   });

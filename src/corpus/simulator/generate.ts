@@ -25,6 +25,7 @@ import {
   familySubject,
   type VoiceFamily,
 } from './voice-families.ts';
+import { renderSpectral } from '../../voice/render-spectral.ts';
 import { synthesizeVoice } from './voice-synth.ts';
 
 export interface SimulatedEpisode {
@@ -130,14 +131,25 @@ export function generateFamilyEpisode(
   const plan = planEpisode(rng.fork('plan'), subject, params.structure, duration);
   const drive = buildDrive(plan, params.respiration);
   const breathed = breatheGaps(plan, drive, member, rng.fork('breath'));
-  const voice = synthesizeVoice(
-    breathed.plan,
-    breathed.voiceDrive,
-    member.style,
-    rng.fork('voice'),
-    params.synth,
-    member.voice,
-  );
+  const voice = member.spectral
+    ? renderSpectral(
+        {
+          duration: breathed.plan.duration,
+          phones: breathed.plan.phones,
+          drive: { rate: breathed.voiceDrive.rate, exhale: breathed.voiceDrive.exhale },
+        },
+        member.voice,
+        rng.fork('voice'),
+        member.spectral,
+      )
+    : synthesizeVoice(
+        breathed.plan,
+        breathed.voiceDrive,
+        member.style,
+        rng.fork('voice'),
+        params.synth,
+        member.voice,
+      );
   const motion = simulateMotion(plan, drive, subject.motion, rng.fork('motion'), params.motion);
   const phones = transcribe(breathed.plan, subject.rhythm.highThreshold);
   phones[phones.length - 1].end = voice.samples.length / voice.sampleRate;

@@ -21,6 +21,7 @@ import {
 } from '../../voice/voice.ts';
 import type { LaughPlan } from './laugh-structure.ts';
 import type { RespiratoryDrive } from './respiration.ts';
+import type { SpectralTraits } from '../../voice/render-spectral.ts';
 import type { SubjectStyle, VoiceStyle } from './subjects.ts';
 import { styleSource } from './voice-synth.ts';
 
@@ -61,6 +62,11 @@ export interface VoiceFamily {
   noiseSpectrumScale: Range;
   /** The family's own ranges in the breath variant (withBreath), over BREATH_VARIANT's. */
   breath?: Partial<BreathRanges>;
+  /**
+   * How its members are voiced: the source-filter cascade (render-voice.ts, the default) or, with
+   * SPECTRAL_TRAIT_RANGES drawn per speaker, spectral modelling synthesis (render-spectral.ts).
+   */
+  renderer?: 'cascade' | 'spectral';
   sampleRates: number[];
   /** Probability and range of a band limit of the recording chain (Hz). */
   pHighPass: number;
@@ -181,6 +187,52 @@ export function withBreath(family: VoiceFamily): VoiceFamily {
   return { ...family, ...BREATH_VARIANT, ...family.breath };
 }
 
+/**
+ * Per-speaker ranges of the spectral renderer's traits: harmonic roll-off from pressed (6 dB/oct) to
+ * breathy (18), a first harmonic up to 14 dB stronger (lax or breathy phonation: H1-H2 of 0 to
+ * 15 dB is common in breathy voices, Hillenbrand et al. 1994), the parallel formants' own levels,
+ * and darker or brighter, wider or narrower h noise.
+ */
+export const SPECTRAL_TRAIT_RANGES: { [K in keyof SpectralTraits]: Range | [Range, Range, Range] } = {
+  tiltDbPerOct: [6, 18],
+  h1BoostDb: [0, 14],
+  formantDb: [
+    [-3, 3],
+    [-14, 0],
+    [-22, -4],
+  ],
+  noiseTiltDbPerOct: [-8, 4],
+  noiseBandwidthScale: [1, 3],
+  voicingDb: [-5, 5],
+};
+
+/** The suffix of a family rendered by spectral modelling synthesis (its subject id in a corpus). */
+export const SPECTRAL_SUFFIX = '-sms';
+
+/** The family voiced by the spectral renderer, as subject `<id>-sms`. */
+export function withSpectral(family: VoiceFamily): VoiceFamily {
+  return {
+    ...family,
+    id: `${family.id}${SPECTRAL_SUFFIX}`,
+    description: `${family.description}; rendered by spectral modelling synthesis (harmonics + shaped noise)`,
+    renderer: 'spectral',
+  };
+}
+
+function drawSpectralTraits(rng: Rng): SpectralTraits {
+  const r = SPECTRAL_TRAIT_RANGES;
+  const u = (x: Range) => rng.uniform(x[0], x[1]);
+  const f = r.formantDb as [Range, Range, Range];
+  return {
+    tiltDbPerOct: u(r.tiltDbPerOct as Range),
+    h1BoostDb: u(r.h1BoostDb as Range),
+    formantDb: [u(f[0]), u(f[1]), u(f[2])],
+    noiseTiltDbPerOct: u(r.noiseTiltDbPerOct as Range),
+    noiseBandwidthScale: u(r.noiseBandwidthScale as Range),
+    voicingDb: u(r.voicingDb as Range),
+  };
+}
+
 export function familyById(id: string): VoiceFamily {
   const f = VOICE_FAMILIES.find((x) => x.id === id);
   if (!f)
@@ -198,6 +250,8 @@ export interface FamilyMember {
   pBreathGap: number;
   /** Level of that breath relative to the h (dB). */
   breathGapDb: number;
+  /** The spectral renderer's traits when the family is rendered by it (withSpectral). */
+  spectral?: SpectralTraits;
 }
 
 const VOWELS: Phone[] = ['a', 'e', 'ic', 'o'];
@@ -282,7 +336,8 @@ export function drawMember(family: VoiceFamily, base: VoiceStyle, rng: Rng): Fam
       lowPassHz: rng.next() < family.pLowPass ? Math.min(u(family.lowPassHz), 0.45 * sampleRate) : 0,
     },
   });
-  return { family: family.id, style, voice, tractCm, pBreathGap, breathGapDb };
+  const spectral = family.renderer === 'spectral' ? drawSpectralTraits(rng.fork('spectral')) : undefined;
+  return { family: family.id, style, voice, tractCm, pBreathGap, breathGapDb, spectral };
 }
 
 /**
