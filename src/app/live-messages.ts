@@ -27,8 +27,8 @@ export type FromLiveWorker =
   | { type: 'error'; message: string };
 
 /**
- * Per frame: index, arrival (ms, performance.timeOrigin + now(): when the block holding the frame's
- * sound reached the worker), context time of the sound (s), done (ms, same clock: when it was
+ * Per frame: index, arrival (ms, performance.timeOrigin + now(): when the capture worklet posted the
+ * block holding the frame's sound, whatever it then waited for the worker), context time of the sound (s), done (ms, same clock: when it was
  * synthesized), energy dB, phone index (PHONES), intensity (1 high, 0 low, -1 none), 6 angles, the face
  * weights (FACE_SHAPES order).
  */

@@ -10,7 +10,8 @@ import type { ModelChoice } from './pipeline-messages.ts';
  * hands every 128-sample block to the live worker (live.worker.ts), which decides each 125 fps frame's
  * phone with a bounded look-ahead and synthesizes its motion and face at once; the page puts the newest
  * finished frame on the figure at every animation frame and measures, for the frame it shows, the time
- * from its sound reaching the page (the block's arrival in the worker) to the end of the render that
+ * from its sound reaching the page (the capture worklet's post of its block, with the time the block
+ * waited for the busy worker) to the end of the render that
  * shows it: the lag printed on the page.
  */
 export interface LiveOptions {
@@ -27,7 +28,7 @@ export interface LiveOptions {
 export interface ShownFrame {
   index: number;
   phone: string;
-  /** Arrival of its sound in the worker -> end of the render that showed it. */
+  /** Its sound reaching the page (the worklet's post) -> end of the render that showed it. */
   lagMs: number;
   /** The same on the audio clock: context time after the render minus the sound's context time. */
   contextLagMs: number;

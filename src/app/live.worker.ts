@@ -6,6 +6,7 @@
  * their sound arrived, so that the page can show how far the character is behind the microphone.
  */
 import { PHONES } from '../core/phonemes.ts';
+import type { CapturedBlock } from '../three/capture-worklet.ts';
 import { type Bundle, parseBundle } from '../models/bundle.ts';
 import { StreamingLaugh } from '../synthesis/streaming-laugh.ts';
 import type { PhoneModel } from '../transcription/phone-model.ts';
@@ -64,7 +65,7 @@ class Session {
   private readonly sampleRate: number;
   private first = -1;
   private pushed = 0;
-  // Ring of recent blocks: first sample (stream index) and arrival time.
+  // Ring of recent blocks: first sample (stream index) and the time its sound reached the page.
   private readonly blockStart = new Float64Array(512);
   private readonly blockArrival = new Float64Array(512);
   private blocks = 0;
@@ -79,8 +80,12 @@ class Session {
     this.port = start.port;
     this.sampleRate = start.sampleRate;
     this.squares = new Float64Array(Math.round(0.15 * start.sampleRate));
-    this.port.onmessage = (e: MessageEvent<{ frame: number; samples: Float32Array }>) => {
-      void this.block(e.data.frame, e.data.samples, now());
+    this.port.onmessage = (e: MessageEvent<CapturedBlock>) => {
+      // The sound reached the page when the worklet posted it: the time the block then waited behind
+      // this worker's earlier blocks is part of the lag (hundreds of ms on a loaded machine). Date.now()
+      // only for that wait, the worklet's only clock; the lag itself is on the performance clock.
+      const waited = Math.max(0, Date.now() - e.data.posted) || 0;
+      void this.block(e.data.frame, e.data.samples, now() - waited);
     };
   }
 

@@ -15,7 +15,7 @@ const SOURCE = `class LaughmotionCapture extends AudioWorkletProcessor {
       for (const x of c) for (let k = 0; k < n; k++) m[k] += x[k];
       if (c.length > 1) for (let k = 0; k < n; k++) m[k] /= c.length;
     }
-    this.out.postMessage({ frame: currentFrame, samples: m }, [m.buffer]);
+    this.out.postMessage({ frame: currentFrame, samples: m, posted: Date.now() }, [m.buffer]);
     return true;
   }
 }
@@ -25,6 +25,11 @@ registerProcessor('laughmotion-capture', LaughmotionCapture);`;
 export interface CapturedBlock {
   frame: number;
   samples: Float32Array;
+  /**
+   * Date.now() when the worklet posted it (a worklet has no performance.now()): a receiver busy with
+   * earlier blocks can tell how long this one waited for it.
+   */
+  posted: number;
 }
 
 const added = new WeakMap<BaseAudioContext, Promise<void>>();

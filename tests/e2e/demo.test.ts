@@ -1206,12 +1206,14 @@ describe('microphone (Chromium fake capture)', () => {
     }));
     const lags = live.shown.map((s) => s.lagMs).sort((a, b) => a - b);
     const ctxLags = live.shown.map((s) => s.contextLagMs).sort((a, b) => a - b);
+    // The two clocks on the same frames: the lag's own ups and downs cancel.
+    const clockGap = live.shown.map((s) => s.contextLagMs - s.lagMs).sort((a, b) => a - b);
     const q = (v: number[], p: number) => v[Math.min(v.length - 1, Math.floor(p * v.length))];
     const input = (live.input ?? 0) * 1000;
     console.log(
       `live lag over ${lags.length} shown frames (${live.frames} frames made): median ${q(lags, 0.5).toFixed(0)} ms, ` +
         `p90 ${q(lags, 0.9).toFixed(0)} ms (sound reaching the page -> render done); on the audio clock median ` +
-        `${q(ctxLags, 0.5).toFixed(0)} ms; look-ahead in the pipeline ${(live.pipeline * 1000).toFixed(0)} ms; ` +
+        `${q(ctxLags, 0.5).toFixed(0)} ms (frame by frame ${q(clockGap, 0.5).toFixed(0)} ms more); look-ahead in the pipeline ${(live.pipeline * 1000).toFixed(0)} ms; ` +
         `browser input latency ${input.toFixed(0)} ms; machine load ${(await import('node:os')).loadavg()[0].toFixed(1)}`,
     );
     // The lag is printed beside the level meter and in the status, and it is at most 150 ms end to end
@@ -1220,9 +1222,12 @@ describe('microphone (Chromium fake capture)', () => {
     expect(await page.textContent('#live-lag')).toMatch(/^\d+ ms behind \(audio clock \d+ ms\)$/);
     expect(await page.textContent('#status')).toMatch(/Live: .* \d+ ms behind the microphone/);
     expect(q(lags, 0.5) + input).toBeLessThanOrEqual(150);
-    // Cross-check on the audio clock (the render clock also counts where a sample sat in the audio
-    // thread's render burst; under a load of 12-17 on 2 cores it read 119-146 ms): the same order.
-    expect(q(ctxLags, 0.5)).toBeLessThanOrEqual(q(lags, 0.5) + 60);
+    // Cross-check on the audio clock, frame by frame: it also counts where a sound sat in the audio
+    // thread's render burst and the context's render-ahead (median 0-40 ms more in runs at a load of
+    // 2-7 on 2 cores); a part of the way that the page's lag left out (e.g. the wait of blocks behind a
+    // busy worker, up to 280 ms in a loaded run) would read more. Compared over the same frames, not as
+    // two medians: a stretch where the machine falls behind then moves both clocks alike.
+    expect(q(clockGap, 0.5)).toBeLessThanOrEqual(60);
     // Frames come one after another (no half-second windows): shown frames are mostly a few frames apart.
     const steps = live.shown.slice(1).map((s, i) => s.index - live.shown[i].index);
     expect(steps.every((d) => d > 0)).toBe(true);
