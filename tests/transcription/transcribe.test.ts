@@ -65,8 +65,23 @@ describe('shipped transcription model', () => {
     expect(statSync('models/phones.onnx').size).toBeLessThan(1024 * 1024);
     const side = JSON.parse(readFileSync('models/phones.json', 'utf8'));
     expect(side.metrics.heldOut.subjects).toEqual(['s3']);
-    expect(side.training.trainSubjects).toEqual(['s1', 's2', 'men', 'women', 'children', 'breathy']);
-    expect(side.metrics.heldOutVoices[0].subjects).toEqual(['hoarse']);
+    expect(side.training.trainSubjects).toEqual([
+      's1',
+      's2',
+      'men',
+      'women',
+      'children',
+      'breathy',
+      'men-sms',
+      'women-sms',
+      'children-sms',
+      'breathy-sms',
+    ]);
+    // The held-out family in both synthesizers.
+    expect(side.metrics.heldOutVoices.map((v: { subjects: string[] }) => v.subjects)).toEqual([
+      ['hoarse'],
+      ['hoarse-sms'],
+    ]);
   });
 
   it('digital silence gives one silence segment over the whole recording', async () => {
