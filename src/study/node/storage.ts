@@ -13,14 +13,11 @@
  * journal still holding its changes. A torn journal line, never acknowledged, is skipped on reading.
  * Without a journal (`journal: null`) every change writes the whole file before it is acknowledged.
  * The reads a request makes come from an in-memory index (participant-index.ts), not from queries.
+ * The tables and their queries are in study-db.ts, the events and journal lines in study-events.ts.
  * Stored: participant number, a SHA-256 hash of the token (not the token), the assignment, optional age
  * and gender, timestamps, and the answers. No IP address, user agent or free text.
  */
 import { existsSync, readFileSync, statSync, truncateSync } from 'node:fs';
-import initSqlJs, { type Database, type SqlValue, type Statement } from 'sql.js';
-import type { Assignment } from '../assignment.ts';
-import type { ConditionId } from '../manifest.ts';
-import type { QuestionId } from '../questions.ts';
 import {
   appendLineSync,
   FileSyncer,
@@ -28,120 +25,23 @@ import {
   writeFileAtomic,
   writeFileAtomicSync,
 } from './atomic-file.ts';
-import { type IndexedResponse, ParticipantIndex, participantFromRow } from './participant-index.ts';
+import type { ParticipantIndex } from './participant-index.ts';
+import { type ExportRow, loadSql, type SqlModule, StudyDb } from './study-db.ts';
+import {
+  type NewEvent,
+  type ParticipantRow,
+  type ResponseInput,
+  readJournal,
+  type StudyEvent,
+} from './study-events.ts';
+
+export type { ExportRow } from './study-db.ts';
+export type { AnswerInput, Gender, ParticipantRow, ResponseInput } from './study-events.ts';
 
 export const SCHEMA_VERSION = 1;
 
 /** Longest a journalled change waits before a background snapshot of the database file (ms). */
 export const DEFAULT_SNAPSHOT_MS = 5000;
-
-export type Gender = 'female' | 'male' | 'other' | 'undisclosed';
-
-export interface ParticipantRow {
-  id: number;
-  tokenHash: string;
-  pattern: number;
-  assignment: Assignment;
-  createdAt: string;
-  finishedAt: string | null;
-  completionCode: string | null;
-  age: number | null;
-  gender: Gender | null;
-  simulated: boolean;
-}
-
-export interface AnswerInput {
-  question: QuestionId;
-  stimulusId: string;
-  condition: ConditionId;
-  value: number | null;
-}
-
-export interface ResponseInput {
-  participant: number;
-  trial: number;
-  sampleId: string;
-  stimuli: string[];
-  plays: number;
-  elapsedMs: number;
-  /** Server clock: ms since the participant's previous accepted event (session start or last answer). */
-  serverElapsedMs: number;
-  /** The clip's duration, ms (for the too-fast flag). */
-  durationMs: number;
-  answers: AnswerInput[];
-}
-
-type StudyEvent =
-  | {
-      seq: number;
-      at: string;
-      type: 'participant';
-      row: Omit<ParticipantRow, 'finishedAt' | 'completionCode'>;
-    }
-  | { seq: number; at: string; type: 'response'; response: ResponseInput }
-  | { seq: number; at: string; type: 'finish'; participant: number; completionCode: string };
-
-type NewEvent = StudyEvent extends infer E
-  ? E extends StudyEvent
-    ? Omit<E, 'seq' | 'at'> & { at?: string }
-    : never
-  : never;
-
-export interface ExportRow {
-  participant: number;
-  simulated: boolean;
-  age: number | null;
-  gender: string | null;
-  pattern: number;
-  finished: boolean;
-  trial: number;
-  sampleId: string;
-  shown: string;
-  plays: number;
-  elapsedMs: number;
-  serverElapsedMs: number;
-  /** The answer came sooner (server clock) than the clip lasts: it cannot have been watched through. */
-  tooFast: boolean;
-  question: string;
-  stimulusId: string;
-  condition: string;
-  value: number | null;
-  answeredAt: string;
-}
-
-const SCHEMA = `
-CREATE TABLE IF NOT EXISTS meta (key TEXT PRIMARY KEY, value TEXT NOT NULL);
-CREATE TABLE IF NOT EXISTS participants (
-  id INTEGER PRIMARY KEY, token_hash TEXT NOT NULL UNIQUE, pattern INTEGER NOT NULL, assignment TEXT NOT NULL,
-  created_at TEXT NOT NULL, finished_at TEXT, completion_code TEXT, age INTEGER, gender TEXT,
-  simulated INTEGER NOT NULL DEFAULT 0);
-CREATE TABLE IF NOT EXISTS responses (
-  participant_id INTEGER NOT NULL REFERENCES participants(id), trial INTEGER NOT NULL, sample_id TEXT NOT NULL,
-  stimuli TEXT NOT NULL, plays INTEGER NOT NULL, elapsed_ms INTEGER NOT NULL, server_elapsed_ms INTEGER NOT NULL,
-  duration_ms INTEGER NOT NULL, created_at TEXT NOT NULL,
-  PRIMARY KEY (participant_id, trial));
-CREATE TABLE IF NOT EXISTS answers (
-  participant_id INTEGER NOT NULL, trial INTEGER NOT NULL, question TEXT NOT NULL, stimulus_id TEXT NOT NULL,
-  condition TEXT NOT NULL, value INTEGER, PRIMARY KEY (participant_id, trial, question));
-`;
-
-/**
- * The in-memory database keeps its rollback journal in memory too (not as a file in the WASM file
- * system, created, written and deleted by every transaction): the durable record is the study's own
- * journal, and a crash loses the in-memory database whatever its journal mode. One connection only, so
- * it holds its lock (no hot-journal check and schema re-read at every transaction).
- */
-const PRAGMAS =
-  'PRAGMA journal_mode = MEMORY; PRAGMA synchronous = OFF; PRAGMA temp_store = MEMORY; PRAGMA locking_mode = EXCLUSIVE;';
-
-function prepareDb(db: Database): Database {
-  db.exec(PRAGMAS);
-  db.exec(SCHEMA);
-  return db;
-}
-
-let sqlPromise: ReturnType<typeof initSqlJs> | null = null;
-type SqlModule = Awaited<ReturnType<typeof initSqlJs>>;
 
 export class StudyStore {
   /** Opened for reading (analysis next to a running server): never writes the file or the journal. */
@@ -155,7 +55,6 @@ export class StudyStore {
   private snapshotting: Promise<void> | null = null;
   /** Bumped by every synchronous write of the file, so an older background snapshot never replaces it. */
   private fileGeneration = 0;
-  private readonly stmts = new Map<string, Statement>();
   /** The per-request reads, in memory; built on first use, dropped whenever the database is reloaded. */
   private index: ParticipantIndex | null = null;
   private snapshotFailing = false;
@@ -175,7 +74,7 @@ export class StudyStore {
   private closed = false;
   snapshotMs = DEFAULT_SNAPSHOT_MS;
   private constructor(
-    private db: Database,
+    private db: StudyDb,
     private readonly sql: SqlModule,
     readonly file: string,
     readonly journal: string | null,
@@ -200,21 +99,20 @@ export class StudyStore {
       fsync?: (file: string) => Promise<void>;
     } = {},
   ): Promise<StudyStore> {
-    sqlPromise ??= initSqlJs();
-    const SQL = await sqlPromise;
-    const db = prepareDb(existsSync(file) ? new SQL.Database(readFileSync(file)) : new SQL.Database());
+    const SQL = await loadSql();
+    const db = StudyDb.open(SQL, existsSync(file) ? readFileSync(file) : null);
     const journal =
       options.journal === undefined ? `${file.replace(/\.sqlite$/, '')}.journal.jsonl` : options.journal;
     const log = options.log ?? ((m: string) => console.error(`study storage: ${m}`));
     const store = new StudyStore(db, SQL, file, journal, 0, log);
     if (options.snapshotMs !== undefined) store.snapshotMs = options.snapshotMs;
     if (options.fsync) store.fsync = options.fsync;
-    const meta = store.meta();
+    const meta = store.db.meta();
     store.seq = Number(meta.last_seq ?? 0);
     if (options.study) {
       if (meta.study && meta.study !== options.study)
         throw new Error(`${file} belongs to study "${meta.study}", not "${options.study}"`);
-      if (!meta.study) store.setMeta('study', options.study);
+      if (!meta.study) store.db.setMeta('study', options.study);
     }
     if (options.manifestDigest) {
       // Answers refer to stimulus ids: a database must never be reused with a re-prepared manifest.
@@ -222,9 +120,9 @@ export class StudyStore {
         throw new Error(
           `${file} holds answers to another version of the study's stimuli (manifest changed since); prepare a new study folder or move the database away`,
         );
-      if (!meta.manifest && !options.readOnly) store.setMeta('manifest', options.manifestDigest);
+      if (!meta.manifest && !options.readOnly) store.db.setMeta('manifest', options.manifestDigest);
     }
-    if (!meta.schema) store.setMeta('schema', String(SCHEMA_VERSION));
+    if (!meta.schema) store.db.setMeta('schema', String(SCHEMA_VERSION));
     store.replayed = journal && existsSync(journal) ? store.replay(journal, options.readOnly ?? false) : 0;
     store.syncedSeq = store.seq;
     store.syncedSize = journal && existsSync(journal) ? statSync(journal).size : 0;
@@ -245,20 +143,6 @@ export class StudyStore {
     return store;
   }
 
-  private meta(): Record<string, string> {
-    const out: Record<string, string> = {};
-    const r = this.db.exec('SELECT key, value FROM meta');
-    for (const [k, v] of r[0]?.values ?? []) out[String(k)] = String(v);
-    return out;
-  }
-
-  private setMeta(key: string, value: string): void {
-    this.run(
-      'INSERT INTO meta(key, value) VALUES (?, ?) ON CONFLICT(key) DO UPDATE SET value = excluded.value',
-      [key, value],
-    );
-  }
-
   get lastSeq(): number {
     return this.seq;
   }
@@ -272,21 +156,7 @@ export class StudyStore {
     if (!existsSync(journal)) return 0;
     const last = this.lastSeq;
     let n = 0;
-    let text = readFileSync(journal, 'utf8');
-    // A crash mid-append leaves a torn last line (never acknowledged): cut it off, so the next append
-    // starts on a clean line.
-    if (text.length > 0 && !text.endsWith('\n')) {
-      const torn = text.length - text.lastIndexOf('\n') - 1;
-      text = text.slice(0, text.lastIndexOf('\n') + 1);
-      if (!readOnly) truncateSync(journal, Buffer.byteLength(text));
-      this.log(
-        `${journal}: a torn last line (${torn} characters, a write cut off by a crash, never acknowledged) ${readOnly ? 'skipped' : 'cut off'}`,
-      );
-    }
-    for (const [i, line] of text.split('\n').entries()) {
-      if (!line.trim()) continue;
-      const ev = this.parseEvent(line, `${journal}: line ${i + 1}`);
-      if (!ev) continue;
+    for (const ev of readJournal(journal, readOnly, this.log)) {
       if (ev.seq <= last) continue;
       this.transaction(() => this.apply(ev));
       n++;
@@ -294,95 +164,22 @@ export class StudyStore {
     return n;
   }
 
-  /**
-   * One journal line as an event. A line that does not parse is a write that failed part-way, which was
-   * never acknowledged (the append is fsynced before an answer is): it is skipped, and when an older
-   * writer glued the next event onto it, that event is read from the line's end.
-   */
-  private parseEvent(line: string, where: string): StudyEvent | null {
-    try {
-      return JSON.parse(line) as StudyEvent;
-    } catch {
-      // The glued event starts at one of the later "{": try them in order (damaged lines only).
-      for (
-        let k = line.indexOf('{', 1), tries = 0;
-        k > 0 && tries < 200;
-        k = line.indexOf('{', k + 1), tries++
-      ) {
-        let ev: StudyEvent;
-        try {
-          ev = JSON.parse(line.slice(k)) as StudyEvent;
-        } catch {
-          continue;
-        }
-        if (typeof ev?.seq !== 'number' || typeof ev.type !== 'string') continue;
-        this.log(`${where}: a torn partial event before event ${ev.seq} dropped (it was never acknowledged)`);
-        return ev;
-      }
-      this.log(`${where}: a torn partial event skipped (it was never acknowledged)`);
-      return null;
-    }
-  }
-
   private transaction<T>(fn: () => T): T {
     const seq = this.seq;
-    this.run('BEGIN', []);
+    this.db.run('BEGIN', []);
     try {
       const r = fn();
-      this.run('COMMIT', []);
+      this.db.run('COMMIT', []);
       return r;
     } catch (e) {
-      this.run('ROLLBACK', []);
+      this.db.run('ROLLBACK', []);
       this.seq = seq;
       throw e;
     }
   }
 
   private apply(ev: StudyEvent): void {
-    if (ev.type === 'participant') {
-      const r = ev.row;
-      this.run(
-        'INSERT INTO participants(id, token_hash, pattern, assignment, created_at, age, gender, simulated) VALUES (?,?,?,?,?,?,?,?)',
-        [
-          r.id,
-          r.tokenHash,
-          r.pattern,
-          JSON.stringify(r.assignment),
-          r.createdAt,
-          r.age,
-          r.gender,
-          r.simulated ? 1 : 0,
-        ],
-      );
-    } else if (ev.type === 'response') {
-      const x = ev.response;
-      this.run(
-        'INSERT INTO responses(participant_id, trial, sample_id, stimuli, plays, elapsed_ms, server_elapsed_ms, duration_ms, created_at) VALUES (?,?,?,?,?,?,?,?,?)',
-        [
-          x.participant,
-          x.trial,
-          x.sampleId,
-          JSON.stringify(x.stimuli),
-          x.plays,
-          x.elapsedMs,
-          x.serverElapsedMs,
-          x.durationMs,
-          ev.at,
-        ],
-      );
-      // One statement for all of the trial's answers (a step through the WASM boundary each).
-      if (x.answers.length > 0)
-        this.run(
-          `INSERT INTO answers(participant_id, trial, question, stimulus_id, condition, value) VALUES ${x.answers.map(() => '(?,?,?,?,?,?)').join(',')}`,
-          x.answers.flatMap((a) => [x.participant, x.trial, a.question, a.stimulusId, a.condition, a.value]),
-        );
-    } else {
-      this.run('UPDATE participants SET finished_at = ?, completion_code = ? WHERE id = ?', [
-        ev.at,
-        ev.completionCode,
-        ev.participant,
-      ]);
-    }
+    this.db.apply(ev);
     this.seq = ev.seq;
   }
 
@@ -477,12 +274,9 @@ export class StudyStore {
       // Left as it is: the next open replays those lines.
     }
     this.db.close();
-    this.forgetStatements();
-    this.db = prepareDb(
-      existsSync(this.file) ? new this.sql.Database(readFileSync(this.file)) : new this.sql.Database(),
-    );
+    this.db = StudyDb.open(this.sql, existsSync(this.file) ? readFileSync(this.file) : null);
     this.index = null;
-    this.seq = Number(this.meta().last_seq ?? 0);
+    this.seq = Number(this.db.meta().last_seq ?? 0);
     this.replay(journal, false);
     this.written = this.synced;
     this.unsnapshotted = Math.max(1, this.unsnapshotted);
@@ -538,17 +332,16 @@ export class StudyStore {
 
   /** The database file's bytes, with the sequence number of the last change they hold. */
   private exportDb(): Uint8Array {
-    this.setMeta('last_seq', String(this.seq));
+    this.db.setMeta('last_seq', String(this.seq));
     return this.db.export();
   }
 
   /** Back to the last state that was persisted. */
   private reload(): void {
     this.db.close();
-    this.forgetStatements();
-    this.db = prepareDb(this.persisted ? new this.sql.Database(this.persisted) : new this.sql.Database());
+    this.db = StudyDb.open(this.sql, this.persisted);
     this.index = null;
-    this.seq = Number(this.meta().last_seq ?? 0);
+    this.seq = Number(this.db.meta().last_seq ?? 0);
   }
 
   /** Writes the database file now (synchronously); throws when it cannot. */
@@ -561,78 +354,9 @@ export class StudyStore {
     if (!this.journal) this.persisted = bytes;
   }
 
-  /**
-   * The prepared statement of `sql`, compiled once (compiling costs more than running one). sql.js
-   * (1.17, pinned) exports through SQLite's backup API, which leaves the connection and its statements
-   * as they are; closing frees them: `forgetStatements()` drops them then.
-   */
-  private stmt(sql: string): Statement {
-    let st = this.stmts.get(sql);
-    if (!st) {
-      st = this.db.prepare(sql);
-      this.stmts.set(sql, st);
-    }
-    return st;
-  }
-
-  private forgetStatements(): void {
-    this.stmts.clear();
-  }
-
-  private run(sql: string, params: SqlValue[]): void {
-    const st = this.stmt(sql);
-    try {
-      st.run(params);
-    } finally {
-      st.reset();
-    }
-  }
-
-  private rows<T>(sql: string, params: SqlValue[] = []): T[] {
-    const st = this.stmt(sql);
-    try {
-      st.bind(params);
-      const out: T[] = [];
-      while (st.step()) out.push(st.getAsObject() as T);
-      return out;
-    } finally {
-      st.reset();
-    }
-  }
-
   /** The in-memory index of the participants (built from the database on first use). */
   private get idx(): ParticipantIndex {
-    if (!this.index) {
-      const index = new ParticipantIndex();
-      for (const r of this.rows<Record<string, SqlValue>>('SELECT * FROM participants ORDER BY id'))
-        index.addParticipant(participantFromRow(r));
-      const saved = new Map<string, IndexedResponse & { participant: number; trial: number }>();
-      for (const r of this.rows<{
-        participant_id: number;
-        trial: number;
-        stimuli: string;
-        created_at: string;
-      }>('SELECT participant_id, trial, stimuli, created_at FROM responses'))
-        saved.set(`${r.participant_id}:${r.trial}`, {
-          participant: r.participant_id,
-          trial: r.trial,
-          stimuli: JSON.parse(r.stimuli) as string[],
-          answers: {},
-          at: r.created_at,
-        });
-      for (const a of this.rows<{
-        participant_id: number;
-        trial: number;
-        question: string;
-        stimulus_id: string;
-        value: number | null;
-      }>('SELECT participant_id, trial, question, stimulus_id, value FROM answers')) {
-        const x = saved.get(`${a.participant_id}:${a.trial}`);
-        if (x) x.answers[a.question] = a.value ?? a.stimulus_id;
-      }
-      for (const { participant, trial, ...x } of saved.values()) index.addResponse(participant, trial, x);
-      this.index = index;
-    }
+    this.index ??= this.db.readIndex();
     return this.index;
   }
 
@@ -666,9 +390,7 @@ export class StudyStore {
   }
 
   participants(): ParticipantRow[] {
-    return this.rows<Record<string, SqlValue>>('SELECT * FROM participants ORDER BY id').map((r) =>
-      participantFromRow(r),
-    );
+    return this.db.participants();
   }
 
   /**
@@ -706,42 +428,12 @@ export class StudyStore {
   }
 
   counts(): { participants: number; finished: number; responses: number; answers: number } {
-    const one = (sql: string) => Number(this.db.exec(sql)[0]?.values[0][0] ?? 0);
-    return {
-      participants: one('SELECT COUNT(*) FROM participants'),
-      finished: one('SELECT COUNT(*) FROM participants WHERE finished_at IS NOT NULL'),
-      responses: one('SELECT COUNT(*) FROM responses'),
-      answers: one('SELECT COUNT(*) FROM answers'),
-    };
+    return this.db.counts();
   }
 
   /** One row per answer, joined with its participant and trial (the export). */
   exportRows(): ExportRow[] {
-    return this.rows<Record<string, SqlValue>>(
-      `SELECT p.id AS participant, p.simulated, p.age, p.gender, p.pattern, p.finished_at, a.trial, r.sample_id,
-              r.stimuli, r.plays, r.elapsed_ms, r.server_elapsed_ms, r.duration_ms, a.question, a.stimulus_id, a.condition, a.value, r.created_at
-         FROM answers a JOIN responses r ON r.participant_id = a.participant_id AND r.trial = a.trial
-         JOIN participants p ON p.id = a.participant_id ORDER BY p.id, a.trial, a.question`,
-    ).map((r) => ({
-      participant: Number(r.participant),
-      simulated: Number(r.simulated) === 1,
-      age: r.age === null ? null : Number(r.age),
-      gender: r.gender === null ? null : String(r.gender),
-      pattern: Number(r.pattern),
-      finished: r.finished_at !== null,
-      trial: Number(r.trial),
-      sampleId: String(r.sample_id),
-      shown: (JSON.parse(String(r.stimuli)) as string[]).join(' '),
-      plays: Number(r.plays),
-      elapsedMs: Number(r.elapsed_ms),
-      serverElapsedMs: Number(r.server_elapsed_ms),
-      tooFast: Number(r.server_elapsed_ms) < Number(r.duration_ms),
-      question: String(r.question),
-      stimulusId: String(r.stimulus_id),
-      condition: String(r.condition),
-      value: r.value === null ? null : Number(r.value),
-      answeredAt: String(r.created_at),
-    }));
+    return this.db.exportRows();
   }
 
   /**
@@ -770,6 +462,5 @@ export class StudyStore {
     this.closed = true;
     this.syncer?.close();
     this.db.close();
-    this.forgetStatements();
   }
 }
