@@ -56,6 +56,36 @@ describe('transcription of real laughs does not depend on the recording level', 
   }
 });
 
+describe('the shipped model on the four real laughs, beside the five transcribed AVLC laughs', () => {
+  it('gives every recording a vowel, and pooled silence and a + e + o shares within 10 points of AVLC', async () => {
+    const files = [
+      'korymath_justforlaughs__example_audio.wav',
+      'ss13_tg__manlaugh1.ogg',
+      'ss13_tg__manlaugh2.ogg',
+      'ss13_tg__womanlaugh.ogg',
+    ];
+    const vowels = new Set(['a', 'e', 'ic', 'o']);
+    const transcriptions = [];
+    for (const f of files) {
+      const segs = await transcribe(readAudioFile(`${DIR}/${f}`), model);
+      expect(segs.some((s) => vowels.has(s.label))).toBe(true);
+      transcriptions.push(segs);
+    }
+    const avlc = parseAvlcSequences(
+      readFileSync(`${DIR}/avlc-sequences.json`, 'utf8'),
+      'avlc-sequences.json',
+    );
+    const share = (st: ReturnType<typeof laughStatistics>, labels: string[]) => {
+      const v = shareVector(st, PHONES);
+      return labels.reduce((a, l) => a + v[PHONES.indexOf(l as (typeof PHONES)[number])], 0);
+    };
+    const real = laughStatistics(transcriptions);
+    const ref = laughStatistics(avlc.map((l) => l.phones));
+    expect(Math.abs(share(real, ['sil']) - share(ref, ['sil']))).toBeLessThanOrEqual(0.1);
+    expect(Math.abs(share(real, ['a', 'e', 'o']) - share(ref, ['a', 'e', 'o']))).toBeLessThanOrEqual(0.1);
+  });
+});
+
 describe('AVLC sequences and share distances', () => {
   it('reads the five AVLC laughs: 141 phones, glotstop mapped, contours at 10 ms', () => {
     const laughs = parseAvlcSequences(readFileSync(`${DIR}/avlc-sequences.json`, 'utf8'));
