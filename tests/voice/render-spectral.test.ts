@@ -1,5 +1,4 @@
 import { describe, expect, it } from 'vitest';
-import { extractFeatures } from '../../src/analysis/features.ts';
 import { realFft } from '../../src/analysis/fft.ts';
 import { Rng } from '../../src/core/prng.ts';
 import { generateFamilyEpisode } from '../../src/corpus/simulator/generate.ts';
@@ -12,25 +11,16 @@ import {
 } from '../../src/corpus/simulator/voice-families.ts';
 import { DEFAULT_SPECTRAL_TRAITS, renderSpectral } from '../../src/voice/render-spectral.ts';
 import { DEFAULT_VOICE, renderVoice, type VoiceScore } from '../../src/voice/index.ts';
+import { SCORE as BASE, medianPitch, rms } from './scores.ts';
 
-/** sil, h, a (220 Hz), h, e (rising 200 -> 300 Hz), ne, sil. */
+/** The cascade tests' score with an inhaled `ne` before the last silence: sil, h, a, h, e, ne, sil. */
 const SCORE: VoiceScore = {
   duration: 1.4,
   phones: [
-    { label: 'sil', start: 0, end: 0.2, loudness: 0, airflow: 'none', f0: [0, 0, 0] },
-    { label: 'fricative', start: 0.2, end: 0.3, loudness: 0.7, airflow: 'exhale', f0: [0, 0, 0] },
-    { label: 'a', start: 0.3, end: 0.6, loudness: 0.8, airflow: 'exhale', f0: [220, 220, 220] },
-    { label: 'fricative', start: 0.6, end: 0.7, loudness: 0.6, airflow: 'exhale', f0: [0, 0, 0] },
-    { label: 'e', start: 0.7, end: 1.0, loudness: 0.6, airflow: 'exhale', f0: [200, 245, 300] },
+    ...BASE.phones.slice(0, 5),
     { label: 'ne', start: 1.0, end: 1.2, loudness: 0.6, airflow: 'inhale', f0: [0, 0, 0] },
     { label: 'sil', start: 1.2, end: 1.4, loudness: 0, airflow: 'none', f0: [0, 0, 0] },
   ],
-};
-
-const rms = (x: Float32Array, a: number, b: number) => {
-  let s = 0;
-  for (let i = Math.round(a); i < Math.round(b); i++) s += x[i] * x[i];
-  return Math.sqrt(s / (Math.round(b) - Math.round(a)));
 };
 
 /** Power spectrum (dB) of 4096 samples from t0 (Hann window), and its bin width. */
@@ -70,12 +60,9 @@ describe('renderSpectral (spectral modelling synthesis)', () => {
     expect(h).toBeGreaterThan(10 * sil);
     expect(ne).toBeGreaterThan(10 * sil);
     // Praat's pitch finds the score's F0 in the vowel; the reported F0 frames are the generated F0.
-    const f = extractFeatures({ sampleRate: fs, channels: [a.samples] }, { fps: 125 });
-    const v = [] as number[];
-    for (let k = Math.ceil(0.35 * 125); k < 0.55 * 125; k++) if (f.pitchHz[k] > 0) v.push(f.pitchHz[k]);
-    v.sort((x, y) => x - y);
-    expect(v[v.length >> 1]).toBeGreaterThan(220 * 0.97);
-    expect(v[v.length >> 1]).toBeLessThan(220 * 1.03);
+    const f0 = medianPitch(a.samples, fs, 0.35, 0.55);
+    expect(f0).toBeGreaterThan(220 * 0.97);
+    expect(f0).toBeLessThan(220 * 1.03);
     expect(a.f0Frames[Math.round(0.45 * 125)]).toBeCloseTo(220, 6);
     expect(a.f0Frames[Math.round(0.1 * 125)]).toBe(0);
     // The vowel is a line spectrum: a harmonic stands well above the valley between two harmonics.
