@@ -11,6 +11,7 @@ import { defaultParams, GENERATOR_NAME, GENERATOR_VERSION } from '../corpus/simu
 import {
   familyById,
   HELD_OUT_FAMILY,
+  SPECTRAL_SUFFIX,
   VOICE_FAMILIES,
   withBreath,
   withSpectral,
@@ -108,7 +109,7 @@ async function main() {
         .join(', '),
     },
     seed,
-    heldOutFamily: values.spectral ? `${HELD_OUT_FAMILY}-sms` : HELD_OUT_FAMILY,
+    heldOutFamily: values.spectral ? `${HELD_OUT_FAMILY}${SPECTRAL_SUFFIX}` : HELD_OUT_FAMILY,
     families,
     episodes,
   });

@@ -158,7 +158,7 @@ export function renderSpectral(
       }
   }
 
-  // Noise: Hann-windowed frames of shaped white noise, 75% overlap (the windows' squares sum to 1.5).
+  // Noise: Hann-windowed frames of shaped white noise at 75% overlap.
   const N = fs <= 24000 ? 256 : 512;
   const hop = N / 4;
   const fft = new RealFft(N);
@@ -169,7 +169,17 @@ export function renderSpectral(
   const frame = new Float64Array(N);
   // The inverse FFT of unit-variance bins has variance 2 / N per sample; the windows' squares sum to 1.5.
   const noiseScale = NOISE_SCALE * Math.sqrt(N / 2 / 1.5);
-  const nareal = voice.frication.nareal;
+  // Per bin, what no control frame changes: the h noise's tilt and the nareal resonances' spectrum.
+  const tilt = new Float64Array(half + 1);
+  const narealSpectrum = new Float64Array(half + 1);
+  for (let j = 1; j <= half; j++) {
+    const f = (j * fs) / N;
+    tilt[j] = f > 1000 ? dbLin(traits.noiseTiltDbPerOct * Math.log2(f / 1000)) : 1;
+    let ne = 0;
+    for (const r of voice.frication.nareal)
+      ne += r.gain * resonance(f, Math.min(r.freqHz, 0.45 * fs), r.bandwidthHz);
+    narealSpectrum[j] = ne;
+  }
   for (let start = -N; start < nS; start += hop) {
     const k = ctlAt(Math.max(0, Math.min(nS - 1, start + half)));
     const h = ah[k];
@@ -184,15 +194,8 @@ export function renderSpectral(
         continue;
       }
       let e = 0;
-      if (h + b > 0) {
-        const tilt = f > 1000 ? dbLin(traits.noiseTiltDbPerOct * Math.log2(f / 1000)) : 1;
-        e += (h + b) * tilt * envelope(f, fm, k, gains, traits.noiseBandwidthScale);
-      }
-      if (nz > 0) {
-        let ne = 0;
-        for (const r of nareal) ne += r.gain * resonance(f, Math.min(r.freqHz, 0.45 * fs), r.bandwidthHz);
-        e += nz * ne;
-      }
+      if (h + b > 0) e += (h + b) * tilt[j] * envelope(f, fm, k, gains, traits.noiseBandwidthScale);
+      if (nz > 0) e += nz * narealSpectrum[j];
       nRe[j] = e * rng.normal();
       nIm[j] = j === half ? 0 : e * rng.normal();
     }

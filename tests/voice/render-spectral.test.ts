@@ -125,9 +125,9 @@ describe('renderSpectral (spectral modelling synthesis)', () => {
     const { episode, member } = generateFamilyEpisode(params, fam, 0);
     expect(episode.subject).toBe('men-sms');
     const t = member.spectral!;
-    expect(t.tiltDbPerOct).toBeGreaterThanOrEqual(SPECTRAL_TRAIT_RANGES.tiltDbPerOct[0] as number);
-    expect(t.tiltDbPerOct).toBeLessThanOrEqual(SPECTRAL_TRAIT_RANGES.tiltDbPerOct[1] as number);
-    expect(t.h1BoostDb).toBeLessThanOrEqual(SPECTRAL_TRAIT_RANGES.h1BoostDb[1] as number);
+    expect(t.tiltDbPerOct).toBeGreaterThanOrEqual(SPECTRAL_TRAIT_RANGES.tiltDbPerOct[0]);
+    expect(t.tiltDbPerOct).toBeLessThanOrEqual(SPECTRAL_TRAIT_RANGES.tiltDbPerOct[1]);
+    expect(t.h1BoostDb).toBeLessThanOrEqual(SPECTRAL_TRAIT_RANGES.h1BoostDb[1]);
     const x = episode.audio.channels[0];
     expect(x.length).toBeGreaterThan(episode.audio.sampleRate);
     expect(x.every(Number.isFinite)).toBe(true);

@@ -26,7 +26,7 @@ import {
   type VoiceFamily,
 } from './voice-families.ts';
 import { renderSpectral } from '../../voice/render-spectral.ts';
-import { synthesizeVoice } from './voice-synth.ts';
+import { planScore, synthesizeVoice } from './voice-synth.ts';
 
 export interface SimulatedEpisode {
   episode: Episode;
@@ -133,11 +133,7 @@ export function generateFamilyEpisode(
   const breathed = breatheGaps(plan, drive, member, rng.fork('breath'));
   const voice = member.spectral
     ? renderSpectral(
-        {
-          duration: breathed.plan.duration,
-          phones: breathed.plan.phones,
-          drive: { rate: breathed.voiceDrive.rate, exhale: breathed.voiceDrive.exhale },
-        },
+        planScore(breathed.plan, breathed.voiceDrive),
         member.voice,
         rng.fork('voice'),
         member.spectral,

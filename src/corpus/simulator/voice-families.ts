@@ -193,7 +193,9 @@ export function withBreath(family: VoiceFamily): VoiceFamily {
  * 15 dB is common in breathy voices, Hillenbrand et al. 1994), the parallel formants' own levels,
  * and darker or brighter, wider or narrower h noise.
  */
-export const SPECTRAL_TRAIT_RANGES: { [K in keyof SpectralTraits]: Range | [Range, Range, Range] } = {
+export const SPECTRAL_TRAIT_RANGES: { [K in Exclude<keyof SpectralTraits, 'formantDb'>]: Range } & {
+  formantDb: [Range, Range, Range];
+} = {
   tiltDbPerOct: [6, 18],
   h1BoostDb: [0, 14],
   formantDb: [
@@ -222,14 +224,14 @@ export function withSpectral(family: VoiceFamily): VoiceFamily {
 function drawSpectralTraits(rng: Rng): SpectralTraits {
   const r = SPECTRAL_TRAIT_RANGES;
   const u = (x: Range) => rng.uniform(x[0], x[1]);
-  const f = r.formantDb as [Range, Range, Range];
+  const f = r.formantDb;
   return {
-    tiltDbPerOct: u(r.tiltDbPerOct as Range),
-    h1BoostDb: u(r.h1BoostDb as Range),
+    tiltDbPerOct: u(r.tiltDbPerOct),
+    h1BoostDb: u(r.h1BoostDb),
     formantDb: [u(f[0]), u(f[1]), u(f[2])],
-    noiseTiltDbPerOct: u(r.noiseTiltDbPerOct as Range),
-    noiseBandwidthScale: u(r.noiseBandwidthScale as Range),
-    voicingDb: u(r.voicingDb as Range),
+    noiseTiltDbPerOct: u(r.noiseTiltDbPerOct),
+    noiseBandwidthScale: u(r.noiseBandwidthScale),
+    voicingDb: u(r.voicingDb),
   };
 }
 

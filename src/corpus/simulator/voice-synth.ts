@@ -6,7 +6,7 @@
  * pressure, and louder bouts were given higher F0 in the plan.
  */
 import type { Rng } from '../../core/prng.ts';
-import { type RenderedVoice, renderVoice } from '../../voice/render-voice.ts';
+import { type RenderedVoice, renderVoice, type VoiceScore } from '../../voice/render-voice.ts';
 import {
   DEFAULT_FORMANTS,
   DEFAULT_VOICE,
@@ -104,6 +104,11 @@ export function simulatorVoice(
   });
 }
 
+/** The planned laugh as a voice score: its phones, the amplitude following the expiratory drive. */
+export function planScore(plan: LaughPlan, drive: RespiratoryDrive): VoiceScore {
+  return { duration: plan.duration, phones: plan.phones, drive: { rate: drive.rate, exhale: drive.exhale } };
+}
+
 /** The planned laugh rendered by the library voice (src/voice), its amplitude following the drive. */
 export function synthesizeVoice(
   plan: LaughPlan,
@@ -113,9 +118,5 @@ export function synthesizeVoice(
   params: SynthParams = DEFAULT_SYNTH,
   voice: Voice = simulatorVoice(style, params),
 ): RenderedVoice {
-  return renderVoice(
-    { duration: plan.duration, phones: plan.phones, drive: { rate: drive.rate, exhale: drive.exhale } },
-    voice,
-    rng,
-  );
+  return renderVoice(planScore(plan, drive), voice, rng);
 }
