@@ -964,19 +964,42 @@ describe('demo page', () => {
     fs.writeFileSync(glbFile, await testAvatarGlb());
     // After an upload the menu shows the upload; picking the sample loads it again.
     await page.selectOption('#sample', { index: 1 });
+    // The sample's takes made and said (the analysis alone is set before its synthesis ends, whose status
+    // would then overwrite the avatar's).
     await page.waitForFunction(
-      () => (globalThis as unknown as { laughDemo: Demo }).laughDemo.analysis?.phonesSource === 'given',
+      () =>
+        (globalThis as unknown as { laughDemo: Demo }).laughDemo.analysis?.phonesSource === 'given' &&
+        /phones from the TextGrid/.test(document.getElementById('status')?.textContent ?? '') &&
+        document.getElementById('busy')?.hidden === true,
+      null,
+      { timeout: 60_000 },
     );
     for (const [file, name] of [
       [glbFile, '05-avatar-test-built'],
       [path.resolve(REPO, '../shared/avatars/RobotExpressive.glb'), '06-avatar-robot'],
     ] as const) {
       await page.setInputFiles('#avatar', file);
-      await page.waitForFunction(
-        (n) => (document.getElementById('status')?.textContent ?? '').startsWith(n),
-        path.basename(file),
-        { timeout: 30_000 },
-      );
+      await page
+        .waitForFunction(
+          (n) => (document.getElementById('status')?.textContent ?? '').startsWith(n),
+          path.basename(file),
+          { timeout: 30_000 },
+        )
+        .catch(async (e) => {
+          // Say what the page shows instead, so a failure names its cause.
+          const shown = await page.evaluate(() => ({
+            status: document.getElementById('status')?.textContent,
+            alert: document.getElementById('alert')?.hidden
+              ? ''
+              : document.getElementById('alert')?.textContent,
+            busy: document.getElementById('busy')?.hidden
+              ? ''
+              : document.getElementById('busy-text')?.textContent,
+          }));
+          throw new Error(
+            `${path.basename(file)} not loaded: ${JSON.stringify(shown)} (${(e as Error).message})`,
+          );
+        });
       const quat = async (t: number) => {
         await demo(page, new Function('d', `d.player.seek(${t})`) as (d: Demo) => void);
         return page.evaluate(() => {
