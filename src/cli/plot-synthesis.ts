@@ -92,8 +92,10 @@ if (!features) {
 
 // Synthesize the whole episode (as the app would), then show one window of it.
 const phones: PhoneSegment[] = ep.phones;
+// A subject the bundle was trained on is in-sample: say so rather than call it held out.
+const role = bundle.provenance.trainingSubjects.includes(ep.subject) ? 'in-sample' : 'held-out';
 const sources: { name: string; streams: Float64Array[] }[] = [
-  { name: simulated ? 'corpus (SIMULATED) held-out' : 'corpus held-out', streams: ep.motion.streams },
+  { name: simulated ? `corpus (SIMULATED) ${role}` : `corpus ${role}`, streams: ep.motion.streams },
 ];
 for (const model of modelKindIds())
   sources.push({ name: model, streams: synthesize(bundle, { phones, features }, { model, seed }).streams });
@@ -171,8 +173,9 @@ const streamPanel = (c: number) => ({
       field: 'source',
       type: 'nominal',
       sort: sourceNames,
-      title: null,
-      header: { labelAngle: 0, labelAlign: 'left', labelFontSize: 10 },
+      // The angle's name once per panel (a y title per 58 px row would run into the rows above and below).
+      title: `${STREAMS[c]} (deg)`,
+      header: { labelAngle: 0, labelAlign: 'left', labelFontSize: 10, titleFontSize: 12, titleFontWeight: 'bold' },
     },
   },
   spec: {
@@ -188,7 +191,7 @@ const streamPanel = (c: number) => ({
         mark: { type: 'line', strokeWidth: 1 },
         encoding: {
           x: { ...x, title: null },
-          y: { field: 'deg', type: 'quantitative', title: `${STREAMS[c]} (deg)`, scale: { zero: false } },
+          y: { field: 'deg', type: 'quantitative', title: null, scale: { zero: false } },
           color: {
             field: 'source',
             type: 'nominal',
