@@ -175,7 +175,13 @@ const streamPanel = (c: number) => ({
       sort: sourceNames,
       // The angle's name once per panel (a y title per 58 px row would run into the rows above and below).
       title: `${STREAMS[c]} (deg)`,
-      header: { labelAngle: 0, labelAlign: 'left', labelFontSize: 10, titleFontSize: 12, titleFontWeight: 'bold' },
+      header: {
+        labelAngle: 0,
+        labelAlign: 'left',
+        labelFontSize: 10,
+        titleFontSize: 12,
+        titleFontWeight: 'bold',
+      },
     },
   },
   spec: {
