@@ -712,7 +712,7 @@ describe('simulator parameters and CLI', () => {
       expect(Math.sqrt(d / n)).toBeGreaterThan(0.5);
       const unknown = run(['--style', 'nope']);
       expect(unknown.status).toBe(2);
-      expect(unknown.stderr).toMatch(/unknown --style "nope" \(known: default, alt\)/);
+      expect(unknown.stderr).toMatch(/unknown --style "nope" \(known: default, alt, mid\)/);
     } finally {
       rmSync(dir, { recursive: true, force: true });
     }

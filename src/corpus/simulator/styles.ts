@@ -100,6 +100,63 @@ export const STYLES: readonly SimulatorStyle[] = [
     },
     expected: { shakeRmsDeg: { s1: [0.12, 0.45], s2: [0.9, 2], s3: [0.45, 1] }, headTorsoSign: -1 },
   },
+  {
+    id: 'mid',
+    description:
+      'a third regime where the held-out subject lies between the training subjects on every axis: ' +
+      's1 a shaker and nodder with more body rocking (4.5 Hz pulses), s2 a lighter, faster shaker ' +
+      '(5.3 Hz) who tilts the head back, s3 (held out) between them in shake, rocking, nod and lean',
+    override: {
+      subjects: [
+        {
+          id: 's1',
+          rhythm: { pulseRateHz: 4.5 },
+          motion: {
+            shakeDeg: 7,
+            shakeFreqHz: 4.6,
+            rockDeg: 2,
+            bodyFreqHz: 2.2,
+            headNodDeg: 2.5,
+            headShakeCoupling: 0.4,
+            headTiltBackDeg: 6,
+            torsoLeanBackDeg: 14,
+            swayDeg: 1.2,
+          },
+        },
+        {
+          id: 's2',
+          rhythm: { pulseRateHz: 5.3 },
+          motion: {
+            shakeDeg: 4,
+            shakeFreqHz: 5.4,
+            rockDeg: 1,
+            bodyFreqHz: 3,
+            headNodDeg: 0.5,
+            headShakeCoupling: 0.8,
+            headTiltBackDeg: 12,
+            torsoLeanBackDeg: 8,
+            swayDeg: 0.8,
+          },
+        },
+        {
+          id: 's3',
+          rhythm: { pulseRateHz: 4.9 },
+          motion: {
+            shakeDeg: 5.5,
+            shakeFreqHz: 5,
+            rockDeg: 1.5,
+            bodyFreqHz: 2.6,
+            headNodDeg: 1.5,
+            headShakeCoupling: 0.6,
+            headTiltBackDeg: 8,
+            torsoLeanBackDeg: 12,
+            swayDeg: 1,
+          },
+        },
+      ],
+    },
+    expected: { shakeRmsDeg: { s1: [0.7, 1.6], s2: [0.15, 0.6], s3: [0.5, 1.2] }, headTorsoSign: 1 },
+  },
 ];
 
 function styleOf(id: string): SimulatorStyle {
