@@ -1,5 +1,5 @@
 /**
- * `npm run evaluate -- --corpus <dir> --test-subject <id> --bundle models/default.json [--seeds 3] [--out reports/]`
+ * `npm run evaluate -- --corpus <dir> --test-subject <id>[,<id>...] --bundle models/default.json [--seeds 3] [--out reports/]`
  * Objective evaluation (paper section 4.1 and beyond): prints the tables, writes <out>/evaluation.json
  * (every number + bundle provenance + corpus seed), <out>/evaluation.svg and .png.
  * Quick check while developing the models: `--motion-only --episodes 20 --seeds 1`.
@@ -25,7 +25,7 @@ import { parseBundle } from '../models/bundle.ts';
 import { svgToPng, vegaLiteToSvg } from '../report/node/plot.ts';
 import { parseCli, type UsageError, usageError } from './cli-args.ts';
 
-const USAGE = `usage: npm run evaluate -- --corpus DIR --test-subject ID --bundle FILE.json [options]
+const USAGE = `usage: npm run evaluate -- --corpus DIR --test-subject ID[,ID...] --bundle FILE.json [options]
   --seeds N | a,b,c     number of synthesis seeds (1..N) or an explicit list (default 3)
   --out DIR             output folder (default reports/)
   --outputs LIST        synthesis output modes, first = primary (default means,smooth; the paper's is means)
@@ -91,6 +91,9 @@ async function main(): Promise<void> {
   const bundlePath = args.bundle as string | undefined;
   if (!corpusDir) fail('--corpus is required');
   if (!subject) fail('--test-subject is required');
+  // Several subjects are pooled (e.g. the training subjects, to see what a model makes in-sample).
+  const subjects = [...new Set(subject.split(',').map((x) => x.trim()))].filter(Boolean);
+  if (subjects.length === 0) fail('--test-subject: no subject id given');
   if (!bundlePath) fail('--bundle is required');
   const quick = Boolean(args.quick);
   const seedsArg = (args.seeds as string | undefined) ?? '3';
@@ -150,7 +153,7 @@ async function main(): Promise<void> {
   const t0 = performance.now();
   // The corpus first: a missing file is reported before anything is computed.
   process.stderr.write(`reading ${corpusDir} subject ${subject} ...\n`);
-  const corpus = await readCorpus(corpusDir, { subjects: [subject] });
+  const corpus = await readCorpus(corpusDir, { subjects });
   const bundleText = await readFile(bundlePath, 'utf8').catch(() => {
     throw new FormatError(bundlePath, 'file', 'a readable bundle JSON file', 'no such file');
   });
@@ -162,9 +165,9 @@ async function main(): Promise<void> {
     throw new FormatError(corpusDir, `subject ${subject}`, 'at least one episode', 'none');
   const totalEpisodes = corpus.episodes.length;
   corpus.episodes = corpus.episodes.slice(0, maxEpisodes);
-  if (bundle.provenance.trainingSubjects.includes(subject)) {
-    process.stderr.write(`WARNING: test subject ${subject} is one of the bundle's training subjects\n`);
-  }
+  for (const s of subjects)
+    if (bundle.provenance.trainingSubjects.includes(s))
+      process.stderr.write(`WARNING: test subject ${s} is one of the bundle's training subjects\n`);
   process.stderr.write(`extracting audio features of ${corpus.episodes.length} episodes ...\n`);
   const features = corpus.episodes.map((ep) => extractFeatures(ep.audio, { fps: ep.motion.fps }));
   const readSeconds = (performance.now() - t0) / 1000;

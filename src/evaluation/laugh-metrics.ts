@@ -17,6 +17,17 @@ import type { Psd } from './spectral.ts';
 
 /** The laugh-pulse band (Hz). */
 export const PULSE_BAND: readonly [number, number] = [3, 6];
+/**
+ * The bands of the motion's power split (Hz): posture and lean, the slower body movement (Mancini et al.
+ * 2012: 1.27-3.66 Hz), the laugh pulse, and what lies above it (steps, jitter). Where a model puts the
+ * power it misses in the pulse band shows which part of the motion it makes instead.
+ */
+export const MOTION_BANDS: readonly (readonly [number, number])[] = [
+  [0.2, 1.3],
+  [1.3, 3],
+  PULSE_BAND,
+  [6, 12],
+];
 /** Lag range (s) of the reported correlation peaks: about one pulse period either side. */
 export const PEAK_LAG_SECONDS = 0.3;
 /** Vowel phones; a vowel onset (the start of one of these phones) marks a laugh pulse. */

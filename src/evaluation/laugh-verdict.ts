@@ -19,6 +19,8 @@ export interface LaughSystem {
   /** System / real per stream; geometric mean over seeds (ratios average in log). */
   sdRatio: number[];
   bandPowerRatio: number[];
+  /** System / real power per stream in each of MOTION_BANDS (laugh-metrics.ts), geometric mean over seeds. */
+  bandSplitRatio: number[][];
   /** Means over seeds. */
   energyTorso: CorrelationPeak;
   headTorso: CorrelationPeak[];
@@ -50,6 +52,9 @@ export function laughSystem(real: LaughMotion, perSeed: readonly LaughMotion[]):
     seeds: perSeed.length,
     sdRatio: perStream((m) => m.sd, real.sd),
     bandPowerRatio: perStream((m) => m.bandPower, real.bandPower),
+    bandSplitRatio: real.bandSplit.map((bands, c) =>
+      bands.map((rv, b) => gmean(perSeed.map((m) => ratio(m.bandSplit[c][b], rv)))),
+    ),
     energyTorso: peak((m) => m.energyTorso),
     headTorso: real.headTorso.map((_, k) => peak((m) => m.headTorso[k])),
     pulseSync: {

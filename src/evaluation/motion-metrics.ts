@@ -18,6 +18,7 @@ import {
   bandPower,
   PEAK_LAG_SECONDS,
   PooledSd,
+  MOTION_BANDS,
   PULSE_BAND,
   PulseSync,
   type PulseSyncOptions,
@@ -183,6 +184,8 @@ export interface LaughMotion {
   sd: number[];
   /** Welch power in the 3-6 Hz pulse band per stream (deg^2). */
   bandPower: number[];
+  /** Welch power per stream in each of MOTION_BANDS (deg^2): bandSplit[stream][band]. */
+  bandSplit: number[][];
   /** Audio energy vs torso pitch velocity: peak within +-0.3 s (lag > 0: torso follows energy). */
   energyTorso: CorrelationPeak;
   /** Head vs torso velocity per axis (pitch, yaw, roll): peak within +-0.3 s (lag > 0: head follows torso). */
@@ -192,9 +195,11 @@ export interface LaughMotion {
 
 export function laughMotion(s: MotionStats, peakLagSeconds = PEAK_LAG_SECONDS): LaughMotion {
   const peak = (c: LaggedCorrelation) => peakWithin(c.result(), s.maxLag, s.fps, peakLagSeconds);
+  const spectra = s.spectra();
   return {
     sd: s.sd.map((x) => x.result()),
-    bandPower: s.spectra().map((p) => bandPower(p, PULSE_BAND[0], PULSE_BAND[1])),
+    bandPower: spectra.map((p) => bandPower(p, PULSE_BAND[0], PULSE_BAND[1])),
+    bandSplit: spectra.map((p) => MOTION_BANDS.map(([lo, hi]) => bandPower(p, lo, hi))),
     energyTorso: peak(s.energyTorso),
     headTorso: s.headTorso.map(peak),
     pulseSync: s.pulseSync.result(),

@@ -4,7 +4,7 @@
  */
 import { modelKindIds, modelKinds } from '../models/kinds/index.ts';
 import type { EvaluationResult, SystemName } from './evaluation-result.ts';
-import { POLARITIES, type PulseSyncResult, scoredPolarity } from './laugh-metrics.ts';
+import { MOTION_BANDS, POLARITIES, type PulseSyncResult, scoredPolarity } from './laugh-metrics.ts';
 import type { LaughVerdict } from './laugh-verdict.ts';
 
 /** The model kinds in registry order, then the baselines. */
@@ -138,6 +138,20 @@ export function formatReport(r: EvaluationResult, label: string): string {
   return out.join('\n');
 }
 
+/** Where the power lies, by band, in the pitch streams: what a model makes instead of what it misses. */
+function bandSplitLines(l: EvaluationResult['laugh'][number], present: readonly SystemName[]): string[] {
+  const shown = ['head_pitch', 'torso_pitch'].map((n) => l.streams.indexOf(n)).filter((c) => c >= 0);
+  const bands = MOTION_BANDS.map(([lo, hi]) => `${lo}-${hi}`);
+  const cells = (v: readonly number[][], fmt: (x: number) => string) =>
+    shown.map((c) => v[c].map((x) => pad(fmt(x), 9)).join('')).join('  ');
+  return [
+    `  Welch power by band (Hz), ${shown.map((c) => l.streams[c]).join(' | ')}: system / real`,
+    `  ${pad('', 14)}${shown.map(() => bands.map((b) => pad(b, 9)).join('')).join('  ')}`,
+    `  ${pad('real (deg^2)', 14)}${cells(l.real.bandSplit, f3)}`,
+    ...present.map((s) => `  ${pad(name(s), 14)}${cells(l.systems[s]!.bandSplitRatio, f2)}`),
+  ];
+}
+
 function laughLines(r: EvaluationResult, label: string): string[] {
   const out: string[] = [];
   for (const l of r.laugh) {
@@ -155,6 +169,7 @@ function laughLines(r: EvaluationResult, label: string): string[] {
     out.push(`  ${l.band[0]}-${l.band[1]} Hz Welch band power (laugh-pulse band): system / real`);
     out.push(row('real (deg^2)', l.real.bandPower, f3));
     for (const s of present) out.push(row(name(s), l.systems[s]!.bandPowerRatio));
+    out.push(...bandSplitLines(l, present));
     out.push(
       `  peak lagged correlation within +-${l.peakLagSeconds} s, r @ lag (s): energy>0 = torso follows energy; head~torso >0 = head follows torso`,
     );

@@ -32,6 +32,11 @@ describe('npm run evaluate: bad input fails clearly', () => {
     const r = run(['--corpus', dir, '--test-subject', 's9', '--bundle', 'x.json']);
     expect(r.status).toBe(1);
     expect(r.stderr).toContain('subject folders s9');
+    // In a pooled list, the one that is missing is named.
+    const pooled = run(['--corpus', dir, '--test-subject', 's1,s9', '--bundle', 'x.json']);
+    expect(pooled.status).toBe(1);
+    expect(pooled.stderr).toContain('subject folders s9');
+    expect(pooled.stderr).not.toContain('folders s1');
   });
   it('rejects bad quick-check and pass-through options with usage', () => {
     const base = ['--corpus', tmp, '--test-subject', 's3', '--bundle', 'x.json'];

@@ -6,6 +6,8 @@ import type { Motion } from '../../src/core/types.ts';
 import { LaggedCorrelation } from '../../src/evaluation/cross-correlation.ts';
 import {
   bandPower,
+  MOTION_BANDS,
+  PULSE_BAND,
   PooledSd,
   PulseSync,
   peakWithin,
@@ -82,6 +84,35 @@ describe('pooled within-episode sd', () => {
       expect(s.sdRatio[c]).toBeCloseTo(2, 10);
       expect(s.bandPowerRatio[c]).toBeCloseTo(4, 6);
     }
+  });
+});
+
+describe('power by band', () => {
+  it('puts a 4.5 Hz shake in the pulse band and a 2 Hz sway in the body band, and reads a halved shake as 0.25', () => {
+    const real = new MotionStats(FPS);
+    const sys = new MotionStats(FPS);
+    const n = 1500;
+    const wave = (hz: number, deg: number) =>
+      Float64Array.from({ length: n }, (_, t) => deg * Math.sin((2 * Math.PI * hz * t) / FPS));
+    for (let e = 0; e < 2; e++) {
+      const shake = wave(4.5, 2);
+      const sway = wave(2, 3);
+      const streams = (k: number) =>
+        Array.from({ length: N_STREAMS }, () => Float64Array.from(shake, (v, t) => k * v + sway[t]));
+      real.add({ fps: FPS, streams: streams(1) }, null);
+      sys.add({ fps: FPS, streams: streams(0.5) }, null);
+    }
+    const r = laughMotion(real);
+    const pulse = MOTION_BANDS.findIndex(([lo, hi]) => lo === PULSE_BAND[0] && hi === PULSE_BAND[1]);
+    const body = MOTION_BANDS.findIndex(([lo, hi]) => lo <= 2 && hi >= 2);
+    const split = r.bandSplit[TP];
+    // Each sinusoid's power (amplitude^2 / 2) lies in its own band.
+    expect(split[pulse]).toBeCloseTo(2, 0);
+    expect(split[body]).toBeCloseTo(4.5, 0);
+    expect(split[pulse]).toBeCloseTo(r.bandPower[TP], 12);
+    const s = laughSystem(r, [laughMotion(sys)]);
+    expect(s.bandSplitRatio[TP][pulse]).toBeCloseTo(0.25, 2);
+    expect(s.bandSplitRatio[TP][body]).toBeCloseTo(1, 2);
   });
 });
 
@@ -210,6 +241,7 @@ describe('done-when verdict', () => {
   const lm = (sd: number, power: number, re: number, rh: number, ex: number): LaughMotion => ({
     sd: [2 * sd, 1, 1, 2 * sd, 1, 1],
     bandPower: [0.1 * power, 1, 1, 0.1 * power, 1, 1],
+    bandSplit: [0.1 * power, 1, 1, 0.1 * power, 1, 1].map((p) => [1, 1, p, 1]),
     energyTorso: { r: re, lagSeconds: 0.1 },
     headTorso: [
       { r: rh, lagSeconds: 0.2 },
