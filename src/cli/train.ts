@@ -40,6 +40,8 @@ import {
   choicesNote,
 } from '../models/train-generators.ts';
 import { cutEpisode, type TrainingSegment } from '../models/training-data.ts';
+import { DEFAULT_TEMPLATES, RING_TEMPLATES, templateByName } from '../models/emission-templates.ts';
+import { SHAKE_TEMPLATES } from '../models/train-carried.ts';
 import {
   type CarriedRun,
   type CarriedRunOptions,
@@ -52,7 +54,7 @@ import { N_STREAMS } from '../core/streams.ts';
 
 const USAGE = `usage: npm run train -- --corpus DIR --train-subjects s1,s2 --out models/NAME.json
                         [--seed N] [--quick] [--eval-subjects s3] [--workers N] [--ais-levels N] [--no-coupled]
-                        [--chain carried|restart] [--no-phone-lag]
+                        [--chain carried|restart] [--no-phone-lag] [--shake-templates a,b]
   --chain           carried (default): the generators of a stream share one chain, trained over whole
                     episodes, the state carried across phones (src/models/switching-chains.ts);
                     restart: the paper's independent per-phone training and synthesis
@@ -66,7 +68,10 @@ const USAGE = `usage: npm run train -- --corpus DIR --train-subjects s1,s2 --out
   --ais-levels      annealing levels of the CTPLHMM likelihood (AIS, default 50; 0 = skip)
   --no-coupled      do not train the CTPLHMM
   --no-phone-lag    carried: switch generators at the phone boundaries themselves, not as late as the
-                    body answers the audio (features.phoneLagFrames, models/README.md)`;
+                    body answers the audio (features.phoneLagFrames, models/README.md)
+  --shake-templates carried: the emission templates tried for the shake chains, the best training
+                    likelihood kept per stream (default ${SHAKE_TEMPLATES.join(',')}; also ${RING_TEMPLATES.map((t) => t.name).join(',')}:
+                    two loops, full and half amplitude, models/README.md)`;
 
 function fail(msg: string): never {
   console.error(`train: ${msg}\n${USAGE}`);
@@ -149,6 +154,7 @@ async function main() {
         'ais-levels': { type: 'string' },
         'no-coupled': { type: 'boolean' },
         'no-phone-lag': { type: 'boolean' },
+        'shake-templates': { type: 'string' },
         chain: { type: 'string' },
         help: { type: 'boolean' },
       },
@@ -174,6 +180,17 @@ async function main() {
   const workers = intArg('workers', values.workers as string | undefined, 1, Math.min(4, cpus().length));
   const aisLevels = intArg('ais-levels', values['ais-levels'] as string | undefined, 0, AIS_LEVELS);
   const skipCoupled = values['no-coupled'] === true;
+  const shakeArg = values['shake-templates'] as string | undefined;
+  const shakeTemplates = shakeArg
+    ?.split(',')
+    .map((x) => x.trim())
+    .filter(Boolean);
+  if (shakeTemplates && shakeTemplates.length === 0) fail('--shake-templates: no template name given');
+  for (const n of shakeTemplates ?? [])
+    if (!templateByName(n))
+      fail(
+        `--shake-templates: unknown template "${n}" (known: ${[...DEFAULT_TEMPLATES, ...RING_TEMPLATES].map((t) => t.name).join(', ')})`,
+      );
   const chain = (values.chain as string | undefined) ?? 'carried';
   if (chain !== 'carried' && chain !== 'restart') fail(`--chain must be carried or restart, got "${chain}"`);
   const t0 = performance.now();
@@ -188,6 +205,7 @@ async function main() {
       quick,
       skipCoupled,
       phoneLag: values['no-phone-lag'] !== true,
+      shakeTemplates,
       workers,
       gitCommit: gitCommit(),
     });

@@ -16,6 +16,8 @@ export interface EmissionTemplate {
   nIntervals: number;
   /** assign[k] = interval index emitted by state k */
   assign: number[];
+  /** Successors per state (loop-topology.ts order: self, next, third edge); default loopSuccessors(nStates). */
+  succ?: number[][];
 }
 
 export function sineTemplate(nStates: number, nIntervals: number, amplitude = 1): EmissionTemplate {
@@ -37,6 +39,30 @@ export const DEFAULT_TEMPLATES: readonly EmissionTemplate[] = [
   sineTemplate(12, 9, 0.5),
 ];
 
+/**
+ * Two loops of n states: a full-amplitude one (states 0..n-1) and a half-amplitude one (n..2n-1). Each
+ * loop's first (mid) state has, as its third edge in place of a step back, a switch into the other loop's
+ * second state. A single loop must pass through the extremes of the range on every cycle, so it makes a
+ * small shake by parking near the middle; with the second loop the chain can keep shaking at the pulse
+ * rate with a smaller swing. (The third edge keeps the loop's bound a_back <= 0.05, so a switch is rare
+ * per frame: about one chance in seven per pass through the mid state at a 3-frame dwell.)
+ */
+export function twoRingTemplate(n: number, nIntervals: number): EmissionTemplate {
+  if (!Number.isInteger(n) || n < 3) throw new RangeError(`a ring needs >= 3 states, got ${n}`);
+  const succ: number[][] = [];
+  for (let ring = 0; ring < 2; ring++)
+    for (let k = 0; k < n; k++) {
+      const i = ring * n + k;
+      const next = ring * n + ((k + 1) % n);
+      succ.push(k === 0 ? [i, next, (1 - ring) * n + 1] : [i, next, i - 1]);
+    }
+  const assign = [...sineTemplate(n, nIntervals).assign, ...sineTemplate(n, nIntervals, 0.5).assign];
+  return { name: `ring${n}x${nIntervals}`, nStates: 2 * n, nIntervals, assign, succ };
+}
+
+/** Templates offered for the carried shake chains besides DEFAULT_TEMPLATES (not used by restart bundles). */
+export const RING_TEMPLATES: readonly EmissionTemplate[] = [twoRingTemplate(8, 9)];
+
 export function templateByName(name: string): EmissionTemplate | undefined {
-  return DEFAULT_TEMPLATES.find((t) => t.name === name);
+  return DEFAULT_TEMPLATES.find((t) => t.name === name) ?? RING_TEMPLATES.find((t) => t.name === name);
 }

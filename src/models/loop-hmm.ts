@@ -36,7 +36,7 @@ export function streamRange(sequences: readonly ArrayLike<number>[], q = 0.01): 
 /** An untrained LHMM with the template's emissions on [lo, hi] and the default loop transitions. */
 export function lhmmFromTemplate(template: EmissionTemplate, lo: number, hi: number): LhmmParams {
   const g = intervalGaussians(lo, hi, template.nIntervals);
-  const succ = loopSuccessors(template.nStates);
+  const succ = template.succ ?? loopSuccessors(template.nStates);
   return {
     nStates: template.nStates,
     succ,

@@ -55,6 +55,11 @@ export interface CarriedOptions {
    * the generator of frame t is that of the phone at t - lag. Default DEFAULT_PHONE_LAG.
    */
   phoneLag?: boolean;
+  /**
+   * Names of the emission templates tried for the shake chains (emission-templates.ts templateByName),
+   * the one with the best training likelihood kept per stream. Default SHAKE_TEMPLATES.
+   */
+  shakeTemplates?: readonly string[];
   onProgress?: (stage: string, done: number, total: number) => void;
 }
 
@@ -180,6 +185,8 @@ export interface CarriedBandTask {
   seqs: SwitchingSequence[];
   quick: boolean;
   lambdaSlope?: number;
+  /** Template names tried (default SHAKE_TEMPLATES or SWAY_TEMPLATES by band). */
+  templates?: readonly string[];
 }
 
 export interface CarriedBandFit {
@@ -190,7 +197,7 @@ export interface CarriedBandFit {
 /** A pure function of its task, so it runs in any thread (node/train-worker.ts). */
 export function fitCarriedBand(task: CarriedBandTask): CarriedBandFit {
   const G = GENERATOR_KEYS.length;
-  const names = task.band === 'shake' ? SHAKE_TEMPLATES : SWAY_TEMPLATES;
+  const names = task.templates ?? (task.band === 'shake' ? SHAKE_TEMPLATES : SWAY_TEMPLATES);
   const lhmm = chooseSwitchingLhmm(task.seqs, G, task.quick ? { maxIter: 8 } : {}, templates(names));
   const tplhmm = trainSwitchingTplhmm(lhmm, task.seqs, CONTEXT_DIM, {
     lambdaSlope: task.lambdaSlope,
@@ -265,6 +272,7 @@ function prepareCarried(
         seqs: eps.map((e) => ({ y: e[band][c], group: e.group, phi: e.phi })),
         quick: options.quick ?? false,
         lambdaSlope: options.lambdaSlope,
+        templates: band === 'shake' ? options.shakeTemplates : undefined,
       });
   return { t0, norm, lagFrames, phoneLagFrames, eps, bandTasks };
 }

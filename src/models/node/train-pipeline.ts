@@ -69,6 +69,8 @@ export interface CarriedRunOptions {
   skipCoupled?: boolean;
   /** Read the phone sequence with the audio's response lag (train-carried.ts CarriedOptions.phoneLag). */
   phoneLag?: boolean;
+  /** The shake chains' candidate templates (train-carried.ts CarriedOptions.shakeTemplates). */
+  shakeTemplates?: readonly string[];
   /** Worker threads (1 or more; the coupling's E-step runs in this thread besides). */
   workers: number;
   gitCommit?: string | null;
@@ -115,6 +117,7 @@ export async function trainCarriedCorpus(o: CarriedRunOptions): Promise<CarriedR
         quick: o.quick,
         skipCoupled: o.skipCoupled,
         phoneLag: o.phoneLag,
+        shakeTemplates: o.shakeTemplates,
         onProgress: o.onProgress,
       },
       {
