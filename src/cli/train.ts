@@ -40,7 +40,7 @@ import {
   choicesNote,
 } from '../models/train-generators.ts';
 import { cutEpisode, type TrainingSegment } from '../models/training-data.ts';
-import { DEFAULT_TEMPLATES, RING_TEMPLATES, templateByName } from '../models/emission-templates.ts';
+import { ALL_TEMPLATES, RING_TEMPLATES, templateByName } from '../models/emission-templates.ts';
 import { SHAKE_TEMPLATES } from '../models/train-carried.ts';
 import {
   type CarriedRun,
@@ -189,7 +189,7 @@ async function main() {
   for (const n of shakeTemplates ?? [])
     if (!templateByName(n))
       fail(
-        `--shake-templates: unknown template "${n}" (known: ${[...DEFAULT_TEMPLATES, ...RING_TEMPLATES].map((t) => t.name).join(', ')})`,
+        `--shake-templates: unknown template "${n}" (known: ${ALL_TEMPLATES.map((t) => t.name).join(', ')})`,
       );
   const chain = (values.chain as string | undefined) ?? 'carried';
   if (chain !== 'carried' && chain !== 'restart') fail(`--chain must be carried or restart, got "${chain}"`);

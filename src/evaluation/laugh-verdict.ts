@@ -52,9 +52,7 @@ export function laughSystem(real: LaughMotion, perSeed: readonly LaughMotion[]):
     seeds: perSeed.length,
     sdRatio: perStream((m) => m.sd, real.sd),
     bandPowerRatio: perStream((m) => m.bandPower, real.bandPower),
-    bandSplitRatio: real.bandSplit.map((bands, c) =>
-      bands.map((rv, b) => gmean(perSeed.map((m) => ratio(m.bandSplit[c][b], rv)))),
-    ),
+    bandSplitRatio: real.bandSplit.map((bands, c) => perStream((m) => m.bandSplit[c], bands)),
     energyTorso: peak((m) => m.energyTorso),
     headTorso: real.headTorso.map((_, k) => peak((m) => m.headTorso[k])),
     pulseSync: {

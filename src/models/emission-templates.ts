@@ -63,6 +63,9 @@ export function twoRingTemplate(n: number, nIntervals: number): EmissionTemplate
 /** Templates offered for the carried shake chains besides DEFAULT_TEMPLATES (not used by restart bundles). */
 export const RING_TEMPLATES: readonly EmissionTemplate[] = [twoRingTemplate(8, 9)];
 
+/** Every template a name can pick (templateByName, the training CLI's --shake-templates). */
+export const ALL_TEMPLATES: readonly EmissionTemplate[] = [...DEFAULT_TEMPLATES, ...RING_TEMPLATES];
+
 export function templateByName(name: string): EmissionTemplate | undefined {
-  return DEFAULT_TEMPLATES.find((t) => t.name === name) ?? RING_TEMPLATES.find((t) => t.name === name);
+  return ALL_TEMPLATES.find((t) => t.name === name);
 }

@@ -1,7 +1,7 @@
 import { spawnSync } from 'node:child_process';
 import path from 'node:path';
 import { describe, expect, it } from 'vitest';
-import { Rng } from '../../src/core/prng.ts';
+import { categoricalIndex, Rng } from '../../src/core/prng.ts';
 import { sineTemplate, templateByName, twoRingTemplate } from '../../src/models/emission-templates.ts';
 import { compileTopology } from '../../src/models/forward-backward.ts';
 import { type SwitchingSequence, trainSwitchingLhmm } from '../../src/models/switching-chains.ts';
@@ -54,13 +54,8 @@ describe('two-ring loop template', () => {
     let moves = 0;
     const T = 20000;
     for (let t = 0; t < T; t++) {
-      let u = rng.next();
-      let e = topo.rowStart[s];
-      for (; e < topo.rowStart[s + 1] - 1; e++) {
-        u -= rows[e];
-        if (u < 0) break;
-      }
-      const next = topo.target[e];
+      const e0 = topo.rowStart[s];
+      const next = topo.target[e0 + categoricalIndex(rng.next(), rows, topo.rowStart[s + 1] - e0, e0)];
       if (next !== s) moves++;
       s = next;
       if (s >= 8) inSmall++;
