@@ -11,7 +11,11 @@ import { sampleChainsInto, samplerChains } from '../../src/models/chain-sampler.
 import { ancestralPathInto, ancestralSampler } from '../../src/models/coupled/ancestral.ts';
 import { compileCoupledModel } from '../../src/models/coupled-tplhmm.ts';
 import type { CtplhmmParams, TplhmmParams } from '../../src/models/model-types.ts';
-import { samplerKernels, useSamplerKernels } from '../../src/models/wasm/sampler-kernels.ts';
+import {
+  placedCouplingCount,
+  samplerKernels,
+  useSamplerKernels,
+} from '../../src/models/wasm/sampler-kernels.ts';
 import { smoothStateMeans } from '../../src/synthesis/smooth-curve.ts';
 import { synthesizeDetailed } from '../../src/synthesis/synthesize.ts';
 import { randomInput } from '../synthesis/inputs.ts';
@@ -121,6 +125,31 @@ it('synthesis is bit-identical with and without the kernels', () => {
       };
       expect(run(true), `${model}, features ${features}`).toEqual(run(false));
     }
+});
+
+it('generators with the same coupling share one copy of its tables in the kernel', () => {
+  const input = randomInput(12, 17);
+  const used = (b: typeof bundle) =>
+    new Set(synthesizeDetailed(b, input, { model: 'ctplhmm', seed: 3 }).segments.map((s) => s.key));
+  // Every generator's coupling moved alike (a coupling no earlier test placed): one new copy for all.
+  const shifted = structuredClone(bundle);
+  for (const g of Object.values(shifted.generators))
+    if (g.ctplhmm) (g.ctplhmm as CtplhmmParams).U[0][1][0][0] += 0.25;
+  const before = placedCouplingCount();
+  const keys = used(shifted);
+  expect(keys.size).toBeGreaterThan(3);
+  expect(placedCouplingCount() - before).toBe(1);
+  // One generator with a coupling of its own gets its own copy, and draws the JS path with it.
+  const one = structuredClone(shifted);
+  const key = [...keys].find((k) => one.generators[k]?.ctplhmm)!;
+  (one.generators[key].ctplhmm as CtplhmmParams).U[0][1][0][0] += 0.5;
+  used(one);
+  expect(placedCouplingCount() - before).toBe(2);
+  const run = (on: boolean) => {
+    useSamplerKernels(on);
+    return synthesizeDetailed(one, input, { model: 'ctplhmm', seed: 3 }).states;
+  };
+  expect(run(true)).toEqual(run(false));
 });
 
 it('the smoothing kernel gives the JS curve, with and without the added track, at every length', () => {

@@ -5,8 +5,10 @@
  * and type check per typed-array access). WebAssembly is in Node, workers and pages alike; where it cannot
  * be instantiated (a CSP that forbids it; a browser main thread that compiles only small modules
  * synchronously: Chrome allows 8 MB, older versions 4 kB) the JS versions run, with the same results.
- * Memory: each sampler's tables are copied in once (cached per table object); the phi rows, Rng words,
- * states and curves of one call are copied in and out per call.
+ * Memory: each sampler's tables are copied in once (cached per table object), the coupled samplers'
+ * coupling tables once per distinct coupling (a carried bundle's 23 generators share one: phone segments
+ * switch generators every ~0.3 s, and one shared copy stays in cache where 23 did not); the phi rows, Rng
+ * words, states and curves of one call are copied in and out per call.
  */
 import type { Rng } from '../../core/prng.ts';
 import { growMemory, instantiateKernel } from '../../core/wasm-kernel.ts';
@@ -20,6 +22,7 @@ interface Exports {
   coupled6(
     I: number,
     F: number,
+    Uc: number,
     W2: number,
     U2: number,
     U2meta: number,
@@ -90,6 +93,9 @@ interface Placed {
   generation: number;
 }
 const placed = new WeakMap<object, Placed>();
+/** Coupling tables (coupledKernel) are placed by content: the key is their state counts and bytes. */
+const couplingKeys = new WeakMap<AncestralSampler, string>();
+const placedCouplings = new Map<string, Placed>();
 
 function load(): Exports | null {
   if (kernel !== undefined) return kernel;
@@ -117,6 +123,11 @@ export function samplerKernels(): Exports | null {
   return enabled ? load() : null;
 }
 
+/** How many coupling table sets are placed now (generators with the same coupling share one). */
+export function placedCouplingCount(): number {
+  return placedCouplings.size;
+}
+
 /** Switch the kernels off (true: on again), so tests can compare them with the JS loops. */
 export function useSamplerKernels(on: boolean): void {
   enabled = on;
@@ -133,20 +144,25 @@ function tableAddress(
 ): Placed {
   const p = placed.get(key);
   if (p && p.generation === generation) return p;
-  const { ints, floats } = build();
+  const q = placeTables(k, build());
+  placed.set(key, q);
+  return q;
+}
+
+/** Copies a table set into the memory (a new generation first when the budget is spent). */
+function placeTables(k: Exports, { ints, floats }: { ints: Int32Array; floats: Float64Array }): Placed {
   const bytes = 8 * floats.length + 4 * ints.length + 16;
   if (tablesEnd + bytes - tablesStart > TABLE_BUDGET) {
     generation++;
     tablesEnd = tablesStart;
+    placedCouplings.clear();
   }
   const at = (tablesEnd + 15) & ~15;
   ensure(k, at + bytes);
   mem64.set(floats, at >> 3);
   mem32.set(ints, (at >> 2) + 2 * floats.length);
   tablesEnd = at + bytes;
-  const q = { floats: at, ints: at + 8 * floats.length, generation };
-  placed.set(key, q);
-  return q;
+  return { floats: at, ints: at + 8 * floats.length, generation };
 }
 
 /**
@@ -245,25 +261,24 @@ export function coupledKernel(
 ): boolean {
   const k = samplerKernels();
   if (!k || T < MIN_KERNEL_FRAMES || (phi && phi.length < (phiFrame + T) * stride)) return false;
-  const { floats: F, ints: I } = tableAddress(k, tables.I, () => coupledTables(tables));
-  // coupledTables' layout: floats [F, paired weights, paired coupling terms], ints [I, pair starts].
-  const W2 = F + 8 * tables.F.length;
-  const U2 = W2 + 8 * 12 * tables.tgt.length;
+  // The coupling first: placing it may start a new generation, which the generator's tables must be in.
+  const Uc = couplingAddress(k, tables);
+  const { floats: F, ints: I } = tableAddress(k, tables.I, () => generatorTables(tables));
+  if (Uc.generation !== generation)
+    return coupledKernel(tables, states, phi, phiFrame, stride, T, rng, out, a);
+  // generatorTables' layout: floats [W, paired weights], ints [I, pair starts]; coupling [Ucat, pairs].
+  const W2 = F + 8 * tables.W.length;
+  const U2 = Uc.floats + 8 * tables.Ucat.length;
   const U2meta = I + 4 * tables.I.length;
   for (let c = 0; c < 6; c++) mem32[(I >> 2) + c] = states[c];
   const at = workArea(k, phi, phiFrame, stride, T, [rng], 6);
-  k.coupled6(I, F, W2, U2, U2meta, tables.tgtAt, at.phi, phi ? 1 : 0, stride, T, at.rp, at.out);
+  k.coupled6(I, F, Uc.floats, W2, U2, U2meta, tables.tgtAt, at.phi, phi ? 1 : 0, stride, T, at.rp, at.out);
   readBack(at, [rng], 6, T, out, a);
   return true;
 }
 
-/**
- * The coupled kernel's tables: floats = [F (W, then the U tables), the paired weights (12 per edge), the
- * paired coupling terms], ints = [I, then per chain c and parent slot q where its pairs start (in doubles
- * from the pairs' start)]. Pair (c, q, s, i) = U[c][par_q][s, target of i's first edge and of its second].
- */
-function coupledTables(s: AncestralSampler): { ints: Int32Array; floats: Float64Array } {
-  const nEdges = s.tgt.length;
+/** Where chain c's pairs for parent slot q start, in doubles from the pairs' start (5 parents each). */
+function pairStarts(s: AncestralSampler): { meta: Int32Array; pairs: number } {
   const P = 5;
   let pairs = 0;
   const meta = new Int32Array(6 * P);
@@ -272,29 +287,71 @@ function coupledTables(s: AncestralSampler): { ints: Int32Array; floats: Float64
       meta[c * P + q] = 2 * pairs;
       pairs += s.N[s.par[c * P + q]] * s.N[c];
     }
-  const U2 = new Float64Array(2 * pairs);
+  return { meta, pairs };
+}
+
+/**
+ * A generator's own kernel tables: floats = [W, the paired weights (12 per edge)], ints = [I with its U
+ * starts counted from the coupling tables' start, then pairStarts' meta].
+ */
+function generatorTables(s: AncestralSampler): { ints: Int32Array; floats: Float64Array } {
+  const nEdges = s.tgt.length;
+  const floats = new Float64Array(s.W.length + 12 * nEdges);
+  floats.set(s.W, 0);
+  floats.set(pairedWeights(s.W, s.off, nEdges), s.W.length);
+  const { meta } = pairStarts(s);
+  const ints = new Int32Array(s.I.length + meta.length);
+  ints.set(s.I, 0);
+  for (let c = 0; c < 6; c++) for (let q = 0; q < 5; q++) ints[12 + 12 * c + 7 + q] -= s.W.length;
+  ints.set(meta, s.I.length);
+  return { ints, floats };
+}
+
+/**
+ * The coupling tables of a sampler: [Ucat, the paired coupling terms]; pair (c, q, s, i) =
+ * U[c][par_q][s, target of i's first edge and of its second]. They depend on the coupling, the state
+ * counts and the row starts' targets, so generators that share all three (a carried bundle's, whose
+ * streams share their states and the coupling) share one copy: placed once, under a key of those
+ * contents, and so kept in cache across phone segments instead of one copy per generator.
+ */
+function couplingTables(s: AncestralSampler): Float64Array {
+  const { meta, pairs } = pairStarts(s);
+  const floats = new Float64Array(s.Ucat.length + 2 * pairs);
+  floats.set(s.Ucat, 0);
+  const U2 = floats.subarray(s.Ucat.length);
   for (let c = 0; c < 6; c++) {
     const Nc = s.N[c];
-    for (let q = 0; q < P; q++) {
-      const Nd = s.N[s.par[c * P + q]];
-      const u = s.uAt[c * P + q];
+    for (let q = 0; q < 5; q++) {
+      const Nd = s.N[s.par[c * 5 + q]];
+      const u = s.uAt[c * 5 + q];
       for (let sd = 0; sd < Nd; sd++)
         for (let i = 0; i < Nc; i++) {
           const e0 = s.off[s.rowBase[c] + i];
-          const at = meta[c * P + q] + 2 * (sd * Nc + i);
+          const at = meta[c * 5 + q] + 2 * (sd * Nc + i);
           U2[at] = s.Ucat[u + sd * Nc + s.tgt[e0]];
           U2[at + 1] = s.Ucat[u + sd * Nc + s.tgt[e0 + 1]];
         }
     }
   }
-  const floats = new Float64Array(s.F.length + 12 * nEdges + U2.length);
-  floats.set(s.F, 0);
-  floats.set(pairedWeights(s.W, s.off, nEdges), s.F.length);
-  floats.set(U2, s.F.length + 12 * nEdges);
-  const ints = new Int32Array(s.I.length + meta.length);
-  ints.set(s.I, 0);
-  ints.set(meta, s.I.length);
-  return { ints, floats };
+  return floats;
+}
+
+function couplingAddress(k: Exports, s: AncestralSampler): Placed {
+  let key = couplingKeys.get(s);
+  let floats: Float64Array | null = null;
+  if (key === undefined) {
+    floats = couplingTables(s);
+    const words = new Uint16Array(floats.buffer, floats.byteOffset, floats.length * 4);
+    let text = `${s.N.join(',')}|`;
+    for (let i = 0; i < words.length; i += 4096) text += String.fromCharCode(...words.subarray(i, i + 4096));
+    key = text;
+    couplingKeys.set(s, key);
+  }
+  const p = placedCouplings.get(key);
+  if (p && p.generation === generation) return p;
+  const q = placeTables(k, { ints: new Int32Array(0), floats: floats ?? couplingTables(s) });
+  placedCouplings.set(key, q);
+  return q;
 }
 
 /**

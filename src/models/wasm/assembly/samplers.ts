@@ -113,15 +113,18 @@ function f64At(base: usize, index: i32): f64 {
 
 /**
  * coupled/ancestral.ts loop6Path: frames 1 .. T-1 of the coupled path. I and F are the sampler's packed
- * tables (S_0 in I[0..6)); W2 each row's first two edges' weights paired (12 per first edge), U2 the
- * coupling terms of those two edges paired (per chain c and parent slot q: parent state s, own state i at
- * u2[c][q] + 2 (s N_c + i) doubles, u2 at U2meta), so that both logits are one f64x2 per step, each lane
- * the JS loop's additions in its order; phi rows at phi (`stride` doubles each, frame t of the path at row
- * t; hasPhi 0: bias only); rp the Rng's words; out receives chain c's frame t at out + 4 (c T + t).
+ * tables (S_0 in I[0..6)), except that the U tables' starts in I count from Uc (the coupling tables, kept
+ * apart so that generators with the same coupling share one copy) and F holds W only; W2 each row's first
+ * two edges' weights paired (12 per first edge), U2 the coupling terms of those two edges paired (per
+ * chain c and parent slot q: parent state s, own state i at u2[c][q] + 2 (s N_c + i) doubles, u2 at
+ * U2meta), so that both logits are one f64x2 per step, each lane the JS loop's additions in its order;
+ * phi rows at phi (`stride` doubles each, frame t of the path at row t; hasPhi 0: bias only); rp the
+ * Rng's words; out receives chain c's frame t at out + 4 (c T + t).
  */
 export function coupled6(
   I: usize,
   F: usize,
+  Uc: usize,
   W2: usize,
   U2: usize,
   U2meta: usize,
@@ -198,11 +201,11 @@ export function coupled6(
           v2 += load<f64>(wo, 32) * f4;
           v2 += load<f64>(wo, 40) * f5;
         }
-        v2 += f64At(F, load<i32>(m, 28) + s0 * Nc + j2);
-        v2 += f64At(F, load<i32>(m, 32) + s1 * Nc + j2);
-        v2 += f64At(F, load<i32>(m, 36) + s2 * Nc + j2);
-        v2 += f64At(F, load<i32>(m, 40) + s3 * Nc + j2);
-        v2 += f64At(F, load<i32>(m, 44) + s4 * Nc + j2);
+        v2 += f64At(Uc, load<i32>(m, 28) + s0 * Nc + j2);
+        v2 += f64At(Uc, load<i32>(m, 32) + s1 * Nc + j2);
+        v2 += f64At(Uc, load<i32>(m, 36) + s2 * Nc + j2);
+        v2 += f64At(Uc, load<i32>(m, 40) + s3 * Nc + j2);
+        v2 += f64At(Uc, load<i32>(m, 44) + s4 * Nc + j2);
       }
       // Rng.next: two sfc32 steps (nextU32), the words in locals.
       let st = ra + rb + rd;
