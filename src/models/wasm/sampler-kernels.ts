@@ -93,9 +93,18 @@ interface Placed {
   generation: number;
 }
 const placed = new WeakMap<object, Placed>();
-/** Coupling tables (coupledKernel) are placed by content: the key is their state counts and bytes. */
-const couplingKeys = new WeakMap<AncestralSampler, string>();
-const placedCouplings = new Map<string, Placed>();
+/**
+ * Coupling tables (coupledKernel) are placed by content: samplers whose tables have the same state counts
+ * and bytes share one entry (found by a string of those contents once per sampler, then by the sampler).
+ */
+interface CouplingEntry {
+  placed: Placed | null;
+}
+const couplingOf = new WeakMap<AncestralSampler, CouplingEntry>();
+const couplingsByContent = new Map<string, CouplingEntry>();
+const MAX_COUPLING_KEYS = 64;
+/** The entries placed in the current generation. */
+const placedCouplings = new Set<CouplingEntry>();
 
 function load(): Exports | null {
   if (kernel !== undefined) return kernel;
@@ -156,6 +165,7 @@ function placeTables(k: Exports, { ints, floats }: { ints: Int32Array; floats: F
     generation++;
     tablesEnd = tablesStart;
     placedCouplings.clear();
+    couplingsByContent.clear();
   }
   const at = (tablesEnd + 15) & ~15;
   ensure(k, at + bytes);
@@ -337,20 +347,26 @@ function couplingTables(s: AncestralSampler): Float64Array {
 }
 
 function couplingAddress(k: Exports, s: AncestralSampler): Placed {
-  let key = couplingKeys.get(s);
+  let entry = couplingOf.get(s);
   let floats: Float64Array | null = null;
-  if (key === undefined) {
+  if (entry === undefined) {
     floats = couplingTables(s);
     const words = new Uint16Array(floats.buffer, floats.byteOffset, floats.length * 4);
-    let text = `${s.N.join(',')}|`;
-    for (let i = 0; i < words.length; i += 4096) text += String.fromCharCode(...words.subarray(i, i + 4096));
-    key = text;
-    couplingKeys.set(s, key);
+    let key = `${s.N.join(',')}|`;
+    for (let i = 0; i < words.length; i += 4096) key += String.fromCharCode(...words.subarray(i, i + 4096));
+    entry = couplingsByContent.get(key);
+    if (entry === undefined) {
+      entry = { placed: null };
+      // The keys are ~46 kB each: a process that compiles many models keeps only the recent ones.
+      if (couplingsByContent.size >= MAX_COUPLING_KEYS) couplingsByContent.clear();
+      couplingsByContent.set(key, entry);
+    }
+    couplingOf.set(s, entry);
   }
-  const p = placedCouplings.get(key);
-  if (p && p.generation === generation) return p;
+  if (entry.placed && entry.placed.generation === generation) return entry.placed;
   const q = placeTables(k, { ints: new Int32Array(0), floats: floats ?? couplingTables(s) });
-  placedCouplings.set(key, q);
+  entry.placed = q;
+  placedCouplings.add(entry);
   return q;
 }
 

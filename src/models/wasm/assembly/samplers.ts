@@ -136,13 +136,18 @@ export function coupled6(
   rp: usize,
   out: usize,
 ): void {
-  let prevAt: i32 = 0;
-  let curAt: i32 = 6;
-  // The one Rng's words in locals for the whole path (sfc32 steps written out below), stored back at the end.
-  let ra = load<i32>(rp);
-  let rb = load<i32>(rp, 4);
-  let rc = load<i32>(rp, 8);
-  let rd = load<i32>(rp, 12);
+  // S_{t-1} in locals p0..p5 (each chain's parents are the other five, in ascending order), the Rng's
+  // words in globals for the whole path, stored back at the end.
+  let p0 = load<i32>(I);
+  let p1 = load<i32>(I, 4);
+  let p2 = load<i32>(I, 8);
+  let p3 = load<i32>(I, 12);
+  let p4 = load<i32>(I, 16);
+  let p5 = load<i32>(I, 20);
+  ra = load<i32>(rp);
+  rb = load<i32>(rp, 4);
+  rc = load<i32>(rp, 8);
+  rd = load<i32>(rp, 12);
   for (let t: i32 = 1; t < T; t++) {
     const po: usize = phi + (<usize>(t * stride) << 3);
     let f1 = 0.0;
@@ -157,83 +162,119 @@ export function coupled6(
       f4 = load<f64>(po, 32);
       f5 = load<f64>(po, 40);
     }
-    const F1 = f64x2.splat(f1);
-    const F2 = f64x2.splat(f2);
-    const F3 = f64x2.splat(f3);
-    const F4 = f64x2.splat(f4);
-    const F5 = f64x2.splat(f5);
-    for (let c: i32 = 0; c < 6; c++) {
-      const m: usize = I + (<usize>(12 + 12 * c) << 2);
-      const um: usize = U2meta + (<usize>(5 * c) << 2);
-      const Nc = load<i32>(m);
-      const i = i32At(I, prevAt + c);
-      const s0 = i32At(I, prevAt + load<i32>(m, 8));
-      const s1 = i32At(I, prevAt + load<i32>(m, 12));
-      const s2 = i32At(I, prevAt + load<i32>(m, 16));
-      const s3 = i32At(I, prevAt + load<i32>(m, 20));
-      const s4 = i32At(I, prevAt + load<i32>(m, 24));
-      const r = load<i32>(m, 4) + i;
-      const e0 = i32At(I, r);
-      const wp: usize = W2 + (<usize>(e0 * 12) << 3);
-      let v01 = v128.load(wp);
-      if (hasPhi) {
-        v01 = f64x2.add(v01, f64x2.mul(v128.load(wp, 16), F1));
-        v01 = f64x2.add(v01, f64x2.mul(v128.load(wp, 32), F2));
-        v01 = f64x2.add(v01, f64x2.mul(v128.load(wp, 48), F3));
-        v01 = f64x2.add(v01, f64x2.mul(v128.load(wp, 64), F4));
-        v01 = f64x2.add(v01, f64x2.mul(v128.load(wp, 80), F5));
-      }
-      v01 = f64x2.add(v01, v128.load(U2 + (<usize>(load<i32>(um) + 2 * (s0 * Nc + i)) << 3)));
-      v01 = f64x2.add(v01, v128.load(U2 + (<usize>(load<i32>(um, 4) + 2 * (s1 * Nc + i)) << 3)));
-      v01 = f64x2.add(v01, v128.load(U2 + (<usize>(load<i32>(um, 8) + 2 * (s2 * Nc + i)) << 3)));
-      v01 = f64x2.add(v01, v128.load(U2 + (<usize>(load<i32>(um, 12) + 2 * (s3 * Nc + i)) << 3)));
-      v01 = f64x2.add(v01, v128.load(U2 + (<usize>(load<i32>(um, 16) + 2 * (s4 * Nc + i)) << 3)));
-      let j2: i32 = -1;
-      let v2: f64 = -Infinity;
-      if (i32At(I, r + 1) - e0 == 3) {
-        j2 = i32At(I, tgtAt + e0 + 2);
-        const wo: usize = F + (<usize>((e0 + 2) * 6) << 3);
-        v2 = load<f64>(wo);
-        if (hasPhi) {
-          v2 += load<f64>(wo, 8) * f1;
-          v2 += load<f64>(wo, 16) * f2;
-          v2 += load<f64>(wo, 24) * f3;
-          v2 += load<f64>(wo, 32) * f4;
-          v2 += load<f64>(wo, 40) * f5;
-        }
-        v2 += f64At(Uc, load<i32>(m, 28) + s0 * Nc + j2);
-        v2 += f64At(Uc, load<i32>(m, 32) + s1 * Nc + j2);
-        v2 += f64At(Uc, load<i32>(m, 36) + s2 * Nc + j2);
-        v2 += f64At(Uc, load<i32>(m, 40) + s3 * Nc + j2);
-        v2 += f64At(Uc, load<i32>(m, 44) + s4 * Nc + j2);
-      }
-      // Rng.next: two sfc32 steps (nextU32), the words in locals.
-      let st = ra + rb + rd;
-      rd += 1;
-      ra = rb ^ <i32>(<u32>rb >> 9);
-      rb = rc + (rc << 3);
-      rc = ((rc << 21) | <i32>(<u32>rc >> 11)) + st;
-      const hi = <u32>st >> 5;
-      st = ra + rb + rd;
-      rd += 1;
-      ra = rb ^ <i32>(<u32>rb >> 9);
-      rb = rc + (rc << 3);
-      rc = ((rc << 21) | <i32>(<u32>rc >> 11)) + st;
-      const lo = <u32>st >> 6;
-      const u = (<f64>hi * 67108864.0 + <f64>lo) / 9007199254740992.0;
-      const k = draw3(f64x2.extract_lane(v01, 0), f64x2.extract_lane(v01, 1), v2, u);
-      const j = i32At(I, tgtAt + e0 + k);
-      store<i32>(I + (<usize>(curAt + c) << 2), j);
-      store<i32>(out + (<usize>(c * T + t) << 2), j);
-    }
-    const swap = prevAt;
-    prevAt = curAt;
-    curAt = swap;
+    const o: usize = out + (<usize>t << 2);
+    const T4: usize = <usize>T << 2;
+    const n0 = coupledStep(0, p0, p1, p2, p3, p4, p5, I, F, Uc, W2, U2, U2meta, tgtAt, hasPhi, f1, f2, f3, f4, f5);
+    store<i32>(o, n0);
+    const n1 = coupledStep(1, p1, p0, p2, p3, p4, p5, I, F, Uc, W2, U2, U2meta, tgtAt, hasPhi, f1, f2, f3, f4, f5);
+    store<i32>(o + T4, n1);
+    const n2 = coupledStep(2, p2, p0, p1, p3, p4, p5, I, F, Uc, W2, U2, U2meta, tgtAt, hasPhi, f1, f2, f3, f4, f5);
+    store<i32>(o + 2 * T4, n2);
+    const n3 = coupledStep(3, p3, p0, p1, p2, p4, p5, I, F, Uc, W2, U2, U2meta, tgtAt, hasPhi, f1, f2, f3, f4, f5);
+    store<i32>(o + 3 * T4, n3);
+    const n4 = coupledStep(4, p4, p0, p1, p2, p3, p5, I, F, Uc, W2, U2, U2meta, tgtAt, hasPhi, f1, f2, f3, f4, f5);
+    store<i32>(o + 4 * T4, n4);
+    const n5 = coupledStep(5, p5, p0, p1, p2, p3, p4, I, F, Uc, W2, U2, U2meta, tgtAt, hasPhi, f1, f2, f3, f4, f5);
+    store<i32>(o + 5 * T4, n5);
+    p0 = n0;
+    p1 = n1;
+    p2 = n2;
+    p3 = n3;
+    p4 = n4;
+    p5 = n5;
   }
   store<i32>(rp, ra);
   store<i32>(rp, rb, 4);
   store<i32>(rp, rc, 8);
   store<i32>(rp, rd, 12);
+}
+
+/** The coupled path's Rng words (sfc32) while coupled6 runs. */
+let ra: i32 = 0;
+let rb: i32 = 0;
+let rc: i32 = 0;
+let rd: i32 = 0;
+
+/**
+ * Chain c's draw at one frame of coupled6: i its state at t - 1, s0..s4 its parents' (the other chains in
+ * ascending order). Inlined with a constant c, so each chain's step is written out.
+ */
+@inline
+function coupledStep(
+  c: i32,
+  i: i32,
+  s0: i32,
+  s1: i32,
+  s2: i32,
+  s3: i32,
+  s4: i32,
+  I: usize,
+  F: usize,
+  Uc: usize,
+  W2: usize,
+  U2: usize,
+  U2meta: usize,
+  tgtAt: i32,
+  hasPhi: i32,
+  f1: f64,
+  f2: f64,
+  f3: f64,
+  f4: f64,
+  f5: f64,
+): i32 {
+  const m: usize = I + (<usize>(12 + 12 * c) << 2);
+  const um: usize = U2meta + (<usize>(5 * c) << 2);
+  const Nc = load<i32>(m);
+  const r = load<i32>(m, 4) + i;
+  const e0 = i32At(I, r);
+  const wp: usize = W2 + (<usize>(e0 * 12) << 3);
+  let v01 = v128.load(wp);
+  if (hasPhi) {
+    v01 = f64x2.add(v01, f64x2.mul(v128.load(wp, 16), f64x2.splat(f1)));
+    v01 = f64x2.add(v01, f64x2.mul(v128.load(wp, 32), f64x2.splat(f2)));
+    v01 = f64x2.add(v01, f64x2.mul(v128.load(wp, 48), f64x2.splat(f3)));
+    v01 = f64x2.add(v01, f64x2.mul(v128.load(wp, 64), f64x2.splat(f4)));
+    v01 = f64x2.add(v01, f64x2.mul(v128.load(wp, 80), f64x2.splat(f5)));
+  }
+  v01 = f64x2.add(v01, v128.load(U2 + (<usize>(load<i32>(um) + 2 * (s0 * Nc + i)) << 3)));
+  v01 = f64x2.add(v01, v128.load(U2 + (<usize>(load<i32>(um, 4) + 2 * (s1 * Nc + i)) << 3)));
+  v01 = f64x2.add(v01, v128.load(U2 + (<usize>(load<i32>(um, 8) + 2 * (s2 * Nc + i)) << 3)));
+  v01 = f64x2.add(v01, v128.load(U2 + (<usize>(load<i32>(um, 12) + 2 * (s3 * Nc + i)) << 3)));
+  v01 = f64x2.add(v01, v128.load(U2 + (<usize>(load<i32>(um, 16) + 2 * (s4 * Nc + i)) << 3)));
+  let v2: f64 = -Infinity;
+  if (i32At(I, r + 1) - e0 == 3) {
+    const j2 = i32At(I, tgtAt + e0 + 2);
+    const wo: usize = F + (<usize>((e0 + 2) * 6) << 3);
+    v2 = load<f64>(wo);
+    if (hasPhi) {
+      v2 += load<f64>(wo, 8) * f1;
+      v2 += load<f64>(wo, 16) * f2;
+      v2 += load<f64>(wo, 24) * f3;
+      v2 += load<f64>(wo, 32) * f4;
+      v2 += load<f64>(wo, 40) * f5;
+    }
+    v2 += f64At(Uc, load<i32>(m, 28) + s0 * Nc + j2);
+    v2 += f64At(Uc, load<i32>(m, 32) + s1 * Nc + j2);
+    v2 += f64At(Uc, load<i32>(m, 36) + s2 * Nc + j2);
+    v2 += f64At(Uc, load<i32>(m, 40) + s3 * Nc + j2);
+    v2 += f64At(Uc, load<i32>(m, 44) + s4 * Nc + j2);
+  }
+  // Rng.next: two sfc32 steps (nextU32).
+  let st = ra + rb + rd;
+  rd += 1;
+  ra = rb ^ <i32>(<u32>rb >> 9);
+  rb = rc + (rc << 3);
+  rc = ((rc << 21) | <i32>(<u32>rc >> 11)) + st;
+  const hi = <u32>st >> 5;
+  st = ra + rb + rd;
+  rd += 1;
+  ra = rb ^ <i32>(<u32>rb >> 9);
+  rb = rc + (rc << 3);
+  rc = ((rc << 21) | <i32>(<u32>rc >> 11)) + st;
+  const lo = <u32>st >> 6;
+  const u = (<f64>hi * 67108864.0 + <f64>lo) / 9007199254740992.0;
+  const k = draw3(f64x2.extract_lane(v01, 0), f64x2.extract_lane(v01, 1), v2, u);
+  return i32At(I, tgtAt + e0 + k);
 }
 
 /**
@@ -254,29 +295,34 @@ export function chains6(
   rp: usize,
   out: usize,
 ): void {
-  for (let t: i32 = 1; t < T; t++) {
-    const po: usize = phi + (<usize>(t * stride) << 3);
-    const f1 = load<f64>(po, 8);
-    const f2 = load<f64>(po, 16);
-    const f3 = load<f64>(po, 24);
-    const f4 = load<f64>(po, 32);
-    const f5 = load<f64>(po, 40);
-    const F1 = f64x2.splat(f1);
-    const F2 = f64x2.splat(f2);
-    const F3 = f64x2.splat(f3);
-    const F4 = f64x2.splat(f4);
-    const F5 = f64x2.splat(f5);
-    for (let c: i32 = 0; c < C; c++) {
-      const r = i32At(I, C + c) + i32At(I, c);
+  // The chains are independent (each its own Rng), so each runs its whole path with its state and its
+  // Rng's words in locals.
+  for (let c: i32 = 0; c < C; c++) {
+    const rowAt = i32At(I, C + c);
+    const r4: usize = rp + (<usize>c << 4);
+    let ra = load<i32>(r4);
+    let rb = load<i32>(r4, 4);
+    let rc = load<i32>(r4, 8);
+    let rd = load<i32>(r4, 12);
+    let i = i32At(I, c);
+    const o: usize = out + (<usize>(c * T) << 2);
+    for (let t: i32 = 1; t < T; t++) {
+      const po: usize = phi + (<usize>(t * stride) << 3);
+      const f1 = load<f64>(po, 8);
+      const f2 = load<f64>(po, 16);
+      const f3 = load<f64>(po, 24);
+      const f4 = load<f64>(po, 32);
+      const f5 = load<f64>(po, 40);
+      const r = rowAt + i;
       const e0 = i32At(I, r);
       // Lanes: edge e0 and e0 + 1, each v += w * f in the JS loop's order.
       const wp: usize = W2 + (<usize>(e0 * 12) << 3);
       let v01 = v128.load(wp);
-      v01 = f64x2.add(v01, f64x2.mul(v128.load(wp, 16), F1));
-      v01 = f64x2.add(v01, f64x2.mul(v128.load(wp, 32), F2));
-      v01 = f64x2.add(v01, f64x2.mul(v128.load(wp, 48), F3));
-      v01 = f64x2.add(v01, f64x2.mul(v128.load(wp, 64), F4));
-      v01 = f64x2.add(v01, f64x2.mul(v128.load(wp, 80), F5));
+      v01 = f64x2.add(v01, f64x2.mul(v128.load(wp, 16), f64x2.splat(f1)));
+      v01 = f64x2.add(v01, f64x2.mul(v128.load(wp, 32), f64x2.splat(f2)));
+      v01 = f64x2.add(v01, f64x2.mul(v128.load(wp, 48), f64x2.splat(f3)));
+      v01 = f64x2.add(v01, f64x2.mul(v128.load(wp, 64), f64x2.splat(f4)));
+      v01 = f64x2.add(v01, f64x2.mul(v128.load(wp, 80), f64x2.splat(f5)));
       let v2: f64 = -Infinity;
       if (i32At(I, r + 1) - e0 == 3) {
         const wo: usize = W + (<usize>((e0 + 2) * 6) << 3);
@@ -287,12 +333,29 @@ export function chains6(
         v2 += load<f64>(wo, 32) * f4;
         v2 += load<f64>(wo, 40) * f5;
       }
-      const u = nextUniform(rp + (<usize>c << 4));
+      // Rng.next: two sfc32 steps (nextU32), the words in locals.
+      let st = ra + rb + rd;
+      rd += 1;
+      ra = rb ^ <i32>(<u32>rb >> 9);
+      rb = rc + (rc << 3);
+      rc = ((rc << 21) | <i32>(<u32>rc >> 11)) + st;
+      const hi = <u32>st >> 5;
+      st = ra + rb + rd;
+      rd += 1;
+      ra = rb ^ <i32>(<u32>rb >> 9);
+      rb = rc + (rc << 3);
+      rc = ((rc << 21) | <i32>(<u32>rc >> 11)) + st;
+      const lo = <u32>st >> 6;
+      const u = (<f64>hi * 67108864.0 + <f64>lo) / 9007199254740992.0;
       const k = draw3(f64x2.extract_lane(v01, 0), f64x2.extract_lane(v01, 1), v2, u);
-      const j = i32At(I, tgtAt + e0 + k);
-      store<i32>(I + (<usize>c << 2), j);
-      store<i32>(out + (<usize>(c * T + t) << 2), j);
+      i = i32At(I, tgtAt + e0 + k);
+      store<i32>(o + (<usize>t << 2), i);
     }
+    store<i32>(I + (<usize>c << 2), i);
+    store<i32>(r4, ra);
+    store<i32>(r4, rb, 4);
+    store<i32>(r4, rc, 8);
+    store<i32>(r4, rd, 12);
   }
 }
 
