@@ -413,12 +413,17 @@ export function smoothMeans(
     }
     store<f64>(m, 0);
     store<f64>(m + (<usize>(K - 1) << 3), 0);
+    // The JS loops' conditions t <= x and t < xLast as integer bounds (knots are multiples of 1/2, so
+    // floor and ceil are exact): the same frames get the same formula.
     const x0 = load<f64>(kx);
     const xLast = f64At(kx, K - 1);
+    const below = <i32>Math.ceil(xLast);
     let t: i32 = 0;
     const y0 = load<f64>(ky);
-    for (; t < n && <f64>t <= x0; t++) store<f64>(out + (<usize>t << 3), y0);
-    for (let k: i32 = 0; k < K - 1 && t < n && <f64>t < xLast; k++) {
+    const head = min(n, <i32>Math.floor(x0) + 1);
+    for (; t < head; t++) store<f64>(out + (<usize>t << 3), y0);
+    const last = min(n, below);
+    for (let k: i32 = 0; k < K - 1 && t < last; k++) {
       const xk = f64At(kx, k);
       const xk1 = f64At(kx, k + 1);
       const hk = f64At(h, k);
@@ -426,7 +431,32 @@ export function smoothMeans(
       const yk1 = f64At(ky, k + 1);
       const mk = f64At(m, k);
       const mk1 = f64At(m, k + 1);
-      for (; t < n && <f64>t <= xk1 && <f64>t < xLast; t++) {
+      const end = min(last, <i32>Math.floor(xk1) + 1);
+      // Two frames per step in f64x2 lanes, each lane the scalar formula's operations in its order.
+      if (t + 1 < end) {
+        const XK = f64x2.splat(xk);
+        const HK = f64x2.splat(hk);
+        const A = f64x2.splat(yk);
+        const B = f64x2.splat(mk);
+        const C = f64x2.splat(yk1);
+        const D = f64x2.splat(mk1);
+        const one = f64x2.splat(1);
+        const two = f64x2.splat(2);
+        const three = f64x2.splat(3);
+        const minusTwo = f64x2.splat(-2);
+        for (; t + 1 < end; t += 2) {
+          const tv = f64x2.replace_lane(f64x2.splat(<f64>t), 1, <f64>(t + 1));
+          const s = f64x2.div(f64x2.sub(tv, XK), HK);
+          const s2 = f64x2.mul(s, s);
+          const s3 = f64x2.mul(s2, s);
+          const a = f64x2.mul(f64x2.add(f64x2.sub(f64x2.mul(two, s3), f64x2.mul(three, s2)), one), A);
+          const b = f64x2.mul(f64x2.mul(f64x2.add(f64x2.sub(s3, f64x2.mul(two, s2)), s), HK), B);
+          const c = f64x2.mul(f64x2.add(f64x2.mul(minusTwo, s3), f64x2.mul(three, s2)), C);
+          const d = f64x2.mul(f64x2.mul(f64x2.sub(s3, s2), HK), D);
+          v128.store(out + (<usize>t << 3), f64x2.add(f64x2.add(f64x2.add(a, b), c), d));
+        }
+      }
+      for (; t < end; t++) {
         const s = (<f64>t - xk) / hk;
         const s2 = s * s;
         const s3 = s2 * s;
@@ -453,23 +483,30 @@ function centredMean5(x: usize, n: i32, out: usize, add: usize, hasAdd: i32): vo
   edgeMean5(x, n, out, add, hasAdd, 1);
   edgeMean5(x, n, out, add, hasAdd, n - 2);
   edgeMean5(x, n, out, add, hasAdd, n - 1);
-  let x0 = load<f64>(x);
-  let x1 = load<f64>(x, 8);
-  let x2 = load<f64>(x, 16);
-  let x3 = load<f64>(x, 24);
-  for (let t: i32 = 2; t < n - 2; t++) {
-    const x4 = f64At(x, t + 2);
+  // Two frames per step in f64x2 lanes (frames t and t + 1), each lane the scalar loop's additions in
+  // its order (0 + x[t-2] + ... + x[t+2], then / 5, then + add[t]), so the same bits.
+  const zero = f64x2.splat(0);
+  const five = f64x2.splat(5);
+  let t: i32 = 2;
+  for (; t + 1 < n - 2; t += 2) {
+    const p: usize = x + (<usize>(t - 2) << 3);
+    let sum = f64x2.add(zero, v128.load(p));
+    sum = f64x2.add(sum, v128.load(p, 8));
+    sum = f64x2.add(sum, v128.load(p, 16));
+    sum = f64x2.add(sum, v128.load(p, 24));
+    sum = f64x2.add(sum, v128.load(p, 32));
+    let v = f64x2.div(sum, five);
+    if (hasAdd) v = f64x2.add(v, v128.load(add + (<usize>t << 3)));
+    v128.store(out + (<usize>t << 3), v);
+  }
+  for (; t < n - 2; t++) {
     let sum = 0.0;
-    sum += x0;
-    sum += x1;
-    sum += x2;
-    sum += x3;
-    sum += x4;
+    sum += f64At(x, t - 2);
+    sum += f64At(x, t - 1);
+    sum += f64At(x, t);
+    sum += f64At(x, t + 1);
+    sum += f64At(x, t + 2);
     store<f64>(out + (<usize>t << 3), hasAdd ? sum / 5 + f64At(add, t) : sum / 5);
-    x0 = x1;
-    x1 = x2;
-    x2 = x3;
-    x3 = x4;
   }
 }
 
