@@ -21,9 +21,8 @@ interface Exports {
   setTables(constants: number, exp2: number): void;
   coupled6(
     I: number,
-    F: number,
     Uc: number,
-    W2: number,
+    R: number,
     U2: number,
     U2meta: number,
     tgtAt: number,
@@ -37,8 +36,7 @@ interface Exports {
   chains6(
     C: number,
     I: number,
-    W: number,
-    W2: number,
+    R: number,
     tgtAt: number,
     phi: number,
     stride: number,
@@ -175,18 +173,28 @@ function placeTables(k: Exports, { ints, floats }: { ints: Int32Array; floats: F
   return { floats: at, ints: at + 8 * floats.length, generation };
 }
 
+/** Doubles per row block (assembly/samplers.ts ROW_BLOCK). */
+const ROW_BLOCK = 18;
+
 /**
- * The weights of each row's first two edges interleaved, [w_e0_d, w_e0+1_d] for d = 0..5 at 12 e0, so the
- * kernels compute both logits with f64x2 lanes (each lane the JS loop's additions, in its order).
+ * The kernels' row blocks: for each row start I[r] = e0 (r in [from, to), the rows' index into the int
+ * table) the weights of its first two edges interleaved, [w_e0_d, w_e0+1_d] for d = 0..5 (so both logits
+ * are f64x2 lanes, each lane the JS loop's additions in its order), then its third edge's w_e0+2_d (zeros
+ * for a row of two): one contiguous block per row, so a step reads 144 bytes in one place and a phone
+ * segment's generator touches few cache lines.
  */
-function pairedWeights(W: Float64Array, rowStarts: ArrayLike<number>, nEdges: number): Float64Array {
-  const out = new Float64Array(12 * nEdges);
-  for (let r = 0; r < rowStarts.length; r++) {
-    const e0 = rowStarts[r];
-    if (e0 + 1 >= nEdges) continue;
+function rowBlocks(W: Float64Array, I: Int32Array, from: number, to: number): Float64Array {
+  const out = new Float64Array(ROW_BLOCK * (to - from));
+  const nEdges = W.length / 6;
+  for (let r = from; r < to - 1; r++) {
+    const e0 = I[r];
+    const deg = I[r + 1] - e0;
+    if (deg < 2 || deg > 3 || e0 + deg > nEdges) continue;
+    const at = ROW_BLOCK * (r - from);
     for (let d = 0; d < 6; d++) {
-      out[12 * e0 + 2 * d] = W[6 * e0 + d];
-      out[12 * e0 + 2 * d + 1] = W[6 * (e0 + 1) + d];
+      out[at + 2 * d] = W[6 * e0 + d];
+      out[at + 2 * d + 1] = W[6 * (e0 + 1) + d];
+      if (deg === 3) out[at + 12 + d] = W[6 * (e0 + 2) + d];
     }
   }
   return out;
@@ -276,13 +284,14 @@ export function coupledKernel(
   const { floats: F, ints: I } = tableAddress(k, tables.I, () => generatorTables(tables));
   if (Uc.generation !== generation)
     return coupledKernel(tables, states, phi, phiFrame, stride, T, rng, out, a);
-  // generatorTables' layout: floats [W, paired weights], ints [I, pair starts]; coupling [Ucat, pairs].
-  const W2 = F + 8 * tables.W.length;
+  // generatorTables' layout: floats = row blocks of I's rows from offAt, ints [I, pair starts];
+  // coupling [Ucat, pairs].
+  const R = F - 8 * ROW_BLOCK * offAt(tables);
   const U2 = Uc.floats + 8 * tables.Ucat.length;
   const U2meta = I + 4 * tables.I.length;
   for (let c = 0; c < 6; c++) mem32[(I >> 2) + c] = states[c];
   const at = workArea(k, phi, phiFrame, stride, T, [rng], 6);
-  k.coupled6(I, F, Uc.floats, W2, U2, U2meta, tables.tgtAt, at.phi, phi ? 1 : 0, stride, T, at.rp, at.out);
+  k.coupled6(I, Uc.floats, R, U2, U2meta, tables.tgtAt, at.phi, phi ? 1 : 0, stride, T, at.rp, at.out);
   readBack(at, [rng], 6, T, out, a);
   return true;
 }
@@ -300,15 +309,15 @@ function pairStarts(s: AncestralSampler): { meta: Int32Array; pairs: number } {
   return { meta, pairs };
 }
 
+/** Where the row starts begin in a coupled sampler's int table (ancestral.ts: after S and the chains' meta). */
+const offAt = (s: AncestralSampler) => 12 + 12 * s.C;
+
 /**
- * A generator's own kernel tables: floats = [W, the paired weights (12 per edge)], ints = [I with its U
- * starts counted from the coupling tables' start, then pairStarts' meta].
+ * A generator's own kernel tables: floats = the row blocks of its rows, ints = [I with its U starts
+ * counted from the coupling tables' start, then pairStarts' meta].
  */
 function generatorTables(s: AncestralSampler): { ints: Int32Array; floats: Float64Array } {
-  const nEdges = s.tgt.length;
-  const floats = new Float64Array(s.W.length + 12 * nEdges);
-  floats.set(s.W, 0);
-  floats.set(pairedWeights(s.W, s.off, nEdges), s.W.length);
+  const floats = rowBlocks(s.W, s.I, offAt(s), s.tgtAt);
   const { meta } = pairStarts(s);
   const ints = new Int32Array(s.I.length + meta.length);
   ints.set(s.I, 0);
@@ -385,18 +394,15 @@ export function chainsKernel(
 ): boolean {
   const k = samplerKernels();
   if (!k || T < MIN_KERNEL_FRAMES || phi.length < (a + T) * stride) return false;
-  // Floats: W (6 per edge), then the paired weights (12 per edge); ints: the group's table.
-  const nEdges = group.W.length / 6;
-  const { floats: W, ints: I } = tableAddress(k, group.I, () => {
-    const rowStarts = group.I.subarray(2 * group.C, group.tgtAt);
-    const floats = new Float64Array(18 * nEdges);
-    floats.set(group.W, 0);
-    floats.set(pairedWeights(group.W, rowStarts, nEdges), 6 * nEdges);
-    return { ints: group.I, floats };
-  });
+  // Floats: the row blocks of the group's rows (from 2C); ints: the group's table.
+  const from = 2 * group.C;
+  const { floats: B, ints: I } = tableAddress(k, group.I, () => ({
+    ints: group.I,
+    floats: rowBlocks(group.W, group.I, from, group.tgtAt),
+  }));
   for (let c = 0; c < group.C; c++) mem32[(I >> 2) + c] = group.I[c];
   const at = workArea(k, phi, a, stride, T, rngs, group.C);
-  k.chains6(group.C, I, W, W + 48 * nEdges, group.tgtAt, at.phi, stride, T, at.rp, at.out);
+  k.chains6(group.C, I, B - 8 * ROW_BLOCK * from, group.tgtAt, at.phi, stride, T, at.rp, at.out);
   readBack(at, rngs, group.C, T, out, a);
   return true;
 }

@@ -101,6 +101,13 @@ function draw3(v0: f64, v1: f64, v2: f64, u: f64): i32 {
   return exactDraw3(x0, x1, x2, u);
 }
 
+/**
+ * Bytes per row block: a row's weights in one place, [its first two edges' weights paired (12 doubles),
+ * then its third edge's (6)], so a step reads one contiguous 144 bytes. Blocks are indexed by the row's
+ * index r into I (the host passes R already offset by the first row's), so the block is R + r * 144.
+ */
+const ROW_BLOCK: usize = 144;
+
 @inline
 function i32At(base: usize, index: i32): i32 {
   return load<i32>(base + (<usize>index << 2));
@@ -112,20 +119,19 @@ function f64At(base: usize, index: i32): f64 {
 }
 
 /**
- * coupled/ancestral.ts loop6Path: frames 1 .. T-1 of the coupled path. I and F are the sampler's packed
- * tables (S_0 in I[0..6)), except that the U tables' starts in I count from Uc (the coupling tables, kept
- * apart so that generators with the same coupling share one copy) and F holds W only; W2 each row's first
- * two edges' weights paired (12 per first edge), U2 the coupling terms of those two edges paired (per
- * chain c and parent slot q: parent state s, own state i at u2[c][q] + 2 (s N_c + i) doubles, u2 at
- * U2meta), so that both logits are one f64x2 per step, each lane the JS loop's additions in its order;
- * phi rows at phi (`stride` doubles each, frame t of the path at row t; hasPhi 0: bias only); rp the
- * Rng's words; out receives chain c's frame t at out + 4 (c T + t).
+ * coupled/ancestral.ts loop6Path: frames 1 .. T-1 of the coupled path. I is the sampler's packed int
+ * table (S_0 in I[0..6)), except that the U tables' starts in I count from Uc (the coupling tables, kept
+ * apart so that generators with the same coupling share one copy); R the row blocks (ROW_BLOCK); U2 the
+ * coupling terms of each row's first two edges paired (per chain c and parent slot q: parent state s, own
+ * state i at u2[c][q] + 2 (s N_c + i) doubles, u2 at U2meta), so that both logits are one f64x2 per step,
+ * each lane the JS loop's additions in its order; phi rows at phi (`stride` doubles each, frame t of the
+ * path at row t; hasPhi 0: bias only); rp the Rng's words; out receives chain c's frame t at
+ * out + 4 (c T + t).
  */
 export function coupled6(
   I: usize,
-  F: usize,
   Uc: usize,
-  W2: usize,
+  R: usize,
   U2: usize,
   U2meta: usize,
   tgtAt: i32,
@@ -164,17 +170,17 @@ export function coupled6(
     }
     const o: usize = out + (<usize>t << 2);
     const T4: usize = <usize>T << 2;
-    const n0 = coupledStep(0, p0, p1, p2, p3, p4, p5, I, F, Uc, W2, U2, U2meta, tgtAt, hasPhi, f1, f2, f3, f4, f5);
+    const n0 = coupledStep(0, p0, p1, p2, p3, p4, p5, I, Uc, R, U2, U2meta, tgtAt, hasPhi, f1, f2, f3, f4, f5);
     store<i32>(o, n0);
-    const n1 = coupledStep(1, p1, p0, p2, p3, p4, p5, I, F, Uc, W2, U2, U2meta, tgtAt, hasPhi, f1, f2, f3, f4, f5);
+    const n1 = coupledStep(1, p1, p0, p2, p3, p4, p5, I, Uc, R, U2, U2meta, tgtAt, hasPhi, f1, f2, f3, f4, f5);
     store<i32>(o + T4, n1);
-    const n2 = coupledStep(2, p2, p0, p1, p3, p4, p5, I, F, Uc, W2, U2, U2meta, tgtAt, hasPhi, f1, f2, f3, f4, f5);
+    const n2 = coupledStep(2, p2, p0, p1, p3, p4, p5, I, Uc, R, U2, U2meta, tgtAt, hasPhi, f1, f2, f3, f4, f5);
     store<i32>(o + 2 * T4, n2);
-    const n3 = coupledStep(3, p3, p0, p1, p2, p4, p5, I, F, Uc, W2, U2, U2meta, tgtAt, hasPhi, f1, f2, f3, f4, f5);
+    const n3 = coupledStep(3, p3, p0, p1, p2, p4, p5, I, Uc, R, U2, U2meta, tgtAt, hasPhi, f1, f2, f3, f4, f5);
     store<i32>(o + 3 * T4, n3);
-    const n4 = coupledStep(4, p4, p0, p1, p2, p3, p5, I, F, Uc, W2, U2, U2meta, tgtAt, hasPhi, f1, f2, f3, f4, f5);
+    const n4 = coupledStep(4, p4, p0, p1, p2, p3, p5, I, Uc, R, U2, U2meta, tgtAt, hasPhi, f1, f2, f3, f4, f5);
     store<i32>(o + 4 * T4, n4);
-    const n5 = coupledStep(5, p5, p0, p1, p2, p3, p4, I, F, Uc, W2, U2, U2meta, tgtAt, hasPhi, f1, f2, f3, f4, f5);
+    const n5 = coupledStep(5, p5, p0, p1, p2, p3, p4, I, Uc, R, U2, U2meta, tgtAt, hasPhi, f1, f2, f3, f4, f5);
     store<i32>(o + 5 * T4, n5);
     p0 = n0;
     p1 = n1;
@@ -209,9 +215,8 @@ function coupledStep(
   s3: i32,
   s4: i32,
   I: usize,
-  F: usize,
   Uc: usize,
-  W2: usize,
+  R: usize,
   U2: usize,
   U2meta: usize,
   tgtAt: i32,
@@ -227,7 +232,7 @@ function coupledStep(
   const Nc = load<i32>(m);
   const r = load<i32>(m, 4) + i;
   const e0 = i32At(I, r);
-  const wp: usize = W2 + (<usize>(e0 * 12) << 3);
+  const wp: usize = R + <usize>r * ROW_BLOCK;
   let v01 = v128.load(wp);
   if (hasPhi) {
     v01 = f64x2.add(v01, f64x2.mul(v128.load(wp, 16), f64x2.splat(f1)));
@@ -244,7 +249,7 @@ function coupledStep(
   let v2: f64 = -Infinity;
   if (i32At(I, r + 1) - e0 == 3) {
     const j2 = i32At(I, tgtAt + e0 + 2);
-    const wo: usize = F + (<usize>((e0 + 2) * 6) << 3);
+    const wo: usize = wp + 96;
     v2 = load<f64>(wo);
     if (hasPhi) {
       v2 += load<f64>(wo, 8) * f1;
@@ -279,15 +284,14 @@ function coupledStep(
 
 /**
  * chain-sampler.ts group6: C independent TPLHMM chains with 6 features, frames 1 .. T-1. I is the
- * group's packed table (states in I[0..C)), W the weights (6 per edge), W2 each row's first two edges'
- * weights paired (12 per first edge), so that both logits are one f64x2 per step; phi rows as in coupled6
- * (always present); rp holds C Rngs' words (16 bytes each); out as in coupled6.
+ * group's packed table (states in I[0..C)), R its row blocks (ROW_BLOCK), so that both first logits are
+ * one f64x2 per step; phi rows as in coupled6 (always present); rp holds C Rngs' words (16 bytes each);
+ * out as in coupled6.
  */
 export function chains6(
   C: i32,
   I: usize,
-  W: usize,
-  W2: usize,
+  R: usize,
   tgtAt: i32,
   phi: usize,
   stride: i32,
@@ -316,7 +320,7 @@ export function chains6(
       const r = rowAt + i;
       const e0 = i32At(I, r);
       // Lanes: edge e0 and e0 + 1, each v += w * f in the JS loop's order.
-      const wp: usize = W2 + (<usize>(e0 * 12) << 3);
+      const wp: usize = R + <usize>r * ROW_BLOCK;
       let v01 = v128.load(wp);
       v01 = f64x2.add(v01, f64x2.mul(v128.load(wp, 16), f64x2.splat(f1)));
       v01 = f64x2.add(v01, f64x2.mul(v128.load(wp, 32), f64x2.splat(f2)));
@@ -325,7 +329,7 @@ export function chains6(
       v01 = f64x2.add(v01, f64x2.mul(v128.load(wp, 80), f64x2.splat(f5)));
       let v2: f64 = -Infinity;
       if (i32At(I, r + 1) - e0 == 3) {
-        const wo: usize = W + (<usize>((e0 + 2) * 6) << 3);
+        const wo: usize = wp + 96;
         v2 = load<f64>(wo);
         v2 += load<f64>(wo, 8) * f1;
         v2 += load<f64>(wo, 16) * f2;
