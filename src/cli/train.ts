@@ -55,6 +55,7 @@ import { N_STREAMS } from '../core/streams.ts';
 const USAGE = `usage: npm run train -- --corpus DIR --train-subjects s1,s2 --out models/NAME.json
                         [--seed N] [--quick] [--eval-subjects s3] [--workers N] [--ais-levels N] [--no-coupled]
                         [--chain carried|restart] [--no-phone-lag] [--shake-templates a,b]
+                        [--posture-low-pass HZ]
   --chain           carried (default): the generators of a stream share one chain, trained over whole
                     episodes, the state carried across phones (src/models/switching-chains.ts);
                     restart: the paper's independent per-phone training and synthesis
@@ -71,7 +72,9 @@ const USAGE = `usage: npm run train -- --corpus DIR --train-subjects s1,s2 --out
                     body answers the audio (features.phoneLagFrames, models/README.md)
   --shake-templates carried: the emission templates tried for the shake chains, the best training
                     likelihood kept per stream (default ${SHAKE_TEMPLATES.join(',')}; also ${RING_TEMPLATES.map((t) => t.name).join(',')}:
-                    two loops, full and half amplitude, models/README.md)`;
+                    two loops, full and half amplitude, models/README.md)
+  --posture-low-pass carried: split posture from shake with a zero-phase Butterworth low-pass at HZ
+                    (e.g. 2.2) instead of the 0.8 s moving averages (src/models/posture.ts, models/README.md)`;
 
 function fail(msg: string): never {
   console.error(`train: ${msg}\n${USAGE}`);
@@ -155,6 +158,7 @@ async function main() {
         'no-coupled': { type: 'boolean' },
         'no-phone-lag': { type: 'boolean' },
         'shake-templates': { type: 'string' },
+        'posture-low-pass': { type: 'string' },
         chain: { type: 'string' },
         help: { type: 'boolean' },
       },
@@ -191,6 +195,10 @@ async function main() {
       fail(
         `--shake-templates: unknown template "${n}" (known: ${ALL_TEMPLATES.map((t) => t.name).join(', ')})`,
       );
+  const lowPassArg = values['posture-low-pass'] as string | undefined;
+  const postureLowPassHz = lowPassArg === undefined ? undefined : Number(lowPassArg);
+  if (postureLowPassHz !== undefined && !(postureLowPassHz >= 0 && postureLowPassHz < 62.5))
+    fail(`--posture-low-pass: a cutoff in [0, 62.5) Hz, got "${lowPassArg}"`);
   const chain = (values.chain as string | undefined) ?? 'carried';
   if (chain !== 'carried' && chain !== 'restart') fail(`--chain must be carried or restart, got "${chain}"`);
   const t0 = performance.now();
@@ -206,6 +214,7 @@ async function main() {
       skipCoupled,
       phoneLag: values['no-phone-lag'] !== true,
       shakeTemplates,
+      postureLowPassHz,
       workers,
       gitCommit: gitCommit(),
     });

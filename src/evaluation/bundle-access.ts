@@ -1,7 +1,7 @@
 /** ModelAccess over a trained bundle: synthesis by src/synthesis/synthesize.ts, LHMMs for state decoding. */
 import type { GeneratorKey } from '../core/phonemes.ts';
 import type { Bundle } from '../models/bundle.ts';
-import { resolveGenerator } from '../models/bundle.ts';
+import { bundlePostureSplit, resolveGenerator } from '../models/bundle.ts';
 import type { LhmmParams } from '../models/model-types.ts';
 import { splitPosture } from '../models/posture.ts';
 import { type SynthesisOptions, synthesize, synthesizeDetailed } from '../synthesis/synthesize.ts';
@@ -15,7 +15,7 @@ export function bundleAccess(bundle: Bundle, extra: ExtraSynthesisOptions = {}):
     synthesize: (ep, features, model, seed, output) =>
       synthesize(bundle, { phones: ep.phones, features }, { ...extra, model, seed, output }),
     // The models see the shake: the stream minus the bundle's posture low-pass (src/models/posture.ts).
-    modelledSignal: (x) => splitPosture(x, bundle.postureWindow).shake,
+    modelledSignal: (x) => splitPosture(x, bundlePostureSplit(bundle)).shake,
     synthesizeStates: (ep, features, model, seed) =>
       synthesizeDetailed(bundle, { phones: ep.phones, features }, { ...extra, model, seed, output: 'means' })
         .states,

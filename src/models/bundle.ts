@@ -20,7 +20,7 @@ import { issuePath, preview, typeName, valueAt } from '../formats/zod-issue.ts';
 import { GENERATOR_KEYS, PHONES } from '../core/phonemes.ts';
 import { ANGLE_CONVENTION, FPS, STREAMS } from '../core/streams.ts';
 import type { FeatureNormalization } from './context-features.ts';
-import { POSTURE_WINDOW } from './posture.ts';
+import { POSTURE_WINDOW, type PostureSplit } from './posture.ts';
 import { int, lhmmChainSchema, num, checkStreamChains, tplhmmChainSchema } from './kinds/chain-schemas.ts';
 import { BUILTIN_MODEL_KINDS, kindParams, modelKinds } from './kinds/index.ts';
 import type { CtplhmmParams, LhmmParams, LoopChain, TplhmmParams } from './model-types.ts';
@@ -89,6 +89,11 @@ export interface Bundle {
   };
   /** Posture / shake split (posture.ts): centred moving-average window in frames. */
   postureWindow: number;
+  /**
+   * Carried bundles: the posture / shake split of training was a zero-phase Butterworth low-pass at this
+   * cutoff (posture.ts) instead of the posture window's moving averages; absent in older bundles.
+   */
+  postureSplit?: { lowPassHz: number };
   /** The analysis settings the features were made with (analysis-record.ts); absent in older bundles. */
   analysis?: AnalysisRecord;
   /** Version 1 bundles read as 'restart'. */
@@ -160,6 +165,7 @@ const bundleSchema = () =>
     phones: z.array(z.string()),
     // Bounded: synthesis cost grows with the window.
     postureWindow: int.min(1).max(MAX_POSTURE_WINDOW),
+    postureSplit: z.object({ lowPassHz: num }).optional(),
     analysis: analysisRecordSchema.optional(),
     generators: z.record(z.string(), generatorSchema()),
     provenance: z.object({
@@ -192,6 +198,14 @@ function checkStructure(file: string, b: Bundle): void {
   const dim = b.features.names.length;
   const streams = STREAMS.length;
   const kinds = modelKinds();
+  const hz = b.postureSplit?.lowPassHz;
+  if (hz !== undefined && !(hz > 0 && hz < (b.fps ?? FPS) / 2))
+    throw new FormatError(
+      file,
+      'postureSplit.lowPassHz',
+      `a cutoff in (0, ${(b.fps ?? FPS) / 2}) Hz`,
+      String(hz),
+    );
   for (const key of GENERATOR_KEYS)
     if (!(key in b.generators))
       throw new FormatError(file, `generators[${JSON.stringify(key)}]`, 'a generator entry');
@@ -400,6 +414,11 @@ export function bundleHeader(
 }
 
 /** The generator whose models serve `key` (follows a fallback). */
+/** How the bundle's training split posture from shake (posture.ts splitPosture). */
+export function bundlePostureSplit(b: Bundle): PostureSplit {
+  return { window: b.postureWindow, lowPassHz: b.postureSplit?.lowPassHz, fps: b.fps ?? FPS };
+}
+
 export function resolveGenerator(b: Bundle, key: string): { key: string; entry: GeneratorEntry } {
   const g = b.generators[key];
   if (!g) throw new FormatError('bundle', `generators[${JSON.stringify(key)}]`, 'a generator entry');

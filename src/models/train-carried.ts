@@ -8,7 +8,7 @@ import { GENERATOR_KEYS, type GeneratorKey } from '../core/phonemes.ts';
 import { FPS, N_STREAMS, STREAMS } from '../core/streams.ts';
 import { LaggedCorrelation } from '../evaluation/cross-correlation.ts';
 import type { AudioFeatures, Episode } from '../core/types.ts';
-import type { Bundle, GeneratorEntry } from './bundle.ts';
+import { type Bundle, bundlePostureSplit, type GeneratorEntry } from './bundle.ts';
 import {
   CONTEXT_DIM,
   contextFeatures,
@@ -29,7 +29,7 @@ import {
   trainSwitchingCoupling,
 } from './coupled/switching-coupling.ts';
 import { templateByName } from './emission-templates.ts';
-import { POSTURE_WINDOW, splitPosture } from './posture.ts';
+import { POSTURE_WINDOW, type PostureSplit, splitPosture } from './posture.ts';
 import {
   chooseSwitchingLhmm,
   lhmmOfGroup,
@@ -60,6 +60,11 @@ export interface CarriedOptions {
    * the one with the best training likelihood kept per stream. Default SHAKE_TEMPLATES.
    */
   shakeTemplates?: readonly string[];
+  /**
+   * The posture / shake split: a zero-phase Butterworth low-pass at this cutoff (Hz), or 0 (the default)
+   * for the posture window's moving averages (posture.ts; models/README.md, "A sharper posture split").
+   */
+  postureLowPassHz?: number;
   onProgress?: (stage: string, done: number, total: number) => void;
 }
 
@@ -78,6 +83,12 @@ const SIL = GENERATOR_KEYS.indexOf('sil');
 
 export const DEFAULT_PHONE_LAG = true;
 
+/** The split a carried training uses for these options. */
+function postureSplitOf(options: CarriedOptions): PostureSplit {
+  const hz = options.postureLowPassHz ?? 0;
+  return hz > 0 ? { window: POSTURE_WINDOW, lowPassHz: hz, fps: FPS } : { window: POSTURE_WINDOW };
+}
+
 /** The generator sequence read `lag` frames late (silence before): the body answers a phone after a delay. */
 export function delayGroup(group: Int32Array, lag: number): Int32Array {
   if (lag <= 0) return group;
@@ -90,20 +101,20 @@ export function carriedEpisode(
   ep: Episode,
   f: AudioFeatures,
   norm: FeatureNormalization,
-  postureWindow = POSTURE_WINDOW,
+  split: PostureSplit | number = POSTURE_WINDOW,
   lagFrames = 0,
 ): CarriedEpisode {
   const T = ep.motion.streams[0]?.length ?? 0;
   const group = new Int32Array(T).fill(SIL);
   for (const r of generatorRuns(ep.phones, ep.motion.fps, T))
     group.fill(GENERATOR_KEYS.indexOf(r.key), r.a, r.b);
-  const split = ep.motion.streams.slice(0, N_STREAMS).map((y) => splitPosture(y, postureWindow));
+  const parts = ep.motion.streams.slice(0, N_STREAMS).map((y) => splitPosture(y, split));
   return {
     T,
     group,
-    shake: split.map((s) => s.shake),
-    posture: split.map((s) => s.posture),
-    sway: split.map((s) => {
+    shake: parts.map((s) => s.shake),
+    posture: parts.map((s) => s.posture),
+    sway: parts.map((s) => {
       // Relative to the episode's own rest (its mean posture over silence frames, else over all frames), so
       // a laugh that leans back throughout keeps its lean while each episode's resting offset is removed.
       let m = 0;
@@ -255,7 +266,8 @@ function prepareCarried(
 ): CarriedPrepared {
   const t0 = performance.now();
   const norm = fitNormalization(features);
-  const undelayed = episodes.map((ep, i) => carriedEpisode(ep, features[i], norm));
+  const split = postureSplitOf(options);
+  const undelayed = episodes.map((ep, i) => carriedEpisode(ep, features[i], norm, split));
   const lagFrames = responseLag(undelayed);
   const phoneLagFrames = (options.phoneLag ?? DEFAULT_PHONE_LAG) ? lagFrames : 0;
   const eps = undelayed.map((e) => ({
@@ -354,6 +366,8 @@ function assembleCarried(
   bundle.provenance.finalLogLik = { episodes: { ...logLik, ctplhmm: null } };
   bundle.features.lagFrames = lagFrames;
   if (phoneLagFrames > 0) bundle.features.phoneLagFrames = phoneLagFrames;
+  const split = postureSplitOf(options);
+  if (split.lowPassHz !== undefined) bundle.postureSplit = { lowPassHz: split.lowPassHz };
   return { bundle, logLik, streams, sway };
 }
 
@@ -436,7 +450,13 @@ export function carriedLogLik(
 ): { lhmm: number; tplhmm: number; frames: number } {
   const norm = bundle.features.normalization;
   const eps = episodes.map((ep, i) => {
-    const e = carriedEpisode(ep, features[i], norm, bundle.postureWindow, bundle.features.lagFrames ?? 0);
+    const e = carriedEpisode(
+      ep,
+      features[i],
+      norm,
+      bundlePostureSplit(bundle),
+      bundle.features.lagFrames ?? 0,
+    );
     return { ...e, group: delayGroup(e.group, bundle.features.phoneLagFrames ?? 0) };
   });
   const out = { lhmm: 0, tplhmm: 0, frames: eps.reduce((a, e) => a + e.T, 0) };

@@ -71,6 +71,8 @@ export interface CarriedRunOptions {
   phoneLag?: boolean;
   /** The shake chains' candidate templates (train-carried.ts CarriedOptions.shakeTemplates). */
   shakeTemplates?: readonly string[];
+  /** The posture / shake split's cutoff (train-carried.ts CarriedOptions.postureLowPassHz). */
+  postureLowPassHz?: number;
   /** Worker threads (1 or more; the coupling's E-step runs in this thread besides). */
   workers: number;
   gitCommit?: string | null;
@@ -118,6 +120,7 @@ export async function trainCarriedCorpus(o: CarriedRunOptions): Promise<CarriedR
         skipCoupled: o.skipCoupled,
         phoneLag: o.phoneLag,
         shakeTemplates: o.shakeTemplates,
+        postureLowPassHz: o.postureLowPassHz,
         onProgress: o.onProgress,
       },
       {
