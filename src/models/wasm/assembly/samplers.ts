@@ -22,29 +22,6 @@ export function setTables(constants: usize, exp2: usize): void {
   exp2At = exp2;
 }
 
-/** sfc32's step on the four words at `rp` (Rng.nextUint32). */
-@inline
-function nextU32(rp: usize): u32 {
-  const a = load<i32>(rp);
-  const b = load<i32>(rp, 4);
-  const c = load<i32>(rp, 8);
-  const d = load<i32>(rp, 12);
-  const t = a + b + d;
-  store<i32>(rp, d + 1, 12);
-  store<i32>(rp, b ^ <i32>(<u32>b >> 9));
-  store<i32>(rp, c + (c << 3), 4);
-  store<i32>(rp, ((c << 21) | <i32>(<u32>c >> 11)) + t, 8);
-  return <u32>t;
-}
-
-/** Rng.next: 53 bits from two steps. */
-@inline
-function nextUniform(rp: usize): f64 {
-  const hi = nextU32(rp) >> 5;
-  const lo = nextU32(rp) >> 6;
-  return (<f64>hi * 67108864.0 + <f64>lo) / 9007199254740992.0;
-}
-
 /** softmax-draw.ts approxExp. */
 @inline
 function approxExp(x: f64): f64 {
@@ -195,11 +172,29 @@ export function coupled6(
   store<i32>(rp, rd, 12);
 }
 
-/** The coupled path's Rng words (sfc32) while coupled6 runs. */
+/** The Rng words (sfc32) of the path being drawn (coupled6's one Rng, or chains6's current chain's). */
 let ra: i32 = 0;
 let rb: i32 = 0;
 let rc: i32 = 0;
 let rd: i32 = 0;
+
+/** Rng.next on the path's words: two sfc32 steps (nextU32), 53 bits. */
+@inline
+function pathUniform(): f64 {
+  let st = ra + rb + rd;
+  rd += 1;
+  ra = rb ^ <i32>(<u32>rb >> 9);
+  rb = rc + (rc << 3);
+  rc = ((rc << 21) | <i32>(<u32>rc >> 11)) + st;
+  const hi = <u32>st >> 5;
+  st = ra + rb + rd;
+  rd += 1;
+  ra = rb ^ <i32>(<u32>rb >> 9);
+  rb = rc + (rc << 3);
+  rc = ((rc << 21) | <i32>(<u32>rc >> 11)) + st;
+  const lo = <u32>st >> 6;
+  return (<f64>hi * 67108864.0 + <f64>lo) / 9007199254740992.0;
+}
 
 /**
  * Chain c's draw at one frame of coupled6: i its state at t - 1, s0..s4 its parents' (the other chains in
@@ -264,21 +259,7 @@ function coupledStep(
     v2 += f64At(Uc, load<i32>(m, 40) + s3 * Nc + j2);
     v2 += f64At(Uc, load<i32>(m, 44) + s4 * Nc + j2);
   }
-  // Rng.next: two sfc32 steps (nextU32).
-  let st = ra + rb + rd;
-  rd += 1;
-  ra = rb ^ <i32>(<u32>rb >> 9);
-  rb = rc + (rc << 3);
-  rc = ((rc << 21) | <i32>(<u32>rc >> 11)) + st;
-  const hi = <u32>st >> 5;
-  st = ra + rb + rd;
-  rd += 1;
-  ra = rb ^ <i32>(<u32>rb >> 9);
-  rb = rc + (rc << 3);
-  rc = ((rc << 21) | <i32>(<u32>rc >> 11)) + st;
-  const lo = <u32>st >> 6;
-  const u = (<f64>hi * 67108864.0 + <f64>lo) / 9007199254740992.0;
-  const k = draw3(f64x2.extract_lane(v01, 0), f64x2.extract_lane(v01, 1), v2, u);
+  const k = draw3(f64x2.extract_lane(v01, 0), f64x2.extract_lane(v01, 1), v2, pathUniform());
   return i32At(I, tgtAt + e0 + k);
 }
 
@@ -299,15 +280,15 @@ export function chains6(
   rp: usize,
   out: usize,
 ): void {
-  // The chains are independent (each its own Rng), so each runs its whole path with its state and its
-  // Rng's words in locals.
+  // The chains are independent (each its own Rng), so each runs its whole path, its state in a local and
+  // its Rng's words in the path globals.
   for (let c: i32 = 0; c < C; c++) {
     const rowAt = i32At(I, C + c);
     const r4: usize = rp + (<usize>c << 4);
-    let ra = load<i32>(r4);
-    let rb = load<i32>(r4, 4);
-    let rc = load<i32>(r4, 8);
-    let rd = load<i32>(r4, 12);
+    ra = load<i32>(r4);
+    rb = load<i32>(r4, 4);
+    rc = load<i32>(r4, 8);
+    rd = load<i32>(r4, 12);
     let i = i32At(I, c);
     const o: usize = out + (<usize>(c * T) << 2);
     for (let t: i32 = 1; t < T; t++) {
@@ -337,21 +318,7 @@ export function chains6(
         v2 += load<f64>(wo, 32) * f4;
         v2 += load<f64>(wo, 40) * f5;
       }
-      // Rng.next: two sfc32 steps (nextU32), the words in locals.
-      let st = ra + rb + rd;
-      rd += 1;
-      ra = rb ^ <i32>(<u32>rb >> 9);
-      rb = rc + (rc << 3);
-      rc = ((rc << 21) | <i32>(<u32>rc >> 11)) + st;
-      const hi = <u32>st >> 5;
-      st = ra + rb + rd;
-      rd += 1;
-      ra = rb ^ <i32>(<u32>rb >> 9);
-      rb = rc + (rc << 3);
-      rc = ((rc << 21) | <i32>(<u32>rc >> 11)) + st;
-      const lo = <u32>st >> 6;
-      const u = (<f64>hi * 67108864.0 + <f64>lo) / 9007199254740992.0;
-      const k = draw3(f64x2.extract_lane(v01, 0), f64x2.extract_lane(v01, 1), v2, u);
+      const k = draw3(f64x2.extract_lane(v01, 0), f64x2.extract_lane(v01, 1), v2, pathUniform());
       i = i32At(I, tgtAt + e0 + k);
       store<i32>(o + (<usize>t << 2), i);
     }
