@@ -413,12 +413,12 @@ export function bundleHeader(
   };
 }
 
-/** The generator whose models serve `key` (follows a fallback). */
 /** How the bundle's training split posture from shake (posture.ts splitPosture). */
 export function bundlePostureSplit(b: Bundle): PostureSplit {
   return { window: b.postureWindow, lowPassHz: b.postureSplit?.lowPassHz, fps: b.fps ?? FPS };
 }
 
+/** The generator whose models serve `key` (follows a fallback). */
 export function resolveGenerator(b: Bundle, key: string): { key: string; entry: GeneratorEntry } {
   const g = b.generators[key];
   if (!g) throw new FormatError('bundle', `generators[${JSON.stringify(key)}]`, 'a generator entry');
