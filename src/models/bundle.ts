@@ -26,9 +26,12 @@ import { BUILTIN_MODEL_KINDS, kindParams, modelKinds } from './kinds/index.ts';
 import type { CtplhmmParams, LhmmParams, LoopChain, TplhmmParams } from './model-types.ts';
 
 export const BUNDLE_FORMAT = 'laughmotion-bundle';
-export const BUNDLE_VERSION = 2;
-/** Versions this build reads: 1 (phones synthesized independently) and 2 (adds `chainState`). */
-export const READABLE_BUNDLE_VERSIONS = [1, 2] as const;
+export const BUNDLE_VERSION = 3;
+/**
+ * Versions this build reads: 1 (phones synthesized independently), 2 (adds `chainState`) and 3 (adds
+ * `sharedCoupling`: a CTPLHMM coupling U stored once for the generators that omit their own).
+ */
+export const READABLE_BUNDLE_VERSIONS = [1, 2, 3] as const;
 /**
  * How synthesis treats a phone boundary. 'restart' (the paper, section 3 "Animation Synthesis"): each
  * segment is drawn on its own. 'carried': the generators of a stream share one chain's states
@@ -319,16 +322,11 @@ export function validateBundle(json: unknown, file = 'bundle', options: BundleLo
       `version <= ${BUNDLE_VERSION} (this build reads bundle version ${BUNDLE_VERSION}; the file is newer)`,
       String(obj.version),
     );
-  const parsed = bundleSchema().safeParse(json);
+  const parsed = bundleSchema().safeParse(withSharedCoupling(obj, file));
   if (!parsed.success) {
     const issue = parsed.error.issues[0];
-    const where = formatPath(issue.path);
-    const expected =
-      'expected' in issue && typeof issue.expected === 'string'
-        ? issue.expected
-        : issue.message.replace(/^Invalid input: /, '').replace(/^expected /, '');
     const found = valueAt(json, issue.path);
-    throw new FormatError(file, where, expected, found === undefined ? 'nothing' : typeName(found));
+    throw new FormatError(file, formatPath(issue.path), issueExpected(issue), foundText(found));
   }
   const b = { ...parsed.data, chainState: parsed.data.chainState ?? 'restart' } as Bundle;
   if (b.version === 1 && b.chainState !== 'restart')
@@ -346,6 +344,52 @@ export function validateBundle(json: unknown, file = 'bundle', options: BundleLo
     );
   if (analysis.message !== null) options.onWarning?.(analysis.message, analysis);
   return b;
+}
+
+/** What a zod issue expected, in a FormatError's words. */
+function issueExpected(issue: z.core.$ZodIssue): string {
+  return 'expected' in issue && typeof issue.expected === 'string'
+    ? issue.expected
+    : issue.message.replace(/^Invalid input: /, '').replace(/^expected /, '');
+}
+
+const foundText = (v: unknown) => (v === undefined ? 'nothing' : typeName(v));
+
+const sharedCouplingSchema = z.object({ U: z.array(z.array(z.array(z.array(num)))) });
+
+/**
+ * Version 3: `sharedCoupling.U` is the coupling of every generator whose `ctplhmm` has no `U` of its own
+ * (a carried bundle's 23 generators share one, so it is stored once). Returns the JSON with each such
+ * generator's `ctplhmm.U` set to it (new objects: the input is not changed) and `sharedCoupling` gone, so
+ * the rest of the checks see every generator's coupling.
+ */
+function withSharedCoupling(obj: Record<string, unknown>, file: string): unknown {
+  if (!('sharedCoupling' in obj)) return obj;
+  if ((obj.version as number) < 3)
+    throw new FormatError(file, 'sharedCoupling', 'absent in a version 1 or 2 bundle (or version 3)');
+  const shared = sharedCouplingSchema.safeParse(obj.sharedCoupling);
+  if (!shared.success) {
+    const issue = shared.error.issues[0];
+    const where = `sharedCoupling.${formatPath(issue.path)}`;
+    throw new FormatError(
+      file,
+      where,
+      issueExpected(issue),
+      foundText(valueAt(obj.sharedCoupling, issue.path)),
+    );
+  }
+  const { sharedCoupling: _, ...rest } = obj;
+  const gens = obj.generators;
+  if (gens === null || typeof gens !== 'object' || Array.isArray(gens)) return rest;
+  const generators: Record<string, unknown> = {};
+  for (const [key, g] of Object.entries(gens as Record<string, unknown>)) {
+    const ct = g && typeof g === 'object' ? (g as Record<string, unknown>).ctplhmm : null;
+    generators[key] =
+      ct && typeof ct === 'object' && !Array.isArray(ct) && !('U' in ct)
+        ? { ...(g as object), ctplhmm: { ...ct, U: shared.data.U } }
+        : g;
+  }
+  return { ...rest, generators };
 }
 
 /** Parses bundle text (JSON errors are FormatErrors too). */
@@ -380,8 +424,33 @@ export function roundBundle<T>(value: T, digits = 6): T {
   ) as T;
 }
 
+/**
+ * The bundle as JSON text, numbers rounded (roundBundle). When at least two generators have a CTPLHMM and
+ * all their couplings are equal (a carried bundle's shared U), the coupling is written once as version 3's
+ * `sharedCoupling` and left out of the generators: a third of a carried bundle's size.
+ */
 export function serializeBundle(b: Bundle): string {
-  return JSON.stringify(roundBundle(b));
+  const r = roundBundle(b);
+  const withCt = Object.values(r.generators).filter((g) => g.ctplhmm);
+  if (withCt.length < 2) return JSON.stringify(r);
+  const first = JSON.stringify(withCt[0].ctplhmm!.U);
+  if (withCt.some((g) => JSON.stringify(g.ctplhmm!.U) !== first)) return JSON.stringify(r);
+  const generators: Record<string, unknown> = {};
+  for (const [key, g] of Object.entries(r.generators)) {
+    if (!g.ctplhmm) generators[key] = g;
+    else {
+      const { U: _, ...ct } = g.ctplhmm;
+      generators[key] = { ...g, ctplhmm: ct };
+    }
+  }
+  const { generators: _g, provenance, ...head } = r;
+  return JSON.stringify({
+    ...head,
+    version: 3,
+    sharedCoupling: { U: withCt[0].ctplhmm!.U },
+    generators,
+    provenance,
+  });
 }
 
 /** The fixed header fields of a bundle, with the analysis settings of this code (training uses them). */

@@ -1,7 +1,8 @@
 import { describe, expect, it } from 'vitest';
 import { FormatError } from '../../src/core/errors.ts';
 import { GENERATOR_KEYS } from '../../src/core/phonemes.ts';
-import { parseBundle, serializeBundle, validateBundle } from '../../src/models/bundle.ts';
+import { readFileSync } from 'node:fs';
+import { BUNDLE_VERSION, parseBundle, serializeBundle, validateBundle } from '../../src/models/bundle.ts';
 import { smallBundle } from './bundle-fixture.ts';
 
 function errorOf(fn: () => unknown): FormatError {
@@ -20,7 +21,7 @@ describe('model bundle', () => {
 
   it('holds all 23 generators with the three model types or a recorded fallback', () => {
     expect(bundle.format).toBe('laughmotion-bundle');
-    expect(bundle.version).toBe(2);
+    expect(bundle.version).toBe(3);
     expect(bundle.chainState).toBe('restart');
     expect(Object.keys(bundle.generators).sort()).toEqual([...GENERATOR_KEYS].sort());
     const trained = Object.entries(bundle.generators).filter(([, g]) => !g.fallback);
@@ -73,7 +74,7 @@ describe('model bundle', () => {
 
   it('rejects newer versions, other formats and non-JSON', () => {
     const json = JSON.parse(text);
-    json.version = 3;
+    json.version = BUNDLE_VERSION + 1;
     const e = errorOf(() => validateBundle(json, 'new.json'));
     expect(e.where).toBe('version');
     expect(e.message).toMatch(/newer/);
@@ -114,4 +115,64 @@ describe('training determinism', () => {
     expect(run(11)).toBe(a);
     expect(run(12)).not.toBe(a);
   }, 180_000);
+});
+
+describe('a coupling shared by the generators (version 3)', () => {
+  // A carried bundle written by version 2 (each generator has its own copy of the one coupling).
+  const FIXTURE = 'tests/fixtures/golden/bundle.json';
+  const v2Text = readFileSync(FIXTURE, 'utf8');
+  const v2 = parseBundle(v2Text, FIXTURE);
+
+  it('is written once and read back into every generator, the models unchanged', () => {
+    expect(JSON.parse(v2Text).version).toBe(2);
+    const text = serializeBundle(v2);
+    const json = JSON.parse(text);
+    expect(json.version).toBe(3);
+    expect(json.sharedCoupling.U).toHaveLength(6);
+    const withCt = Object.values(json.generators as Record<string, { ctplhmm: object | null }>).filter(
+      (g) => g.ctplhmm,
+    );
+    expect(withCt.length).toBeGreaterThan(1);
+    for (const g of withCt) expect(g.ctplhmm).not.toHaveProperty('U');
+    expect(text.length).toBeLessThan(0.8 * serializeBundle({ ...v2, generators: {} }).length + v2Text.length);
+    expect(text.length).toBeLessThan(v2Text.length);
+    const again = parseBundle(text, 'v3.json');
+    expect(again.generators).toEqual(v2.generators);
+    expect(serializeBundle(again)).toBe(text);
+  });
+
+  it('keeps a generator with a coupling of its own, and writes per-generator couplings when they differ', () => {
+    const json = JSON.parse(serializeBundle(v2));
+    const key = Object.keys(json.generators).find((k) => json.generators[k].ctplhmm)!;
+    const own = structuredClone(json.sharedCoupling.U);
+    own[0][1][0][0] = 0.25;
+    json.generators[key].ctplhmm.U = own;
+    const b = validateBundle(json, 'v3.json');
+    expect(b.generators[key].ctplhmm!.U[0][1][0][0]).toBe(own[0][1][0][0]);
+    const other = Object.keys(json.generators).find((k) => k !== key && json.generators[k].ctplhmm)!;
+    expect(b.generators[other].ctplhmm!.U).toEqual(json.sharedCoupling.U);
+    const text = serializeBundle(b);
+    expect(JSON.parse(text)).not.toHaveProperty('sharedCoupling');
+    expect(parseBundle(text).generators).toEqual(b.generators);
+  });
+
+  it('names what is wrong: a malformed shared coupling, one in an older version, a generator left without', () => {
+    const json = JSON.parse(serializeBundle(v2));
+    const bad = structuredClone(json);
+    bad.sharedCoupling.U[2][0][1][3] = 'x';
+    expect(errorOf(() => validateBundle(bad, 'v3.json')).message).toBe(
+      'v3.json: sharedCoupling.U[2][0][1][3]: expected number, found string',
+    );
+    const old = structuredClone(json);
+    old.version = 2;
+    expect(errorOf(() => validateBundle(old, 'v2.json')).message).toMatch(
+      /^v2\.json: sharedCoupling: expected absent in a version 1 or 2 bundle/,
+    );
+    const none = structuredClone(json);
+    delete none.sharedCoupling;
+    const key = Object.keys(none.generators).find((k) => none.generators[k].ctplhmm)!;
+    expect(errorOf(() => validateBundle(none, 'v3.json')).message).toMatch(
+      new RegExp(`^v3\\.json: generators\\["${key}"\\]\\.ctplhmm\\.U: expected array`),
+    );
+  });
 });
