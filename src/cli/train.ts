@@ -40,8 +40,13 @@ import {
   choicesNote,
 } from '../models/train-generators.ts';
 import { cutEpisode, type TrainingSegment } from '../models/training-data.ts';
-import { ALL_TEMPLATES, RING_TEMPLATES, templateByName } from '../models/emission-templates.ts';
-import { SHAKE_TEMPLATES } from '../models/train-carried.ts';
+import {
+  ALL_TEMPLATES,
+  LADDER_TEMPLATES,
+  RING_TEMPLATES,
+  templateByName,
+} from '../models/emission-templates.ts';
+import { SHAKE_TEMPLATES, SWAY_TEMPLATES } from '../models/train-carried.ts';
 import {
   type CarriedRun,
   type CarriedRunOptions,
@@ -55,7 +60,7 @@ import { N_STREAMS } from '../core/streams.ts';
 const USAGE = `usage: npm run train -- --corpus DIR --train-subjects s1,s2 --out models/NAME.json
                         [--seed N] [--quick] [--eval-subjects s3] [--workers N] [--ais-levels N] [--no-coupled]
                         [--chain carried|restart] [--no-phone-lag] [--shake-templates a,b]
-                        [--posture-low-pass HZ]
+                        [--posture-low-pass HZ] [--sway-templates a,b]
   --chain           carried (default): the generators of a stream share one chain, trained over whole
                     episodes, the state carried across phones (src/models/switching-chains.ts);
                     restart: the paper's independent per-phone training and synthesis
@@ -73,6 +78,8 @@ const USAGE = `usage: npm run train -- --corpus DIR --train-subjects s1,s2 --out
   --shake-templates carried: the emission templates tried for the shake chains, the best training
                     likelihood kept per stream (default ${SHAKE_TEMPLATES.join(',')}; also ${RING_TEMPLATES.map((t) => t.name).join(',')}:
                     two loops, full and half amplitude, models/README.md)
+  --sway-templates  carried: the templates tried for the sway (posture band) chains (default
+                    ${SWAY_TEMPLATES.join(',')}; also ${LADDER_TEMPLATES.map((t) => t.name).join(',')}: levels that move up and down, models/README.md)
   --posture-low-pass carried: split posture from shake with a zero-phase Butterworth low-pass at HZ
                     (e.g. 2.2) instead of the 0.8 s moving averages (src/models/posture.ts, models/README.md)`;
 
@@ -159,6 +166,7 @@ async function main() {
         'no-phone-lag': { type: 'boolean' },
         'shake-templates': { type: 'string' },
         'posture-low-pass': { type: 'string' },
+        'sway-templates': { type: 'string' },
         chain: { type: 'string' },
         help: { type: 'boolean' },
       },
@@ -184,17 +192,20 @@ async function main() {
   const workers = intArg('workers', values.workers as string | undefined, 1, Math.min(4, cpus().length));
   const aisLevels = intArg('ais-levels', values['ais-levels'] as string | undefined, 0, AIS_LEVELS);
   const skipCoupled = values['no-coupled'] === true;
-  const shakeArg = values['shake-templates'] as string | undefined;
-  const shakeTemplates = shakeArg
-    ?.split(',')
-    .map((x) => x.trim())
-    .filter(Boolean);
-  if (shakeTemplates && shakeTemplates.length === 0) fail('--shake-templates: no template name given');
-  for (const n of shakeTemplates ?? [])
-    if (!templateByName(n))
-      fail(
-        `--shake-templates: unknown template "${n}" (known: ${ALL_TEMPLATES.map((t) => t.name).join(', ')})`,
-      );
+  const templateList = (flag: string): string[] | undefined => {
+    const arg = values[flag] as string | undefined;
+    const names = arg
+      ?.split(',')
+      .map((x) => x.trim())
+      .filter(Boolean);
+    if (names && names.length === 0) fail(`--${flag}: no template name given`);
+    for (const n of names ?? [])
+      if (!templateByName(n))
+        fail(`--${flag}: unknown template "${n}" (known: ${ALL_TEMPLATES.map((t) => t.name).join(', ')})`);
+    return names;
+  };
+  const shakeTemplates = templateList('shake-templates');
+  const swayTemplates = templateList('sway-templates');
   const lowPassArg = values['posture-low-pass'] as string | undefined;
   const postureLowPassHz = lowPassArg === undefined ? undefined : Number(lowPassArg);
   if (postureLowPassHz !== undefined && !(postureLowPassHz >= 0 && postureLowPassHz < 62.5))
@@ -214,6 +225,7 @@ async function main() {
       skipCoupled,
       phoneLag: values['no-phone-lag'] !== true,
       shakeTemplates,
+      swayTemplates,
       postureLowPassHz,
       workers,
       gitCommit: gitCommit(),

@@ -18,6 +18,11 @@ export interface EmissionTemplate {
   assign: number[];
   /** Successors per state (loop-topology.ts order: self, next, third edge); default loopSuccessors(nStates). */
   succ?: number[][];
+  /**
+   * The LHMM M-step's bounds on the next and third edges (loop-hmm.ts BaumWelchOptions maxBack / minNext)
+   * when this topology needs others than the loop's (a ladder moves down as freely as up).
+   */
+  bounds?: { maxBack: number; minNext: number };
 }
 
 export function sineTemplate(nStates: number, nIntervals: number, amplitude = 1): EmissionTemplate {
@@ -63,8 +68,36 @@ export function twoRingTemplate(n: number, nIntervals: number): EmissionTemplate
 /** Templates offered for the carried shake chains besides DEFAULT_TEMPLATES (not used by restart bundles). */
 export const RING_TEMPLATES: readonly EmissionTemplate[] = [twoRingTemplate(8, 9)];
 
-/** Every template a name can pick (templateByName, the training CLI's --shake-templates). */
-export const ALL_TEMPLATES: readonly EmissionTemplate[] = [...DEFAULT_TEMPLATES, ...RING_TEMPLATES];
+/**
+ * A ladder of n levels for the posture band: state i emits interval i and moves one level up (next edge)
+ * or down (third edge), with no bound on either. A loop must pass through the far side of its range
+ * before it can come back, so it holds a lean only by parking and returns from it by going round; a
+ * ladder leans, holds and comes back the way it went.
+ */
+export function ladderTemplate(n: number): EmissionTemplate {
+  if (!Number.isInteger(n) || n < 2) throw new RangeError(`a ladder needs >= 2 levels, got ${n}`);
+  const succ = Array.from({ length: n }, (_, i) =>
+    i === 0 ? [0, 1] : i === n - 1 ? [i, i - 1] : [i, i + 1, i - 1],
+  );
+  return {
+    name: `ladder${n}`,
+    nStates: n,
+    nIntervals: n,
+    assign: Array.from({ length: n }, (_, i) => i),
+    succ,
+    bounds: { maxBack: 1, minNext: 0 },
+  };
+}
+
+/** Templates offered for the carried sway chains besides DEFAULT_TEMPLATES. */
+export const LADDER_TEMPLATES: readonly EmissionTemplate[] = [ladderTemplate(7), ladderTemplate(9)];
+
+/** Every template a name can pick (templateByName, the training CLI's --shake-templates / --sway-templates). */
+export const ALL_TEMPLATES: readonly EmissionTemplate[] = [
+  ...DEFAULT_TEMPLATES,
+  ...RING_TEMPLATES,
+  ...LADDER_TEMPLATES,
+];
 
 export function templateByName(name: string): EmissionTemplate | undefined {
   return ALL_TEMPLATES.find((t) => t.name === name);

@@ -359,7 +359,8 @@ class SwitchingLhmmRun {
     private readonly nGroups: number,
     options: SwitchingOptions,
   ) {
-    this.o = { ...DEFAULTS, ...options };
+    // A template's own bounds (a ladder's) replace the loop's.
+    this.o = { ...DEFAULTS, ...options, ...template.bounds };
     const { lo, hi } = streamRange(seqs.map((s) => s.y));
     this.chain = lhmmFromTemplate(template, lo, hi);
     this.topo = compileTopology(this.chain.succ);

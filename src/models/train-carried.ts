@@ -60,6 +60,8 @@ export interface CarriedOptions {
    * the one with the best training likelihood kept per stream. Default SHAKE_TEMPLATES.
    */
   shakeTemplates?: readonly string[];
+  /** The same for the sway chains (default SWAY_TEMPLATES; e.g. a ladder, emission-templates.ts). */
+  swayTemplates?: readonly string[];
   /**
    * The posture / shake split: a zero-phase Butterworth low-pass at this cutoff (Hz), or 0 (the default)
    * for the posture window's moving averages (posture.ts; models/README.md, "A sharper posture split").
@@ -284,7 +286,7 @@ function prepareCarried(
         seqs: eps.map((e) => ({ y: e[band][c], group: e.group, phi: e.phi })),
         quick: options.quick ?? false,
         lambdaSlope: options.lambdaSlope,
-        templates: band === 'shake' ? options.shakeTemplates : undefined,
+        templates: band === 'shake' ? options.shakeTemplates : options.swayTemplates,
       });
   return { t0, norm, lagFrames, phoneLagFrames, eps, bandTasks };
 }

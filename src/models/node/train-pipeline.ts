@@ -71,6 +71,8 @@ export interface CarriedRunOptions {
   phoneLag?: boolean;
   /** The shake chains' candidate templates (train-carried.ts CarriedOptions.shakeTemplates). */
   shakeTemplates?: readonly string[];
+  /** The sway chains' candidate templates (train-carried.ts CarriedOptions.swayTemplates). */
+  swayTemplates?: readonly string[];
   /** The posture / shake split's cutoff (train-carried.ts CarriedOptions.postureLowPassHz). */
   postureLowPassHz?: number;
   /** Worker threads (1 or more; the coupling's E-step runs in this thread besides). */
@@ -120,6 +122,7 @@ export async function trainCarriedCorpus(o: CarriedRunOptions): Promise<CarriedR
         skipCoupled: o.skipCoupled,
         phoneLag: o.phoneLag,
         shakeTemplates: o.shakeTemplates,
+        swayTemplates: o.swayTemplates,
         postureLowPassHz: o.postureLowPassHz,
         onProgress: o.onProgress,
       },
