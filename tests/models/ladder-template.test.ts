@@ -1,9 +1,9 @@
 import { spawnSync } from 'node:child_process';
 import path from 'node:path';
 import { describe, expect, it } from 'vitest';
-import { categoricalIndex, Rng } from '../../src/core/prng.ts';
+import { Rng } from '../../src/core/prng.ts';
 import { ladderTemplate, sineTemplate, templateByName } from '../../src/models/emission-templates.ts';
-import { compileTopology } from '../../src/models/forward-backward.ts';
+import { compileTopology, samplePath } from '../../src/models/forward-backward.ts';
 import { type SwitchingSequence, trainSwitchingLhmm } from '../../src/models/switching-chains.ts';
 
 /**
@@ -53,20 +53,16 @@ describe('ladder template', () => {
     const down = Array.from({ length: 5 }, (_, i) => rows[topo.rowStart[i + 1] + 2]);
     expect(Math.max(...down)).toBeGreaterThan(0.05);
     // A sample: ups and downs about equally often, and long holds at the lean's level.
-    const rng = new Rng(2);
-    let s = 0;
+    const path = samplePath(topo, fit.chain.pi, 50000, rows, 0, new Rng(2));
     let ups = 0;
     let downs = 0;
     let longest = 0;
     let run = 0;
-    for (let t = 0; t < 50000; t++) {
-      const e0 = topo.rowStart[s];
-      const next = topo.target[e0 + categoricalIndex(rng.next(), rows, topo.rowStart[s + 1] - e0, e0)];
-      if (next > s) ups++;
-      if (next < s) downs++;
-      run = next === s ? run + 1 : 0;
+    for (let t = 1; t < path.length; t++) {
+      if (path[t] > path[t - 1]) ups++;
+      if (path[t] < path[t - 1]) downs++;
+      run = path[t] === path[t - 1] ? run + 1 : 0;
       longest = Math.max(longest, run);
-      s = next;
     }
     expect(ups).toBeGreaterThan(50);
     expect(Math.abs(ups - downs)).toBeLessThanOrEqual(7);

@@ -1,9 +1,9 @@
 import { spawnSync } from 'node:child_process';
 import path from 'node:path';
 import { describe, expect, it } from 'vitest';
-import { categoricalIndex, Rng } from '../../src/core/prng.ts';
+import { Rng } from '../../src/core/prng.ts';
 import { sineTemplate, templateByName, twoRingTemplate } from '../../src/models/emission-templates.ts';
-import { compileTopology } from '../../src/models/forward-backward.ts';
+import { compileTopology, samplePath } from '../../src/models/forward-backward.ts';
 import { type SwitchingSequence, trainSwitchingLhmm } from '../../src/models/switching-chains.ts';
 
 /** A 5 Hz shake whose size alternates between 2 and 0.6 every second (125 fps), plus sensor noise. */
@@ -46,19 +46,13 @@ describe('two-ring loop template', () => {
     const one = trainSwitchingLhmm(sineTemplate(8, 9), seqs, 1, { maxIter: 40 });
     expect(fit.logLik).toBeGreaterThan(one.logLik);
     // Sample the trained chain and count the frames spent in each loop.
-    const topo = compileTopology(fit.chain.succ);
-    const rows = fit.rows[0];
-    const rng = new Rng(9);
-    let s = 0;
+    const T = 20000;
+    const path = samplePath(compileTopology(fit.chain.succ), fit.chain.pi, T, fit.rows[0], 0, new Rng(9));
     let inSmall = 0;
     let moves = 0;
-    const T = 20000;
     for (let t = 0; t < T; t++) {
-      const e0 = topo.rowStart[s];
-      const next = topo.target[e0 + categoricalIndex(rng.next(), rows, topo.rowStart[s + 1] - e0, e0)];
-      if (next !== s) moves++;
-      s = next;
-      if (s >= 8) inSmall++;
+      if (t > 0 && path[t] !== path[t - 1]) moves++;
+      if (path[t] >= 8) inSmall++;
     }
     expect(inSmall / T).toBeGreaterThan(0.15);
     expect(inSmall / T).toBeLessThan(0.85);
