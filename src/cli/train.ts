@@ -55,7 +55,7 @@ import {
   MissingSubjectError,
   trainCarriedCorpus,
 } from '../models/node/train-pipeline.ts';
-import { N_STREAMS } from '../core/streams.ts';
+import { FPS, N_STREAMS } from '../core/streams.ts';
 
 const USAGE = `usage: npm run train -- --corpus DIR --train-subjects s1,s2 --out models/NAME.json
                         [--seed N] [--quick] [--eval-subjects s3] [--workers N] [--ais-levels N] [--no-coupled]
@@ -208,8 +208,8 @@ async function main() {
   const swayTemplates = templateList('sway-templates');
   const lowPassArg = values['posture-low-pass'] as string | undefined;
   const postureLowPassHz = lowPassArg === undefined ? undefined : Number(lowPassArg);
-  if (postureLowPassHz !== undefined && !(postureLowPassHz >= 0 && postureLowPassHz < 62.5))
-    fail(`--posture-low-pass: a cutoff in [0, 62.5) Hz, got "${lowPassArg}"`);
+  if (postureLowPassHz !== undefined && !(postureLowPassHz >= 0 && postureLowPassHz < FPS / 2))
+    fail(`--posture-low-pass: a cutoff in [0, ${FPS / 2}) Hz, got "${lowPassArg}"`);
   const chain = (values.chain as string | undefined) ?? 'carried';
   if (chain !== 'carried' && chain !== 'restart') fail(`--chain must be carried or restart, got "${chain}"`);
   const t0 = performance.now();

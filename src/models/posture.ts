@@ -15,6 +15,8 @@
  *   to its cutoff and steep after it (-6 dB at the cutoff, about -50 dB an octave above), so at 2.2 Hz the
  *   posture band holds the lean and the rocking and the shake holds the laugh pulses alone.
  */
+import { FPS } from '../core/streams.ts';
+
 export const POSTURE_WINDOW = 101;
 
 /** Centred moving average over `window` (odd) frames, the signal extended by its edge values (O(n)). */
@@ -107,7 +109,7 @@ export function splitPosture(
   const s = typeof split === 'number' ? { window: split } : split;
   const posture =
     s.lowPassHz !== undefined
-      ? butterworthLowPass(y, s.lowPassHz, s.fps ?? 125)
+      ? butterworthLowPass(y, s.lowPassHz, s.fps ?? FPS)
       : postureLowPass(y, s.window);
   const shake = new Float64Array(y.length);
   for (let t = 0; t < y.length; t++) shake[t] = y[t] - posture[t];

@@ -64,7 +64,7 @@ export interface CarriedOptions {
   swayTemplates?: readonly string[];
   /**
    * The posture / shake split: a zero-phase Butterworth low-pass at this cutoff (Hz), or 0 (the default)
-   * for the posture window's moving averages (posture.ts; models/README.md, "A sharper posture split").
+   * for the posture window's moving averages (posture.ts; models/README.md, "Why the shake chains park").
    */
   postureLowPassHz?: number;
   onProgress?: (stage: string, done: number, total: number) => void;
@@ -259,6 +259,7 @@ interface CarriedPrepared {
   phoneLagFrames: number;
   eps: CarriedEpisode[];
   bandTasks: CarriedBandTask[];
+  split: PostureSplit;
 }
 
 function prepareCarried(
@@ -288,7 +289,7 @@ function prepareCarried(
         lambdaSlope: options.lambdaSlope,
         templates: band === 'shake' ? options.shakeTemplates : options.swayTemplates,
       });
-  return { t0, norm, lagFrames, phoneLagFrames, eps, bandTasks };
+  return { t0, norm, lagFrames, phoneLagFrames, eps, bandTasks, split };
 }
 
 const progressTotal = (options: CarriedOptions) => N_STREAMS * 2 + (options.skipCoupled ? 0 : 1);
@@ -368,8 +369,7 @@ function assembleCarried(
   bundle.provenance.finalLogLik = { episodes: { ...logLik, ctplhmm: null } };
   bundle.features.lagFrames = lagFrames;
   if (phoneLagFrames > 0) bundle.features.phoneLagFrames = phoneLagFrames;
-  const split = postureSplitOf(options);
-  if (split.lowPassHz !== undefined) bundle.postureSplit = { lowPassHz: split.lowPassHz };
+  if (p.split.lowPassHz !== undefined) bundle.postureSplit = { lowPassHz: p.split.lowPassHz };
   return { bundle, logLik, streams, sway };
 }
 

@@ -43,11 +43,12 @@ export interface AncestralSampler {
   /**
    * loop6Path's tables packed into one Int32Array and one Float64Array (fewer arrays live in the loop,
    * so fewer registers spilled): I = [S_{t-1} and S_t (12), per chain c at 12 + 12c: N_c, its row
-   * starts' index in I, its 5 parents, their U tables' starts in F; the row starts (global edge ids);
-   * the edges' targets at tgtAt], F = [W (6 per edge, edge e at 6e), Ucat].
+   * starts' index in I, its 5 parents, their U tables' starts in F; the row starts (global edge ids)
+   * at offAt; the edges' targets at tgtAt], F = [W (6 per edge, edge e at 6e), Ucat].
    */
   I: Int32Array;
   F: Float64Array;
+  offAt: number;
   tgtAt: number;
 }
 
@@ -146,6 +147,7 @@ export function ancestralSampler(m: CoupledStructure): AncestralSampler {
     loop6,
     I,
     F,
+    offAt,
     tgtAt,
   };
   samplerCache.set(m, s);

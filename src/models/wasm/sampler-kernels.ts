@@ -286,7 +286,7 @@ export function coupledKernel(
     return coupledKernel(tables, states, phi, phiFrame, stride, T, rng, out, a);
   // generatorTables' layout: floats = row blocks of I's rows from offAt, ints [I, pair starts];
   // coupling [Ucat, pairs].
-  const R = F - 8 * ROW_BLOCK * offAt(tables);
+  const R = F - 8 * ROW_BLOCK * tables.offAt;
   const U2 = Uc.floats + 8 * tables.Ucat.length;
   const U2meta = I + 4 * tables.I.length;
   for (let c = 0; c < 6; c++) mem32[(I >> 2) + c] = states[c];
@@ -309,19 +309,16 @@ function pairStarts(s: AncestralSampler): { meta: Int32Array; pairs: number } {
   return { meta, pairs };
 }
 
-/** Where the row starts begin in a coupled sampler's int table (ancestral.ts: after S and the chains' meta). */
-const offAt = (s: AncestralSampler) => 12 + 12 * s.C;
-
 /**
  * A generator's own kernel tables: floats = the row blocks of its rows, ints = [I with its U starts
  * counted from the coupling tables' start, then pairStarts' meta].
  */
 function generatorTables(s: AncestralSampler): { ints: Int32Array; floats: Float64Array } {
-  const floats = rowBlocks(s.W, s.I, offAt(s), s.tgtAt);
+  const floats = rowBlocks(s.W, s.I, s.offAt, s.tgtAt);
   const { meta } = pairStarts(s);
   const ints = new Int32Array(s.I.length + meta.length);
   ints.set(s.I, 0);
-  for (let c = 0; c < 6; c++) for (let q = 0; q < 5; q++) ints[12 + 12 * c + 7 + q] -= s.W.length;
+  for (let c = 0; c < 6; c++) for (let q = 0; q < 5; q++) ints[12 + 12 * c + 7 + q] = s.uAt[c * 5 + q];
   ints.set(meta, s.I.length);
   return { ints, floats };
 }
