@@ -201,7 +201,10 @@ async function main() {
     if (names && names.length === 0) fail(`--${flag}: no template name given`);
     for (const n of names ?? [])
       if (!templateByName(n))
-        fail(`--${flag}: unknown template "${n}" (known: ${ALL_TEMPLATES.map((t) => t.name).join(', ')})`);
+        fail(
+          `--${flag}: unknown template "${n}" (known: ${ALL_TEMPLATES.map((t) => t.name).join(', ')}; ` +
+            'or a pattern sine{N}x{M}, sine{N}x{M}a{fraction}, ring{n}x{M}, ladder{n})',
+        );
     return names;
   };
   const shakeTemplates = templateList('shake-templates');

@@ -99,6 +99,18 @@ export const ALL_TEMPLATES: readonly EmissionTemplate[] = [
   ...LADDER_TEMPLATES,
 ];
 
+/**
+ * A listed template, or one built from its name's pattern: sine{N}x{M}, sine{N}x{M}a{fraction},
+ * ring{n}x{M}, ladder{n} (N, n >= 3 states or 2 levels, M >= 2 intervals).
+ */
 export function templateByName(name: string): EmissionTemplate | undefined {
-  return ALL_TEMPLATES.find((t) => t.name === name);
+  const listed = ALL_TEMPLATES.find((t) => t.name === name);
+  if (listed) return listed;
+  const sine = /^sine(\d+)x(\d+)(?:a(0?\.\d+|1))?$/.exec(name);
+  if (sine && +sine[1] >= 3 && +sine[2] >= 2) return sineTemplate(+sine[1], +sine[2], sine[3] ? +sine[3] : 1);
+  const ring = /^ring(\d+)x(\d+)$/.exec(name);
+  if (ring && +ring[1] >= 3 && +ring[2] >= 2) return twoRingTemplate(+ring[1], +ring[2]);
+  const ladder = /^ladder(\d+)$/.exec(name);
+  if (ladder && +ladder[1] >= 2) return ladderTemplate(+ladder[1]);
+  return undefined;
 }

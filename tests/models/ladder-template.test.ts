@@ -75,10 +75,10 @@ it('npm run train --sway-templates refuses an unknown template, naming the ladde
   const args = ['--corpus', 'no-such-dir', '--train-subjects', 's1', '--out', 'x.json'];
   const r = spawnSync(
     process.execPath,
-    ['--import', 'tsx', path.join(root, 'src/cli/train.ts'), ...args, '--sway-templates', 'ladder5'],
+    ['--import', 'tsx', path.join(root, 'src/cli/train.ts'), ...args, '--sway-templates', 'ladder1'],
     { cwd: root, encoding: 'utf8', timeout: 60_000 },
   );
   expect(r.status).toBe(2);
-  expect(r.stderr).toContain('--sway-templates: unknown template "ladder5"');
+  expect(r.stderr).toContain('--sway-templates: unknown template "ladder1"');
   expect(r.stderr).toContain('ladder9');
 });

@@ -24,6 +24,15 @@ function changingShake(seed: number, nSeq: number, T: number): SwitchingSequence
 describe('two-ring loop template', () => {
   const ring = twoRingTemplate(8, 9);
 
+  it('templates are also built from their name patterns', () => {
+    expect(templateByName('sine16x9')).toEqual(sineTemplate(16, 9));
+    expect(templateByName('sine12x9a0.5')).toEqual(sineTemplate(12, 9, 0.5));
+    expect(templateByName('ring10x7')).toEqual(twoRingTemplate(10, 7));
+    expect(templateByName('ladder5')?.nStates).toBe(5);
+    for (const bad of ['sine2x5', 'sine8x1', 'ring2x9', 'ladder1', 'sine8x5a2', 'loop8'])
+      expect(templateByName(bad)).toBeUndefined();
+  });
+
   it('is a full and a half-amplitude loop joined at their first states', () => {
     expect(ring.name).toBe('ring8x9');
     expect(templateByName('ring8x9')).toEqual(ring);
@@ -77,12 +86,13 @@ describe('npm run train --shake-templates', () => {
         '--out',
         'x.json',
         '--shake-templates',
-        'sine8x5,ring9x9',
+        'sine8x5,ring2x9',
       ],
       { cwd: root, encoding: 'utf8', timeout: 60_000 },
     );
     expect(r.status).toBe(2);
-    expect(r.stderr).toContain('unknown template "ring9x9"');
+    expect(r.stderr).toContain('unknown template "ring2x9"');
     expect(r.stderr).toContain('ring8x9');
+    expect(r.stderr).toContain('ring{n}x{M}');
   });
 });
