@@ -8,6 +8,7 @@ import { mkdir, readFile, writeFile } from 'node:fs/promises';
 import path from 'node:path';
 import { extractFeatures } from '../analysis/features.ts';
 import { FormatError } from '../core/errors.ts';
+import type { Episode } from '../core/types.ts';
 import { readCorpus } from '../corpus/node/corpus-reader.ts';
 import { bundleAccess, bundleSummary, type ExtraSynthesisOptions } from '../evaluation/bundle-access.ts';
 import {
@@ -21,7 +22,7 @@ import type { PtRule } from '../evaluation/periodicity-transform.ts';
 import { evaluationFigureSpec } from '../evaluation/report-figure.ts';
 import { formatReport } from '../evaluation/report-text.ts';
 import type { ShortPolicy } from '../evaluation/table1.ts';
-import { parseBundle } from '../models/bundle.ts';
+import { type Bundle, parseBundle } from '../models/bundle.ts';
 import { svgToPng, vegaLiteToSvg } from '../report/node/plot.ts';
 import { parseCli, type UsageError, usageError } from './cli-args.ts';
 
@@ -39,7 +40,11 @@ const USAGE = `usage: npm run evaluate -- --corpus DIR --test-subject ID[,ID...]
   --episodes N          only the first N test episodes (natural order of their names)
   --verdict-models LIST the models the done-when targets apply to (default ctplhmm)
   --synthesis-options J JSON object passed to synthesize() with every call, e.g. '{"expressiveness":1.5}'
-                        (model, seed and output are set by the evaluation)`;
+                        (model, seed and output are set by the evaluation)
+  --baselines FROM      whose real motion sets the still pose and the oscillator's frequency and amplitude:
+                        training (the bundle's training subjects, read from this corpus: what the models
+                        know) | test (the test subject's own statistics: oracle baselines). Default:
+                        training when this corpus is the bundle's training corpus, else test`;
 
 const fail: UsageError = usageError('evaluate', `\n${USAGE}`);
 
@@ -79,6 +84,7 @@ async function main(): Promise<void> {
       episodes: { type: 'string' },
       'verdict-models': { type: 'string' },
       'synthesis-options': { type: 'string' },
+      baselines: { type: 'string' },
       help: { type: 'boolean' },
     },
   }).values;
@@ -150,6 +156,10 @@ async function main(): Promise<void> {
       if (k in synthesisOptions) fail(`--synthesis-options: "${k}" is set by the evaluation`);
   }
 
+  const baselines = args.baselines as string | undefined;
+  if (baselines !== undefined && baselines !== 'training' && baselines !== 'test')
+    fail(`--baselines: "${baselines}" is not one of training, test`);
+
   const t0 = performance.now();
   // The corpus first: a missing file is reported before anything is computed.
   process.stderr.write(`reading ${corpusDir} subject ${subject} ...\n`);
@@ -170,6 +180,7 @@ async function main(): Promise<void> {
       process.stderr.write(`WARNING: test subject ${s} is one of the bundle's training subjects\n`);
   process.stderr.write(`extracting audio features of ${corpus.episodes.length} episodes ...\n`);
   const features = corpus.episodes.map((ep) => extractFeatures(ep.audio, { fps: ep.motion.fps }));
+  const baselineFrom = await baselineEpisodes(baselines, corpusDir, bundle.provenance);
   const readSeconds = (performance.now() - t0) / 1000;
   const meta = (corpus.meta ?? null) as {
     simulated?: boolean;
@@ -194,6 +205,7 @@ async function main(): Promise<void> {
     permutations,
     motionOnly,
     verdictModels,
+    baselineFrom,
     onProgress: (m) => process.stderr.write(`  ${m}\n`),
   });
   result.timings.readCorpusAndFeatures = readSeconds;
@@ -237,6 +249,41 @@ async function main(): Promise<void> {
   process.stdout.write(
     `\nwrote ${jsonPath}, ${path.join(outDir, 'evaluation.svg')}, ${path.join(outDir, 'evaluation.png')}\n`,
   );
+}
+
+/**
+ * The baselines' source episodes: the bundle's training subjects when this corpus is the folder the
+ * bundle was trained on (its provenance), else none (the test episodes: oracle statistics).
+ */
+async function baselineEpisodes(
+  choice: 'training' | 'test' | undefined,
+  corpusDir: string,
+  provenance: Bundle['provenance'],
+): Promise<{ label: string; episodes: Episode[] } | undefined> {
+  if (choice === 'test') return undefined;
+  const trained = provenance.corpus;
+  const sameFolder = trained.path !== null && path.resolve(trained.path) === path.resolve(corpusDir);
+  const subjects = provenance.trainingSubjects;
+  const why = !sameFolder
+    ? `the bundle was trained on ${trained.path ?? 'an unrecorded corpus'}, not on ${corpusDir}`
+    : subjects.length === 0
+      ? 'the bundle names no training subjects'
+      : '';
+  if (why) {
+    if (choice === 'training') fail(`--baselines training: ${why}`);
+    process.stderr.write(`note: baselines from the test episodes (oracle statistics): ${why}\n`);
+    return undefined;
+  }
+  process.stderr.write(`reading the training subjects ${subjects.join(',')} for the baselines ...\n`);
+  const { episodes } = await readCorpus(corpusDir, { subjects });
+  if (episodes.length === 0)
+    throw new FormatError(
+      corpusDir,
+      `subjects ${subjects.join(',')}`,
+      "the bundle's training episodes",
+      'none',
+    );
+  return { label: `the training subjects ${subjects.join(', ')} (what the models know)`, episodes };
 }
 
 main().catch((e) => {

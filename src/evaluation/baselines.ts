@@ -1,10 +1,12 @@
 /**
  * Two reference "generators" every model must beat:
- * - still: the subject's mean pose, constant (no motion at all);
- * - oscillator: per stream, a sine at the subject's mean main frequency (PT, Table 1's extraction)
- *   with the subject's mean PT amplitude around the mean pose, random phase per episode and stream.
- * Both use statistics of the test subject's real motion, i.e. they are oracles for level, frequency
- * and amplitude: a metric that cannot rank them below the models measures little beyond those.
+ * - still: the mean pose, constant (no motion at all);
+ * - oscillator: per stream, a sine at the mean main frequency (PT, Table 1's extraction) with the mean
+ *   PT amplitude around the mean pose, random phase per episode and stream.
+ * The statistics come from the training subjects' real motion (what the models know) where the caller
+ * has it (EvaluationOptions.baselineFrom), else from the test subject's: then they are oracles for
+ * level, frequency and amplitude, and a metric that cannot rank them below the models measures little
+ * beyond those.
  * A third reference, otherEpisode, is not a baseline to beat but a floor: the real motion of another
  * test episode of the same subject (the next one, looped or cut to length), i.e. what a perfect
  * generator of this subject's motion that ignores the episode's own audio would score.

@@ -87,9 +87,20 @@ export function evaluate(
   for (const ep of primary)
     for (const r of ep) for (let c = 0; c < N_STREAMS; c++) if (!(r.f[c] > 0)) noPeriod++;
 
-  // Baseline parameters from the test subject's real motion (oracle statistics, see baselines.ts).
-  const pose = meanPose(episodes.map((e) => e.motion));
-  const subj = subjectMeans(primary);
+  // Baseline parameters: from the training subjects' real motion when given, else the test episodes'
+  // (oracle statistics, see baselines.ts); the same PT extraction as Table 1's primary rule.
+  const baseFrom = opts.baselineFrom?.episodes;
+  const basePrimary = baseFrom
+    ? baseFrom.map((ep) =>
+        analyseMotion(
+          ep.motion,
+          realizations(ep.phones, ep.motion.streams[0].length, ep.motion.fps, opts.window),
+          pt(opts.ptRules[0]),
+        ),
+      )
+    : primary;
+  const pose = meanPose((baseFrom ?? episodes).map((e) => e.motion));
+  const subj = subjectMeans(basePrimary);
 
   // Synthesize every system once per seed and output; analyse for each rule; accumulate metrics.
   const systems: SystemName[] = [...opts.models, ...BASELINES];
@@ -258,9 +269,10 @@ export function evaluate(
   const diagnostics = computeDiagnostics(episodes, features, sets, access, opts);
   timings.total = (now() - t0) / 1000;
 
-  const { onProgress: _drop, ...settings } = opts;
+  const { onProgress: _drop, baselineFrom: _from, ...settings } = opts;
   return {
     settings,
+    baselineSource: opts.baselineFrom?.label ?? 'the test episodes (oracle statistics)',
     counts: {
       episodes: episodes.length,
       frames: episodes.reduce((a, e) => a + e.motion.streams[0].length, 0),

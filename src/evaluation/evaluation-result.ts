@@ -78,6 +78,12 @@ export interface EvaluationOptions {
   pulseShifts: number;
   /** Seed of those shifts (the same shifts for every system). */
   pulseSeed: number;
+  /**
+   * Whose real motion gives the baselines their pose, frequency and amplitude (baselines.ts): the
+   * training subjects' episodes (the information the models have), or, when absent, the test episodes
+   * themselves (oracle statistics).
+   */
+  baselineFrom?: { label: string; episodes: readonly Episode[] };
   onProgress?: (message: string) => void;
 }
 
@@ -146,7 +152,9 @@ export interface FigureEpisode {
 }
 
 export interface EvaluationResult {
-  settings: Omit<EvaluationOptions, 'onProgress'>;
+  settings: Omit<EvaluationOptions, 'onProgress' | 'baselineFrom'>;
+  /** Whose statistics the still and oscillator baselines use: the training subjects, or "test subject (oracle)". */
+  baselineSource: string;
   counts: {
     episodes: number;
     frames: number;

@@ -36,6 +36,7 @@ export function formatReport(r: EvaluationResult, label: string): string {
       `(${r.counts.extendedToWindow} shorter than ${r.settings.window.minSeconds} s analysed with context, ` +
       `${r.counts.skipped} skipped); seeds ${seeds}`,
   );
+  out.push(`baselines (still pose, oscillator): pose, frequency and amplitude of ${r.baselineSource}`);
   if (r.settings.motionOnly) out.push('motion only: Table 1 and the stream dependency were not computed');
   for (const t of r.table1) {
     out.push('');

@@ -46,6 +46,9 @@ describe('npm run evaluate: bad input fails clearly', () => {
     const s = run([...base, '--synthesis-options', '{"seed":3}']);
     expect(s.status).toBe(2);
     expect(s.stderr).toContain('"seed" is set by the evaluation');
+    const b = run([...base, '--baselines', 'oracle']);
+    expect(b.status).toBe(2);
+    expect(b.stderr).toContain('--baselines: "oracle" is not one of training, test');
   });
   it('rejects a missing required argument with usage', () => {
     const r = run(['--corpus', tmp]);

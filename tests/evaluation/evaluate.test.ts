@@ -190,6 +190,38 @@ describe('evaluate (in-memory subject and fake models)', () => {
     for (const panel of spec.vconcat) expect(panel.title?.subtitle).toContain('simulated corpus');
   });
 
+  it('baselines take their pose, frequency and amplitude from the given training episodes', () => {
+    const opts = {
+      ...quick,
+      ptRules: ['fractional'] as const,
+      models: ['ctplhmm'] as ModelName[],
+      motionOnly: true,
+    };
+    const oracle = evaluate(episodes, features, fakeAccess(episodes, 'ctplhmm'), {
+      ...opts,
+      ptRules: ['fractional'],
+    });
+    // "Training" subjects that move the same way at half the size and 10 degrees further forward.
+    const half = episodes.map((ep) => ({
+      ...ep,
+      subject: 'S1',
+      motion: { fps: FPS, streams: ep.motion.streams.map((x) => x.map((v) => 10 + v / 2)) },
+    }));
+    const trained = evaluate(episodes, features, fakeAccess(episodes, 'ctplhmm'), {
+      ...opts,
+      ptRules: ['fractional'],
+      baselineFrom: { label: 'the training subject S1', episodes: half },
+    });
+    expect(oracle.baselineSource).toContain('oracle');
+    expect(trained.baselineSource).toBe('the training subject S1');
+    expect(formatReport(trained, 'x')).toContain('amplitude of the training subject S1');
+    const osc = (r: typeof oracle) => r.laugh[0].systems.oscillator!.sdRatio;
+    for (let c = 0; c < N_STREAMS; c++) expect(osc(trained)[c] / osc(oracle)[c]).toBeCloseTo(0.5, 1);
+    // The models' figures do not depend on the baselines' source.
+    expect(trained.laugh[0].systems.ctplhmm).toEqual(oracle.laugh[0].systems.ctplhmm);
+    expect(JSON.stringify(trained.settings)).not.toContain('S1');
+  });
+
   it('windows: short realizations get a context window or are skipped, and are counted', () => {
     const ph = episodes[0].phones;
     const n = episodes[0].motion.streams[0].length;
