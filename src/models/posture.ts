@@ -47,50 +47,167 @@ export function postureLowPass(y: ArrayLike<number>, window = POSTURE_WINDOW): F
 /** Butterworth 4th order as two biquads: their quality factors (1 / (2 cos(pi (2k + 1) / 8))). */
 const BUTTER4_Q = [0.541196100146197, 1.3065629648763766];
 
-/** One low-pass biquad (bilinear transform, prewarped: the RBJ cookbook form), started at steady state. */
-function biquadLowPass(x: Float64Array, cutoffHz: number, fps: number, q: number): void {
+/** A low-pass biquad's coefficients (bilinear transform, prewarped: the RBJ cookbook form); b2 = b0. */
+function biquadCoefficients(cutoffHz: number, fps: number, q: number): [number, number, number, number] {
   const w0 = (2 * Math.PI * cutoffHz) / fps;
   const cos = Math.cos(w0);
   const alpha = Math.sin(w0) / (2 * q);
   const a0 = 1 + alpha;
-  const b0 = (1 - cos) / 2 / a0;
-  const b1 = (1 - cos) / a0;
-  const a1 = (-2 * cos) / a0;
-  const a2 = (1 - alpha) / a0;
-  // Unit gain at DC: starting every delay at x[0] is the steady state of a constant input.
-  let x1 = x[0];
-  let x2 = x[0];
-  let y1 = x[0];
-  let y2 = x[0];
-  for (let i = 0; i < x.length; i++) {
-    const y = b0 * x[i] + b1 * x1 + b0 * x2 - a1 * y1 - a2 * y2;
-    x2 = x1;
-    x1 = x[i];
-    y2 = y1;
-    y1 = y;
-    x[i] = y;
+  return [(1 - cos) / 2 / a0, (1 - cos) / a0, (-2 * cos) / a0, (1 - alpha) / a0];
+}
+
+/**
+ * The two biquads in cascade (coefficients of biquadCoefficients, b2 = b0) over len frames of the two
+ * signals xa and xb, from `from` by `step` (+1 forward, -1 backward), in place, each section started at
+ * the steady state of its first input (unit gain at DC: every delay at that value). The four recurrences
+ * (two sections, two signals) run in one loop so that the processor overlaps them; each sees the same
+ * operations in the same order as one section's pass over one signal after another's.
+ */
+function butter4Pass(
+  xa: Float64Array,
+  xb: Float64Array,
+  from: number,
+  step: number,
+  len: number,
+  [p0, p1, pa1, pa2]: readonly number[],
+  [q0, q1, qa1, qa2]: readonly number[],
+): void {
+  const u = xa[from];
+  const v = xb[from];
+  // Frame `from`: section one at its steady state, then section two at the steady state of its output.
+  const ua = p0 * u + p1 * u + p0 * u - pa1 * u - pa2 * u;
+  const va = p0 * v + p1 * v + p0 * v - pa1 * v - pa2 * v;
+  xa[from] = q0 * ua + q1 * ua + q0 * ua - qa1 * ua - qa2 * ua;
+  xb[from] = q0 * va + q1 * va + q0 * va - qa1 * va - qa2 * va;
+  let ax1 = u;
+  let ax2 = u;
+  let ay1 = ua;
+  let ay2 = u;
+  let az1 = xa[from];
+  let az2 = ua;
+  let bx1 = v;
+  let bx2 = v;
+  let by1 = va;
+  let by2 = v;
+  let bz1 = xb[from];
+  let bz2 = va;
+  // Section two's input delays are section one's outputs (ay1, ay2 before the update).
+  let aw1 = ua;
+  let aw2 = ua;
+  let bw1 = va;
+  let bw2 = va;
+  for (let k = 1, i = from + step; k < len; k++, i += step) {
+    const xi = xa[i];
+    const ya = p0 * xi + p1 * ax1 + p0 * ax2 - pa1 * ay1 - pa2 * ay2;
+    ax2 = ax1;
+    ax1 = xi;
+    ay2 = ay1;
+    ay1 = ya;
+    const za = q0 * ya + q1 * aw1 + q0 * aw2 - qa1 * az1 - qa2 * az2;
+    aw2 = aw1;
+    aw1 = ya;
+    az2 = az1;
+    az1 = za;
+    xa[i] = za;
+    const xj = xb[i];
+    const yb = p0 * xj + p1 * bx1 + p0 * bx2 - pa1 * by1 - pa2 * by2;
+    bx2 = bx1;
+    bx1 = xj;
+    by2 = by1;
+    by1 = yb;
+    const zb = q0 * yb + q1 * bw1 + q0 * bw2 - qa1 * bz1 - qa2 * bz2;
+    bw2 = bw1;
+    bw1 = yb;
+    bz2 = bz1;
+    bz1 = zb;
+    xb[i] = zb;
+  }
+}
+
+// Padded work signals of butterworthLowPass2 (synchronous, so one pair per realm), grown on demand.
+let paddedA = new Float64Array(0);
+let paddedB = new Float64Array(0);
+
+/** y (n >= 2 frames) about y_0, extended at each end by its odd reflection over `pad` frames, into x. */
+function padAbout(y: ArrayLike<number>, pad: number, x: Float64Array): void {
+  const n = y.length;
+  // Filtered about y_0, so that a constant comes out exact (the biquads' sums of it would round).
+  const y0 = y[0];
+  for (let i = 0; i < pad; i++) {
+    x[pad - 1 - i] = y0 - y[i + 1];
+    x[pad + n + i] = 2 * y[n - 1] - y[n - 2 - i] - y0;
+  }
+  for (let i = 0; i < n; i++) x[pad + i] = y[i] - y0;
+}
+
+/** out[i] = x[pad + i] + y_0 (+ add[i]). */
+function unpad(
+  x: Float64Array,
+  pad: number,
+  y0: number,
+  out: Float64Array,
+  add: ArrayLike<number> | null,
+): void {
+  for (let i = 0; i < out.length; i++) {
+    const v = x[pad + i] + y0;
+    out[i] = add ? v + add[i] : v;
   }
 }
 
 /**
- * Zero-phase Butterworth low-pass (4th order, forward then backward, so |H|^2 and no delay). The signal is
- * extended at each end by its odd reflection (2 y_0 - y_k) over up to one second, so the ends see no step.
+ * Zero-phase Butterworth low-pass (4th order, forward then backward, so |H|^2 and no delay) of two
+ * signals of one length at once (the cost of one: the filter is latency-bound). Each is extended at
+ * each end by its odd reflection (2 y_0 - y_k) over up to one second, so the ends see no step. Into
+ * outA / outB (which may be the inputs themselves); with addA / addB, the low-passed signal plus it.
  */
-export function butterworthLowPass(y: ArrayLike<number>, cutoffHz: number, fps: number): Float64Array {
-  const n = y.length;
-  if (n < 2) return Float64Array.from(y);
-  const pad = Math.min(n - 1, Math.round(fps));
-  const x = new Float64Array(n + 2 * pad);
-  for (let i = 0; i < pad; i++) {
-    x[pad - 1 - i] = 2 * y[0] - y[i + 1];
-    x[pad + n + i] = 2 * y[n - 1] - y[n - 2 - i];
+export function butterworthLowPass2(
+  a: ArrayLike<number>,
+  b: ArrayLike<number> | null,
+  cutoffHz: number,
+  fps: number,
+  outA: Float64Array,
+  outB: Float64Array | null,
+  addA: ArrayLike<number> | null = null,
+  addB: ArrayLike<number> | null = null,
+): void {
+  const n = a.length;
+  if (b && b.length !== n) throw new RangeError(`butterworthLowPass2: lengths ${n} and ${b.length}`);
+  if (n < 2) {
+    for (let i = 0; i < n; i++) outA[i] = addA ? a[i] + addA[i] : a[i];
+    if (b && outB) for (let i = 0; i < n; i++) outB[i] = addB ? b[i] + addB[i] : b[i];
+    return;
   }
-  for (let i = 0; i < n; i++) x[pad + i] = y[i];
-  for (const q of BUTTER4_Q) biquadLowPass(x, cutoffHz, fps, q);
-  x.reverse();
-  for (const q of BUTTER4_Q) biquadLowPass(x, cutoffHz, fps, q);
-  x.reverse();
-  return x.slice(pad, pad + n);
+  const pad = Math.min(n - 1, Math.round(fps));
+  const len = n + 2 * pad;
+  if (paddedA.length < len) {
+    paddedA = new Float64Array(len);
+    paddedB = new Float64Array(len);
+  }
+  const xa = paddedA.subarray(0, len);
+  const xb = paddedB.subarray(0, len);
+  const a0 = a[0];
+  const b0 = b ? b[0] : 0;
+  padAbout(a, pad, xa);
+  if (b) padAbout(b, pad, xb);
+  else xb.fill(0);
+  const p = biquadCoefficients(cutoffHz, fps, BUTTER4_Q[0]);
+  const q = biquadCoefficients(cutoffHz, fps, BUTTER4_Q[1]);
+  butter4Pass(xa, xb, 0, 1, len, p, q);
+  butter4Pass(xa, xb, len - 1, -1, len, p, q);
+  unpad(xa, pad, a0, outA, addA);
+  if (b && outB) unpad(xb, pad, b0, outB, addB);
+}
+
+/** butterworthLowPass2 of one signal: into `out` when given, plus `add` when given. */
+export function butterworthLowPass(
+  y: ArrayLike<number>,
+  cutoffHz: number,
+  fps: number,
+  out: Float64Array = new Float64Array(y.length),
+  add: ArrayLike<number> | null = null,
+): Float64Array {
+  butterworthLowPass2(y, null, cutoffHz, fps, out, null, add);
+  return out;
 }
 
 /** How a bundle splits posture from shake: the posture window, or a Butterworth cutoff when given. */

@@ -7,9 +7,9 @@
  * come out when the smoothing has the `2 * smoothHalf` frames after it.
  *
  * Differences from synthesize.ts, by design (the future is unknown):
- * - the shake and the sway are smoothed by two centred means (by default the same 5-frame ones, a
- *   `smoothHalf` option narrows them), but without the monotone cubic through each run's centre
- *   (the centre of a run is known only when the run ends);
+ * - the shake and the sway are smoothed by two centred 5-frame means (a `smoothHalf` option narrows
+ *   them) instead of synthesize()'s monotone cubic through each run's centre and zero-phase low-pass
+ *   (the centre of a run is known only when the run ends, and a backward pass needs the whole take);
  * - without sway chains the generators' mean postures are followed by a one-pole low-pass of the
  *   posture window's time constant instead of the centred moving average;
  * - the random draws come in another order (one segment's Rng per decided phone, stepped per frame),
@@ -36,8 +36,8 @@ export interface IncrementalOptions {
   seed: number;
   expressiveness?: number;
   /**
-   * Half-width of each of the two centred means (default SMOOTH_HALF = 2, as synthesize(): a 9-frame
-   * triangle, 4 frames of look-ahead; 1 gives a 5-frame triangle and 2 frames, 16 ms less lag).
+   * Half-width of each of the two centred means (default SMOOTH_HALF = 2: a 9-frame triangle, 4 frames
+   * of look-ahead; 1 gives a 5-frame triangle and 2 frames, 16 ms less lag).
    */
   smoothHalf?: number;
 }
@@ -253,7 +253,7 @@ export class IncrementalSynthesizer {
     const h = this.half;
     const n = this.win;
     const at = (j: number) => x[Math.min(last, Math.max(0, j)) % n];
-    // Mean of means, windows shrinking at the start as centredMean's do.
+    // Mean of means, each window shrinking at the start (a constant stays exact).
     let sum = 0;
     let count = 0;
     for (let i = k - h; i <= k + h; i++) {

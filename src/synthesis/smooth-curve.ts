@@ -1,67 +1,28 @@
 /**
  * From a piecewise-constant sequence of state means (the paper's output) to a continuous curve: one knot
  * at the centre of every run of equal values, joined by monotone cubic Hermite interpolation
- * (Fritsch & Carlson 1980). The interpolant passes through every state mean, so the shake keeps its
- * amplitude, it never overshoots between knots (no ringing, no invented peaks), and it is C1 with no steps.
- * A one-frame state visit still makes a V-shaped twitch (about 1 degree in 2-3 frames, twice the steepest
- * step of the recorded motion), so a 9-frame (72 ms) triangular low-pass, two centred 5-frame means,
- * follows: on the shipped models it halves the steepest step for under 1% of the shake's RMS.
- * Where WebAssembly runs, smoothStateMeans is the samplers' kernel (models/wasm), the same arithmetic.
+ * (Fritsch & Carlson 1980). The interpolant passes through every state mean, never overshoots between
+ * knots (no invented peaks), and is C1 with no steps. A one-frame state visit still makes a V-shaped
+ * twitch (about 1 degree in 2-3 frames), so a zero-phase 4th-order Butterworth low-pass at 7 Hz follows
+ * (models/posture.ts butterworthLowPass): flat through the 3-6 Hz laugh pulse (95 % of the power at
+ * 4.6 Hz) and -50 dB at 15 Hz, where the twitches are. Two centred 5-frame means did the same job at a
+ * fifth of the pulse's power (0.80 at 4.6 Hz, 0.69 at 6 Hz), and let more of the twitches through
+ * (models/README.md, "Where the pulse band is lost").
+ * Where WebAssembly runs, the Hermite curve is the samplers' kernel (models/wasm), the same arithmetic.
  */
-import { smoothKernel } from '../models/wasm/sampler-kernels.ts';
+import { FPS } from '../core/streams.ts';
+import { butterworthLowPass, butterworthLowPass2 } from '../models/posture.ts';
+import { stateMeanCurveKernel } from '../models/wasm/sampler-kernels.ts';
 
-/** Half-width of each of the two centred moving means (2: 5 frames each, a 9-frame triangle). */
-export const SMOOTH_HALF = 2;
+/** Cutoff (Hz) of the smooth output's low-pass. */
+export const SMOOTH_CUTOFF_HZ = 7;
 
 /**
- * Centred moving mean over 2 * half + 1 frames, the window shrinking at the ends (so a constant stays
- * exact). Written plainly on purpose: it is cheap and its sums are reproducible term by term.
- * With `add` it writes mean + add[t] instead: the same bits as adding afterwards (IEEE addition is
- * commutative), one pass fewer.
+ * Half-width of each of the two centred moving means that smooth the incremental synthesizer's output
+ * (incremental.ts: a causal stream cannot run the backward pass of a zero-phase filter): 2 gives a 9-frame
+ * triangle and 4 frames of look-ahead.
  */
-export function centredMean(
-  x: ArrayLike<number>,
-  half: number,
-  out: Float64Array,
-  add: Float64Array | null = null,
-): Float64Array {
-  const n = x.length;
-  if (half !== SMOOTH_HALF || n < 2 * half + 1) {
-    for (let t = 0; t < n; t++) out[t] = add ? edgeMean(x, half, t) + add[t] : edgeMean(x, half, t);
-    return out;
-  }
-  for (const t of [0, 1, n - 2, n - 1]) out[t] = add ? edgeMean(x, half, t) + add[t] : edgeMean(x, half, t);
-  // The full 5-frame windows written out (the same additions in the same order), the window's values
-  // kept in locals as it slides: one load per frame instead of five.
-  let x0 = x[0];
-  let x1 = x[1];
-  let x2 = x[2];
-  let x3 = x[3];
-  for (let t = 2; t < n - 2; t++) {
-    const x4 = x[t + 2];
-    let sum = 0;
-    sum += x0;
-    sum += x1;
-    sum += x2;
-    sum += x3;
-    sum += x4;
-    out[t] = add ? sum / 5 + add[t] : sum / 5;
-    x0 = x1;
-    x1 = x2;
-    x2 = x3;
-    x3 = x4;
-  }
-  return out;
-}
-
-/** The mean of x over [t - half, t + half] clipped to the signal. */
-function edgeMean(x: ArrayLike<number>, half: number, t: number): number {
-  const a = Math.max(0, t - half);
-  const b = Math.min(x.length - 1, t + half);
-  let sum = 0;
-  for (let j = a; j <= b; j++) sum += x[j];
-  return sum / (b - a + 1);
-}
+export const SMOOTH_HALF = 2;
 
 /** Knots (frame position, value) at the centre of each run of identical values. */
 export function runKnots(values: ArrayLike<number>): { x: Float64Array; y: Float64Array } {
@@ -156,32 +117,57 @@ function pchipInto(
   return out;
 }
 
-// Scratch for smoothStateMeans (synchronous, so one set per realm), grown on demand.
+// Scratch for stateMeanCurve (synchronous, so one set per realm), grown on demand.
 let knotX = new Float64Array(0);
 let knotY = new Float64Array(0);
 let work = new Float64Array(0);
-let pass = new Float64Array(0);
+
+/** The monotone cubic through the centres of the runs of a state-mean sequence, into `out`. */
+export function stateMeanCurve(values: ArrayLike<number>, out: Float64Array): Float64Array {
+  if (values instanceof Float64Array && stateMeanCurveKernel(values, out)) return out;
+  const n = values.length;
+  if (knotX.length < n) {
+    knotX = new Float64Array(n);
+    knotY = new Float64Array(n);
+    work = new Float64Array(3 * n);
+  }
+  const K = runKnotsInto(values, knotX, knotY);
+  return pchipInto(knotX, knotY, K, n, out, work);
+}
 
 /**
- * The smooth curve of a state-mean sequence (runKnots + pchip + triangular low-pass), into `out` when
- * given; with `add`, the curve plus add (centredMean).
+ * The smooth curve of a state-mean sequence (runKnots + pchip + the low-pass), into `out` when given;
+ * with `add`, the curve plus add.
  */
 export function smoothStateMeans(
   values: ArrayLike<number>,
   out: Float64Array = new Float64Array(values.length),
   add: Float64Array | null = null,
 ): Float64Array {
-  if (values instanceof Float64Array && smoothKernel(values, out, add)) return out;
-  const n = values.length;
-  if (knotX.length < n) {
-    knotX = new Float64Array(n);
-    knotY = new Float64Array(n);
-    work = new Float64Array(3 * n);
-    pass = new Float64Array(n);
+  stateMeanCurve(values, out);
+  return butterworthLowPass(out, SMOOTH_CUTOFF_HZ, FPS, out, add);
+}
+
+/**
+ * The smooth output's low-pass of several curves of one length, two per call (butterworthLowPass2):
+ * outs[i] = low-pass(curves[i]) + adds[i] (outs may be the curves).
+ */
+export function smoothPairs(
+  curves: readonly Float64Array[],
+  outs: readonly Float64Array[],
+  adds: readonly Float64Array[],
+): void {
+  for (let i = 0; i < curves.length; i += 2) {
+    const j = i + 1 < curves.length ? i + 1 : -1;
+    butterworthLowPass2(
+      curves[i],
+      j < 0 ? null : curves[j],
+      SMOOTH_CUTOFF_HZ,
+      FPS,
+      outs[i],
+      j < 0 ? null : outs[j],
+      adds[i],
+      j < 0 ? null : adds[j],
+    );
   }
-  const K = runKnotsInto(values, knotX, knotY);
-  pchipInto(knotX, knotY, K, n, out, work);
-  const mid = pass.subarray(0, n);
-  centredMean(out, SMOOTH_HALF, mid);
-  return centredMean(mid, SMOOTH_HALF, out, add);
 }

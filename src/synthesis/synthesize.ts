@@ -22,7 +22,7 @@ import { CONTEXT_DIM, contextFeatures } from '../models/context-features.ts';
 import { sampleChainsInto, samplerChains } from '../models/chain-sampler.ts';
 import { compiledSampler, kindParams, modelKind } from '../models/kinds/index.ts';
 import { postureLowPass } from '../models/posture.ts';
-import { smoothStateMeans } from './smooth-curve.ts';
+import { smoothPairs, stateMeanCurve } from './smooth-curve.ts';
 
 export interface SynthesisInput {
   phones: PhoneSegment[];
@@ -300,29 +300,44 @@ function run(
     }
     segments.push({ key: seg.key, model: used.id, start: seg.a, end: seg.b });
   }
-  // Posture: each generator's mean posture, as steps at phone boundaries smoothed by the same moving
-  // average that separated posture from shake in training (posture.ts), so it never jumps.
-  const posture = sway
-    ? sway.means.map((m, c) => {
-        // The rest pose as the array the smoothing's last pass adds (a fill is cheaper than a branch per frame).
-        const out = work ? work.float[N_STREAMS + c] : new Float64Array(T);
-        const restTrack = work ? work.float[3 * N_STREAMS + c] : new Float64Array(T);
-        return smoothStateMeans(m, out, restTrack.fill(rest[c]));
-      })
-    : postureSteps.map((p) => postureLowPass(p, bundle.postureWindow));
-  const streams = means.map((m, c) => {
-    const pc = posture[c];
-    let out: Float64Array;
-    if (output === 'means') {
-      out = new Float64Array(T);
+  // Without sway chains the posture is each generator's mean posture, as steps at phone boundaries
+  // smoothed by the same moving average that separated posture from shake in training (posture.ts), so it
+  // never jumps. With them it is the rest pose plus the sway's smooth curve (smooth-curve.ts).
+  const swayCurves = sway
+    ? sway.means.map((m, c) => stateMeanCurve(m, work ? work.float[N_STREAMS + c] : new Float64Array(T)))
+    : null;
+  const restTracks = sway
+    ? rest.map((r, c) => (work ? work.float[3 * N_STREAMS + c] : new Float64Array(T)).fill(r))
+    : null;
+  const streams = means.map(() => new Float64Array(T));
+  let posture: Float64Array[];
+  if (output === 'smooth') {
+    // The shake's and the sway's curves summed, then one low-pass per stream: it is linear, so this is
+    // the low-pass of each, at half the cost.
+    for (const [c, m] of means.entries()) {
+      stateMeanCurve(m, streams[c]);
+      if (swayCurves) for (let t = 0; t < T; t++) streams[c][t] += swayCurves[c][t];
+    }
+    const smoothedSteps = swayCurves
+      ? null
+      : postureSteps.map((p) => postureLowPass(p, bundle.postureWindow));
+    smoothPairs(streams, streams, restTracks ?? smoothedSteps!);
+    posture = smoothedSteps ?? swayCurves!;
+    if (swayCurves && detail) smoothPairs(swayCurves, swayCurves, restTracks!);
+  } else {
+    if (swayCurves) smoothPairs(swayCurves, swayCurves, restTracks!);
+    posture = swayCurves ?? postureSteps.map((p) => postureLowPass(p, bundle.postureWindow));
+    for (const [c, m] of means.entries()) {
+      const pc = posture[c];
+      const out = streams[c];
       for (let t = 0; t < T; t++) out[t] = pc[t] + m[t];
-    } else out = smoothStateMeans(m, new Float64Array(T), pc);
-    if (gain !== 1) {
+    }
+  }
+  if (gain !== 1)
+    for (const [c, out] of streams.entries()) {
       const r = rest[c];
       for (let t = 0; t < T; t++) out[t] = r + gain * (out[t] - r);
     }
-    return out;
-  });
   return { fps, streams, states, means, posture, segments };
 }
 

@@ -3,7 +3,7 @@
  * scratch-buffer smoothing) against a straightforward implementation written here from the plain-JSON
  * parameters and the formulas (paper eq. 1; algorithms.md 3.3): per segment, per frame, per stream, the
  * softmax over the current state's successors, one uniform per draw by sequential subtraction, then
- * run-centre knots joined by monotone cubic Hermite pieces. Same seed => the same bits, for the 3 model
+ * run-centre knots joined by monotone cubic Hermite pieces and the zero-phase low-pass. Same seed => the same bits, for the 3 model
  * types, both output modes, with and without audio features, on the shipped bundle and on a toy bundle
  * with strong random coupling (past the U clamp).
  */
@@ -166,17 +166,45 @@ function refSmooth(values: Float64Array): Float64Array {
   return out;
 }
 
-/** Two centred 5-frame means with shrinking end windows (the 9-frame triangle of smooth-curve.ts). */
-function refLowPass(x: Float64Array): Float64Array {
-  const mean5 = (v: Float64Array) =>
-    Float64Array.from(v, (_, t) => {
-      const a = Math.max(0, t - 2);
-      const b = Math.min(v.length - 1, t + 2);
-      let sum = 0;
-      for (let j = a; j <= b; j++) sum += v[j];
-      return sum / (b - a + 1);
-    });
-  return mean5(mean5(x));
+/**
+ * The smooth output's low-pass (smooth-curve.ts), written plainly: a 4th-order Butterworth at 7 Hz as two
+ * RBJ biquads (Q = 1 / (2 cos(pi (2k + 1) / 8))), each section over the whole signal started at the steady
+ * state of its first input, forward, then reversed and again; the signal taken about y_0 and extended by
+ * its odd reflection over up to one second at each end.
+ */
+function refLowPass(y: Float64Array, fps: number): Float64Array {
+  const n = y.length;
+  if (n < 2) return Float64Array.from(y);
+  const pad = Math.min(n - 1, Math.round(fps));
+  const y0 = y[0];
+  const x = new Float64Array(n + 2 * pad);
+  for (let i = 0; i < pad; i++) {
+    x[pad - 1 - i] = y0 - y[i + 1];
+    x[pad + n + i] = 2 * y[n - 1] - y[n - 2 - i] - y0;
+  }
+  for (let i = 0; i < n; i++) x[pad + i] = y[i] - y0;
+  const section = (q: number) => {
+    const w0 = (2 * Math.PI * 7) / fps;
+    const cos = Math.cos(w0);
+    const alpha = Math.sin(w0) / (2 * q);
+    const a0 = 1 + alpha;
+    const b0 = (1 - cos) / 2 / a0;
+    const b1 = (1 - cos) / a0;
+    const a1 = (-2 * cos) / a0;
+    const a2 = (1 - alpha) / a0;
+    let [x1, x2, y1, y2] = [x[0], x[0], x[0], x[0]];
+    for (let i = 0; i < x.length; i++) {
+      const v = b0 * x[i] + b1 * x1 + b0 * x2 - a1 * y1 - a2 * y2;
+      [x2, x1, y2, y1] = [x1, x[i], y1, v];
+      x[i] = v;
+    }
+  };
+  const Q = [0.541196100146197, 1.3065629648763766];
+  for (const q of Q) section(q);
+  x.reverse();
+  for (const q of Q) section(q);
+  x.reverse();
+  return Float64Array.from({ length: n }, (_, i) => x[pad + i] + y0);
 }
 
 function refSynthesize(
@@ -261,12 +289,17 @@ function refSynthesize(
       }
     }
   });
+  const fps = bundle.fps;
   const posture = sway
-    ? sway.map((m, c) => Float64Array.from(refLowPass(refSmooth(m)), (v) => v + (rest[c] ?? 0)))
+    ? sway.map((m, c) => Float64Array.from(refLowPass(refSmooth(m), fps), (v) => v + (rest[c] ?? 0)))
     : steps.map((p) => postureLowPass(p, bundle.postureWindow));
   const streams = means.map((m, c) => {
-    const shake = output === 'means' ? m : refLowPass(refSmooth(m));
-    return Float64Array.from(shake, (v, t) => posture[c][t] + v);
+    if (output === 'means') return Float64Array.from(m, (v, t) => posture[c][t] + v);
+    // The shake and the sway as one curve through the low-pass (it is linear), then the rest pose.
+    if (!sway) return Float64Array.from(refLowPass(refSmooth(m), fps), (v, t) => v + posture[c][t]);
+    const swayCurve = refSmooth(sway[c]);
+    const curve = Float64Array.from(refSmooth(m), (v, t) => v + swayCurve[t]);
+    return Float64Array.from(refLowPass(curve, fps), (v) => v + (rest[c] ?? 0));
   });
   return { streams, states, means, posture };
 }

@@ -86,19 +86,18 @@ describe('synthesis', () => {
       const big = (x: Float64Array) =>
         x.reduce((n, v, t) => n + (t > 0 && Math.abs(v - x[t - 1]) >= 0.5 * maxMeanStep ? 1 : 0), 0);
       expect(big(s)).toBeLessThan(0.5 * big(m));
-      // The shake keeps its amplitude: the curve never goes beyond the state-mean extremes, and the 72 ms
-      // low-pass after the interpolation takes a little off the briefest extremes only.
+      // The shake keeps its amplitude: the curve stays within the state-mean extremes but for the
+      // low-pass's overshoot after the sharpest steps (a 4th-order Butterworth's, about a tenth of a step).
       const range = Math.max(...m) - Math.min(...m);
-      expect(Math.max(...s)).toBeLessThanOrEqual(Math.max(...m) + 1e-9);
-      expect(Math.min(...s)).toBeGreaterThanOrEqual(Math.min(...m) - 1e-9);
+      expect(Math.max(...s)).toBeLessThanOrEqual(Math.max(...m) + 0.15 * range);
+      expect(Math.min(...s)).toBeGreaterThanOrEqual(Math.min(...m) - 0.15 * range);
       expect(Math.max(...s) - Math.min(...s)).toBeGreaterThan(0.8 * range);
       const rms = (x: ArrayLike<number>) => {
         const a = Array.from(x);
         const mu = a.reduce((p, q) => p + q, 0) / a.length;
         return Math.sqrt(a.reduce((p, q) => p + (q - mu) ** 2, 0) / a.length);
       };
-      // The low-pass costs little of the interpolated shake's RMS: 9% on this fast-switching toy bundle,
-      // 1-3% on the shipped models.
+      // The low-pass costs little of the interpolated shake's RMS, even on this fast-switching toy bundle.
       const k = runKnots(m);
       expect(rms(s)).toBeGreaterThan(0.88 * rms(pchip(k.x, k.y, m.length)));
     }
@@ -199,11 +198,12 @@ describe('smooth curve', () => {
     };
     expect(maxStep(raw)).toBeGreaterThan(1.5);
     expect(maxStep(s)).toBeLessThan(0.5 * maxStep(raw));
-    // The swing is still there, in place, antisymmetric about its centre, and settles back to 0.
+    // The swing is still there, in place, antisymmetric about its centre (zero phase: up to the ends'
+    // padding), and settles back to 0.
     expect(Math.max(...s)).toBeGreaterThan(0.2);
     expect(s.indexOf(Math.max(...s))).toBeLessThanOrEqual(10);
-    for (let t = 0; t < v.length; t++) expect(s[t]).toBeCloseTo(-s[v.length - 1 - t], 12);
-    expect(s[0]).toBe(0);
+    for (let t = 0; t < v.length; t++) expect(Math.abs(s[t] + s[v.length - 1 - t])).toBeLessThan(0.02);
+    expect(Math.abs(s[0])).toBeLessThan(0.02);
   });
 });
 

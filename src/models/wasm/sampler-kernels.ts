@@ -48,14 +48,11 @@ interface Exports {
     values: number,
     n: number,
     out: number,
-    add: number,
-    hasAdd: number,
     kx: number,
     ky: number,
     h: number,
     delta: number,
     m: number,
-    mid: number,
   ): void;
 }
 
@@ -405,21 +402,20 @@ export function chainsKernel(
 }
 
 /**
- * synthesis/smooth-curve.ts smoothStateMeans in the kernel: values -> out (plus add[t] when given).
- * False when the kernels are unavailable.
+ * synthesis/smooth-curve.ts stateMeanCurve in the kernel: values -> out (the monotone cubic through the
+ * runs' centres). False when the kernels are unavailable.
  */
-export function smoothKernel(values: Float64Array, out: Float64Array, add: Float64Array | null): boolean {
+export function stateMeanCurveKernel(values: Float64Array, out: Float64Array): boolean {
   const k = samplerKernels();
   const n = values.length;
   if (!k || n < MIN_KERNEL_FRAMES) return false;
   const at = (tablesEnd + 7) & ~7;
-  // values, add, out, then the work arrays kx, ky, h, delta, m, mid: n doubles each.
-  ensure(k, at + 10 * 8 * n);
+  // values, out, then the work arrays kx, ky, h, delta, m: n doubles each.
+  ensure(k, at + 7 * 8 * n);
   const v = at >> 3;
   mem64.set(values, v);
-  if (add) mem64.set(add, v + n);
   const p = (i: number) => at + 8 * n * i;
-  k.smoothMeans(p(0), n, p(2), p(1), add ? 1 : 0, p(3), p(4), p(5), p(6), p(7), p(8));
-  out.set(mem64.subarray(v + 2 * n, v + 3 * n));
+  k.smoothMeans(p(0), n, p(1), p(2), p(3), p(4), p(5), p(6));
+  out.set(mem64.subarray(v + n, v + 2 * n));
   return true;
 }

@@ -331,22 +331,18 @@ export function chains6(
 }
 
 /**
- * synthesis/smooth-curve.ts smoothStateMeans: run-centre knots of the n values at `values`, monotone
- * cubic Hermite (pchipInto) into `out`, then the two centred 5-frame means (centredMean, half 2; the
- * second into `out`, plus add[t] when hasAdd). Work: kx, ky, h, delta, m (n doubles each) and mid (n).
+ * synthesis/smooth-curve.ts stateMeanCurve: run-centre knots of the n values at `values`, then the
+ * monotone cubic Hermite through them (pchipInto) into `out`. Work: kx, ky, h, delta, m (n doubles each).
  */
 export function smoothMeans(
   values: usize,
   n: i32,
   out: usize,
-  add: usize,
-  hasAdd: i32,
   kx: usize,
   ky: usize,
   h: usize,
   delta: usize,
   m: usize,
-  mid: usize,
 ): void {
   if (n == 0) return;
   // runKnotsInto
@@ -440,52 +436,4 @@ export function smoothMeans(
     const yl = f64At(ky, K - 1);
     for (; t < n; t++) store<f64>(out + (<usize>t << 3), yl);
   }
-  centredMean5(out, n, mid, 0, 0);
-  centredMean5(mid, n, out, add, hasAdd);
-}
-
-/** centredMean(x, 2, out[, add]) of smooth-curve.ts. */
-function centredMean5(x: usize, n: i32, out: usize, add: usize, hasAdd: i32): void {
-  if (n < 5) {
-    for (let t: i32 = 0; t < n; t++) edgeMean5(x, n, out, add, hasAdd, t);
-    return;
-  }
-  edgeMean5(x, n, out, add, hasAdd, 0);
-  edgeMean5(x, n, out, add, hasAdd, 1);
-  edgeMean5(x, n, out, add, hasAdd, n - 2);
-  edgeMean5(x, n, out, add, hasAdd, n - 1);
-  // Two frames per step in f64x2 lanes (frames t and t + 1), each lane the scalar loop's additions in
-  // its order (0 + x[t-2] + ... + x[t+2], then / 5, then + add[t]), so the same bits.
-  const zero = f64x2.splat(0);
-  const five = f64x2.splat(5);
-  let t: i32 = 2;
-  for (; t + 1 < n - 2; t += 2) {
-    const p: usize = x + (<usize>(t - 2) << 3);
-    let sum = f64x2.add(zero, v128.load(p));
-    sum = f64x2.add(sum, v128.load(p, 8));
-    sum = f64x2.add(sum, v128.load(p, 16));
-    sum = f64x2.add(sum, v128.load(p, 24));
-    sum = f64x2.add(sum, v128.load(p, 32));
-    let v = f64x2.div(sum, five);
-    if (hasAdd) v = f64x2.add(v, v128.load(add + (<usize>t << 3)));
-    v128.store(out + (<usize>t << 3), v);
-  }
-  for (; t < n - 2; t++) {
-    let sum = 0.0;
-    sum += f64At(x, t - 2);
-    sum += f64At(x, t - 1);
-    sum += f64At(x, t);
-    sum += f64At(x, t + 1);
-    sum += f64At(x, t + 2);
-    store<f64>(out + (<usize>t << 3), hasAdd ? sum / 5 + f64At(add, t) : sum / 5);
-  }
-}
-
-function edgeMean5(x: usize, n: i32, out: usize, add: usize, hasAdd: i32, t: i32): void {
-  const a = t - 2 > 0 ? t - 2 : 0;
-  const b = t + 2 < n - 1 ? t + 2 : n - 1;
-  let sum = 0.0;
-  for (let j = a; j <= b; j++) sum += f64At(x, j);
-  const v = sum / <f64>(b - a + 1);
-  store<f64>(out + (<usize>t << 3), hasAdd ? v + f64At(add, t) : v);
 }
