@@ -40,14 +40,6 @@ function fail(msg: string): never {
   process.exit(2);
 }
 
-function features(cache: FeatureCache, ep: Episode): AudioFeatures {
-  const hit = cache.get(ep);
-  if (hit) return hit;
-  const f = extractFeatures(ep.audio);
-  cache.set(ep, f);
-  return f;
-}
-
 async function main() {
   let v: Record<string, string | boolean | undefined>;
   try {
@@ -113,7 +105,7 @@ async function main() {
         'the motion its corpus.json parameters regenerate',
         `max difference ${d} deg`,
       );
-    const f = features(cache, ep);
+    const f = cache.features(ep);
     const onsets = vowelOnsets(ep.phones);
     const add = (name: string, m: typeof ep.motion) =>
       stats[name].add(m, f, { onsets, rng: new Rng(1).fork(`pulse:${ep.subject}/${ep.id}`) });

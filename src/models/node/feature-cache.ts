@@ -7,6 +7,7 @@
 import { createHash } from 'node:crypto';
 import { existsSync, mkdirSync, readdirSync, readFileSync, renameSync, writeFileSync } from 'node:fs';
 import path from 'node:path';
+import { extractFeatures } from '../../analysis/features.ts';
 import type { AudioFeatures, Episode } from '../../core/types.ts';
 
 export function analysisKey(): string {
@@ -46,6 +47,16 @@ export class FeatureCache {
     } catch {
       return null;
     }
+  }
+
+  /** The episode's features from the cache, else extracted (at the motion's fps) and stored. */
+  features(ep: Episode): AudioFeatures {
+    const checksum = audioChecksum(ep);
+    const hit = this.get(ep, checksum);
+    if (hit) return hit;
+    const f = extractFeatures(ep.audio, { fps: ep.motion.fps });
+    this.set(ep, f, checksum);
+    return f;
   }
 
   set(ep: Episode, f: AudioFeatures, checksum = audioChecksum(ep)): void {
