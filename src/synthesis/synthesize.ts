@@ -309,8 +309,8 @@ function run(
   const restTracks = sway
     ? rest.map((r, c) => (work ? work.float[3 * N_STREAMS + c] : new Float64Array(T)).fill(r))
     : null;
+  const posture = swayCurves ?? postureSteps.map((p) => postureLowPass(p, bundle.postureWindow));
   const streams = means.map(() => new Float64Array(T));
-  let posture: Float64Array[];
   if (output === 'smooth') {
     // The shake's and the sway's curves summed, then one low-pass per stream: it is linear, so this is
     // the low-pass of each, at half the cost.
@@ -318,21 +318,16 @@ function run(
       stateMeanCurve(m, streams[c]);
       if (swayCurves) for (let t = 0; t < T; t++) streams[c][t] += swayCurves[c][t];
     }
-    const smoothedSteps = swayCurves
-      ? null
-      : postureSteps.map((p) => postureLowPass(p, bundle.postureWindow));
-    smoothPairs(streams, streams, restTracks ?? smoothedSteps!);
-    posture = smoothedSteps ?? swayCurves!;
-    if (swayCurves && detail) smoothPairs(swayCurves, swayCurves, restTracks!);
-  } else {
-    if (swayCurves) smoothPairs(swayCurves, swayCurves, restTracks!);
-    posture = swayCurves ?? postureSteps.map((p) => postureLowPass(p, bundle.postureWindow));
+    smoothPairs(streams, streams, restTracks ?? posture);
+  }
+  // The sway's own smooth curve, in place: the 'means' output's posture, and synthesizeDetailed's.
+  if (swayCurves && (output === 'means' || detail)) smoothPairs(swayCurves, swayCurves, restTracks!);
+  if (output === 'means')
     for (const [c, m] of means.entries()) {
       const pc = posture[c];
       const out = streams[c];
       for (let t = 0; t < T; t++) out[t] = pc[t] + m[t];
     }
-  }
   if (gain !== 1)
     for (const [c, out] of streams.entries()) {
       const r = rest[c];
