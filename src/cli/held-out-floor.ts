@@ -9,11 +9,9 @@
 import { readFileSync, writeFileSync } from 'node:fs';
 import path from 'node:path';
 import { parseArgs } from 'node:util';
-import { extractFeatures } from '../analysis/features.ts';
 import { FormatError } from '../core/errors.ts';
 import { Rng } from '../core/prng.ts';
 import { FPS, STREAMS } from '../core/streams.ts';
-import type { AudioFeatures, Episode } from '../core/types.ts';
 import { readCorpus } from '../corpus/node/corpus-reader.ts';
 import { episodeId, episodeTakes } from '../corpus/simulator/generate.ts';
 import {
