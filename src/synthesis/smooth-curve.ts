@@ -4,10 +4,10 @@
  * (Fritsch & Carlson 1980). The interpolant passes through every state mean, never overshoots between
  * knots (no invented peaks), and is C1 with no steps. A one-frame state visit still makes a V-shaped
  * twitch (about 1 degree in 2-3 frames), so a zero-phase 4th-order Butterworth low-pass at 7 Hz follows
- * (models/posture.ts butterworthLowPass): flat through the 3-6 Hz laugh pulse (95 % of the power at
- * 4.6 Hz) and -50 dB at 15 Hz, where the twitches are. Two centred 5-frame means did the same job at a
- * fifth of the pulse's power (0.80 at 4.6 Hz, 0.69 at 6 Hz), and let more of the twitches through
- * (models/README.md, "Where the pulse band is lost").
+ * (models/posture.ts butterworthLowPass). Power kept (|H|^4 of the forward-backward pair): 1.00 at 3 Hz,
+ * 0.94 at the 4.6 Hz laugh pulse, 0.61 at 6 Hz, 0.0025 at 10 Hz and -56 dB at 15 Hz, where the twitches
+ * are. Two centred 5-frame means kept 0.91, 0.81, 0.69, 0.34 and 0.07: less of the pulse, far more of
+ * the twitches and steps (models/README.md, "Where the pulse band is lost").
  * Where WebAssembly runs, the Hermite curve is the samplers' kernel (models/wasm), the same arithmetic.
  */
 import { FPS } from '../core/streams.ts';
