@@ -16,6 +16,7 @@
  *   posture band holds the lean and the rocking and the shake holds the laugh pulses alone.
  */
 import { FPS } from '../core/streams.ts';
+import { butter4PairKernel } from './wasm/sampler-kernels.ts';
 
 export const POSTURE_WINDOW = 101;
 
@@ -57,47 +58,49 @@ function biquadCoefficients(cutoffHz: number, fps: number, q: number): [number, 
 }
 
 /**
- * The two biquads in cascade (coefficients of biquadCoefficients, b2 = b0) over len frames of the two
- * signals xa and xb, from `from` by `step` (+1 forward, -1 backward), in place, each section started at
- * the steady state of its first input (unit gain at DC: every delay at that value). The four recurrences
- * (two sections, two signals) run in one loop so that the processor overlaps them; each sees the same
- * operations in the same order as one section's pass over one signal after another's.
+ * The two biquads in cascade (coefficients [b0, b1, a1, a2] of each section, b2 = b0) over len frames of
+ * two signals interleaved in x (frame i of the first at 2i, of the second at 2i + 1), from frame `from`
+ * by `step` (+1 forward, -1 backward), in place, each section started at the steady state of its first
+ * input (unit gain at DC: every delay at that value). The four recurrences (two sections, two signals)
+ * run in one loop so that the processor overlaps them; each sees the same operations in the same order
+ * as one section's pass over one signal after another's. The sampler kernel's butter4Pair is the same
+ * arithmetic in f64x2 lanes.
  */
-function butter4Pass(
-  xa: Float64Array,
-  xb: Float64Array,
-  from: number,
-  step: number,
-  len: number,
-  [p0, p1, pa1, pa2]: readonly number[],
-  [q0, q1, qa1, qa2]: readonly number[],
-): void {
-  const u = xa[from];
-  const v = xb[from];
+function butter4Pass(x: Float64Array, from: number, step: number, len: number, c: Float64Array): void {
+  const p0 = c[0];
+  const p1 = c[1];
+  const pa1 = c[2];
+  const pa2 = c[3];
+  const q0 = c[4];
+  const q1 = c[5];
+  const qa1 = c[6];
+  const qa2 = c[7];
+  const u = x[2 * from];
+  const v = x[2 * from + 1];
   // Frame `from`: section one at its steady state, then section two at the steady state of its output.
   const ua = p0 * u + p1 * u + p0 * u - pa1 * u - pa2 * u;
   const va = p0 * v + p1 * v + p0 * v - pa1 * v - pa2 * v;
-  xa[from] = q0 * ua + q1 * ua + q0 * ua - qa1 * ua - qa2 * ua;
-  xb[from] = q0 * va + q1 * va + q0 * va - qa1 * va - qa2 * va;
+  x[2 * from] = q0 * ua + q1 * ua + q0 * ua - qa1 * ua - qa2 * ua;
+  x[2 * from + 1] = q0 * va + q1 * va + q0 * va - qa1 * va - qa2 * va;
   let ax1 = u;
   let ax2 = u;
   let ay1 = ua;
   let ay2 = u;
-  let az1 = xa[from];
+  let az1 = x[2 * from];
   let az2 = ua;
   let bx1 = v;
   let bx2 = v;
   let by1 = va;
   let by2 = v;
-  let bz1 = xb[from];
+  let bz1 = x[2 * from + 1];
   let bz2 = va;
-  // Section two's input delays are section one's outputs (ay1, ay2 before the update).
+  // Section two's input delays are section one's outputs.
   let aw1 = ua;
   let aw2 = ua;
   let bw1 = va;
   let bw2 = va;
-  for (let k = 1, i = from + step; k < len; k++, i += step) {
-    const xi = xa[i];
+  for (let k = 1, i = 2 * (from + step); k < len; k++, i += 2 * step) {
+    const xi = x[i];
     const ya = p0 * xi + p1 * ax1 + p0 * ax2 - pa1 * ay1 - pa2 * ay2;
     ax2 = ax1;
     ax1 = xi;
@@ -108,8 +111,8 @@ function butter4Pass(
     aw1 = ya;
     az2 = az1;
     az1 = za;
-    xa[i] = za;
-    const xj = xb[i];
+    x[i] = za;
+    const xj = x[i + 1];
     const yb = p0 * xj + p1 * bx1 + p0 * bx2 - pa1 * by1 - pa2 * by2;
     bx2 = bx1;
     bx1 = xj;
@@ -120,36 +123,39 @@ function butter4Pass(
     bw1 = yb;
     bz2 = bz1;
     bz1 = zb;
-    xb[i] = zb;
+    x[i + 1] = zb;
   }
 }
 
-// Padded work signals of butterworthLowPass2 (synchronous, so one pair per realm), grown on demand.
-let paddedA = new Float64Array(0);
-let paddedB = new Float64Array(0);
+// The interleaved padded pair of butterworthLowPass2 (synchronous, so one per realm), grown on demand.
+let padded = new Float64Array(0);
 
-/** y (n >= 2 frames) about y_0, extended at each end by its odd reflection over `pad` frames, into x. */
-function padAbout(y: ArrayLike<number>, pad: number, x: Float64Array): void {
+/**
+ * y (n >= 2 frames) about y_0, extended at each end by its odd reflection over `pad` frames, into lane
+ * `lane` (0 or 1) of the interleaved x.
+ */
+function padAbout(y: ArrayLike<number>, pad: number, x: Float64Array, lane: number): void {
   const n = y.length;
   // Filtered about y_0, so that a constant comes out exact (the biquads' sums of it would round).
   const y0 = y[0];
   for (let i = 0; i < pad; i++) {
-    x[pad - 1 - i] = y0 - y[i + 1];
-    x[pad + n + i] = 2 * y[n - 1] - y[n - 2 - i] - y0;
+    x[2 * (pad - 1 - i) + lane] = y0 - y[i + 1];
+    x[2 * (pad + n + i) + lane] = 2 * y[n - 1] - y[n - 2 - i] - y0;
   }
-  for (let i = 0; i < n; i++) x[pad + i] = y[i] - y0;
+  for (let i = 0; i < n; i++) x[2 * (pad + i) + lane] = y[i] - y0;
 }
 
-/** out[i] = x[pad + i] + y_0 (+ add[i]). */
+/** out[i] = lane `lane` of frame pad + i, + y_0 (+ add[i]). */
 function unpad(
   x: Float64Array,
+  lane: number,
   pad: number,
   y0: number,
   out: Float64Array,
   add: ArrayLike<number> | null,
 ): void {
   for (let i = 0; i < out.length; i++) {
-    const v = x[pad + i] + y0;
+    const v = x[2 * (pad + i) + lane] + y0;
     out[i] = add ? v + add[i] : v;
   }
 }
@@ -159,6 +165,7 @@ function unpad(
  * signals of one length at once (the cost of one: the filter is latency-bound). Each is extended at
  * each end by its odd reflection (2 y_0 - y_k) over up to one second, so the ends see no step. Into
  * outA / outB (which may be the inputs themselves); with addA / addB, the low-passed signal plus it.
+ * The passes run in the sampler kernel where WebAssembly runs (the same arithmetic).
  */
 export function butterworthLowPass2(
   a: ArrayLike<number>,
@@ -179,23 +186,22 @@ export function butterworthLowPass2(
   }
   const pad = Math.min(n - 1, Math.round(fps));
   const len = n + 2 * pad;
-  if (paddedA.length < len) {
-    paddedA = new Float64Array(len);
-    paddedB = new Float64Array(len);
-  }
-  const xa = paddedA.subarray(0, len);
-  const xb = paddedB.subarray(0, len);
+  if (padded.length < 2 * len) padded = new Float64Array(2 * len);
+  const x = padded.subarray(0, 2 * len);
   const a0 = a[0];
   const b0 = b ? b[0] : 0;
-  padAbout(a, pad, xa);
-  if (b) padAbout(b, pad, xb);
-  else xb.fill(0);
-  const p = biquadCoefficients(cutoffHz, fps, BUTTER4_Q[0]);
-  const q = biquadCoefficients(cutoffHz, fps, BUTTER4_Q[1]);
-  butter4Pass(xa, xb, 0, 1, len, p, q);
-  butter4Pass(xa, xb, len - 1, -1, len, p, q);
-  unpad(xa, pad, a0, outA, addA);
-  if (b && outB) unpad(xb, pad, b0, outB, addB);
+  padAbout(a, pad, x, 0);
+  if (b) padAbout(b, pad, x, 1);
+  else for (let i = 1; i < 2 * len; i += 2) x[i] = 0;
+  const c = new Float64Array(8);
+  c.set(biquadCoefficients(cutoffHz, fps, BUTTER4_Q[0]), 0);
+  c.set(biquadCoefficients(cutoffHz, fps, BUTTER4_Q[1]), 4);
+  if (!butter4PairKernel(x, len, c)) {
+    butter4Pass(x, 0, 1, len, c);
+    butter4Pass(x, len - 1, -1, len, c);
+  }
+  unpad(x, 0, pad, a0, outA, addA);
+  if (b && outB) unpad(x, 1, pad, b0, outB, addB);
 }
 
 /** butterworthLowPass2 of one signal: into `out` when given, plus `add` when given. */

@@ -11,7 +11,9 @@ import { sampleChainsInto, samplerChains } from '../../src/models/chain-sampler.
 import { ancestralPathInto, ancestralSampler } from '../../src/models/coupled/ancestral.ts';
 import { compileCoupledModel } from '../../src/models/coupled-tplhmm.ts';
 import type { CtplhmmParams, TplhmmParams } from '../../src/models/model-types.ts';
+import { butterworthLowPass2 } from '../../src/models/posture.ts';
 import {
+  butter4PairKernel,
   placedCouplingCount,
   samplerKernels,
   useSamplerKernels,
@@ -167,4 +169,24 @@ it('the smoothing kernel gives the JS curve, with and without the added track, a
         expect(run(true), `n ${n}`).toEqual(run(false));
       }
   }
+});
+
+it('the Butterworth kernel gives the JS pair filter bit for bit, and runs where the kernels do', () => {
+  const rng = new Rng(6);
+  for (const n of [2, 3, 5, 200, 7500]) {
+    const a = Float64Array.from({ length: n }, (_, t) => Math.sin(t / 4) * 3 + rng.normal(0, 0.5));
+    const b = Float64Array.from({ length: n }, (_, t) => (t % 9 < 4 ? 2 : -1));
+    const add = Float64Array.from({ length: n }, () => rng.normal(0, 1));
+    const run = (on: boolean) => {
+      useSamplerKernels(on);
+      const oa = new Float64Array(n);
+      const ob = new Float64Array(n);
+      butterworthLowPass2(a, b, 7, 125, oa, ob, add, null);
+      return [oa, ob];
+    };
+    expect(run(true), `n ${n}`).toEqual(run(false));
+  }
+  useSamplerKernels(true);
+  expect(butter4PairKernel(new Float64Array(16), 8, new Float64Array(8))).toBe(samplerKernels() !== null);
+  expect(samplerKernels()).not.toBeNull();
 });

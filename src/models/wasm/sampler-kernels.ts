@@ -54,6 +54,7 @@ interface Exports {
     delta: number,
     m: number,
   ): void;
+  butter4Pair(x: number, len: number, c: number): void;
 }
 
 /** Below this many frames a call's copies cost more than the kernel saves: the JS loop draws them. */
@@ -417,5 +418,23 @@ export function stateMeanCurveKernel(values: Float64Array, out: Float64Array): b
   const p = (i: number) => at + 8 * n * i;
   k.smoothMeans(p(0), n, p(1), p(2), p(3), p(4), p(5), p(6));
   out.set(mem64.subarray(v + n, v + 2 * n));
+  return true;
+}
+
+/**
+ * posture.ts butterworthLowPass2's forward and backward passes in the kernel: x holds the two padded
+ * signals interleaved (len frames), c the two sections' coefficients (8 doubles); in place. False when
+ * the kernels are unavailable.
+ */
+export function butter4PairKernel(x: Float64Array, len: number, c: Float64Array): boolean {
+  const k = samplerKernels();
+  if (!k || len < MIN_KERNEL_FRAMES) return false;
+  const at = (tablesEnd + 15) & ~15;
+  ensure(k, at + 8 * (8 + 2 * len));
+  const v = at >> 3;
+  mem64.set(c, v);
+  mem64.set(x, v + 8);
+  k.butter4Pair(at + 64, len, at);
+  x.set(mem64.subarray(v + 8, v + 8 + 2 * len));
   return true;
 }

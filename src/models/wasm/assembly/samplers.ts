@@ -437,3 +437,66 @@ export function smoothMeans(
     for (; t < n; t++) store<f64>(out + (<usize>t << 3), yl);
   }
 }
+
+/**
+ * models/posture.ts butter4Pass over two interleaved signals (lane 0 the first, lane 1 the second), forward
+ * then backward, in place: len frames of 16 bytes at x; c holds [b0, b1, a1, a2] of each section. Each
+ * lane does the scalar loop's operations in its order, so the same bits.
+ */
+export function butter4Pair(x: usize, len: i32, c: usize): void {
+  butter4Lanes(x, 0, 16, len, c);
+  butter4Lanes(x, (<isize>len - 1) * 16, -16, len, c);
+}
+
+function butter4Lanes(x: usize, from: isize, step: isize, len: i32, c: usize): void {
+  const p0 = f64x2.splat(load<f64>(c));
+  const p1 = f64x2.splat(load<f64>(c, 8));
+  const pa1 = f64x2.splat(load<f64>(c, 16));
+  const pa2 = f64x2.splat(load<f64>(c, 24));
+  const q0 = f64x2.splat(load<f64>(c, 32));
+  const q1 = f64x2.splat(load<f64>(c, 40));
+  const qa1 = f64x2.splat(load<f64>(c, 48));
+  const qa2 = f64x2.splat(load<f64>(c, 56));
+  const at0: usize = <usize>(<isize>x + from);
+  const u = v128.load(at0);
+  // p0 * u + p1 * u + p0 * u - pa1 * u - pa2 * u, left to right as in JS.
+  const ua = f64x2.sub(
+    f64x2.sub(f64x2.add(f64x2.add(f64x2.mul(p0, u), f64x2.mul(p1, u)), f64x2.mul(p0, u)), f64x2.mul(pa1, u)),
+    f64x2.mul(pa2, u),
+  );
+  const z0 = f64x2.sub(
+    f64x2.sub(f64x2.add(f64x2.add(f64x2.mul(q0, ua), f64x2.mul(q1, ua)), f64x2.mul(q0, ua)), f64x2.mul(qa1, ua)),
+    f64x2.mul(qa2, ua),
+  );
+  v128.store(at0, z0);
+  let x1 = u;
+  let x2 = u;
+  let y1 = ua;
+  let y2 = u;
+  let w1 = ua;
+  let w2 = ua;
+  let z1 = z0;
+  let z2 = ua;
+  let at: isize = <isize>at0;
+  for (let k: i32 = 1; k < len; k++) {
+    at += step;
+    const xi = v128.load(<usize>at);
+    const y = f64x2.sub(
+      f64x2.sub(f64x2.add(f64x2.add(f64x2.mul(p0, xi), f64x2.mul(p1, x1)), f64x2.mul(p0, x2)), f64x2.mul(pa1, y1)),
+      f64x2.mul(pa2, y2),
+    );
+    x2 = x1;
+    x1 = xi;
+    y2 = y1;
+    y1 = y;
+    const z = f64x2.sub(
+      f64x2.sub(f64x2.add(f64x2.add(f64x2.mul(q0, y), f64x2.mul(q1, w1)), f64x2.mul(q0, w2)), f64x2.mul(qa1, z1)),
+      f64x2.mul(qa2, z2),
+    );
+    w2 = w1;
+    w1 = y;
+    z2 = z1;
+    z1 = z;
+    v128.store(<usize>at, z);
+  }
+}
