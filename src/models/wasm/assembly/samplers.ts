@@ -448,6 +448,15 @@ export function butter4Pair(x: usize, len: i32, c: usize): void {
   butter4Lanes(x, (<isize>len - 1) * 16, -16, len, c);
 }
 
+// b0 * u + b1 * u1 + b0 * u2 - a1 * y1 - a2 * y2 in both lanes, left to right as in JS.
+@inline
+function section(b0: v128, b1: v128, a1: v128, a2: v128, u: v128, u1: v128, u2: v128, y1: v128, y2: v128): v128 {
+  return f64x2.sub(
+    f64x2.sub(f64x2.add(f64x2.add(f64x2.mul(b0, u), f64x2.mul(b1, u1)), f64x2.mul(b0, u2)), f64x2.mul(a1, y1)),
+    f64x2.mul(a2, y2),
+  );
+}
+
 function butter4Lanes(x: usize, from: isize, step: isize, len: i32, c: usize): void {
   const p0 = f64x2.splat(load<f64>(c));
   const p1 = f64x2.splat(load<f64>(c, 8));
@@ -459,15 +468,9 @@ function butter4Lanes(x: usize, from: isize, step: isize, len: i32, c: usize): v
   const qa2 = f64x2.splat(load<f64>(c, 56));
   const at0: usize = <usize>(<isize>x + from);
   const u = v128.load(at0);
-  // p0 * u + p1 * u + p0 * u - pa1 * u - pa2 * u, left to right as in JS.
-  const ua = f64x2.sub(
-    f64x2.sub(f64x2.add(f64x2.add(f64x2.mul(p0, u), f64x2.mul(p1, u)), f64x2.mul(p0, u)), f64x2.mul(pa1, u)),
-    f64x2.mul(pa2, u),
-  );
-  const z0 = f64x2.sub(
-    f64x2.sub(f64x2.add(f64x2.add(f64x2.mul(q0, ua), f64x2.mul(q1, ua)), f64x2.mul(q0, ua)), f64x2.mul(qa1, ua)),
-    f64x2.mul(qa2, ua),
-  );
+  // Frame `from`: section one at its steady state, then section two at the steady state of its output.
+  const ua = section(p0, p1, pa1, pa2, u, u, u, u, u);
+  const z0 = section(q0, q1, qa1, qa2, ua, ua, ua, ua, ua);
   v128.store(at0, z0);
   let x1 = u;
   let x2 = u;
@@ -481,18 +484,12 @@ function butter4Lanes(x: usize, from: isize, step: isize, len: i32, c: usize): v
   for (let k: i32 = 1; k < len; k++) {
     at += step;
     const xi = v128.load(<usize>at);
-    const y = f64x2.sub(
-      f64x2.sub(f64x2.add(f64x2.add(f64x2.mul(p0, xi), f64x2.mul(p1, x1)), f64x2.mul(p0, x2)), f64x2.mul(pa1, y1)),
-      f64x2.mul(pa2, y2),
-    );
+    const y = section(p0, p1, pa1, pa2, xi, x1, x2, y1, y2);
     x2 = x1;
     x1 = xi;
     y2 = y1;
     y1 = y;
-    const z = f64x2.sub(
-      f64x2.sub(f64x2.add(f64x2.add(f64x2.mul(q0, y), f64x2.mul(q1, w1)), f64x2.mul(q0, w2)), f64x2.mul(qa1, z1)),
-      f64x2.mul(qa2, z2),
-    );
+    const z = section(q0, q1, qa1, qa2, y, w1, w2, z1, z2);
     w2 = w1;
     w1 = y;
     z2 = z1;
