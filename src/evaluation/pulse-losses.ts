@@ -18,14 +18,14 @@ import { splitPosture } from '../models/posture.ts';
 import { smoothStateMeans } from '../synthesis/smooth-curve.ts';
 import { delaySegments, planSegments, synthesizeDetailed } from '../synthesis/synthesize.ts';
 import { bandPower, MOTION_BANDS } from './laugh-metrics.ts';
-import { welchPsd } from './spectral.ts';
+import { WelchAccumulator } from './spectral.ts';
 
 export const PULSE_LOSS_ROWS = ['real', 'viterbi', 'viterbiSmooth', 'sampled', 'sampledSmooth'] as const;
 export type PulseLossRow = (typeof PULSE_LOSS_ROWS)[number];
 
 export interface StreamPulseLosses {
   stream: number;
-  /** The real shake's power per band (deg^2, frame-weighted mean over episodes). */
+  /** The real shake's power per band (deg^2, Welch segments pooled over the episodes). */
   realPower: number[];
   /** Per row, power per band over the real shake's (the real row is 1). */
   ratio: Record<PulseLossRow, number[]>;
@@ -95,18 +95,6 @@ export function switchingViterbi(
   return { path, means };
 }
 
-/** Band powers (deg^2) of x around its mean. */
-function bands(x: Float64Array, fps: number): number[] {
-  let m = 0;
-  for (const v of x) m += v;
-  m /= x.length || 1;
-  const psd = welchPsd(
-    Array.from(x, (v) => v - m),
-    { fs: fps },
-  );
-  return MOTION_BANDS.map(([lo, hi]) => bandPower(psd, lo, hi));
-}
-
 const changes = (p: Int32Array): number => {
   let n = 0;
   for (let t = 1; t < p.length; t++) if (p[t] !== p[t - 1]) n++;
@@ -132,13 +120,10 @@ export function pulseLosses(
     ),
   );
   return streams.map((c) => {
-    const sums: Record<PulseLossRow, number[]> = {
-      real: MOTION_BANDS.map(() => 0),
-      viterbi: MOTION_BANDS.map(() => 0),
-      viterbiSmooth: MOTION_BANDS.map(() => 0),
-      sampled: MOTION_BANDS.map(() => 0),
-      sampledSmooth: MOTION_BANDS.map(() => 0),
-    };
+    // Welch segments pooled over the episodes, as the evaluation's band powers are (MotionStats).
+    const psd = Object.fromEntries(
+      PULSE_LOSS_ROWS.map((r) => [r, new WelchAccumulator({ fs: fps, nperseg: 256 })]),
+    ) as Record<PulseLossRow, WelchAccumulator>;
     let frames = 0;
     let vChanges = 0;
     let sChanges = 0;
@@ -158,10 +143,7 @@ export function pulseLosses(
         ['sampled', sampled],
         ['sampledSmooth', smoothStateMeans(sampled)],
       ];
-      for (const [row, x] of signals) {
-        const p = bands(x, fps);
-        for (let b = 0; b < p.length; b++) sums[row][b] += p[b] * T;
-      }
+      for (const [row, x] of signals) psd[row].add(x);
       for (let t = 0; t < T; t++) {
         resid += (means[t] - real[t]) ** 2;
         realSS += real[t] ** 2;
@@ -170,12 +152,17 @@ export function pulseLosses(
       sChanges += changes(synth[i].states[c].subarray(0, T));
       frames += T;
     }
+    const power = (r: PulseLossRow) => {
+      const p = psd[r].result();
+      return MOTION_BANDS.map(([lo, hi]) => bandPower(p, lo, hi));
+    };
+    const realPower = power('real');
     const ratio = Object.fromEntries(
-      PULSE_LOSS_ROWS.map((r) => [r, sums[r].map((v, b) => v / sums.real[b])]),
+      PULSE_LOSS_ROWS.map((r) => [r, power(r).map((v, b) => v / realPower[b])]),
     ) as Record<PulseLossRow, number[]>;
     return {
       stream: c,
-      realPower: sums.real.map((v) => v / (frames || 1)),
+      realPower,
       ratio,
       changesPerSecond: {
         viterbi: (vChanges / (frames || 1)) * fps,
