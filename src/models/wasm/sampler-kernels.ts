@@ -294,9 +294,11 @@ export function coupledKernel(
   return true;
 }
 
-/** Where chain c's pairs for parent slot q start, in doubles from the pairs' start (5 parents each). */
+/** Parents per chain of the kernels' coupled shape (6 chains, each coupled to the other 5). */
+const P = 5;
+
+/** Where chain c's pairs for parent slot q start, in doubles from the pairs' start. */
 function pairStarts(s: AncestralSampler): { meta: Int32Array; pairs: number } {
-  const P = 5;
   let pairs = 0;
   const meta = new Int32Array(6 * P);
   for (let c = 0; c < 6; c++)
@@ -316,7 +318,7 @@ function generatorTables(s: AncestralSampler): { ints: Int32Array; floats: Float
   const { meta } = pairStarts(s);
   const ints = new Int32Array(s.I.length + meta.length);
   ints.set(s.I, 0);
-  for (let c = 0; c < 6; c++) for (let q = 0; q < 5; q++) ints[12 + 12 * c + 7 + q] = s.uAt[c * 5 + q];
+  for (let c = 0; c < 6; c++) for (let q = 0; q < P; q++) ints[12 + 12 * c + 7 + q] = s.uAt[c * P + q];
   ints.set(meta, s.I.length);
   return { ints, floats };
 }
@@ -335,13 +337,13 @@ function couplingTables(s: AncestralSampler): Float64Array {
   const U2 = floats.subarray(s.Ucat.length);
   for (let c = 0; c < 6; c++) {
     const Nc = s.N[c];
-    for (let q = 0; q < 5; q++) {
-      const Nd = s.N[s.par[c * 5 + q]];
-      const u = s.uAt[c * 5 + q];
+    for (let q = 0; q < P; q++) {
+      const Nd = s.N[s.par[c * P + q]];
+      const u = s.uAt[c * P + q];
       for (let sd = 0; sd < Nd; sd++)
         for (let i = 0; i < Nc; i++) {
           const e0 = s.off[s.rowBase[c] + i];
-          const at = meta[c * 5 + q] + 2 * (sd * Nc + i);
+          const at = meta[c * P + q] + 2 * (sd * Nc + i);
           U2[at] = s.Ucat[u + sd * Nc + s.tgt[e0]];
           U2[at + 1] = s.Ucat[u + sd * Nc + s.tgt[e0 + 1]];
         }
