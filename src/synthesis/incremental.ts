@@ -29,7 +29,13 @@ import {
   modelKind,
 } from '../models/kinds/index.ts';
 import { checkedGain, nearestState } from './synthesize.ts';
-import { SMOOTH_HALF } from './smooth-curve.ts';
+
+/**
+ * Default half-width of each of the two centred means that smooth the output (a causal stream cannot run
+ * the backward pass of synthesize()'s zero-phase filter): 2 gives a 9-frame triangle and 4 frames of
+ * look-ahead.
+ */
+export const SMOOTH_HALF = 2;
 
 export interface IncrementalOptions {
   model: string;

@@ -17,13 +17,6 @@ import { stateMeanCurveKernel } from '../models/wasm/sampler-kernels.ts';
 /** Cutoff (Hz) of the smooth output's low-pass. */
 export const SMOOTH_CUTOFF_HZ = 7;
 
-/**
- * Half-width of each of the two centred moving means that smooth the incremental synthesizer's output
- * (incremental.ts: a causal stream cannot run the backward pass of a zero-phase filter): 2 gives a 9-frame
- * triangle and 4 frames of look-ahead.
- */
-export const SMOOTH_HALF = 2;
-
 /** Knots (frame position, value) at the centre of each run of identical values. */
 export function runKnots(values: ArrayLike<number>): { x: Float64Array; y: Float64Array } {
   const x = new Float64Array(values.length);
