@@ -13,6 +13,7 @@ import type { GeneratorKey } from '../core/phonemes.ts';
 import type { AudioFeatures, Episode } from '../core/types.ts';
 import { type Bundle, bundlePostureSplit, resolveGenerator } from '../models/bundle.ts';
 import { compileTopology, flattenRows, viterbi } from '../models/forward-backward.ts';
+import { logNormalPdf } from '../models/gaussian.ts';
 import type { LhmmParams } from '../models/model-types.ts';
 import { splitPosture } from '../models/posture.ts';
 import { smoothStateMeans } from '../synthesis/smooth-curve.ts';
@@ -34,8 +35,6 @@ export interface StreamPulseLosses {
   /** Residual sum of squares of the Viterbi reconstruction over the real shake's. */
   viterbiResidual: number;
 }
-
-const LOG_SQRT_2PI = 0.5 * Math.log(2 * Math.PI);
 
 /** The generator key of every frame: the phones' segments read `lag` frames late, as synthesis does. */
 export function frameGenerators(bundle: Bundle, episode: Episode, T: number): GeneratorKey[] {
@@ -79,10 +78,7 @@ export function switchingViterbi(
     const ch = chainOf(generators[t]);
     if (ch.nStates !== N)
       throw new Error('pulse losses: the generators do not share one chain (a restart bundle)');
-    for (let j = 0; j < N; j++) {
-      const z = (signal[t] - ch.means[j]) / ch.sds[j];
-      logEmis[t * N + j] = -0.5 * z * z - Math.log(ch.sds[j]) - LOG_SQRT_2PI;
-    }
+    for (let j = 0; j < N; j++) logEmis[t * N + j] = logNormalPdf(signal[t], ch.means[j], ch.sds[j]);
     let r = rows.get(ch);
     if (!r) {
       r = flattenRows(topo, ch.A);
