@@ -60,7 +60,7 @@ import { FPS, N_STREAMS } from '../core/streams.ts';
 const USAGE = `usage: npm run train -- --corpus DIR --train-subjects s1,s2 --out models/NAME.json
                         [--seed N] [--quick] [--eval-subjects s3] [--workers N] [--ais-levels N] [--no-coupled]
                         [--chain carried|restart] [--no-phone-lag] [--shake-templates a,b]
-                        [--posture-low-pass HZ] [--sway-templates a,b]
+                        [--posture-low-pass HZ] [--sway-templates a,b] [--no-sway-calibration]
   --chain           carried (default): the generators of a stream share one chain, trained over whole
                     episodes, the state carried across phones (src/models/switching-chains.ts);
                     restart: the paper's independent per-phone training and synthesis
@@ -81,7 +81,9 @@ const USAGE = `usage: npm run train -- --corpus DIR --train-subjects s1,s2 --out
   --sway-templates  carried: the templates tried for the sway (posture band) chains (default
                     ${SWAY_TEMPLATES.join(',')}; also ${LADDER_TEMPLATES.map((t) => t.name).join(',')}: levels that move up and down, models/README.md)
   --posture-low-pass carried: split posture from shake with a zero-phase Butterworth low-pass at HZ
-                    (e.g. 2.2) instead of the 0.8 s moving averages (src/models/posture.ts, models/README.md)`;
+                    (e.g. 2.2) instead of the 0.8 s moving averages (src/models/posture.ts, models/README.md)
+  --no-sway-calibration carried: keep the sway chains' emissions as fitted, not scaled so that the
+                    synthesized posture band is as large as the training subjects' (src/synthesis/sway-calibration.ts)`;
 
 function fail(msg: string): never {
   console.error(`train: ${msg}\n${USAGE}`);
@@ -164,6 +166,7 @@ async function main() {
         'ais-levels': { type: 'string' },
         'no-coupled': { type: 'boolean' },
         'no-phone-lag': { type: 'boolean' },
+        'no-sway-calibration': { type: 'boolean' },
         'shake-templates': { type: 'string' },
         'posture-low-pass': { type: 'string' },
         'sway-templates': { type: 'string' },
@@ -227,6 +230,7 @@ async function main() {
       quick,
       skipCoupled,
       phoneLag: values['no-phone-lag'] !== true,
+      swayCalibration: values['no-sway-calibration'] !== true,
       shakeTemplates,
       swayTemplates,
       postureLowPassHz,
@@ -406,7 +410,10 @@ async function main() {
 async function trainCarried(out: string, o: CarriedRunOptions): Promise<void> {
   const bars = new Bars();
   let fb: Progress | null = null;
-  const cb = bars.create(N_STREAMS * 2 + (o.skipCoupled ? 0 : 1), 'training (carried chains)');
+  const cb = bars.create(
+    N_STREAMS * 2 + (o.skipCoupled ? 0 : 1) + (o.swayCalibration === false ? 0 : 1),
+    'training (carried chains)',
+  );
   let run: CarriedRun;
   try {
     run = await trainCarriedCorpus({

@@ -113,6 +113,12 @@ export interface Bundle {
     trainingSeconds: number;
     finalLogLik: Record<string, ModelLogLik | null>;
     heldOut?: { subjects: string[]; frames: number; logLik: Record<ModelType, number | null> } | null;
+    /** The sway chains' variance calibration (synthesis/sway-calibration.ts), baked into their emissions. */
+    swayCalibration?: {
+      method: string;
+      subjects: string[];
+      gains: { lhmm: number[]; tplhmm: number[] };
+    };
     notes: string[];
   };
 }
@@ -187,6 +193,13 @@ const bundleSchema = () =>
           logLik: z.object({ lhmm: num.nullable(), tplhmm: num.nullable(), ctplhmm: num.nullable() }),
         })
         .nullable()
+        .optional(),
+      swayCalibration: z
+        .object({
+          method: z.string(),
+          subjects: z.array(z.string()),
+          gains: z.object({ lhmm: z.array(num), tplhmm: z.array(num) }),
+        })
         .optional(),
       notes: z.array(z.string()),
     }),

@@ -7,6 +7,7 @@
 import { readCorpus } from '../../corpus/node/corpus-reader.ts';
 import type { AudioFeatures, Episode } from '../../core/types.ts';
 import { type Bundle, serializeBundle, validateBundle } from '../bundle.ts';
+import { swayCalibration, withSwayCalibration } from '../../synthesis/sway-calibration.ts';
 import { carriedLogLik, trainCarriedBundleWith } from '../train-carried.ts';
 import { poolExecutor } from './carried-executor.ts';
 import { audioChecksum, FeatureCache } from './feature-cache.ts';
@@ -75,6 +76,8 @@ export interface CarriedRunOptions {
   swayTemplates?: readonly string[];
   /** The posture / shake split's cutoff (train-carried.ts CarriedOptions.postureLowPassHz). */
   postureLowPassHz?: number;
+  /** Scale the sway chains to the training subjects' posture-band variance (default true; synthesis/sway-calibration.ts). */
+  swayCalibration?: boolean;
   /** Worker threads (1 or more; the coupling's E-step runs in this thread besides). */
   workers: number;
   gitCommit?: string | null;
@@ -113,7 +116,7 @@ export async function trainCarriedCorpus(o: CarriedRunOptions): Promise<CarriedR
     const all = [...trainEps, ...evalEps];
     const feats = await featuresFor(all, pool, (ep, cached) => o.onFeatures?.(ep, cached, all.length));
     const tFeat = performance.now();
-    const { bundle } = await trainCarriedBundleWith(
+    let { bundle } = await trainCarriedBundleWith(
       trainEps,
       feats.slice(0, trainEps.length),
       {
@@ -138,6 +141,13 @@ export async function trainCarriedCorpus(o: CarriedRunOptions): Promise<CarriedR
       },
       poolExecutor(pool),
     );
+    if (o.swayCalibration !== false) {
+      // Measured on the rounded bundle, so that calibrating a written uncalibrated bundle gives the same gains.
+      const asWritten = validateBundle(JSON.parse(serializeBundle(bundle)), 'trained bundle');
+      const cal = swayCalibration(asWritten, trainEps, feats.slice(0, trainEps.length), o.seed);
+      if (cal) bundle = withSwayCalibration(bundle, cal);
+      o.onProgress?.('sway calibration', 1, 1);
+    }
     const tTrain = performance.now();
     // Held-out figures of the ROUNDED bundle (what is written).
     const rounded = validateBundle(JSON.parse(serializeBundle(bundle)), 'trained bundle');
