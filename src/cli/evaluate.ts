@@ -9,7 +9,7 @@ import path from 'node:path';
 import { extractFeatures } from '../analysis/features.ts';
 import { FormatError } from '../core/errors.ts';
 import type { Episode } from '../core/types.ts';
-import { readCorpus } from '../corpus/node/corpus-reader.ts';
+import { readCorpus, readSubjects } from '../corpus/node/corpus-reader.ts';
 import { bundleAccess, bundleSummary, type ExtraSynthesisOptions } from '../evaluation/bundle-access.ts';
 import {
   DEFAULT_OPTIONS,
@@ -174,13 +174,14 @@ async function main(): Promise<void> {
   if (corpus.episodes.length === 0)
     throw new FormatError(corpusDir, `subject ${subject}`, 'at least one episode', 'none');
   const totalEpisodes = corpus.episodes.length;
+  const wholeSubjects = corpus.episodes;
   corpus.episodes = corpus.episodes.slice(0, maxEpisodes);
   for (const s of subjects)
     if (bundle.provenance.trainingSubjects.includes(s))
       process.stderr.write(`WARNING: test subject ${s} is one of the bundle's training subjects\n`);
   process.stderr.write(`extracting audio features of ${corpus.episodes.length} episodes ...\n`);
   const features = corpus.episodes.map((ep) => extractFeatures(ep.audio, { fps: ep.motion.fps }));
-  const baselineFrom = await baselineEpisodes(baselines, corpusDir, bundle.provenance);
+  const baselineFrom = await baselineEpisodes(baselines, corpusDir, bundle.provenance, wholeSubjects);
   const readSeconds = (performance.now() - t0) / 1000;
   const meta = (corpus.meta ?? null) as {
     simulated?: boolean;
@@ -259,6 +260,7 @@ async function baselineEpisodes(
   choice: 'training' | 'test' | undefined,
   corpusDir: string,
   provenance: Bundle['provenance'],
+  read: readonly Episode[],
 ): Promise<{ label: string; episodes: Episode[] } | undefined> {
   if (choice === 'test') return undefined;
   const trained = provenance.corpus;
@@ -274,8 +276,10 @@ async function baselineEpisodes(
     process.stderr.write(`note: baselines from the test episodes (oracle statistics): ${why}\n`);
     return undefined;
   }
-  process.stderr.write(`reading the training subjects ${subjects.join(',')} for the baselines ...\n`);
-  const { episodes } = await readCorpus(corpusDir, { subjects });
+  const toRead = subjects.filter((s) => !read.some((e) => e.subject === s));
+  if (toRead.length)
+    process.stderr.write(`reading the training subjects ${toRead.join(',')} for the baselines ...\n`);
+  const episodes = await readSubjects(corpusDir, subjects, read);
   if (episodes.length === 0)
     throw new FormatError(
       corpusDir,

@@ -11,7 +11,7 @@ import {
 import { tmpdir } from 'node:os';
 import path from 'node:path';
 import { afterAll, describe, expect, it } from 'vitest';
-import { listEpisodes, readCorpus, readEpisode } from '../../src/corpus/node/corpus-reader.ts';
+import { listEpisodes, readCorpus, readEpisode, readSubjects } from '../../src/corpus/node/corpus-reader.ts';
 import { writeEpisode } from '../../src/corpus/node/corpus-writer.ts';
 import { FormatError } from '../../src/core/errors.ts';
 import type { Episode } from '../../src/core/types.ts';
@@ -215,5 +215,20 @@ describe('writeEpisode', () => {
 
   it('rejects names that are not a single path segment', async () => {
     await expect(writeEpisode(scratch('names'), { ...episode, id: '../escape' })).rejects.toThrow(RangeError);
+  });
+});
+
+describe('readSubjects', () => {
+  it("gives readCorpus's episodes in its order, reusing the subjects already read", async () => {
+    const both = (await readCorpus(HANDMADE, { subjects: ['s01', 's02'] })).episodes;
+    const s02 = (await readCorpus(HANDMADE, { subjects: ['s02'] })).episodes;
+    const got = await readSubjects(HANDMADE, ['s02', 's01'], s02);
+    expect(got.map((e) => `${e.subject}/${e.id}`)).toEqual(both.map((e) => `${e.subject}/${e.id}`));
+    expect(got).toEqual(both);
+    // s02 is not read again: the very objects passed in come back.
+    for (const e of got.filter((x) => x.subject === 's02')) expect(s02).toContain(e);
+    // Subjects not asked for are left out; nothing read means a plain read.
+    expect((await readSubjects(HANDMADE, ['s01'], s02)).map((e) => e.subject)).toEqual(['s01', 's01', 's01']);
+    expect(await readSubjects(HANDMADE, ['s02'], [])).toEqual(s02);
   });
 });

@@ -222,3 +222,27 @@ export async function readCorpus(dir: string, options: ReadCorpusOptions = {}): 
   for (const ref of refs) episodes.push(await readEpisode(ref, { ...options, onWarning }));
   return { episodes, meta, warnings };
 }
+
+/**
+ * The episodes of some subjects in readCorpus's order, taking a subject's episodes from `read` (episodes
+ * of whole subjects already read from this folder) where they are there, reading only the others.
+ */
+export async function readSubjects(
+  dir: string,
+  subjects: readonly string[],
+  read: readonly Episode[],
+  options: ReadEpisodeOptions = {},
+): Promise<Episode[]> {
+  const have = new Set(read.map((e) => e.subject));
+  const missing = subjects.filter((s) => !have.has(s));
+  const fresh = missing.length ? (await readCorpus(dir, { ...options, subjects: missing })).episodes : [];
+  const wanted = new Set(subjects);
+  const bySubject = new Map<string, Episode[]>();
+  for (const e of [...read, ...fresh]) {
+    if (!wanted.has(e.subject)) continue;
+    const list = bySubject.get(e.subject) ?? [];
+    list.push(e);
+    bySubject.set(e.subject, list);
+  }
+  return [...bySubject.keys()].sort(naturalCompare).flatMap((s) => bySubject.get(s)!);
+}
