@@ -957,12 +957,25 @@ describe('demo page', () => {
       { timeout: 60_000 },
     );
     expect(await page.isVisible('#alert')).toBe(false);
+    // The check is said before the takes are made: let them finish, so that the next test starts idle.
+    await page.waitForFunction(
+      () =>
+        /phones from the TextGrid/.test(document.getElementById('status')?.textContent ?? '') &&
+        document.getElementById('busy')?.hidden === true,
+      null,
+      { timeout: 60_000 },
+    );
   }, 120_000);
 
   it('retargets onto an avatar the test builds (Mixamo names, odd rest pose) and onto RobotExpressive', async () => {
     const glbFile = path.join(tmp, 'test-avatar.glb');
     fs.writeFileSync(glbFile, await testAvatarGlb());
-    // After an upload the menu shows the upload; picking the sample loads it again.
+    // After an upload the menu shows the upload; picking the sample loads it again. The status is
+    // cleared first, so that only this load's takes can say it (an avatar's status said before a
+    // take finished would be overwritten).
+    await page.evaluate(() => {
+      document.getElementById('status')!.textContent = '';
+    });
     await page.selectOption('#sample', { index: 1 });
     // The sample's takes made and said (the analysis alone is set before its synthesis ends, whose status
     // would then overwrite the avatar's).
