@@ -12,6 +12,7 @@
  * exact and the synthesis code is unchanged. The shake chains are left as trained (models/README.md,
  * "Sway calibration", for what scaling them does to a held-out subject).
  */
+import { centredSumOfSquares } from '../core/moments.ts';
 import { hashString } from '../core/prng.ts';
 import { N_STREAMS } from '../core/streams.ts';
 import type { AudioFeatures, Episode } from '../core/types.ts';
@@ -37,53 +38,53 @@ export interface PostureBandVariance {
 }
 
 /**
- * Per subject and stream: the within-episode variance of the posture band, real (the bundle's split) and
- * synthesized (the sway's smooth curve), frames pooled.
+ * Per model kind, subject and stream: the within-episode variance of the posture band, real (the
+ * bundle's split) and synthesized (the sway's smooth curve), frames pooled. The real one is split once
+ * per episode for all kinds: every kind synthesizes the same frames from the same phones.
  */
 export function postureBandVariances(
   bundle: Bundle,
   episodes: readonly Episode[],
   features: readonly AudioFeatures[],
-  model: string,
+  models: readonly string[],
   seed: number,
-): Map<string, PostureBandVariance> {
+): Map<string, Map<string, PostureBandVariance>> {
   const split = bundlePostureSplit(bundle);
-  const sums = new Map<string, { real: number[]; synth: number[]; frames: number }>();
+  const out = new Map(models.map((model) => [model, new Map<string, PostureBandVariance>()]));
   for (const [i, ep] of episodes.entries()) {
-    const m = synthesizeDetailed(
-      bundle,
-      { phones: ep.phones, features: features[i] },
-      { model, seed: hashString(`${seed}:sway-calibration:${ep.subject}/${ep.id}`) },
-    );
-    const T = Math.min(ep.motion.streams[0].length, m.streams[0].length);
-    if (T < 2) continue;
-    let s = sums.get(ep.subject);
-    if (!s)
-      sums.set(
-        ep.subject,
-        (s = { real: Array(N_STREAMS).fill(0), synth: Array(N_STREAMS).fill(0), frames: 0 }),
+    let real: number[] | null = null;
+    for (const model of models) {
+      const m = synthesizeDetailed(
+        bundle,
+        { phones: ep.phones, features: features[i] },
+        { model, seed: hashString(`${seed}:sway-calibration:${ep.subject}/${ep.id}`) },
       );
-    for (let c = 0; c < N_STREAMS; c++) {
-      s.real[c] += centredSumOfSquares(splitPosture(ep.motion.streams[c].subarray(0, T), split).posture);
-      s.synth[c] += centredSumOfSquares(m.posture[c].subarray(0, T));
+      const T = Math.min(ep.motion.streams[0].length, m.streams[0].length);
+      if (T < 2) continue;
+      real ??= ep.motion.streams.map((y) =>
+        centredSumOfSquares(splitPosture(y.subarray(0, T), split).posture),
+      );
+      const sums = out.get(model)!;
+      let s = sums.get(ep.subject);
+      if (!s)
+        sums.set(
+          ep.subject,
+          (s = { frames: 0, real: Array(N_STREAMS).fill(0), synth: Array(N_STREAMS).fill(0) }),
+        );
+      for (let c = 0; c < N_STREAMS; c++) {
+        s.real[c] += real[c];
+        s.synth[c] += centredSumOfSquares(m.posture[c].subarray(0, T));
+      }
+      s.frames += T;
     }
-    s.frames += T;
   }
-  return new Map(
-    [...sums].map(([subject, s]) => [
-      subject,
-      { frames: s.frames, real: s.real.map((v) => v / s.frames), synth: s.synth.map((v) => v / s.frames) },
-    ]),
-  );
-}
-
-function centredSumOfSquares(x: Float64Array): number {
-  let m = 0;
-  for (let t = 0; t < x.length; t++) m += x[t];
-  m /= x.length;
-  let ss = 0;
-  for (let t = 0; t < x.length; t++) ss += (x[t] - m) ** 2;
-  return ss;
+  for (const sums of out.values())
+    for (const s of sums.values())
+      for (let c = 0; c < N_STREAMS; c++) {
+        s.real[c] /= s.frames;
+        s.synth[c] /= s.frames;
+      }
+  return out;
 }
 
 /** g_c = sqrt(sum over frames of real / of synthesized); 1 where either is 0 or not finite. */
@@ -108,9 +109,11 @@ export function swayCalibration(
   seed: number,
 ): SwayCalibration | null {
   if (bundle.chainState !== 'carried' || !Object.values(bundle.generators).some((g) => g.sway)) return null;
-  const gains = Object.fromEntries(
-    SWAY_KINDS.map((k) => [k, pooledGains(postureBandVariances(bundle, episodes, features, k, seed))]),
-  ) as Record<SwayKind, number[]>;
+  const variances = postureBandVariances(bundle, episodes, features, SWAY_KINDS, seed);
+  const gains = Object.fromEntries(SWAY_KINDS.map((k) => [k, pooledGains(variances.get(k)!)])) as Record<
+    SwayKind,
+    number[]
+  >;
   return {
     method: 'posture-band variance of the training frames',
     subjects: [...new Set(episodes.map((e) => e.subject))],

@@ -37,7 +37,9 @@ function expectScaled(got: readonly number[], want: readonly number[], gain: num
 
 /** log(real / synthesized) of the posture band's variance over the training frames, per stream. */
 function logMismatch(b: ReturnType<typeof trained>, kind: string): number[] {
-  return pooledGains(postureBandVariances(b, episodes, features, kind, 3)).map((g) => 2 * Math.log(g));
+  return pooledGains(postureBandVariances(b, episodes, features, [kind], 3).get(kind)!).map(
+    (g) => 2 * Math.log(g),
+  );
 }
 
 describe('sway calibration', () => {

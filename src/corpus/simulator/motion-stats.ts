@@ -13,6 +13,7 @@
  * Bouts are read from the transcription: voiced laugh phones, +-0.1 s, gaps under 0.3 s closed.
  */
 import { centredMovingAverage } from '../../analysis/moving-average.ts';
+import { centredSumOfSquares } from '../../core/moments.ts';
 import { FPS, STREAMS } from '../../core/streams.ts';
 import type { Episode } from '../../core/types.ts';
 
@@ -207,14 +208,6 @@ export function episodeMotionStats(e: Episode): EpisodeMotionStats {
   const hp = e.motion.streams[HEAD_PITCH];
   const n = tp.length;
   const mask = boutMask(e);
-  const ss = (x: ArrayLike<number>) => {
-    let m = 0;
-    for (let i = 0; i < n; i++) m += x[i];
-    m /= n;
-    let s = 0;
-    for (let i = 0; i < n; i++) s += (x[i] - m) ** 2;
-    return s;
-  };
   const bandSs = (x: ArrayLike<number>) => {
     const b = bandPass(x, fps, 3, 6);
     let s = 0;
@@ -237,8 +230,8 @@ export function episodeMotionStats(e: Episode): EpisodeMotionStats {
     fps,
     frames: n,
     boutFrames,
-    torsoPitchSs: ss(tp),
-    headPitchSs: ss(hp),
+    torsoPitchSs: centredSumOfSquares(tp, n),
+    headPitchSs: centredSumOfSquares(hp, n),
     torsoBandSs: bandSs(tp),
     headBandSs: bandSs(hp),
     torsoSlowSs: bandPass(tp, fps, 1.3, 3.7).reduce((a, v) => a + v * v, 0),
