@@ -276,10 +276,10 @@ async function baselineEpisodes(
     process.stderr.write(`note: baselines from the test episodes (oracle statistics): ${why}\n`);
     return undefined;
   }
-  const toRead = subjects.filter((s) => !read.some((e) => e.subject === s));
-  if (toRead.length)
-    process.stderr.write(`reading the training subjects ${toRead.join(',')} for the baselines ...\n`);
-  const episodes = await readSubjects(corpusDir, subjects, read);
+  const episodes = await readSubjects(corpusDir, subjects, read, {
+    onReading: (missing) =>
+      process.stderr.write(`reading the training subjects ${missing.join(',')} for the baselines ...\n`),
+  });
   if (episodes.length === 0)
     throw new FormatError(
       corpusDir,

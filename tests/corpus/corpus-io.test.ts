@@ -222,7 +222,9 @@ describe('readSubjects', () => {
   it("gives readCorpus's episodes in its order, reusing the subjects already read", async () => {
     const both = (await readCorpus(HANDMADE, { subjects: ['s01', 's02'] })).episodes;
     const s02 = (await readCorpus(HANDMADE, { subjects: ['s02'] })).episodes;
-    const got = await readSubjects(HANDMADE, ['s02', 's01'], s02);
+    const reading: (readonly string[])[] = [];
+    const got = await readSubjects(HANDMADE, ['s02', 's01'], s02, { onReading: (m) => reading.push(m) });
+    expect(reading).toEqual([['s01']]);
     expect(got.map((e) => `${e.subject}/${e.id}`)).toEqual(both.map((e) => `${e.subject}/${e.id}`));
     expect(got).toEqual(both);
     // s02 is not read again: the very objects passed in come back.

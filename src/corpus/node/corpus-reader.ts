@@ -225,16 +225,18 @@ export async function readCorpus(dir: string, options: ReadCorpusOptions = {}): 
 
 /**
  * The episodes of some subjects in readCorpus's order, taking a subject's episodes from `read` (episodes
- * of whole subjects already read from this folder) where they are there, reading only the others.
+ * of whole subjects already read from this folder) where they are there, reading only the others
+ * (`onReading` is told which, before).
  */
 export async function readSubjects(
   dir: string,
   subjects: readonly string[],
   read: readonly Episode[],
-  options: ReadEpisodeOptions = {},
+  options: ReadEpisodeOptions & { onReading?: (subjects: readonly string[]) => void } = {},
 ): Promise<Episode[]> {
   const have = new Set(read.map((e) => e.subject));
   const missing = subjects.filter((s) => !have.has(s));
+  if (missing.length) options.onReading?.(missing);
   const fresh = missing.length ? (await readCorpus(dir, { ...options, subjects: missing })).episodes : [];
   const wanted = new Set(subjects);
   const bySubject = new Map<string, Episode[]>();
